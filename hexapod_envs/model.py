@@ -1,0 +1,227 @@
+"""The one implementation of the treadmill dynamics (DESIGN 3.4): a pure, vectorised step.
+
+Everything else (the PettingZoo, AEC, Gymnasium and batched environments, the analysis) is an
+adapter over :class:`HexapodModel`. ``step`` maps a batch of joint zones and joint actions to next
+zones, body displacement and falls; for small robots the same function is compiled, once, into joint
+tables ``next_state[S, A]``, ``clicks[S, A]`` and ``fallen[S, A]``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cached_property
+
+import numpy as np
+
+from hexapod_envs.config import HexapodConfig
+from hexapod_envs.coupling import adjacency, egocentric_neighbours
+from hexapod_envs.morphology import STROKE, Morphology
+from hexapod_envs.zones import FOOT_BACK, FOOT_FRONT
+
+MAX_TABLE_ENTRIES = 1 << 20
+"""Joint tables are compiled only up to this many (state, action) entries."""
+
+
+@dataclass(frozen=True)
+class JointTables:
+    """The dynamics compiled over every joint state and joint action (mixed radix, L1 first)."""
+
+    next_state: np.ndarray  # [S, A] uint16 or int32
+    clicks: np.ndarray  # [S, A] float32, distance only (no fall penalty)
+    fallen: np.ndarray  # [S, A] bool
+
+    @property
+    def nbytes(self) -> int:
+        return self.next_state.nbytes + self.clicks.nbytes + self.fallen.nbytes
+
+
+def support_polygon_table(mounts: np.ndarray) -> np.ndarray:
+    """``[3 ** n_legs]`` bool: is the origin strictly inside the convex hull of the stance feet?
+
+    Entry ``sum(code[j] * 3 ** j)`` describes a support: ``code[j]`` is 0 (leg ``j`` not in stance),
+    1 (foot in front) or 2 (foot behind). The origin is strictly inside the hull of points ``P``
+    iff no direction ``u != 0`` has ``u . p <= 0`` for every ``p``; such a ``u``, when one exists,
+    can be taken orthogonal to one of the points, so those are the only candidates checked.
+    """
+    n_legs = len(mounts)
+    codes = (np.arange(3**n_legs)[:, None] // 3 ** np.arange(n_legs)) % 3  # [C, L]
+    stance = codes > 0
+    x = mounts[:, 0] + np.where(codes == FOOT_FRONT, STROKE / 2, -STROKE / 2)
+    points = np.stack([x, np.broadcast_to(mounts[:, 1], x.shape)], axis=-1)  # [C, L, 2]
+    normals = np.stack([-points[..., 1], points[..., 0]], axis=-1)
+    candidates = np.concatenate([normals, -normals], axis=1)  # [C, 2L, 2]
+    dots = np.einsum("cud,cld->cul", candidates, points)  # [C, 2L, L]
+    separates = np.all((dots <= 1e-9) | ~stance[:, None, :], axis=2) & np.tile(stance, 2)
+    return (stance.sum(axis=1) >= 3) & ~separates.any(axis=1)
+
+
+class HexapodModel:
+    """The compiled model of one configuration: per-leg transitions, stability, observations."""
+
+    def __init__(self, config: HexapodConfig) -> None:
+        self.config = config
+        self.morphology = Morphology(config.n_pairs)
+        self.discretization = config.discretization
+        self.n_legs = self.morphology.n_legs
+        self.n_zones = self.discretization.n_zones
+        self.n_actions = 2 if config.basis == "cyclic" else self.n_zones
+        self.n_states = self.n_zones**self.n_legs
+        self.n_joint_actions = self.n_actions**self.n_legs
+        self.state_radix = self.n_zones ** np.arange(self.n_legs - 1, -1, -1, dtype=np.int64)
+        self.action_radix = self.n_actions ** np.arange(self.n_legs - 1, -1, -1, dtype=np.int64)
+
+        zones = np.arange(self.n_zones)
+        if config.basis == "cyclic":
+            next_zone = np.stack([zones, (zones + 1) % self.n_zones], axis=1)  # [Z, M]
+            self.stay_action = np.zeros(self.n_zones, dtype=np.int64)
+        else:
+            next_zone = np.broadcast_to(zones, (self.n_zones, self.n_zones))
+            self.stay_action = zones.astype(np.int64)
+        self.faults = self._parse_faults(config.faults)
+        leg_next = np.repeat(next_zone[None], self.n_legs, axis=0).copy()  # [L, Z, M]
+        for leg, fault in self.faults.items():
+            if fault == "stuck":
+                leg_next[leg] = zones[:, None]
+            else:
+                leg_next[leg] = self.discretization.first_airborne
+        self.leg_next = leg_next
+        self.lifted = np.array(
+            [self.faults.get(j) == "lifted" for j in range(self.n_legs)], dtype=bool
+        )
+
+        foot = self.discretization.foot_code.astype(np.int64)
+        self.foot_code = foot
+        self.ground = foot != 0
+        self.foot_x = np.where(foot == FOOT_FRONT, STROKE / 2, np.where(foot == FOOT_BACK, -STROKE / 2, 0))
+        self.support_stable = support_polygon_table(self.morphology.mounts)
+        self.support_radix = 3 ** np.arange(self.n_legs, dtype=np.int64)
+
+        self.adjacency = adjacency(self.morphology, config.coupling)
+        self.neighbours = egocentric_neighbours(self.morphology, self.adjacency)
+        self.obs_sizes = np.array([len(nb) for nb in self.neighbours])
+        weights = np.zeros((self.n_legs, self.n_legs), dtype=np.int64)
+        for i, nb in enumerate(self.neighbours):
+            weights[i, nb] = self.n_zones ** np.arange(len(nb) - 1, -1, -1)
+        self.obs_weights = weights  # index observation of leg i = zones @ weights[i]
+        self.init = self.parse_init(config.init)
+
+    # -- options that need the morphology -------------------------------------------------------
+    def _parse_faults(self, faults: dict[str, str]) -> dict[int, str]:
+        return {self.morphology.leg_index(leg, "faults"): fault for leg, fault in faults.items()}
+
+    def parse_init(self, init, option: str = "init") -> np.ndarray | None:
+        """``None`` for ``"random"``, else the ``[n_legs]`` initial zones (lifted legs in the air)."""
+        if isinstance(init, str):
+            if init == "random":
+                return None
+            zones = self.discretization.parse(init, self.n_legs, option)
+        else:
+            zones = np.asarray(init)
+            if (
+                zones.shape != (self.n_legs,)
+                or not np.issubdtype(zones.dtype, np.integer)
+                or zones.min() < 0
+                or zones.max() >= self.n_zones
+            ):
+                raise ValueError(
+                    f"{option}: expected a zone string, 'random' or {self.n_legs} zone indices "
+                    f"in [0, {self.n_zones}), got {init!r}"
+                )
+        return self.hold_lifted(zones.astype(np.int64))
+
+    def hold_lifted(self, zones: np.ndarray) -> np.ndarray:
+        """Put every leg with a ``"lifted"`` fault in the first airborne zone (in place)."""
+        if self.lifted.any():
+            zones[..., self.lifted] = self.discretization.first_airborne
+        return zones
+
+    # -- the dynamics ------------------------------------------------------------------------------
+    def check_actions(self, actions: np.ndarray) -> None:
+        if actions.size and (actions.min() < 0 or actions.max() >= self.n_actions):
+            bad = actions[(actions < 0) | (actions >= self.n_actions)][0]
+            raise ValueError(f"action: expected an integer in [0, {self.n_actions}), got {bad}")
+
+    def step(
+        self, zones: np.ndarray, actions: np.ndarray, fail: np.ndarray | None = None
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """One synchronous step of a batch of robots.
+
+        Args:
+            zones: ``[N, n_legs]`` zone indices.
+            actions: ``[N, n_legs]`` basis behaviours.
+            fail: ``[N, n_legs]`` bool, the actions that fail (the leg stays), or None.
+
+        Returns:
+            ``next_zones [N, n_legs]``, ``displacement [N]`` of the body in body units (0 when the
+            robot falls) and ``fallen [N]``.
+        """
+        if fail is not None:
+            actions = np.where(fail, self.stay_action[zones], actions)
+        legs = np.arange(self.n_legs)
+        next_zones = self.leg_next[legs, zones, actions]
+        stance = self.ground[zones] & self.ground[next_zones]
+        start = np.where(stance, self.foot_code[zones], 0) @ self.support_radix
+        end = np.where(stance, self.foot_code[next_zones], 0) @ self.support_radix
+        stable = self.support_stable[start] & self.support_stable[end]
+        dx = np.where(stance, self.foot_x[next_zones] - self.foot_x[zones], 0.0)
+        n_stance = np.maximum(stance.sum(axis=1), 1)
+        displacement = np.where(stable, -dx.sum(axis=1) / n_stance, 0.0)
+        return next_zones, displacement, ~stable
+
+    def clicks(self, displacement: np.ndarray) -> np.ndarray:
+        """Body displacement (body units) as treadmill odometer clicks."""
+        return displacement * (self.config.clicks_per_stroke / STROKE)
+
+    @property
+    def fall_clicks(self) -> float:
+        """The reward lost on a fall, in clicks."""
+        return self.config.fall_penalty * self.config.clicks_per_stroke
+
+    # -- joint encodings -------------------------------------------------------------------------
+    def encode_state(self, zones: np.ndarray) -> np.ndarray:
+        return zones @ self.state_radix
+
+    def decode_state(self, states: np.ndarray) -> np.ndarray:
+        return (np.asarray(states)[..., None] // self.state_radix) % self.n_zones
+
+    def encode_action(self, actions: np.ndarray) -> np.ndarray:
+        return actions @ self.action_radix
+
+    def decode_action(self, joint_actions: np.ndarray) -> np.ndarray:
+        return (np.asarray(joint_actions)[..., None] // self.action_radix) % self.n_actions
+
+    # -- observations ----------------------------------------------------------------------------
+    def observe_index(self, zones: np.ndarray) -> np.ndarray:
+        """``[N, n_legs]``: each leg's observation as one index (mixed radix, self first)."""
+        return zones @ self.obs_weights.T
+
+    def observe_zones(self, zones: np.ndarray, leg: int) -> np.ndarray:
+        """``[N, K_leg]``: the zones leg ``leg`` observes, in egocentric order."""
+        return zones[..., self.neighbours[leg]]
+
+    # -- compiled tables -------------------------------------------------------------------------
+    @property
+    def compilable(self) -> bool:
+        return self.n_states * self.n_joint_actions <= MAX_TABLE_ENTRIES
+
+    @cached_property
+    def tables(self) -> JointTables:
+        """The joint tables (compiled on first use); raises for variants too large to compile."""
+        if not self.compilable:
+            raise ValueError(
+                f"this variant has {self.n_states} joint states x {self.n_joint_actions} joint "
+                f"actions, more than the {MAX_TABLE_ENTRIES} entries compiled into tables; "
+                "step it with HexapodModel.step instead"
+            )
+        zones = self.decode_state(np.arange(self.n_states))
+        actions = self.decode_action(np.arange(self.n_joint_actions))
+        z = np.repeat(zones, self.n_joint_actions, axis=0)
+        a = np.tile(actions, (self.n_states, 1))
+        next_zones, displacement, fallen = self.step(z, a)
+        shape = (self.n_states, self.n_joint_actions)
+        dtype = np.uint16 if self.n_states <= 1 << 16 else np.int32
+        return JointTables(
+            next_state=self.encode_state(next_zones).astype(dtype).reshape(shape),
+            clicks=self.clicks(displacement).astype(np.float32).reshape(shape),
+            fallen=fallen.reshape(shape),
+        )
