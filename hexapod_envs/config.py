@@ -57,9 +57,7 @@ class HexapodConfig:
         if not isinstance(self.zones, Discretization) and (
             isinstance(self.zones, bool) or self.zones not in DISCRETIZATIONS
         ):
-            raise ValueError(
-                f"zones: expected 3, 4 or a Discretization, got {self.zones!r}"
-            )
+            raise ValueError(f"zones: expected 3, 4 or a Discretization, got {self.zones!r}")
         for option, value, allowed in (
             ("basis", self.basis, BASES),
             ("obs_type", self.obs_type, OBS_TYPES),

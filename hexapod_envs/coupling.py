@@ -1,8 +1,8 @@
 """Which legs each leg observes, in egocentric order (DESIGN 3.6, the paper's Figure 1).
 
-Egocentric order: self, contralateral partner, ipsilateral others front to rear, contralateral others
-front to rear, then filtered by the coupling graph. Mirroring the robot left-right maps each leg's
-observation to its partner's, unchanged, so that mirrored legs can share one lookup table.
+Egocentric order: self, contralateral partner, ipsilateral others front to rear, contralateral
+others front to rear, then filtered by the coupling graph. Mirroring the robot left-right maps each
+leg's observation to its partner's, unchanged, so that mirrored legs can share one lookup table.
 """
 
 from __future__ import annotations

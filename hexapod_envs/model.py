@@ -92,7 +92,9 @@ class HexapodModel:
         foot = self.discretization.foot_code.astype(np.int64)
         self.foot_code = foot
         self.ground = foot != 0
-        self.foot_x = np.where(foot == FOOT_FRONT, STROKE / 2, np.where(foot == FOOT_BACK, -STROKE / 2, 0))
+        self.foot_x = np.where(
+            foot == FOOT_FRONT, STROKE / 2, np.where(foot == FOOT_BACK, -STROKE / 2, 0)
+        )
         self.support_stable = support_polygon_table(self.morphology.mounts)
         self.support_radix = 3 ** np.arange(self.n_legs, dtype=np.int64)
 
@@ -110,7 +112,7 @@ class HexapodModel:
         return {self.morphology.leg_index(leg, "faults"): fault for leg, fault in faults.items()}
 
     def parse_init(self, init, option: str = "init") -> np.ndarray | None:
-        """``None`` for ``"random"``, else the ``[n_legs]`` initial zones (lifted legs in the air)."""
+        """``None`` for ``"random"``, else the ``[n_legs]`` initial zones (lifted legs held up)."""
         if isinstance(init, str):
             if init == "random":
                 return None
@@ -194,6 +196,13 @@ class HexapodModel:
     def observe_index(self, zones: np.ndarray) -> np.ndarray:
         """``[N, n_legs]``: each leg's observation as one index (mixed radix, self first)."""
         return zones @ self.obs_weights.T
+
+    @cached_property
+    def observation_table(self) -> np.ndarray | None:
+        """``[S, n_legs]``: every leg's index observation of every joint state, where S is small."""
+        if self.n_states > MAX_TABLE_ENTRIES:
+            return None
+        return self.observe_index(self.decode_state(np.arange(self.n_states)))
 
     def observe_zones(self, zones: np.ndarray, leg: int) -> np.ndarray:
         """``[N, K_leg]``: the zones leg ``leg`` observes, in egocentric order."""

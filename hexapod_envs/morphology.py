@@ -54,7 +54,9 @@ class Morphology:
     def roles(self) -> dict[str, str]:
         """Leg name -> ``"front"``, ``"centre"`` or ``"rear"`` (the paper's Q_f, Q_c, Q_r)."""
         role = {0: "front", self.n_pairs - 1: "rear"}
-        return {name: role.get(int(r), "centre") for name, r in zip(self.names, self.rank)}
+        return {
+            name: role.get(int(r), "centre") for name, r in zip(self.names, self.rank, strict=True)
+        }
 
     @cached_property
     def mirror_pairs(self) -> tuple[tuple[str, str], ...]:

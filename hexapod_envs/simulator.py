@@ -1,9 +1,11 @@
 """N robots on N treadmills, stepped in place: the state every environment API adapts.
 
-The dynamics are :meth:`HexapodModel.step`; this module adds what is not a function of (zones, action):
-the action noise ``p_fail``, the treadmill slip ``slip_std``, the odometers and the reward. All
-randomness comes from the generator passed in, drawn in a fixed order (failures, then slip), so that
-an environment of one robot and a batch of one give identical trajectories for the same seed.
+The dynamics are :class:`HexapodModel`'s; this module adds what is not a function of (zones,
+action): the action noise ``p_fail``, the treadmill slip ``slip_std``, the odometers and the reward.
+The joint state of each robot is kept as one integer (mixed radix, L1 first), so that variants small
+enough to compile step by three table gathers; larger ones step through :meth:`HexapodModel.step`.
+Both paths draw the same random numbers in the same order (failures, then slip), so a one-robot
+environment and a batch of one give identical trajectories for the same seed.
 """
 
 from __future__ import annotations
@@ -13,6 +15,54 @@ from dataclasses import dataclass
 import numpy as np
 
 from hexapod_envs.model import HexapodModel
+
+
+class FailureSampler:
+    """Draws which legs' actions fail, as one bit mask per robot (bit of leg j = its action radix).
+
+    Every leg fails independently with probability ``p``; the ``2 ** n_legs`` masks are drawn with
+    one raw 64-bit word per robot through Walker's alias method: its top ``n_legs`` bits pick a
+    column, the rest is a uniform fraction compared with the column's threshold (exact to 2**-48).
+    That is a few array operations instead of ``n_legs`` floating-point draws per robot.
+    """
+
+    FRACTION_BITS = 48
+
+    def __init__(self, n_legs: int, p: float) -> None:
+        masks = np.arange(2**n_legs)
+        failures = np.array([bin(m).count("1") for m in masks])
+        probs = p**failures * (1.0 - p) ** (n_legs - failures)
+        self.n = len(masks)
+        self.shifts = np.arange(n_legs - 1, -1, -1)
+        threshold, self.alias = self._alias_table(probs * self.n)
+        self.column_shift = np.uint64(64 - n_legs)
+        self.fraction_mask = np.uint64((1 << self.FRACTION_BITS) - 1)
+        self.threshold = np.round(threshold * 2.0**self.FRACTION_BITS).astype(np.uint64)
+
+    @staticmethod
+    def _alias_table(scaled: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        threshold = scaled.copy()
+        alias = np.arange(len(scaled))
+        small = [i for i in range(len(scaled)) if scaled[i] < 1.0]
+        large = [i for i in range(len(scaled)) if scaled[i] >= 1.0]
+        while small and large:
+            s, g = small.pop(), large.pop()
+            alias[s] = g
+            threshold[g] -= 1.0 - threshold[s]
+            (small if threshold[g] < 1.0 else large).append(g)
+        threshold[small + large] = 1.0
+        return threshold, alias
+
+    def draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
+        """``[n]`` failure masks."""
+        raw = rng.bit_generator.random_raw(n)
+        column = (raw >> self.column_shift).astype(np.int64)
+        keep = (raw & self.fraction_mask) < self.threshold.take(column)
+        return np.where(keep, column, self.alias.take(column))
+
+    def bits(self, masks: np.ndarray) -> np.ndarray:
+        """``[n, n_legs]`` bool: the legs whose action fails."""
+        return ((masks[:, None] >> self.shifts) & 1).astype(bool)
 
 
 @dataclass
@@ -25,14 +75,29 @@ class StepOutcome:
 
 
 class RobotBatch:
-    """The joint zones and odometers of ``n`` robots sharing one model."""
+    """The joint states and odometers of ``n`` robots sharing one model."""
 
     def __init__(self, model: HexapodModel, n: int) -> None:
         self.model = model
         self.n = n
-        self.zones = np.zeros((n, model.n_legs), dtype=np.int64)
+        self.state = np.zeros(n, dtype=np.int64)
         self.odometer = np.zeros(n)
         self.steps = np.zeros(n, dtype=np.int64)
+        self.tables = model.tables if model.compilable else None
+        p_fail = model.config.p_fail
+        self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
+
+    @property
+    def zones(self) -> np.ndarray:
+        """``[n, n_legs]`` zone indices (decoded from the joint states)."""
+        return self.model.decode_state(self.state)
+
+    def observe_index(self) -> np.ndarray:
+        """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
+        table = self.model.observation_table
+        if table is None:
+            return self.model.observe_index(self.zones)
+        return table.take(self.state, axis=0)
 
     def reset(self, rng: np.random.Generator, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default).
@@ -44,23 +109,45 @@ class RobotBatch:
         idx = np.arange(self.n) if mask is None else np.flatnonzero(mask)
         if start is None:
             drawn = rng.integers(0, self.model.n_zones, size=(idx.size, self.model.n_legs))
-            self.zones[idx] = self.model.hold_lifted(drawn)
+            self.state[idx] = self.model.encode_state(self.model.hold_lifted(drawn))
         else:
-            self.zones[idx] = start
+            self.state[idx] = self.model.encode_state(start)
         self.odometer[idx] = 0.0
         self.steps[idx] = 0
 
     def step(self, actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
-        """Step every robot with ``actions [n, n_legs]``; the state is updated in place."""
+        """Step every robot with per-leg ``actions [n, n_legs]``; the state is updated in place."""
+        self.model.check_actions(actions)
+        return self._advance(actions, None, rng)
+
+    def step_joint(self, joint_actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
+        """Step every robot with joint action indices ``[n]`` (the centralized view)."""
+        n_joint = self.model.n_joint_actions
+        if joint_actions.size and (joint_actions.min() < 0 or joint_actions.max() >= n_joint):
+            bad = joint_actions[(joint_actions < 0) | (joint_actions >= n_joint)][0]
+            raise ValueError(f"action: expected a joint action in [0, {n_joint}), got {bad}")
+        return self._advance(None, joint_actions, rng)
+
+    def _advance(self, actions, joint_actions, rng) -> StepOutcome:
         model, config = self.model, self.model.config
-        model.check_actions(actions)
-        fail = None
-        if config.p_fail > 0:
-            fail = rng.random(self.zones.shape) < config.p_fail
-        self.zones, displacement, fallen = model.step(self.zones, actions, fail)
+        fail = None if self.failures is None else self.failures.draw(rng, self.n)
+        if self.tables is not None and (fail is None or model.n_actions == 2):
+            # Cyclic basis: a failed leg's action becomes "stay" (0), i.e. its bit is cleared.
+            joint = model.encode_action(actions) if joint_actions is None else joint_actions
+            if fail is not None:
+                joint = joint & ~fail
+            flat = self.state * model.n_joint_actions + joint
+            self.state = self.tables.next_state.ravel().take(flat).astype(np.int64)
+            clicks = self.tables.clicks.ravel().take(flat).astype(np.float64)
+            fallen = self.tables.fallen.ravel().take(flat)
+        else:
+            actions = model.decode_action(joint_actions) if actions is None else actions
+            fail = None if fail is None else self.failures.bits(fail)
+            next_zones, displacement, fallen = model.step(self.zones, actions, fail)
+            self.state = model.encode_state(next_zones)
+            clicks = model.clicks(displacement)
         if config.slip_std > 0:
-            displacement = displacement * (1.0 + config.slip_std * rng.standard_normal(self.n))
-        clicks = model.clicks(displacement)
+            clicks = clicks * (1.0 + config.slip_std * rng.standard_normal(self.n))
         before = self.odometer
         self.odometer = before + clicks
         if config.odometer == "integer":

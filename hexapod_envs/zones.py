@@ -1,8 +1,8 @@
 """Zone discretizations of a leg's output space (the paper's Figure 2).
 
-A discretization is an ordered cycle of zones. Each zone is airborne or on the ground, and a ground
-zone puts the foot at the front or at the back of its stroke. Zone indices follow the cycle order, so
-that the cyclic basis behaviour "advance" is ``(z + 1) % n_zones``.
+A discretization is an ordered cycle of zones. Each zone is airborne or on the ground, and a
+ground zone puts the foot at the front or at the back of its stroke. Zone indices follow the cycle
+order, so that the cyclic basis behaviour "advance" is ``(z + 1) % n_zones``.
 """
 
 from __future__ import annotations
@@ -36,7 +36,8 @@ class Discretization:
             raise ValueError(f"zones: zone names must be distinct letters, got {self.names!r}")
         if len(self.feet) != len(self.names):
             raise ValueError(
-                f"zones: {len(self.names)} names but {len(self.feet)} foot positions ({self.feet!r})"
+                f"zones: {len(self.names)} names but {len(self.feet)} foot positions "
+                f"({self.feet!r})"
             )
         bad = [f for f in self.feet if f not in _FOOT_CODES]
         if bad:
@@ -84,6 +85,6 @@ THREE_ZONES = Discretization("ABC", (None, "front", "back"))
 """Figure 2 right: A lifted, B on the ground in front, C on the ground behind."""
 
 FOUR_ZONES = Discretization("ABDC", (None, None, "front", "back"))
-"""Figure 2 left: A lifted behind, B lifted in front, D on the ground in front, C on the ground behind."""
+"""Figure 2 left: A lifted behind, B lifted in front, D on the ground in front, C behind."""
 
 DISCRETIZATIONS = {3: THREE_ZONES, 4: FOUR_ZONES}
