@@ -1,0 +1,346 @@
+"""The PettingZoo environments: a native ``ParallelEnv`` over one robot, its AEC twin, and the
+factories of the versioned preset modules (DESIGN 3.5, 3.6, 5)."""
+
+from __future__ import annotations
+
+import warnings
+from collections.abc import Callable, Mapping
+from dataclasses import fields
+from numbers import Integral
+from typing import Any, ClassVar
+
+import numpy as np
+from gymnasium import spaces
+from pettingzoo import AECEnv, ParallelEnv
+from pettingzoo.utils import parallel_to_aec
+
+from hexapod_envs.config import HexapodConfig
+from hexapod_envs.model import HexapodModel
+from hexapod_envs.observations import leg_observation_space, observe
+from hexapod_envs.presets import PRESETS
+from hexapod_envs.rendering import LiveTerminal, TopView, gait_diagram, terminal_columns
+from hexapod_envs.simulator import RobotBatch
+
+OPTIONS = tuple(f.name for f in fields(HexapodConfig))
+RESET_OPTIONS = ("init",)
+
+
+class HexapodParallelEnv(ParallelEnv):
+    """
+    A kinematic hexapod walks on a treadmill; each leg is an agent, and all legs share one reward:
+    how far the treadmill's odometer advanced.
+
+    ## Description
+    The robot has ``n_pairs`` leg pairs named ``L1..Ln`` (left) and ``R1..Rn`` (right), numbered
+    from the front; agent order is ``L1..Ln, R1..Rn``. Each leg is in one zone of a cycle (3 zones
+    ``A -> B -> C``: A lifted, B on the ground in front, C on the ground behind; 4 zones
+    ``A -> B -> D -> C``: A lifted behind, B lifted in front, D on the ground in front, C on the
+    ground behind). At every step all legs act at once. A leg on the ground both before and after
+    the step is in stance, and its foot strokes relative to the body. The step is stable iff the
+    centre of mass lies strictly inside the support polygon of the stance feet, at the start and at
+    the end of the step; then the body moves by minus the mean stroke of the stance feet (feet that
+    stay planted drag). Otherwise the robot falls and does not move.
+
+    This is the model of Barfoot, Earon & D'Eleuterio, "A step in the right direction: learning
+    hexapod gaits through reinforcement" (the ``Kafka`` and ``Cruse`` presets are its two settings).
+
+    ## Action Space
+    ``Discrete(M)`` per leg. ``basis="cyclic"`` (M = 2): 0 stays in the current zone, 1 moves to
+    the next zone of the cycle. ``basis="goto"`` (M = zones): action ``k`` moves straight to zone
+    ``k``. A leg with a fault accepts its actions and ignores them.
+
+    ## Observation Space
+    Each leg observes the zones of the legs it is coupled to, in egocentric order (self,
+    contralateral partner, ipsilateral others front to rear, contralateral others front to rear),
+    so that mirrored legs see the same thing. ``obs_type="multidiscrete"``: ``MultiDiscrete`` of
+    those zone indices; ``"index"``: ``Discrete(zones ** K)``, one mixed-radix index with self most
+    significant; ``"onehot"``: float32 ``Box`` of the zones one-hot, concatenated. The joint zones
+    (agent order) are ``state()`` in ``state_space`` (``MultiDiscrete``). ``roles`` maps each leg to
+    ``"front"``, ``"centre"`` or ``"rear"``; ``mirror_pairs`` lists ``("L1", "R1"), ...``.
+
+    ## Starting State
+    ``init``: a zone string in agent order (``"BCBCBC"``), ``"random"`` (uniform over joint states)
+    or an array of zone indices; ``reset(options={"init": ...})`` overrides it for one episode.
+
+    ## Rewards
+    Every leg gets the same reward: the odometer's advance in clicks, ``clicks_per_stroke`` for one
+    full stroke of the whole support; minus ``fall_penalty * clicks_per_stroke`` on a fall. With
+    ``odometer="integer"`` the reward is the change of the integer odometer reading.
+
+    ## Episode End
+    - Termination: the robot falls and ``terminate_on_fall=True``.
+    - Truncation: ``max_cycles`` steps.
+
+    After either, ``agents`` is empty and ``step`` raises until ``reset``.
+
+    ## Information
+    Per leg, a fresh dict: ``odometer`` (clicks walked since reset, distance only), ``displacement``
+    (clicks walked this step), ``fallen`` (this step fell) and ``zones`` (the joint zone string).
+
+    ## Arguments
+    - ``n_pairs=3``: leg pairs, 2 to 8.
+    - ``zones=3``: 3, 4 or a :class:`~hexapod_envs.zones.Discretization`.
+    - ``basis="cyclic"``: ``"cyclic"`` or ``"goto"`` (see Action Space).
+    - ``coupling="full"``: ``"full"`` (every leg sees every leg), ``"sparse"`` (self, the
+      contralateral partner and the ipsilateral neighbours) or a bool adjacency matrix
+      ``[n_legs, n_legs]`` with a true diagonal (``adj[i, j]``: leg i sees leg j).
+    - ``obs_type="multidiscrete"``: ``"multidiscrete"``, ``"index"`` or ``"onehot"``.
+    - ``init="random"``: see Starting State.
+    - ``p_fail=0.0``: each action that would change a leg's zone fails (the leg stays) with this
+      probability, independently.
+    - ``faults={}``: leg name -> ``"stuck"`` (keeps its zone) or ``"lifted"`` (held in the first
+      airborne zone).
+    - ``fall_penalty=1.0``: strokes of reward lost on a fall.
+    - ``clicks_per_stroke=12.0``: odometer clicks per full stroke of the support.
+    - ``terminate_on_fall=False``: end the episode on a fall.
+    - ``slip_std=0.0``: multiplicative Gaussian noise on the body displacement.
+    - ``odometer="continuous"``: ``"continuous"`` or ``"integer"`` (see Rewards).
+    - ``max_cycles=100``: steps per episode.
+    - ``render_mode=None``: ``"ansi"`` (the gait diagram as a string), ``"human"`` (the same,
+      printed live to the terminal at every step) or ``"rgb_array"`` (a top view).
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "name": "hexapod_gait_v0",
+        "render_modes": ["ansi", "human", "rgb_array"],
+        "is_parallelizable": True,
+        "render_fps": 4,
+    }
+
+    def __init__(self, max_cycles: int = 100, render_mode: str | None = None, **options: Any):
+        unknown = sorted(set(options) - set(OPTIONS))
+        if unknown:
+            raise TypeError(f"unknown option(s) {unknown}; the options are {list(OPTIONS)}")
+        if not isinstance(max_cycles, Integral) or isinstance(max_cycles, bool) or max_cycles < 1:
+            raise ValueError(f"max_cycles: expected a positive integer, got {max_cycles!r}")
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
+            )
+        self.config = HexapodConfig(**options)
+        self.model = model = HexapodModel(self.config)
+        self.max_cycles = int(max_cycles)
+        self.render_mode = render_mode
+
+        morphology = model.morphology
+        self.possible_agents = list(morphology.names)
+        self.agents: list[str] = []
+        self.roles = dict(morphology.roles)
+        self.mirror_pairs = morphology.mirror_pairs
+        self._observation_spaces = {
+            name: leg_observation_space(model, i, self.config.obs_type)
+            for i, name in enumerate(self.possible_agents)
+        }
+        self._action_spaces = {
+            name: spaces.Discrete(model.n_actions) for name in self.possible_agents
+        }
+        self.state_space = spaces.MultiDiscrete(
+            np.full(model.n_legs, model.n_zones, dtype=np.int64)
+        )
+
+        self.np_random: np.random.Generator | None = None
+        self._robot = RobotBatch(model, 1)
+        self._started = False
+        self._history: list[np.ndarray] = []
+        self._falls: list[bool] = []
+        self._fallen = False
+        self._terminal = LiveTerminal() if render_mode == "human" else None
+        self._top_view: TopView | None = None
+
+    # -- spaces ------------------------------------------------------------------------------------
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self._observation_spaces[self._known(agent)]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self._action_spaces[self._known(agent)]
+
+    def _known(self, agent: str) -> str:
+        if agent not in self._action_spaces:
+            raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
+        return agent
+
+    # -- episodes ----------------------------------------------------------------------------------
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+        if seed is not None:
+            self.np_random = np.random.default_rng(seed)
+        elif self.np_random is None:
+            self.np_random = np.random.default_rng()
+        init = None
+        if options is not None:
+            if not isinstance(options, Mapping):
+                raise ValueError(f"options: expected a dict or None, got {options!r}")
+            unknown = sorted(set(options) - set(RESET_OPTIONS))
+            if unknown:
+                warnings.warn(
+                    f"reset: ignoring unknown options {unknown}; known: {RESET_OPTIONS}",
+                    stacklevel=2,
+                )
+            if "init" in options:
+                start = self.model.parse_init(options["init"], "options['init']")
+                init = "random" if start is None else start
+        self._robot.reset(self.np_random, init)
+        self.agents = self.possible_agents[:]
+        self._started = True
+        self._fallen = False
+        self._record(reset=True)
+        if self._terminal is not None:
+            self._terminal.detach()
+            self.render()
+        return self._observations(), self._infos(0.0)
+
+    def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        outcome = self._robot.step(self._action_array(actions), self.np_random)
+        self._fallen = bool(outcome.fallen[0])
+        self._record()
+        reward = float(outcome.reward[0])
+        terminated = bool(self._fallen and self.config.terminate_on_fall)
+        truncated = int(self._robot.steps[0]) >= self.max_cycles
+        observations, infos = self._observations(), self._infos(float(outcome.clicks[0]))
+        rewards = dict.fromkeys(self.agents, reward)
+        terminations = dict.fromkeys(self.agents, terminated)
+        truncations = dict.fromkeys(self.agents, truncated)
+        if terminated or truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    def state(self) -> np.ndarray:
+        """The joint zones ``[n_legs]`` in agent order (an element of ``state_space``)."""
+        return self._robot.zones[0].copy()
+
+    def _action_array(self, actions: Mapping[str, Any]) -> np.ndarray:
+        """The action dict as ``[1, n_legs]``; every mistake raises, naming the agent and value."""
+        if not self.agents:
+            when = "the episode has ended" if self._started else "the environment was not reset"
+            raise RuntimeError(f"step: {when}; call reset() first")
+        if not isinstance(actions, Mapping):
+            raise ValueError(f"actions: expected a dict agent -> action, got {actions!r}")
+        missing = [agent for agent in self.agents if agent not in actions]
+        if missing:
+            raise ValueError(f"actions: no action for agent(s) {missing}")
+        extra = [agent for agent in actions if agent not in self._action_spaces]
+        if extra:
+            raise ValueError(f"actions: unknown agent(s) {extra}; the agents are {self.agents}")
+        n_actions = self.model.n_actions
+        for agent in self.agents:
+            value = actions[agent]
+            if isinstance(value, np.ndarray) and value.shape == ():
+                value = value[()]
+            if (
+                not isinstance(value, Integral)
+                or isinstance(value, bool)
+                or not 0 <= value < n_actions
+            ):
+                raise ValueError(
+                    f"actions[{agent!r}]: expected an integer in [0, {n_actions}), "
+                    f"got {actions[agent]!r}"
+                )
+        return np.array([[actions[agent] for agent in self.agents]], dtype=np.int64)
+
+    def _observations(self) -> dict[str, Any]:
+        zones, obs_type = self._robot.zones, self.config.obs_type
+        return {
+            name: observe(self.model, zones, i, obs_type)[0]
+            for i, name in enumerate(self.possible_agents)
+        }
+
+    def _infos(self, displacement: float) -> dict[str, dict[str, Any]]:
+        odometer = float(self._robot.odometer[0])
+        zones = self.model.discretization.format(self._robot.zones[0])
+        return {
+            name: {
+                "odometer": odometer,
+                "displacement": displacement,
+                "fallen": self._fallen,
+                "zones": zones,
+            }
+            for name in self.possible_agents
+        }
+
+    # -- rendering ---------------------------------------------------------------------------------
+    def _record(self, reset: bool = False) -> None:
+        """Keep the zone history since reset, for the gait diagram (text modes only)."""
+        if self.render_mode not in ("ansi", "human"):
+            return
+        if reset:
+            self._history.clear()
+            self._falls.clear()
+        self._history.append(self._robot.zones[0].copy())
+        self._falls.append(self._fallen)
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode is None:
+            warnings.warn("render: the environment was made without a render_mode", stacklevel=2)
+            return None
+        if not self._started:
+            raise RuntimeError("render: call reset() first")
+        if self.render_mode == "rgb_array":
+            if self._top_view is None:
+                self._top_view = TopView(self.model)
+            return self._top_view.draw(
+                self._robot.zones[0], float(self._robot.odometer[0]), self._fallen
+            )
+        window = None
+        if self.render_mode == "human":
+            window = -terminal_columns(max(len(n) for n in [*self.possible_agents, "fall"]))
+        text = gait_diagram(
+            self.model.discretization,
+            self.possible_agents,
+            np.array(self._history[window:]),
+            odometer=float(self._robot.odometer[0]),
+            fallen=np.array(self._falls[window:]),
+        )
+        if self._terminal is None:
+            return text
+        self._terminal.show(text)
+        return None
+
+    def close(self) -> None:
+        if self._terminal is not None:
+            self._terminal.detach()
+
+
+def parallel_env(**kwargs: Any) -> HexapodParallelEnv:
+    """The PettingZoo parallel environment; ``kwargs`` as :class:`HexapodParallelEnv`."""
+    return HexapodParallelEnv(**kwargs)
+
+
+def env(**kwargs: Any) -> AECEnv:
+    """The AEC twin of :func:`parallel_env` (through ``parallel_to_aec``, order enforcing)."""
+    return parallel_to_aec(parallel_env(**kwargs))
+
+
+def preset_factories(
+    preset: str, module: str
+) -> tuple[Callable[..., HexapodParallelEnv], Callable[..., AECEnv]]:
+    """The ``parallel_env`` and ``env`` functions of the versioned module ``module`` for ``preset``.
+
+    The preset's options and ``max_cycles`` are the defaults; the caller's keyword arguments win.
+    The functions are named as attributes of ``module``, so that they pickle by reference.
+    """
+    spec = PRESETS[preset]
+    name = module.rsplit(".", 1)[-1]
+
+    def make_parallel(**kwargs: Any) -> HexapodParallelEnv:
+        created = HexapodParallelEnv(**{**spec.kwargs, "max_cycles": spec.max_cycles, **kwargs})
+        created.metadata = {**created.metadata, "name": name}
+        return created
+
+    def make_aec(**kwargs: Any) -> AECEnv:
+        return parallel_to_aec(make_parallel(**kwargs))
+
+    options = ", ".join(f"{k}={v!r}" for k, v in spec.kwargs.items()) or "the defaults"
+    for function, attr, kind in (
+        (make_parallel, "parallel_env", "parallel"),
+        (make_aec, "env", "AEC"),
+    ):
+        function.__module__, function.__name__, function.__qualname__ = module, attr, attr
+        function.__doc__ = (
+            f"The {preset} preset as a PettingZoo {kind} environment: {options}, "
+            f"max_cycles={spec.max_cycles}; keyword arguments as HexapodParallelEnv override them."
+        )
+    return make_parallel, make_aec
