@@ -8,7 +8,6 @@ tables ``next_state[S, A]``, ``clicks[S, A]`` and ``fallen[S, A]``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from functools import cached_property
 
 import numpy as np
@@ -16,23 +15,47 @@ import numpy as np
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.coupling import adjacency, egocentric_neighbours
 from hexapod_envs.morphology import STROKE, Morphology
-from hexapod_envs.zones import FOOT_BACK, FOOT_FRONT
+from hexapod_envs.zones import FOOT_FRONT
 
 MAX_TABLE_ENTRIES = 1 << 20
 """Joint tables are compiled only up to this many (state, action) entries."""
 
 
-@dataclass(frozen=True)
 class JointTables:
-    """The dynamics compiled over every joint state and joint action (mixed radix, L1 first)."""
+    """The dynamics compiled over every joint state and joint action (mixed radix, L1 first).
 
-    next_state: np.ndarray  # [S, A] uint16 or int32
-    clicks: np.ndarray  # [S, A] float32, distance only (no fall penalty)
-    fallen: np.ndarray  # [S, A] bool
+    A step's outcome (clicks walked, fallen) takes only a few distinct values, so it is stored as a
+    one-byte code into ``outcome_clicks`` / ``outcome_fallen``: the tables stay small enough to live
+    in cache, and the clicks stay exact float64.
+    """
+
+    def __init__(self, next_state: np.ndarray, clicks: np.ndarray, fallen: np.ndarray) -> None:
+        self.next_state = next_state  # [S, A] uint16 (or int32 past 2 ** 16 states)
+        pairs = np.stack([clicks.ravel(), fallen.ravel()], axis=1)
+        values, code = np.unique(pairs, axis=0, return_inverse=True)
+        self.outcome = code.astype(np.uint8).reshape(next_state.shape)  # [S, A]
+        self.outcome_clicks = values[:, 0].copy()  # clicks walked, distance only (no penalty)
+        self.outcome_fallen = values[:, 1].astype(bool)
+
+    @cached_property
+    def clicks(self) -> np.ndarray:
+        """``[S, A]`` float64: clicks walked (distance only; the fall penalty is not included)."""
+        return self.outcome_clicks[self.outcome]
+
+    @cached_property
+    def fallen(self) -> np.ndarray:
+        """``[S, A]`` bool: the step falls."""
+        return self.outcome_fallen[self.outcome]
 
     @property
     def nbytes(self) -> int:
-        return self.next_state.nbytes + self.clicks.nbytes + self.fallen.nbytes
+        """Bytes of the compiled storage (the ``clicks`` / ``fallen`` views are derived)."""
+        return (
+            self.next_state.nbytes
+            + self.outcome.nbytes
+            + self.outcome_clicks.nbytes
+            + self.outcome_fallen.nbytes
+        )
 
 
 def support_polygon_table(mounts: np.ndarray) -> np.ndarray:
@@ -92,9 +115,7 @@ class HexapodModel:
         foot = self.discretization.foot_code.astype(np.int64)
         self.foot_code = foot
         self.ground = foot != 0
-        self.foot_x = np.where(
-            foot == FOOT_FRONT, STROKE / 2, np.where(foot == FOOT_BACK, -STROKE / 2, 0)
-        )
+        self.foot_front = (foot == FOOT_FRONT).astype(np.int64)  # a foot strokes from 1 to 0
         self.support_stable = support_polygon_table(self.morphology.mounts)
         self.support_radix = 3 ** np.arange(self.n_legs, dtype=np.int64)
 
@@ -154,8 +175,8 @@ class HexapodModel:
             fail: ``[N, n_legs]`` bool, the actions that fail (the leg stays), or None.
 
         Returns:
-            ``next_zones [N, n_legs]``, ``displacement [N]`` of the body in body units (0 when the
-            robot falls) and ``fallen [N]``.
+            ``next_zones [N, n_legs]``, ``strokes [N]``: the body's displacement in strokes
+            (``STROKE`` body units each; 0 when the robot falls), and ``fallen [N]``.
         """
         if fail is not None:
             actions = np.where(fail, self.stay_action[zones], actions)
@@ -165,14 +186,14 @@ class HexapodModel:
         start = np.where(stance, self.foot_code[zones], 0) @ self.support_radix
         end = np.where(stance, self.foot_code[next_zones], 0) @ self.support_radix
         stable = self.support_stable[start] & self.support_stable[end]
-        dx = np.where(stance, self.foot_x[next_zones] - self.foot_x[zones], 0.0)
+        # Strokes are counted in integers, so equal outcomes are equal floats whatever the legs.
+        strokes = np.where(stance, self.foot_front[zones] - self.foot_front[next_zones], 0)
         n_stance = np.maximum(stance.sum(axis=1), 1)
-        displacement = np.where(stable, -dx.sum(axis=1) / n_stance, 0.0)
-        return next_zones, displacement, ~stable
+        return next_zones, np.where(stable, strokes.sum(axis=1) / n_stance, 0.0), ~stable
 
-    def clicks(self, displacement: np.ndarray) -> np.ndarray:
-        """Body displacement (body units) as treadmill odometer clicks."""
-        return displacement * (self.config.clicks_per_stroke / STROKE)
+    def clicks(self, strokes: np.ndarray) -> np.ndarray:
+        """Body displacement (in strokes, as :meth:`step` returns it) as odometer clicks."""
+        return strokes * self.config.clicks_per_stroke
 
     @property
     def fall_clicks(self) -> float:
@@ -226,11 +247,11 @@ class HexapodModel:
         actions = self.decode_action(np.arange(self.n_joint_actions))
         z = np.repeat(zones, self.n_joint_actions, axis=0)
         a = np.tile(actions, (self.n_states, 1))
-        next_zones, displacement, fallen = self.step(z, a)
+        next_zones, strokes, fallen = self.step(z, a)
         shape = (self.n_states, self.n_joint_actions)
         dtype = np.uint16 if self.n_states <= 1 << 16 else np.int32
         return JointTables(
             next_state=self.encode_state(next_zones).astype(dtype).reshape(shape),
-            clicks=self.clicks(displacement).astype(np.float32).reshape(shape),
+            clicks=self.clicks(strokes).reshape(shape),
             fallen=fallen.reshape(shape),
         )

@@ -138,14 +138,15 @@ class RobotBatch:
                 joint = joint & ~fail
             flat = self.state * model.n_joint_actions + joint
             self.state = self.tables.next_state.ravel().take(flat).astype(np.int64)
-            clicks = self.tables.clicks.ravel().take(flat).astype(np.float64)
-            fallen = self.tables.fallen.ravel().take(flat)
+            outcome = self.tables.outcome.ravel().take(flat)
+            clicks = self.tables.outcome_clicks.take(outcome)
+            fallen = self.tables.outcome_fallen.take(outcome)
         else:
             actions = model.decode_action(joint_actions) if actions is None else actions
             fail = None if fail is None else self.failures.bits(fail)
-            next_zones, displacement, fallen = model.step(self.zones, actions, fail)
+            next_zones, strokes, fallen = model.step(self.zones, actions, fail)
             self.state = model.encode_state(next_zones)
-            clicks = model.clicks(displacement)
+            clicks = model.clicks(strokes)
         if config.slip_std > 0:
             clicks = clicks * (1.0 + config.slip_std * rng.standard_normal(self.n))
         before = self.odometer

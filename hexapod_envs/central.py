@@ -1,0 +1,213 @@
+"""The centralized single-agent Gymnasium view of the hexapod (DESIGN 5, Gymnasium).
+
+One agent sees every leg's zone and picks the joint action of all legs. The dynamics are
+:class:`RobotBatch` over :class:`HexapodModel` with one robot; the pictures are
+:mod:`hexapod_envs.rendering`'s.
+"""
+
+from __future__ import annotations
+
+from dataclasses import fields
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import ResetNeeded
+
+from hexapod_envs.config import HexapodConfig
+from hexapod_envs.model import HexapodModel
+from hexapod_envs.rendering import LiveTerminal, TopView, gait_diagram, terminal_columns
+from hexapod_envs.simulator import RobotBatch, StepOutcome
+
+CONFIG_OPTIONS = tuple(f.name for f in fields(HexapodConfig))
+RESET_OPTIONS = ("init",)
+
+
+def make_config(options: dict[str, Any]) -> HexapodConfig:
+    """The validated configuration of keyword options; an unknown option is a ``ValueError``."""
+    unknown = sorted(set(options) - set(CONFIG_OPTIONS))
+    if unknown:
+        raise ValueError(f"unknown option(s) {unknown}; the options are {CONFIG_OPTIONS}")
+    return HexapodConfig(**options)
+
+
+def reset_init(options: dict[str, Any] | None) -> Any:
+    """The ``init`` override of ``reset(options=...)``, or None for the configured one."""
+    if options is None:
+        return None
+    if not isinstance(options, dict) or set(options) - set(RESET_OPTIONS):
+        raise ValueError(
+            f"options: expected a dict with keys from {RESET_OPTIONS}, got {options!r}"
+        )
+    return options.get("init")
+
+
+def idle_outcome(n: int) -> StepOutcome:
+    """The outcome of no step (after a reset): no reward, no distance, no fall."""
+    return StepOutcome(reward=np.zeros(n), clicks=np.zeros(n), fallen=np.zeros(n, dtype=bool))
+
+
+def central_spaces(model: HexapodModel) -> tuple[spaces.MultiDiscrete, spaces.Discrete]:
+    """The centralized agent's spaces: the joint zones and the joint action."""
+    zones = spaces.MultiDiscrete(np.full(model.n_legs, model.n_zones, dtype=np.int64))
+    return zones, spaces.Discrete(model.n_joint_actions)
+
+
+def step_infos(robots: RobotBatch, outcome: StepOutcome) -> dict[str, np.ndarray]:
+    """Per robot: ``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this
+    step, before any fall penalty) and ``fallen`` (this step fell). Fresh arrays."""
+    return {
+        "odometer": robots.odometer.copy(),
+        "displacement": outcome.clicks.copy(),
+        "fallen": outcome.fallen.copy(),
+    }
+
+
+class HexapodCentralEnv(gym.Env):
+    """
+    A centralized controller walks the kinematic treadmill hexapod of Barfoot, Earon & D'Eleuterio
+    ("A step in the right direction: learning hexapod gaits through reinforcement").
+
+    ## Description
+    The robot stands on a treadmill. Each of its ``2 * n_pairs`` legs (``L1..Ln``, ``R1..Rn``,
+    numbered from the front) is in one zone of a cycle: for ``zones=3`` ``A`` (lifted), ``B`` (on
+    the ground in front) and ``C`` (on the ground behind). At each step every leg applies a basis
+    behaviour at once; legs on the ground through the step push the body forward, and the robot
+    falls when the centre of mass is not strictly inside the support polygon of its stance feet.
+    Here one agent controls every leg (the multi-agent view is ``HexapodParallelEnv``).
+
+    ## Action Space
+    ``Discrete(M ** n_legs)``: the joint action, in mixed radix with ``L1`` most significant
+    (``HexapodModel.decode_action``). ``M = 2`` for ``basis="cyclic"`` (0 stay, 1 advance to the
+    next zone) and ``M = n_zones`` for ``basis="goto"`` (action ``k`` moves the leg to zone ``k``).
+
+    ## Observation Space
+    ``MultiDiscrete([n_zones] * n_legs)``: every leg's zone index in agent order ``L1..Ln, R1..Rn``
+    (zone indices follow the cycle: for 4 zones ``A=0, B=1, D=2, C=3``).
+
+    ## Rewards
+    The treadmill odometer's advance in clicks (12 clicks for a full stroke of the whole support);
+    a fall gives ``-fall_penalty * clicks_per_stroke`` instead.
+
+    ## Episode End
+    Termination: the robot falls and ``terminate_on_fall=True`` (off by default). Truncation: after
+    ``max_episode_steps`` steps (the registered presets set it). ``step`` after a termination raises
+    ``ResetNeeded``.
+
+    ``reset(seed=..., options={"init": ...})`` starts from ``init`` for one episode. ``info`` holds
+    ``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this step, before any
+    fall penalty) and ``fallen``.
+
+    ## Arguments
+    Every :class:`HexapodConfig` option, validated when the env is made (see
+    ``HexapodParallelEnv`` for each): ``n_pairs`` (3), ``zones`` (3, 4 or a ``Discretization``),
+    ``basis`` (``"cyclic"`` or ``"goto"``), ``init`` (a zone string such as ``"BCBCBC"``,
+    ``"random"`` or an array), ``p_fail`` (probability that a leg's zone change fails), ``faults``
+    (``{"L2": "stuck" | "lifted"}``), ``fall_penalty`` (strokes, 1.0), ``clicks_per_stroke`` (12),
+    ``terminate_on_fall`` (False), ``slip_std`` (multiplicative Gaussian noise on the distance),
+    ``odometer`` (``"continuous"`` or ``"integer"``). ``coupling`` and ``obs_type`` shape the
+    per-leg observations of the multi-agent views; they are accepted so that one set of options
+    makes every API, and do not change the central agent's view. ``render_mode``: ``"ansi"`` (the
+    gait diagram of the episode), ``"human"`` (the same, live in the terminal) or ``"rgb_array"``
+    (a top view).
+
+    ```python
+    import gymnasium as gym
+    import hexapod_envs
+
+    env = gym.make("hexapod_envs/KafkaCentral-v0", p_fail=0.1)
+    ```
+    """
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["ansi", "human", "rgb_array"],
+        "render_fps": 4,
+    }
+
+    def __init__(self, render_mode: str | None = None, **options: Any) -> None:
+        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
+            raise ValueError(
+                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
+                f"got {render_mode!r}"
+            )
+        self.config = make_config(options)
+        self.model = HexapodModel(self.config)
+        self.robots = RobotBatch(self.model, 1)
+        self.observation_space, self.action_space = central_spaces(self.model)
+        self.render_mode = render_mode
+        self._outcome: StepOutcome | None = None  # None until reset
+        self._done = False
+        self._history: list[np.ndarray] = []  # joint zones since reset, for the gait diagram
+        self._falls: list[bool] = []
+        self._terminal = LiveTerminal() if render_mode == "human" else None
+        self._top_view: TopView | None = None
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        super().reset(seed=seed)
+        self.robots.reset(self.np_random, reset_init(options))
+        self._outcome, self._done = idle_outcome(1), False
+        self._history.clear()
+        self._falls.clear()
+        self._record()
+        if self._terminal is not None:
+            self._terminal.detach()
+        return self._observe()
+
+    def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._outcome is None or self._done:
+            raise ResetNeeded("step: call reset() to start an episode (after a termination too)")
+        if not self.action_space.contains(action):
+            raise ValueError(
+                f"action: expected an integer in [0, {self.action_space.n}), got {action!r}"
+            )
+        self._outcome = self.robots.step_joint(np.array([action], dtype=np.int64), self.np_random)
+        self._done = bool(self._outcome.fallen[0]) and self.config.terminate_on_fall
+        self._record()
+        if self.render_mode == "human":
+            self.render()
+        obs, info = self._observe()
+        return obs, float(self._outcome.reward[0]), self._done, False, info
+
+    def _observe(self) -> tuple[np.ndarray, dict[str, Any]]:
+        infos = step_infos(self.robots, self._outcome)
+        return self.robots.zones[0], {key: value[0].item() for key, value in infos.items()}
+
+    def _record(self) -> None:
+        if self.render_mode in ("ansi", "human"):
+            self._history.append(self.robots.zones[0])
+            self._falls.append(bool(self._outcome.fallen[0]))
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render: the environment was made without a render_mode")
+            return None
+        if self._outcome is None:
+            raise ResetNeeded("render: call reset() first")
+        odometer = float(self.robots.odometer[0])
+        if self.render_mode == "rgb_array":
+            if self._top_view is None:
+                self._top_view = TopView(self.model)
+            return self._top_view.draw(
+                self.robots.zones[0], odometer, bool(self._outcome.fallen[0])
+            )
+        names = self.model.morphology.names
+        label_width = max(len(label) for label in (*names, "fall"))
+        window = None if self._terminal is None else -terminal_columns(label_width)
+        text = gait_diagram(
+            self.model.discretization,
+            names,
+            np.array(self._history[window:]),
+            odometer=odometer,
+            fallen=np.array(self._falls[window:]),
+        )
+        if self._terminal is None:
+            return text
+        self._terminal.show(text)
+        return None
+
+    def close(self) -> None:
+        if self._terminal is not None:
+            self._terminal.detach()
