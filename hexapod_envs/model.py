@@ -31,11 +31,12 @@ class JointTables:
 
     def __init__(self, next_state: np.ndarray, clicks: np.ndarray, fallen: np.ndarray) -> None:
         self.next_state = next_state  # [S, A] uint16 (or int32 past 2 ** 16 states)
-        pairs = np.stack([clicks.ravel(), fallen.ravel()], axis=1)
-        values, code = np.unique(pairs, axis=0, return_inverse=True)
-        self.outcome = code.astype(np.uint8).reshape(next_state.shape)  # [S, A]
-        self.outcome_clicks = values[:, 0].copy()  # clicks walked, distance only (no penalty)
-        self.outcome_fallen = values[:, 1].astype(bool)
+        key = np.where(fallen, -np.inf, clicks).ravel()  # a fall walks no distance
+        values, code = np.unique(key, return_inverse=True)
+        dtype = np.uint8 if len(values) <= 256 else np.uint16
+        self.outcome = code.astype(dtype).reshape(next_state.shape)  # [S, A]
+        self.outcome_fallen = np.isneginf(values)
+        self.outcome_clicks = np.where(self.outcome_fallen, 0.0, values)  # distance only
 
     @cached_property
     def clicks(self) -> np.ndarray:
