@@ -55,7 +55,9 @@ class HexapodConfig:
                 f"n_pairs: expected an integer from 2 to {MAX_LEG_PAIRS}, got {self.n_pairs!r}"
             )
         if not isinstance(self.zones, Discretization) and (
-            isinstance(self.zones, bool) or self.zones not in DISCRETIZATIONS
+            isinstance(self.zones, bool)
+            or not isinstance(self.zones, (int, np.integer))
+            or self.zones not in DISCRETIZATIONS
         ):
             raise ValueError(f"zones: expected 3, 4 or a Discretization, got {self.zones!r}")
         for option, value, allowed in (

@@ -1,0 +1,238 @@
+"""Attractors of deterministic controllers (DESIGN 4): the joint-state map as a functional graph.
+
+A deterministic joint policy (a cellular-automaton controller) turns the model into a map
+``next_state[s]`` over the ``S`` joint states. Every start state runs into exactly one limit cycle;
+its basin is the set of states that do. Everything here works on arrays ``[..., S]`` with leading
+batch dimensions (a population of controllers), with gathers only: pointer doubling reaches the
+limit cycle of every start in ``ceil(log2 S)`` rounds, with no Python loop over states.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from hexapod_envs.model import HexapodModel
+
+
+def _map_array(next_state: np.ndarray, option: str = "next_state") -> np.ndarray:
+    """Check that ``next_state [..., S]`` maps joint states into ``[0, S)``; as intp."""
+    f = np.asarray(next_state)
+    if f.ndim < 1 or f.shape[-1] == 0 or not np.issubdtype(f.dtype, np.integer):
+        raise ValueError(
+            f"{option}: expected a non-empty integer array [..., S] of joint states, "
+            f"got {f.dtype} array of shape {f.shape}"
+        )
+    n_states = f.shape[-1]
+    if f.min() < 0 or f.max() >= n_states:
+        raise ValueError(
+            f"{option}: joint states must lie in [0, {n_states}), got {f.min()}..{f.max()}"
+        )
+    return f.astype(np.intp, copy=False)
+
+
+def _compose(g: np.ndarray, f: np.ndarray) -> np.ndarray:
+    """``g o f`` for maps ``[..., S]`` (``g[f[s]]`` batch-wise)."""
+    return np.take_along_axis(g, f, axis=-1)
+
+
+def successors(model: HexapodModel, joint_action: np.ndarray) -> np.ndarray:
+    """The joint-state map of a deterministic joint policy.
+
+    Args:
+        model: the robot.
+        joint_action: ``[..., S]`` int, the joint action index taken in every joint state.
+
+    Returns:
+        ``[..., S]`` the next joint state of every joint state. Through the compiled tables when
+        the model compiles, else through :meth:`HexapodModel.step` on the decoded states.
+    """
+    a = np.asarray(joint_action)
+    if a.ndim < 1 or a.shape[-1] != model.n_states or not np.issubdtype(a.dtype, np.integer):
+        raise ValueError(
+            f"joint_action: expected an integer array [..., {model.n_states}] (one joint action "
+            f"per joint state), got {a.dtype} array of shape {a.shape}"
+        )
+    if a.size and (a.min() < 0 or a.max() >= model.n_joint_actions):
+        raise ValueError(f"joint_action: joint actions must lie in [0, {model.n_joint_actions})")
+    states = np.arange(model.n_states)
+    if model.compilable:
+        return model.tables.next_state[states, a].astype(np.intp)
+    zones = np.broadcast_to(model.decode_state(states), (*a.shape, model.n_legs))
+    actions = model.decode_action(a)
+    next_zones, _, _ = model.step(
+        zones.reshape(-1, model.n_legs), actions.reshape(-1, model.n_legs)
+    )
+    return model.encode_state(next_zones).reshape(a.shape).astype(np.intp)
+
+
+def joint_policy_from_tables(model: HexapodModel, leg_tables: Sequence[np.ndarray]) -> np.ndarray:
+    """The joint policy of one lookup table per leg (a CA controller), ``[..., S]``.
+
+    Args:
+        model: the robot.
+        leg_tables: one int array ``[..., n_zones ** K_leg]`` per leg, in agent order: the leg's
+            action for each of its index observations (:meth:`HexapodModel.observe_index`).
+            Leading dimensions (a population) must broadcast together.
+    """
+    if len(leg_tables) != model.n_legs:
+        raise ValueError(
+            f"leg_tables: expected {model.n_legs} tables (one per leg), got {len(leg_tables)}"
+        )
+    sizes = model.n_zones**model.obs_sizes
+    tables = [np.asarray(t) for t in leg_tables]
+    for name, table, size in zip(model.morphology.names, tables, sizes, strict=True):
+        if table.ndim < 1 or table.shape[-1] != size or not np.issubdtype(table.dtype, np.integer):
+            raise ValueError(
+                f"leg_tables[{name}]: expected an integer array [..., {size}], "
+                f"got {table.dtype} array of shape {table.shape}"
+            )
+        if table.size and (table.min() < 0 or table.max() >= model.n_actions):
+            raise ValueError(f"leg_tables[{name}]: actions must lie in [0, {model.n_actions})")
+    batch = np.broadcast_shapes(*(t.shape[:-1] for t in tables))
+    flat = np.concatenate([np.broadcast_to(t, (*batch, t.shape[-1])) for t in tables], axis=-1)
+    offsets = np.concatenate([[0], np.cumsum(sizes)[:-1]])
+    obs = model.observe_index(model.decode_state(np.arange(model.n_states)))  # [S, L]
+    actions = flat[..., offsets + obs]  # [..., S, L]
+    return model.encode_action(actions)
+
+
+def settle(next_state: np.ndarray, steps: int | None = None) -> np.ndarray:
+    """Where every start state is after ``steps`` steps of the map, ``[..., S]``.
+
+    By binary powering (pointer doubling). The default, the power of two at or above ``S``, is at
+    least ``S`` steps: every result then lies on the limit cycle of its start.
+    """
+    f = _map_array(next_state)
+    n_states = f.shape[-1]
+    if steps is None:
+        steps = 1 << max(n_states - 1, 1).bit_length()
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+        raise ValueError(f"steps: expected a non-negative integer, got {steps!r}")
+    result = np.broadcast_to(np.arange(n_states), f.shape)
+    power = f
+    while steps:
+        if steps & 1:
+            result = _compose(power, result)
+        steps >>= 1
+        if steps:
+            power = _compose(power, power)
+    return np.array(result)
+
+
+def _on_cycle(f: np.ndarray, settled: np.ndarray) -> np.ndarray:
+    """``[S]`` bool: the state lies on a limit cycle (it is the settled state of some start)."""
+    mask = np.zeros(f.shape[-1], dtype=bool)
+    mask[settled] = True
+    return mask
+
+
+def limit_cycles(next_state: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
+    """Every limit cycle of one map ``[S]`` and the cycle each start state runs into.
+
+    Returns:
+        ``cycle_id [S]`` (an index into ``cycles``) and ``cycles``: each limit cycle as its joint
+        states in the map's order, starting from its smallest state; cycles are sorted by that
+        smallest state.
+    """
+    f = _map_array(next_state)
+    if f.ndim != 1:
+        raise ValueError(f"next_state: expected one map [S], got shape {f.shape}")
+    settled = settle(f)
+    # smallest state on the forward orbit of length >= S (= the cycle's minimum for cycle states)
+    low, jump = np.arange(f.size), f
+    for _ in range(max(f.size - 1, 1).bit_length()):
+        low = np.minimum(low, low[jump])
+        jump = jump[jump]
+    rep = low[settled]
+    heads, cycle_id = np.unique(rep, return_inverse=True)
+    on_cycle = _on_cycle(f, settled)
+    periods = np.bincount(rep[on_cycle], minlength=f.size)[heads]
+    walk = [heads]  # walk all cycles at once, one step per row, up to the longest period
+    for _ in range(int(periods.max()) - 1):
+        walk.append(f[walk[-1]])
+    walk = np.stack(walk)
+    cycles = [walk[:p, c].astype(np.int64) for c, p in enumerate(periods)]
+    return cycle_id.astype(np.int64), cycles
+
+
+def basin_sizes(next_state: np.ndarray) -> np.ndarray:
+    """``[n_cycles]``: how many start states run into each cycle of :func:`limit_cycles`."""
+    cycle_id, cycles = limit_cycles(next_state)
+    return np.bincount(cycle_id, minlength=len(cycles))
+
+
+def _target(target_states, n_states: int) -> np.ndarray:
+    target = np.asarray(target_states)
+    if (
+        target.ndim != 1
+        or target.size == 0
+        or not np.issubdtype(target.dtype, np.integer)
+        or target.min() < 0
+        or target.max() >= n_states
+        or np.unique(target).size != target.size
+    ):
+        raise ValueError(
+            f"target_states: expected a non-empty cycle of distinct joint states in "
+            f"[0, {n_states}), got {target_states!r}"
+        )
+    return target.astype(np.intp)
+
+
+def is_cycle(next_state: np.ndarray, target_states) -> np.ndarray:
+    """``[...]`` bool: the map steps through ``target_states`` in order, back to the first."""
+    f = _map_array(next_state)
+    return _steps_through(f, _target(target_states, f.shape[-1]))
+
+
+def _steps_through(f: np.ndarray, target: np.ndarray) -> np.ndarray:
+    return np.all(f[..., target] == np.roll(target, -1), axis=-1)
+
+
+def reach_fraction(next_state: np.ndarray, target_states) -> np.ndarray:
+    """``[...]``: the fraction of all start states whose limit cycle is the target cycle.
+
+    ``target_states`` is an ordered cycle of joint states (e.g. the tripod); a map that does not
+    step through it in that order scores 0. This is the GA's fitness.
+    """
+    f = _map_array(next_state)
+    target = _target(target_states, f.shape[-1])
+    in_target = np.zeros(f.shape[-1], dtype=bool)
+    in_target[target] = True
+    reached = in_target[settle(f)].mean(axis=-1)
+    return np.where(_steps_through(f, target), reached, 0.0)
+
+
+def trajectory(next_state: np.ndarray, s0, steps: int) -> np.ndarray:
+    """``[..., steps + 1]``: the joint states from ``s0`` (``[...]``, one start per map) on."""
+    f = _map_array(next_state)
+    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
+        raise ValueError(f"steps: expected a non-negative integer, got {steps!r}")
+    start = np.asarray(s0)
+    if (
+        not np.issubdtype(start.dtype, np.integer)
+        or start.size == 0
+        or start.min() < 0
+        or start.max() >= f.shape[-1]
+    ):
+        raise ValueError(f"s0: expected joint states in [0, {f.shape[-1]}), got {s0!r}")
+    current = np.broadcast_to(start, f.shape[:-1]).astype(np.intp)[..., None]
+    path = [current]
+    for _ in range(steps):
+        current = np.take_along_axis(f, current, axis=-1)
+        path.append(current)
+    return np.concatenate(path, axis=-1).astype(np.int64)
+
+
+def cycle_from(next_state: np.ndarray, s0: int) -> np.ndarray:
+    """The limit cycle that one map ``[S]`` runs into from ``s0``, as its joint states in the
+    map's order starting from the first one the trajectory from ``s0`` reaches."""
+    f = _map_array(next_state)
+    if f.ndim != 1:
+        raise ValueError(f"next_state: expected one map [S], got shape {f.shape}")
+    path = trajectory(f, s0, f.size)  # S steps: the last state is on the cycle, seen twice
+    seen = np.flatnonzero(path == path[-1])
+    period = int(seen[-1] - seen[-2])
+    entry = int(np.argmax(np.isin(path, path[-period:])))
+    return path[entry : entry + period]
