@@ -1,8 +1,12 @@
 """A cellular-automaton controller: one lookup table per agent (or per shared group).
 
 Each agent looks up its action in its table at its flat observation index: ``a = phi(s)``. This is
-what every learner's ``greedy_controller()`` returns and what the GA evolves; the analysis of
-``hexapod_envs`` studies it through :meth:`LookupTableController.leg_tables`.
+what every learner's ``greedy_controller()`` returns and what the GA evolves. The controller works
+on any PettingZoo env with discrete spaces; on a hexapod env its methods that take the env's
+``HexapodModel`` are thin adapters over :mod:`hexapod_envs.analysis` (joint policy, successor map,
+attractors, reach fraction, basin portrait) and :func:`hexapod_envs.rendering.gait_diagram`. They
+rely on the hexapod convention that a leg's flat observation index is
+:meth:`HexapodModel.observe_index` (true of the ``multidiscrete`` and ``index`` observations).
 """
 
 from __future__ import annotations
@@ -15,6 +19,12 @@ from pathlib import Path
 import numpy as np
 
 from agents.layout import TableLayout
+from hexapod_envs import analysis
+from hexapod_envs.analysis import gaits
+from hexapod_envs.analysis.portrait import basin_portrait
+from hexapod_envs.model import HexapodModel
+from hexapod_envs.rendering import gait_diagram
+from hexapod_envs.zones import FOOT_AIRBORNE, FOOT_FRONT
 
 FORMAT = "hexapod-gaits/lookup-table-controller"
 FORMAT_VERSION = 1
@@ -74,6 +84,110 @@ class LookupTableController:
         """One table per agent, in agent order (the form the hexapod analysis takes)."""
         return [self.tables[self.layout.groups[a]] for a in self.layout.agents]
 
+    # -- the hexapod side: thin adapters over hexapod_envs.analysis --------------------------------
+    def check_model(self, model: HexapodModel) -> None:
+        """Raise unless this controller's agents and table sizes are those of ``model``'s legs."""
+        names = model.morphology.names
+        if self.layout.agents != names:
+            raise ValueError(
+                f"model: the controller is for agents {self.layout.agents}, not {names}"
+            )
+        sizes = model.n_zones**model.obs_sizes
+        for agent, size in zip(names, sizes, strict=True):
+            shape = self.layout.table_shape(self.layout.groups[agent])
+            if shape != (size, model.n_actions):
+                raise ValueError(
+                    f"model: {agent}'s table is {shape[0]} observations x {shape[1]} actions, the "
+                    f"model's leg needs {size} x {model.n_actions}"
+                )
+
+    def joint_policy(self, model: HexapodModel) -> np.ndarray:
+        """``[S]``: the joint action the controller takes in every joint state."""
+        self.check_model(model)
+        return analysis.joint_policy_from_tables(model, self.leg_tables())
+
+    def successors(self, model: HexapodModel) -> np.ndarray:
+        """``[S]``: the next joint state of every joint state (the CA's functional graph)."""
+        return analysis.successors(model, self.joint_policy(model))
+
+    def attractors(self, model: HexapodModel) -> tuple[np.ndarray, list[np.ndarray]]:
+        """The limit cycles and the cycle every start runs into (:func:`analysis.limit_cycles`)."""
+        return analysis.limit_cycles(self.successors(model))
+
+    def reach_fraction(self, model: HexapodModel, target="tripod") -> float:
+        """The fraction of all joint states whose limit cycle is ``target`` (see
+        :func:`target_cycle`): the GA's fitness of this controller."""
+        return float(analysis.reach_fraction(self.successors(model), target_cycle(model, target)))
+
+    def portrait(self, model: HexapodModel, path: str | Path, target="tripod", **kwargs) -> Path:
+        """Draw the attractor basin portrait of ``target`` (the paper's Figure 3, right) as a PNG,
+        its states labelled with their zone strings; ``kwargs`` as :func:`basin_portrait`."""
+        kwargs.setdefault(
+            "labels",
+            lambda states: [model.discretization.format(z) for z in model.decode_state(states)],
+        )
+        return basin_portrait(self.successors(model), target_cycle(model, target), path, **kwargs)
+
+    def gait_diagram(self, model: HexapodModel, init, steps: int) -> str:
+        """The gait diagram (the paper's Figure 3, left) of ``steps`` steps from ``init`` (a zone
+        string such as ``"ADBCAB"`` or ``[n_legs]`` zone indices), with its falls and odometer."""
+        start = model.parse_init(init)
+        if start is None:
+            raise ValueError(f"init: expected one initial condition, got {init!r}")
+        policy = self.joint_policy(model)
+        states = analysis.trajectory(
+            analysis.successors(model, policy), model.encode_state(start), steps
+        )
+        zones = model.decode_state(states)
+        actions = model.decode_action(policy[states[:-1]])
+        _, displacement, fallen = model.step(zones[:-1], actions)
+        return gait_diagram(
+            model.discretization,
+            model.morphology.names,
+            zones,
+            odometer=float(model.clicks(displacement).sum()),
+            fallen=np.concatenate([[False], fallen]),
+        )
+
+    @classmethod
+    def from_cycle(
+        cls, env, cycle, default: int | dict[str, np.ndarray] = 0, share="roles"
+    ) -> LookupTableController:
+        """The controller that steps a hexapod env's robot through an ordered cycle of joint states.
+
+        Args:
+            env: a hexapod env (its ``model`` gives the dynamics and the observations).
+            cycle: the cycle, as :func:`target_cycle` takes it.
+            default: the action of every table entry the cycle does not visit: one action, or
+                tables (key -> ``[n_observations]`` actions) to start from.
+            share: as :meth:`TableLayout.from_env`.
+
+        Raises ``ValueError`` when no basis behaviour makes a leg's step of the cycle, or when two
+        visits of one table entry (two legs sharing it, or two times) need different actions.
+        """
+        model = hexapod_model(env)
+        layout = TableLayout.from_env(env, share)
+        if isinstance(default, dict):
+            tables = {key: np.array(table, dtype=np.int64) for key, table in default.items()}
+        else:
+            tables = {key: np.full(layout.table_shape(key)[0], default) for key in layout.tables}
+        cls(layout, tables).check_model(model)
+        zones = model.decode_state(target_cycle(model, cycle))  # [T, L]
+        actions = basis_actions(model, np.arange(model.n_legs), zones, np.roll(zones, -1, axis=0))
+        observed = model.observe_index(zones)
+        for key in layout.tables:
+            legs = [j for j, agent in enumerate(layout.agents) if layout.groups[agent] == key]
+            seen, wanted = observed[:, legs].ravel(), actions[:, legs].ravel()
+            tables[key][seen] = wanted
+            clash = tables[key][seen] != wanted
+            if clash.any():
+                t = np.argmax(clash) // len(legs)
+                raise ValueError(
+                    f"cycle: table {key!r} would need two actions for one observation (in "
+                    f"{model.discretization.format(zones[t])})"
+                )
+        return cls(layout, tables)
+
     def to_dict(self) -> dict:
         return {
             "format": FORMAT,
@@ -101,3 +215,91 @@ class LookupTableController:
         if list(layout.agents) != data["agents"]:
             raise ValueError(f"{path}: saved for agents {data['agents']}, env has {layout.agents}")
         return cls(layout, {k: np.array(v, dtype=np.int64) for k, v in data["tables"].items()})
+
+
+def hexapod_model(env, what: str = "env") -> HexapodModel:
+    """The ``HexapodModel`` of a hexapod env; ``ValueError`` for any other env."""
+    model = getattr(env, "model", None)
+    if not isinstance(model, HexapodModel):
+        raise ValueError(
+            f"{what}: expected a hexapod env (with a HexapodModel as `model`), got "
+            f"{type(env).__name__}"
+        )
+    return model
+
+
+def target_cycle(model: HexapodModel, target="tripod") -> np.ndarray:
+    """An ordered cycle of joint states: ``"tripod"`` (:func:`gaits.tripod_cycle`), zone strings
+    in agent order (``["ADBABD", ...]``) or joint state indices."""
+    if isinstance(target, str):
+        if target != "tripod":
+            raise ValueError(
+                f"target: expected 'tripod', a list of zone strings or joint states, got {target!r}"
+            )
+        return np.asarray(gaits.tripod_cycle(model), dtype=np.int64)
+    items = list(target)
+    if items and all(isinstance(item, str) for item in items):
+        return np.array(
+            [
+                model.encode_state(model.discretization.parse(z, model.n_legs, "target"))
+                for z in items
+            ]
+        )
+    states = np.asarray(items)
+    if states.ndim != 1 or states.size == 0 or not np.issubdtype(states.dtype, np.integer):
+        raise ValueError(
+            f"target: expected 'tripod', a list of zone strings or joint states, got {target!r}"
+        )
+    if states.min() < 0 or states.max() >= model.n_states or np.unique(states).size != states.size:
+        raise ValueError(
+            f"target: expected distinct joint states in [0, {model.n_states}), got {target!r}"
+        )
+    return states.astype(np.int64)
+
+
+def tripod_controller(env) -> LookupTableController:
+    """A hand-designed tripod controller with mirrored legs sharing a table per role.
+
+    It steps through :func:`gaits.tripod_cycle`; elsewhere a leg obeys a local rule in the spirit
+    of Cruse's coordination rules: a leg in the air keeps swinging forward and touches down; a foot
+    planted in front strokes back as soon as a leg it observes is in the air; a foot at the back
+    lifts as soon as a leg it observes is on the ground. On the 4-zone Cruse robot that rule alone
+    is the tripod on its cycle and reaches it from 3100 of the 4096 joint states; on the 3-zone
+    robot the cycle's own entries override it.
+    """
+    model = hexapod_model(env)
+    layout = TableLayout.from_env(env, "roles")
+    rule = {}
+    for key in layout.tables:
+        agent = next(a for a in layout.agents if layout.groups[a] == key)
+        leg = model.morphology.names.index(agent)
+        k = int(model.obs_sizes[leg])
+        seen = np.arange(model.n_zones**k)[:, None] // model.n_zones ** np.arange(k - 1, -1, -1)
+        seen %= model.n_zones  # [n_obs, K] observed zones, self first
+        foot = model.foot_code[seen]
+        others_air = (foot[:, 1:] == FOOT_AIRBORNE).any(axis=1)
+        others_ground = (foot[:, 1:] != FOOT_AIRBORNE).any(axis=1)
+        advance = np.select(
+            [foot[:, 0] == FOOT_AIRBORNE, foot[:, 0] == FOOT_FRONT],
+            [True, others_air],
+            others_ground,
+        )
+        after = np.where(advance, (seen[:, 0] + 1) % model.n_zones, seen[:, 0])
+        rule[key] = basis_actions(model, leg, seen[:, 0], after)
+    return LookupTableController.from_cycle(env, "tripod", default=rule)
+
+
+def basis_actions(model: HexapodModel, legs, zones: np.ndarray, after: np.ndarray) -> np.ndarray:
+    """The basis behaviour (the lowest, if several) that moves ``legs`` from ``zones`` to ``after``
+    (arrays broadcasting together); ``ValueError`` when none does."""
+    legs, zones, after = np.broadcast_arrays(legs, zones, after)
+    moves = model.leg_next[legs, zones] == after[..., None]  # [..., M]
+    possible = moves.any(axis=-1)
+    if not possible.all():
+        i = np.unravel_index(np.argmin(possible), possible.shape)
+        names = model.discretization.names
+        raise ValueError(
+            f"cycle: no basis behaviour moves {model.morphology.names[legs[i]]} from zone "
+            f"{names[zones[i]]} to {names[after[i]]}"
+        )
+    return moves.argmax(axis=-1)

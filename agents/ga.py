@@ -1,0 +1,376 @@
+"""The genetic algorithm of the paper's section 3 over cellular-automaton lookup tables.
+
+A genome is a whole CA lookup table: the concatenated tables of the layout (with the paper's
+``share="roles"``, one table per leg role, ``4^3 + 4^4 + 4^3 = 384`` genes on Cruse, each a basis
+behaviour in ``[0, M)``). A controller's fitness is the fraction of all joint states whose limit
+cycle is the target gait (the tripod by default), computed exactly and for the whole population at
+once by :mod:`hexapod_envs.analysis`. With mirrored legs sharing tables no controller can exceed
+``4032 / 4096`` on Cruse (DESIGN 4, the symmetry bound): the paper's 98.4%.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import asdict, dataclass
+from numbers import Integral
+from pathlib import Path
+
+import numpy as np
+
+from agents.base import Budget, check_number
+from agents.callbacks import Callback, CallbackList, ProgressBarCallback
+from agents.controller import (
+    LookupTableController,
+    hexapod_model,
+    target_cycle,
+    write_atomically,
+)
+from agents.layout import TableLayout
+from hexapod_envs import analysis
+
+SELECTIONS = ("tournament", "truncation")
+CROSSOVERS = ("uniform", "one_point", "per_table")
+FORMAT = "hexapod-gaits/genetic-algorithm"
+FORMAT_VERSION = 1
+_GA_ENV = "env (the GA scores controllers on a hexapod model)"
+
+
+def _integer(option: str, value, low: int) -> int:
+    if not isinstance(value, Integral) or isinstance(value, bool) or value < low:
+        raise ValueError(f"{option}: expected an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+def _choice(option: str, value, allowed: tuple[str, ...]) -> str:
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"{option}: expected one of {allowed}, got {value!r}")
+    return value
+
+
+@dataclass(frozen=True)
+class GAOptions:
+    """The GA's options, validated on construction."""
+
+    population_size: int = 100
+    """Controllers per generation."""
+    selection: str = "tournament"
+    """``"tournament"`` (the fittest of ``tournament_size`` drawn uniformly, with replacement) or
+    ``"truncation"`` (parents drawn uniformly from the best ``truncation_fraction``)."""
+    tournament_size: int = 3
+    truncation_fraction: float = 0.5
+    crossover: str = "uniform"
+    """``"uniform"`` (each gene from either parent), ``"one_point"`` (a prefix of the genome from
+    one parent, the rest from the other) or ``"per_table"`` (each role table whole from either)."""
+    crossover_rate: float = 0.9
+    """Probability that a child is a crossover of its two parents (else a copy of the first)."""
+    mutation_rate: float = 0.005
+    """Probability per gene that a child's gene is replaced by a different basis behaviour."""
+    elitism: int = 2
+    """The best controllers copied unchanged into the next generation (best fitness never drops)."""
+    shaping: bool = True
+    """Rank controllers of equal fitness by two tie-breaks: how many legs make their step of the
+    target cycle (over the cycle's states), then the fraction of starts that end on a target state.
+
+    Fitness is 0 for a controller that misses even one step of one leg on the target cycle, which
+    is almost every random controller (all 18 table entries the tripod visits must be right, one
+    chance in 2^18 with M = 2): without shaping, selection is blind until mutation happens to
+    complete the cycle. The tie-breaks never reorder controllers of different fitness."""
+    generations: int = 200
+    """Generations per :meth:`GeneticAlgorithm.learn` unless it is given ``generations``."""
+    seed: int | None = None
+
+    def __post_init__(self) -> None:
+        _integer("population_size", self.population_size, 2)
+        _choice("selection", self.selection, SELECTIONS)
+        _integer("tournament_size", self.tournament_size, 1)
+        check_number("truncation_fraction", self.truncation_fraction, 0.0, 1.0, low_open=True)
+        _choice("crossover", self.crossover, CROSSOVERS)
+        check_number("crossover_rate", self.crossover_rate, 0.0, 1.0)
+        check_number("mutation_rate", self.mutation_rate, 0.0, 1.0)
+        _integer("elitism", self.elitism, 0)
+        if self.elitism >= self.population_size:
+            raise ValueError(
+                f"elitism: expected fewer elites than population_size={self.population_size}, "
+                f"got {self.elitism!r}"
+            )
+        if not isinstance(self.shaping, (bool, np.bool_)):
+            raise ValueError(f"shaping: expected True or False, got {self.shaping!r}")
+        _integer("generations", self.generations, 0)
+        if self.seed is not None:
+            _integer("seed", self.seed, 0)
+
+
+class GenerationCallback(Callback):
+    """A callback that also hears of every generation of :meth:`GeneticAlgorithm.learn`."""
+
+    def on_generation(self) -> bool:
+        """After each generation (``self.learner.history[-1]`` describes it); False stops."""
+        return True
+
+
+class GenerationProgressBar(ProgressBarCallback, GenerationCallback):
+    """The tqdm progress bar over the generations of a GA run."""
+
+    def on_generation(self) -> bool:
+        self.bar.update(1)
+        return True
+
+
+class GeneticAlgorithm:
+    """Evolves CA lookup tables on a hexapod env towards a target gait.
+
+    The GA scores whole controllers exactly (over every joint state), so it does not learn from
+    single transitions and has no ``update``; otherwise it offers the learners' surface: ``learn``,
+    ``act``, ``greedy_controller``, ``save`` / ``load`` and a fitness ``history``.
+
+    Args:
+        env: a hexapod PettingZoo env (its ``model`` gives the dynamics the fitness is computed on).
+        share: how agents share tables (:meth:`TableLayout.from_env`); ``"roles"`` is the paper's.
+        target: the gait to reach: ``"tripod"``, zone strings or joint states of an ordered cycle
+            (see :func:`agents.controller.target_cycle`).
+        **options: the fields of :class:`GAOptions`.
+
+    Attributes:
+        population: ``[population_size, n_genes]`` int genomes of the current generation.
+        scores: ``[population_size]`` their fitness.
+        order: the population's indices, best first (by fitness, then the shaping tie-break).
+        history: one dict per generation evaluated (``generation``, ``best``, ``mean``,
+            ``seconds`` since the first), generation 0 being the random initial population.
+    """
+
+    name = "ga"
+
+    def __init__(self, env, share="roles", target="tripod", **options) -> None:
+        known = list(GAOptions.__dataclass_fields__)
+        unknown = sorted(set(options) - set(known))
+        if unknown:
+            raise TypeError(f"unknown option(s) {unknown}; the options are {known}")
+        self.options = GAOptions(**options)
+        hexapod_model(env, _GA_ENV)
+        self.layout = TableLayout.from_env(env, share)
+        self.model = self._model_of(env)
+        self.target = target_cycle(self.model, target)
+        rows = [self.layout.table_shape(key)[0] for key in self.layout.tables]
+        actions = [self.layout.table_shape(key)[1] for key in self.layout.tables]
+        self.table_of_gene = np.repeat(np.arange(len(rows)), rows)
+        self.gene_high = np.repeat(actions, rows)
+        ends = np.cumsum(rows)
+        self.table_slices = {
+            key: slice(int(end - n), int(end))
+            for key, n, end in zip(self.layout.tables, rows, ends, strict=True)
+        }
+        self.rng = np.random.default_rng(self.options.seed)
+        shape = (self.options.population_size, self.n_genes)
+        self.population = self.rng.integers(0, self.gene_high, size=shape)
+        self._score()
+        self.generation = 0
+        self.budget = Budget("generations", self.options.generations)
+        self.history: list[dict] = []
+        self._record(0.0)
+
+    @property
+    def n_genes(self) -> int:
+        return int(self.gene_high.size)
+
+    def _model_of(self, env):
+        """The env's hexapod model, checked against the layout."""
+        model = hexapod_model(env, _GA_ENV)
+        if tuple(env.possible_agents) != self.layout.agents:
+            raise ValueError(
+                f"env: the GA evolves controllers for agents {self.layout.agents}, "
+                f"the env has {tuple(env.possible_agents)}"
+            )
+        tables = {key: np.zeros(self.layout.table_shape(key)[0], int) for key in self.layout.tables}
+        LookupTableController(self.layout, tables).check_model(model)
+        return model
+
+    # -- fitness ----------------------------------------------------------------------------------
+    def leg_tables(self, genomes: np.ndarray) -> list[np.ndarray]:
+        """Per leg, in agent order, its table ``[..., n_observations]`` out of ``genomes``."""
+        return [genomes[..., self.table_slices[self.layout.groups[a]]] for a in self.layout.agents]
+
+    def successors(self, genomes: np.ndarray) -> np.ndarray:
+        """``[..., S]``: the joint-state map of each genome."""
+        policy = analysis.joint_policy_from_tables(self.model, self.leg_tables(np.asarray(genomes)))
+        return analysis.successors(self.model, policy)
+
+    def fitness(self, genomes: np.ndarray) -> np.ndarray:
+        """``[...]``: the fraction of joint states that reach the target, for genomes
+        ``[..., n_genes]``; one vectorised call for a whole population."""
+        return analysis.reach_fraction(self.successors(genomes), self.target)
+
+    def _score(self) -> None:
+        """Score the population and rank it, best first."""
+        next_state = self.successors(self.population)
+        self.scores = analysis.reach_fraction(next_state, self.target)
+        keys = [self.scores]
+        if self.options.shaping:
+            on_target = np.zeros(self.model.n_states, dtype=bool)
+            on_target[self.target] = True
+            landing = on_target[analysis.settle(next_state)].mean(axis=-1)
+            decode = self.model.decode_state
+            made = decode(next_state[..., self.target]) == decode(np.roll(self.target, -1))
+            keys = [landing, made.sum(axis=(-2, -1)), self.scores]
+        self.order = np.lexsort([-key for key in keys])  # the last key is the primary one
+        self.rank = np.empty_like(self.order)
+        self.rank[self.order] = np.arange(self.order.size)
+
+    # -- one generation ---------------------------------------------------------------------------
+    def _select(self, n: int) -> np.ndarray:
+        """Indices of ``n`` parents."""
+        opts, size = self.options, self.order.size
+        if opts.selection == "tournament":
+            drawn = self.rng.integers(0, size, size=(n, opts.tournament_size))
+            return drawn[np.arange(n), np.argmin(self.rank[drawn], axis=1)]
+        pool = self.order[: max(1, round(opts.truncation_fraction * size))]
+        return pool[self.rng.integers(0, pool.size, size=n)]
+
+    def _crossover_mask(self, n: int) -> np.ndarray:
+        """``[n, n_genes]`` bool: the child takes the gene from its first parent."""
+        opts, rng = self.options, self.rng
+        if opts.crossover == "uniform":
+            mask = rng.random((n, self.n_genes)) < 0.5
+        elif opts.crossover == "one_point":
+            cut = rng.integers(1, max(self.n_genes, 2), size=n)
+            mask = np.arange(self.n_genes) < cut[:, None]
+        else:
+            mask = (rng.random((n, len(self.table_slices))) < 0.5)[:, self.table_of_gene]
+        crossed = rng.random(n) < opts.crossover_rate
+        return mask | ~crossed[:, None]
+
+    def _mutate(self, children: np.ndarray) -> np.ndarray:
+        """Replace each gene with probability ``mutation_rate`` by a different value."""
+        high = self.gene_high
+        hit = self.rng.random(children.shape) < self.options.mutation_rate
+        shift = 1 + (self.rng.random(children.shape) * (high - 1)).astype(np.int64)
+        return np.where(hit, (children + shift) % high, children)
+
+    def step(self) -> None:
+        """Breed the next generation (elites, then children of selected parents) and score it."""
+        opts = self.options
+        n = opts.population_size - opts.elitism
+        elites = self.population[self.order[: opts.elitism]]
+        first, second = self.population[self._select(n)], self.population[self._select(n)]
+        children = self._mutate(np.where(self._crossover_mask(n), first, second))
+        self.population = np.concatenate([elites, children])
+        self._score()
+        self.generation += 1
+
+    def _record(self, seconds: float) -> None:
+        self.history.append(
+            {
+                "generation": self.generation,
+                "best": float(self.scores.max()),
+                "mean": float(self.scores.mean()),
+                "seconds": seconds,
+            }
+        )
+
+    # -- the learner surface ----------------------------------------------------------------------
+    def learn(
+        self,
+        env,
+        generations: int | None = None,
+        callbacks: Callback | list[Callback] | None = None,
+        progress_bar: bool = False,
+    ) -> GeneticAlgorithm:
+        """Run ``generations`` generations (the option by default) on ``env``'s model.
+
+        The current population is rescored on ``env``'s model first, so that a run can go on with
+        another variant of the same robot (a fault, say). Callbacks get ``init_callback``,
+        ``on_training_start`` and ``on_training_end``; a :class:`GenerationCallback` also
+        ``on_generation`` after each generation, and stops the run by returning False.
+        """
+        generations = self.options.generations if generations is None else generations
+        _integer("generations", generations, 0)
+        if not isinstance(progress_bar, bool):
+            raise ValueError(f"progress_bar: expected True or False, got {progress_bar!r}")
+        if callbacks is None:
+            callbacks = []
+        elif isinstance(callbacks, Callback):
+            callbacks = [callbacks]
+        callback = CallbackList([*callbacks, *([GenerationProgressBar()] if progress_bar else [])])
+        per_generation = [c for c in callback.callbacks if isinstance(c, GenerationCallback)]
+        self.model = self._model_of(env)
+        self._score()
+        self.budget = Budget("generations", generations)
+        callback.init_callback(self)
+        callback.on_training_start()
+        start = time.perf_counter() - self.history[-1]["seconds"]
+        for done in range(1, generations + 1):
+            self.step()
+            self._record(time.perf_counter() - start)
+            self.budget = Budget("generations", generations, done)
+            if not all([c.on_generation() for c in per_generation]):
+                break
+        callback.on_training_end()
+        return self
+
+    @property
+    def best_genome(self) -> np.ndarray:
+        return self.population[self.order[0]].copy()
+
+    @property
+    def best_fitness(self) -> float:
+        return float(self.scores.max())
+
+    def greedy_controller(self) -> LookupTableController:
+        """The best controller of the current generation."""
+        genome = self.best_genome
+        tables = {key: genome[sl] for key, sl in self.table_slices.items()}
+        return LookupTableController(self.layout, tables)
+
+    def act(self, observations: dict, explore: bool = False) -> dict:
+        """The best controller's actions for the agents in ``observations``.
+
+        The GA explores through its population, not through actions: ``explore`` is accepted for
+        the learners' common surface and changes nothing.
+        """
+        return self.greedy_controller().act(observations)
+
+    # -- persistence ------------------------------------------------------------------------------
+    def save(self, path: str | Path) -> None:
+        """Write the GA's whole state (npz, no pickle, atomically); :meth:`load` resumes it."""
+        meta = {
+            "format": FORMAT,
+            "version": FORMAT_VERSION,
+            "options": asdict(self.options),
+            "groups": self.layout.groups,
+            "agents": list(self.layout.agents),
+            "target": self.target.tolist(),
+            "generation": self.generation,
+            "history": self.history,
+            "rng": self.rng.bit_generator.state,
+        }
+        arrays = {"meta": np.array(json.dumps(meta)), "population": self.population}
+        write_atomically(path, lambda file: np.savez(file, **arrays))
+
+    @classmethod
+    def load(cls, path: str | Path, env) -> GeneticAlgorithm:
+        """Read a GA saved by :meth:`save`, for ``env``; learning continues where it stopped."""
+        with np.load(path, allow_pickle=False) as data:
+            if "meta" not in data.files or "population" not in data.files:
+                raise ValueError(f"{path}: not a genetic algorithm file (no meta / population)")
+            meta = json.loads(str(data["meta"]))
+            population = data["population"]
+        if meta.get("format") != FORMAT or meta.get("version") != FORMAT_VERSION:
+            raise ValueError(
+                f"{path}: not a genetic algorithm of format version {FORMAT_VERSION} "
+                f"(format {meta.get('format')!r}, version {meta.get('version')!r})"
+            )
+        ga = cls(env, share=meta["groups"], target=meta["target"], **meta["options"])
+        if (
+            population.shape != ga.population.shape
+            or not np.issubdtype(population.dtype, np.integer)
+            or np.any((population < 0) | (population >= ga.gene_high))
+        ):
+            raise ValueError(
+                f"{path}: expected a population of {ga.population.shape} genes within the "
+                f"env's action spaces, got {population.dtype} of shape {population.shape}"
+            )
+        ga.population = population.astype(np.int64)
+        ga._score()
+        ga.generation, ga.history = meta["generation"], meta["history"]
+        ga.rng.bit_generator.state = meta["rng"]
+        return ga
