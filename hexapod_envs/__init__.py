@@ -1,7 +1,7 @@
 """hexapod_envs: the kinematic treadmill hexapod of Barfoot, Earon & D'Eleuterio, as PettingZoo,
 Gymnasium and batched numpy environments, with exact analysis of its optimum and of controllers."""
 
-from hexapod_envs import registration
+from hexapod_envs import cruse_v0, hexapod_gait_v0, kafka_v0, registration
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel, JointTables
 from hexapod_envs.morphology import Morphology
@@ -20,9 +20,11 @@ __all__ = [
     "HexapodParallelEnv",
     "JointTables",
     "Morphology",
+    "cruse_v0",
     "gait_diagram",
+    "hexapod_gait_v0",
+    "kafka_v0",
 ]
 
 registration.register_pettingzoo_envs()
-if hasattr(registration, "register_gymnasium_envs"):  # added by the Gymnasium central env
-    registration.register_gymnasium_envs()
+registration.register_gymnasium_envs()

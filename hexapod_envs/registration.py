@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import gymnasium
 import pettingzoo
 
 from hexapod_envs.presets import PRESETS
@@ -41,8 +42,6 @@ def register_gymnasium_envs() -> None:
     """Register every preset as ``hexapod_envs/<Preset>Central-v0`` for ``gymnasium.make`` (the
     central env, time limit ``max_cycles``) and ``gymnasium.make_vec`` (the batched
     ``HexapodVectorEnv``); idempotent."""
-    import gymnasium
-
     for preset, spec in PRESETS.items():
         env_id = f"hexapod_envs/{preset}Central-v0"
         if env_id not in gymnasium.registry:

@@ -1,0 +1,47 @@
+"""agents: learners and controllers for any PettingZoo ParallelEnv with discrete spaces."""
+
+from agents.base import Episode, TabularLearner, Transition, run_episode
+from agents.callbacks import (
+    Callback,
+    CallbackList,
+    CurveRecorder,
+    ProgressBarCallback,
+    StopTrainingOnReturn,
+)
+from agents.controller import LookupTableController
+from agents.layout import FlatSpace, TableLayout
+from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
+from agents.registry import LEARNERS, register_learner
+from agents.schedules import (
+    ConstantSchedule,
+    ExponentialSchedule,
+    FloorSchedule,
+    LinearSchedule,
+    Schedule,
+)
+
+__all__ = [
+    "LEARNERS",
+    "Callback",
+    "CallbackList",
+    "ConstantSchedule",
+    "CooperativeQ",
+    "CurveRecorder",
+    "DistributedQ",
+    "Episode",
+    "ExponentialSchedule",
+    "FlatSpace",
+    "FloorSchedule",
+    "HystereticQ",
+    "IndependentQ",
+    "LinearSchedule",
+    "LookupTableController",
+    "ProgressBarCallback",
+    "Schedule",
+    "StopTrainingOnReturn",
+    "TableLayout",
+    "TabularLearner",
+    "Transition",
+    "register_learner",
+    "run_episode",
+]

@@ -1,0 +1,612 @@
+"""Stable-Baselines3 DQN baselines on the hexapod (DESIGN 6): centralized and parameter-shared.
+
+- :class:`CentralDQN` (``central_dqn``): one DQN over the joint action ``Discrete(M ** n_legs)``
+  of the joint zones, on :class:`~agents.sb3_adapter.CentralVecEnv` with ``n_envs`` robots.
+- :class:`SharedDQN` (``shared_dqn``): one DQN shared by every leg. Each (robot, leg) is a
+  sub-env of :class:`~agents.sb3_adapter.LegVecEnv` that observes the leg's own observation
+  (one-hot) and a one-hot of its table group (its role by default), acts with the leg's
+  ``Discrete(M)`` and gets the robot's shared reward; the DQN acts for all legs of all robots in
+  one batched call.
+
+Both offer the learners' surface (``agents.registry``): ``__init__(env, *, share, seed,
+**hyperparameters)``, ``act``, ``learn``, ``greedy_controller``, ``save`` / ``load``.
+
+``env`` is always the hexapod's PettingZoo env (:class:`~hexapod_envs.parallel.HexapodParallelEnv`,
+e.g. ``pettingzoo.make("parallel", "hexapod_envs/Kafka-v0")``), as for every learner; ``learn``
+reads its configuration and ``max_cycles`` and steps ``n_envs`` copies of its robot in the batched
+model (so it need not be reset; its own state is not touched).
+
+Counting. ``steps`` / ``num_timesteps`` count robot steps, as a tabular learner's count steps of
+its env; SB3's own counters (``learning_starts``, ``target_update_interval``, ``buffer_size``)
+count transitions, of which the shared DQN makes ``n_legs`` per robot step. A budget is rounded up
+to whole steps of the batch (``n_envs`` robot steps). An ``episodes`` budget schedules exploration
+over ``episodes * max_cycles`` steps and stops when that many episodes have ended.
+
+Callbacks (:mod:`agents.callbacks`) see every robot step as a PettingZoo transition (dicts keyed
+by agent, observations in the env's ``obs_type``), robot by robot within each batch step, and every
+finished episode; with ``n_envs > 1`` the robots' streams interleave, so curves that assume one
+stream of steps (``CurveRecorder.run_odometer``) need ``n_envs=1``.
+
+Seeds. The learner's generator (seeded by ``seed``) draws the seed of the networks at construction
+and a fresh seed for SB3 at every ``learn`` (SB3 seeds Python's, numpy's and torch's global
+generators and the batch, whose one generator takes that seed itself, not ``seed + i``), and
+drives ``act(explore=True)``. So a run is determined by ``seed``.
+
+Saving never unpickles: SB3's own ``.zip`` stores its hyperparameters and spaces with cloudpickle,
+and ``DQN.load`` unpickles them (``save_util.json_to_data`` calls ``cloudpickle.loads``). A saved
+learner is one ``torch.save`` file holding only the policy's state dict (the online and target
+Q-networks) and a JSON string of metadata; :meth:`DQNBaseline.load` reads it with
+``torch.load(weights_only=True)``. The replay buffer and the optimiser's state are not saved: a
+loaded learner acts exactly as the saved one, and further training starts a new buffer.
+"""
+
+from __future__ import annotations
+
+import io
+import json
+import pickle
+from collections.abc import Iterator, Mapping
+from contextlib import contextmanager
+from dataclasses import asdict, dataclass, fields
+from numbers import Integral
+from pathlib import Path
+from typing import Any, ClassVar
+
+import numpy as np
+import torch
+from stable_baselines3 import DQN
+from stable_baselines3.common.callbacks import BaseCallback
+
+from agents.base import Budget, Episode, TabularLearner, Transition, check_number
+from agents.callbacks import Callback, CallbackList
+from agents.controller import LookupTableController, write_atomically
+from agents.layout import TableLayout
+from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
+from hexapod_envs.config import HexapodConfig
+from hexapod_envs.observations import observe
+from hexapod_envs.parallel import HexapodParallelEnv
+
+FORMAT = "hexapod-gaits/sb3-dqn"
+FORMAT_VERSION = 1
+MAX_GREEDY_STATES = 1 << 20
+"""``greedy_policy`` enumerates the joint states only up to this many."""
+
+
+def _positive_int(name: str, value: Any, low: int = 1) -> int:
+    if not isinstance(value, Integral) or isinstance(value, bool) or value < low:
+        raise ValueError(f"{name}: expected an integer >= {low}, got {value!r}")
+    return int(value)
+
+
+@dataclass(frozen=True)
+class DQNHyperparameters:
+    """The hyperparameters of the DQN baselines, validated on construction (ValueError naming the
+    bad one). All but ``n_envs``, ``net_arch`` and ``torch_threads`` are SB3's ``DQN`` arguments."""
+
+    n_envs: int = 8
+    """Robots stepped at once (the shared DQN has ``n_envs * n_legs`` sub-envs)."""
+    learning_rate: float = 1e-3
+    """Adam's step size."""
+    buffer_size: int = 50_000
+    """Replay buffer capacity, in transitions."""
+    learning_starts: int = 500
+    """Transitions of uniformly random actions before the first update (in every ``learn``)."""
+    batch_size: int = 64
+    """Transitions per gradient step."""
+    gamma: float = 0.9
+    """Discount, in ``[0, 1)``."""
+    tau: float = 1.0
+    """Target network update coefficient (1: hard copy)."""
+    train_freq: int = 1
+    """Batch steps between updates."""
+    gradient_steps: int = 4
+    """Gradient steps per update (4: the shared DQN finds the tripod in a few thousand steps)."""
+    target_update_interval: int = 250
+    """Transitions between target network updates."""
+    exploration_fraction: float = 0.5
+    """Fraction of a ``learn`` budget over which epsilon falls linearly."""
+    exploration_initial_eps: float = 1.0
+    """Epsilon at the start of a ``learn`` run."""
+    exploration_final_eps: float = 0.05
+    """Epsilon after ``exploration_fraction`` of the run."""
+    max_grad_norm: float = 10.0
+    """Gradient clipping norm."""
+    net_arch: tuple[int, ...] = (64, 64)
+    """Hidden layer widths of the Q-network (an MLP)."""
+    torch_threads: int = 1
+    """Torch threads while building, training and acting (small networks are fastest on one:
+    a 2-thread pool makes a single forward pass ~30 times slower on 2 cores)."""
+
+    def __post_init__(self) -> None:
+        for name in ("n_envs", "buffer_size", "batch_size", "train_freq", "gradient_steps"):
+            _positive_int(name, getattr(self, name))
+        _positive_int("target_update_interval", self.target_update_interval)
+        _positive_int("learning_starts", self.learning_starts, low=0)
+        _positive_int("torch_threads", self.torch_threads)
+        check_number("learning_rate", self.learning_rate, 0.0, np.inf, low_open=True)
+        check_number("gamma", self.gamma, 0.0, 1.0, high_open=True)
+        check_number("tau", self.tau, 0.0, 1.0, low_open=True)
+        check_number("max_grad_norm", self.max_grad_norm, 0.0, np.inf, low_open=True)
+        for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps"):
+            check_number(name, getattr(self, name), 0.0, 1.0)
+        arch = self.net_arch
+        if not isinstance(arch, (tuple, list)) or not all(
+            isinstance(w, Integral) and not isinstance(w, bool) and w >= 1 for w in arch
+        ):
+            raise ValueError(f"net_arch: expected a sequence of positive integers, got {arch!r}")
+        object.__setattr__(self, "net_arch", tuple(int(w) for w in arch))
+
+    @classmethod
+    def from_kwargs(cls, kwargs: Mapping[str, Any]) -> DQNHyperparameters:
+        names = [f.name for f in fields(cls)]
+        unknown = sorted(set(kwargs) - set(names))
+        if unknown:
+            raise ValueError(
+                f"unknown hyperparameter(s) {unknown}; the hyperparameters are {names}"
+            )
+        return cls(**kwargs)
+
+    def sb3_kwargs(self) -> dict[str, Any]:
+        """The arguments of SB3's ``DQN``."""
+        own = ("n_envs", "net_arch", "torch_threads")
+        kwargs = {k: v for k, v in asdict(self).items() if k not in own}
+        return {**kwargs, "policy_kwargs": {"net_arch": list(self.net_arch)}}
+
+    def to_dict(self) -> dict[str, Any]:
+        return {**asdict(self), "net_arch": list(self.net_arch)}
+
+
+@contextmanager
+def torch_threads(n: int) -> Iterator[None]:
+    """Run with ``n`` torch threads, then restore the previous number."""
+    before = torch.get_num_threads()
+    torch.set_num_threads(n)
+    try:
+        yield
+    finally:
+        torch.set_num_threads(before)
+
+
+def hexapod_env(env: Any) -> HexapodParallelEnv:
+    """``env`` as the hexapod's PettingZoo env, else a ValueError."""
+    base = getattr(env, "unwrapped", env)
+    if not isinstance(base, HexapodParallelEnv):
+        raise ValueError(
+            "env: the DQN baselines step the hexapod's batched model and need its PettingZoo env "
+            "(hexapod_envs.parallel_env(...) or pettingzoo.make('parallel', "
+            f"'hexapod_envs/Kafka-v0')), got {env!r}"
+        )
+    return base
+
+
+class _CallbackBridge(BaseCallback):
+    """Feeds each batch step that SB3 takes to the learner's callbacks (:mod:`agents.callbacks`)."""
+
+    def __init__(self, learner: DQNBaseline, callback: CallbackList, env: HexapodParallelEnv):
+        super().__init__()
+        self.learner, self.callback, self.env = learner, callback, env
+
+    def _on_step(self) -> bool:
+        return self.learner._after_batch_step(self.training_env.last_step, self.callback, self.env)
+
+
+class DQNBaseline:
+    """What both DQN baselines share: hyperparameters, seeding, ``learn``, callbacks, save / load.
+
+    A subclass gives its ``VecEnv`` view, how it reads observations, and its greedy policy.
+
+    Args:
+        env: the hexapod's PettingZoo env (only its agents, spaces and configuration are read).
+        share: how agents share tables (:meth:`agents.layout.TableLayout.from_env`); what it means
+            for each baseline is in its docstring.
+        seed: seeds the learner's generator (see the module docstring).
+        hyperparameters: :class:`DQNHyperparameters` fields.
+    """
+
+    name: ClassVar[str]
+    vec_env_class: ClassVar[type[HexapodVecEnv]]
+
+    def __init__(
+        self,
+        env,
+        *,
+        share: str | Mapping[str, str] | None = None,
+        seed: int | None = None,
+        **hyperparameters: Any,
+    ) -> None:
+        env = hexapod_env(env)
+        self.hyperparameters = DQNHyperparameters.from_kwargs(hyperparameters)
+        if seed is not None and (
+            not isinstance(seed, Integral) or isinstance(seed, bool) or seed < 0
+        ):
+            raise ValueError(f"seed: expected None or an integer >= 0, got {seed!r}")
+        self.seed = None if seed is None else int(seed)
+        self.rng = np.random.default_rng(self.seed)
+        self.layout = TableLayout.from_env(env, self._check_share(share))
+        self.model = env.model
+        self.num_timesteps = 0
+        self.num_episodes = 0
+        self.budget = Budget("steps", 1)
+        h = self.hyperparameters
+        with torch_threads(h.torch_threads):
+            self.dqn = DQN(
+                "MlpPolicy",
+                self._vec_env(env, None),
+                seed=self._draw_seed(),
+                device="cpu",
+                **h.sb3_kwargs(),
+            )
+
+    # -- what a subclass writes ------------------------------------------------------------------
+    def _check_share(self, share):
+        return share
+
+    def _vec_env_kwargs(self) -> dict[str, Any]:
+        return {}
+
+    def _q_inputs(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
+        """The agents observed and the Q-network inputs to compute their actions from."""
+        raise NotImplementedError
+
+    def _actions(self, agents: list[str], q: np.ndarray, explore: bool) -> dict:
+        raise NotImplementedError
+
+    def greedy_controller(self) -> LookupTableController:
+        raise NotImplementedError
+
+    # -- acting ----------------------------------------------------------------------------------
+    @property
+    def p_explore(self) -> float:
+        """SB3's epsilon now (its schedule spans the current ``learn`` budget)."""
+        return float(self.dqn.exploration_rate)
+
+    def q_values(self, inputs: np.ndarray) -> np.ndarray:
+        """The Q-network's values ``[B, n_actions]`` of a batch of its inputs."""
+        self.dqn.policy.set_training_mode(False)
+        with torch_threads(self.hyperparameters.torch_threads), torch.no_grad():
+            q = self.dqn.q_net(torch.as_tensor(inputs, device=self.dqn.device))
+        return q.cpu().numpy()
+
+    def act(self, observations: Mapping, explore: bool = True) -> dict:
+        """Epsilon-greedy (``explore=True``, epsilon ``p_explore``) or greedy actions (ties: the
+        lowest action) for the agents in ``observations`` (the env's observations)."""
+        agents, inputs = self._q_inputs(observations)
+        return self._actions(agents, self.q_values(inputs), explore)
+
+    def _agent_indices(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
+        """The observed agents in agent order and their flat observation indices (the ``index``
+        observation, self most significant)."""
+        unknown = [agent for agent in observations if agent not in self.layout.groups]
+        if unknown:
+            raise ValueError(
+                f"observations: unknown agents {unknown}; agents are {self.layout.agents}"
+            )
+        agents = [agent for agent in self.layout.agents if agent in observations]
+        spaces = self.layout.observations
+        index = np.array([spaces[a].index(observations[a]) for a in agents], dtype=np.int64)
+        sizes = np.array([spaces[a].size for a in agents], dtype=np.int64)
+        if index.shape != (len(agents),) or np.any((index < 0) | (index >= sizes)):
+            raise ValueError(f"observations: values outside the agents' spaces: {observations}")
+        return agents, index
+
+    # -- learning --------------------------------------------------------------------------------
+    def _draw_seed(self) -> int:
+        return int(self.rng.integers(0, 2**31 - 1))
+
+    def _vec_env(self, env: HexapodParallelEnv, reset_options: dict | None) -> HexapodVecEnv:
+        options = {f.name: getattr(env.config, f.name) for f in fields(HexapodConfig)}
+        if reset_options is not None:
+            if not isinstance(reset_options, Mapping) or set(reset_options) - {"init"}:
+                raise ValueError(
+                    f"reset_options: expected None or a dict with the key 'init', got "
+                    f"{reset_options!r}"
+                )
+            options.update(reset_options)
+        return self.vec_env_class(
+            self.hyperparameters.n_envs, env.max_cycles, options, **self._vec_env_kwargs()
+        )
+
+    def learn(
+        self,
+        env,
+        episodes: int | None = None,
+        steps: int | None = None,
+        callbacks: Callback | list[Callback] | None = None,
+        progress_bar: bool = False,
+        reset_options: dict | None = None,
+    ) -> DQNBaseline:
+        """Train on ``env``'s robot for ``episodes`` episodes or ``steps`` robot steps (give one).
+
+        Every episode starts from ``reset_options["init"]`` if given (else the env's ``init``).
+        The exploration schedule and SB3's ``learning_starts`` warm-up span this run; the replay
+        buffer and the networks carry over between runs. Training stops early when a callback
+        returns False.
+        """
+        env = hexapod_env(env)
+        same_agents = tuple(env.possible_agents) == self.layout.agents
+        layout = TableLayout.from_env(env, self.layout.groups) if same_agents else None
+        if layout is None or any(
+            layout.table_shape(key) != self.layout.table_shape(key) for key in layout.tables
+        ):
+            raise ValueError(
+                f"env: its agents or spaces differ from those the learner was made for "
+                f"(agents {env.possible_agents} vs {list(self.layout.agents)})"
+            )
+        if (episodes is None) == (steps is None):
+            raise ValueError(
+                f"learn: give exactly one of episodes or steps, got episodes={episodes!r}, "
+                f"steps={steps!r}"
+            )
+        unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
+        total = _positive_int(unit, total)
+        robot_steps = total if unit == "steps" else total * env.max_cycles
+        callback = TabularLearner._callback(callbacks, progress_bar)
+        venv = self._vec_env(env, reset_options)
+        self.budget = Budget(unit, total)
+        callback.init_callback(self)
+        callback.on_training_start()
+        with torch_threads(self.hyperparameters.torch_threads):
+            self.dqn.set_env(venv)
+            self.dqn.set_random_seed(self._draw_seed())
+            self.dqn.learn(
+                robot_steps * venv.envs_per_robot,
+                callback=_CallbackBridge(self, callback, env),
+                reset_num_timesteps=True,
+            )
+        callback.on_training_end()
+        return self
+
+    def _after_batch_step(
+        self, step: RobotStep, callback: CallbackList, env: HexapodParallelEnv
+    ) -> bool:
+        """Count a batch step and tell the callbacks; False stops training."""
+        done = step.done
+        if not callback.callbacks:
+            self._count(steps=len(done), episodes=int(done.sum()))
+            running = True
+        else:
+            running = self._notify(step, callback, env)
+        return running and (self.budget.unit == "steps" or self.budget.elapsed < self.budget.total)
+
+    def _count(self, steps: int, episodes: int) -> None:
+        self.num_timesteps += steps
+        self.num_episodes += episodes
+        elapsed = self.budget.elapsed + (steps if self.budget.unit == "steps" else episodes)
+        self.budget = Budget(self.budget.unit, self.budget.total, elapsed)
+
+    def _notify(self, step: RobotStep, callback: CallbackList, env: HexapodParallelEnv) -> bool:
+        """Each robot's step as a PettingZoo transition, robot by robot (callbacks only)."""
+        agents = self.layout.agents
+        obs_type = env.config.obs_type
+
+        def per_robot(zones: np.ndarray) -> list[dict]:
+            legs = [observe(self.model, zones, j, obs_type) for j in range(len(agents))]
+            return [{a: legs[j][r] for j, a in enumerate(agents)} for r in range(len(zones))]
+
+        observations, next_observations = per_robot(step.zones), per_robot(step.next_zones)
+        zones = [self.model.discretization.format(z) for z in step.next_zones]
+        running = True
+        for r in range(len(step.rewards)):
+            info = {key: value[r].item() for key, value in step.infos.items()}
+            infos = {a: {**info, "zones": zones[r]} for a in agents}
+            transition = Transition(
+                observations[r],
+                {a: int(x) for a, x in zip(agents, step.actions[r], strict=True)},
+                dict.fromkeys(agents, float(step.rewards[r])),
+                next_observations[r],
+                dict.fromkeys(agents, bool(step.terminated[r])),
+                dict.fromkeys(agents, bool(step.truncated[r])),
+            )
+            running = callback.on_step(transition, infos) and running
+            self._count(steps=1, episodes=0)
+            if step.done[r]:
+                returns = dict.fromkeys(agents, float(step.returns[r]))
+                episode = Episode(returns, int(step.lengths[r]), infos, finished=True)
+                running = callback.on_episode_end(episode) and running
+                self._count(steps=0, episodes=1)
+        return running
+
+    # -- save / load -----------------------------------------------------------------------------
+    def _metadata(self) -> dict[str, Any]:
+        return {
+            "format": FORMAT,
+            "version": FORMAT_VERSION,
+            "learner": self.name,
+            "hyperparameters": self.hyperparameters.to_dict(),
+            "share": self._saved_share(),
+            "seed": self.seed,
+            "agents": list(self.layout.agents),
+            "observation_space": repr(self.dqn.observation_space),
+            "action_space": repr(self.dqn.action_space),
+            "num_timesteps": self.num_timesteps,
+            "num_episodes": self.num_episodes,
+            "budget": [self.budget.unit, self.budget.total, self.budget.elapsed],
+            "exploration_rate": self.p_explore,
+            "rng": self.rng.bit_generator.state,
+        }
+
+    def _saved_share(self):
+        return dict(self.layout.groups)
+
+    def save(self, path: str | Path) -> None:
+        """Write the Q-networks and the metadata with ``torch.save`` (atomically; no pickled
+        objects, see the module docstring)."""
+        buffer = io.BytesIO()
+        policy = {key: value.cpu() for key, value in self.dqn.policy.state_dict().items()}
+        torch.save({"metadata": json.dumps(self._metadata()), "policy": policy}, buffer)
+        write_atomically(path, lambda file: file.write(buffer.getvalue()))
+
+    @classmethod
+    def load(cls, path: str | Path, env) -> DQNBaseline:
+        """Read a learner written by :meth:`save`, for ``env`` (whose spaces it must fit).
+
+        Called on :class:`DQNBaseline` itself, the class is the one the file names."""
+        try:
+            data = torch.load(path, map_location="cpu", weights_only=True)
+        except (RuntimeError, pickle.UnpicklingError, EOFError) as error:
+            raise ValueError(f"{path}: not a DQN baseline file ({error})") from error
+        if not isinstance(data, dict) or not isinstance(data.get("metadata"), str):
+            raise ValueError(f"{path}: not a DQN baseline file (no metadata)")
+        meta = json.loads(data["metadata"])
+        if meta.get("format") != FORMAT or meta.get("version") != FORMAT_VERSION:
+            raise ValueError(
+                f"{path}: not a DQN baseline of format version {FORMAT_VERSION} "
+                f"(format {meta.get('format')!r}, version {meta.get('version')!r})"
+            )
+        learner_cls = BASELINES.get(meta["learner"]) if cls is DQNBaseline else cls
+        if learner_cls is None or meta["learner"] != learner_cls.name:
+            raise ValueError(
+                f"{path}: holds a {meta['learner']!r} learner, not a {getattr(cls, 'name', cls)!r}"
+            )
+        agents = hexapod_env(env).possible_agents
+        if list(agents) != meta["agents"]:
+            raise ValueError(f"{path}: saved for agents {meta['agents']}, the env has {agents}")
+        learner = learner_cls(
+            env, share=meta["share"], seed=meta["seed"], **meta["hyperparameters"]
+        )
+        saved = [meta["observation_space"], meta["action_space"]]
+        spaces = [repr(learner.dqn.observation_space), repr(learner.dqn.action_space)]
+        if spaces != saved:
+            raise ValueError(f"{path}: saved for the spaces {saved}, the env gives {spaces}")
+        learner.dqn.policy.load_state_dict(data["policy"])
+        learner.num_timesteps, learner.num_episodes = meta["num_timesteps"], meta["num_episodes"]
+        learner.budget = Budget(*meta["budget"])
+        learner.dqn.exploration_rate = meta["exploration_rate"]
+        learner.rng.bit_generator.state = meta["rng"]
+        return learner
+
+
+class CentralDQN(DQNBaseline):
+    """One SB3 DQN over the joint action: it sees the joint zones and picks every leg's action.
+
+    ``share`` must be None (one network acts for the whole robot). ``act`` needs every agent's
+    observation: it reads the joint zones from them (each leg observes itself first).
+
+    Its greedy policy is a function of the joint state, :meth:`greedy_policy`. It is a per-leg
+    cellular automaton only when every leg observes every leg (``coupling="full"``): then a leg's
+    observation determines the joint state and :meth:`greedy_controller` gives one table per leg.
+    Under sparse coupling a leg's action depends on legs it does not see, so there is no such
+    controller, and :meth:`greedy_controller` raises.
+    """
+
+    name = "central_dqn"
+    vec_env_class = CentralVecEnv
+
+    def _check_share(self, share):
+        if share is not None:
+            raise ValueError(
+                f"share: the central DQN is one network over the joint action; expected None, "
+                f"got {share!r}"
+            )
+        return None
+
+    def _saved_share(self):
+        return None
+
+    def _q_inputs(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
+        agents, index = self._agent_indices(observations)
+        if len(agents) != len(self.layout.agents):
+            missing = [a for a in self.layout.agents if a not in observations]
+            raise ValueError(f"observations: the central DQN needs every agent; missing {missing}")
+        self_radix = self.model.n_zones ** (self.model.obs_sizes - 1)
+        return agents, (index // self_radix)[None]
+
+    def _actions(self, agents: list[str], q: np.ndarray, explore: bool) -> dict:
+        joint = int(np.argmax(q[0]))
+        if explore and self.rng.random() < self.p_explore:
+            joint = int(self.rng.integers(0, self.model.n_joint_actions))
+        legs = self.model.decode_action(joint).tolist()
+        return dict(zip(agents, legs, strict=True))
+
+    def greedy_policy(self) -> np.ndarray:
+        """``[S]`` the greedy joint action of every joint state (mixed radix, L1 first)."""
+        n_states = self.model.n_states
+        if n_states > MAX_GREEDY_STATES:
+            raise ValueError(
+                f"greedy_policy: {n_states} joint states are more than the {MAX_GREEDY_STATES} "
+                "enumerated"
+            )
+        zones = self.model.decode_state(np.arange(n_states))
+        return np.argmax(self.q_values(zones), axis=1)
+
+    def greedy_controller(self) -> LookupTableController:
+        """One table per leg, indexed by the leg's observation (needs full coupling; see the
+        class docstring)."""
+        blind = [
+            a
+            for a, k in zip(self.layout.agents, self.model.obs_sizes, strict=True)
+            if k < self.model.n_legs
+        ]
+        if blind:
+            raise ValueError(
+                f"greedy_controller: legs {blind} do not observe every leg, so the central "
+                "DQN's joint policy is not a per-leg lookup table; use greedy_policy()"
+            )
+        policy = self.greedy_policy()
+        zones = self.model.decode_state(np.arange(self.model.n_states))
+        tables = np.empty((self.model.n_legs, self.model.n_states), dtype=np.int64)
+        legs = np.arange(self.model.n_legs)
+        tables[legs, self.model.observe_index(zones)] = self.model.decode_action(policy)
+        return LookupTableController(
+            self.layout, dict(zip(self.layout.agents, tables, strict=True))
+        )
+
+
+class SharedDQN(DQNBaseline):
+    """One SB3 DQN shared by every leg (parameter sharing); each leg acts on what it observes.
+
+    The network's input is the leg's observation one-hot plus a one-hot of its table group:
+    ``share="roles"`` (default: front / centre / rear, the paper's ``Q_f, Q_c, Q_r``, so mirrored
+    legs share a policy), None (each leg its own indicator) or a mapping agent -> group. Every leg
+    gets the robot's shared reward and learns as an independent learner.
+
+    Its greedy policy is a lookup table per group over the leg observation indices:
+    :meth:`greedy_controller`.
+    """
+
+    name = "shared_dqn"
+    vec_env_class = LegVecEnv
+
+    def __init__(
+        self,
+        env,
+        *,
+        share: str | Mapping[str, str] | None = "roles",
+        seed: int | None = None,
+        **hyperparameters: Any,
+    ) -> None:
+        super().__init__(env, share=share, seed=seed, **hyperparameters)
+
+    def _vec_env_kwargs(self) -> dict[str, Any]:
+        return {"groups": [self.layout.groups[a] for a in self.layout.agents]}
+
+    @property
+    def features(self):
+        """The :class:`~agents.sb3_adapter.LegFeatures` the network reads."""
+        return self.dqn.get_env().features
+
+    def _q_inputs(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
+        agents, index = self._agent_indices(observations)
+        legs = np.array([self.layout.agents.index(a) for a in agents], dtype=np.int64)
+        return agents, self.features.of_index(index, legs)
+
+    def _actions(self, agents: list[str], q: np.ndarray, explore: bool) -> dict:
+        actions = np.argmax(q, axis=1)
+        if explore:
+            random = self.rng.integers(0, self.model.n_actions, size=len(agents))
+            actions = np.where(self.rng.random(len(agents)) < self.p_explore, random, actions)
+        return dict(zip(agents, actions.tolist(), strict=True))
+
+    def greedy_controller(self) -> LookupTableController:
+        """The greedy action of every observation index of every group, as lookup tables."""
+        tables = {}
+        for key in self.layout.tables:
+            leg = next(j for j, a in enumerate(self.layout.agents) if self.layout.groups[a] == key)
+            n_obs = self.layout.table_shape(key)[0]
+            inputs = self.features.of_index(np.arange(n_obs), np.full(n_obs, leg))
+            tables[key] = np.argmax(self.q_values(inputs), axis=1)
+        return LookupTableController(self.layout, tables)
+
+
+BASELINES: dict[str, type[DQNBaseline]] = {cls.name: cls for cls in (CentralDQN, SharedDQN)}
+"""The DQN baselines by name."""

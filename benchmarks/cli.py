@@ -1,0 +1,72 @@
+"""The ``hexapod`` command: one subcommand per module of :mod:`benchmarks.commands`.
+
+A command module has a docstring (its ``--help`` description), ``HELP`` (its line in
+``hexapod --help``), ``add_arguments(parser)`` and ``run(args) -> int``; adding a command is adding
+its module and its name to :data:`benchmarks.commands.COMMANDS`.
+
+Exit status: 0 on success, 2 for bad input (an option argparse or the command rejects, a missing
+or malformed file: the message names it), 1 when the work itself failed (a run raised), 130 when
+interrupted.
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from benchmarks.commands import COMMANDS
+
+INPUT_ERRORS = (ValueError, FileNotFoundError, IsADirectoryError, NotADirectoryError)
+
+
+class HelpFormatter(argparse.RawDescriptionHelpFormatter):
+    """Keeps the description's paragraphs; shows the defaults that say something."""
+
+    def _get_help_string(self, action: argparse.Action) -> str:
+        text = action.help or ""
+        default = action.default
+        silent = default is None or default is False or default == []
+        if silent or default is argparse.SUPPRESS or not action.option_strings:
+            return text
+        return text if "%(default)" in text else f"{text} (default: %(default)s)"
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(
+        prog="hexapod",
+        description="Benchmarks of learners on the treadmill hexapod: sweeps, reports, training "
+        "one learner, the exact optimum, the gait of a controller.",
+        epilog="Run 'hexapod COMMAND --help' for the options of a command.",
+    )
+    commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for name in COMMANDS:
+        module = importlib.import_module(f"benchmarks.commands.{name}")
+        sub = commands.add_parser(
+            name, help=module.HELP, description=module.__doc__, formatter_class=HelpFormatter
+        )
+        module.add_arguments(sub)
+        sub.set_defaults(handler=module.run)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Parse ``argv`` (the process's arguments by default), run the command, return its status."""
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args) or 0)
+    except INPUT_ERRORS as error:
+        print(f"hexapod {args.command}: error: {error}", file=sys.stderr)
+        return 2
+    except RuntimeError as error:
+        print(f"hexapod {args.command}: failed: {error}", file=sys.stderr)
+        return 1
+    except KeyboardInterrupt:
+        print(f"hexapod {args.command}: interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

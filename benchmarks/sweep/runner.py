@@ -1,0 +1,149 @@
+"""One run: build the env variant and the learner, learn, evaluate the greedy controller.
+
+Everything random in a run flows from its spec's seed: the learner's seed and the evaluation's
+reset seeds are drawn from ``numpy.random.SeedSequence(seed)``, so a run gives the same row in any
+process, under any executor. The metrics (all in treadmill clicks):
+
+- ``greedy_return``: the greedy controller's mean return over ``eval_rollouts`` episodes of the
+  env's own length (the fall penalty included), and ``optimal_return``, the best expected return
+  of that many steps by dynamic programming (DESIGN 4), with ``return_ratio`` their ratio;
+- ``speed``: its average distance per step over ``eval_rollouts`` rollouts of ``eval_steps`` steps,
+  ``reward_rate`` the same with fall penalties, ``fall_rate`` the falls per step;
+- ``optimal_gain``: the DP optimum of the average reward per step, and ``speed_ratio`` =
+  ``reward_rate / optimal_gain`` (the speed as a fraction of the physical limit; for a controller
+  that never falls, ``speed / optimal_gain``).
+
+The optima are None for envs that are not hexapods or too large to compile.
+"""
+
+from __future__ import annotations
+
+import json
+import time
+from functools import lru_cache
+from typing import Any
+
+import numpy as np
+
+from benchmarks.sweep.grid import RunSpec
+from benchmarks.sweep.plugins import hexapod_model, make_env, resolve_learner
+from benchmarks.sweep.results import make_row
+
+
+def run_seeds(seed: int) -> tuple[int, list[int]]:
+    """The learner's seed and the evaluation's reset seeds of a run seed."""
+    learner, evaluation = np.random.SeedSequence(seed).spawn(2)
+    return int(learner.generate_state(1)[0]), [int(s) for s in evaluation.generate_state(8)]
+
+
+def build(spec: RunSpec):
+    """The env and the (untrained) learner of a run."""
+    env = make_env(spec.env, spec.env_options)
+    learner_seed, _ = run_seeds(spec.seed)
+    learner = resolve_learner(spec.algo)(env, seed=learner_seed, **spec.learner_options)
+    return env, learner
+
+
+def learning_curve(learner, recorder, points: int) -> dict[str, Any]:
+    """The run's learning curve, binned to at most ``points`` points.
+
+    Per episode the team return, from the recorder; for a learner that reports no episodes (the
+    GA), its per-generation ``history`` of best fitness.
+    """
+    if recorder.episode_return:
+        x_label, y_label = "episode", "return"
+        y = np.asarray(recorder.episode_return, dtype=np.float64)
+        x = np.arange(1, y.size + 1)
+    elif getattr(learner, "history", None):
+        x_label, y_label = "generation", "best fitness"
+        x = np.array([h["generation"] for h in learner.history])
+        y = np.array([h["best"] for h in learner.history], dtype=np.float64)
+    else:
+        return {"x_label": "episode", "y_label": "return", "x": [], "y": []}
+    if y.size > points:
+        bins = np.array_split(np.arange(y.size), points)
+        x = np.array([x[b[-1]] for b in bins])
+        y = np.array([y[b].mean() for b in bins])
+    return {"x_label": x_label, "y_label": y_label, "x": x.tolist(), "y": y.tolist()}
+
+
+def rollout(env, controller, seed: int) -> dict[str, float]:
+    """One greedy episode from ``reset(seed=seed)``: return, distance, falls and steps.
+
+    Distance is the hexapod's ``displacement`` info (clicks walked, no fall penalty) where the
+    env reports it, the reward otherwise.
+    """
+    observations, _ = env.reset(seed=seed)
+    total = distance = falls = steps = 0.0
+    while env.agents:
+        observations, rewards, _, _, infos = env.step(controller.act(observations))
+        reward = float(np.mean(list(rewards.values())))
+        info = next(iter(infos.values()), {})
+        total += reward
+        distance += float(info.get("displacement", reward))
+        falls += bool(info.get("fallen", False))
+        steps += 1
+    return {"return": total, "distance": distance, "falls": falls, "steps": steps}
+
+
+@lru_cache(maxsize=16)
+def optimum(env: str, options_json: str) -> tuple[float | None, float | None, int | None]:
+    """``(optimal_gain, optimal_return, horizon)`` of a variant (None when it has none); cached,
+    since every seed of a variant shares it."""
+    from hexapod_envs.analysis.optimal import best_return, optimal_gain
+
+    made = make_env(env, json.loads(options_json))
+    model = hexapod_model(made)
+    if model is None or not model.compilable:
+        return None, None, None
+    horizon = int(made.max_cycles)
+    return optimal_gain(model), best_return(model, None, horizon), horizon
+
+
+def _ratio(value: float, best: float | None) -> float | None:
+    return None if best is None or best <= 0 else value / best
+
+
+def evaluate(spec: RunSpec, controller, seeds: list[int]) -> dict[str, Any]:
+    """The metrics of a greedy controller on the run's env variant (see the module docstring)."""
+    env = make_env(spec.env, spec.env_options)
+    episodes = [rollout(env, controller, seeds[0] + i) for i in range(spec.eval_rollouts)]
+    long_env = make_env(spec.env, {**spec.env_options, "max_cycles": spec.eval_steps})
+    long = [rollout(long_env, controller, seeds[1] + i) for i in range(spec.eval_rollouts)]
+    steps = sum(r["steps"] for r in long)
+    greedy_return = float(np.mean([r["return"] for r in episodes]))
+    reward_rate = sum(r["return"] for r in long) / steps
+    gain, best, _ = optimum(spec.env, json.dumps(spec.env_options, sort_keys=True))
+    return {
+        "greedy_return": greedy_return,
+        "optimal_return": best,
+        "return_ratio": _ratio(greedy_return, best),
+        "speed": sum(r["distance"] for r in long) / steps,
+        "reward_rate": reward_rate,
+        "fall_rate": sum(r["falls"] for r in long) / steps,
+        "optimal_gain": gain,
+        "speed_ratio": _ratio(reward_rate, gain),
+    }
+
+
+def train(spec: RunSpec, progress_bar: bool = False):
+    """Build and train a run's learner; returns ``(learner, curve, seconds)``."""
+    from agents.callbacks import CurveRecorder
+
+    env, learner = build(spec)
+    recorder = CurveRecorder()
+    start = time.perf_counter()
+    learner.learn(env, **spec.budget, callbacks=[recorder], progress_bar=progress_bar)
+    seconds = time.perf_counter() - start
+    return learner, learning_curve(learner, recorder, spec.curve_points), seconds
+
+
+def run(spec: RunSpec | dict[str, Any]) -> dict[str, Any]:
+    """Run one spec (a :class:`RunSpec` or its dict) and return its results row."""
+    if isinstance(spec, dict):
+        spec = RunSpec.from_dict(spec)
+    learner, curve, train_s = train(spec)
+    start = time.perf_counter()
+    metrics = evaluate(spec, learner.greedy_controller(), run_seeds(spec.seed)[1])
+    timing = {"train_s": train_s, "eval_s": time.perf_counter() - start}
+    return make_row(spec.key, spec.to_dict(), metrics, curve, timing)

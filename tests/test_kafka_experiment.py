@@ -1,0 +1,77 @@
+"""The paper's Kafka experiment (section 5) for every tabular learner, on the simulated treadmill.
+
+300 episodes of 10 steps from BCBCBC, one table per leg role, a linear ``p_explore`` from 1 to 0;
+then the greedy controller's 10-step return from BCBCBC, against the dynamic-programming optimum
+(60 clicks) and random lookup tables. ``benchmarks/kafka_seeds.py`` runs the same over 20+ seeds.
+"""
+
+from __future__ import annotations
+
+from functools import cache
+
+import numpy as np
+import pytest
+
+from agents.callbacks import CurveRecorder
+from agents.registry import TABULAR_LEARNERS
+from benchmarks.kafka_seeds import (
+    EPISODES,
+    HORIZON,
+    START,
+    greedy_return,
+    random_controller,
+    train,
+)
+from hexapod_envs import kafka_v0
+from hexapod_envs.analysis.optimal import best_return
+
+SEEDS = {name: range(10 if name == "cooperative_q" else 4) for name in TABULAR_LEARNERS}
+
+
+@cache
+def optimum() -> float:
+    return best_return(kafka_v0.parallel_env().model, START, HORIZON)
+
+
+@cache
+def fractions(name: str) -> np.ndarray:
+    """The greedy 10-step return as a fraction of the optimum, per seed."""
+    if name == "random":
+        controllers = [random_controller(seed) for seed in range(10)]
+    else:
+        controllers = [train(name, seed).greedy_controller() for seed in SEEDS[name]]
+    return np.array([greedy_return(c) for c in controllers]) / optimum()
+
+
+def test_the_experiment_is_the_papers():
+    assert optimum() == pytest.approx(60.0)
+    recorder = CurveRecorder()
+    learner = train("cooperative_q", seed=0, callbacks=recorder)
+    assert (learner.num_episodes, learner.num_timesteps) == (EPISODES, EPISODES * HORIZON)
+    curves = recorder.arrays()
+    assert (curves["episode_length"] == HORIZON).all()
+    np.testing.assert_allclose(curves["step_p_explore"], 1 - np.arange(3000) / 3000)
+    assert {key: q.shape for key, q in learner.q.items()} == dict.fromkeys(
+        ("front", "centre", "rear"), (3**6, 2)
+    )
+
+
+@pytest.mark.parametrize("name", TABULAR_LEARNERS)
+def test_no_learner_beats_the_optimum_and_every_one_beats_random_tables(name):
+    learned = fractions(name)
+    assert learned.max() <= 1 + 1e-9
+    assert learned.mean() > fractions("random").mean() + 0.8  # random tables fall: about -0.9
+
+
+def test_cooperative_q_walks_but_well_below_the_optimum():
+    # measured: about 0.3 of the optimum (seeds 0-9: 0.31; 20 seeds: 0.26), far above random
+    # tables (-0.9) and below the other learners: its bootstrap on the last next state seen, with
+    # the other legs exploring, spoils the values that r_max makes optimistic
+    coop = fractions("cooperative_q")
+    assert 0.15 < coop.mean() < 0.6
+    assert (coop > 0).sum() >= 7
+
+
+def test_the_optimistic_learners_reach_the_optimum():
+    assert (fractions("distributed_q") > 1 - 1e-9).sum() >= 3
+    assert np.mean([fractions(name).mean() for name in TABULAR_LEARNERS]) > 0.5

@@ -1,0 +1,345 @@
+"""The sweep machinery in process: the grid, run keys, the results file, one run, executors, the
+report's aggregation."""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+import subprocess
+import sys
+
+import numpy as np
+import pytest
+
+from agents.controller import tripod_controller
+from benchmarks.sweep import aggregate, grid, runner
+from benchmarks.sweep.executors import LocalExecutor, RunFailed, make_executor
+from benchmarks.sweep.grid import RunSpec, Sweep, expand, parse_value, read_toml, sweep_from
+from benchmarks.sweep.plugins import env_id, make_env, resolve_learner
+from benchmarks.sweep.results import ResultsWriter, make_row, read_rows
+
+TINY = {"eval_steps": 40, "eval_rollouts": 2, "curve_points": 10}
+
+
+def tiny_sweep(**kwargs) -> Sweep:
+    fields = {
+        "algos": ["cooperative_q", "ga"],
+        "env": "Kafka",
+        "vary": {"p_fail": [0.0, 0.1], "coupling": ["full", "sparse"]},
+        "n_seeds": 2,
+        "episodes": 5,
+        "generations": 2,
+        **TINY,
+    }
+    return sweep_from(None, {**fields, **kwargs})
+
+
+def spec(**kwargs) -> RunSpec:
+    fields = {
+        "algo": "cooperative_q",
+        "env": "hexapod_envs/Kafka-v0",
+        "env_options": {},
+        "learner_options": {},
+        "budget": {"episodes": 5},
+        "seed": 0,
+        **TINY,
+    }
+    return RunSpec(**{**fields, **kwargs})
+
+
+# -- the grid --------------------------------------------------------------------------------------
+def test_expand_is_the_full_product_seeds_outermost_with_one_budget_per_learner():
+    specs = expand(tiny_sweep())
+    assert len(specs) == 2 * 2 * 2 * 2
+    assert len({s.key for s in specs}) == len(specs)
+    assert [s.seed for s in specs] == [0] * 8 + [1] * 8
+    variants = {json.dumps(s.env_options, sort_keys=True) for s in specs}
+    assert len(variants) == 4
+    assert all(s.env == "hexapod_envs/Kafka-v0" for s in specs)
+    budgets = {s.algo: s.budget for s in specs}
+    assert budgets == {"cooperative_q": {"episodes": 5}, "ga": {"generations": 2}}
+
+
+def test_run_keys_hash_the_whole_spec_and_are_stable_across_processes():
+    base = spec()
+    for change in (
+        {"seed": 1},
+        {"algo": "independent_q"},
+        {"env_options": {"p_fail": 0.1}},
+        {"learner_options": {"gamma": 0.5}},
+        {"budget": {"episodes": 6}},
+        {"eval_steps": 41},
+        {"eval_rollouts": 3},
+        {"curve_points": 11},
+    ):
+        assert spec(**change).key != base.key, change
+    assert RunSpec.from_dict(base.to_dict()) == base
+    code = (
+        "from benchmarks.sweep.grid import RunSpec; import json, sys; "
+        "print(RunSpec.from_dict(json.loads(sys.argv[1])).key)"
+    )
+    other = subprocess.run(
+        [sys.executable, "-c", code, json.dumps(base.to_dict())],
+        capture_output=True,
+        text=True,
+        check=True,
+        env={**os.environ, "PYTHONHASHSEED": "123"},
+    )
+    assert other.stdout.strip() == base.key
+
+
+def test_toml_then_flags_override_the_defaults(tmp_path):
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        'algos = ["ga"]\nenv = "Cruse"\ngenerations = 3\nn_seeds = 4\n'
+        "[vary]\np_fail = [0.0, 0.2]\nzones = [4]\n"
+        "[learner_options.ga]\npopulation_size = 10\n"
+    )
+    sweep = sweep_from(read_toml(path), {"n_seeds": 2, "vary": {"p_fail": [0.5]}})
+    assert sweep.algos == ["ga"] and sweep.env == "Cruse" and sweep.generations == 3
+    assert sweep.n_seeds == 2
+    assert sweep.vary == {"p_fail": [0.5], "zones": [4]}
+    assert sweep.learner_options == {"ga": {"population_size": 10}}
+    assert sweep.eval_steps == Sweep().eval_steps
+
+
+@pytest.mark.parametrize(
+    ("fields", "message"),
+    [
+        ({"algos": []}, "algos"),
+        ({"algos": ["ga", "ga"]}, "algos"),
+        ({"env": 3}, "env"),
+        ({"vary": {"p_fail": []}}, "vary.p_fail"),
+        ({"vary": {"p_fail": 0.1}}, "vary.p_fail"),
+        ({"vary": {"p_fail": [0.1, 0.1]}}, "vary.p_fail"),
+        ({"vary": {"p_fail": [math.nan]}}, "vary.p_fail"),
+        ({"learner_options": {"ga": {"seed": {1, 2}}}}, "learner_options.ga"),
+        ({"seed": -1}, "seed"),
+        ({"n_seeds": 0}, "n_seeds"),
+        ({"n_seeds": True}, "n_seeds"),
+        ({"episodes": 0}, "episodes"),
+        ({"eval_steps": 1.5}, "eval_steps"),
+        ({"episodes": None, "generations": None}, "budget"),
+        ({"learner_options": {"independent_q": {}}}, "learner_options"),
+        ({"learner_options": {"ga": 3}}, "learner_options"),
+        ({"colour": "red"}, "unknown key"),
+    ],
+)
+def test_bad_sweep_fields_are_value_errors_naming_the_field(fields, message):
+    with pytest.raises(ValueError, match=message):
+        tiny_sweep(**fields)
+
+
+def test_budgets_a_learner_cannot_take_or_cannot_choose_between_are_errors():
+    with pytest.raises(ValueError, match="budget: learner 'ga'"):
+        expand(tiny_sweep(generations=None))
+    with pytest.raises(ValueError, match="budget: learner 'cooperative_q'"):
+        expand(tiny_sweep(steps=100))
+
+
+def test_bad_toml_names_the_file(tmp_path):
+    path = tmp_path / "bad.toml"
+    path.write_text("algos = [ga\n")
+    with pytest.raises(ValueError, match=r"bad\.toml: not valid TOML"):
+        read_toml(path)
+    with pytest.raises(FileNotFoundError, match=r"missing\.toml"):
+        read_toml(tmp_path / "missing.toml")
+
+
+def test_values_parse_as_json_or_stay_strings():
+    assert parse_value("0.1") == 0.1 and parse_value("4") == 4 and parse_value("true") is True
+    assert parse_value('{"L2": "stuck"}') == {"L2": "stuck"}
+    assert parse_value("sparse") == "sparse" and parse_value("BCBCBC") == "BCBCBC"
+
+
+def test_field_docs_cover_every_sweep_field():
+    docs = grid.field_docs(Sweep)
+    assert set(docs) == set(Sweep.__dataclass_fields__)
+    assert all(len(doc) > 10 for doc in docs.values())
+
+
+# -- plug-ins --------------------------------------------------------------------------------------
+def test_learners_and_envs_resolve_by_name_or_module_path():
+    from agents.q_learning import CooperativeQ
+
+    assert resolve_learner("cooperative_q") is CooperativeQ
+    assert resolve_learner("agents.q_learning:CooperativeQ") is CooperativeQ
+    assert env_id("Cruse") == "hexapod_envs/Cruse-v0"
+    assert env_id("hexapod_envs.kafka_v0:hexapod_envs/Kafka-v0").endswith("Kafka-v0")
+    for bad, message in (
+        ("nope", "not in the registry"),
+        ("agents.q_learning:Nope", "no class"),
+        ("no_such_module:X", "cannot import"),
+    ):
+        with pytest.raises(ValueError, match=message):
+            resolve_learner(bad)
+    with pytest.raises(ValueError, match="not a preset"):
+        env_id("Nope")
+    with pytest.raises(ValueError, match="p_fail"):
+        make_env("Kafka", {"p_fail": 2})
+    with pytest.raises(ValueError, match="unknown option"):
+        make_env("Kafka", {"colour": "red"})
+
+
+# -- the results file ------------------------------------------------------------------------------
+def row(key: str, value: float = 1.0) -> dict:
+    return make_row(key, {"seed": 0}, {"speed": value}, {"x": [], "y": []}, {"train_s": 0.0})
+
+
+def test_results_append_read_and_never_duplicate(tmp_path):
+    path = tmp_path / "sub" / "results.jsonl"
+    with ResultsWriter(path) as writer:
+        assert writer.append(row("a")) and writer.append(row("b"))
+        assert not writer.append(row("a", 2.0))
+    with ResultsWriter(path) as writer:
+        assert writer.keys == {"a", "b"}
+        assert not writer.append(row("b", 3.0))
+        assert writer.append(row("c"))
+    assert [r["key"] for r in read_rows(path)] == ["a", "b", "c"]
+    assert [r["metrics"]["speed"] for r in read_rows(path)] == [1.0, 1.0, 1.0]
+
+
+def test_a_torn_last_line_is_ignored_then_cut_off(tmp_path):
+    path = tmp_path / "results.jsonl"
+    with ResultsWriter(path) as writer:
+        writer.append(row("a"))
+    whole = path.read_bytes()
+    path.write_bytes(whole + json.dumps(row("b")).encode()[:30])  # killed mid-write
+    assert [r["key"] for r in read_rows(path)] == ["a"]
+    with ResultsWriter(path) as writer:
+        assert writer.keys == {"a"}
+        writer.append(row("b"))
+    assert [r["key"] for r in read_rows(path)] == ["a", "b"]
+    assert path.read_bytes().count(b"\n") == 2
+
+
+def test_a_damaged_or_foreign_file_is_an_error_naming_the_line(tmp_path):
+    path = tmp_path / "results.jsonl"
+    path.write_text(json.dumps(row("a")) + "\nnot json\n")
+    with pytest.raises(ValueError, match=r"results.jsonl:2: not a results row"):
+        read_rows(path)
+    path.write_text('{"some": "json"}\n')
+    with pytest.raises(ValueError, match=r"results.jsonl:1"):
+        read_rows(path)
+    with pytest.raises(FileNotFoundError, match="no such results file"):
+        read_rows(tmp_path / "missing.jsonl")
+
+
+def test_one_writer_at_a_time(tmp_path):
+    path = tmp_path / "results.jsonl"
+    with ResultsWriter(path), pytest.raises(RuntimeError, match="another sweep"):
+        ResultsWriter(path).__enter__()
+    with ResultsWriter(path) as writer:  # released on exit
+        writer.append(row("a"))
+
+
+def test_rows_refuse_nan(tmp_path):
+    with ResultsWriter(tmp_path / "r.jsonl") as writer, pytest.raises(ValueError):
+        writer.append(row("a", math.nan))
+
+
+# -- one run ---------------------------------------------------------------------------------------
+def test_the_tripod_scores_the_reference_figures_on_kafka():
+    env = make_env("Kafka", {})
+    seeds = runner.run_seeds(0)[1]
+    metrics = runner.evaluate(spec(eval_steps=200), tripod_controller(env), seeds)
+    assert metrics["greedy_return"] == pytest.approx(60.0)
+    assert metrics["optimal_return"] == pytest.approx(60.0)
+    assert metrics["return_ratio"] == pytest.approx(1.0)
+    assert metrics["speed"] == pytest.approx(6.0)
+    assert metrics["reward_rate"] == pytest.approx(6.0)
+    assert metrics["optimal_gain"] == pytest.approx(6.0)
+    assert metrics["speed_ratio"] == pytest.approx(1.0)
+    assert metrics["fall_rate"] == 0.0
+
+
+def test_speed_counts_distance_and_the_ratio_counts_falls():
+    env = make_env("Kafka", {"fall_penalty": 0.0})
+    metrics = runner.evaluate(
+        spec(env_options={"fall_penalty": 0.0}), tripod_controller(env), runner.run_seeds(0)[1]
+    )
+    assert metrics["optimal_gain"] == pytest.approx(8.0)  # the falling gait (DESIGN 7)
+    assert metrics["speed_ratio"] == pytest.approx(6.0 / 8.0)
+
+
+def test_a_run_is_deterministic_and_records_its_curve():
+    first, second = (
+        runner.run(spec(budget={"episodes": 25})),
+        runner.run(spec(budget={"episodes": 25})),
+    )
+    assert first["key"] == spec(budget={"episodes": 25}).key
+    assert first["metrics"] == second["metrics"] and first["curve"] == second["curve"]
+    curve = first["curve"]
+    assert curve["x_label"] == "episode" and len(curve["x"]) == 10 and curve["x"][-1] == 25
+    other = runner.run(spec(budget={"episodes": 25}, seed=1))
+    assert other["curve"] != first["curve"]
+
+
+def test_the_ga_curve_is_its_best_fitness_per_generation():
+    result = runner.run(spec(algo="ga", budget={"generations": 3}))
+    curve = result["curve"]
+    assert curve["x_label"] == "generation" and curve["x"] == [0, 1, 2, 3]
+    assert np.all(np.diff(curve["y"]) >= 0)  # elitism: the best never drops
+
+
+def test_curves_are_binned_by_means():
+    class Recorder:
+        def __init__(self) -> None:
+            self.episode_return = list(range(1, 101))
+
+    curve = runner.learning_curve(None, Recorder(), points=10)
+    assert curve["x"] == [10, 20, 30, 40, 50, 60, 70, 80, 90, 100]
+    assert curve["y"] == [5.5 + 10 * i for i in range(10)]
+
+
+# -- executors ------------------------------------------------------------------------------------
+def test_the_local_pool_gives_the_in_process_results():
+    specs = [spec(seed=s, budget={"episodes": 10}) for s in range(3)]
+    pooled = dict(LocalExecutor(2).map_unordered(runner.run, [s.to_dict() for s in specs]))
+    for i, s in enumerate(specs):
+        direct = runner.run(s)
+        assert pooled[i]["key"] == s.key
+        assert pooled[i]["metrics"] == direct["metrics"] and pooled[i]["curve"] == direct["curve"]
+
+
+def test_a_failing_run_raises_run_failed_with_the_workers_traceback():
+    with pytest.raises(RunFailed, match="math domain error") as failure:
+        list(LocalExecutor(2).map_unordered(math.sqrt, [4.0, -1.0]))
+    assert failure.value.index == 1
+
+
+def test_bad_executor_settings():
+    with pytest.raises(ValueError, match="executor"):
+        make_executor("dask")
+    with pytest.raises(ValueError, match="address"):
+        make_executor("local", address="auto")
+    with pytest.raises(ValueError, match="workers"):
+        LocalExecutor(0)
+
+
+# -- aggregation -----------------------------------------------------------------------------------
+def fake_rows() -> list[dict]:
+    rows = []
+    for algo, base in (("a", 1.0), ("b", 10.0)):
+        for seed in range(3):
+            s = spec(algo=algo, seed=seed).to_dict()
+            curve = {"x_label": "episode", "y_label": "return", "x": [1, 2], "y": [seed, base]}
+            rows.append(make_row(f"{algo}{seed}", s, {"speed": base + seed}, curve, {}))
+    return rows
+
+
+def test_groups_are_summarised_over_their_seeds():
+    runs = aggregate.runs_of(fake_rows())
+    table = aggregate.summarise(runs, ["speed"], seed=0)
+    assert [(r["algo"], r["n"]) for r in table] == [("a", 3), ("b", 3)]
+    a = table[0]["speed"]
+    assert a["mean"] == pytest.approx(2.0) and 1.0 <= a["low"] <= 2.0 <= a["high"] <= 3.0
+    assert aggregate.summarise(runs, ["speed"], seed=0) == table  # seeded bootstrap
+    csv_lines = aggregate.summary_csv(table, ["speed"]).splitlines()
+    assert csv_lines[0].split(",")[-3:] == ["speed_mean", "speed_low", "speed_high"]
+    assert len(csv_lines) == 3
+    markdown = aggregate.summary_markdown(table, ["speed"])
+    assert "| a | hexapod_envs/Kafka-v0 | default | episodes=5 | 3 | 2 [" in markdown
+    curve = aggregate.mean_curve(aggregate.groups_of(runs)[runs[0].group], np.random.default_rng(0))
+    assert curve["mean"].tolist() == [1.0, 1.0] and curve["n"] == 3
