@@ -4,7 +4,7 @@ Each agent looks up its action in its table at its flat observation index: ``a =
 what every learner's ``greedy_controller()`` returns and what the GA evolves. The controller works
 on any PettingZoo env with discrete spaces; on a hexapod env its methods that take the env's
 ``HexapodModel`` are thin adapters over :mod:`hexapod_envs.analysis` (joint policy, successor map,
-attractors, reach fraction, basin portrait) and :func:`hexapod_envs.rendering.gait_diagram`. They
+attractors, reach fraction, basin portrait) and :func:`hexapod_envs.rendering.policy_gait`. They
 rely on the hexapod convention that a leg's flat observation index is
 :meth:`HexapodModel.observe_index` (true of the ``multidiscrete`` and ``index`` observations).
 """
@@ -23,7 +23,7 @@ from hexapod_envs import analysis
 from hexapod_envs.analysis import gaits
 from hexapod_envs.analysis.portrait import basin_portrait
 from hexapod_envs.model import HexapodModel
-from hexapod_envs.rendering import gait_diagram
+from hexapod_envs.rendering import policy_gait
 from hexapod_envs.zones import FOOT_AIRBORNE, FOOT_FRONT
 
 FORMAT = "hexapod-gaits/lookup-table-controller"
@@ -131,23 +131,7 @@ class LookupTableController:
     def gait_diagram(self, model: HexapodModel, init, steps: int) -> str:
         """The gait diagram (the paper's Figure 3, left) of ``steps`` steps from ``init`` (a zone
         string such as ``"ADBCAB"`` or ``[n_legs]`` zone indices), with its falls and odometer."""
-        start = model.parse_init(init)
-        if start is None:
-            raise ValueError(f"init: expected one initial condition, got {init!r}")
-        policy = self.joint_policy(model)
-        states = analysis.trajectory(
-            analysis.successors(model, policy), model.encode_state(start), steps
-        )
-        zones = model.decode_state(states)
-        actions = model.decode_action(policy[states[:-1]])
-        _, displacement, fallen = model.step(zones[:-1], actions)
-        return gait_diagram(
-            model.discretization,
-            model.morphology.names,
-            zones,
-            odometer=float(model.clicks(displacement).sum()),
-            fallen=np.concatenate([[False], fallen]),
-        )
+        return policy_gait(model, self.joint_policy(model), init, steps)
 
     @classmethod
     def from_cycle(

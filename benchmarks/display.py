@@ -1,4 +1,4 @@
-"""Text views of a deterministic joint policy on a hexapod: its gait diagram and its gait.
+"""Text views of a deterministic joint policy on a hexapod: its limit cycle and its attractors.
 
 A policy is ``[S]`` joint actions (the DP optimum's, or a controller's
 :meth:`~agents.controller.LookupTableController.joint_policy`), so the optimum and a learned
@@ -11,23 +11,6 @@ import numpy as np
 
 from hexapod_envs import analysis
 from hexapod_envs.model import HexapodModel
-from hexapod_envs.rendering import gait_diagram
-
-
-def policy_gait(model: HexapodModel, policy: np.ndarray, start: str, steps: int) -> str:
-    """The gait diagram of ``steps`` steps of ``policy`` from the zone string ``start`` (no
-    action failures), with its falls and odometer."""
-    s0 = model.encode_state(model.parse_init(start))
-    states = analysis.trajectory(analysis.successors(model, policy), s0, steps)
-    zones = model.decode_state(states)
-    _, displacement, fallen = model.step(zones[:-1], model.decode_action(policy[states[:-1]]))
-    return gait_diagram(
-        model.discretization,
-        model.morphology.names,
-        zones,
-        odometer=float(model.clicks(displacement).sum()),
-        fallen=np.concatenate([[False], fallen]),
-    )
 
 
 def cycle_summary(model: HexapodModel, policy: np.ndarray, start: str) -> str:

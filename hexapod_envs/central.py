@@ -17,7 +17,7 @@ from gymnasium.error import ResetNeeded
 
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
-from hexapod_envs.rendering import LiveTerminal, TopView, gait_diagram, terminal_columns
+from hexapod_envs.rendering import EpisodeRenderer
 from hexapod_envs.simulator import RobotBatch, StepOutcome
 
 CONFIG_OPTIONS = tuple(f.name for f in fields(HexapodConfig))
@@ -138,10 +138,7 @@ class HexapodCentralEnv(gym.Env):
         self.render_mode = render_mode
         self._outcome: StepOutcome | None = None  # None until reset
         self._done = False
-        self._history: list[np.ndarray] = []  # joint zones since reset, for the gait diagram
-        self._falls: list[bool] = []
-        self._terminal = LiveTerminal() if render_mode == "human" else None
-        self._top_view: TopView | None = None
+        self._renderer = EpisodeRenderer(self.model, render_mode)
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
@@ -149,11 +146,7 @@ class HexapodCentralEnv(gym.Env):
         super().reset(seed=seed)
         self.robots.reset(self.np_random, reset_init(options))
         self._outcome, self._done = idle_outcome(1), False
-        self._history.clear()
-        self._falls.clear()
-        self._record()
-        if self._terminal is not None:
-            self._terminal.detach()
+        self._renderer.record(self.robots.zones[0], fallen=False, reset=True)
         return self._observe()
 
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
@@ -165,7 +158,7 @@ class HexapodCentralEnv(gym.Env):
             )
         self._outcome = self.robots.step_joint(np.array([action], dtype=np.int64), self.np_random)
         self._done = bool(self._outcome.fallen[0]) and self.config.terminate_on_fall
-        self._record()
+        self._renderer.record(self.robots.zones[0], bool(self._outcome.fallen[0]))
         if self.render_mode == "human":
             self.render()
         obs, info = self._observe()
@@ -175,39 +168,15 @@ class HexapodCentralEnv(gym.Env):
         infos = step_infos(self.robots, self._outcome)
         return self.robots.zones[0], {key: value[0].item() for key, value in infos.items()}
 
-    def _record(self) -> None:
-        if self.render_mode in ("ansi", "human"):
-            self._history.append(self.robots.zones[0])
-            self._falls.append(bool(self._outcome.fallen[0]))
-
     def render(self) -> str | np.ndarray | None:
         if self.render_mode is None:
             gym.logger.warn("render: the environment was made without a render_mode")
             return None
         if self._outcome is None:
             raise ResetNeeded("render: call reset() first")
-        odometer = float(self.robots.odometer[0])
-        if self.render_mode == "rgb_array":
-            if self._top_view is None:
-                self._top_view = TopView(self.model)
-            return self._top_view.draw(
-                self.robots.zones[0], odometer, bool(self._outcome.fallen[0])
-            )
-        names = self.model.morphology.names
-        label_width = max(len(label) for label in (*names, "fall"))
-        window = None if self._terminal is None else -terminal_columns(label_width)
-        text = gait_diagram(
-            self.model.discretization,
-            names,
-            np.array(self._history[window:]),
-            odometer=odometer,
-            fallen=np.array(self._falls[window:]),
+        return self._renderer.render(
+            self.robots.zones[0], float(self.robots.odometer[0]), bool(self._outcome.fallen[0])
         )
-        if self._terminal is None:
-            return text
-        self._terminal.show(text)
-        return None
 
     def close(self) -> None:
-        if self._terminal is not None:
-            self._terminal.detach()
+        self._renderer.close()

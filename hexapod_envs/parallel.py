@@ -18,7 +18,7 @@ from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.observations import leg_observation_space, observe
 from hexapod_envs.presets import PRESETS
-from hexapod_envs.rendering import LiveTerminal, TopView, gait_diagram, terminal_columns
+from hexapod_envs.rendering import EpisodeRenderer
 from hexapod_envs.simulator import RobotBatch
 
 OPTIONS = tuple(f.name for f in fields(HexapodConfig))
@@ -142,11 +142,8 @@ class HexapodParallelEnv(ParallelEnv):
         self.np_random: np.random.Generator | None = None
         self._robot = RobotBatch(model, 1)
         self._started = False
-        self._history: list[np.ndarray] = []
-        self._falls: list[bool] = []
         self._fallen = False
-        self._terminal = LiveTerminal() if render_mode == "human" else None
-        self._top_view: TopView | None = None
+        self._renderer = EpisodeRenderer(model, render_mode)
 
     # -- spaces ------------------------------------------------------------------------------------
     def observation_space(self, agent: str) -> spaces.Space:
@@ -185,16 +182,15 @@ class HexapodParallelEnv(ParallelEnv):
         self.agents = self.possible_agents[:]
         self._started = True
         self._fallen = False
-        self._record(reset=True)
-        if self._terminal is not None:
-            self._terminal.detach()
+        self._renderer.record(self._robot.zones[0], fallen=False, reset=True)
+        if self.render_mode == "human":
             self.render()
         return self._observations(), self._infos(0.0)
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
         outcome = self._robot.step(self._action_array(actions), self.np_random)
         self._fallen = bool(outcome.fallen[0])
-        self._record()
+        self._renderer.record(self._robot.zones[0], self._fallen)
         reward = float(outcome.reward[0])
         terminated = bool(self._fallen and self.config.terminate_on_fall)
         truncated = int(self._robot.steps[0]) >= self.max_cycles
@@ -262,46 +258,18 @@ class HexapodParallelEnv(ParallelEnv):
         }
 
     # -- rendering ---------------------------------------------------------------------------------
-    def _record(self, reset: bool = False) -> None:
-        """Keep the zone history since reset, for the gait diagram (text modes only)."""
-        if self.render_mode not in ("ansi", "human"):
-            return
-        if reset:
-            self._history.clear()
-            self._falls.clear()
-        self._history.append(self._robot.zones[0].copy())
-        self._falls.append(self._fallen)
-
     def render(self) -> str | np.ndarray | None:
         if self.render_mode is None:
             warnings.warn("render: the environment was made without a render_mode", stacklevel=2)
             return None
         if not self._started:
             raise RuntimeError("render: call reset() first")
-        if self.render_mode == "rgb_array":
-            if self._top_view is None:
-                self._top_view = TopView(self.model)
-            return self._top_view.draw(
-                self._robot.zones[0], float(self._robot.odometer[0]), self._fallen
-            )
-        window = None
-        if self.render_mode == "human":
-            window = -terminal_columns(max(len(n) for n in [*self.possible_agents, "fall"]))
-        text = gait_diagram(
-            self.model.discretization,
-            self.possible_agents,
-            np.array(self._history[window:]),
-            odometer=float(self._robot.odometer[0]),
-            fallen=np.array(self._falls[window:]),
+        return self._renderer.render(
+            self._robot.zones[0], float(self._robot.odometer[0]), self._fallen
         )
-        if self._terminal is None:
-            return text
-        self._terminal.show(text)
-        return None
 
     def close(self) -> None:
-        if self._terminal is not None:
-            self._terminal.detach()
+        self._renderer.close()
 
 
 def parallel_env(**kwargs: Any) -> HexapodParallelEnv:

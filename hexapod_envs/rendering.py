@@ -1,8 +1,10 @@
 """Pictures of the hexapod, kept apart from the dynamics (DESIGN 5, Rendering).
 
 - :func:`gait_diagram`: the paper's gait diagram (Figures 3 and 6) as text, a row per leg and a
-  column per time step, the leftmost column being the initial condition.
+  column per time step, the leftmost column being the initial condition; :func:`policy_gait`, that
+  of a deterministic joint policy from one initial condition.
 - :class:`LiveTerminal`: prints a text frame to stdout, redrawn in place on a terminal.
+- :class:`EpisodeRenderer`: what an environment renders of its robot, in each render mode.
 - :class:`TopView`: an ``H x W x 3`` uint8 top view drawn with numpy alone: the treadmill belt
   (its stripes move with the odometer), the support polygon (green when the centre of mass is
   strictly inside it, red when not), the body, the mount points, each foot with its zone letter
@@ -17,6 +19,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
+from hexapod_envs.analysis.attractors import successors, trajectory
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.morphology import STROKE
 from hexapod_envs.zones import FOOT_BACK, FOOT_FRONT, Discretization
@@ -64,6 +67,25 @@ def gait_diagram(
     return "\n".join(lines)
 
 
+def policy_gait(model: HexapodModel, policy: np.ndarray, init, steps: int) -> str:
+    """The gait diagram of ``steps`` steps of a deterministic joint policy (``[S]`` joint actions,
+    e.g. the DP optimum's or a controller's) from one initial condition ``init`` (a zone string or
+    ``[n_legs]`` zone indices; no action failures), with its falls and odometer."""
+    start = model.parse_init(init)
+    if start is None:
+        raise ValueError(f"init: expected one initial condition, got {init!r}")
+    states = trajectory(successors(model, policy), model.encode_state(start), steps)
+    zones = model.decode_state(states)
+    _, strokes, fallen = model.step(zones[:-1], model.decode_action(policy[states[:-1]]))
+    return gait_diagram(
+        model.discretization,
+        model.morphology.names,
+        zones,
+        odometer=float(model.clicks(strokes).sum()),
+        fallen=np.concatenate([[False], fallen]),
+    )
+
+
 def terminal_columns(label_width: int) -> int:
     """How many diagram columns fit on one terminal line after a label of ``label_width``."""
     return max(8, shutil.get_terminal_size().columns - label_width - 1)
@@ -86,6 +108,58 @@ class LiveTerminal:
     def detach(self) -> None:
         """Start the next frame below the current one (a new episode keeps the old diagram)."""
         self._lines = 0
+
+
+class EpisodeRenderer:
+    """What an environment renders of its one robot: the gait diagram of the episode so far
+    (``"ansi"``; ``"human"`` prints it live, as wide as the terminal) or the top view
+    (``"rgb_array"``). The environments record every joint state into it and ask it to draw."""
+
+    def __init__(self, model: HexapodModel, render_mode: str | None) -> None:
+        self.model = model
+        self.render_mode = render_mode
+        self._history: list[np.ndarray] = []  # joint zones since reset (text modes only)
+        self._falls: list[bool] = []
+        self._terminal = LiveTerminal() if render_mode == "human" else None
+        self._top_view: TopView | None = None
+
+    def record(self, zones: np.ndarray, fallen: bool, reset: bool = False) -> None:
+        """Note the robot's joint zones after a reset (``reset=True``) or a step."""
+        if self.render_mode not in ("ansi", "human"):
+            return
+        if reset:
+            self._history.clear()
+            self._falls.clear()
+            if self._terminal is not None:
+                self._terminal.detach()
+        self._history.append(np.array(zones))
+        self._falls.append(bool(fallen))
+
+    def render(self, zones: np.ndarray, odometer: float, fallen: bool) -> str | np.ndarray | None:
+        """The frame of the current mode (``"human"`` prints it and returns None)."""
+        if self.render_mode == "rgb_array":
+            if self._top_view is None:
+                self._top_view = TopView(self.model)
+            return self._top_view.draw(zones, odometer, fallen)
+        names = self.model.morphology.names
+        window = None
+        if self._terminal is not None:
+            window = -terminal_columns(max(len(label) for label in (*names, "fall")))
+        text = gait_diagram(
+            self.model.discretization,
+            names,
+            np.array(self._history[window:]),
+            odometer=odometer,
+            fallen=np.array(self._falls[window:]),
+        )
+        if self._terminal is None:
+            return text
+        self._terminal.show(text)
+        return None
+
+    def close(self) -> None:
+        if self._terminal is not None:
+            self._terminal.detach()
 
 
 # A 3 x 5 pixel font: each glyph is 5 rows of 3 bits, written as 15 characters.

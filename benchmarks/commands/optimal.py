@@ -20,7 +20,7 @@ from benchmarks.commands.common import (
     hexapod_env,
     initial_zones,
 )
-from benchmarks.display import cycle_summary, policy_gait
+from benchmarks.display import cycle_summary
 
 HELP = "the DP optimum of an env variant and the gait of the optimal policy"
 
@@ -41,6 +41,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from hexapod_envs.analysis import best_return, solve_average_reward
+    from hexapod_envs.rendering import policy_gait
 
     env, model = hexapod_env(args.env, env_options(args), "optimal")
     start = initial_zones(model, args.init, args.seed)

@@ -18,7 +18,8 @@ from benchmarks.commands.common import (
     hexapod_env,
     initial_zones,
 )
-from benchmarks.display import attractor_summary, cycle_summary, policy_gait
+from benchmarks.display import attractor_summary, cycle_summary
+from hexapod_envs.rendering import policy_gait
 
 HELP = "the gait of a saved controller, in the terminal"
 

@@ -35,7 +35,6 @@ from benchmarks.commands.common import (
     initial_zones,
     pairs_to_dict,
 )
-from benchmarks.display import policy_gait
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.grid import RunSpec
 from benchmarks.sweep.plugins import (
@@ -47,6 +46,7 @@ from benchmarks.sweep.plugins import (
     resolve_learner,
 )
 from benchmarks.sweep.results import make_row
+from hexapod_envs.rendering import policy_gait
 
 HELP = "train one learner on one env; save its controller, learning curve and gait"
 
