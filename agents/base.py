@@ -42,9 +42,10 @@ from typing import Any, ClassVar, NamedTuple
 import numpy as np
 
 from agents.callbacks import Callback, CallbackList, ProgressBarCallback
-from agents.controller import LookupTableController, write_atomically
+from agents.controller import LookupTableController
 from agents.layout import FlatSpace, TableLayout
 from agents.schedules import LinearSchedule, Schedule, schedule_from_dict
+from hexapod_envs.files import write_atomically
 
 FORMAT = "hexapod-gaits/tabular-learner"
 FORMAT_VERSION = 1
@@ -112,6 +113,19 @@ class Budget:
     @property
     def progress(self) -> float:
         return self.elapsed / self.total
+
+    @classmethod
+    def of(cls, episodes: int | None, steps: int | None, caller: str = "learn") -> Budget:
+        """The budget of ``episodes`` episodes or ``steps`` steps (exactly one), validated."""
+        if (episodes is None) == (steps is None):
+            raise ValueError(
+                f"{caller}: give exactly one of episodes or steps, got episodes={episodes!r}, "
+                f"steps={steps!r}"
+            )
+        unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
+        if not isinstance(total, (int, np.integer)) or isinstance(total, bool) or total < 1:
+            raise ValueError(f"{unit}: expected an integer >= 1, got {total!r}")
+        return cls(unit, int(total))
 
 
 def run_episode(
@@ -314,10 +328,16 @@ class TabularLearner:
         actions = self._greedy_rows(rows)
         if explore:
             draw = self.rng.random((2, index.size))
-            random = (draw[1] * self._agent_n_actions[index]).astype(np.int64)
-            actions = np.where(draw[0] < self.p_explore, random, actions)
+            actions = self._explore(actions, draw, self._agent_n_actions[index])
         spaces = self.layout.actions
         return {a: spaces[a].value(x) for a, x in zip(agents, actions.tolist(), strict=True)}
+
+    def _explore(self, greedy: np.ndarray, draw: np.ndarray, n_actions: np.ndarray) -> np.ndarray:
+        """Epsilon-greedy: ``greedy [..., n]`` actions, uniform numbers ``draw [..., 2, n]`` (the
+        first decides whether to explore, the second picks the random action among
+        ``n_actions [n]``)."""
+        random = (draw[..., 1, :] * n_actions).astype(np.int64)
+        return np.where(draw[..., 0, :] < self.p_explore, random, greedy)
 
     def _greedy_rows(self, rows: np.ndarray) -> np.ndarray:
         """The greedy action index of each stacked row (ties: lowest index)."""
@@ -385,12 +405,16 @@ class TabularLearner:
         values: np.ndarray,
         next_rows: np.ndarray,
         terminal: np.ndarray,
-        floor: float = -np.inf,
+        floor: float | np.ndarray = -np.inf,
     ) -> np.ndarray:
-        """``gamma * max(max_a' values[s', a'], floor)``, and 0 where the transition terminated."""
+        """``gamma * max(max_a' values[s', a'], floor)``, and 0 where the transition terminated.
+
+        ``floor``: a number, or one per row (learners batched over seeds keep one per seed).
+        """
         out = np.zeros(next_rows.size)
         live = ~terminal
         if self.gamma > 0 and live.any():
+            floor = floor[live] if np.ndim(floor) else floor
             out[live] = self.gamma * np.maximum(values[next_rows[live]].max(axis=-1), floor)
         return out
 
@@ -410,16 +434,10 @@ class TabularLearner:
         early when a callback returns False. The exploration schedule spans this budget.
         """
         self._check_env(env)
-        if (episodes is None) == (steps is None):
-            raise ValueError(
-                f"learn: give exactly one of episodes or steps, got episodes={episodes!r}, "
-                f"steps={steps!r}"
-            )
-        unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
-        if not isinstance(total, (int, np.integer)) or isinstance(total, bool) or total < 1:
-            raise ValueError(f"{unit}: expected an integer >= 1, got {total!r}")
+        budget = Budget.of(episodes, steps)
+        unit = budget.unit
         callback = self._callback(callbacks, progress_bar)
-        self.budget = Budget(unit, int(total))
+        self.budget = budget
         callback.init_callback(self)
         callback.on_training_start()
         running = True
@@ -441,7 +459,7 @@ class TabularLearner:
             return running and self.budget.elapsed < self.budget.total
 
         while running and self.budget.elapsed < self.budget.total:
-            seed = int(self.rng.integers(0, 2**31 - 1))
+            seed = self._episode_seed()
             episode = run_episode(env, explore, seed=seed, options=reset_options, on_step=on_step)
             if episode.length == 0:
                 raise ValueError("env: reset() left no live agents, so there is nothing to learn")
@@ -452,6 +470,10 @@ class TabularLearner:
                     self._advance()
         callback.on_training_end()
         return self
+
+    def _episode_seed(self) -> int:
+        """The env's reset seed for the next episode: one draw from the learner's generator."""
+        return int(self.rng.integers(0, 2**31 - 1))
 
     def _advance(self) -> None:
         self.budget = Budget(self.budget.unit, self.budget.total, self.budget.elapsed + 1)

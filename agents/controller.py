@@ -12,8 +12,6 @@ rely on the hexapod convention that a leg's flat observation index is
 from __future__ import annotations
 
 import json
-import os
-import tempfile
 from pathlib import Path
 
 import numpy as np
@@ -22,26 +20,13 @@ from agents.layout import TableLayout
 from hexapod_envs import analysis
 from hexapod_envs.analysis import gaits
 from hexapod_envs.analysis.portrait import basin_portrait
+from hexapod_envs.files import write_atomically
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.rendering import policy_gait
 from hexapod_envs.zones import FOOT_AIRBORNE, FOOT_FRONT
 
 FORMAT = "hexapod-gaits/lookup-table-controller"
 FORMAT_VERSION = 1
-
-
-def write_atomically(path: str | Path, write) -> None:
-    """Call ``write(file)`` on a temporary file beside ``path``, then move it into place."""
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as file:
-            write(file)
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
 
 
 class LookupTableController:

@@ -59,10 +59,11 @@ from stable_baselines3.common.callbacks import BaseCallback
 
 from agents.base import Budget, Episode, TabularLearner, Transition, check_number
 from agents.callbacks import Callback, CallbackList
-from agents.controller import LookupTableController, write_atomically
+from agents.controller import LookupTableController
 from agents.layout import TableLayout
 from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
 from hexapod_envs.config import HexapodConfig
+from hexapod_envs.files import write_atomically
 from hexapod_envs.observations import observe
 from hexapod_envs.parallel import HexapodParallelEnv
 

@@ -157,6 +157,19 @@ class DistributedQ(TabularLearner):
 
     def _update_rows(self, rows, actions, rewards, next_rows, terminal) -> None:
         q, policy = self.arrays["q"], self.arrays["policy"]
+        floor = self._reward_low(rewards, rows) / (1 - self.gamma)
+        target = rewards + self._next_values(q, next_rows, terminal, floor)
+        improved = target > q[rows].max(axis=-1)
+        q[rows, actions] = np.maximum(q[rows, actions], target)
+        policy[rows[improved]] = actions[improved]
+
+    def _reward_low(self, rewards: np.ndarray, rows: np.ndarray) -> float | np.ndarray:
+        """The reward bound in use after this round's ``rewards``: kept up to date for
+        ``reward_min=None``, checked against ``reward_min`` otherwise.
+
+        ``rows`` (the stacked rows updated) are for learners batched over seeds
+        (:mod:`agents.batched`), which keep one bound per seed.
+        """
         if self.reward_min is None:
             self.scalars["reward_low"] = min(self.scalars["reward_low"], float(rewards.min()))
         elif rewards.min() < self.reward_min:
@@ -164,8 +177,4 @@ class DistributedQ(TabularLearner):
                 f"reward_min: a reward of {rewards.min()} was observed below reward_min="
                 f"{self.reward_min}; pass a lower bound of the env's rewards (or None)"
             )
-        floor = self.scalars["reward_low"] / (1 - self.gamma)
-        target = rewards + self._next_values(q, next_rows, terminal, floor)
-        improved = target > q[rows].max(axis=-1)
-        q[rows, actions] = np.maximum(q[rows, actions], target)
-        policy[rows[improved]] = actions[improved]
+        return self.scalars["reward_low"]

@@ -18,10 +18,10 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from agents.controller import write_atomically
 from benchmarks.commands.common import add_seed, existing_file
 from benchmarks.sweep import aggregate, plots
 from benchmarks.sweep.results import read_rows
+from hexapod_envs.files import write_atomically
 
 HELP = "aggregate a results file into Markdown / CSV tables and plots"
 

@@ -21,7 +21,6 @@ import io
 import json
 from pathlib import Path
 
-from agents.controller import write_atomically
 from benchmarks.commands.common import (
     DEFAULTS,
     add_budget,
@@ -46,6 +45,7 @@ from benchmarks.sweep.plugins import (
     resolve_learner,
 )
 from benchmarks.sweep.results import make_row
+from hexapod_envs.files import write_atomically
 from hexapod_envs.rendering import policy_gait
 
 HELP = "train one learner on one env; save its controller, learning curve and gait"

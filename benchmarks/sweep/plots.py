@@ -8,8 +8,8 @@ from typing import Any
 
 import numpy as np
 
-from agents.controller import write_atomically
 from benchmarks.sweep.aggregate import Run, groups_of, mean_curve
+from hexapod_envs.files import write_atomically
 
 
 def _figure(n_panels: int, width: float = 5.0, height: float = 3.4):

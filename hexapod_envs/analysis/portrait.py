@@ -9,14 +9,13 @@ level at a time with array operations.
 
 from __future__ import annotations
 
-import os
-import tempfile
 from collections.abc import Callable
 from pathlib import Path
 
 import numpy as np
 
 from hexapod_envs.analysis.attractors import _map_array, is_cycle, settle
+from hexapod_envs.files import write_atomically
 
 
 def _depths(f: np.ndarray, in_cycle: np.ndarray, in_basin: np.ndarray) -> list[np.ndarray]:
@@ -144,14 +143,4 @@ def basin_portrait(
     ax.set_ylim(low[1] - pad, high[1] + pad)
     ax.set_title(title or f"basin of a {n_cycle}-cycle: {basin.size} of {f.size} joint states")
 
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    try:
-        with os.fdopen(fd, "wb") as file:
-            fig.savefig(file, format="png")
-        os.replace(tmp, path)
-    except BaseException:
-        Path(tmp).unlink(missing_ok=True)
-        raise
-    return path
+    return write_atomically(path, lambda file: fig.savefig(file, format="png"))
