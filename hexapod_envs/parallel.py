@@ -141,6 +141,11 @@ class HexapodParallelEnv(ParallelEnv):
 
         self.np_random: np.random.Generator | None = None
         self._robot = RobotBatch(model, 1)
+        self._action_radix = model.action_radix.tolist()
+        self._agent_set = frozenset(self.possible_agents)  # the live agents: all, or none
+        self._terminate_on_fall = bool(self.config.terminate_on_fall)
+        self._steps = 0  # steps since reset
+        self._state_views: dict[int, tuple[list[np.ndarray], str]] = {}
         self._started = False
         self._fallen = False
         self._renderer = EpisodeRenderer(model, render_mode)
@@ -185,16 +190,19 @@ class HexapodParallelEnv(ParallelEnv):
         self._renderer.record(self._robot.zones[0], fallen=False, reset=True)
         if self.render_mode == "human":
             self.render()
-        return self._observations(), self._infos(0.0)
+        self._steps = 0
+        return self._observations_and_infos(0.0)
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
-        outcome = self._robot.step(self._action_array(actions), self.np_random)
-        self._fallen = bool(outcome.fallen[0])
-        self._renderer.record(self._robot.zones[0], self._fallen)
-        reward = float(outcome.reward[0])
-        terminated = bool(self._fallen and self.config.terminate_on_fall)
-        truncated = int(self._robot.steps[0]) >= self.max_cycles
-        observations, infos = self._observations(), self._infos(float(outcome.clicks[0]))
+        reward, clicks, self._fallen = self._robot.step_one(
+            self._joint_action(actions), self.np_random
+        )
+        if self.render_mode is not None:
+            self._renderer.record(self._robot.zones[0], self._fallen)
+        terminated = self._fallen and self._terminate_on_fall
+        self._steps += 1
+        truncated = self._steps >= self.max_cycles
+        observations, infos = self._observations_and_infos(clicks)
         rewards = dict.fromkeys(self.agents, reward)
         terminations = dict.fromkeys(self.agents, terminated)
         truncations = dict.fromkeys(self.agents, truncated)
@@ -208,46 +216,62 @@ class HexapodParallelEnv(ParallelEnv):
         """The joint zones ``[n_legs]`` in agent order (an element of ``state_space``)."""
         return self._robot.zones[0].copy()
 
-    def _action_array(self, actions: Mapping[str, Any]) -> np.ndarray:
-        """The action dict as ``[1, n_legs]``; every mistake raises, naming the agent and value."""
+    def _joint_action(self, actions: Mapping[str, Any]) -> int:
+        """The action dict as a joint action index; every mistake raises, naming agent and value."""
         if not self.agents:
             when = "the episode has ended" if self._started else "the environment was not reset"
             raise RuntimeError(f"step: {when}; call reset() first")
         if not isinstance(actions, Mapping):
             raise ValueError(f"actions: expected a dict agent -> action, got {actions!r}")
-        missing = [agent for agent in self.agents if agent not in actions]
-        if missing:
-            raise ValueError(f"actions: no action for agent(s) {missing}")
-        extra = [agent for agent in actions if agent not in self._action_spaces]
-        if extra:
+        if actions.keys() != self._agent_set:
+            missing = [agent for agent in self.agents if agent not in actions]
+            if missing:
+                raise ValueError(f"actions: no action for agent(s) {missing}")
+            extra = [agent for agent in actions if agent not in self._action_spaces]
             raise ValueError(f"actions: unknown agent(s) {extra}; the agents are {self.agents}")
-        n_actions = self.model.n_actions
-        for agent in self.agents:
+        joint = 0
+        for agent, radix in zip(self.agents, self._action_radix, strict=True):
             value = actions[agent]
-            if isinstance(value, np.ndarray) and value.shape == ():
-                value = value[()]
-            if (
-                not isinstance(value, Integral)
-                or isinstance(value, bool)
-                or not 0 <= value < n_actions
-            ):
+            if type(value) is not int:  # the common case is checked first, exactly
+                value = self._integer_action(agent, value)
+            if not 0 <= value < self.model.n_actions:
                 raise ValueError(
-                    f"actions[{agent!r}]: expected an integer in [0, {n_actions}), "
+                    f"actions[{agent!r}]: expected an integer in [0, {self.model.n_actions}), "
                     f"got {actions[agent]!r}"
                 )
-        return np.array([[actions[agent] for agent in self.agents]], dtype=np.int64)
+            joint += value * radix
+        return joint
 
-    def _observations(self) -> dict[str, Any]:
-        zones, obs_type = self._robot.zones, self.config.obs_type
-        return {
-            name: observe(self.model, zones, i, obs_type)[0]
-            for i, name in enumerate(self.possible_agents)
-        }
+    def _integer_action(self, agent: str, value: Any) -> int:
+        if isinstance(value, np.ndarray) and value.shape == ():
+            value = value[()]
+        if not isinstance(value, Integral) or isinstance(value, bool):
+            raise ValueError(
+                f"actions[{agent!r}]: expected an integer in [0, {self.model.n_actions}), "
+                f"got {value!r}"
+            )
+        return int(value)
 
-    def _infos(self, displacement: float) -> dict[str, dict[str, Any]]:
+    def _views(self) -> tuple[list[np.ndarray], str]:
+        """Each leg's observation and the zone string of the current joint state, computed on a
+        state's first visit and kept (a robot has at most ``zones ** legs`` states)."""
+        state = int(self._robot.state[0])
+        views = self._state_views.get(state)
+        if views is None:
+            zones, obs_type = self._robot.zones, self.config.obs_type
+            seen = [observe(self.model, zones, i, obs_type)[0] for i in range(self.model.n_legs)]
+            views = seen, self.model.discretization.format(zones[0])
+            self._state_views[state] = views
+        return views
+
+    def _observations_and_infos(self, displacement: float) -> tuple[dict, dict]:
+        """Fresh observations and infos of the current joint state for every agent."""
+        seen, zones = self._views()
         odometer = float(self._robot.odometer[0])
-        zones = self.model.discretization.format(self._robot.zones[0])
-        return {
+        observations = {
+            name: obs.copy() for name, obs in zip(self.possible_agents, seen, strict=True)
+        }
+        infos = {
             name: {
                 "odometer": odometer,
                 "displacement": displacement,
@@ -256,6 +280,7 @@ class HexapodParallelEnv(ParallelEnv):
             }
             for name in self.possible_agents
         }
+        return observations, infos
 
     # -- rendering ---------------------------------------------------------------------------------
     def render(self) -> str | np.ndarray | None:

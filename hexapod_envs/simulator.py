@@ -10,6 +10,7 @@ environment and a batch of one give identical trajectories for the same seed.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -38,6 +39,9 @@ class FailureSampler:
         self.column_shift = np.uint64(64 - n_legs)
         self.fraction_mask = np.uint64((1 << self.FRACTION_BITS) - 1)
         self.threshold = np.round(threshold * 2.0**self.FRACTION_BITS).astype(np.uint64)
+        # The same table as Python integers, for draw_one.
+        self._column_shift, self._fraction_mask = int(self.column_shift), int(self.fraction_mask)
+        self._threshold, self._alias = self.threshold.tolist(), self.alias.tolist()
 
     @staticmethod
     def _alias_table(scaled: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -59,6 +63,13 @@ class FailureSampler:
         column = (raw >> self.column_shift).astype(np.int64)
         keep = (raw & self.fraction_mask) < self.threshold.take(column)
         return np.where(keep, column, self.alias.take(column))
+
+    def draw_one(self, rng: np.random.Generator) -> int:
+        """One robot's failure mask: :meth:`draw` of one robot, in Python integers."""
+        raw = rng.bit_generator.random_raw()
+        column = raw >> self._column_shift
+        keep = (raw & self._fraction_mask) < self._threshold[column]
+        return column if keep else self._alias[column]
 
     def bits(self, masks: np.ndarray) -> np.ndarray:
         """``[n, n_legs]`` bool: the legs whose action fails."""
@@ -86,6 +97,15 @@ class RobotBatch:
         self.tables = model.tables if model.compilable else None
         p_fail = model.config.p_fail
         self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
+        self._scalar = None  # the tables as flat arrays and lists, for step_one
+        if self.tables is not None and (self.failures is None or model.n_actions == 2):
+            tables = self.tables
+            self._scalar = (
+                tables.next_state.ravel(),
+                tables.outcome.ravel(),
+                tables.outcome_clicks.tolist(),
+                tables.outcome_fallen.tolist(),
+            )
 
     @property
     def zones(self) -> np.ndarray:
@@ -127,6 +147,33 @@ class RobotBatch:
             bad = joint_actions[(joint_actions < 0) | (joint_actions >= n_joint)][0]
             raise ValueError(f"action: expected a joint action in [0, {n_joint}), got {bad}")
         return self._advance(None, joint_actions, rng)
+
+    def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
+        """Step a batch of one robot with a joint action, in Python scalars: ``(reward, clicks,
+        fallen)``. The same draws and arithmetic as :meth:`step_joint` (a test holds them equal),
+        without the cost of array operations on one element; for compiled cyclic-basis variants,
+        else it defers to :meth:`step_joint`."""
+        if self.n != 1 or self._scalar is None:
+            outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
+            return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
+        next_state, outcome_code, outcome_clicks, outcome_fallen = self._scalar
+        config = self.model.config
+        if self.failures is not None:
+            joint_action &= ~self.failures.draw_one(rng)
+        flat = int(self.state[0]) * self.model.n_joint_actions + joint_action
+        self.state[0] = next_state[flat]
+        code = outcome_code[flat]
+        clicks, fallen = outcome_clicks[code], outcome_fallen[code]
+        if config.slip_std > 0:
+            clicks = clicks * (1.0 + config.slip_std * rng.standard_normal())
+        before = float(self.odometer[0])
+        odometer = before + clicks
+        self.odometer[0] = odometer
+        reward = (
+            math.floor(odometer) - math.floor(before) if config.odometer == "integer" else clicks
+        )
+        self.steps[0] += 1
+        return reward - self.model.fall_clicks * fallen, clicks, fallen
 
     def _advance(self, actions, joint_actions, rng) -> StepOutcome:
         model, config = self.model, self.model.config

@@ -1,0 +1,53 @@
+"""RobotBatch's two stepping paths and its failure sampler (hexapod_envs/simulator.py)."""
+
+import numpy as np
+import pytest
+
+from hexapod_envs import HexapodConfig, HexapodModel
+from hexapod_envs.simulator import FailureSampler, RobotBatch
+
+NOISY = {
+    "slip": {"p_fail": 0.2, "slip_std": 0.3},
+    "integer-4zones": {"p_fail": 0.1, "odometer": "integer", "zones": 4, "coupling": "sparse"},
+    "goto": {"basis": "goto", "p_fail": 0.2},
+    "faults": {"p_fail": 0.3, "faults": {"L2": "stuck", "R3": "lifted"}, "fall_penalty": 0.5},
+    "uncompiled": {"n_pairs": 4, "p_fail": 0.1, "slip_std": 0.1},
+}
+
+
+@pytest.mark.parametrize("options", NOISY.values(), ids=NOISY.keys())
+def test_step_one_equals_step_joint(options):
+    """The scalar path of a batch of one draws and computes exactly what the array path does."""
+    model = HexapodModel(HexapodConfig(**options))
+    arrays, scalars = RobotBatch(model, 1), RobotBatch(model, 1)
+    rng_a, rng_s = np.random.default_rng(3), np.random.default_rng(3)
+    arrays.reset(rng_a)
+    scalars.reset(rng_s)
+    actions = np.random.default_rng(1).integers(0, model.n_joint_actions, 1500)
+    for joint in actions:
+        outcome = arrays.step_joint(np.array([joint]), rng_a)
+        reward, clicks, fallen = scalars.step_one(int(joint), rng_s)
+        assert (reward, clicks, fallen) == (
+            outcome.reward[0],
+            outcome.clicks[0],
+            bool(outcome.fallen[0]),
+        )
+        assert scalars.state[0] == arrays.state[0]
+        assert scalars.odometer[0] == arrays.odometer[0]
+    assert rng_a.bit_generator.state == rng_s.bit_generator.state
+
+
+@pytest.mark.parametrize("p", [0.0, 0.1, 0.5, 0.9, 1.0])
+def test_failures_are_independent_per_leg(p):
+    sampler = FailureSampler(6, p)
+    bits = sampler.bits(sampler.draw(np.random.default_rng(0), 200_000))
+    np.testing.assert_allclose(bits.mean(axis=0), p, atol=0.005)
+    # independence: the joint frequency of two legs failing is the product
+    np.testing.assert_allclose((bits[:, 0] & bits[:, 5]).mean(), p * p, atol=0.005)
+
+
+def test_draw_one_is_draw_of_one():
+    sampler = FailureSampler(6, 0.3)
+    rng_a, rng_b = np.random.default_rng(7), np.random.default_rng(7)
+    drawn = [sampler.draw_one(rng_a) for _ in range(500)]
+    np.testing.assert_array_equal(drawn, np.concatenate([sampler.draw(rng_b, 1) for _ in drawn]))
