@@ -1,0 +1,44 @@
+"""How fast the envs, the batched learners and the GA are, each against a floor measured in the
+same run (see :mod:`benchmarks.throughput`). Prints one table and writes it as JSON.
+
+None of this is a unit test: timings depend on the machine. Run it on an idle one, with numpy's
+threads pinned if you compare runs (``OMP_NUM_THREADS=1``).
+"""
+
+from __future__ import annotations
+
+import argparse
+from pathlib import Path
+
+from benchmarks.commands.common import add_seed
+
+HELP = "throughput of the envs, batched learners and GA, as ratios to floors"
+
+
+def add_arguments(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--out",
+        type=Path,
+        default=Path("throughput.json"),
+        metavar="FILE",
+        help="where the table is written as JSON (default: throughput.json)",
+    )
+    parser.add_argument(
+        "--quick", action="store_true", help="fewer repeats and shorter timings (rougher figures)"
+    )
+    parser.add_argument(
+        "--skip-pettingzoo-benchmark",
+        action="store_true",
+        help="skip pettingzoo.test.performance_benchmark (it always runs for 5 s)",
+    )
+    add_seed(parser, "seed of the actions and genomes timed")
+
+
+def run(args: argparse.Namespace) -> int:
+    from benchmarks import throughput
+
+    rows = throughput.measure(args.quick, args.seed, not args.skip_pettingzoo_benchmark)
+    print(throughput.table(rows))
+    throughput.write_json(rows, args.out)
+    print(f"written to {args.out}")
+    return 0
