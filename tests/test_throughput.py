@@ -1,0 +1,34 @@
+"""The throughput benchmark's machinery on tiny budgets (its timings are not tested: they are
+figures of the machine, measured by ``hexapod throughput``)."""
+
+import json
+
+import pettingzoo.test as pzt
+
+from benchmarks import throughput
+from hexapod_envs import kafka_v0
+
+
+def test_dict_floor_env_is_a_valid_parallel_env():
+    floor = throughput.DictFloorEnv(kafka_v0.parallel_env(), max_cycles=10)
+    pzt.parallel_api_test(floor, num_cycles=20)
+
+
+def test_rows_table_and_json(tmp_path):
+    rows = [
+        *throughput.parallel_env_rows(steps=50, repeats=1, seed=0),
+        *throughput.batch_env_rows(num_envs=16, steps=3, repeats=1, seed=0),
+        throughput.ga_fitness_row(population=2, repeats=1, seed=0),
+        *throughput.memory_rows(),
+    ]
+    for row in rows:
+        assert row.value > 0
+        if row.floor is not None:
+            assert row.ratio == row.value / row.floor
+    memory = [r for r in rows if r.figure.startswith("compiled tables")]
+    assert len(memory) == 2 and all(r.passed for r in memory)  # the tables fit in cache
+    text = throughput.table(rows)
+    assert text.count("\n") == len(rows) + 1 and "dict-API floor" in text
+    throughput.write_json(rows, tmp_path / "t.json")
+    saved = json.loads((tmp_path / "t.json").read_text())["rows"]
+    assert [r["figure"] for r in saved] == [r.figure for r in rows]
