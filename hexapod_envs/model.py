@@ -160,11 +160,6 @@ class HexapodModel:
         return zones
 
     # -- the dynamics ------------------------------------------------------------------------------
-    def check_actions(self, actions: np.ndarray) -> None:
-        if actions.size and (actions.min() < 0 or actions.max() >= self.n_actions):
-            bad = actions[(actions < 0) | (actions >= self.n_actions)][0]
-            raise ValueError(f"action: expected an integer in [0, {self.n_actions}), got {bad}")
-
     def step(
         self, zones: np.ndarray, actions: np.ndarray, fail: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:

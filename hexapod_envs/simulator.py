@@ -136,16 +136,14 @@ class RobotBatch:
         self.steps[idx] = 0
 
     def step(self, actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
-        """Step every robot with per-leg ``actions [n, n_legs]``; the state is updated in place."""
-        self.model.check_actions(actions)
+        """Step every robot with per-leg ``actions [n, n_legs]``; the state is updated in place.
+
+        The actions must be valid (integers in ``[0, n_actions)``): the environments check what
+        their users give them once, so that this hot path does not check it again."""
         return self._advance(actions, None, rng)
 
     def step_joint(self, joint_actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
-        """Step every robot with joint action indices ``[n]`` (the centralized view)."""
-        n_joint = self.model.n_joint_actions
-        if joint_actions.size and (joint_actions.min() < 0 or joint_actions.max() >= n_joint):
-            bad = joint_actions[(joint_actions < 0) | (joint_actions >= n_joint)][0]
-            raise ValueError(f"action: expected a joint action in [0, {n_joint}), got {bad}")
+        """Step every robot with valid joint action indices ``[n]`` (the centralized view)."""
         return self._advance(None, joint_actions, rng)
 
     def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:

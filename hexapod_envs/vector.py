@@ -43,7 +43,8 @@ def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) 
             f"{option}: expected an integer array of shape {shape}, "
             f"got dtype {array.dtype} and shape {array.shape}"
         )
-    if array.size and (array.min() < 0 or array.max() >= high):
+    # One pass: a negative integer, seen as unsigned, is as large as can be.
+    if array.size and array.view(array.dtype.str.replace("i", "u")).max() >= high:
         raise ValueError(
             f"{option}: expected integers in [0, {high}), got values from {array.min()} "
             f"to {array.max()}"
