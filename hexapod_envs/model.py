@@ -21,6 +21,15 @@ MAX_TABLE_ENTRIES = 1 << 20
 """Joint tables are compiled only up to this many (state, action) entries."""
 
 
+def is_index_array(array: np.ndarray, high: int, shape: tuple[int, ...] | None = None) -> bool:
+    """Is ``array`` an integer array (of ``shape``, if given) with entries in ``[0, high)``?"""
+    return (
+        (shape is None or array.shape == shape)
+        and np.issubdtype(array.dtype, np.integer)
+        and (array.size == 0 or (array.min() >= 0 and array.max() < high))
+    )
+
+
 class JointTables:
     """The dynamics compiled over every joint state and joint action (mixed radix, L1 first).
 
@@ -141,12 +150,7 @@ class HexapodModel:
             zones = self.discretization.parse(init, self.n_legs, option)
         else:
             zones = np.asarray(init)
-            if (
-                zones.shape != (self.n_legs,)
-                or not np.issubdtype(zones.dtype, np.integer)
-                or zones.min() < 0
-                or zones.max() >= self.n_zones
-            ):
+            if not is_index_array(zones, self.n_zones, (self.n_legs,)):
                 raise ValueError(
                     f"{option}: expected a zone string, 'random' or {self.n_legs} zone indices "
                     f"in [0, {self.n_zones}), got {init!r}"

@@ -13,7 +13,7 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hexapod_envs.model import HexapodModel
+from hexapod_envs.model import HexapodModel, is_index_array
 
 
 def _map_array(next_state: np.ndarray, option: str = "next_state") -> np.ndarray:
@@ -168,9 +168,7 @@ def _target(target_states, n_states: int) -> np.ndarray:
     if (
         target.ndim != 1
         or target.size == 0
-        or not np.issubdtype(target.dtype, np.integer)
-        or target.min() < 0
-        or target.max() >= n_states
+        or not is_index_array(target, n_states)
         or np.unique(target).size != target.size
     ):
         raise ValueError(

@@ -6,7 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexapod_envs.model import HexapodModel
+from hexapod_envs.model import HexapodModel, is_index_array
 
 TRIPOD_SEQUENCES = {
     "ABC": ("BCCA", "CABC"),
@@ -71,13 +71,7 @@ def classify_cycle(model: HexapodModel, cycle_states) -> GaitReport:
     :meth:`HexapodModel.step` on the joint actions that realise each step.
     """
     states = np.asarray(cycle_states)
-    if (
-        states.ndim != 1
-        or states.size == 0
-        or not np.issubdtype(states.dtype, np.integer)
-        or states.min() < 0
-        or states.max() >= model.n_states
-    ):
+    if states.ndim != 1 or states.size == 0 or not is_index_array(states, model.n_states):
         raise ValueError(
             f"cycle_states: expected a non-empty sequence of joint states in "
             f"[0, {model.n_states}), got {cycle_states!r}"
