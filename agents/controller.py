@@ -142,7 +142,7 @@ class LookupTableController:
             tables = {key: np.full(layout.table_shape(key)[0], default) for key in layout.tables}
         cls(layout, tables).check_model(model)
         zones = model.decode_state(target_cycle(model, cycle))  # [T, L]
-        actions = basis_actions(model, np.arange(model.n_legs), zones, np.roll(zones, -1, axis=0))
+        actions = model.basis_actions(zones, np.roll(zones, -1, axis=0), option="cycle")
         observed = model.observe_index(zones)
         for key in layout.tables:
             legs = [j for j, agent in enumerate(layout.agents) if layout.groups[agent] == key]
@@ -254,21 +254,5 @@ def tripod_controller(env) -> LookupTableController:
             others_ground,
         )
         after = np.where(advance, (seen[:, 0] + 1) % model.n_zones, seen[:, 0])
-        rule[key] = basis_actions(model, leg, seen[:, 0], after)
+        rule[key] = model.basis_actions(seen[:, 0], after, leg, option="cycle")
     return LookupTableController.from_cycle(env, "tripod", default=rule)
-
-
-def basis_actions(model: HexapodModel, legs, zones: np.ndarray, after: np.ndarray) -> np.ndarray:
-    """The basis behaviour (the lowest, if several) that moves ``legs`` from ``zones`` to ``after``
-    (arrays broadcasting together); ``ValueError`` when none does."""
-    legs, zones, after = np.broadcast_arrays(legs, zones, after)
-    moves = model.leg_next[legs, zones] == after[..., None]  # [..., M]
-    possible = moves.any(axis=-1)
-    if not possible.all():
-        i = np.unravel_index(np.argmin(possible), possible.shape)
-        names = model.discretization.names
-        raise ValueError(
-            f"cycle: no basis behaviour moves {model.morphology.names[legs[i]]} from zone "
-            f"{names[zones[i]]} to {names[after[i]]}"
-        )
-    return moves.argmax(axis=-1)

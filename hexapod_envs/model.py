@@ -191,6 +191,25 @@ class HexapodModel:
         n_stance = np.maximum(stance.sum(axis=1), 1)
         return next_zones, np.where(stable, strokes.sum(axis=1) / n_stance, 0.0), ~stable
 
+    def basis_actions(
+        self, zones: np.ndarray, after: np.ndarray, legs: np.ndarray | None = None, option="zones"
+    ) -> np.ndarray:
+        """The basis behaviour (the lowest, if several) that moves each leg from ``zones`` to
+        ``after`` (arrays broadcasting together; ``legs`` defaults to all legs, in agent order,
+        along the last axis); ValueError, naming ``option``, when none does."""
+        legs = np.arange(self.n_legs) if legs is None else legs
+        legs, zones, after = np.broadcast_arrays(legs, zones, after)
+        moves = self.leg_next[legs, zones] == after[..., None]  # [..., M]
+        possible = moves.any(axis=-1)
+        if not possible.all():
+            i = np.unravel_index(np.argmin(possible), possible.shape)
+            names = self.discretization.names
+            raise ValueError(
+                f"{option}: no basis behaviour moves {self.morphology.names[legs[i]]} from zone "
+                f"{names[zones[i]]} to {names[after[i]]}"
+            )
+        return moves.argmax(axis=-1)
+
     def clicks(self, strokes: np.ndarray) -> np.ndarray:
         """Body displacement (in strokes, as :meth:`step` returns it) as odometer clicks."""
         return strokes * self.config.clicks_per_stroke

@@ -49,21 +49,6 @@ def alternating_groups(model: HexapodModel) -> np.ndarray:
     return (model.morphology.rank + model.morphology.side) % 2
 
 
-def _cycle_actions(model: HexapodModel, zones: np.ndarray) -> np.ndarray:
-    """``[T, n_legs]`` basis behaviours that take each joint state of the cycle to the next."""
-    following = np.roll(zones, -1, axis=0)
-    reaches = model.leg_next[np.arange(model.n_legs), zones] == following[..., None]  # [T, L, M]
-    feasible = reaches.any(axis=-1).all(axis=-1)
-    if not feasible.all():
-        t = int(np.argmin(feasible))
-        fmt = model.discretization.format
-        raise ValueError(
-            f"cycle_states: no joint action takes {fmt(zones[t])} to {fmt(following[t])} "
-            f"(step {t} of the cycle)"
-        )
-    return reaches.argmax(axis=-1)
-
-
 def classify_cycle(model: HexapodModel, cycle_states) -> GaitReport:
     """Classify an ordered cycle of joint states (e.g. one of :func:`limit_cycles`).
 
@@ -78,7 +63,8 @@ def classify_cycle(model: HexapodModel, cycle_states) -> GaitReport:
         )
     zones = model.decode_state(states)
     period = len(states)
-    _, strokes, fallen = model.step(zones, _cycle_actions(model, zones))
+    actions = model.basis_actions(zones, np.roll(zones, -1, axis=0), option="cycle_states")
+    _, strokes, fallen = model.step(zones, actions)
     clicks = model.clicks(strokes)
     stance = model.ground[zones] & model.ground[np.roll(zones, -1, axis=0)]  # [T, L]
     onsets = stance & ~np.roll(stance, 1, axis=0)
