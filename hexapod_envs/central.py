@@ -7,7 +7,6 @@ One agent sees every leg's zone and picks the joint action of all legs. The dyna
 
 from __future__ import annotations
 
-from dataclasses import fields
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -20,16 +19,7 @@ from hexapod_envs.model import HexapodModel
 from hexapod_envs.rendering import EpisodeRenderer
 from hexapod_envs.simulator import RobotBatch, StepOutcome
 
-CONFIG_OPTIONS = tuple(f.name for f in fields(HexapodConfig))
 RESET_OPTIONS = ("init",)
-
-
-def make_config(options: dict[str, Any]) -> HexapodConfig:
-    """The validated configuration of keyword options; an unknown option is a ``ValueError``."""
-    unknown = sorted(set(options) - set(CONFIG_OPTIONS))
-    if unknown:
-        raise ValueError(f"unknown option(s) {unknown}; the options are {CONFIG_OPTIONS}")
-    return HexapodConfig(**options)
 
 
 def reset_init(options: dict[str, Any] | None) -> Any:
@@ -131,7 +121,7 @@ class HexapodCentralEnv(gym.Env):
                 f"render_mode: expected None or one of {self.metadata['render_modes']}, "
                 f"got {render_mode!r}"
             )
-        self.config = make_config(options)
+        self.config = HexapodConfig.from_options(options)
         self.model = HexapodModel(self.config)
         self.robots = RobotBatch(self.model, 1)
         self.observation_space, self.action_space = central_spaces(self.model)

@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 from numbers import Real
 from typing import Any
 
@@ -86,6 +86,15 @@ class HexapodConfig:
                 raise ValueError(f"faults: leg {leg!r} has fault {fault!r}; allowed: {FAULTS}")
         if "lifted" in self.faults.values() and self.discretization.first_airborne is None:
             raise ValueError("faults: 'lifted' needs a discretization with an airborne zone")
+
+    @classmethod
+    def from_options(cls, options: dict[str, Any]) -> HexapodConfig:
+        """The configuration of keyword options; an unknown option name is a ``ValueError``."""
+        names = tuple(f.name for f in fields(cls))
+        unknown = sorted(set(options) - set(names))
+        if unknown:
+            raise ValueError(f"unknown option(s) {unknown}; the options are {list(names)}")
+        return cls(**options)
 
     @property
     def discretization(self) -> Discretization:

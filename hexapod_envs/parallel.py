@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Mapping
-from dataclasses import fields
 from numbers import Integral
 from typing import Any, ClassVar
 
@@ -21,7 +20,6 @@ from hexapod_envs.presets import PRESETS
 from hexapod_envs.rendering import EpisodeRenderer
 from hexapod_envs.simulator import RobotBatch
 
-OPTIONS = tuple(f.name for f in fields(HexapodConfig))
 RESET_OPTIONS = ("init",)
 
 
@@ -108,9 +106,6 @@ class HexapodParallelEnv(ParallelEnv):
     }
 
     def __init__(self, max_cycles: int = 100, render_mode: str | None = None, **options: Any):
-        unknown = sorted(set(options) - set(OPTIONS))
-        if unknown:
-            raise TypeError(f"unknown option(s) {unknown}; the options are {list(OPTIONS)}")
         if not isinstance(max_cycles, Integral) or isinstance(max_cycles, bool) or max_cycles < 1:
             raise ValueError(f"max_cycles: expected a positive integer, got {max_cycles!r}")
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
@@ -118,7 +113,7 @@ class HexapodParallelEnv(ParallelEnv):
                 f"render_mode: expected None or one of {self.metadata['render_modes']}, "
                 f"got {render_mode!r}"
             )
-        self.config = HexapodConfig(**options)
+        self.config = HexapodConfig.from_options(options)
         self.model = model = HexapodModel(self.config)
         self.max_cycles = int(max_cycles)
         self.render_mode = render_mode

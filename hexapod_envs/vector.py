@@ -21,7 +21,8 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
-from hexapod_envs.central import central_spaces, idle_outcome, make_config, reset_init, step_infos
+from hexapod_envs.central import central_spaces, idle_outcome, reset_init, step_infos
+from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.simulator import RobotBatch, StepOutcome
 
@@ -72,7 +73,7 @@ class RobotEpisodes:
     ) -> None:
         self.num_envs = _positive_int("num_envs", num_envs)
         self.max_episode_steps = _positive_int("max_episode_steps", max_episode_steps, True)
-        self.config = make_config(options)
+        self.config = HexapodConfig.from_options(options)
         self.model = HexapodModel(self.config)
         self.robots = RobotBatch(self.model, self.num_envs)
         self.autoreset = np.zeros(self.num_envs, dtype=bool)

@@ -200,7 +200,7 @@ def test_bad_option_raises_naming_it(option, value):
 
 
 def test_unknown_option_raises():
-    with pytest.raises(TypeError, match="n_legs"):
+    with pytest.raises(ValueError, match="n_legs"):
         parallel.parallel_env(n_legs=6)
 
 
