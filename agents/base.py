@@ -76,6 +76,20 @@ def check_number(
     return float(value)
 
 
+def row_max(values: np.ndarray) -> np.ndarray:
+    """``values.max(axis=-1)``, bit for bit, but fast for rows of two values (the cyclic basis).
+
+    numpy reduces a short last axis row by row (a loop call per row: slow for thousands of rows,
+    as when learners are batched over seeds). For two columns that reduction is the scalar
+    ``a if (a > b or isnan(a)) else b``, written here as one vectorised select, which keeps the
+    same element (signed zeros and NaN included; ``tests/test_batched.py`` checks the bits).
+    """
+    if values.shape[-1] != 2:
+        return values.max(axis=-1)
+    a, b = values[..., 0], values[..., 1]
+    return np.where((a > b) | np.isnan(a), a, b)
+
+
 class Transition(NamedTuple):
     """One joint step, as PettingZoo's ``ParallelEnv.step`` gives it (dicts keyed by agent)."""
 
@@ -341,7 +355,7 @@ class TabularLearner:
 
     def _greedy_rows(self, rows: np.ndarray) -> np.ndarray:
         """The greedy action index of each stacked row (ties: lowest index)."""
-        return np.argmax(self.arrays["q"][rows], axis=-1)
+        return np.argmax(self.arrays["q"].take(rows, axis=0), axis=-1)
 
     def greedy_controller(self) -> LookupTableController:
         """The greedy policy as a lookup-table (cellular automaton) controller."""
@@ -415,7 +429,8 @@ class TabularLearner:
         live = ~terminal
         if self.gamma > 0 and live.any():
             floor = floor[live] if np.ndim(floor) else floor
-            out[live] = self.gamma * np.maximum(values[next_rows[live]].max(axis=-1), floor)
+            best = row_max(values.take(next_rows[live], axis=0))
+            out[live] = self.gamma * np.maximum(best, floor)
         return out
 
     def learn(

@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.base import TabularLearner, check_number
+from agents.base import TabularLearner, check_number, row_max
 
 
 class CooperativeQ(TabularLearner):
@@ -159,7 +159,7 @@ class DistributedQ(TabularLearner):
         q, policy = self.arrays["q"], self.arrays["policy"]
         floor = self._reward_low(rewards, rows) / (1 - self.gamma)
         target = rewards + self._next_values(q, next_rows, terminal, floor)
-        improved = target > q[rows].max(axis=-1)
+        improved = target > row_max(q.take(rows, axis=0))
         q[rows, actions] = np.maximum(q[rows, actions], target)
         policy[rows[improved]] = actions[improved]
 

@@ -1,0 +1,236 @@
+"""Tabular learners batched over seeds (agents.batched): every result bit for bit that of separate
+``learn()`` runs on the PettingZoo env, for every learner, shared and unshared tables, Kafka and
+Cruse (random starts), both budgets; the generator arithmetic it rests on; every bad input."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+import agents.batched as batched
+from agents.base import row_max
+from agents.batched import LEARNERS, draw_block, learn_seeds
+from agents.q_learning import CooperativeQ, HystereticQ
+from agents.schedules import ConstantSchedule, ExponentialSchedule, LinearSchedule
+from benchmarks.kafka_seeds import EPISODES, HORIZON, greedy_return, train
+from hexapod_envs.parallel import HexapodParallelEnv
+from hexapod_envs.presets import PRESETS
+
+SEEDS = (0, 5, 17)
+BUDGETS = {"Kafka": {"steps": 305}, "Cruse": {"steps": 250}}  # both end inside an episode
+
+
+def env_kwargs(env) -> dict:
+    if isinstance(env, str):
+        return {**PRESETS[env].kwargs, "max_cycles": PRESETS[env].max_cycles}
+    return dict(env)
+
+
+def separate(name, env, seed, budget, reset_options=None, **hyperparameters):
+    """The reference: one ordinary learner, learned on its own PettingZoo env."""
+    parallel = HexapodParallelEnv(**env_kwargs(env))
+    learner = LEARNERS[name](parallel, seed=seed, **hyperparameters)
+    return learner.learn(parallel, reset_options=reset_options, **budget)
+
+
+def assert_identical(got, want) -> None:
+    assert type(got) is type(want)
+    assert got.arrays.keys() == want.arrays.keys()
+    for key, array in want.arrays.items():
+        assert got.arrays[key].dtype == array.dtype and got.arrays[key].shape == array.shape
+        assert got.arrays[key].tobytes() == array.tobytes(), key  # bits, signed zeros included
+    assert got.scalars == want.scalars
+    assert (got.num_timesteps, got.num_episodes, got.budget) == (
+        want.num_timesteps,
+        want.num_episodes,
+        want.budget,
+    )
+    assert got.rng.bit_generator.state == want.rng.bit_generator.state
+    assert got.seed == want.seed and got.hyperparameters() == want.hyperparameters()
+    got_tables, want_tables = got.greedy_controller().tables, want.greedy_controller().tables
+    assert got_tables.keys() == want_tables.keys()
+    for key, table in want_tables.items():
+        np.testing.assert_array_equal(got_tables[key], table)
+
+
+def check(name, env, budget, seeds=SEEDS, reset_options=None, **hyperparameters):
+    got = learn_seeds(name, env, seeds, reset_options=reset_options, **budget, **hyperparameters)
+    assert len(got) == len(seeds)
+    for seed, learner in zip(seeds, got, strict=True):
+        assert_identical(
+            learner, separate(name, env, seed, budget, reset_options, **hyperparameters)
+        )
+    return got
+
+
+# -- the generator arithmetic ----------------------------------------------------------------------
+@pytest.mark.parametrize("seed", [0, 1, 12345])
+@pytest.mark.parametrize("steps", [1, 3, 10, 100])
+def test_a_block_of_draws_is_the_successive_draws(seed, steps):
+    one, block = np.random.default_rng(seed), np.random.default_rng(seed)
+    for rng in (one, block):  # as learn(): the episode's env seed first (it buffers 32 bits)
+        rng.integers(0, 2**31 - 1)
+    successive = np.stack([one.random((2, 6)) for _ in range(steps)])
+    out = np.empty((steps, 2, 6))
+    assert draw_block(block, out) is out
+    assert out.tobytes() == successive.tobytes()
+    assert block.bit_generator.state == one.bit_generator.state
+    assert int(block.integers(0, 2**31 - 1)) == int(one.integers(0, 2**31 - 1))
+
+
+@pytest.mark.parametrize("repeats", [1, 3, 5000])
+def test_row_max_keeps_the_element_numpy_max_keeps(repeats):
+    special = np.array([0.0, -0.0, np.nan, np.inf, -np.inf, 1.0, -1.0, 5e-324, -5e-324, 12.0])
+    a, b = np.meshgrid(special, special)
+    pairs = np.tile(np.stack([a.ravel(), b.ravel()], axis=-1), (repeats, 1))
+    assert row_max(pairs).tobytes() == pairs.max(axis=-1).tobytes()
+    assert row_max(pairs[::3]).tobytes() == pairs[::3].max(axis=-1).tobytes()
+    wide = np.random.default_rng(repeats).normal(size=(repeats, 4))
+    assert row_max(wide).tobytes() == wide.max(axis=-1).tobytes()
+
+
+# -- identical to separate runs --------------------------------------------------------------------
+@pytest.mark.parametrize("preset", ["Kafka", "Cruse"])
+@pytest.mark.parametrize("share", ["roles", None])
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_every_learner_equals_its_separate_runs(name, share, preset):
+    check(name, preset, BUDGETS[preset], share=share)
+
+
+def test_the_papers_experiment_equals_the_projects_runs():
+    seeds = [0, 7]
+    got = learn_seeds(
+        "cooperative_q",
+        "Kafka",
+        seeds,
+        steps=EPISODES * HORIZON,
+        share="roles",
+        gamma=0.9,
+        exploration=LinearSchedule(1.0, 0.0),
+    )
+    for seed, learner in zip(seeds, got, strict=True):
+        want = train("cooperative_q", seed)
+        assert_identical(learner, want)
+        assert (learner.num_episodes, learner.num_timesteps) == (EPISODES, EPISODES * HORIZON)
+        assert greedy_return(learner.greedy_controller()) == greedy_return(want.greedy_controller())
+
+
+@pytest.mark.parametrize(
+    ("name", "hyperparameters"),
+    [
+        ("cooperative_q", {"gamma": 0.5, "initial_value": 5.0}),
+        ("independent_q", {"alpha": 0.3, "initial_value": 1.0, "gamma": 0.0}),
+        ("hysteretic_q", {"alpha": 0.2, "beta": 0.05}),
+        ("distributed_q", {"reward_min": -12.0}),
+        ("distributed_q", {"reward_min": -np.inf}),
+    ],
+)
+def test_hyperparameters_schedules_and_an_episode_budget(name, hyperparameters):
+    check(
+        name,
+        "Kafka",
+        {"episodes": 7},
+        share="roles",
+        exploration=ExponentialSchedule(0.9, 0.05),
+        **hyperparameters,
+    )
+
+
+def test_other_variants_of_the_env_and_reset_options():
+    four_actions = {  # goto basis: 4 actions per leg, so rows of 4 values
+        "n_pairs": 2,
+        "zones": 4,
+        "basis": "goto",
+        "coupling": "sparse",
+        "init": "random",
+        "obs_type": "index",
+        "max_cycles": 7,
+    }
+    check("distributed_q", four_actions, {"steps": 60}, share="roles")
+    faulty = {"faults": {"L2": "stuck"}, "odometer": "integer", "fall_penalty": 2.0}
+    check("hysteretic_q", {**env_kwargs("Kafka"), **faulty}, {"steps": 80})
+    check("cooperative_q", "Kafka", {"episodes": 4}, reset_options={"init": "random"})
+    check("independent_q", "Cruse", {"episodes": 2}, reset_options={"init": "ABDDCC"})
+
+
+def test_seeds_are_independent_of_their_batch():
+    alone = learn_seeds("distributed_q", "Cruse", [9], steps=120, share="roles")[0]
+    together = learn_seeds("distributed_q", "Cruse", [3, 9, 9], steps=120, share="roles")
+    for learner in together[1:]:
+        assert_identical(learner, alone)
+
+
+def test_long_episodes_are_drawn_in_blocks(monkeypatch):
+    monkeypatch.setattr(batched, "BLOCK_DOUBLES", 3 * 2 * 6 * len(SEEDS))  # blocks of 3 steps
+    check("cooperative_q", "Cruse", {"steps": 210}, share="roles")
+
+
+def test_the_learners_returned_are_ordinary(tmp_path):
+    parallel = HexapodParallelEnv(**env_kwargs("Kafka"))
+    learner = learn_seeds("hysteretic_q", "Kafka", [4], steps=55, share="roles")[0]
+    learner.save(tmp_path / "hysteretic.npz")
+    loaded = HystereticQ.load(tmp_path / "hysteretic.npz", parallel)
+    want = separate("hysteretic_q", "Kafka", 4, {"steps": 55}, share="roles")
+    for each in (learner, loaded, want):  # continuing after the batch is continuing the run
+        each.learn(parallel, steps=33)
+    assert_identical(learner, want)
+    assert_identical(loaded, want)
+
+
+def test_a_reward_below_reward_min_raises_as_in_the_separate_run():
+    with pytest.raises(ValueError, match="reward_min"):
+        separate("distributed_q", "Kafka", 0, {"steps": 100}, reward_min=0.0)
+    with pytest.raises(ValueError, match="reward_min"):
+        learn_seeds("distributed_q", "Kafka", [0], steps=100, reward_min=0.0)
+
+
+# -- bad input -------------------------------------------------------------------------------------
+class Subclassed(CooperativeQ):
+    """A subclass may change the update rule: not batched."""
+
+
+@pytest.mark.parametrize(
+    ("arguments", "match"),
+    [
+        ({"learner": "dqn"}, "learner"),
+        ({"learner": Subclassed}, "learner"),
+        ({"learner": CooperativeQ(HexapodParallelEnv(), seed=0)}, "learner"),
+        ({"env": "Kafka-v0"}, "env"),
+        ({"env": 3}, "env"),
+        ({"env": {**env_kwargs("Kafka"), "p_fail": 0.1}}, "p_fail"),
+        ({"env": {**env_kwargs("Kafka"), "slip_std": 0.05}}, "slip_std"),
+        ({"env": {**env_kwargs("Kafka"), "terminate_on_fall": True}}, "terminate_on_fall"),
+        ({"env": {**env_kwargs("Kafka"), "obs_type": "onehot"}}, "Discrete"),
+        ({"env": {"zones": 5}}, "zones"),
+        ({"seeds": []}, "seeds"),
+        ({"seeds": [0, -1]}, "seeds"),
+        ({"seeds": [1.5]}, "seeds"),
+        ({"seeds": [True]}, "seeds"),
+        ({"seeds": [None]}, "seeds"),
+        ({"seeds": None}, "seeds"),
+        ({"seeds": "012"}, "seeds"),
+        ({"steps": None}, "exactly one"),
+        ({"episodes": 3}, "exactly one"),
+        ({"steps": 0}, "steps"),
+        ({"steps": 2.0}, "steps"),
+        ({"steps": None, "episodes": True}, "episodes"),
+        ({"reset_options": {"seed": 1}}, "reset_options"),
+        ({"reset_options": "BCBCBC"}, "reset_options"),
+        ({"reset_options": {"init": "BCBCBX"}}, "reset_options"),
+        ({"seed": 3}, "seed"),
+        ({"gamma": 1.0}, "gamma"),
+        ({"share": "legs"}, "share"),
+        ({"exploration": 0.1}, "exploration"),
+    ],
+)
+def test_bad_input_raises_a_clear_error(arguments, match):
+    call = {"learner": "cooperative_q", "env": "Kafka", "seeds": [0, 1], "steps": 10}
+    call.update(arguments)
+    with pytest.raises(ValueError, match=match):
+        learn_seeds(call.pop("learner"), call.pop("env"), call.pop("seeds"), **call)
+
+
+def test_a_constant_schedule_is_shared_by_every_seed():
+    schedule = ConstantSchedule(0.25)
+    got = check("independent_q", "Kafka", {"steps": 40}, exploration=schedule)
+    assert all(learner.exploration is schedule for learner in got)
