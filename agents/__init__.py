@@ -1,6 +1,7 @@
 """agents: learners and controllers for any PettingZoo ParallelEnv with discrete spaces."""
 
 from agents.base import Episode, TabularLearner, Transition, run_episode
+from agents.batched import learn_seeds
 from agents.callbacks import (
     Callback,
     CallbackList,
@@ -42,6 +43,7 @@ __all__ = [
     "TableLayout",
     "TabularLearner",
     "Transition",
+    "learn_seeds",
     "register_learner",
     "run_episode",
 ]
