@@ -22,26 +22,29 @@ class FailureSampler:
     """Draws which legs' actions fail, as one bit mask per robot (bit of leg j = its action radix).
 
     Every leg fails independently with probability ``p``; the ``2 ** n_legs`` masks are drawn with
-    one raw 64-bit word per robot through Walker's alias method: its top ``n_legs`` bits pick a
-    column, the rest is a uniform fraction compared with the column's threshold (exact to 2**-48).
-    That is a few array operations instead of ``n_legs`` floating-point draws per robot.
+    one raw 64-bit word per robot through Walker's alias method: the word's top ``n_legs`` bits
+    pick a column ``c``, the rest is a uniform fraction that keeps ``c`` below the column's
+    threshold and takes its alias above it. Both tests are one comparison, ``word < bound[c]``,
+    and both outcomes one lookup, ``pick[2 c + kept]``: a few array operations per batch instead
+    of ``n_legs`` floating-point draws per robot, exact to float64 precision.
     """
-
-    FRACTION_BITS = 48
 
     def __init__(self, n_legs: int, p: float) -> None:
         masks = np.arange(2**n_legs)
         failures = np.array([bin(m).count("1") for m in masks])
         probs = p**failures * (1.0 - p) ** (n_legs - failures)
-        self.n = len(masks)
         self.shifts = np.arange(n_legs - 1, -1, -1)
-        threshold, self.alias = self._alias_table(probs * self.n)
-        self.column_shift = np.uint64(64 - n_legs)
-        self.fraction_mask = np.uint64((1 << self.FRACTION_BITS) - 1)
-        self.threshold = np.round(threshold * 2.0**self.FRACTION_BITS).astype(np.uint64)
-        # The same table as Python integers, for draw_one.
-        self._column_shift, self._fraction_mask = int(self.column_shift), int(self.fraction_mask)
-        self._threshold, self._alias = self.threshold.tolist(), self.alias.tolist()
+        threshold, alias = self._alias_table(probs * len(masks))
+        shift = 64 - n_legs
+        bound = [
+            min((c << shift) + round(t * 2.0**shift), 2**64 - 1) for c, t in enumerate(threshold)
+        ]
+        self._shift, self._bound = shift, bound
+        self._pick = np.stack([alias, masks], axis=1).ravel().tolist()  # [2 c + kept]
+        # The same tables as arrays, for draw.
+        self.column_shift = np.uint64(shift)
+        self.bound = np.array(bound, dtype=np.uint64)
+        self.pick = np.array(self._pick, dtype=np.int64)
 
     @staticmethod
     def _alias_table(scaled: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -60,16 +63,14 @@ class FailureSampler:
     def draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``[n]`` failure masks."""
         raw = rng.bit_generator.random_raw(n)
-        column = (raw >> self.column_shift).astype(np.int64)
-        keep = (raw & self.fraction_mask) < self.threshold.take(column)
-        return np.where(keep, column, self.alias.take(column))
+        column = (raw >> self.column_shift).astype(np.intp)
+        return self.pick.take(2 * column + (raw < self.bound.take(column)))
 
     def draw_one(self, rng: np.random.Generator) -> int:
         """One robot's failure mask: :meth:`draw` of one robot, in Python integers."""
         raw = rng.bit_generator.random_raw()
-        column = raw >> self._column_shift
-        keep = (raw & self._fraction_mask) < self._threshold[column]
-        return column if keep else self._alias[column]
+        column = raw >> self._shift
+        return self._pick[2 * column + (raw < self._bound[column])]
 
     def bits(self, masks: np.ndarray) -> np.ndarray:
         """``[n, n_legs]`` bool: the legs whose action fails."""
