@@ -1,0 +1,225 @@
+"""``hexapod reproduce`` end to end: two real runs on the smoke budget (the real code path, one
+through the process pool and one serial, at the same time), every file they write, their
+determinism, and bad options."""
+
+from __future__ import annotations
+
+import csv
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from agents.registry import LEARNERS
+from benchmarks.cli import main
+from benchmarks.reproduce.gait_png import parse_gait
+from hexapod_envs import THREE_ZONES, gait_diagram
+
+PNG = b"\x89PNG\r\n\x1a\n"
+SEED = 3
+
+
+def start(out: Path, *flags: str) -> subprocess.Popen:
+    command = ["reproduce", "--smoke", "--out", str(out), "--seed", str(SEED), *flags]
+    return subprocess.Popen(
+        [sys.executable, "-m", "benchmarks.cli", *command],
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+    )
+
+
+@pytest.fixture(scope="module")
+def runs(tmp_path_factory) -> tuple[Path, Path, str, str]:
+    """Two smoke reproductions with the same seed, run side by side: one with a pool of two
+    workers, one serial. Returns their directories, and the first's stdout and stderr."""
+    where = tmp_path_factory.mktemp("reproduce")
+    pooled = start(where / "pooled", "--workers", "2")
+    serial = start(where / "serial", "--workers", "1")
+    outputs = [process.communicate(timeout=300) for process in (pooled, serial)]
+    for process, (_, err) in zip((pooled, serial), outputs, strict=True):
+        assert process.returncode == 0, err
+    return where / "pooled", where / "serial", *outputs[0]
+
+
+@pytest.fixture(scope="module")
+def results(runs) -> dict:
+    return json.loads((runs[0] / "results.json").read_text())
+
+
+def read_csv(path: Path) -> list[dict[str, str]]:
+    with path.open(newline="") as file:
+        return list(csv.DictReader(file))
+
+
+def test_every_file_is_written_whole_and_pngs_are_pngs(runs, results):
+    out, _, stdout, stderr = runs
+    names = set(results["files"])
+    assert names == {p.name for p in out.iterdir()}  # no temporary file left behind
+    for name in names:
+        data = (out / name).read_bytes()
+        assert data, name
+        assert data.startswith(PNG) == name.endswith(".png"), name
+    assert "reproduce: 100%" in stderr and "baselines" in stderr  # the progress bars
+    assert "Figure 3: phi_tripod reaches the tripod from" in stdout
+
+
+def test_the_same_seed_gives_the_same_files_whatever_the_workers(runs):
+    pooled, serial, _, _ = runs
+    assert sorted(p.name for p in pooled.iterdir()) == sorted(p.name for p in serial.iterdir())
+    for path in pooled.iterdir():
+        assert path.read_bytes() == (serial / path.name).read_bytes(), path.name
+
+
+def test_report_sets_every_figure_beside_the_papers_claim(runs, results):
+    report = (runs[0] / "report.md").read_text()
+    for heading in ("## Figure 3", "## Figure 5", "## Figure 6", "## Baselines", "## Files"):
+        assert heading in report
+    for claim in ("98.4%", "around 6 click/time-step", "becoming more regular"):
+        assert claim in report
+    for image in ("figure3_gait.png", "figure3_portrait.png", "figure5.png", "figure6.png"):
+        assert f"]({image})" in report
+    assert f"hexapod reproduce --smoke --seed {SEED} --seeds 2" in report
+    assert f"{results['figure3']['reach_states']}/4096" in report
+
+
+def test_figure3_numbers_and_files(runs, results):
+    out, fig3 = runs[0], results["figure3"]
+    assert fig3["joint_states"] == 4096
+    assert fig3["symmetry_bound_states"] == 4032 and fig3["symmetry_bound"] == 4032 / 4096
+    assert 1 <= fig3["generations"] <= 10  # the smoke budget's cap
+    assert 0 <= fig3["reach_states"] <= 4032
+    assert fig3["reach_states"] == round(fig3["reach_fraction"] * 4096)
+    assert fig3["reached_bound"] == (fig3["reach_states"] == 4032)
+    fitness = read_csv(out / "figure3_fitness.csv")
+    assert [int(r["generation"]) for r in fitness] == list(range(fig3["generations"] + 1))
+    best = np.array([float(r["best_fitness"]) for r in fitness])
+    assert np.all(np.diff(best) >= 0)  # elitism: the best never gets worse
+    assert int(fitness[-1]["best_states"]) == fig3["reach_states"]
+    gait = (out / "figure3_gait.txt").read_text()
+    labels, rows, _ = parse_gait(gait.split("\nlimit cycle")[0])
+    assert labels[:6] == ["L1", "L2", "L3", "R1", "R2", "R3"]
+    assert "".join(row[0] for row in rows[:6]) == fig3["initial_condition"]
+
+
+def test_figure5_is_the_papers_run_step_by_step(runs, results):
+    fig5 = results["figure5"]
+    assert (fig5["steps"], fig5["episodes"]) == (3000, 300)
+    assert (fig5["optimal_return"], fig5["optimal_gain"], fig5["tripod_speed"]) == (60, 6, 6)
+    assert 0 <= fig5["greedy_speed"] <= 6 and fig5["return_ratio"] <= 1
+    steps = read_csv(runs[0] / "figure5_steps.csv")
+    assert len(steps) == 3000
+    t = np.array([int(r["step"]) for r in steps])
+    episode = np.array([int(r["episode"]) for r in steps])
+    np.testing.assert_array_equal(episode, (t - 1) // 10)
+    assert {r["zones"] for r in steps[::10]} == {"BCBCBC"}  # every episode starts there
+    p = np.array([float(r["p_explore"]) for r in steps])
+    np.testing.assert_allclose(p, 1 - (t - 1) / 3000)  # the paper's linear p_explore
+    odometer = np.array([float(r["odometer"]) for r in steps])
+    reward = np.array([float(r["reward"]) for r in steps])
+    fallen = np.array([r["fallen"] == "1" for r in steps])
+    # the odometer runs over the whole run: it adds each step's distance (the reward, except
+    # that a fall costs reward and walks nothing)
+    np.testing.assert_allclose(np.diff(odometer, prepend=0.0), np.where(fallen, 0.0, reward))
+    assert odometer[-1] == pytest.approx(fig5["final_odometer"])
+    cubic = np.polynomial.Polynomial.fit(t, odometer, 3)
+    np.testing.assert_allclose([float(r["odometer_cubic"]) for r in steps], cubic(t), atol=1e-6)
+    slope = np.array([float(r["slope_cubic"]) for r in steps])
+    np.testing.assert_allclose(slope, cubic.deriv()(t), atol=1e-9)
+    assert fig5["final_slope"] == pytest.approx(slope[-1])
+
+
+def test_figure6_windows(runs, results):
+    windows = results["figure6"]
+    assert [w["start"] for w in windows] == [0, 1000, 2000, 2900]
+    for w in windows:
+        assert w["episodes"] == 10 and 1 <= w["distinct_gaits"] <= 10
+        assert 0 <= w["falls"] <= 100
+    text = (runs[0] / "figure6_gaits.txt").read_text()
+    diagrams = [block.split("\n", 1)[1] for block in text.strip().split("\n\n")]
+    assert len(diagrams) == 4
+    for diagram in diagrams:
+        _, rows, caption = parse_gait(diagram)
+        assert len(rows[0]) == 100 and caption.startswith("odometer ")
+        legs = rows[:6]
+        for column in range(0, 100, 10):
+            assert "".join(row[column] for row in legs) == "BCBCBC"
+
+
+def test_baselines_cover_every_per_step_learner(runs, results):
+    out, config, table = runs[0], results["config"], results["baselines"]
+    per_step = [name for name in LEARNERS if name != "ga"]
+    assert list(table) == ["DP optimum", "random tables", *per_step]
+    assert table["DP optimum"]["return_ratio"]["mean"] == 1.0
+    assert table["DP optimum"]["speed"]["mean"] == 6.0
+    for name in per_step:
+        row = table[name]
+        slow = "dqn" in name
+        assert row["seeds"] == (config["slow_seeds"] if slow else config["seeds"])
+        assert row["steps"] == (config["slow_steps"] if slow else 3000)
+        for metric in ("return_ratio", "speed", "fall_rate"):
+            summary = row[metric]
+            assert summary["low"] <= summary["mean"] <= summary["high"]
+        assert row["return_ratio"]["high"] <= 1 + 1e-9 and 0 <= row["speed"]["mean"] <= 6
+    runs_csv = read_csv(out / "baselines_runs.csv")
+    assert len(runs_csv) == sum(table[name]["seeds"] for name in per_step)
+    coop = next(r for r in runs_csv if r["learner"] == "cooperative_q" and r["seed"] == str(SEED))
+    # Figure 5's run is the baselines' first cooperative Q-learning run
+    assert float(coop["return_ratio"]) == pytest.approx(results["figure5"]["return_ratio"])
+    header = next(csv.reader((out / "baselines.csv").open()))
+    assert header[:4] == ["learner", "seeds", "steps", "optimal_seeds"]
+    assert "return_ratio_mean" in header and "speed_high" in header
+    assert "| cooperative_q | 2 | 3000 |" in (out / "baselines.md").read_text()
+
+
+def test_parse_gait_reads_back_what_gait_diagram_writes():
+    history = np.array([[1, 2, 1, 2, 1, 2], [2, 0, 2, 0, 2, 0]])
+    legs = ["L1", "L2", "L3", "R1", "R2", "R3"]
+    text = gait_diagram(THREE_ZONES, legs, history, odometer=12.0, fallen=np.array([False, True]))
+    labels, rows, caption = parse_gait(text)
+    assert labels == ["L1", "L2", "L3", "R1", "R2", "R3", "fall"]
+    assert rows == ["BC", "CA", "BC", "CA", "BC", "CA", ".X"]
+    assert caption == "odometer 12.0 clicks"
+    with pytest.raises(ValueError, match="equal rows"):
+        parse_gait("L1 ABC\nL2 AB")
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["--seeds", "0"],
+        ["--seeds", "many"],
+        ["--seed", "-1"],
+        ["--workers", "0"],
+        ["--quick", "--smoke"],
+        ["--colour", "red"],
+    ],
+)
+def test_bad_flags_exit_2_with_a_message(argv, capsys):
+    with pytest.raises(SystemExit) as done:
+        main(["reproduce", *argv])
+    assert done.value.code == 2
+    assert "error:" in capsys.readouterr().err
+
+
+def test_an_out_that_is_a_file_is_a_clear_error(tmp_path, capsys):
+    (tmp_path / "taken").write_text("x")
+    assert main(["reproduce", "--smoke", "--out", str(tmp_path / "taken")]) == 2
+    err = capsys.readouterr().err
+    assert "hexapod reproduce: error: --out" in err and "is not a directory" in err
+
+
+def test_a_bad_option_in_a_real_process(tmp_path):
+    result = subprocess.run(
+        [sys.executable, "-m", "benchmarks.cli", "reproduce", "--seeds", "0"],
+        cwd=tmp_path,
+        capture_output=True,
+        text=True,
+        timeout=60,
+    )
+    assert result.returncode == 2
+    assert "--seeds: expected an integer >= 1, got '0'" in result.stderr
+    assert "Traceback" not in result.stderr and not (tmp_path / "reproduction").exists()
