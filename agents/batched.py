@@ -7,6 +7,10 @@ counters and generator states are bit for bit those of N separate runs::
     env = HexapodParallelEnv(**env_kwargs)
     [learner_cls(env, seed=s, **hyperparameters).learn(env, steps=...) for s in seeds]
 
+:func:`learn_seeds_with_returns` also gives each run's per-episode team returns, those its
+``CurveRecorder`` would record (the learning curve of a sweep row), and :func:`batchable` says
+beforehand whether a learner and env are batched (the checks ``learn_seeds`` makes).
+
 How. The update rules already work on stacked rows (:mod:`agents.base`), so the N learners'
 arrays are stacked once more, interleaved over the seeds (``[n_rows * N, n_columns]``, row ``r``
 of seed ``i`` at ``r * N + i``, so that seeds in the same state touch neighbouring memory), and the
@@ -23,12 +27,13 @@ calls (:func:`draw_block`): two generator calls per seed and episode.
 
 Scope. Identity needs the env to be deterministic given the actions (``p_fail=0``,
 ``slip_std=0``: the env's generator is then never drawn from while stepping) and episodes of
-equal length (``terminate_on_fall=False``); other settings raise ValueError. Random starts
-(``init="random"``, the Cruse preset) are supported: each robot starts from the draw its separate
-env makes from that episode's seed. On the hexapod every leg of a robot gets the robot's reward,
-so updating in rounds always equals the separate learner's choice between one round and rounds
-(:meth:`TabularLearner._update_rounds`): when no agent reads a row another one writes, the order
-does not matter, and ``DistributedQ``'s reward bound moves the same way.
+equal length (``terminate_on_fall=False``); other settings raise ValueError, as do learners other
+than the four of :data:`LEARNERS` (subclasses included: they may change the update rule). Random
+starts (``init="random"``, the Cruse preset) are supported: each robot starts from the draw its
+separate env makes from that episode's seed. On the hexapod every leg of a robot gets the robot's
+reward, so updating in rounds always equals the separate learner's choice between one round and
+rounds (:meth:`TabularLearner._update_rounds`): when no agent reads a row another one writes, the
+order does not matter, and ``DistributedQ``'s reward bound moves the same way.
 """
 
 from __future__ import annotations
@@ -87,7 +92,7 @@ def draw_block(rng: np.random.Generator, out: np.ndarray) -> np.ndarray:
 
 def learn_seeds(
     learner: str | type[TabularLearner],
-    env: str | Mapping[str, Any],
+    env: str | Mapping[str, Any] | HexapodParallelEnv,
     seeds: Iterable[int],
     *,
     episodes: int | None = None,
@@ -99,9 +104,9 @@ def learn_seeds(
 
     Args:
         learner: a learner class or name from :data:`LEARNERS`.
-        env: a preset name (``"Kafka"``, ``"Cruse"``, ...) or the keyword arguments of
-            :class:`HexapodParallelEnv` (``max_cycles`` included): the env each separate run
-            learns on.
+        env: a preset name (``"Kafka"``, ``"Cruse"``, ...), the keyword arguments of
+            :class:`HexapodParallelEnv` (``max_cycles`` included), or such an env (only its
+            model, spaces and ``max_cycles`` are read): the env each separate run learns on.
         seeds: one learner per seed (integers >= 0).
         episodes, steps: the budget of every run (exactly one), as ``learn()``.
         reset_options: as ``learn()``'s (only ``"init"``), given to every episode's reset.
@@ -111,18 +116,68 @@ def learn_seeds(
     Returns:
         The learners, in the order of ``seeds``.
     """
+    return _lockstep(learner, env, seeds, episodes, steps, reset_options, hyperparameters).learners
+
+
+def learn_seeds_with_returns(
+    learner: str | type[TabularLearner],
+    env: str | Mapping[str, Any] | HexapodParallelEnv,
+    seeds: Iterable[int],
+    *,
+    episodes: int | None = None,
+    steps: int | None = None,
+    reset_options: Mapping[str, Any] | None = None,
+    **hyperparameters: Any,
+) -> tuple[list[TabularLearner], np.ndarray]:
+    """:func:`learn_seeds`, and each run's team returns ``[len(seeds), finished episodes]``.
+
+    Row ``i`` is bit for bit what a ``CurveRecorder`` given to seed ``i``'s separate ``learn()``
+    records as ``episode_return`` (an episode cut short by a step budget is not counted).
+    """
+    lockstep = _lockstep(learner, env, seeds, episodes, steps, reset_options, hyperparameters)
+    return lockstep.learners, lockstep.team_returns()
+
+
+def batchable(learner: Any, env: Any) -> bool:
+    """Whether :func:`learn_seeds` batches ``learner`` on ``env`` (as it takes them), by the checks
+    it makes: a learner of :data:`LEARNERS`, and an env that is a :class:`HexapodParallelEnv`
+    deterministic given the actions (``p_fail=0``, ``slip_std=0``, ``terminate_on_fall=False``).
+
+    Any other learner or env object is simply not batched; a bad preset name or bad env options
+    raise ValueError, as in ``learn_seeds``.
+    """
+    if _learner_problem(learner) is not None:
+        return False
+    if not isinstance(env, (str, Mapping)) and type(env) is not HexapodParallelEnv:
+        return False
+    return _nondeterminism(_parallel_env(env).config) is None
+
+
+def _lockstep(
+    learner: Any,
+    env: Any,
+    seeds: Any,
+    episodes: int | None,
+    steps: int | None,
+    reset_options: Any,
+    hyperparameters: dict[str, Any],
+) -> Lockstep:
+    """Check every argument, then learn: the :class:`Lockstep` that ran."""
     cls = _learner_class(learner)
     budget = Budget.of(episodes, steps, "learn_seeds")
     seeds = _check_seeds(seeds)
     if "seed" in hyperparameters:
         raise ValueError("seed: give the seeds as `seeds`, not as a hyperparameter")
-    parallel = HexapodParallelEnv(**_env_kwargs(env))
-    _check_deterministic(parallel.config)
+    parallel = _parallel_env(env)
+    problem = _nondeterminism(parallel.config)
+    if problem is not None:
+        raise ValueError(problem)
     start = _start(parallel.model, reset_options)
     learners = [cls(parallel, seed=seed, **hyperparameters) for seed in seeds]
     stacked = STACKED.get(cls, cls)(parallel, **hyperparameters)
-    Lockstep(stacked, learners, parallel.model, parallel.max_cycles, start).run(budget)
-    return learners
+    lockstep = Lockstep(stacked, learners, parallel.model, parallel.max_cycles, start)
+    lockstep.run(budget)
+    return lockstep
 
 
 class Lockstep:
@@ -131,6 +186,9 @@ class Lockstep:
     ``stacked``: a learner of the class (its seed-stacked variant, :data:`STACKED`) made with the
     same hyperparameters; it receives the N learners' stacked arrays and does every update.
     ``start``: every episode's initial zones, None for a random start.
+
+    Each robot's return in the current episode is summed as its separate run sums each agent's
+    (every agent gets the robot's reward), and kept when the episode ends (:meth:`team_returns`).
     """
 
     def __init__(
@@ -162,6 +220,8 @@ class Lockstep:
         n_agents = stacked._agent_start.size
         self.block = max(1, min(max_cycles, BLOCK_DOUBLES // (n * 2 * n_agents)))
         self.draws = np.empty((n, self.block, 2, n_agents))  # each seed's block is contiguous
+        self.returns = np.zeros(n)  # the current episode's, per robot
+        self.finished: list[np.ndarray] = []  # the returns of every finished episode
 
     def run(self, budget: Budget) -> None:
         """Learn for ``budget``, as ``learn()`` does, then hand each learner its arrays back."""
@@ -176,6 +236,7 @@ class Lockstep:
             timesteps += length
             if length == self.max_cycles:  # the episode ended (else the budget stopped it)
                 episodes += 1
+                self.finished.append(self.returns.copy())
                 if budget.unit == "episodes":
                     stacked._advance()
         if self.idle.bit_generator.state != self.idle_state:
@@ -215,6 +276,7 @@ class Lockstep:
                 self.robots.reset(np.random.default_rng(seed), "random", mask)
                 mask[i] = False
         self.rows = self._rows(self.robots.observe_index())
+        self.returns[:] = 0.0
 
     def _step(self, draw: np.ndarray) -> None:
         """One step of every robot (``draw [N, 2, n_agents]``) and one update per round for all
@@ -222,6 +284,7 @@ class Lockstep:
         stacked, rows = self.stacked, self.rows
         actions = stacked._explore(stacked._greedy_rows(rows), draw, stacked._agent_n_actions)
         reward = self.robots.step(actions, self.idle).reward
+        self.returns += reward
         self.rows = next_rows = self._rows(self.robots.observe_index())
         for at, size, terminal in self.rounds:
             stacked._update_rows(
@@ -235,6 +298,19 @@ class Lockstep:
     def _rows(self, observations: np.ndarray) -> np.ndarray:
         """``[N, n_agents]``: the stacked rows of every seed's agents' observations."""
         return (self.stacked._agent_start + observations) * len(self.learners) + self.seeds
+
+    def team_returns(self) -> np.ndarray:
+        """``[N, finished episodes]``: each run's ``Episode.team_return`` of every finished episode.
+
+        That is numpy's mean of the list of the agents' (equal) returns, whose rounding a mean over
+        an axis of an array need not share; so it is taken as the separate run takes it, once per
+        distinct return.
+        """
+        returns = np.stack(self.finished, 1) if self.finished else np.empty((len(self.learners), 0))
+        values, inverse = np.unique(returns, return_inverse=True)
+        n_agents = self.stacked._agent_start.size
+        means = np.array([np.mean([value] * n_agents) for value in values.tolist()])
+        return means[inverse].reshape(returns.shape)
 
     def _unstack(self, timesteps: int, episodes: int) -> None:
         stacked, n = self.stacked, len(self.learners)
@@ -253,15 +329,23 @@ def _columns(at: np.ndarray) -> slice | np.ndarray:
     return at
 
 
-def _learner_class(learner: Any) -> type[TabularLearner]:
+def _learner_problem(learner: Any) -> str | None:
+    """Why ``learner`` is not batched (a ValueError's message), or None."""
     if isinstance(learner, str) and learner in LEARNERS:
-        return LEARNERS[learner]
+        return None
     if isinstance(learner, type) and learner in LEARNERS.values():
-        return learner
-    raise ValueError(
+        return None
+    return (
         f"learner: expected one of {sorted(LEARNERS)} (a name or the class), got {learner!r}; "
         "other learners may not update row by row, so they are not batched over seeds"
     )
+
+
+def _learner_class(learner: Any) -> type[TabularLearner]:
+    problem = _learner_problem(learner)
+    if problem is not None:
+        raise ValueError(problem)
+    return LEARNERS[learner] if isinstance(learner, str) else learner
 
 
 def _check_seeds(seeds: Any) -> list[int]:
@@ -277,21 +361,26 @@ def _check_seeds(seeds: Any) -> list[int]:
     return [int(s) for s in seeds]
 
 
-def _env_kwargs(env: Any) -> dict[str, Any]:
+def _parallel_env(env: Any) -> HexapodParallelEnv:
+    """The env of the separate runs: ``env`` itself, or made from a preset name or keywords."""
+    if type(env) is HexapodParallelEnv:  # a subclass may step differently
+        return env
     if isinstance(env, str):
         if env not in PRESETS:
             raise ValueError(f"env: expected a preset name from {sorted(PRESETS)}, got {env!r}")
         preset = PRESETS[env]
-        return {**preset.kwargs, "max_cycles": preset.max_cycles}
+        return HexapodParallelEnv(**{**preset.kwargs, "max_cycles": preset.max_cycles})
     if isinstance(env, Mapping):
-        return dict(env)
+        return HexapodParallelEnv(**env)
     raise ValueError(
-        f"env: expected a preset name or a dict of HexapodParallelEnv arguments, got {env!r}"
+        "env: expected a preset name, a dict of HexapodParallelEnv arguments or a "
+        f"HexapodParallelEnv, got {env!r}"
     )
 
 
-def _check_deterministic(config: HexapodConfig) -> None:
-    """Raise for the settings under which batched runs would differ from separate ones."""
+def _nondeterminism(config: HexapodConfig) -> str | None:
+    """Why batched runs would differ from separate ones under ``config`` (a ValueError's message),
+    or None."""
     why = {
         "p_fail": "action failures are drawn from each env's own generator at every step",
         "slip_std": "slip is drawn from each env's own generator at every step",
@@ -300,9 +389,10 @@ def _check_deterministic(config: HexapodConfig) -> None:
     for option, allowed in (("p_fail", 0.0), ("slip_std", 0.0), ("terminate_on_fall", False)):
         value = getattr(config, option)
         if value != allowed:
-            raise ValueError(
+            return (
                 f"{option}: learn_seeds needs {option}={allowed!r} ({why[option]}), got {value!r}"
             )
+    return None
 
 
 def _start(model: HexapodModel, reset_options: Any) -> np.ndarray | None:

@@ -1,6 +1,7 @@
 """Tabular learners batched over seeds (agents.batched): every result bit for bit that of separate
 ``learn()`` runs on the PettingZoo env, for every learner, shared and unshared tables, Kafka and
-Cruse (random starts), both budgets; the generator arithmetic it rests on; every bad input."""
+Cruse (random starts), both budgets, and the team returns their CurveRecorders record; the
+generator arithmetic it rests on; which learners and envs are batched; every bad input."""
 
 from __future__ import annotations
 
@@ -9,8 +10,11 @@ import pytest
 
 import agents.batched as batched
 from agents.base import row_max
-from agents.batched import LEARNERS, draw_block, learn_seeds
+from agents.batched import LEARNERS, batchable, draw_block, learn_seeds, learn_seeds_with_returns
+from agents.callbacks import CurveRecorder
+from agents.ga import GeneticAlgorithm
 from agents.q_learning import CooperativeQ, HystereticQ
+from agents.registry import LEARNERS as REGISTRY
 from agents.schedules import ConstantSchedule, ExponentialSchedule, LinearSchedule
 from benchmarks.kafka_seeds import EPISODES, HORIZON, greedy_return, train
 from hexapod_envs.parallel import HexapodParallelEnv
@@ -26,11 +30,11 @@ def env_kwargs(env) -> dict:
     return dict(env)
 
 
-def separate(name, env, seed, budget, reset_options=None, **hyperparameters):
+def separate(name, env, seed, budget, reset_options=None, callbacks=None, **hyperparameters):
     """The reference: one ordinary learner, learned on its own PettingZoo env."""
     parallel = HexapodParallelEnv(**env_kwargs(env))
     learner = LEARNERS[name](parallel, seed=seed, **hyperparameters)
-    return learner.learn(parallel, reset_options=reset_options, **budget)
+    return learner.learn(parallel, reset_options=reset_options, callbacks=callbacks, **budget)
 
 
 def assert_identical(got, want) -> None:
@@ -182,6 +186,93 @@ def test_a_reward_below_reward_min_raises_as_in_the_separate_run():
         separate("distributed_q", "Kafka", 0, {"steps": 100}, reward_min=0.0)
     with pytest.raises(ValueError, match="reward_min"):
         learn_seeds("distributed_q", "Kafka", [0], steps=100, reward_min=0.0)
+
+
+ROUNDING = {"zones": 4, "clicks_per_stroke": 10.0, "fall_penalty": 0.3}
+"""Rewards of 10/3 clicks and penalties of 0.3 strokes: returns whose sums and means round."""
+
+
+# -- the team returns of the learning curves -----------------------------------------------------
+@pytest.mark.parametrize(
+    ("name", "env", "budget", "reset_options"),
+    [
+        ("cooperative_q", "Kafka", {"episodes": 12}, None),
+        ("independent_q", "Kafka", {"steps": 305}, {"init": "random"}),  # the last episode is cut
+        ("distributed_q", "Cruse", {"steps": 250}, None),
+        ("hysteretic_q", ROUNDING, {"steps": 90}, None),
+    ],
+)  # fmt: skip
+def test_the_returns_are_those_the_separate_runs_recorders_record(name, env, budget, reset_options):
+    kwargs = {**env_kwargs(env), "max_cycles": 7} if isinstance(env, dict) else env
+    learners, returns = learn_seeds_with_returns(
+        name, kwargs, SEEDS, reset_options=reset_options, **budget, share="roles"
+    )
+    assert returns.dtype == np.float64 and returns.shape[0] == len(SEEDS)
+    for seed, learner, got in zip(SEEDS, learners, returns, strict=True):
+        recorder = CurveRecorder()
+        want = separate(name, kwargs, seed, budget, reset_options, [recorder], share="roles")
+        assert_identical(learner, want)
+        assert got.tobytes() == np.asarray(recorder.episode_return).tobytes()
+        assert returns.shape[1] == want.num_episodes
+    assert len(np.unique(returns)) > 1
+
+
+def test_a_budget_shorter_than_an_episode_records_no_return():
+    _, returns = learn_seeds_with_returns("cooperative_q", "Kafka", [0, 1], steps=9)
+    assert returns.shape == (2, 0)
+
+
+def test_the_env_may_be_given_as_the_env_itself():
+    parallel = HexapodParallelEnv(**env_kwargs("Cruse"))
+    got = learn_seeds("independent_q", parallel, SEEDS, steps=150, share="roles")
+    for seed, learner in zip(SEEDS, got, strict=True):
+        assert_identical(
+            learner, separate("independent_q", "Cruse", seed, {"steps": 150}, share="roles")
+        )
+
+
+# -- which learners and envs are batched -----------------------------------------------------------
+class SteppedDifferently(HexapodParallelEnv):
+    """A subclass may change the dynamics: not batched."""
+
+
+NOT_BATCHED_ENVS = [
+    {**env_kwargs("Kafka"), "p_fail": 0.1},
+    {**env_kwargs("Kafka"), "slip_std": 0.05},
+    {**env_kwargs("Cruse"), "terminate_on_fall": True},
+    HexapodParallelEnv(p_fail=0.2),
+]
+
+
+def test_batchable_says_which_learners_and_envs_learn_seeds_takes():
+    kafka, noisy = HexapodParallelEnv(**env_kwargs("Kafka")), NOT_BATCHED_ENVS[-1]
+    for learner in [*LEARNERS, *LEARNERS.values()]:
+        assert batchable(learner, kafka) and not batchable(learner, noisy), learner
+    for env in ["Kafka", "Cruse", "HexapodGait", env_kwargs("Cruse"), {"zones": 4}]:
+        assert batchable("hysteretic_q", env), env
+    for env in NOT_BATCHED_ENVS:
+        assert not batchable("distributed_q", env), env
+        with pytest.raises(ValueError, match="learn_seeds needs"):
+            learn_seeds("distributed_q", env, [0], steps=5)
+    not_batched = ["ga", GeneticAlgorithm, REGISTRY["shared_dqn"], Subclassed, "dqn", None, 3]
+    for learner in not_batched:
+        assert not batchable(learner, kafka), learner
+        with pytest.raises(ValueError, match="learner"):
+            learn_seeds(learner, kafka, [0], steps=5)
+    for env in (SteppedDifferently(), object(), 3):
+        assert not batchable("cooperative_q", env)
+        with pytest.raises(ValueError, match="env"):
+            learn_seeds("cooperative_q", env, [0], steps=5)
+
+
+@pytest.mark.parametrize(
+    ("env", "match"), [("Kafka-v0", "preset"), ({"zones": 5}, "zones"), ({"colour": 1}, "colour")]
+)
+def test_batchable_raises_for_a_bad_env_as_learn_seeds_does(env, match):
+    with pytest.raises(ValueError, match=match):
+        batchable("cooperative_q", env)
+    with pytest.raises(ValueError, match=match):
+        learn_seeds("cooperative_q", env, [0], steps=5)
 
 
 # -- bad input -------------------------------------------------------------------------------------

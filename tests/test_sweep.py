@@ -1,5 +1,6 @@
-"""The sweep machinery in process: the grid, run keys, the results file, one run, executors, the
-report's aggregation."""
+"""The sweep machinery in process: the grid, run keys, the results file, one run, batches of runs
+over seeds (the same rows as one run at a time, resumed seed by seed), executors, the report's
+aggregation."""
 
 from __future__ import annotations
 
@@ -13,6 +14,7 @@ import numpy as np
 import pytest
 
 from agents.controller import tripod_controller
+from benchmarks.cli import main
 from benchmarks.sweep import aggregate, grid, runner
 from benchmarks.sweep.executors import LocalExecutor, RunFailed, make_executor
 from benchmarks.sweep.grid import RunSpec, Sweep, expand, parse_value, read_toml, sweep_from
@@ -293,6 +295,117 @@ def test_curves_are_binned_by_means():
     assert curve["y"] == [5.5 + 10 * i for i in range(10)]
 
 
+# -- batches over seeds ---------------------------------------------------------------------------
+BATCH_GRID = [
+    "--algo", "cooperative_q", "independent_q", "ga", "--env", "Kafka", "--vary", "p_fail", "0.0",
+    "0.1", "--n-seeds", "3", "--episodes", "10", "--generations", "1", "--eval-steps", "20",
+    "--eval-rollouts", "1", "--curve-points", "5",
+]  # fmt: skip
+"""18 runs: cooperative_q and independent_q without p_fail batch (two groups of 3 seeds), the
+others (p_fail 0.1, the GA) do not."""
+
+
+def sweep_rows(path) -> dict[str, dict]:
+    """The rows of a results file by key, without their timing."""
+    rows = read_rows(path)
+    assert len({r["key"] for r in rows}) == len(rows)
+    return {r["key"]: {f: v for f, v in r.items() if f != "timing"} for r in rows}
+
+
+def test_plan_batches_the_runs_that_differ_only_in_their_seed_where_the_learner_batches():
+    specs = expand(tiny_sweep(algos=["cooperative_q", "independent_q", "ga"], n_seeds=7))
+    tasks = runner.plan(specs, workers=2, batch_size=3)
+    assert sorted(s.key for task in tasks for s in task) == sorted(s.key for s in specs)
+    position = {s.key: i for i, s in enumerate(specs)}
+    assert [position[task[0].key] for task in tasks] == sorted(position[t[0].key] for t in tasks)
+    batches = [task for task in tasks if len(task) > 1]
+    groups = {(s.algo, json.dumps(s.env_options, sort_keys=True)) for b in batches for s in b}
+    assert groups == {  # the batchable variants: no p_fail, either coupling
+        (algo, json.dumps({"coupling": coupling, "p_fail": 0.0}, sort_keys=True))
+        for algo in ("cooperative_q", "independent_q")
+        for coupling in ("full", "sparse")
+    }
+    assert sorted(len(b) for b in batches) == [2] * 8 + [3] * 4  # 7 seeds, at most 3 a batch
+    for batch in batches:
+        assert len({runner.seedless(s) for s in batch}) == 1
+        seeds = [s.seed for s in batch]
+        assert seeds == list(range(seeds[0], seeds[0] + len(seeds)))
+    assert len(tasks) - len(batches) == 7 * 8  # the GA, and p_fail 0.1
+
+    variant = {"coupling": "full", "p_fail": 0.0}
+    group = [s for s in specs if s.algo == "cooperative_q" and s.env_options == variant][:5]
+    assert [len(t) for t in runner.plan(group, workers=1)] == [5]
+    assert [len(t) for t in runner.plan(group, workers=2)] == [2, 3]  # a batch per worker
+    assert [len(t) for t in runner.plan(group, workers=8)] == [1] * 5
+    assert [len(t) for t in runner.plan(group, workers=1, batch_size=2)] == [1, 2, 2]
+    assert runner.plan([], workers=2) == []
+    for bad in (0, 1.5, True):
+        with pytest.raises(ValueError, match="batch_size"):
+            runner.plan(group, batch_size=bad)
+
+
+@pytest.mark.parametrize(
+    "fields",
+    [
+        {"budget": {"steps": 55}},  # the last episode is cut short
+        {"algo": "distributed_q", "env": "hexapod_envs/Cruse-v0", "budget": {"steps": 120},
+         "learner_options": {"share": "roles", "gamma": 0.8}},  # random starts
+    ],
+)  # fmt: skip
+def test_a_batch_gives_the_rows_of_its_runs_apart_from_timing(fields):
+    specs = [spec(seed=seed, **fields) for seed in (0, 3, 4)]
+    assert all(runner.can_batch(s) for s in specs)
+    rows = runner.run_batch([s.to_dict() for s in specs])
+    assert len({row["timing"]["train_s"] for row in rows}) == 1  # the batch's share of each
+    for s, row in zip(specs, rows, strict=True):
+        want = runner.run(s)
+        assert set(row["timing"]) == set(want["timing"]) == {"train_s", "eval_s"}
+        assert {**row, "timing": None} == {**want, "timing": None}
+    assert rows[0]["curve"] != rows[1]["curve"]
+    assert runner.run_task([specs[0]])[0]["metrics"] == rows[0]["metrics"]
+
+
+def test_a_batch_of_runs_that_differ_in_more_than_the_seed_or_do_not_batch_is_an_error():
+    with pytest.raises(ValueError, match="differ only in their seed"):
+        runner.run_batch([spec(seed=0), spec(seed=1, learner_options={"gamma": 0.5})])
+    with pytest.raises(ValueError, match="differ only in their seed"):
+        runner.run_batch([])
+    assert not runner.can_batch(spec(env_options={"p_fail": 0.1}))
+    with pytest.raises(ValueError, match="p_fail"):
+        runner.run_batch([spec(seed=s, env_options={"p_fail": 0.1}) for s in (0, 1)])
+    assert not runner.can_batch(spec(algo="ga", budget={"generations": 1}))
+    with pytest.raises(ValueError, match="learner"):
+        runner.run_batch([spec(algo="ga", seed=s, budget={"generations": 1}) for s in (0, 1)])
+
+
+def test_a_sweep_writes_the_same_rows_with_batches_as_without_and_resumes_seed_by_seed(
+    tmp_path, monkeypatch, capsys
+):
+    monkeypatch.chdir(tmp_path)
+    assert main(["sweep", *BATCH_GRID, "--results", "single.jsonl", "--no-batch"]) == 0
+    assert "batched" not in capsys.readouterr().err
+    assert main(["sweep", *BATCH_GRID, "--results", "batched.jsonl", "--workers", "2"]) == 0
+    assert "6 of them batched over seeds, in 2 tasks" in capsys.readouterr().err
+    single = sweep_rows("single.jsonl")
+    assert len(single) == 18 and sweep_rows("batched.jsonl") == single
+
+    # a sweep killed after some runs of each group: the missing seeds of a group form one batch
+    lines = (tmp_path / "single.jsonl").read_bytes().splitlines(keepends=True)
+    rows = read_rows(tmp_path / "single.jsonl")
+    kept = [
+        line
+        for line, row in zip(lines, rows, strict=True)
+        if row["spec"]["seed"] == 0 or row["spec"]["algo"] == "ga"
+    ]
+    (tmp_path / "resumed.jsonl").write_bytes(b"".join(kept))
+    assert main(["sweep", *BATCH_GRID, "--results", "resumed.jsonl", "--workers", "1"]) == 0
+    err = capsys.readouterr().err
+    assert f"{len(kept)} already in resumed.jsonl, {18 - len(kept)} to run" in err
+    assert "4 of them batched over seeds, in 2 tasks" in err  # seeds 1 and 2 of the two groups
+    assert (tmp_path / "resumed.jsonl").read_bytes().startswith(b"".join(kept))
+    assert sweep_rows("resumed.jsonl") == single
+
+
 # -- executors ------------------------------------------------------------------------------------
 def test_the_local_pool_gives_the_in_process_results():
     specs = [spec(seed=s, budget={"episodes": 10}) for s in range(3)]
@@ -307,6 +420,11 @@ def test_a_failing_run_raises_run_failed_with_the_workers_traceback():
     with pytest.raises(RunFailed, match="math domain error") as failure:
         list(LocalExecutor(2).map_unordered(math.sqrt, [4.0, -1.0]))
     assert failure.value.index == 1
+
+
+def test_executors_say_how_many_runs_they_run_at_once():
+    assert LocalExecutor(3).workers == 3
+    assert make_executor("ray", 5).workers == 5 and make_executor("ray").workers == 2
 
 
 def test_bad_executor_settings():

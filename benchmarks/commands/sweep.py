@@ -18,6 +18,12 @@ Each completed run is appended to the results file (JSON Lines) at once. Running
 again, after Ctrl-C, a killed process or a crash, runs only the runs the file does not hold yet:
 no run is lost or duplicated. Runs are deterministic given their spec and seed, so the local pool
 and a Ray cluster write the same results.
+
+Runs that differ only in their seed, of a tabular Q-learner on an env variant without randomness
+in its steps (p_fail 0, slip_std 0, terminate_on_fall false), learn batched over seeds
+(agents.batched), at most 64 runs to a batch and at least one batch per worker: the same rows as
+one run at a time (train_s is then the batch's learning time divided by its runs), in a fraction
+of the learning time. --no-batch runs one run at a time.
 """
 
 from __future__ import annotations
@@ -43,8 +49,7 @@ from benchmarks.sweep.executors import EXECUTORS, RunFailed, make_executor
 from benchmarks.sweep.grid import RunSpec, expand, parse_value, read_toml, sweep_from
 from benchmarks.sweep.plugins import make_env
 from benchmarks.sweep.results import ResultsWriter, read_rows
-from benchmarks.sweep.runner import build
-from benchmarks.sweep.runner import run as run_one
+from benchmarks.sweep.runner import build, plan, run_task
 
 HELP = "run a grid of learners x env variants x seeds (resumable)"
 
@@ -107,6 +112,12 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "default: start a local Ray instance",
     )
     parser.add_argument(
+        "--no-batch",
+        action="store_true",
+        help="run every run on its own, even where the learner learns batched over seeds (same "
+        "rows, slower; for timing single runs)",
+    )
+    parser.add_argument(
         "--dry-run", action="store_true", help="list the runs and which are done; run nothing"
     )
 
@@ -155,7 +166,7 @@ def run(args: argparse.Namespace) -> int:
     results = Path(args.results)
     if args.dry_run:
         done = {row["key"] for row in read_rows(results)} if results.exists() else set()
-        _summary(specs, done, results)
+        _tasks(_summary(specs, done, results), args, executor.workers)
         for spec in specs:
             print(f"{'done' if spec.key in done else 'todo'}  {spec.key}  {spec.name}")
         return 0
@@ -163,18 +174,21 @@ def run(args: argparse.Namespace) -> int:
 
     with ResultsWriter(results) as writer:
         todo = _summary(specs, writer.keys, results)
+        tasks = _tasks(todo, args, executor.workers)
         bar = tqdm(total=len(specs), initial=len(specs) - len(todo), unit="run", desc="sweep")
-        outcomes = executor.map_unordered(run_one, [s.to_dict() for s in todo])
+        items = [[s.to_dict() for s in task] for task in tasks]
+        outcomes = executor.map_unordered(run_task, items)
         try:
             with contextlib.closing(outcomes):
-                for index, row in outcomes:
-                    if row["key"] != todo[index].key:
-                        raise RuntimeError(f"run {todo[index].name} returned another run's row")
-                    writer.append(row)
-                    bar.update(1)
+                for index, rows in outcomes:
+                    if [row["key"] for row in rows] != [s.key for s in tasks[index]]:
+                        raise RuntimeError(f"{_name(tasks[index])} returned other runs' rows")
+                    for row in rows:
+                        writer.append(row)
+                        bar.update(1)
         except RunFailed as failure:
             raise RuntimeError(
-                f"run {todo[failure.index].name} raised (the runs completed are saved; the same "
+                f"{_name(tasks[failure.index])} raised (the runs completed are saved; the same "
                 f"command runs the rest):\n{failure.detail}"
             ) from None
         except KeyboardInterrupt:
@@ -189,6 +203,23 @@ def run(args: argparse.Namespace) -> int:
         finally:
             bar.close()
     return 0
+
+
+def _tasks(todo: list[RunSpec], args: argparse.Namespace, workers: int) -> list[list[RunSpec]]:
+    """The tasks that run ``todo`` (batches unless --no-batch); print how many runs are batched."""
+    tasks = [[s] for s in todo] if args.no_batch else plan(todo, workers)
+    batches = [task for task in tasks if len(task) > 1]
+    if batches:
+        runs = sum(map(len, batches))
+        print(f"{runs} of them batched over seeds, in {len(batches)} tasks", file=sys.stderr)
+    return tasks
+
+
+def _name(task: list[RunSpec]) -> str:
+    """A task in messages: its run, or its batch's runs."""
+    if len(task) == 1:
+        return f"run {task[0].name}"
+    return f"the batch of {len(task)} runs {task[0].name} ... {task[-1].name}"
 
 
 def _summary(specs: list[RunSpec], done: set[str], results: Path) -> list[RunSpec]:

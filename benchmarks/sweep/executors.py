@@ -1,10 +1,11 @@
 """Where runs execute: a local process pool (the default) or a Ray cluster.
 
 Both take a picklable top-level function and a list of items and yield ``(index, result)`` as
-runs complete, in whatever order they complete; a run that raises stops the iteration with
-:class:`RunFailed` (carrying the worker's traceback), and leaving the iteration early (Ctrl-C,
-an error) stops the work still running. Runs are deterministic functions of their items, so the
-two executors give the same results.
+runs complete, in whatever order they complete (an item may be several runs, a batch, whose
+result is their rows); a run that raises stops the iteration with :class:`RunFailed` (carrying
+the worker's traceback), and leaving the iteration early (Ctrl-C, an error) stops the work still
+running. Runs are deterministic functions of their items, so the two executors give the same
+results.
 """
 
 from __future__ import annotations
@@ -59,7 +60,10 @@ def _watch_parent(parent: int) -> None:
 
 
 class LocalExecutor:
-    """A pool of ``workers`` spawned processes on this machine (default: one per CPU)."""
+    """A pool of ``workers`` spawned processes on this machine (default: one per CPU).
+
+    ``workers`` is also how many items run at once (what a sweep splits its batches for).
+    """
 
     def __init__(self, workers: int | None = None) -> None:
         if workers is not None and (isinstance(workers, bool) or workers < 1):
@@ -109,6 +113,12 @@ class RayExecutor:
     def __init__(self, address: str | None = None, num_cpus: int | None = None) -> None:
         self.address = address
         self.num_cpus = num_cpus or 2
+
+    @property
+    def workers(self) -> int:
+        """How many items run at once, as far as a sweep splits its batches: ``num_cpus`` (for a
+        cluster, the ``--workers`` given; default 2)."""
+        return self.num_cpus
 
     def map_unordered(
         self, fn: Callable[[Item], Any], items: Sequence[Item]

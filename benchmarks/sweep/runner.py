@@ -14,12 +14,20 @@ process, under any executor. The metrics (all in treadmill clicks):
   that never falls, ``speed / optimal_gain``).
 
 The optima are None for envs that are not hexapods or too large to compile.
+
+Batches. Runs that differ only in their seed, of a learner that :mod:`agents.batched` batches
+over seeds on an env variant it supports, can learn together (:func:`plan` groups them,
+:func:`run_batch` runs a group): each row is the row :func:`run` gives for its spec, bit for bit,
+apart from ``timing``. There ``train_s`` is the batch's learning time divided by its number of
+runs (each run's share), and ``eval_s`` the run's own evaluation time.
 """
 
 from __future__ import annotations
 
+import itertools
 import json
 import time
+from collections.abc import Sequence
 from functools import lru_cache
 from typing import Any
 
@@ -50,9 +58,14 @@ def learning_curve(learner, recorder, points: int) -> dict[str, Any]:
     Per episode the team return, from the recorder; for a learner that reports no episodes (the
     GA), its per-generation ``history`` of best fitness.
     """
-    if recorder.episode_return:
+    return episode_curve(learner, recorder.episode_return, points)
+
+
+def episode_curve(learner, returns: Sequence[float] | np.ndarray, points: int) -> dict[str, Any]:
+    """:func:`learning_curve` from the per-episode team ``returns`` (the recorder's)."""
+    if len(returns):
         x_label, y_label = "episode", "return"
-        y = np.asarray(recorder.episode_return, dtype=np.float64)
+        y = np.asarray(returns, dtype=np.float64)
         x = np.arange(1, y.size + 1)
     elif getattr(learner, "history", None):
         x_label, y_label = "generation", "best fitness"
@@ -142,8 +155,92 @@ def run(spec: RunSpec | dict[str, Any]) -> dict[str, Any]:
     """Run one spec (a :class:`RunSpec` or its dict) and return its results row."""
     if isinstance(spec, dict):
         spec = RunSpec.from_dict(spec)
-    learner, curve, train_s = train(spec)
+    return _row(spec, *train(spec))
+
+
+def _row(spec: RunSpec, learner, curve: dict[str, Any], train_s: float) -> dict[str, Any]:
+    """The results row of a trained learner: evaluate its greedy controller."""
     start = time.perf_counter()
     metrics = evaluate(spec, learner.greedy_controller(), run_seeds(spec.seed)[1])
     timing = {"train_s": train_s, "eval_s": time.perf_counter() - start}
     return make_row(spec.key, spec.to_dict(), metrics, curve, timing)
+
+
+BATCH_SIZE = 64
+"""At most this many runs learn in one batch (a sweep killed mid-batch loses at most that many
+runs per worker)."""
+
+
+def seedless(spec: RunSpec) -> str:
+    """What a spec fixes apart from its seed (canonical JSON): the runs of a batch share it."""
+    return json.dumps({**spec.to_dict(), "seed": None}, sort_keys=True)
+
+
+def can_batch(spec: RunSpec) -> bool:
+    """Whether the spec's learner learns batched over seeds on its env variant
+    (:func:`agents.batched.batchable`)."""
+    from agents.batched import batchable
+
+    return batchable(resolve_learner(spec.algo), make_env(spec.env, spec.env_options))
+
+
+def plan(
+    specs: Sequence[RunSpec], workers: int = 1, batch_size: int = BATCH_SIZE
+) -> list[list[RunSpec]]:
+    """The tasks that run ``specs``: lists of specs, in the order of their first spec.
+
+    The specs that differ only in their seed (:func:`seedless`) and :func:`can_batch` form a
+    group, split into batches of consecutive specs of near-equal sizes: at most ``batch_size``
+    each, and at least ``ceil(workers / groups)`` batches per group when it has the runs (so that
+    every worker gets a share). Every other spec, and a group of one, is a task of its own.
+    """
+    if not (isinstance(batch_size, int) and not isinstance(batch_size, bool) and batch_size >= 1):
+        raise ValueError(f"batch_size: expected an integer >= 1, got {batch_size!r}")
+    groups: dict[str, list[RunSpec]] = {}
+    for spec in specs:
+        groups.setdefault(seedless(spec), []).append(spec)
+    batched = {key for key, group in groups.items() if len(group) > 1 and can_batch(group[0])}
+    share = -(-workers // len(batched)) if batched else 1  # batches per group, to busy every worker
+    tasks = []
+    for key, group in groups.items():
+        if key in batched:
+            n = max(-(-len(group) // batch_size), min(len(group), share))
+            bounds = [len(group) * i // n for i in range(n + 1)]
+            tasks += [group[a:b] for a, b in itertools.pairwise(bounds)]
+        else:
+            tasks += [[spec] for spec in group]
+    position = {spec.key: i for i, spec in enumerate(specs)}
+    return sorted(tasks, key=lambda task: position[task[0].key])
+
+
+def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows of specs that differ only in their seed, learned in one batch; each row is
+    :func:`run`'s for its spec apart from ``timing`` (see the module docstring). Specs that
+    :func:`can_batch` rejects raise learn_seeds's ValueError."""
+    from agents.batched import learn_seeds_with_returns
+
+    specs = [RunSpec.from_dict(s) if isinstance(s, dict) else s for s in specs]
+    if not specs or len({seedless(s) for s in specs}) != 1:
+        raise ValueError(
+            f"specs: expected runs that differ only in their seed, got {[s.name for s in specs]}"
+        )
+    first = specs[0]
+    env = make_env(first.env, first.env_options)
+    start = time.perf_counter()
+    learners, returns = learn_seeds_with_returns(
+        resolve_learner(first.algo),
+        env,
+        [run_seeds(s.seed)[0] for s in specs],
+        **first.budget,
+        **first.learner_options,
+    )
+    train_s = (time.perf_counter() - start) / len(specs)
+    return [
+        _row(spec, learner, episode_curve(learner, episode_returns, spec.curve_points), train_s)
+        for spec, learner, episode_returns in zip(specs, learners, returns, strict=True)
+    ]
+
+
+def run_task(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows of one task of :func:`plan` (a batch, or one spec: :func:`run`)."""
+    return run_batch(specs) if len(specs) > 1 else [run(specs[0])]
