@@ -182,10 +182,11 @@ class HexapodParallelEnv(ParallelEnv):
         self.agents = self.possible_agents[:]
         self._started = True
         self._fallen = False
-        self._renderer.record(self._robot.zones[0], fallen=False, reset=True)
+        self._steps = 0
+        if self.render_mode is not None:
+            self._renderer.record(self._robot.zones[0], fallen=False, reset=True)
         if self.render_mode == "human":
             self.render()
-        self._steps = 0
         return self._observations_and_infos(0.0)
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
@@ -216,7 +217,7 @@ class HexapodParallelEnv(ParallelEnv):
         if not self.agents:
             when = "the episode has ended" if self._started else "the environment was not reset"
             raise RuntimeError(f"step: {when}; call reset() first")
-        if not isinstance(actions, Mapping):
+        if type(actions) is not dict and not isinstance(actions, Mapping):  # dict: fast path
             raise ValueError(f"actions: expected a dict agent -> action, got {actions!r}")
         if actions.keys() != self._agent_set:
             missing = [agent for agent in self.agents if agent not in actions]
@@ -224,14 +225,14 @@ class HexapodParallelEnv(ParallelEnv):
                 raise ValueError(f"actions: no action for agent(s) {missing}")
             extra = [agent for agent in actions if agent not in self._action_spaces]
             raise ValueError(f"actions: unknown agent(s) {extra}; the agents are {self.agents}")
-        joint = 0
+        joint, n_actions = 0, self.model.n_actions
         for agent, radix in zip(self.agents, self._action_radix, strict=True):
             value = actions[agent]
             if type(value) is not int:  # the common case is checked first, exactly
                 value = self._integer_action(agent, value)
-            if not 0 <= value < self.model.n_actions:
+            if not 0 <= value < n_actions:
                 raise ValueError(
-                    f"actions[{agent!r}]: expected an integer in [0, {self.model.n_actions}), "
+                    f"actions[{agent!r}]: expected an integer in [0, {n_actions}), "
                     f"got {actions[agent]!r}"
                 )
             joint += value * radix

@@ -98,6 +98,7 @@ class RobotBatch:
         self.tables = model.tables if model.compilable else None
         p_fail = model.config.p_fail
         self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
+        self._init_state = None if model.init is None else int(model.encode_state(model.init))
         self._scalar = None  # the tables as flat arrays and lists, for step_one
         if self.tables is not None and (self.failures is None or model.n_actions == 2):
             tables = self.tables
@@ -106,6 +107,8 @@ class RobotBatch:
                 tables.outcome.ravel(),
                 tables.outcome_clicks.tolist(),
                 tables.outcome_fallen.tolist(),
+                model.n_joint_actions,
+                model.fall_clicks,
             )
 
     @property
@@ -127,12 +130,13 @@ class RobotBatch:
         zone uniformly, so that joint states are uniform.
         """
         start = self.model.init if init is None else self.model.parse_init(init)
-        idx = np.arange(self.n) if mask is None else np.flatnonzero(mask)
+        idx = slice(None) if mask is None else np.flatnonzero(mask)
         if start is None:
-            drawn = rng.integers(0, self.model.n_zones, size=(idx.size, self.model.n_legs))
+            n = self.n if mask is None else idx.size
+            drawn = rng.integers(0, self.model.n_zones, size=(n, self.model.n_legs))
             self.state[idx] = self.model.encode_state(self.model.hold_lifted(drawn))
         else:
-            self.state[idx] = self.model.encode_state(start)
+            self.state[idx] = self._init_state if init is None else self.model.encode_state(start)
         self.odometer[idx] = 0.0
         self.steps[idx] = 0
 
@@ -155,11 +159,13 @@ class RobotBatch:
         if self.n != 1 or self._scalar is None:
             outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
             return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
-        next_state, outcome_code, outcome_clicks, outcome_fallen = self._scalar
+        next_state, outcome_code, outcome_clicks, outcome_fallen, n_joint, fall_clicks = (
+            self._scalar
+        )
         config = self.model.config
         if self.failures is not None:
             joint_action &= ~self.failures.draw_one(rng)
-        flat = int(self.state[0]) * self.model.n_joint_actions + joint_action
+        flat = int(self.state[0]) * n_joint + joint_action
         self.state[0] = next_state[flat]
         code = outcome_code[flat]
         clicks, fallen = outcome_clicks[code], outcome_fallen[code]
@@ -172,7 +178,7 @@ class RobotBatch:
             math.floor(odometer) - math.floor(before) if config.odometer == "integer" else clicks
         )
         self.steps[0] += 1
-        return reward - self.model.fall_clicks * fallen, clicks, fallen
+        return reward - fall_clicks * fallen, clicks, fallen
 
     def _advance(self, actions, joint_actions, rng) -> StepOutcome:
         model, config = self.model, self.model.config
