@@ -140,7 +140,7 @@ class HexapodParallelEnv(ParallelEnv):
         self._agent_set = frozenset(self.possible_agents)  # the live agents: all, or none
         self._terminate_on_fall = bool(self.config.terminate_on_fall)
         self._steps = 0  # steps since reset
-        self._state_views: dict[int, tuple[list[np.ndarray], str]] = {}
+        self._state_views: dict[int, tuple[list[tuple[str, np.ndarray]], str]] = {}
         self._started = False
         self._fallen = False
         self._renderer = EpisodeRenderer(model, render_mode)
@@ -248,25 +248,23 @@ class HexapodParallelEnv(ParallelEnv):
             )
         return int(value)
 
-    def _views(self) -> tuple[list[np.ndarray], str]:
-        """Each leg's observation and the zone string of the current joint state, computed on a
+    def _views(self, state: int) -> tuple[list[tuple[str, np.ndarray]], str]:
+        """Each agent's observation and the zone string of joint state ``state``, computed on the
         state's first visit and kept (a robot has at most ``zones ** legs`` states)."""
-        state = int(self._robot.state[0])
-        views = self._state_views.get(state)
-        if views is None:
-            zones, obs_type = self._robot.zones, self.config.obs_type
-            seen = [observe(self.model, zones, i, obs_type)[0] for i in range(self.model.n_legs)]
-            views = seen, self.model.discretization.format(zones[0])
-            self._state_views[state] = views
+        zones, obs_type = self.model.decode_state(np.array([state])), self.config.obs_type
+        seen = [
+            (name, observe(self.model, zones, i, obs_type)[0])
+            for i, name in enumerate(self.possible_agents)
+        ]
+        self._state_views[state] = views = seen, self.model.discretization.format(zones[0])
         return views
 
     def _observations_and_infos(self, displacement: float) -> tuple[dict, dict]:
         """Fresh observations and infos of the current joint state for every agent."""
-        seen, zones = self._views()
+        state = int(self._robot.state[0])
+        seen, zones = self._state_views.get(state) or self._views(state)
         odometer = float(self._robot.odometer[0])
-        observations = {
-            name: obs.copy() for name, obs in zip(self.possible_agents, seen, strict=True)
-        }
+        observations = {name: obs.copy() for name, obs in seen}
         infos = {
             name: {
                 "odometer": odometer,
