@@ -32,14 +32,49 @@ A third-party learner registers itself from its own module; it need not derive f
 
 from __future__ import annotations
 
-from agents.dqn import CentralDQN, SharedDQN
+import importlib
+from collections.abc import Iterator, MutableMapping
+
 from agents.ga import GeneticAlgorithm
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 
 SURFACE = ("act", "learn", "greedy_controller", "save", "load")
 """The methods :func:`register_learner` checks a class for."""
 
-LEARNERS: dict[str, type] = {}
+
+class LearnerRegistry(MutableMapping):
+    """Learner name -> class, where a class may also be registered as a ``"module:Class"`` entry
+    point (as Gymnasium's ``register`` takes one), imported the first time it is looked up.
+
+    The DQN baselines are entry points: they import torch and Stable-Baselines3, seconds of start-up
+    that every sweep worker and command would pay without ever running a DQN.
+    """
+
+    def __init__(self) -> None:
+        self._entries: dict[str, type | str] = {}
+
+    def __getitem__(self, name: str) -> type:
+        entry = self._entries[name]
+        if isinstance(entry, str):
+            module, _, attr = entry.partition(":")
+            entry = getattr(importlib.import_module(module), attr)
+            self._entries[name] = entry
+        return entry
+
+    def __setitem__(self, name: str, cls: type | str) -> None:
+        self._entries[name] = cls
+
+    def __delitem__(self, name: str) -> None:
+        del self._entries[name]
+
+    def __iter__(self) -> Iterator[str]:
+        return iter(self._entries)
+
+    def __len__(self) -> int:
+        return len(self._entries)
+
+
+LEARNERS = LearnerRegistry()
 """Learner name -> class."""
 
 
@@ -68,5 +103,5 @@ TABULAR_LEARNERS = tuple(LEARNERS)
 """The names of the tabular Q-learners of this package."""
 
 register_learner(GeneticAlgorithm.name, GeneticAlgorithm)
-for _cls in (CentralDQN, SharedDQN):
-    register_learner(_cls.name, _cls)
+LEARNERS["central_dqn"] = "agents.dqn:CentralDQN"
+LEARNERS["shared_dqn"] = "agents.dqn:SharedDQN"

@@ -23,6 +23,7 @@ from collections.abc import Callable, Sequence
 import numpy as np
 
 from agents.base import run_episode
+from agents.batched import learn_seeds
 from agents.controller import LookupTableController
 from agents.layout import TableLayout
 from agents.registry import LEARNERS, TABULAR_LEARNERS
@@ -56,13 +57,22 @@ def random_controller(seed: int) -> LookupTableController:
     return LookupTableController(layout, tables)
 
 
+def hyperparameters(p0: float, gamma: float) -> dict:
+    return {"share": "roles", "gamma": gamma, "exploration": LinearSchedule(p0, 0.0)}
+
+
 def train(name: str, seed: int, p0: float = 1.0, gamma: float = 0.9, callbacks=None):
     """The paper's experiment for one learner and seed; returns the trained learner."""
     env = kafka_v0.parallel_env()
-    learner = LEARNERS[name](
-        env, share="roles", gamma=gamma, exploration=LinearSchedule(p0, 0.0), seed=seed
-    )
+    learner = LEARNERS[name](env, seed=seed, **hyperparameters(p0, gamma))
     return learner.learn(env, steps=EPISODES * HORIZON, callbacks=callbacks)
+
+
+def train_seeds(name: str, seeds: Sequence[int], p0: float = 1.0, gamma: float = 0.9) -> list:
+    """:func:`train` for every seed, learned in lockstep: the same learners as separate runs
+    (:mod:`agents.batched`), in a fraction of the time."""
+    env = kafka_v0.parallel_env()
+    return learn_seeds(name, env, seeds, steps=EPISODES * HORIZON, **hyperparameters(p0, gamma))
 
 
 def summary(fractions: Sequence[float]) -> tuple[float, float, float, float]:
@@ -85,15 +95,18 @@ def run(
     )
     print_fn(f"{'learner':<15} {'mean':>6} {'std':>6} {'95% interval':>16} {'optimal':>8}")
     results = {}
-    rows: list[tuple[str, Callable[[int], LookupTableController]]] = [
-        ("random tables", random_controller)
+    rows: list[tuple[str, Callable[[], list[LookupTableController]]]] = [
+        ("random tables", lambda: [random_controller(seed) for seed in seeds])
     ]
     rows += [
-        (name, lambda seed, name=name: train(name, seed, p0, gamma).greedy_controller())
+        (
+            name,
+            lambda name=name: [x.greedy_controller() for x in train_seeds(name, seeds, p0, gamma)],
+        )
         for name in learners
     ]
-    for label, make in rows:
-        fractions = np.array([greedy_return(make(seed)) / optimum for seed in seeds])
+    for label, controllers in rows:
+        fractions = np.array([greedy_return(c) / optimum for c in controllers()])
         if fractions.max() > 1 + 1e-9:
             raise AssertionError(f"{label}: a return above the optimum: {fractions.max()}")
         mean, std, low, high = summary(fractions)

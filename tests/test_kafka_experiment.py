@@ -21,11 +21,12 @@ from benchmarks.kafka_seeds import (
     greedy_return,
     random_controller,
     train,
+    train_seeds,
 )
 from hexapod_envs import kafka_v0
 from hexapod_envs.analysis.optimal import best_return
 
-SEEDS = {name: range(10 if name == "cooperative_q" else 4) for name in TABULAR_LEARNERS}
+SEEDS = dict.fromkeys(TABULAR_LEARNERS, range(20))
 
 
 @cache
@@ -39,7 +40,7 @@ def fractions(name: str) -> np.ndarray:
     if name == "random":
         controllers = [random_controller(seed) for seed in range(10)]
     else:
-        controllers = [train(name, seed).greedy_controller() for seed in SEEDS[name]]
+        controllers = [learner.greedy_controller() for learner in train_seeds(name, SEEDS[name])]
     return np.array([greedy_return(c) for c in controllers]) / optimum()
 
 
@@ -64,14 +65,14 @@ def test_no_learner_beats_the_optimum_and_every_one_beats_random_tables(name):
 
 
 def test_cooperative_q_walks_but_well_below_the_optimum():
-    # measured: about 0.3 of the optimum (seeds 0-9: 0.31; 20 seeds: 0.26), far above random
+    # measured: about 0.3 of the optimum (seeds 0-19: 0.26, 16 of them above 0), far above random
     # tables (-0.9) and below the other learners: its bootstrap on the last next state seen, with
     # the other legs exploring, spoils the values that r_max makes optimistic
     coop = fractions("cooperative_q")
     assert 0.15 < coop.mean() < 0.6
-    assert (coop > 0).sum() >= 7
+    assert (coop > 0).sum() >= 12
 
 
 def test_the_optimistic_learners_reach_the_optimum():
-    assert (fractions("distributed_q") > 1 - 1e-9).sum() >= 3
+    assert (fractions("distributed_q") > 1 - 1e-9).sum() >= 8
     assert np.mean([fractions(name).mean() for name in TABULAR_LEARNERS]) > 0.5
