@@ -21,6 +21,8 @@ from hexapod_envs.rendering import EpisodeRenderer
 from hexapod_envs.simulator import RobotBatch
 
 RESET_OPTIONS = ("init",)
+INT = {int}
+"""The one type of the actions of the fast path of ``step`` (see ``_joint_action``)."""
 
 
 class HexapodParallelEnv(ParallelEnv):
@@ -140,7 +142,9 @@ class HexapodParallelEnv(ParallelEnv):
         self._agent_set = frozenset(self.possible_agents)  # the live agents: all, or none
         self._terminate_on_fall = bool(self.config.terminate_on_fall)
         self._steps = 0  # steps since reset
-        self._state_views: dict[int, tuple[list[tuple[str, np.ndarray]], str]] = {}
+        self._state_views: dict[int, tuple[np.ndarray | dict, str]] = {}
+        self._obs_parts = None if self.config.obs_type == "index" else self._slices()
+        self._joint_actions: dict[tuple[int, ...], int] = {}  # checked action tuples seen
         self._started = False
         self._fallen = False
         self._renderer = EpisodeRenderer(model, render_mode)
@@ -213,11 +217,29 @@ class HexapodParallelEnv(ParallelEnv):
         return self._robot.zones[0].copy()
 
     def _joint_action(self, actions: Mapping[str, Any]) -> int:
-        """The action dict as a joint action index; every mistake raises, naming agent and value."""
+        """The action dict as a joint action index; every mistake raises, naming agent and value.
+
+        A dict of exact ``int`` actions seen before (in agent order) is one lookup; anything else
+        takes the checked path, whose accepted exact-int tuples join the lookup (at most
+        ``n_actions ** legs`` of them).
+        """
+        exact = type(actions) is dict and len(actions) == len(self.agents)
+        if exact:
+            values = tuple(map(actions.get, self.agents))
+            exact = {*map(type, values)} == INT  # not only equal: 1.0 and True equal 1
+            joint = self._joint_actions.get(values) if exact else None
+            if joint is not None:
+                return joint
+        joint = self._checked_joint_action(actions)
+        if exact:
+            self._joint_actions[values] = joint
+        return joint
+
+    def _checked_joint_action(self, actions: Mapping[str, Any]) -> int:
         if not self.agents:
             when = "the episode has ended" if self._started else "the environment was not reset"
             raise RuntimeError(f"step: {when}; call reset() first")
-        if type(actions) is not dict and not isinstance(actions, Mapping):  # dict: fast path
+        if not isinstance(actions, Mapping):
             raise ValueError(f"actions: expected a dict agent -> action, got {actions!r}")
         if actions.keys() != self._agent_set:
             missing = [agent for agent in self.agents if agent not in actions]
@@ -248,33 +270,47 @@ class HexapodParallelEnv(ParallelEnv):
             )
         return int(value)
 
-    def _views(self, state: int) -> tuple[list[tuple[str, np.ndarray]], str]:
-        """Each agent's observation and the zone string of joint state ``state``, computed on the
-        state's first visit and kept (a robot has at most ``zones ** legs`` states)."""
-        zones, obs_type = self.model.decode_state(np.array([state])), self.config.obs_type
-        seen = [
-            (name, observe(self.model, zones, i, obs_type)[0])
-            for i, name in enumerate(self.possible_agents)
+    def _slices(self) -> list[tuple[str, slice]]:
+        """Where each agent's observation lies in the agents' observations laid end to end."""
+        ends = np.cumsum([self._observation_spaces[name].shape[0] for name in self.possible_agents])
+        return [
+            (name, slice(end - self._observation_spaces[name].shape[0], end))
+            for name, end in zip(self.possible_agents, ends.tolist(), strict=True)
         ]
-        self._state_views[state] = views = seen, self.model.discretization.format(zones[0])
+
+    def _views(self, state: int) -> tuple[np.ndarray | dict, str]:
+        """Every agent's observation of joint state ``state`` (laid end to end in one array, or a
+        dict of the index scalars) and its zone string, computed on the state's first visit and
+        kept (a robot has at most ``zones ** legs`` states)."""
+        zones = self.model.decode_state(np.array([state]))
+        seen = [
+            observe(self.model, zones, i, self.config.obs_type)[0]
+            for i in range(len(self.possible_agents))
+        ]
+        if self._obs_parts is None:
+            joined = dict(zip(self.possible_agents, seen, strict=True))
+        else:
+            joined = np.concatenate(seen)
+        self._state_views[state] = views = joined, self.model.discretization.format(zones[0])
         return views
 
     def _observations_and_infos(self, displacement: float) -> tuple[dict, dict]:
         """Fresh observations and infos of the current joint state for every agent."""
         state = int(self._robot.state[0])
-        seen, zones = self._state_views.get(state) or self._views(state)
+        joined, zones = self._state_views.get(state) or self._views(state)
         odometer = float(self._robot.odometer[0])
-        observations = {name: obs.copy() for name, obs in seen}
-        infos = {
-            name: {
-                "odometer": odometer,
-                "displacement": displacement,
-                "fallen": self._fallen,
-                "zones": zones,
-            }
-            for name in self.possible_agents
+        if self._obs_parts is None:
+            observations = dict(joined)  # numpy scalars are immutable
+        else:
+            fresh = joined.copy()  # one copy, a slice of it per agent
+            observations = {name: fresh[part] for name, part in self._obs_parts}
+        info = {
+            "odometer": odometer,
+            "displacement": displacement,
+            "fallen": self._fallen,
+            "zones": zones,
         }
-        return observations, infos
+        return observations, {name: info.copy() for name in self.possible_agents}
 
     # -- rendering ---------------------------------------------------------------------------------
     def render(self) -> str | np.ndarray | None:
