@@ -19,6 +19,8 @@ from hexapod_envs.zones import FOOT_FRONT
 
 MAX_TABLE_ENTRIES = 1 << 20
 """Joint tables are compiled only up to this many (state, action) entries."""
+FLOAT32_EXACT = 1 << 24
+"""float32 holds every integer up to this one exactly."""
 
 
 def is_index_array(array: np.ndarray, high: int, shape: tuple[int, ...] | None = None) -> bool:
@@ -88,6 +90,23 @@ def support_polygon_table(mounts: np.ndarray) -> np.ndarray:
     return (stance.sum(axis=1) >= 3) & ~separates.any(axis=1)
 
 
+def blas_weights(radix: np.ndarray, size: int) -> np.ndarray:
+    """The weights :func:`mixed_radix` multiplies by: float32 where that is exact."""
+    return radix.astype(np.float32) if size <= FLOAT32_EXACT else radix
+
+
+def mixed_radix(digits: np.ndarray, weights: np.ndarray) -> np.ndarray:
+    """``digits [..., k] @ weights`` as int64 (the mixed-radix encoding of the digits).
+
+    numpy's integer matmul has no fast kernel (it was the slowest step of a batch of robots), so
+    where every encoding is below ``2 ** 24`` and float32 holds each partial sum exactly, the
+    product goes through BLAS in float32 (:func:`blas_weights`).
+    """
+    if weights.dtype != np.float32:
+        return digits @ weights
+    return (np.asarray(digits, dtype=np.float32) @ weights).astype(np.int64)
+
+
 class HexapodModel:
     """The compiled model of one configuration: per-leg transitions, stability, observations."""
 
@@ -102,6 +121,8 @@ class HexapodModel:
         self.n_joint_actions = self.n_actions**self.n_legs
         self.state_radix = self.n_zones ** np.arange(self.n_legs - 1, -1, -1, dtype=np.int64)
         self.action_radix = self.n_actions ** np.arange(self.n_legs - 1, -1, -1, dtype=np.int64)
+        self._state_weights = blas_weights(self.state_radix, self.n_states)
+        self._action_weights = blas_weights(self.action_radix, self.n_joint_actions)
 
         zones = np.arange(self.n_zones)
         if config.basis == "cyclic":
@@ -221,13 +242,13 @@ class HexapodModel:
 
     # -- joint encodings -------------------------------------------------------------------------
     def encode_state(self, zones: np.ndarray) -> np.ndarray:
-        return zones @ self.state_radix
+        return mixed_radix(zones, self._state_weights)
 
     def decode_state(self, states: np.ndarray) -> np.ndarray:
         return (np.asarray(states)[..., None] // self.state_radix) % self.n_zones
 
     def encode_action(self, actions: np.ndarray) -> np.ndarray:
-        return actions @ self.action_radix
+        return mixed_radix(actions, self._action_weights)
 
     def decode_action(self, joint_actions: np.ndarray) -> np.ndarray:
         return (np.asarray(joint_actions)[..., None] // self.action_radix) % self.n_actions

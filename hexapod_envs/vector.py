@@ -37,7 +37,10 @@ def _positive_int(option: str, value: Any, none_ok: bool = False) -> int | None:
 
 
 def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
-    """``value`` as an int64 array of ``shape`` with entries in ``[0, high)``, else ValueError."""
+    """``value`` as an integer array of ``shape`` with entries in ``[0, high)``, else ValueError.
+
+    The array keeps its integer dtype (no copy): the model encodes any, and small ones are
+    cheaper to read."""
     array = np.asarray(value)
     if array.shape != shape or not np.issubdtype(array.dtype, np.integer):
         raise ValueError(
@@ -50,7 +53,7 @@ def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) 
             f"{option}: expected integers in [0, {high}), got values from {array.min()} "
             f"to {array.max()}"
         )
-    return array.astype(np.int64, copy=False)
+    return array
 
 
 class RobotEpisodes:

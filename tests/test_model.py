@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from hexapod_envs.config import HexapodConfig
-from hexapod_envs.model import HexapodModel, support_polygon_table
+from hexapod_envs.model import HexapodModel, blas_weights, mixed_radix, support_polygon_table
 from hexapod_envs.simulator import RobotBatch
 
 COMPILED = {
@@ -314,3 +314,26 @@ def test_every_bad_option_is_named_in_the_error(kwargs, option):
 def test_every_option_has_a_bad_value_tested():
     tested = {option for _, option in BAD_OPTIONS}
     assert tested == set(HexapodConfig.__dataclass_fields__)
+
+
+@pytest.mark.parametrize("kwargs", [*COMPILED.values(), *LARGE.values()])
+def test_the_joint_encodings_are_exact_bijections(kwargs):
+    model = make(kwargs)
+    for n, encode, decode in (
+        (model.n_states, model.encode_state, model.decode_state),
+        (model.n_joint_actions, model.encode_action, model.decode_action),
+    ):
+        every = np.arange(n)
+        digits = decode(every)
+        for dtype in (np.int64, np.uint8):  # any integer dtype
+            encoded = encode(digits.astype(dtype))
+            assert encoded.dtype == np.int64
+            np.testing.assert_array_equal(encoded, every)
+
+
+def test_mixed_radix_past_float32_exactness_stays_integer():
+    radix = 7 ** np.arange(9, -1, -1, dtype=np.int64)  # 7 ** 10 > 2 ** 24
+    weights = blas_weights(radix, 7**10)
+    digits = np.full((2, 10), 6)
+    digits[1, -1] = 5
+    np.testing.assert_array_equal(mixed_radix(digits, weights), [7**10 - 1, 7**10 - 2])

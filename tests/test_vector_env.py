@@ -210,6 +210,20 @@ def test_batch_env_is_the_vector_env_with_leg_actions(options):
             np.testing.assert_array_equal(value, info[key])
 
 
+def test_batch_env_takes_actions_of_any_integer_dtype():
+    """Small dtypes (cheaper to read) and int64 give the same trajectories."""
+    envs = [HexapodBatchEnv(num_envs=8, p_fail=0.2, **FALLING) for _ in range(2)]
+    for env in envs:
+        env.reset(seed=1)
+    rng = np.random.default_rng(1)
+    for _ in range(100):
+        actions = rng.integers(0, 2, size=(8, 6))
+        wide, narrow = envs[0].step(actions), envs[1].step(actions.astype(np.uint8))
+        for mine, theirs in zip(wide[:4], narrow[:4], strict=True):
+            np.testing.assert_array_equal(mine, theirs)
+    np.testing.assert_array_equal(envs[0].state(), envs[1].state())
+
+
 def test_batch_env_returns_fresh_arrays():
     env = HexapodBatchEnv(num_envs=2, init="BCBCBC")
     obs = env.reset(seed=0)
