@@ -21,7 +21,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=Path,
         default=Path("throughput.json"),
         metavar="FILE",
-        help="where the table is written as JSON (default: throughput.json)",
+        help="where the table is written as JSON",
     )
     parser.add_argument(
         "--quick", action="store_true", help="fewer repeats and shorter timings (rougher figures)"
