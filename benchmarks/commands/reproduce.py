@@ -40,7 +40,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     budget.add_argument(
         "--quick",
         action="store_true",
-        help="a smaller budget, under a minute: GA capped at 100 generations, 3 seeds per "
+        help="a smaller budget, about a minute: GA capped at 100 generations, 3 seeds per "
         "baseline, the DQNs 1 seed of 1000 steps",
     )
     budget.add_argument(

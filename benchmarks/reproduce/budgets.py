@@ -63,5 +63,5 @@ BUDGETS = {
     "smoke": Budget("smoke", generations=10, seeds=2, slow_seeds=1, slow_steps=200,
                     eval_steps=100),
 }  # fmt: skip
-"""``full`` (the default), ``--quick`` (under a minute) and ``--smoke`` (seconds, for tests: the
-real code path on budgets too small to mean anything)."""
+"""``full`` (the default), ``--quick`` (about a minute on 2 cores) and ``--smoke`` (seconds, for
+tests: the real code path on budgets too small to mean anything)."""
