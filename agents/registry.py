@@ -42,6 +42,23 @@ SURFACE = ("act", "learn", "greedy_controller", "save", "load")
 """The methods :func:`register_learner` checks a class for."""
 
 
+def load_entry_point(entry: str) -> type:
+    """The class that an entry point ``"module:Class"`` names, its module imported."""
+    module, _, attr = entry.partition(":")
+    cls = getattr(importlib.import_module(module), attr, None)
+    if not isinstance(cls, type):
+        raise ValueError(f"module {module!r} has no class {attr!r}")
+    return cls
+
+
+def check_surface(cls: type) -> type:
+    """``cls`` if it has every method of :data:`SURFACE`, else a ValueError."""
+    missing = [method for method in SURFACE if not callable(getattr(cls, method, None))]
+    if missing:
+        raise ValueError(f"cls: {cls.__name__} lacks the learner methods {missing}")
+    return cls
+
+
 class LearnerRegistry(MutableMapping):
     """Learner name -> class, where a class may also be registered as a ``"module:Class"`` entry
     point (as Gymnasium's ``register`` takes one), imported the first time it is looked up.
@@ -53,12 +70,14 @@ class LearnerRegistry(MutableMapping):
     def __init__(self) -> None:
         self._entries: dict[str, type | str] = {}
 
+    def entry(self, name: str) -> type | str | None:
+        """What ``name`` was registered with (a class or an entry point), without importing."""
+        return self._entries.get(name)
+
     def __getitem__(self, name: str) -> type:
         entry = self._entries[name]
         if isinstance(entry, str):
-            module, _, attr = entry.partition(":")
-            entry = getattr(importlib.import_module(module), attr)
-            self._entries[name] = entry
+            entry = self._entries[name] = check_surface(load_entry_point(entry))
         return entry
 
     def __setitem__(self, name: str, cls: type | str) -> None:
@@ -78,19 +97,26 @@ LEARNERS = LearnerRegistry()
 """Learner name -> class."""
 
 
-def register_learner(name: str, cls: type, *, replace: bool = False) -> type:
-    """Register ``cls`` under ``name`` (a new name unless ``replace``); returns ``cls``."""
+def register_learner(name: str, cls: type | str, *, replace: bool = False) -> type | str:
+    """Register ``cls`` under ``name`` (a new name unless ``replace``); returns ``cls``.
+
+    ``cls`` is a class, or a ``"module:Class"`` entry point whose module is imported (and whose
+    class is checked) the first time the name is looked up.
+    """
     if not isinstance(name, str) or not name:
         raise ValueError(f"name: expected a non-empty string, got {name!r}")
-    if not isinstance(cls, type):
-        raise ValueError(f"cls: expected a class, got {cls!r}")
-    missing = [method for method in SURFACE if not callable(getattr(cls, method, None))]
-    if missing:
-        raise ValueError(f"cls: {cls.__name__} lacks the learner methods {missing}")
-    if name in LEARNERS and LEARNERS[name] is not cls and not replace:
+    if isinstance(cls, str):
+        if cls.count(":") != 1 or not all(cls.split(":")):
+            raise ValueError(f"cls: expected a class or 'module:Class', got {cls!r}")
+    elif isinstance(cls, type):
+        check_surface(cls)
+    else:
+        raise ValueError(f"cls: expected a class or 'module:Class', got {cls!r}")
+    existing = LEARNERS.entry(name)
+    if existing is not None and existing != cls and not replace:
+        registered = existing if isinstance(existing, str) else existing.__name__
         raise ValueError(
-            f"name: {name!r} is already registered to {LEARNERS[name].__name__}; "
-            "pass replace=True to replace it"
+            f"name: {name!r} is already registered to {registered}; pass replace=True to replace it"
         )
     LEARNERS[name] = cls
     return cls
@@ -103,5 +129,5 @@ TABULAR_LEARNERS = tuple(LEARNERS)
 """The names of the tabular Q-learners of this package."""
 
 register_learner(GeneticAlgorithm.name, GeneticAlgorithm)
-LEARNERS["central_dqn"] = "agents.dqn:CentralDQN"
-LEARNERS["shared_dqn"] = "agents.dqn:SharedDQN"
+register_learner("central_dqn", "agents.dqn:CentralDQN")
+register_learner("shared_dqn", "agents.dqn:SharedDQN")

@@ -272,11 +272,12 @@ class HexapodParallelEnv(ParallelEnv):
 
     def _slices(self) -> list[tuple[str, slice]]:
         """Where each agent's observation lies in the agents' observations laid end to end."""
-        ends = np.cumsum([self._observation_spaces[name].shape[0] for name in self.possible_agents])
-        return [
-            (name, slice(end - self._observation_spaces[name].shape[0], end))
-            for name, end in zip(self.possible_agents, ends.tolist(), strict=True)
-        ]
+        parts, start = [], 0
+        for name in self.possible_agents:
+            end = start + self._observation_spaces[name].shape[0]
+            parts.append((name, slice(start, end)))
+            start = end
+        return parts
 
     def _views(self, state: int) -> tuple[np.ndarray | dict, str]:
         """Every agent's observation of joint state ``state`` (laid end to end in one array, or a

@@ -39,8 +39,8 @@ def _positive_int(option: str, value: Any, none_ok: bool = False) -> int | None:
 def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
     """``value`` as an integer array of ``shape`` with entries in ``[0, high)``, else ValueError.
 
-    The array keeps its integer dtype (no copy): the model encodes any, and small ones are
-    cheaper to read."""
+    The array keeps its integer dtype (no copy; small ones are cheaper to read), except uint64,
+    which numpy does not mix with int64 and which becomes int64."""
     array = np.asarray(value)
     if array.shape != shape or not np.issubdtype(array.dtype, np.integer):
         raise ValueError(
@@ -53,7 +53,7 @@ def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) 
             f"{option}: expected integers in [0, {high}), got values from {array.min()} "
             f"to {array.max()}"
         )
-    return array
+    return array if np.can_cast(array.dtype, np.int64) else array.astype(np.int64)
 
 
 class RobotEpisodes:

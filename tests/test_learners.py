@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 import math
+import subprocess
+import sys
 
 import numpy as np
 import pytest
@@ -598,6 +600,24 @@ def test_register_learner_refuses_bad_entries(monkeypatch):
         register_learner("", CooperativeQ)
     with pytest.raises(ValueError, match="cls"):
         register_learner("instance", CooperativeQ(climbing_game()))
+    for entry in ("agents.q_learning", "agents.q_learning:", ":CooperativeQ", "a:b:c"):
+        with pytest.raises(ValueError, match="'module:Class'"):
+            register_learner("entry", entry)
+
+
+def test_an_entry_point_is_imported_and_checked_at_its_first_lookup(monkeypatch):
+    monkeypatch.setattr(LEARNERS, "_entries", dict(LEARNERS._entries))  # restored after the test
+    register_learner("lazy", "agents.q_learning:HystereticQ")
+    assert LEARNERS.entry("lazy") == "agents.q_learning:HystereticQ"
+    assert LEARNERS["lazy"] is HystereticQ and LEARNERS.entry("lazy") is HystereticQ
+    with pytest.raises(ValueError, match="already registered to HystereticQ"):
+        register_learner("lazy", "agents.q_learning:CooperativeQ")
+    register_learner("missing", "agents.q_learning:NoSuchLearner")
+    with pytest.raises(ValueError, match="has no class 'NoSuchLearner'"):
+        LEARNERS["missing"]
+    register_learner("not_a_learner", "agents.layout:TableLayout")
+    with pytest.raises(ValueError, match="lacks the learner methods"):
+        LEARNERS["not_a_learner"]
 
 
 def test_spaces_are_read_from_the_env_not_its_type():
@@ -605,3 +625,10 @@ def test_spaces_are_read_from_the_env_not_its_type():
     env._observations = dict.fromkeys(AGENTS, spaces.MultiDiscrete([[2, 2]]))  # 2-D nvec
     with pytest.raises(ValueError, match="1-D MultiDiscrete"):
         IndependentQ(env)
+
+
+def test_importing_the_learners_and_the_command_does_not_import_torch():
+    code = "import sys, agents, benchmarks.cli; print('torch' in sys.modules)"
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    assert result.stdout.strip() == "False"

@@ -210,18 +210,24 @@ def test_batch_env_is_the_vector_env_with_leg_actions(options):
             np.testing.assert_array_equal(value, info[key])
 
 
-def test_batch_env_takes_actions_of_any_integer_dtype():
-    """Small dtypes (cheaper to read) and int64 give the same trajectories."""
-    envs = [HexapodBatchEnv(num_envs=8, p_fail=0.2, **FALLING) for _ in range(2)]
-    for env in envs:
-        env.reset(seed=1)
+@pytest.mark.parametrize("dtype", [np.uint8, np.int16, np.uint32, np.uint64])
+@pytest.mark.parametrize("options", [{}, {"zones": 4, "basis": "goto"}])
+def test_actions_of_any_integer_dtype_step_as_int64(dtype, options):
+    """Small dtypes (cheaper to read), uint64 and int64 give the same trajectories, per leg and
+    joint, compiled or not."""
     rng = np.random.default_rng(1)
-    for _ in range(100):
-        actions = rng.integers(0, 2, size=(8, 6))
-        wide, narrow = envs[0].step(actions), envs[1].step(actions.astype(np.uint8))
-        for mine, theirs in zip(wide[:4], narrow[:4], strict=True):
-            np.testing.assert_array_equal(mine, theirs)
-    np.testing.assert_array_equal(envs[0].state(), envs[1].state())
+    for env_class, shape in ((HexapodBatchEnv, (8, 6)), (HexapodVectorEnv, (8,))):
+        envs = [env_class(num_envs=8, p_fail=0.2, **options, **FALLING) for _ in range(2)]
+        for env in envs:
+            env.reset(seed=1)
+        model = envs[0].model
+        high = model.n_actions if env_class is HexapodBatchEnv else model.n_joint_actions
+        high = min(high, np.iinfo(dtype).max + 1)
+        for _ in range(50):
+            actions = rng.integers(0, high, size=shape)
+            wide, narrow = envs[0].step(actions), envs[1].step(actions.astype(dtype))
+            for mine, theirs in zip(wide[:4], narrow[:4], strict=True):
+                np.testing.assert_array_equal(mine, theirs)
 
 
 def test_batch_env_returns_fresh_arrays():

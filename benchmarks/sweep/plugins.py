@@ -34,14 +34,14 @@ def learner_names() -> list[str]:
 
 def resolve_learner(algo: str) -> type:
     """The learner class of a registry name or of ``"module:Class"``."""
-    if ":" in algo:
-        module, _, attr = algo.partition(":")
-        learner = getattr(_import(module, f"learner {algo!r}"), attr, None)
-        if not isinstance(learner, type):
-            raise ValueError(f"learner {algo!r}: module {module!r} has no class {attr!r}")
-        return learner
-    from agents.registry import LEARNERS
+    from agents.registry import LEARNERS, load_entry_point
 
+    if ":" in algo:
+        _import(algo.partition(":")[0], f"learner {algo!r}")  # a clear error if it cannot
+        try:
+            return load_entry_point(algo)
+        except ValueError as error:
+            raise ValueError(f"learner {algo!r}: {error}") from None
     if algo not in LEARNERS:
         raise ValueError(
             f"learner {algo!r}: not in the registry; the learners are {sorted(LEARNERS)} "
