@@ -9,7 +9,9 @@ Storage. Every learned array (``q``, ``r_max``, a policy, ...) is *one* numpy ar
 the tables are stacked along the rows (table ``k`` owns rows ``offset[k] .. offset[k] + n_obs[k]``)
 and padded to the widest action space (padding columns hold ``-inf`` in value arrays, so that
 ``max`` / ``argmax`` over a row only see real actions). So the update of several agents is one
-vectorised operation, and a later version batched over seeds only adds a leading dimension.
+vectorised operation, and learners batched over seeds stack the rows once more. Every array is
+C-contiguous (made so, loaded as copies), because updates write through its flat view
+(:func:`cells`).
 :meth:`TabularLearner.tables` gives the per-table views ``[n_obs, n_actions]``.
 
 Semantics fixed here, for every learner:
@@ -31,6 +33,7 @@ Semantics fixed here, for every learner:
 
 from __future__ import annotations
 
+import copy
 import io
 import json
 from collections.abc import Callable, Mapping
@@ -76,18 +79,57 @@ def check_number(
     return float(value)
 
 
-def row_max(values: np.ndarray) -> np.ndarray:
-    """``values.max(axis=-1)``, bit for bit, but fast for rows of two values (the cyclic basis).
+EPISODE_SEEDS = 2**31 - 1
+"""Episode seeds are drawn from ``[0, EPISODE_SEEDS)``."""
+
+
+def episode_seed(uniform: float) -> int:
+    """The episode seed drawn as the double ``uniform`` in ``[0, 1)``."""
+    return int(uniform * EPISODE_SEEDS)
+
+
+def _two_columns(values: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``values[rows, 0]`` and ``values[rows, 1]`` of float64 ``values [n, 2]``, gathered as one
+    16-byte item per row (seen as a complex number, whose bytes a gather copies as they are)."""
+    pairs = np.ascontiguousarray(values).view(np.complex128)[:, 0][rows]
+    return pairs.real, pairs.imag
+
+
+def _check_seed(seed: Any) -> int | None:
+    if seed is not None and (
+        not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0
+    ):
+        raise ValueError(f"seed: expected None or an integer >= 0, got {seed!r}")
+    return None if seed is None else int(seed)
+
+
+def row_max(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``values[rows].max(axis=-1)``, bit for bit, but fast for rows of two values (the cyclic
+    basis).
 
     numpy reduces a short last axis row by row (a loop call per row: slow for thousands of rows,
-    as when learners are batched over seeds). For two columns that reduction is the scalar
-    ``a if (a > b or isnan(a)) else b``, written here as one vectorised select, which keeps the
-    same element (signed zeros and NaN included; ``tests/test_batched.py`` checks the bits).
+    as when learners are batched over seeds). For two columns that reduction is one call of
+    ``np.maximum``, made here on the two gathered columns at once: the same element, signed zeros
+    and NaN included (``tests/test_batched.py`` checks the bits).
     """
-    if values.shape[-1] != 2:
-        return values.max(axis=-1)
-    a, b = values[..., 0], values[..., 1]
-    return np.where((a > b) | np.isnan(a), a, b)
+    if values.shape[-1] != 2 or values.dtype != np.float64:
+        return values.take(rows, axis=0).max(axis=-1)
+    return np.maximum(*_two_columns(values, rows))  # np.max is np.maximum.reduce
+
+
+def row_argmax(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
+    """``np.argmax(values[rows], axis=-1)`` (the first maximum; a NaN counts as the maximum), fast
+    for rows of two values as :func:`row_max`."""
+    if values.shape[-1] != 2 or values.dtype != np.float64:
+        return np.argmax(values.take(rows, axis=0), axis=-1)
+    a, b = _two_columns(values, rows)
+    return (~np.isnan(a) & ((b > a) | np.isnan(b))).astype(np.int64)
+
+
+def cells(values: np.ndarray, rows: np.ndarray, actions: np.ndarray) -> np.ndarray:
+    """The indices of ``values[rows, actions]`` in ``values.ravel()``: one gather from the flat
+    view is several times faster than numpy's two-dimensional fancy indexing."""
+    return rows * values.shape[1] + actions
 
 
 class Transition(NamedTuple):
@@ -207,19 +249,29 @@ class TabularLearner:
                 f"exploration: expected a Schedule (agents.schedules), got {exploration!r}"
             )
         self.exploration = exploration
-        if seed is not None and (
-            not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0
-        ):
-            raise ValueError(f"seed: expected None or an integer >= 0, got {seed!r}")
-        self.seed = None if seed is None else int(seed)
-        self.rng = np.random.default_rng(self.seed)
+        seed = _check_seed(seed)
         self.layout = TableLayout.from_env(env, share)
         self._build_rows()
+        self._start_fresh(seed)
+
+    def _start_fresh(self, seed: int | None) -> None:
+        """Seed the generator, and set the tables and counters to their state before learning."""
+        self.seed = seed
+        self.rng = np.random.default_rng(seed)
         self.arrays: dict[str, np.ndarray] = self._initial_arrays()
         self.scalars: dict[str, float] = self._initial_scalars()
         self.num_timesteps = 0
         self.num_episodes = 0
         self.budget = Budget("steps", 1)
+
+    def reseeded(self, seed: int | None) -> TabularLearner:
+        """A new learner, as the constructor makes it with this one's env, ``share`` and
+        hyperparameters, seeded ``seed`` (nothing learned), without laying out its tables again:
+        learners batched over seeds make thousands. The two share their layout, which no learner
+        changes after construction."""
+        learner = copy.copy(self)
+        learner._start_fresh(_check_seed(seed))
+        return learner
 
     # -- layout ----------------------------------------------------------------------------------
     def _build_rows(self) -> None:
@@ -342,20 +394,28 @@ class TabularLearner:
         actions = self._greedy_rows(rows)
         if explore:
             draw = self.rng.random((2, index.size))
-            actions = self._explore(actions, draw, self._agent_n_actions[index])
+            actions = self._explore(actions, draw[0], draw[1], self._agent_n_actions[index])
         spaces = self.layout.actions
         return {a: spaces[a].value(x) for a, x in zip(agents, actions.tolist(), strict=True)}
 
-    def _explore(self, greedy: np.ndarray, draw: np.ndarray, n_actions: np.ndarray) -> np.ndarray:
-        """Epsilon-greedy: ``greedy [..., n]`` actions, uniform numbers ``draw [..., 2, n]`` (the
-        first decides whether to explore, the second picks the random action among
-        ``n_actions [n]``)."""
-        random = (draw[..., 1, :] * n_actions).astype(np.int64)
-        return np.where(draw[..., 0, :] < self.p_explore, random, greedy)
+    def _explore(
+        self,
+        greedy: np.ndarray,
+        explore_draw: np.ndarray,
+        action_draw: np.ndarray,
+        n_actions: np.ndarray | int,
+    ) -> np.ndarray:
+        """Epsilon-greedy: each ``greedy`` action is replaced by a random one where its uniform
+        ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform) scaled to
+        its ``n_actions``. All four broadcast together."""
+        explore = explore_draw < self.p_explore
+        random = (action_draw * n_actions).astype(np.int64)
+        # np.where(explore, random, greedy), as arithmetic: several times faster on many actions
+        return greedy + explore * (random - greedy)
 
     def _greedy_rows(self, rows: np.ndarray) -> np.ndarray:
         """The greedy action index of each stacked row (ties: lowest index)."""
-        return np.argmax(self.arrays["q"].take(rows, axis=0), axis=-1)
+        return row_argmax(self.arrays["q"], rows)
 
     def greedy_controller(self) -> LookupTableController:
         """The greedy policy as a lookup-table (cellular automaton) controller."""
@@ -425,12 +485,18 @@ class TabularLearner:
 
         ``floor``: a number, or one per row (learners batched over seeds keep one per seed).
         """
+        if self.gamma == 0:
+            return np.zeros(next_rows.size)
+        if not terminal.any():  # the common case, without masks
+            best = row_max(values, next_rows)
+            if np.ndim(floor) or floor > -np.inf:
+                best = np.maximum(best, floor)
+            return self.gamma * best
         out = np.zeros(next_rows.size)
         live = ~terminal
-        if self.gamma > 0 and live.any():
+        if live.any():
             floor = floor[live] if np.ndim(floor) else floor
-            best = row_max(values.take(next_rows[live], axis=0))
-            out[live] = self.gamma * np.maximum(best, floor)
+            out[live] = self.gamma * np.maximum(row_max(values, next_rows[live]), floor)
         return out
 
     def learn(
@@ -487,8 +553,12 @@ class TabularLearner:
         return self
 
     def _episode_seed(self) -> int:
-        """The env's reset seed for the next episode: one draw from the learner's generator."""
-        return int(self.rng.integers(0, 2**31 - 1))
+        """The env's reset seed for the next episode, from one double of the learner's generator.
+
+        A double rather than ``integers``: then everything a learner draws is doubles, one 64-bit
+        word each, in order, which runs batched over seeds draw ahead in blocks
+        (:mod:`agents.batched`)."""
+        return episode_seed(self.rng.random())
 
     def _advance(self) -> None:
         self.budget = Budget(self.budget.unit, self.budget.total, self.budget.elapsed + 1)

@@ -20,10 +20,10 @@ robots are one :class:`RobotBatch` over the env's own model, reset by hand at ev
 ``learn()`` resets its env), which no autoresetting vector env does per robot and per seed.
 
 Randomness. Each seed's generator is consumed exactly as its separate run consumes it: per
-episode one ``integers`` draw (the env's reset seed), then per step one ``random((2, n_agents))``.
-Doubles are drawn one 64-bit word each, in order, so one block ``random((T, 2, n_agents))`` after
-the episode's ``integers`` draw gives the same numbers and leaves the same state as T successive
-calls (:func:`draw_block`): two generator calls per seed and episode.
+episode one double (the env's reset seed, :func:`agents.base.episode_seed`), then per step one
+``random((2, n_agents))``. Doubles are drawn one 64-bit word each, in order, so the whole run of a
+seed is one stream of doubles whose length the budget fixes: :class:`SeedStreams` reads it ahead
+in blocks, a few generator calls per seed for the whole run.
 
 Scope. Identity needs the env to be deterministic given the actions (``p_fail=0``,
 ``slip_std=0``: the env's generator is then never drawn from while stepping) and episodes of
@@ -44,7 +44,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.base import Budget, TabularLearner
+from agents.base import Budget, TabularLearner, episode_seed
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
@@ -82,12 +82,43 @@ STACKED: dict[type[TabularLearner], type[TabularLearner]] = {DistributedQ: SeedS
 
 
 def draw_block(rng: np.random.Generator, out: np.ndarray) -> np.ndarray:
-    """Fill ``out [T, 2, n_agents]`` with the exploration numbers of the next T steps.
-
-    The same numbers, and the same generator state after, as T calls ``rng.random((2, n_agents))``
-    (each double is one 64-bit word, drawn in order).
-    """
+    """Fill ``out`` with the generator's next ``out.size`` doubles: the same numbers, and the same
+    generator state after, as that many successive calls ``rng.random()`` (each double is one
+    64-bit word, drawn in order), whatever the calls' shapes."""
     return rng.random(out=out)
+
+
+class SeedStreams:
+    """The doubles every seed's generator gives, in order, read ahead in blocks for all seeds.
+
+    ``total`` is how many doubles each generator gives in all: no more are drawn, so every
+    generator ends in its separate run's state. At most ``BLOCK_DOUBLES`` (or ``longest`` per
+    seed) are drawn at a time, and held position by position (``[position, seed]``): every seed
+    reads the same number of doubles at every step, so a step's are one contiguous block.
+    """
+
+    def __init__(self, generators: list[np.random.Generator], total: int, longest: int) -> None:
+        self.generators, self.remaining = generators, total
+        width = min(max(longest, BLOCK_DOUBLES // len(generators)), total)
+        self.drawn = np.empty((len(generators), width))  # each generator fills its row
+        self.ahead = self.drawn[:, :0].T  # [positions, seeds]
+        self.start = 0
+
+    def take(self, k: int) -> np.ndarray:
+        """``[k, n_seeds]``: each seed's next ``k`` doubles (a view, valid until the next take)."""
+        if self.ahead.shape[0] - self.start < k:
+            kept = self.ahead[self.start :]
+            count = min(self.drawn.shape[1] - kept.shape[0], self.remaining)
+            for rng, row in zip(self.generators, self.drawn[:, :count], strict=True):
+                draw_block(rng, row)
+            ahead = np.empty((kept.shape[0] + count, len(self.generators)))  # C order
+            ahead[: kept.shape[0]] = kept
+            ahead[kept.shape[0] :] = self.drawn[:, :count].T
+            self.ahead = ahead
+            self.start, self.remaining = 0, self.remaining - count
+        taken = self.ahead[self.start : self.start + k]
+        self.start += k
+        return taken
 
 
 def learn_seeds(
@@ -173,7 +204,8 @@ def _lockstep(
     if problem is not None:
         raise ValueError(problem)
     start = _start(parallel.model, reset_options)
-    learners = [cls(parallel, seed=seed, **hyperparameters) for seed in seeds]
+    first = cls(parallel, seed=seeds[0], **hyperparameters)
+    learners = [first] + [first.reseeded(seed) for seed in seeds[1:]]
     stacked = STACKED.get(cls, cls)(parallel, **hyperparameters)
     lockstep = Lockstep(stacked, learners, parallel.model, parallel.max_cycles, start)
     lockstep.run(budget)
@@ -210,16 +242,18 @@ class Lockstep:
             key: np.array([each.scalars[key] for each in learners]) for key in stacked.scalars
         }
         stacked.rng = None  # every draw comes from a seed's own generator
-        self.seeds = np.arange(n)[:, None]  # [N, 1]
+        self.seeds = np.arange(n)
+        self.agent_start = stacked._agent_start[:, None]  # [n_agents, 1]
+        n_actions = stacked._agent_n_actions
+        uniform = (n_actions == n_actions[0]).all()
+        self.n_actions = int(n_actions[0]) if uniform else n_actions[:, None]
         self.rounds = [  # per round: its agents, how many, and (no termination) its terminal flags
-            (_columns(at), at.size, np.zeros(n * at.size, dtype=bool)) for at in stacked._rounds
+            (_agent_slice(at), at.size, np.zeros(n * at.size, dtype=bool)) for at in stacked._rounds
         ]
         self.robots = RobotBatch(model, n)
         self.idle = np.random.default_rng(0)  # never drawn from: the env is deterministic
         self.idle_state = self.idle.bit_generator.state
-        n_agents = stacked._agent_start.size
-        self.block = max(1, min(max_cycles, BLOCK_DOUBLES // (n * 2 * n_agents)))
-        self.draws = np.empty((n, self.block, 2, n_agents))  # each seed's block is contiguous
+        self.n_agents = stacked._agent_start.size
         self.returns = np.zeros(n)  # the current episode's, per robot
         self.finished: list[np.ndarray] = []  # the returns of every finished episode
 
@@ -227,13 +261,16 @@ class Lockstep:
         """Learn for ``budget``, as ``learn()`` does, then hand each learner its arrays back."""
         stacked = self.stacked
         stacked.budget = budget
-        timesteps = episodes = 0
-        while stacked.budget.elapsed < budget.total:
-            length = self.max_cycles
-            if budget.unit == "steps":
-                length = min(length, budget.total - stacked.budget.elapsed)
+        lengths = self._episode_lengths(budget)
+        per_step = 2 * self.n_agents
+        self.streams = SeedStreams(
+            [learner.rng for learner in self.learners],
+            total=len(lengths) + per_step * sum(lengths),
+            longest=per_step,
+        )
+        episodes = 0
+        for length in lengths:
             self._episode(length, budget.unit == "steps")
-            timesteps += length
             if length == self.max_cycles:  # the episode ended (else the budget stopped it)
                 episodes += 1
                 self.finished.append(self.returns.copy())
@@ -241,37 +278,32 @@ class Lockstep:
                     stacked._advance()
         if self.idle.bit_generator.state != self.idle_state:
             raise RuntimeError("the env drew random numbers: batched runs would differ")
-        self._unstack(timesteps, episodes)
+        self._unstack(sum(lengths), episodes)
+
+    def _episode_lengths(self, budget: Budget) -> list[int]:
+        """The length of every episode ``learn()`` runs for ``budget`` (the last one may be cut
+        short by a step budget): episodes never end early here."""
+        if budget.unit == "episodes":
+            return [self.max_cycles] * budget.total
+        full, rest = divmod(budget.total, self.max_cycles)
+        return [self.max_cycles] * full + ([rest] if rest else [])
 
     def _episode(self, length: int, step_budget: bool) -> None:
-        self._reset(self._draw(min(self.block, length), new_episode=True))
-        for t in range(length):
-            at = t % self.block
-            if at == 0 and t > 0:
-                self._draw(min(self.block, length - t), new_episode=False)
-            self._step(self.explore[at].transpose(1, 0, 2))
+        self._reset(self.streams.take(1)[0])
+        shape = (2, self.n_agents, len(self.learners))
+        for _ in range(length):
+            self._step(self.streams.take(2 * self.n_agents).reshape(shape))
             if step_budget:
                 self.stacked._advance()
 
-    def _draw(self, steps: int, new_episode: bool) -> list[int]:
-        """Each seed's draws in its generator's order: the episode's env seed (when the episode
-        begins; returned), then the exploration numbers of the next ``steps`` steps."""
-        block = self.draws[:, :steps]
-        seeds = []
-        for learner, out in zip(self.learners, block, strict=True):
-            if new_episode:
-                seeds.append(learner._episode_seed())
-            draw_block(learner.rng, out)
-        self.explore = np.ascontiguousarray(block.transpose(1, 2, 0, 3))  # [steps, 2, N, agents]
-        return seeds
-
-    def _reset(self, seeds: list[int]) -> None:
-        """Start the robots as their envs would, reset with the episode's ``seeds``."""
+    def _reset(self, seed_draws: np.ndarray) -> None:
+        """Start the robots as their envs would, reset with the episode seeds drawn as
+        ``seed_draws [N]``."""
         if self.start is not None:
             self.robots.reset(self.idle, self.start)
         else:  # each robot draws its start from its own episode's generator, as its env does
             mask = np.zeros(len(self.learners), dtype=bool)
-            for i, seed in enumerate(seeds):
+            for i, seed in enumerate(map(episode_seed, seed_draws.tolist())):
                 mask[i] = True
                 self.robots.reset(np.random.default_rng(seed), "random", mask)
                 mask[i] = False
@@ -279,25 +311,28 @@ class Lockstep:
         self.returns[:] = 0.0
 
     def _step(self, draw: np.ndarray) -> None:
-        """One step of every robot (``draw [N, 2, n_agents]``) and one update per round for all
-        seeds."""
+        """One step of every robot (``draw [2, n_agents, N]``: each agent's exploration numbers)
+        and one update per round for all seeds."""
         stacked, rows = self.stacked, self.rows
-        actions = stacked._explore(stacked._greedy_rows(rows), draw, stacked._agent_n_actions)
-        reward = self.robots.step(actions, self.idle).reward
+        greedy = stacked._greedy_rows(rows)
+        actions = stacked._explore(greedy, draw[0], draw[1], self.n_actions)
+        reward = self.robots.step(actions.T, self.idle).reward
         self.returns += reward
         self.rows = next_rows = self._rows(self.robots.observe_index())
         for at, size, terminal in self.rounds:
             stacked._update_rows(
-                rows[:, at].ravel(),
-                actions[:, at].ravel(),
-                np.repeat(reward, size),  # every leg gets its robot's reward
-                next_rows[:, at].ravel(),
+                rows[at].ravel(),
+                actions[at].ravel(),
+                np.concatenate((reward,) * size),  # every leg gets its robot's reward
+                next_rows[at].ravel(),
                 terminal,
             )
 
     def _rows(self, observations: np.ndarray) -> np.ndarray:
-        """``[N, n_agents]``: the stacked rows of every seed's agents' observations."""
-        return (self.stacked._agent_start + observations) * len(self.learners) + self.seeds
+        """``[n_agents, N]``: the stacked rows of every agent's observation ``[N, n_agents]`` in
+        every seed. Agent-major, so that every array operation runs along the seeds."""
+        agents_first = observations.T.copy()  # C order
+        return (self.agent_start + agents_first) * len(self.learners) + self.seeds
 
     def team_returns(self) -> np.ndarray:
         """``[N, finished episodes]``: each run's ``Episode.team_return`` of every finished episode.
@@ -322,7 +357,7 @@ class Lockstep:
             learner.budget = stacked.budget
 
 
-def _columns(at: np.ndarray) -> slice | np.ndarray:
+def _agent_slice(at: np.ndarray) -> slice | np.ndarray:
     """A round's agents as a slice when they are consecutive (a view rather than a gather)."""
     if np.array_equal(at, np.arange(at[0], at[0] + at.size)):
         return slice(int(at[0]), int(at[0]) + at.size)

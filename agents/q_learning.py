@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.base import TabularLearner, check_number, row_max
+from agents.base import TabularLearner, cells, check_number, row_max
 
 
 class CooperativeQ(TabularLearner):
@@ -50,8 +50,10 @@ class CooperativeQ(TabularLearner):
 
     def _update_rows(self, rows, actions, rewards, next_rows, terminal) -> None:
         q, r_max = self.arrays["q"], self.arrays["r_max"]
-        r_max[rows, actions] = np.maximum(r_max[rows, actions], rewards)
-        q[rows, actions] = r_max[rows, actions] + self._next_values(q, next_rows, terminal)
+        at = cells(q, rows, actions)
+        best = np.maximum(r_max.ravel()[at], rewards)
+        r_max.ravel()[at] = best
+        q.ravel()[at] = best + self._next_values(q, next_rows, terminal)
 
 
 class IndependentQ(TabularLearner):
@@ -76,8 +78,9 @@ class IndependentQ(TabularLearner):
 
     def _update_rows(self, rows, actions, rewards, next_rows, terminal) -> None:
         q = self.arrays["q"]
-        error = rewards + self._next_values(q, next_rows, terminal) - q[rows, actions]
-        q[rows, actions] += self._rates(error) * error
+        at = cells(q, rows, actions)
+        error = rewards + self._next_values(q, next_rows, terminal) - q.ravel()[at]
+        q.ravel()[at] += self._rates(error) * error
 
     def _rates(self, error: np.ndarray) -> np.ndarray | float:
         """The learning rate applied to each temporal-difference error."""
@@ -159,8 +162,9 @@ class DistributedQ(TabularLearner):
         q, policy = self.arrays["q"], self.arrays["policy"]
         floor = self._reward_low(rewards, rows) / (1 - self.gamma)
         target = rewards + self._next_values(q, next_rows, terminal, floor)
-        improved = target > row_max(q.take(rows, axis=0))
-        q[rows, actions] = np.maximum(q[rows, actions], target)
+        improved = target > row_max(q, rows)
+        at = cells(q, rows, actions)
+        q.ravel()[at] = np.maximum(q.ravel()[at], target)
         policy[rows[improved]] = actions[improved]
 
     def _reward_low(self, rewards: np.ndarray, rows: np.ndarray) -> float | np.ndarray:

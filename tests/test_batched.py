@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 import agents.batched as batched
-from agents.base import row_max
+from agents.base import row_argmax, row_max
 from agents.batched import LEARNERS, batchable, draw_block, learn_seeds, learn_seeds_with_returns
 from agents.callbacks import CurveRecorder
 from agents.ga import GeneticAlgorithm
@@ -72,25 +72,45 @@ def check(name, env, budget, seeds=SEEDS, reset_options=None, **hyperparameters)
 @pytest.mark.parametrize("steps", [1, 3, 10, 100])
 def test_a_block_of_draws_is_the_successive_draws(seed, steps):
     one, block = np.random.default_rng(seed), np.random.default_rng(seed)
-    for rng in (one, block):  # as learn(): the episode's env seed first (it buffers 32 bits)
-        rng.integers(0, 2**31 - 1)
+    for rng in (one, block):  # as learn(): the episode's env seed first
+        rng.random()
     successive = np.stack([one.random((2, 6)) for _ in range(steps)])
     out = np.empty((steps, 2, 6))
     assert draw_block(block, out) is out
     assert out.tobytes() == successive.tobytes()
     assert block.bit_generator.state == one.bit_generator.state
-    assert int(block.integers(0, 2**31 - 1)) == int(one.integers(0, 2**31 - 1))
+    assert block.random() == one.random()
+
+
+@pytest.mark.parametrize("block", [12, 13, 40, 1 << 20])
+def test_seed_streams_give_each_generator_its_successive_draws(monkeypatch, block):
+    monkeypatch.setattr(batched, "BLOCK_DOUBLES", block * 3)  # so each seed holds `block`
+    takes = [1, 12, 12, 5, 1, 12, 12, 12, 1, 12]
+    streams = batched.SeedStreams(
+        [np.random.default_rng(s) for s in (0, 1, 2)], total=sum(takes), longest=12
+    )
+    got = [streams.take(k).copy() for k in takes]
+    for i, seed in enumerate((0, 1, 2)):
+        one = np.random.default_rng(seed)
+        for k, taken in zip(takes, got, strict=True):
+            assert taken[:, i].tobytes() == one.random(k).tobytes()
+        assert streams.generators[i].bit_generator.state == one.bit_generator.state
 
 
 @pytest.mark.parametrize("repeats", [1, 3, 5000])
-def test_row_max_keeps_the_element_numpy_max_keeps(repeats):
+def test_row_max_and_argmax_keep_the_element_numpy_keeps(repeats):
     special = np.array([0.0, -0.0, np.nan, np.inf, -np.inf, 1.0, -1.0, 5e-324, -5e-324, 12.0])
     a, b = np.meshgrid(special, special)
     pairs = np.tile(np.stack([a.ravel(), b.ravel()], axis=-1), (repeats, 1))
-    assert row_max(pairs).tobytes() == pairs.max(axis=-1).tobytes()
-    assert row_max(pairs[::3]).tobytes() == pairs[::3].max(axis=-1).tobytes()
-    wide = np.random.default_rng(repeats).normal(size=(repeats, 4))
-    assert row_max(wide).tobytes() == wide.max(axis=-1).tobytes()
+    rng = np.random.default_rng(repeats)
+    for rows in (np.arange(len(pairs)), rng.integers(0, len(pairs), size=3 * len(pairs))):
+        assert row_max(pairs, rows).tobytes() == pairs[rows].max(axis=-1).tobytes()
+        assert row_argmax(pairs, rows).tobytes() == np.argmax(pairs[rows], axis=-1).tobytes()
+    wide = rng.normal(size=(repeats, 4))
+    wide[::7, 1] = np.nan
+    rows = rng.integers(0, repeats, size=2 * repeats)
+    assert row_max(wide, rows).tobytes() == wide[rows].max(axis=-1).tobytes()
+    assert row_argmax(wide, rows).tobytes() == np.argmax(wide[rows], axis=-1).tobytes()
 
 
 # -- identical to separate runs --------------------------------------------------------------------

@@ -348,6 +348,23 @@ def test_same_seed_same_tables_and_different_seeds_differ():
         assert not np.array_equal(a.arrays["q"], c.arrays["q"]), cls.name
 
 
+def test_a_reseeded_learner_is_the_constructors_and_leaves_the_original_alone():
+    env = kafka_v0.parallel_env(p_fail=0.1)
+    for cls in CLASSES:
+        original = cls(env, share="roles", seed=5, gamma=0.7).learn(env, episodes=5)
+        trained = {key: array.copy() for key, array in original.arrays.items()}
+        reseeded = original.reseeded(6)
+        fresh = cls(env, share="roles", seed=6, gamma=0.7)
+        assert type(reseeded) is cls and reseeded.hyperparameters() == fresh.hyperparameters()
+        assert_same_learner(reseeded, fresh)
+        assert_same_learner(reseeded.learn(env, episodes=30), fresh.learn(env, episodes=30))
+        for key, array in trained.items():  # learning the copy left the original's arrays
+            np.testing.assert_array_equal(original.arrays[key], array)
+        assert original.seed == 5 and original.num_episodes == 5
+    with pytest.raises(ValueError, match="seed: expected None or an integer >= 0, got -1"):
+        CooperativeQ(env).reseeded(-1)
+
+
 # -- save / load -------------------------------------------------------------------------------
 
 
