@@ -53,13 +53,21 @@ class Row:
 
 def best_time(run: Callable[[int], object], n: int, repeats: int) -> float:
     """The best wall time of ``run(n)`` over ``repeats`` timings, after one warm-up run."""
-    run(max(1, n // 5))
-    times = []
+    return best_times([run], n, repeats)[0]
+
+
+def best_times(runs: list[Callable[[int], object]], n: int, repeats: int) -> list[float]:
+    """:func:`best_time` of each of ``runs``, timed in turn within every repeat, so that a figure
+    and its floor see the same spells of a machine whose speed drifts."""
+    for run in runs:
+        run(max(1, n // 5))
+    times = [[] for _ in runs]
     for _ in range(repeats):
-        start = time.perf_counter()
-        run(n)
-        times.append(time.perf_counter() - start)
-    return min(times)
+        for run, taken in zip(runs, times, strict=True):
+            start = time.perf_counter()
+            run(n)
+            taken.append(time.perf_counter() - start)
+    return [min(taken) for taken in times]
 
 
 class DictFloorEnv(ParallelEnv):
@@ -121,8 +129,10 @@ def _parallel_steps(env: ParallelEnv, seed: int) -> Callable[[int], None]:
 def parallel_env_rows(steps: int, repeats: int, seed: int) -> list[Row]:
     env = kafka_v0.parallel_env()
     floor_env = DictFloorEnv(env, env.max_cycles)
-    rate = steps / best_time(_parallel_steps(env, seed), steps, repeats)
-    floor = steps / best_time(_parallel_steps(floor_env, seed), steps, repeats)
+    env_time, floor_time = best_times(
+        [_parallel_steps(env, seed), _parallel_steps(floor_env, seed)], steps, repeats
+    )
+    rate, floor = steps / env_time, steps / floor_time
     return [
         Row(
             "parallel env, Kafka, random actions",
@@ -174,8 +184,8 @@ def batch_env_rows(num_envs: int, steps: int, repeats: int, seed: int) -> list[R
         for t in range(n):
             state = next_state[state, joint[t % BANK]]
 
-    rate = num_envs * steps / best_time(run_batch, steps, repeats)
-    floor = num_envs * steps / best_time(run_gather, steps, repeats)
+    batch_time, gather_time = best_times([run_batch, run_gather], steps, repeats)
+    rate, floor = num_envs * steps / batch_time, num_envs * steps / gather_time
     label = f"batch env, N={num_envs}, 3 zones full, p_fail=0.1"
     return [
         Row(label, rate, "robot-steps/s", None, None, ">= 1e7 robot-steps/s", rate >= 1e7),

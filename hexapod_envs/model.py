@@ -104,7 +104,10 @@ def mixed_radix(digits: np.ndarray, weights: np.ndarray) -> np.ndarray:
     """
     if weights.dtype != np.float32:
         return digits @ weights
-    return (np.asarray(digits, dtype=np.float32) @ weights).astype(np.int64)
+    digits = np.asarray(digits)
+    if digits.dtype.itemsize > 4:  # numpy casts int32 to float32 faster than int64 (exact here)
+        digits = digits.astype(np.int32)
+    return (digits.astype(np.float32) @ weights).astype(np.int64)
 
 
 class HexapodModel:

@@ -54,7 +54,9 @@ class HexapodParallelEnv(ParallelEnv):
     contralateral partner, ipsilateral others front to rear, contralateral others front to rear),
     so that mirrored legs see the same thing. ``obs_type="multidiscrete"``: ``MultiDiscrete`` of
     those zone indices; ``"index"``: ``Discrete(zones ** K)``, one mixed-radix index with self most
-    significant; ``"onehot"``: float32 ``Box`` of the zones one-hot, concatenated. The joint zones
+    significant; ``"onehot"``: float32 ``Box`` of the zones one-hot, concatenated. Observation
+    arrays are read-only: every visit of a joint state returns the same ones (copy one to change
+    it), which spares a copy per agent and step. The joint zones
     (agent order) are ``state()`` in ``state_space`` (``MultiDiscrete``). ``roles`` maps each leg to
     ``"front"``, ``"centre"`` or ``"rear"``; ``mirror_pairs`` lists ``("L1", "R1"), ...``.
 
@@ -142,8 +144,7 @@ class HexapodParallelEnv(ParallelEnv):
         self._agent_set = frozenset(self.possible_agents)  # the live agents: all, or none
         self._terminate_on_fall = bool(self.config.terminate_on_fall)
         self._steps = 0  # steps since reset
-        self._state_views: dict[int, tuple[np.ndarray | dict, str]] = {}
-        self._obs_parts = None if self.config.obs_type == "index" else self._slices()
+        self._state_views: dict[int, tuple[dict, str]] = {}
         self._joint_actions: dict[tuple[int, ...], int] = {}  # checked action tuples seen
         self._started = False
         self._fallen = False
@@ -270,48 +271,31 @@ class HexapodParallelEnv(ParallelEnv):
             )
         return int(value)
 
-    def _slices(self) -> list[tuple[str, slice]]:
-        """Where each agent's observation lies in the agents' observations laid end to end."""
-        parts, start = [], 0
-        for name in self.possible_agents:
-            end = start + self._observation_spaces[name].shape[0]
-            parts.append((name, slice(start, end)))
-            start = end
-        return parts
-
-    def _views(self, state: int) -> tuple[np.ndarray | dict, str]:
-        """Every agent's observation of joint state ``state`` (laid end to end in one array, or a
-        dict of the index scalars) and its zone string, computed on the state's first visit and
-        kept (a robot has at most ``zones ** legs`` states)."""
+    def _views(self, state: int) -> tuple[dict, str]:
+        """Every agent's observation of joint state ``state`` (read-only arrays, or the index
+        scalars) and its zone string, computed on the state's first visit and kept (a robot has
+        at most ``zones ** legs`` states)."""
         zones = self.model.decode_state(np.array([state]))
-        seen = [
-            observe(self.model, zones, i, self.config.obs_type)[0]
-            for i in range(len(self.possible_agents))
-        ]
-        if self._obs_parts is None:
-            joined = dict(zip(self.possible_agents, seen, strict=True))
-        else:
-            joined = np.concatenate(seen)
-        self._state_views[state] = views = joined, self.model.discretization.format(zones[0])
+        seen = {}
+        for i, name in enumerate(self.possible_agents):
+            seen[name] = observation = observe(self.model, zones, i, self.config.obs_type)[0]
+            if isinstance(observation, np.ndarray):
+                observation.flags.writeable = False  # shared by every visit of the state
+        self._state_views[state] = views = seen, self.model.discretization.format(zones[0])
         return views
 
     def _observations_and_infos(self, displacement: float) -> tuple[dict, dict]:
-        """Fresh observations and infos of the current joint state for every agent."""
+        """Fresh dicts of the observations and infos of the current joint state."""
         state = int(self._robot.state[0])
-        joined, zones = self._state_views.get(state) or self._views(state)
+        observations, zones = self._state_views.get(state) or self._views(state)
         odometer = float(self._robot.odometer[0])
-        if self._obs_parts is None:
-            observations = dict(joined)  # numpy scalars are immutable
-        else:
-            fresh = joined.copy()  # one copy, a slice of it per agent
-            observations = {name: fresh[part] for name, part in self._obs_parts}
         info = {
             "odometer": odometer,
             "displacement": displacement,
             "fallen": self._fallen,
             "zones": zones,
         }
-        return observations, {name: info.copy() for name in self.possible_agents}
+        return dict(observations), {name: info.copy() for name in self.possible_agents}
 
     # -- rendering ---------------------------------------------------------------------------------
     def render(self) -> str | np.ndarray | None:

@@ -11,6 +11,7 @@ environment and a batch of one give identical trajectories for the same seed.
 from __future__ import annotations
 
 import math
+import sys
 from dataclasses import dataclass
 
 import numpy as np
@@ -22,12 +23,19 @@ class FailureSampler:
     """Draws which legs' actions fail, as one bit mask per robot (bit of leg j = its action radix).
 
     Every leg fails independently with probability ``p``; the ``2 ** n_legs`` masks are drawn with
-    one raw 64-bit word per robot through Walker's alias method: the word's top ``n_legs`` bits
-    pick a column ``c``, the rest is a uniform fraction that keeps ``c`` below the column's
-    threshold and takes its alias above it. Both tests are one comparison, ``word < bound[c]``,
-    and both outcomes one lookup, ``pick[2 c + kept]``: a few array operations per batch instead
-    of ``n_legs`` floating-point draws per robot, exact to float64 precision.
+    one 32-bit half of a raw generator word per robot, through Walker's alias method: the top
+    ``n_legs`` bits pick a column ``c``, the rest is a uniform fraction that keeps ``c`` below the
+    column's threshold and takes its alias above it. Both tests are one comparison,
+    ``half < bound[c]``, and both outcomes one lookup, ``pick[2 c + kept]``: a few array operations
+    per batch instead of ``n_legs`` floating-point draws per robot. Each mask's probability is
+    exact to within ``2 ** -32``.
+
+    A word gives two robots their halves, in memory order (low half first on the little-endian
+    machines numpy runs on); an odd robot out leaves the other half of its word unused, so a batch
+    of one draws a word per step, as :meth:`draw_one` does.
     """
+
+    BITS = 32
 
     def __init__(self, n_legs: int, p: float) -> None:
         masks = np.arange(2**n_legs)
@@ -35,15 +43,15 @@ class FailureSampler:
         probs = p**failures * (1.0 - p) ** (n_legs - failures)
         self.shifts = np.arange(n_legs - 1, -1, -1)
         threshold, alias = self._alias_table(probs * len(masks))
-        shift = 64 - n_legs
-        bound = [
-            min((c << shift) + round(t * 2.0**shift), 2**64 - 1) for c, t in enumerate(threshold)
-        ]
+        shift = self.BITS - n_legs
+        top = 2**self.BITS - 1
+        bound = [min((c << shift) + round(t * 2.0**shift), top) for c, t in enumerate(threshold)]
         self._shift, self._bound = shift, bound
         self._pick = np.stack([alias, masks], axis=1).ravel().tolist()  # [2 c + kept]
+        self._low_half_first = sys.byteorder == "little"
         # The same tables as arrays, for draw.
-        self.column_shift = np.uint64(shift)
-        self.bound = np.array(bound, dtype=np.uint64)
+        self.column_shift = np.uint32(shift)
+        self.bound = np.array(bound, dtype=np.uint32)
         self.pick = np.array(self._pick, dtype=np.int64)
 
     @staticmethod
@@ -62,15 +70,16 @@ class FailureSampler:
 
     def draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
         """``[n]`` failure masks."""
-        raw = rng.bit_generator.random_raw(n)
-        column = (raw >> self.column_shift).astype(np.intp)
-        return self.pick.take(2 * column + (raw < self.bound.take(column)))
+        half = rng.bit_generator.random_raw((n + 1) // 2).view(np.uint32)[:n]
+        column = (half >> self.column_shift).astype(np.intp)
+        return self.pick[2 * column + (half < self.bound[column])]
 
     def draw_one(self, rng: np.random.Generator) -> int:
         """One robot's failure mask: :meth:`draw` of one robot, in Python integers."""
-        raw = rng.bit_generator.random_raw()
-        column = raw >> self._shift
-        return self._pick[2 * column + (raw < self._bound[column])]
+        word = rng.bit_generator.random_raw()
+        half = word & 0xFFFFFFFF if self._low_half_first else word >> 32
+        column = half >> self._shift
+        return self._pick[2 * column + (half < self._bound[column])]
 
     def bits(self, masks: np.ndarray) -> np.ndarray:
         """``[n, n_legs]`` bool: the legs whose action fails."""
@@ -100,13 +109,24 @@ class RobotBatch:
         self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
         self._init_state = None if model.init is None else int(model.encode_state(model.init))
         self._scalar = None  # the tables as flat arrays and lists, for step_one
+        self._reward_by_outcome = None
         if self.tables is not None and (self.failures is None or model.n_actions == 2):
             tables = self.tables
+            config = model.config
+            clicks = tables.outcome_clicks
+            integer = config.odometer == "integer"
+            if config.slip_std == 0 and not (integer and np.any(clicks != np.floor(clicks))):
+                # Then the reward is a function of the outcome: the clicks walked less the fall
+                # penalty, computed as the step computes it. An integer odometer that starts at 0
+                # and moves by whole clicks reads them exactly (and reads -0.0 clicks as 0.0).
+                walked = clicks + 0.0 if integer else clicks
+                self._reward_by_outcome = walked - model.fall_clicks * tables.outcome_fallen
             self._scalar = (
                 tables.next_state.ravel(),
                 tables.outcome.ravel(),
                 tables.outcome_clicks.tolist(),
                 tables.outcome_fallen.tolist(),
+                None if self._reward_by_outcome is None else self._reward_by_outcome.tolist(),
                 model.n_joint_actions,
                 model.fall_clicks,
             )
@@ -159,7 +179,7 @@ class RobotBatch:
         if self.n != 1 or self._scalar is None:
             outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
             return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
-        next_state, outcome_code, outcome_clicks, outcome_fallen, n_joint, fall_clicks = (
+        next_state, outcome_code, outcome_clicks, outcome_fallen, rewards, n_joint, fall_clicks = (
             self._scalar
         )
         config = self.model.config
@@ -169,6 +189,10 @@ class RobotBatch:
         self.state[0] = next_state[flat]
         code = outcome_code[flat]
         clicks, fallen = outcome_clicks[code], outcome_fallen[code]
+        self.steps[0] += 1
+        if rewards is not None:
+            self.odometer[0] += clicks
+            return rewards[code], clicks, fallen
         if config.slip_std > 0:
             clicks = clicks * (1.0 + config.slip_std * rng.standard_normal())
         before = float(self.odometer[0])
@@ -177,7 +201,6 @@ class RobotBatch:
         reward = (
             math.floor(odometer) - math.floor(before) if config.odometer == "integer" else clicks
         )
-        self.steps[0] += 1
         return reward - fall_clicks * fallen, clicks, fallen
 
     def _advance(self, actions, joint_actions, rng) -> StepOutcome:
@@ -190,9 +213,13 @@ class RobotBatch:
                 joint = joint & ~fail
             flat = self.state * model.n_joint_actions + joint
             self.state = self.tables.next_state.ravel().take(flat).astype(np.int64)
-            outcome = self.tables.outcome.ravel().take(flat)
-            clicks = self.tables.outcome_clicks.take(outcome)
-            fallen = self.tables.outcome_fallen.take(outcome)
+            outcome = self.tables.outcome.ravel().take(flat).astype(np.intp)  # fast gathers
+            clicks = self.tables.outcome_clicks[outcome]
+            fallen = self.tables.outcome_fallen[outcome]
+            if self._reward_by_outcome is not None:
+                self.odometer += clicks
+                self.steps += 1
+                return StepOutcome(self._reward_by_outcome[outcome], clicks, fallen)
         else:
             actions = model.decode_action(joint_actions) if actions is None else actions
             fail = None if fail is None else self.failures.bits(fail)

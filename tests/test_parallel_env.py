@@ -98,6 +98,26 @@ def test_parallel_env_is_deterministic_over_many_steps():
     assert len(np.unique(rewards)) > 50  # the slip noise is drawn (without it: a few values)
 
 
+@pytest.mark.parametrize("obs_type", ["multidiscrete", "onehot", "index"])
+def test_observations_are_read_only_and_the_dicts_fresh(obs_type):
+    env = parallel.parallel_env(init="BCBCBC", obs_type=obs_type)
+    first, infos = env.reset(seed=0)
+    again, infos_again = env.reset(seed=0)
+    assert first is not again and infos is not infos_again and infos["L1"] is not infos["R1"]
+    for agent, observation in first.items():
+        np.testing.assert_array_equal(observation, again[agent])
+        assert env.observation_space(agent).contains(observation)
+        if obs_type != "index":
+            with pytest.raises(ValueError, match="read-only"):
+                observation[0] = 1
+    first.clear()
+    infos["L1"]["zones"] = "changed"
+    step = env.step(dict.fromkeys(env.agents, 0))  # every leg stays: the same joint state
+    for agent, observation in step[0].items():
+        np.testing.assert_array_equal(observation, again[agent])
+    assert step[4]["L1"]["zones"] == "BCBCBC"
+
+
 def test_reset_without_seed_continues_the_generator():
     env = parallel.parallel_env(init="random")
     starts = [env.reset(seed=3)[1]["L1"]["zones"]]
