@@ -489,7 +489,7 @@ class TabularLearner:
             return np.zeros(next_rows.size)
         if not terminal.any():  # the common case, without masks
             best = row_max(values, next_rows)
-            if np.ndim(floor) or floor > -np.inf:
+            if isinstance(floor, np.ndarray) or floor > -np.inf:
                 best = np.maximum(best, floor)
             return self.gamma * best
         out = np.zeros(next_rows.size)

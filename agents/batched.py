@@ -316,7 +316,11 @@ class Lockstep:
         stacked, rows = self.stacked, self.rows
         greedy = stacked._greedy_rows(rows)
         actions = stacked._explore(greedy, draw[0], draw[1], self.n_actions)
-        reward = self.robots.step(actions.T, self.idle).reward
+        if len(self.learners) == 1:  # one robot: the scalar step, without array overhead
+            joint = int(self.robots.model.encode_action(actions.T)[0])
+            reward = np.array([self.robots.step_one(joint, self.idle)[0]])
+        else:
+            reward = self.robots.step(actions.T, self.idle).reward
         self.returns += reward
         self.rows = next_rows = self._rows(self.robots.observe_index())
         for at, size, terminal in self.rounds:

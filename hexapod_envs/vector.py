@@ -42,18 +42,22 @@ def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) 
     The array keeps its integer dtype (no copy; small ones are cheaper to read), except uint64,
     which numpy does not mix with int64 and which becomes int64."""
     array = np.asarray(value)
-    if array.shape != shape or not np.issubdtype(array.dtype, np.integer):
+    if array.shape != shape or array.dtype.kind not in "iu":  # (faster than np.issubdtype)
         raise ValueError(
             f"{option}: expected an integer array of shape {shape}, "
             f"got dtype {array.dtype} and shape {array.shape}"
         )
     # One pass: a negative integer, seen as unsigned, is as large as can be.
-    if array.size and array.view(array.dtype.str.replace("i", "u")).max() >= high:
+    if array.size and array.view(UNSIGNED[array.dtype.itemsize]).max() >= high:
         raise ValueError(
             f"{option}: expected integers in [0, {high}), got values from {array.min()} "
             f"to {array.max()}"
         )
-    return array if np.can_cast(array.dtype, np.int64) else array.astype(np.int64)
+    return array.astype(np.int64) if array.dtype == np.uint64 else array
+
+
+UNSIGNED = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
+"""The unsigned integer dtype of each size."""
 
 
 class RobotEpisodes:
@@ -98,13 +102,20 @@ class RobotEpisodes:
         if self.outcome is None:
             raise ResetNeeded("step: call reset() first")
         resetting = self.autoreset
-        outcome = idle_outcome(self.num_envs) if resetting.all() else advance(actions, rng)
-        if resetting.any():
+        n_resetting = np.count_nonzero(resetting)
+        if n_resetting == self.num_envs:
+            outcome = idle_outcome(self.num_envs)
+        else:
+            outcome = advance(actions, rng)
+        if n_resetting:
             self.robots.reset(rng, mask=resetting)
             outcome.reward[resetting] = 0.0
             outcome.clicks[resetting] = 0.0
             outcome.fallen[resetting] = False
-        terminated = outcome.fallen & self.config.terminate_on_fall
+        if self.config.terminate_on_fall:
+            terminated = outcome.fallen.copy()
+        else:
+            terminated = np.zeros(self.num_envs, dtype=bool)
         if self.max_episode_steps is None:
             truncated = np.zeros(self.num_envs, dtype=bool)
         else:
