@@ -15,9 +15,11 @@ How. The update rules already work on stacked rows (:mod:`agents.base`), so the 
 arrays are stacked once more, interleaved over the seeds (``[n_rows * N, n_columns]``, row ``r``
 of seed ``i`` at ``r * N + i``, so that seeds in the same state touch neighbouring memory), and the
 learner class's own ``_update_rows`` runs once per round for every seed at once: no update rule is
-copied. Acting is the class's own ``_greedy_rows`` and ``_explore`` on the stacked rows. The
-robots are one :class:`RobotBatch` over the env's own model, reset by hand at every episode (as
-``learn()`` resets its env), which no autoresetting vector env does per robot and per seed.
+copied. Acting is the class's own ``_greedy_rows`` and ``_explore`` on the stacked rows. Rows,
+actions and draws of a step are laid out agent-major (``[n_agents, N]``), so that every array
+operation runs along the seeds rather than along a row of six agents. The robots are one
+:class:`RobotBatch` over the env's own model, reset by hand at every episode (as ``learn()``
+resets its env), which no autoresetting vector env does per robot and per seed.
 
 Randomness. Each seed's generator is consumed exactly as its separate run consumes it: per
 episode one double (the env's reset seed, :func:`agents.base.episode_seed`), then per step one
@@ -92,9 +94,10 @@ class SeedStreams:
     """The doubles every seed's generator gives, in order, read ahead in blocks for all seeds.
 
     ``total`` is how many doubles each generator gives in all: no more are drawn, so every
-    generator ends in its separate run's state. At most ``BLOCK_DOUBLES`` (or ``longest`` per
-    seed) are drawn at a time, and held position by position (``[position, seed]``): every seed
-    reads the same number of doubles at every step, so a step's are one contiguous block.
+    generator ends in its separate run's state. About ``BLOCK_DOUBLES`` are drawn at a time (at
+    least ``longest`` per seed, the longest take), and held position by position
+    (``[position, seed]``): every seed takes as many doubles as the others at every step, so a
+    step's are one contiguous block.
     """
 
     def __init__(self, generators: list[np.random.Generator], total: int, longest: int) -> None:

@@ -27,8 +27,9 @@ class FailureSampler:
     ``n_legs`` bits pick a column ``c``, the rest is a uniform fraction that keeps ``c`` below the
     column's threshold and takes its alias above it. Both tests are one comparison,
     ``half < bound[c]``, and both outcomes one lookup, ``pick[2 c + kept]``: a few array operations
-    per batch instead of ``n_legs`` floating-point draws per robot. Each mask's probability is
-    exact to within ``2 ** -32``.
+    per batch instead of ``n_legs`` floating-point draws per robot. A column's threshold is
+    rounded to ``2 ** -32`` of the total, so a mask's probability (which at most all
+    ``2 ** n_legs`` columns share) is within ``2 ** (n_legs - 33)`` of exact: 7e-9 for six legs.
 
     A word gives two robots their halves, in memory order (low half first on the little-endian
     machines numpy runs on); an odd robot out leaves the other half of its word unused, so a batch

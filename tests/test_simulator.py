@@ -48,7 +48,8 @@ def test_failures_are_independent_per_leg(p):
 
 @pytest.mark.parametrize(("n_legs", "p"), [(6, 0.1), (6, 0.5), (4, 0.03), (8, 0.9), (6, 1.0)])
 def test_the_alias_tables_give_every_mask_its_probability(n_legs, p):
-    """Summed over the columns, the halves that draw each mask: its probability, to 2 ** -32."""
+    """Summed over the columns, the halves that draw each mask: its probability, to within the
+    documented 2 ** (n_legs - 33)."""
     sampler = FailureSampler(n_legs, p)
     shift = FailureSampler.BITS - n_legs
     share = np.zeros(2**n_legs)
@@ -57,7 +58,8 @@ def test_the_alias_tables_give_every_mask_its_probability(n_legs, p):
         share[sampler.pick[2 * c + 1]] += kept / 2**32
         share[sampler.pick[2 * c]] += ((1 << shift) - kept) / 2**32
     failures = np.array([bin(m).count("1") for m in range(2**n_legs)])
-    np.testing.assert_allclose(share, p**failures * (1 - p) ** (n_legs - failures), atol=2**-31)
+    exact = p**failures * (1 - p) ** (n_legs - failures)
+    np.testing.assert_allclose(share, exact, rtol=0, atol=2.0 ** (n_legs - 33))
 
 
 def test_draw_one_is_draw_of_one():

@@ -17,8 +17,8 @@ experiment for every per-step learner over --seeds seeds) and the report. Writes
     figure6.png, figure6_gaits.txt  the four windows' gait diagrams
     baselines.md/.csv     the comparison table; baselines_runs.csv every run
 
-The same --seed gives the same files. The full run takes a few minutes on 2 cores, --quick under
-a minute.
+The same --seed gives the same files. The full run takes 5 to 15 minutes on 2 cores, by the
+machine; --quick about a minute.
 """
 
 from __future__ import annotations
