@@ -288,7 +288,7 @@ def measure(quick: bool = False, seed: int = 0, pettingzoo_benchmark: bool = Tru
     rows = parallel_env_rows(5_000 if quick else 30_000, repeats, seed)
     if pettingzoo_benchmark:
         rows.append(performance_benchmark_row())
-    rows += batch_env_rows(4096, 50 if quick else 300, repeats, seed)
+    rows += batch_env_rows(4096, 50 if quick else 100, 3 * repeats, seed)  # short, many: robust
     rows += batched_learner_rows(1000, 1 if quick else 3)
     rows.append(ga_fitness_row(100, repeats, seed))
     return rows + memory_rows()
