@@ -79,6 +79,14 @@ def check_number(
     return float(value)
 
 
+def _check_seed(seed: Any) -> int | None:
+    if seed is not None and (
+        not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0
+    ):
+        raise ValueError(f"seed: expected None or an integer >= 0, got {seed!r}")
+    return None if seed is None else int(seed)
+
+
 EPISODE_SEEDS = 2**31 - 1
 """Episode seeds are drawn from ``[0, EPISODE_SEEDS)``."""
 
@@ -93,14 +101,6 @@ def _two_columns(values: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.n
     16-byte item per row (seen as a complex number, whose bytes a gather copies as they are)."""
     pairs = np.ascontiguousarray(values).view(np.complex128)[:, 0][rows]
     return pairs.real, pairs.imag
-
-
-def _check_seed(seed: Any) -> int | None:
-    if seed is not None and (
-        not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0
-    ):
-        raise ValueError(f"seed: expected None or an integer >= 0, got {seed!r}")
-    return None if seed is None else int(seed)
 
 
 def row_max(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -485,19 +485,24 @@ class TabularLearner:
 
         ``floor``: a number, or one per row (learners batched over seeds keep one per seed).
         """
-        if self.gamma == 0:
-            return np.zeros(next_rows.size)
-        if not terminal.any():  # the common case, without masks
-            best = row_max(values, next_rows)
-            if isinstance(floor, np.ndarray) or floor > -np.inf:
-                best = np.maximum(best, floor)
-            return self.gamma * best
+        if self.gamma > 0 and not terminal.any():  # the common case, without masks
+            return self._discounted_best(values, next_rows, floor)
         out = np.zeros(next_rows.size)
         live = ~terminal
-        if live.any():
-            floor = floor[live] if np.ndim(floor) else floor
-            out[live] = self.gamma * np.maximum(row_max(values, next_rows[live]), floor)
+        if self.gamma > 0 and live.any():
+            floor = floor[live] if isinstance(floor, np.ndarray) else floor
+            out[live] = self._discounted_best(values, next_rows[live], floor)
         return out
+
+    def _discounted_best(
+        self, values: np.ndarray, rows: np.ndarray, floor: float | np.ndarray
+    ) -> np.ndarray:
+        """``gamma * max(max_a' values[rows, a'], floor)`` (a floor of ``-inf`` changes no bit, so
+        it is not applied)."""
+        best = row_max(values, rows)
+        if isinstance(floor, np.ndarray) or floor > -np.inf:
+            best = np.maximum(best, floor)
+        return self.gamma * best
 
     def learn(
         self,

@@ -104,7 +104,7 @@ class SeedStreams:
         self.generators, self.remaining = generators, total
         width = min(max(longest, BLOCK_DOUBLES // len(generators)), total)
         self.drawn = np.empty((len(generators), width))  # each generator fills its row
-        self.ahead = self.drawn[:, :0].T  # [positions, seeds]
+        self.ahead = np.empty((0, len(generators)))  # [positions, seeds], none drawn yet
         self.start = 0
 
     def take(self, k: int) -> np.ndarray:

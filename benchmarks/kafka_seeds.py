@@ -58,6 +58,7 @@ def random_controller(seed: int) -> LookupTableController:
 
 
 def hyperparameters(p0: float, gamma: float) -> dict:
+    """The paper's learner arguments: one table per leg role, linear p_explore from ``p0`` to 0."""
     return {"share": "roles", "gamma": gamma, "exploration": LinearSchedule(p0, 0.0)}
 
 

@@ -36,6 +36,10 @@ def _positive_int(option: str, value: Any, none_ok: bool = False) -> int | None:
     return int(value)
 
 
+UNSIGNED = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
+"""The unsigned integer dtype of each size."""
+
+
 def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
     """``value`` as an integer array of ``shape`` with entries in ``[0, high)``, else ValueError.
 
@@ -54,10 +58,6 @@ def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) 
             f"to {array.max()}"
         )
     return array.astype(np.int64) if array.dtype == np.uint64 else array
-
-
-UNSIGNED = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
-"""The unsigned integer dtype of each size."""
 
 
 class RobotEpisodes:
