@@ -320,7 +320,7 @@ class Lockstep:
         greedy = stacked._greedy_rows(rows)
         actions = stacked._explore(greedy, draw[0], draw[1], self.n_actions)
         if len(self.learners) == 1:  # one robot: the scalar step, without array overhead
-            joint = int(self.robots.model.encode_action(actions.T)[0])
+            joint = int(actions[:, 0] @ self.robots.model.action_radix)  # encode_action, of one
             reward = np.array([self.robots.step_one(joint, self.idle)[0]])
         else:
             reward = self.robots.step(actions.T, self.idle).reward

@@ -46,11 +46,12 @@ def central_spaces(model: HexapodModel) -> tuple[spaces.MultiDiscrete, spaces.Di
 
 def step_infos(robots: RobotBatch, outcome: StepOutcome) -> dict[str, np.ndarray]:
     """Per robot: ``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this
-    step, before any fall penalty) and ``fallen`` (this step fell). Fresh arrays."""
+    step, before any fall penalty) and ``fallen`` (this step fell). Fresh arrays: the last two are
+    the outcome's own, which each step makes anew and nothing else keeps."""
     return {
         "odometer": robots.odometer.copy(),
-        "displacement": outcome.clicks.copy(),
-        "fallen": outcome.fallen.copy(),
+        "displacement": outcome.clicks,
+        "fallen": outcome.fallen,
     }
 
 

@@ -87,6 +87,40 @@ class FailureSampler:
         return ((masks[:, None] >> self.shifts) & 1).astype(bool)
 
 
+class BinaryActionPacker:
+    """Joint action indices of ``n`` robots with binary legs, packed from their per-leg actions
+    ``[n, k]`` (``k <= 8`` legs, each action 0 or 1) by a multiplication per robot: a batch step
+    takes about 5% less time than with :meth:`HexapodModel.encode_action`.
+
+    :meth:`HexapodModel.encode_action` converts the actions to float32 for a BLAS product; this
+    copies them once, as bytes, into a buffer with ``8 - k`` spare bytes at its end. Robot ``i``'s
+    bytes start at ``k * i``, so the 8 bytes from there read as one (unaligned) uint64 whose byte
+    ``j`` is leg ``j``'s action (little-endian); bytes ``k`` to 7 belong to the next robot. Times
+    ``sum_j 2 ** (56 + k - 1 - 9 j)`` (modulo ``2 ** 64``), leg ``j``'s byte lands on bit
+    ``56 + k - 1 - j``. Every other product, and every product of the next robot's bytes, lands
+    above bit 63 (and is dropped) or below bit 56 on a bit of its own (no carries), so the top byte
+    is ``sum_j a_j 2 ** (k - 1 - j)``: the joint action, leg 0 most significant, as
+    ``encode_action`` gives it.
+    """
+
+    def __init__(self, n: int, k: int) -> None:
+        self._bytes = np.zeros(n * k + 8 - k, dtype=np.uint8)
+        self._legs = self._bytes[: n * k].reshape(n, k)
+        self._words = np.ndarray((n,), dtype=np.uint64, buffer=self._bytes, strides=(k,))
+        self._spread = np.uint64(sum(1 << (56 + k - 1 - 9 * j) for j in range(k)))
+
+    @staticmethod
+    def applies(model: HexapodModel) -> bool:
+        """Whether a batch of ``model`` packs its actions: compiled, binary, at most 8 legs."""
+        binary = model.n_actions == 2 and model.n_legs <= 8
+        return binary and model.compilable and sys.byteorder == "little"
+
+    def pack(self, actions: np.ndarray) -> np.ndarray:
+        """``[n]`` int64 joint actions of valid ``actions [n, k]``."""
+        np.copyto(self._legs, actions, casting="unsafe")  # exact: every action is 0 or 1
+        return ((self._words * self._spread) >> np.uint64(56)).view(np.int64)
+
+
 @dataclass
 class StepOutcome:
     """What one step of a batch returns, each an array over the robots."""
@@ -109,6 +143,8 @@ class RobotBatch:
         p_fail = model.config.p_fail
         self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
         self._init_state = None if model.init is None else int(model.encode_state(model.init))
+        packs = BinaryActionPacker.applies(model)
+        self._encode = BinaryActionPacker(n, model.n_legs).pack if packs else model.encode_action
         self._scalar = None  # the tables as flat arrays and lists, for step_one
         self._reward_by_outcome = None
         if self.tables is not None and (self.failures is None or model.n_actions == 2):
@@ -209,7 +245,7 @@ class RobotBatch:
         fail = None if self.failures is None else self.failures.draw(rng, self.n)
         if self.tables is not None and (fail is None or model.n_actions == 2):
             # Cyclic basis: a failed leg's action becomes "stay" (0), i.e. its bit is cleared.
-            joint = model.encode_action(actions) if joint_actions is None else joint_actions
+            joint = self._encode(actions) if joint_actions is None else joint_actions
             if fail is not None:
                 joint = joint & ~fail
             flat = self.state * model.n_joint_actions + joint

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from hexapod_envs import HexapodConfig, HexapodModel
-from hexapod_envs.simulator import FailureSampler, RobotBatch
+from hexapod_envs.simulator import BinaryActionPacker, FailureSampler, RobotBatch
 
 NOISY = {
     "slip": {"p_fail": 0.2, "slip_std": 0.3},
@@ -67,3 +67,17 @@ def test_draw_one_is_draw_of_one():
     rng_a, rng_b = np.random.default_rng(7), np.random.default_rng(7)
     drawn = [sampler.draw_one(rng_a) for _ in range(500)]
     np.testing.assert_array_equal(drawn, np.concatenate([sampler.draw(rng_b, 1) for _ in drawn]))
+
+
+@pytest.mark.parametrize("k", [4, 6, 8])
+def test_packed_binary_actions_are_the_mixed_radix_encoding(k):
+    """Every joint action of k binary legs, for robots in random order: the packer's index is the
+    model's encoding (for legs 0..k-1, the first most significant)."""
+    every = (np.arange(2**k)[:, None] >> np.arange(k - 1, -1, -1)) & 1  # [2^k, k]
+    actions = every[np.random.default_rng(k).permutation(np.repeat(np.arange(2**k), 3))]
+    model = HexapodModel(HexapodConfig(n_pairs=k // 2))
+    packer = BinaryActionPacker(len(actions), k)
+    for dtype in (np.int64, np.uint8, np.int32, bool):
+        np.testing.assert_array_equal(
+            packer.pack(actions.astype(dtype)), model.encode_action(actions)
+        )
