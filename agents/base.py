@@ -455,6 +455,12 @@ class TabularLearner:
         for at in self._update_rounds(index, rows, next_rows):
             self._update_rows(rows[at], action[at], reward[at], next_rows[at], terminal[at])
 
+    @staticmethod
+    def _one_round_suffices(rows: np.ndarray, next_rows: np.ndarray) -> bool:
+        """Whether no agent writes a row that another one writes or reads (stacked rows)."""
+        written = rows.tolist()
+        return len(set(written)) == len(written) and set(next_rows.tolist()).isdisjoint(written)
+
     def _update_rounds(
         self, index: np.ndarray, rows: np.ndarray, next_rows: np.ndarray
     ) -> list[np.ndarray | slice]:
@@ -463,11 +469,7 @@ class TabularLearner:
         Agents in one round lie in distinct tables. When no agent reads a row that another one
         writes, all agents form one round: the result equals the agent-order sequence.
         """
-        written = rows.tolist()
-        read = set(next_rows.tolist())
-        if len(self._rounds) == 1 or (
-            len(set(written)) == len(written) and not read.intersection(written)
-        ):
+        if len(self._rounds) == 1 or self._one_round_suffices(rows, next_rows):
             return [slice(None)]
         position = np.full(len(self.layout.agents), -1)
         position[index] = np.arange(index.size)

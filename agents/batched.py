@@ -253,10 +253,11 @@ class Lockstep:
         self.rounds = [  # per round: its agents, how many, and (no termination) its terminal flags
             (_agent_slice(at), at.size, np.zeros(n * at.size, dtype=bool)) for at in stacked._rounds
         ]
+        self.n_agents = stacked._agent_start.size
+        self.one_round = [(slice(None), self.n_agents, np.zeros(n * self.n_agents, dtype=bool))]
         self.robots = RobotBatch(model, n)
         self.idle = np.random.default_rng(0)  # never drawn from: the env is deterministic
         self.idle_state = self.idle.bit_generator.state
-        self.n_agents = stacked._agent_start.size
         self.returns = np.zeros(n)  # the current episode's, per robot
         self.finished: list[np.ndarray] = []  # the returns of every finished episode
 
@@ -326,7 +327,7 @@ class Lockstep:
             reward = self.robots.step(actions.T, self.idle).reward
         self.returns += reward
         self.rows = next_rows = self._rows(self.robots.observe_index())
-        for at, size, terminal in self.rounds:
+        for at, size, terminal in self._rounds(rows, next_rows):
             stacked._update_rows(
                 rows[at].ravel(),
                 actions[at].ravel(),
@@ -334,6 +335,15 @@ class Lockstep:
                 next_rows[at].ravel(),
                 terminal,
             )
+
+    def _rounds(self, rows: np.ndarray, next_rows: np.ndarray) -> list[tuple]:
+        """This step's update rounds. One seed takes its separate learner's choice, one round
+        where that suffices (in most steps; fewer array operations); many seeds always take the
+        learner's rounds, which give the same result (see the module docstring)."""
+        one_seed = len(self.learners) == 1
+        if one_seed and self.stacked._one_round_suffices(rows.ravel(), next_rows.ravel()):
+            return self.one_round
+        return self.rounds
 
     def _rows(self, observations: np.ndarray) -> np.ndarray:
         """``[n_agents, N]``: the stacked rows of every agent's observation ``[N, n_agents]`` in

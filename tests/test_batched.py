@@ -121,6 +121,13 @@ def test_every_learner_equals_its_separate_runs(name, share, preset):
     check(name, preset, BUDGETS[preset], share=share)
 
 
+@pytest.mark.parametrize("preset", ["Kafka", "Cruse"])
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_one_seed_equals_its_separate_run(name, preset):
+    """One seed steps as Python scalars and updates in one round wherever its learner does."""
+    check(name, preset, BUDGETS[preset], seeds=(3,), share="roles")
+
+
 def test_the_papers_experiment_equals_the_projects_runs():
     seeds = [0, 7]
     got = learn_seeds(
