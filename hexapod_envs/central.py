@@ -47,7 +47,7 @@ def central_spaces(model: HexapodModel) -> tuple[spaces.MultiDiscrete, spaces.Di
 def step_infos(robots: RobotBatch, outcome: StepOutcome) -> dict[str, np.ndarray]:
     """Per robot: ``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this
     step, before any fall penalty) and ``fallen`` (this step fell). Fresh arrays: the last two are
-    the outcome's own, which each step makes anew and nothing else keeps."""
+    the outcome's own, which each step makes anew and which no env hands out anywhere else."""
     return {
         "odometer": robots.odometer.copy(),
         "displacement": outcome.clicks,
