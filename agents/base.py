@@ -38,7 +38,6 @@ import io
 import json
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from numbers import Real
 from pathlib import Path
 from typing import Any, ClassVar, NamedTuple
 
@@ -48,43 +47,11 @@ from agents.callbacks import Callback, CallbackList, ProgressBarCallback
 from agents.controller import LookupTableController
 from agents.layout import FlatSpace, TableLayout
 from agents.schedules import LinearSchedule, Schedule, schedule_from_dict
+from hexapod_envs import validation as check
 from hexapod_envs.files import write_atomically
 
 FORMAT = "hexapod-gaits/tabular-learner"
 FORMAT_VERSION = 1
-
-
-def check_number(
-    name: str,
-    value: Any,
-    low: float,
-    high: float,
-    *,
-    low_open: bool = False,
-    high_open: bool = False,
-    infinite: bool = False,
-) -> float:
-    """``value`` as a float if it lies in the interval, else a ValueError naming ``name``.
-
-    ``infinite`` also admits the infinite ends of an unbounded interval (e.g. ``-inf`` for a bound).
-    """
-    ok = isinstance(value, Real) and not isinstance(value, bool)
-    ok = ok and not np.isnan(value) and (infinite or np.isfinite(value))
-    ok = ok and (value > low if low_open else value >= low)
-    ok = ok and (value < high if high_open else value <= high)
-    if not ok:
-        interval = f"{'(' if low_open else '['}{low}, {high}{')' if high_open else ']'}"
-        kind = "a number" if infinite else "a finite number"
-        raise ValueError(f"{name}: expected {kind} in {interval}, got {value!r}")
-    return float(value)
-
-
-def _check_seed(seed: Any) -> int | None:
-    if seed is not None and (
-        not isinstance(seed, (int, np.integer)) or isinstance(seed, bool) or seed < 0
-    ):
-        raise ValueError(f"seed: expected None or an integer >= 0, got {seed!r}")
-    return None if seed is None else int(seed)
 
 
 EPISODE_SEEDS = 2**31 - 1
@@ -179,9 +146,7 @@ class Budget:
                 f"steps={steps!r}"
             )
         unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
-        if not isinstance(total, (int, np.integer)) or isinstance(total, bool) or total < 1:
-            raise ValueError(f"{unit}: expected an integer >= 1, got {total!r}")
-        return cls(unit, int(total))
+        return cls(unit, check.integer(unit, total, 1))
 
 
 def run_episode(
@@ -241,7 +206,7 @@ class TabularLearner:
         exploration: Schedule | None = None,
         seed: int | None = None,
     ) -> None:
-        self.gamma = check_number("gamma", gamma, 0.0, 1.0, high_open=True)
+        self.gamma = check.number("gamma", gamma, 0.0, 1.0, high_open=True)
         if exploration is None:
             exploration = LinearSchedule()
         if not isinstance(exploration, Schedule):
@@ -249,7 +214,7 @@ class TabularLearner:
                 f"exploration: expected a Schedule (agents.schedules), got {exploration!r}"
             )
         self.exploration = exploration
-        seed = _check_seed(seed)
+        seed = check.seed("seed", seed)
         self.layout = TableLayout.from_env(env, share)
         self._build_rows()
         self._start_fresh(seed)
@@ -270,7 +235,7 @@ class TabularLearner:
         learners batched over seeds make thousands. The two share their layout, which no learner
         changes after construction."""
         learner = copy.copy(self)
-        learner._start_fresh(_check_seed(seed))
+        learner._start_fresh(check.seed("seed", seed))
         return learner
 
     # -- layout ----------------------------------------------------------------------------------
@@ -576,8 +541,7 @@ class TabularLearner:
             callbacks = []
         elif isinstance(callbacks, Callback):
             callbacks = [callbacks]
-        if not isinstance(progress_bar, bool):
-            raise ValueError(f"progress_bar: expected True or False, got {progress_bar!r}")
+        check.flag("progress_bar", progress_bar)
         return CallbackList([*callbacks, *([ProgressBarCallback()] if progress_bar else [])])
 
     def _check_env(self, env) -> None:

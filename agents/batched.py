@@ -41,13 +41,13 @@ order does not matter, and ``DistributedQ``'s reward bound moves the same way.
 from __future__ import annotations
 
 from collections.abc import Iterable, Mapping
-from numbers import Integral
 from typing import Any
 
 import numpy as np
 
 from agents.base import Budget, TabularLearner, episode_seed
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
+from hexapod_envs import validation as check
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.parallel import HexapodParallelEnv
@@ -199,7 +199,7 @@ def _lockstep(
     """Check every argument, then learn: the :class:`Lockstep` that ran."""
     cls = _learner_class(learner)
     budget = Budget.of(episodes, steps, "learn_seeds")
-    seeds = _check_seeds(seeds)
+    seeds = check.seeds("seeds", seeds)
     if "seed" in hyperparameters:
         raise ValueError("seed: give the seeds as `seeds`, not as a hyperparameter")
     parallel = _parallel_env(env)
@@ -398,19 +398,6 @@ def _learner_class(learner: Any) -> type[TabularLearner]:
     if problem is not None:
         raise ValueError(problem)
     return LEARNERS[learner] if isinstance(learner, str) else learner
-
-
-def _check_seeds(seeds: Any) -> list[int]:
-    if isinstance(seeds, (str, bytes, Mapping)) or not isinstance(seeds, Iterable):
-        raise ValueError(f"seeds: expected a sequence of integers >= 0, got {seeds!r}")
-    seeds = list(seeds)
-    bad = [s for s in seeds if not isinstance(s, Integral) or isinstance(s, bool) or s < 0]
-    if not seeds or bad:
-        raise ValueError(
-            f"seeds: expected a non-empty sequence of integers >= 0, got {seeds!r}"
-            + (f" (bad: {bad})" if bad else "")
-        )
-    return [int(s) for s in seeds]
 
 
 def _parallel_env(env: Any) -> HexapodParallelEnv:

@@ -16,6 +16,8 @@ from typing import TYPE_CHECKING
 
 import numpy as np
 
+from hexapod_envs import validation as check
+
 if TYPE_CHECKING:
     from agents.base import Episode, TabularLearner, Transition
 
@@ -101,10 +103,8 @@ class StopTrainingOnReturn(Callback):
     def __init__(self, threshold: float, window: int = 1) -> None:
         if not np.isfinite(threshold):
             raise ValueError(f"threshold: expected a finite number, got {threshold!r}")
-        if not isinstance(window, (int, np.integer)) or isinstance(window, bool) or window < 1:
-            raise ValueError(f"window: expected an integer >= 1, got {window!r}")
         self.threshold = float(threshold)
-        self.window = int(window)
+        self.window = check.integer("window", window, 1)
         self.returns: list[float] = []
 
     def on_episode_end(self, episode: Episode) -> bool:

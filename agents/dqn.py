@@ -48,7 +48,6 @@ import pickle
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, fields
-from numbers import Integral
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -57,11 +56,12 @@ import torch
 from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.base import Budget, Episode, TabularLearner, Transition, check_number
+from agents.base import Budget, Episode, TabularLearner, Transition
 from agents.callbacks import Callback, CallbackList
 from agents.controller import LookupTableController
 from agents.layout import TableLayout
 from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
+from hexapod_envs import validation as check
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.files import write_atomically
 from hexapod_envs.observations import observe
@@ -71,12 +71,6 @@ FORMAT = "hexapod-gaits/sb3-dqn"
 FORMAT_VERSION = 1
 MAX_GREEDY_STATES = 1 << 20
 """``greedy_policy`` enumerates the joint states only up to this many."""
-
-
-def _positive_int(name: str, value: Any, low: int = 1) -> int:
-    if not isinstance(value, Integral) or isinstance(value, bool) or value < low:
-        raise ValueError(f"{name}: expected an integer >= {low}, got {value!r}")
-    return int(value)
 
 
 @dataclass(frozen=True)
@@ -120,19 +114,19 @@ class DQNHyperparameters:
 
     def __post_init__(self) -> None:
         for name in ("n_envs", "buffer_size", "batch_size", "train_freq", "gradient_steps"):
-            _positive_int(name, getattr(self, name))
-        _positive_int("target_update_interval", self.target_update_interval)
-        _positive_int("learning_starts", self.learning_starts, low=0)
-        _positive_int("torch_threads", self.torch_threads)
-        check_number("learning_rate", self.learning_rate, 0.0, np.inf, low_open=True)
-        check_number("gamma", self.gamma, 0.0, 1.0, high_open=True)
-        check_number("tau", self.tau, 0.0, 1.0, low_open=True)
-        check_number("max_grad_norm", self.max_grad_norm, 0.0, np.inf, low_open=True)
+            check.integer(name, getattr(self, name), 1)
+        check.integer("target_update_interval", self.target_update_interval, 1)
+        check.integer("learning_starts", self.learning_starts, 0)
+        check.integer("torch_threads", self.torch_threads, 1)
+        check.number("learning_rate", self.learning_rate, 0.0, np.inf, low_open=True)
+        check.number("gamma", self.gamma, 0.0, 1.0, high_open=True)
+        check.number("tau", self.tau, 0.0, 1.0, low_open=True)
+        check.number("max_grad_norm", self.max_grad_norm, 0.0, np.inf, low_open=True)
         for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps"):
-            check_number(name, getattr(self, name), 0.0, 1.0)
+            check.number(name, getattr(self, name), 0.0, 1.0)
         arch = self.net_arch
         if not isinstance(arch, (tuple, list)) or not all(
-            isinstance(w, Integral) and not isinstance(w, bool) and w >= 1 for w in arch
+            check.is_integer(w) and w >= 1 for w in arch
         ):
             raise ValueError(f"net_arch: expected a sequence of positive integers, got {arch!r}")
         object.__setattr__(self, "net_arch", tuple(int(w) for w in arch))
@@ -217,11 +211,7 @@ class DQNBaseline:
     ) -> None:
         env = hexapod_env(env)
         self.hyperparameters = DQNHyperparameters.from_kwargs(hyperparameters)
-        if seed is not None and (
-            not isinstance(seed, Integral) or isinstance(seed, bool) or seed < 0
-        ):
-            raise ValueError(f"seed: expected None or an integer >= 0, got {seed!r}")
-        self.seed = None if seed is None else int(seed)
+        self.seed = check.seed("seed", seed)
         self.rng = np.random.default_rng(self.seed)
         self.layout = TableLayout.from_env(env, self._check_share(share))
         self.model = env.model
@@ -339,7 +329,7 @@ class DQNBaseline:
                 f"steps={steps!r}"
             )
         unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
-        total = _positive_int(unit, total)
+        total = check.integer(unit, total, 1)
         robot_steps = total if unit == "steps" else total * env.max_cycles
         callback = TabularLearner._callback(callbacks, progress_bar)
         venv = self._vec_env(env, reset_options)

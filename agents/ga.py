@@ -13,12 +13,11 @@ from __future__ import annotations
 import json
 import time
 from dataclasses import asdict, dataclass
-from numbers import Integral
 from pathlib import Path
 
 import numpy as np
 
-from agents.base import Budget, check_number
+from agents.base import Budget
 from agents.callbacks import Callback, CallbackList, ProgressBarCallback
 from agents.controller import (
     LookupTableController,
@@ -28,24 +27,13 @@ from agents.controller import (
 )
 from agents.layout import TableLayout
 from hexapod_envs import analysis
+from hexapod_envs import validation as check
 
 SELECTIONS = ("tournament", "truncation")
 CROSSOVERS = ("uniform", "one_point", "per_table")
 FORMAT = "hexapod-gaits/genetic-algorithm"
 FORMAT_VERSION = 1
 _GA_ENV = "env (the GA scores controllers on a hexapod model)"
-
-
-def _integer(option: str, value, low: int) -> int:
-    if not isinstance(value, Integral) or isinstance(value, bool) or value < low:
-        raise ValueError(f"{option}: expected an integer >= {low}, got {value!r}")
-    return int(value)
-
-
-def _choice(option: str, value, allowed: tuple[str, ...]) -> str:
-    if not isinstance(value, str) or value not in allowed:
-        raise ValueError(f"{option}: expected one of {allowed}, got {value!r}")
-    return value
 
 
 @dataclass(frozen=True)
@@ -81,24 +69,22 @@ class GAOptions:
     seed: int | None = None
 
     def __post_init__(self) -> None:
-        _integer("population_size", self.population_size, 2)
-        _choice("selection", self.selection, SELECTIONS)
-        _integer("tournament_size", self.tournament_size, 1)
-        check_number("truncation_fraction", self.truncation_fraction, 0.0, 1.0, low_open=True)
-        _choice("crossover", self.crossover, CROSSOVERS)
-        check_number("crossover_rate", self.crossover_rate, 0.0, 1.0)
-        check_number("mutation_rate", self.mutation_rate, 0.0, 1.0)
-        _integer("elitism", self.elitism, 0)
+        check.integer("population_size", self.population_size, 2)
+        check.choice("selection", self.selection, SELECTIONS)
+        check.integer("tournament_size", self.tournament_size, 1)
+        check.number("truncation_fraction", self.truncation_fraction, 0.0, 1.0, low_open=True)
+        check.choice("crossover", self.crossover, CROSSOVERS)
+        check.number("crossover_rate", self.crossover_rate, 0.0, 1.0)
+        check.number("mutation_rate", self.mutation_rate, 0.0, 1.0)
+        check.integer("elitism", self.elitism, 0)
         if self.elitism >= self.population_size:
             raise ValueError(
                 f"elitism: expected fewer elites than population_size={self.population_size}, "
                 f"got {self.elitism!r}"
             )
-        if not isinstance(self.shaping, (bool, np.bool_)):
-            raise ValueError(f"shaping: expected True or False, got {self.shaping!r}")
-        _integer("generations", self.generations, 0)
-        if self.seed is not None:
-            _integer("seed", self.seed, 0)
+        check.flag("shaping", self.shaping)
+        check.integer("generations", self.generations, 0)
+        check.seed("seed", self.seed)
 
 
 class GenerationCallback(Callback):
@@ -283,9 +269,8 @@ class GeneticAlgorithm:
         ``on_generation`` after each generation, and stops the run by returning False.
         """
         generations = self.options.generations if generations is None else generations
-        _integer("generations", generations, 0)
-        if not isinstance(progress_bar, bool):
-            raise ValueError(f"progress_bar: expected True or False, got {progress_bar!r}")
+        check.integer("generations", generations, 0)
+        check.flag("progress_bar", progress_bar)
         if callbacks is None:
             callbacks = []
         elif isinstance(callbacks, Callback):

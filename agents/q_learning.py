@@ -20,7 +20,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.base import TabularLearner, cells, check_number, row_max
+from agents.base import TabularLearner, cells, row_max
+from hexapod_envs import validation as check
 
 
 class CooperativeQ(TabularLearner):
@@ -42,7 +43,7 @@ class CooperativeQ(TabularLearner):
     hyperparameter_names = ("gamma", "initial_value")
 
     def __init__(self, env, *, initial_value: float = 0.0, **kwargs) -> None:
-        self.initial_value = check_number("initial_value", initial_value, -np.inf, np.inf)
+        self.initial_value = check.number("initial_value", initial_value, -np.inf, np.inf)
         super().__init__(env, **kwargs)
 
     def _initial_arrays(self) -> dict[str, np.ndarray]:
@@ -69,8 +70,8 @@ class IndependentQ(TabularLearner):
     hyperparameter_names = ("gamma", "alpha", "initial_value")
 
     def __init__(self, env, *, alpha: float = 0.1, initial_value: float = 0.0, **kwargs) -> None:
-        self.alpha = check_number("alpha", alpha, 0.0, 1.0, low_open=True)
-        self.initial_value = check_number("initial_value", initial_value, -np.inf, np.inf)
+        self.alpha = check.number("alpha", alpha, 0.0, 1.0, low_open=True)
+        self.initial_value = check.number("initial_value", initial_value, -np.inf, np.inf)
         super().__init__(env, **kwargs)
 
     def _initial_arrays(self) -> dict[str, np.ndarray]:
@@ -101,8 +102,8 @@ class HystereticQ(IndependentQ):
     hyperparameter_names = ("gamma", "alpha", "beta", "initial_value")
 
     def __init__(self, env, *, alpha: float = 0.1, beta: float = 0.01, **kwargs) -> None:
-        alpha = check_number("alpha", alpha, 0.0, 1.0, low_open=True)
-        self.beta = check_number("beta", beta, 0.0, alpha, high_open=True)
+        alpha = check.number("alpha", alpha, 0.0, 1.0, low_open=True)
+        self.beta = check.number("beta", beta, 0.0, alpha, high_open=True)
         super().__init__(env, alpha=alpha, **kwargs)
 
     def _rates(self, error: np.ndarray) -> np.ndarray:
@@ -143,7 +144,7 @@ class DistributedQ(TabularLearner):
     def __init__(self, env, *, reward_min: float | None = None, **kwargs) -> None:
         self.reward_min = None
         if reward_min is not None:
-            self.reward_min = check_number(
+            self.reward_min = check.number(
                 "reward_min", reward_min, -np.inf, np.inf, high_open=True, infinite=True
             )
         super().__init__(env, **kwargs)

@@ -40,10 +40,11 @@ from gymnasium import spaces
 from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env import VecEnv
 
+from hexapod_envs import validation as check
 from hexapod_envs.central import central_spaces, idle_outcome
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.simulator import StepOutcome
-from hexapod_envs.vector import RobotEpisodes, check_int_array
+from hexapod_envs.vector import RobotEpisodes
 
 
 class LegFeatures:
@@ -178,7 +179,7 @@ class HexapodVecEnv(VecEnv):
         return self._observe(self.episodes.robots.zones)
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = check_int_array(
+        self._actions = check.index_array(
             "actions", actions, (self.num_envs,), int(self.action_space.n)
         )
 

@@ -12,19 +12,13 @@ Schedules are frozen dataclasses, validated on construction, and round-trip thro
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
-from numbers import Real
 from typing import Any, ClassVar
 
-import numpy as np
+from hexapod_envs import validation as check
 
 
 def _probability(name: str, value: Any, *, positive: bool = False) -> float:
-    ok = isinstance(value, Real) and not isinstance(value, bool) and np.isfinite(value)
-    ok = ok and (value > 0 if positive else value >= 0) and value <= 1
-    if not ok:
-        allowed = "(0, 1]" if positive else "[0, 1]"
-        raise ValueError(f"{name}: expected a probability in {allowed}, got {value!r}")
-    return float(value)
+    return check.number(name, value, 0.0, 1.0, low_open=positive)
 
 
 class Schedule:

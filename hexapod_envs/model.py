@@ -15,21 +15,13 @@ import numpy as np
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.coupling import adjacency, egocentric_neighbours
 from hexapod_envs.morphology import STROKE, Morphology
+from hexapod_envs.validation import is_index_array
 from hexapod_envs.zones import FOOT_FRONT
 
 MAX_TABLE_ENTRIES = 1 << 20
 """Joint tables are compiled only up to this many (state, action) entries."""
 FLOAT32_EXACT = 1 << 24
 """float32 holds every integer up to this one exactly."""
-
-
-def is_index_array(array: np.ndarray, high: int, shape: tuple[int, ...] | None = None) -> bool:
-    """Is ``array`` an integer array (of ``shape``, if given) with entries in ``[0, high)``?"""
-    return (
-        (shape is None or array.shape == shape)
-        and np.issubdtype(array.dtype, np.integer)
-        and (array.size == 0 or (array.min() >= 0 and array.max() < high))
-    )
 
 
 class JointTables:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import warnings
 from collections.abc import Callable, Mapping
-from numbers import Integral
 from typing import Any, ClassVar
 
 import numpy as np
@@ -13,6 +12,7 @@ from gymnasium import spaces
 from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils import parallel_to_aec
 
+from hexapod_envs import validation as check
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.observations import leg_observation_space, observe
@@ -110,8 +110,7 @@ class HexapodParallelEnv(ParallelEnv):
     }
 
     def __init__(self, max_cycles: int = 100, render_mode: str | None = None, **options: Any):
-        if not isinstance(max_cycles, Integral) or isinstance(max_cycles, bool) or max_cycles < 1:
-            raise ValueError(f"max_cycles: expected a positive integer, got {max_cycles!r}")
+        check.integer("max_cycles", max_cycles, 1)
         if render_mode is not None and render_mode not in self.metadata["render_modes"]:
             raise ValueError(
                 f"render_mode: expected None or one of {self.metadata['render_modes']}, "
@@ -264,7 +263,7 @@ class HexapodParallelEnv(ParallelEnv):
     def _integer_action(self, agent: str, value: Any) -> int:
         if isinstance(value, np.ndarray) and value.shape == ():
             value = value[()]
-        if not isinstance(value, Integral) or isinstance(value, bool):
+        if not check.is_integer(value):
             raise ValueError(
                 f"actions[{agent!r}]: expected an integer in [0, {self.model.n_actions}), "
                 f"got {value!r}"

@@ -12,7 +12,6 @@ episodes (time limit, termination on fall) and next-step autoreset, all drawn fr
 from __future__ import annotations
 
 from collections.abc import Callable
-from numbers import Integral
 from typing import Any, ClassVar
 
 import numpy as np
@@ -21,43 +20,11 @@ from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
+from hexapod_envs import validation as check
 from hexapod_envs.central import central_spaces, idle_outcome, reset_init, step_infos
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.simulator import RobotBatch, StepOutcome
-
-
-def _positive_int(option: str, value: Any, none_ok: bool = False) -> int | None:
-    if value is None and none_ok:
-        return None
-    if not isinstance(value, Integral) or isinstance(value, bool) or value < 1:
-        allowed = "a positive integer or None" if none_ok else "a positive integer"
-        raise ValueError(f"{option}: expected {allowed}, got {value!r}")
-    return int(value)
-
-
-UNSIGNED = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
-"""The unsigned integer dtype of each size."""
-
-
-def check_int_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
-    """``value`` as an integer array of ``shape`` with entries in ``[0, high)``, else ValueError.
-
-    The array keeps its integer dtype (no copy; small ones are cheaper to read), except uint64,
-    which numpy does not mix with int64 and which becomes int64."""
-    array = np.asarray(value)
-    if array.shape != shape or array.dtype.kind not in "iu":  # (faster than np.issubdtype)
-        raise ValueError(
-            f"{option}: expected an integer array of shape {shape}, "
-            f"got dtype {array.dtype} and shape {array.shape}"
-        )
-    # One pass: a negative integer, seen as unsigned, is as large as can be.
-    if array.size and array.view(UNSIGNED[array.dtype.itemsize]).max() >= high:
-        raise ValueError(
-            f"{option}: expected integers in [0, {high}), got values from {array.min()} "
-            f"to {array.max()}"
-        )
-    return array.astype(np.int64) if array.dtype == np.uint64 else array
 
 
 class RobotEpisodes:
@@ -78,8 +45,8 @@ class RobotEpisodes:
     def __init__(
         self, options: dict[str, Any], num_envs: int, max_episode_steps: int | None
     ) -> None:
-        self.num_envs = _positive_int("num_envs", num_envs)
-        self.max_episode_steps = _positive_int("max_episode_steps", max_episode_steps, True)
+        self.num_envs = check.integer("num_envs", num_envs, 1)
+        self.max_episode_steps = check.optional_integer("max_episode_steps", max_episode_steps, 1)
         self.config = HexapodConfig.from_options(options)
         self.model = HexapodModel(self.config)
         self.robots = RobotBatch(self.model, self.num_envs)
@@ -171,7 +138,7 @@ class HexapodVectorEnv(VectorEnv):
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        joint = check_int_array("actions", actions, (self.num_envs,), self.model.n_joint_actions)
+        joint = check.index_array("actions", actions, (self.num_envs,), self.model.n_joint_actions)
         robots = self._episodes.robots
         rewards, terminated, truncated = self._episodes.step(
             robots.step_joint, joint, self.np_random
@@ -239,7 +206,9 @@ class HexapodBatchEnv:
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        actions = check_int_array("actions", actions, (self.num_envs, self.n_legs), self.n_actions)
+        actions = check.index_array(
+            "actions", actions, (self.num_envs, self.n_legs), self.n_actions
+        )
         robots = self._episodes.robots
         rewards, terminated, truncated = self._episodes.step(robots.step, actions, self.np_random)
         return robots.observe_index(), rewards, terminated, truncated, self._episodes.infos()

@@ -20,6 +20,8 @@ from collections.abc import Callable, Iterator, Sequence
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
+from hexapod_envs import validation as check
+
 EXECUTORS = ("local", "ray")
 
 Item = Any
@@ -66,8 +68,7 @@ class LocalExecutor:
     """
 
     def __init__(self, workers: int | None = None) -> None:
-        if workers is not None and (isinstance(workers, bool) or workers < 1):
-            raise ValueError(f"workers: expected an integer >= 1, got {workers!r}")
+        workers = check.optional_integer("workers", workers, 1)
         self.workers = workers or os.cpu_count() or 1
 
     def map_unordered(

@@ -36,6 +36,7 @@ import numpy as np
 from benchmarks.sweep.grid import RunSpec
 from benchmarks.sweep.plugins import hexapod_model, make_env, resolve_learner
 from benchmarks.sweep.results import make_row
+from hexapod_envs import validation as check
 
 
 def run_seeds(seed: int) -> tuple[int, list[int]]:
@@ -194,8 +195,7 @@ def plan(
     each, and at least ``ceil(workers / groups)`` batches per group when it has the runs (so that
     every worker gets a share). Every other spec, and a group of one, is a task of its own.
     """
-    if not (isinstance(batch_size, int) and not isinstance(batch_size, bool) and batch_size >= 1):
-        raise ValueError(f"batch_size: expected an integer >= 1, got {batch_size!r}")
+    check.integer("batch_size", batch_size, 1)
     groups: dict[str, list[RunSpec]] = {}
     for spec in specs:
         groups.setdefault(seedless(spec), []).append(spec)

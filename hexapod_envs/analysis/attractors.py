@@ -13,7 +13,9 @@ from collections.abc import Sequence
 
 import numpy as np
 
-from hexapod_envs.model import HexapodModel, is_index_array
+from hexapod_envs import validation as check
+from hexapod_envs.model import HexapodModel
+from hexapod_envs.validation import is_index_array
 
 
 def _map_array(next_state: np.ndarray, option: str = "next_state") -> np.ndarray:
@@ -108,8 +110,7 @@ def settle(next_state: np.ndarray, steps: int | None = None) -> np.ndarray:
     n_states = f.shape[-1]
     if steps is None:
         steps = 1 << max(n_states - 1, 1).bit_length()
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
-        raise ValueError(f"steps: expected a non-negative integer, got {steps!r}")
+    check.integer("steps", steps, 0)
     result = np.broadcast_to(np.arange(n_states), f.shape)
     power = f
     while steps:
@@ -205,8 +206,7 @@ def reach_fraction(next_state: np.ndarray, target_states) -> np.ndarray:
 def trajectory(next_state: np.ndarray, s0, steps: int) -> np.ndarray:
     """``[..., steps + 1]``: the joint states from ``s0`` (``[...]``, one start per map) on."""
     f = _map_array(next_state)
-    if isinstance(steps, bool) or not isinstance(steps, (int, np.integer)) or steps < 0:
-        raise ValueError(f"steps: expected a non-negative integer, got {steps!r}")
+    check.integer("steps", steps, 0)
     start = np.asarray(s0)
     if (
         not np.issubdtype(start.dtype, np.integer)

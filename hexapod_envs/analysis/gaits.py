@@ -6,7 +6,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hexapod_envs.model import HexapodModel, is_index_array
+from hexapod_envs.model import HexapodModel
+from hexapod_envs.validation import is_index_array
 
 TRIPOD_SEQUENCES = {
     "ABC": ("BCCA", "CABC"),

@@ -20,6 +20,7 @@ from functools import partial, reduce
 
 import numpy as np
 
+from hexapod_envs import validation as check
 from hexapod_envs.model import HexapodModel
 
 TIE_TOLERANCE = 1e-6
@@ -61,9 +62,7 @@ def _tables(model: HexapodModel):
 
 def _p_fail(model: HexapodModel, p_fail: float | None) -> float:
     p = model.config.p_fail if p_fail is None else p_fail
-    if isinstance(p, bool) or not isinstance(p, (int, float, np.floating)) or not 0 <= p <= 1:
-        raise ValueError(f"p_fail: expected a number in [0, 1], got {p_fail!r}")
-    return float(p)
+    return check.number("p_fail", p, 0.0, 1.0)
 
 
 class _FailureKernel:
@@ -196,9 +195,7 @@ def _initial_states(model: HexapodModel, s0) -> np.ndarray:
         zones = model.init
     elif isinstance(s0, (str, list, tuple)) or (isinstance(s0, np.ndarray) and s0.ndim == 1):
         zones = model.parse_init(s0 if isinstance(s0, str) else np.asarray(s0), option="s0")
-    elif (
-        isinstance(s0, (int, np.integer)) and not isinstance(s0, bool) and 0 <= s0 < model.n_states
-    ):
+    elif check.is_integer(s0) and 0 <= s0 < model.n_states:
         return np.array([s0], dtype=np.int64)
     else:
         raise ValueError(
@@ -220,8 +217,7 @@ def optimal_gain(model: HexapodModel, p_fail: float | None = None, s0=None) -> f
 def best_return(model: HexapodModel, s0, horizon: int, p_fail: float | None = None) -> float:
     """The best expected return (clicks, fall penalty included) of ``horizon`` steps from ``s0``,
     by finite-horizon dynamic programming (from ``"BCBCBC"``, 10 steps: 60 clicks)."""
-    if isinstance(horizon, bool) or not isinstance(horizon, (int, np.integer)) or horizon < 0:
-        raise ValueError(f"horizon: expected a non-negative integer, got {horizon!r}")
+    check.integer("horizon", horizon, 0)
     states = _initial_states(model, s0)
     reward, next_state, expect = _expected(model, _p_fail(model, p_fail))
     value = np.zeros(model.n_states)

@@ -1,0 +1,177 @@
+"""The checks of user input, in one place: every function returns the value in its canonical type
+or raises ``ValueError`` naming the option, the value given and what is allowed.
+
+Every package of the project (envs, learners, benchmarks) validates through these, so that one kind
+of mistake gets one kind of message everywhere.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Mapping
+from numbers import Integral, Real
+from typing import Any
+
+import numpy as np
+
+
+def is_integer(value: Any) -> bool:
+    """Whether ``value`` is an integer (Python or numpy), booleans excluded."""
+    return isinstance(value, Integral) and not isinstance(value, (bool, np.bool_))
+
+
+def is_index_array(array: np.ndarray, high: int, shape: tuple[int, ...] | None = None) -> bool:
+    """Whether ``array`` is an integer array (of ``shape``, if given) with entries in
+    ``[0, high)``."""
+    return (
+        (shape is None or array.shape == shape)
+        and np.issubdtype(array.dtype, np.integer)
+        and (array.size == 0 or (array.min() >= 0 and array.max() < high))
+    )
+
+
+def number(
+    option: str,
+    value: Any,
+    low: float = -np.inf,
+    high: float = np.inf,
+    *,
+    low_open: bool = False,
+    high_open: bool = False,
+    infinite: bool = False,
+) -> float:
+    """``value`` as a float in the interval from ``low`` to ``high`` (closed unless ``*_open``).
+
+    NaN is never allowed; ``infinite`` admits the infinite ends of an unbounded interval (such as
+    ``-inf`` for a lower bound of rewards), otherwise the number must be finite.
+    """
+    ok = isinstance(value, Real) and not isinstance(value, (bool, np.bool_))
+    ok = ok and not np.isnan(value) and (infinite or np.isfinite(value))
+    ok = ok and (value > low if low_open else value >= low)
+    ok = ok and (value < high if high_open else value <= high)
+    if not ok:
+        interval = f"{'(' if low_open else '['}{low}, {high}{')' if high_open else ']'}"
+        kind = "a number" if infinite else "a finite number"
+        raise ValueError(f"{option}: expected {kind} in {interval}, got {value!r}")
+    return float(value)
+
+
+def integer(option: str, value: Any, low: int | None = None, high: int | None = None) -> int:
+    """``value`` as an int in ``[low, high]`` (either bound may be None: unbounded)."""
+    if (
+        not is_integer(value)
+        or (low is not None and value < low)
+        or (high is not None and value > high)
+    ):
+        if low is not None and high is not None:
+            expected = f"an integer from {low} to {high}"
+        elif low is not None:
+            expected = f"an integer >= {low}"
+        elif high is not None:
+            expected = f"an integer <= {high}"
+        else:
+            expected = "an integer"
+        raise ValueError(f"{option}: expected {expected}, got {value!r}")
+    return int(value)
+
+
+def optional_integer(option: str, value: Any, low: int | None = None) -> int | None:
+    """None, or ``value`` as :func:`integer` takes it."""
+    if value is None:
+        return None
+    if not is_integer(value) or (low is not None and value < low):
+        bound = "an integer" if low is None else f"an integer >= {low}"
+        raise ValueError(f"{option}: expected None or {bound}, got {value!r}")
+    return int(value)
+
+
+def choice(option: str, value: Any, allowed: Iterable[str]) -> str:
+    """``value`` if it is one of the strings ``allowed``."""
+    allowed = tuple(allowed)
+    if not isinstance(value, str) or value not in allowed:
+        raise ValueError(f"{option}: expected one of {allowed}, got {value!r}")
+    return value
+
+
+def flag(option: str, value: Any) -> bool:
+    """``value`` as a bool, if it is one (Python or numpy): 0 and 1 are not flags."""
+    if not isinstance(value, (bool, np.bool_)):
+        raise ValueError(f"{option}: expected True or False, got {value!r}")
+    return bool(value)
+
+
+def seed(option: str, value: Any) -> int | None:
+    """None (fresh entropy) or an integer seed ``>= 0`` (numpy's ``SeedSequence`` takes any)."""
+    if value is not None and (not is_integer(value) or value < 0):
+        raise ValueError(f"{option}: expected None or an integer >= 0, got {value!r}")
+    return None if value is None else int(value)
+
+
+def seeds(option: str, value: Any) -> list[int]:
+    """A non-empty sequence of integer seeds, as a list."""
+    if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
+        raise ValueError(f"{option}: expected a sequence of integers >= 0, got {value!r}")
+    items = list(value)
+    bad = [s for s in items if not is_integer(s) or s < 0]
+    if not items or bad:
+        raise ValueError(
+            f"{option}: expected a non-empty sequence of integers >= 0, got {items!r}"
+            + (f" (bad: {bad})" if bad else "")
+        )
+    return [int(s) for s in items]
+
+
+def keys(option: str, value: Any, allowed: Iterable[str]) -> dict[str, Any]:
+    """``value`` (None: empty) as a dict whose keys are all in ``allowed``."""
+    allowed = tuple(allowed)
+    if value is None:
+        return {}
+    if not isinstance(value, Mapping):
+        raise ValueError(
+            f"{option}: expected None or a dict with keys from {allowed}, got {value!r}"
+        )
+    unknown = sorted(set(value) - set(allowed), key=str)
+    if unknown:
+        raise ValueError(f"{option}: unknown key(s) {unknown}; the keys are {list(allowed)}")
+    return dict(value)
+
+
+def index_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
+    """``value`` as an integer array of ``shape`` with entries in ``[0, high)``.
+
+    Any integer dtype and byte order is accepted. The array keeps its integer dtype in native byte
+    order (no copy when it is native already: small dtypes are cheaper to read), except uint64,
+    which numpy does not mix with int64 and which becomes int64.
+    """
+    array = np.asarray(value)
+    if array.shape != shape or array.dtype.kind not in "iu":
+        raise ValueError(
+            f"{option}: expected an integer array of shape {shape}, "
+            f"got dtype {array.dtype} and shape {array.shape}"
+        )
+    if not array.dtype.isnative:
+        array = array.astype(array.dtype.newbyteorder("="))
+    # One pass: a negative integer, seen as unsigned, is as large as can be.
+    if array.size and array.view(_UNSIGNED[array.dtype.itemsize]).max() >= high:
+        raise ValueError(
+            f"{option}: expected integers in [0, {high}), got values from {array.min()} "
+            f"to {array.max()}"
+        )
+    return array.astype(np.int64) if array.dtype == np.uint64 else array
+
+
+_UNSIGNED = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
+
+
+def file_format(path: Any, data: Any, expected: str, version: int) -> dict[str, Any]:
+    """``data`` (a file's parsed header) if it is a dict of ``format == expected`` and
+    ``version == version``; else a ValueError naming the file and what it holds instead."""
+    if not isinstance(data, dict):
+        raise ValueError(
+            f"{path}: not a {expected} file (expected a JSON object, got {data!r:.60})"
+        )
+    if data.get("format") != expected or data.get("version") != version:
+        raise ValueError(
+            f"{path}: not a {expected} file of version {version} (format "
+            f"{data.get('format')!r}, version {data.get('version')!r})"
+        )
+    return data
