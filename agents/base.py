@@ -1,34 +1,44 @@
-"""The tabular learner base class: seeding, tables, acting, the learning loop, save / load.
+"""The base class of the tabular learners: subclass it, write the update, get the rest.
 
-A learner works on any PettingZoo ``ParallelEnv`` whose spaces are ``Discrete`` or 1-D
-``MultiDiscrete`` (:class:`~agents.layout.TableLayout` flattens them). A subclass writes only its
-update rule (:meth:`TabularLearner._update_rows`), its tables (:meth:`_initial_arrays`) and its
-validated hyperparameters; everything else is here.
+A tabular rule is one small class::
 
-Storage. Every learned array (``q``, ``r_max``, a policy, ...) is *one* numpy array over all tables:
-the tables are stacked along the rows (table ``k`` owns rows ``offset[k] .. offset[k] + n_obs[k]``)
-and padded to the widest action space (padding columns hold ``-inf`` in value arrays, so that
-``max`` / ``argmax`` over a row only see real actions). So the update of several agents is one
-vectorised operation, and learners batched over seeds stack the rows once more. Every array is
-C-contiguous (made so, loaded as copies), because updates write through its flat view
-(:func:`cells`).
-:meth:`TabularLearner.tables` gives the per-table views ``[n_obs, n_actions]``.
+    class MyQ(TabularLearner):
+        name = "my_q"                               # its name in files and registries
+        hyperparameter_names = ("gamma", "alpha")   # saved with the learner
 
-Semantics fixed here, for every learner:
+        def __init__(self, env, *, alpha=0.1, **kwargs):
+            self.alpha = alpha                      # validate it (hexapod_envs.validation)
+            super().__init__(env, **kwargs)
 
-- Greedy actions break ties by the lowest action index (``np.argmax``), so ``act(obs,
-  explore=False)`` and ``greedy_controller()`` are deterministic and agree.
-- Exploration is epsilon-greedy per agent: each agent independently takes a uniformly random action
-  with probability ``p_explore = exploration(progress)``, ``progress`` being the elapsed fraction of
-  the current ``learn()`` budget.
+        def initial_arrays(self):                   # the learned arrays before any update
+            return {"q": self.value_array(0.0)}
+
+        def update_batch(self, arrays, batch):      # the rule, for a batch of transitions
+            q = arrays["q"].ravel()
+            at = batch.cells(arrays["q"])
+            q[at] += self.alpha * (batch.rewards + self.bootstrap(arrays["q"], batch) - q[at])
+
+and gets ``learn`` (exploration schedules, callbacks, a progress bar), ``act``, ``update``,
+``greedy_controller``, ``save`` / ``load`` and :func:`agents.batched.learn_seeds` (many seeds in
+one batch) from this class.
+
+The semantics every learner shares:
+
+- Tables: one per agent, or shared (``share``); every learned array stacks them along its rows
+  (:class:`~agents.layout.TableLayout`), padded to the widest action space; padding cells of a
+  :meth:`value_array` hold ``-inf`` so that ``max`` / ``argmax`` over a row see real actions only.
+- Greedy actions break ties by the lowest action index, so ``act(obs, explore=False)`` and
+  ``greedy_controller()`` are deterministic and agree.
+- Exploration is epsilon-greedy per agent: each agent independently takes a uniformly random
+  action with probability ``p_explore = exploration(progress)``, ``progress`` being the elapsed
+  fraction of the current ``learn()`` budget.
 - An update never bootstraps through a real termination and always bootstraps through a
   truncation (a time limit is not the end of the task).
-- Agents that share a table are updated one after the other, in agent order (``possible_agents``):
-  each update reads the table as the previous agent left it. Agents in different tables are
-  independent, so the update runs in "rounds" (the first member of every table, then the second,
-  ...), each round vectorised.
-- ``learn()`` resets the env with a seed drawn from the learner's generator for every episode, so a
-  run is determined by the learner's seed, and a saved learner continues exactly as the original.
+- Agents that share a table are updated one after the other, in agent order: each update reads
+  the table as the previous agent left it (:meth:`update_stacked` runs the rounds).
+- ``learn()`` resets the env with a seed drawn from the learner's generator for every episode
+  (:mod:`agents.training`), so a run is determined by the learner's seed, and a saved learner
+  continues exactly as the original.
 """
 
 from __future__ import annotations
@@ -36,31 +46,36 @@ from __future__ import annotations
 import copy
 import io
 import json
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, ClassVar, NamedTuple
+from typing import Any, ClassVar
 
 import numpy as np
 
-from agents.callbacks import Callback, CallbackList, ProgressBarCallback
+from agents.callbacks import Callback
 from agents.controller import LookupTableController
-from agents.layout import FlatSpace, TableLayout
+from agents.episodes import EnvEpisodes, Episode, Transition, run_episode
+from agents.layout import TableLayout
 from agents.schedules import LinearSchedule, Schedule, schedule_from_dict
+from agents.training import Budget, Runs, callback_of, learn_runs
 from hexapod_envs import validation as check
-from hexapod_envs.files import write_atomically
+from hexapod_envs.files import read_npz, write_atomically
 
 FORMAT = "hexapod-gaits/tabular-learner"
 FORMAT_VERSION = 1
 
-
-EPISODE_SEEDS = 2**31 - 1
-"""Episode seeds are drawn from ``[0, EPISODE_SEEDS)``."""
-
-
-def episode_seed(uniform: float) -> int:
-    """The episode seed drawn as the double ``uniform`` in ``[0, 1)``."""
-    return int(uniform * EPISODE_SEEDS)
+__all__ = [
+    "Budget",
+    "Episode",
+    "TabularLearner",
+    "Transition",
+    "TransitionBatch",
+    "cells",
+    "row_argmax",
+    "row_max",
+    "run_episode",
+]
 
 
 def _two_columns(values: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -71,14 +86,9 @@ def _two_columns(values: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.n
 
 
 def row_max(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """``values[rows].max(axis=-1)``, bit for bit, but fast for rows of two values (the cyclic
-    basis).
-
-    numpy reduces a short last axis row by row (a loop call per row: slow for thousands of rows,
-    as when learners are batched over seeds). For two columns that reduction is one call of
-    ``np.maximum``, made here on the two gathered columns at once: the same element, signed zeros
-    and NaN included (``tests/test_batched.py`` checks the bits).
-    """
+    """``values[rows].max(axis=-1)``, bit for bit (signed zeros and NaN included), for ``rows`` of
+    any shape; fast for float64 rows of two values (the cyclic basis), where numpy would reduce a
+    short axis row by row."""
     if values.shape[-1] != 2 or values.dtype != np.float64:
         return values.take(rows, axis=0).max(axis=-1)
     return np.maximum(*_two_columns(values, rows))  # np.max is np.maximum.reduce
@@ -99,103 +109,69 @@ def cells(values: np.ndarray, rows: np.ndarray, actions: np.ndarray) -> np.ndarr
     return rows * values.shape[1] + actions
 
 
-class Transition(NamedTuple):
-    """One joint step, as PettingZoo's ``ParallelEnv.step`` gives it (dicts keyed by agent)."""
-
-    observations: dict
-    actions: dict
-    rewards: dict
-    next_observations: dict
-    terminations: dict
-    truncations: dict
-
-
 @dataclass(frozen=True)
-class Episode:
-    """What :func:`run_episode` returns."""
+class TransitionBatch:
+    """A batch of transitions for :meth:`TabularLearner.update_batch`, each an array ``[B]``.
 
-    returns: dict[str, float]  # agent -> undiscounted return
-    length: int  # steps taken
-    infos: dict  # the last step's infos
-    finished: bool  # the episode ended (all agents done), rather than being stopped
-
-    @property
-    def team_return(self) -> float:
-        """The mean return over the agents (with a shared reward, the return itself)."""
-        return float(np.mean(list(self.returns.values())))
-
-
-@dataclass(frozen=True)
-class Budget:
-    """The budget of a ``learn()`` run: ``total`` steps or episodes, ``elapsed`` so far."""
-
-    unit: str  # "steps" or "episodes"
-    total: int
-    elapsed: int = 0
-
-    @property
-    def progress(self) -> float:
-        return self.elapsed / self.total
-
-    @classmethod
-    def of(cls, episodes: int | None, steps: int | None, caller: str = "learn") -> Budget:
-        """The budget of ``episodes`` episodes or ``steps`` steps (exactly one), validated."""
-        if (episodes is None) == (steps is None):
-            raise ValueError(
-                f"{caller}: give exactly one of episodes or steps, got episodes={episodes!r}, "
-                f"steps={steps!r}"
-            )
-        unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
-        return cls(unit, check.integer(unit, total, 1))
-
-
-def run_episode(
-    env,
-    policy: Callable[[dict], dict],
-    *,
-    seed: int | None = None,
-    options: dict | None = None,
-    on_step: Callable[[Transition, dict], bool] | None = None,
-) -> Episode:
-    """Run one episode of a ParallelEnv with ``policy(observations) -> actions``.
-
-    ``on_step(transition, infos)`` is called after every step; returning False stops the episode
-    after that step. Observations passed on are those of the live agents (``env.agents``).
+    Each transition is one agent's step in one run; the transitions of a batch lie in distinct
+    tables or distinct runs, so no transition writes a row another one reads or writes: an
+    update may treat them all at once, elementwise.
     """
-    observations, infos = env.reset(seed=seed, options=options)
-    returns = dict.fromkeys(env.agents, 0.0)
-    length = 0
-    while env.agents:
-        observations = {agent: observations[agent] for agent in env.agents}
-        actions = policy(observations)
-        next_observations, rewards, terminations, truncations, infos = env.step(actions)
-        for agent, reward in rewards.items():
-            returns[agent] = returns.get(agent, 0.0) + float(reward)
-        length += 1
-        transition = Transition(
-            observations, actions, rewards, next_observations, terminations, truncations
-        )
-        if on_step is not None and not on_step(transition, infos):
-            break
-        observations = next_observations
-    return Episode(returns, length, infos, finished=not env.agents)
+
+    rows: np.ndarray
+    """int64: the stacked row of the agent's observation (its table's start plus the
+    observation's flat index; with ``n_runs`` runs, row ``r`` of run ``i`` is
+    ``r * n_runs + i``)."""
+    actions: np.ndarray
+    """int64: the flat action taken."""
+    rewards: np.ndarray
+    """float64: the reward received (finite)."""
+    next_rows: np.ndarray
+    """int64: the stacked row of the agent's next observation."""
+    terminal: np.ndarray
+    """bool: the episode terminated there (do not bootstrap); a truncation is not terminal."""
+    n_runs: int = 1
+    """Runs whose arrays are stacked (``learn``: 1; ``learn_seeds``: one per seed)."""
+
+    @property
+    def runs(self) -> np.ndarray:
+        """int64: the run of each transition (to index the ``[n_runs]`` scalar arrays)."""
+        return self.rows % self.n_runs
+
+    def cells(self, values: np.ndarray) -> np.ndarray:
+        """The indices of the ``(row, action)`` cells in ``values.ravel()``, for a
+        ``[rows, columns]`` array ``values``."""
+        return cells(values, self.rows, self.actions)
 
 
 class TabularLearner:
-    """Base of the tabular learners (see the module docstring for the shared semantics).
+    """Base of the tabular learners (see the module docstring for what a subclass writes and the
+    semantics it gets).
 
     Args:
-        env: a PettingZoo ParallelEnv with Discrete / MultiDiscrete spaces; only its spaces are used
-            here (``learn`` takes the env to learn on).
+        env: a PettingZoo ParallelEnv with Discrete / MultiDiscrete spaces; only its agents and
+            spaces are read here (``learn`` takes the env to learn on).
         share: None (a table per agent), ``"roles"`` (the env's ``roles``: the paper's
             ``Q_f, Q_c, Q_r``) or a mapping agent -> table key.
         gamma: discount, in ``[0, 1)``.
-        exploration: the ``p_explore`` schedule; default the paper's linear decay from 1 to 0.
+        exploration: the ``p_explore`` schedule (:mod:`agents.schedules`); default the paper's
+            linear decay from 1 to 0 over each ``learn()`` budget.
         seed: seeds the learner's generator (exploration and the env seeds of ``learn``).
+
+    Attributes:
+        layout: the :class:`~agents.layout.TableLayout` (tables, their rows and the agents).
+        arrays: name -> learned array (``[layout.n_rows, layout.n_columns]`` or
+            ``[layout.n_rows]``), as :meth:`initial_arrays` makes them and updates change them.
+        scalars: name -> learned number that is not a table (:meth:`initial_scalars`).
+        num_timesteps, num_episodes: steps and finished episodes learned from, over every call.
+        budget: the :class:`~agents.training.Budget` of the current (or last) ``learn()``.
+        rng: the learner's generator.
     """
 
     name: ClassVar[str] = "tabular"
+    """The learner's name (in saved files and the registry)."""
     hyperparameter_names: ClassVar[tuple[str, ...]] = ("gamma",)
+    """The constructor's keyword arguments that :meth:`save` records and :meth:`load` passes."""
 
     def __init__(
         self,
@@ -216,242 +192,72 @@ class TabularLearner:
         self.exploration = exploration
         seed = check.seed("seed", seed)
         self.layout = TableLayout.from_env(env, share)
-        self._build_rows()
         self._start_fresh(seed)
 
     def _start_fresh(self, seed: int | None) -> None:
         """Seed the generator, and set the tables and counters to their state before learning."""
         self.seed = seed
         self.rng = np.random.default_rng(seed)
-        self.arrays: dict[str, np.ndarray] = self._initial_arrays()
-        self.scalars: dict[str, float] = self._initial_scalars()
+        self.arrays: dict[str, np.ndarray] = self.initial_arrays()
+        self.scalars: dict[str, float] = self.initial_scalars()
         self.num_timesteps = 0
         self.num_episodes = 0
         self.budget = Budget("steps", 1)
 
     def reseeded(self, seed: int | None) -> TabularLearner:
         """A new learner, as the constructor makes it with this one's env, ``share`` and
-        hyperparameters, seeded ``seed`` (nothing learned), without laying out its tables again:
-        learners batched over seeds make thousands. The two share their layout, which no learner
-        changes after construction."""
+        hyperparameters, seeded ``seed`` (nothing learned), without laying out its tables again
+        (the two share their layout, which is never changed)."""
         learner = copy.copy(self)
         learner._start_fresh(check.seed("seed", seed))
         return learner
 
-    # -- layout ----------------------------------------------------------------------------------
-    def _build_rows(self) -> None:
-        """Row offsets of the stacked tables and, per agent, its table's offset and width."""
-        layout = self.layout
-        shapes = np.array([layout.table_shape(key) for key in layout.tables], dtype=np.int64)
-        starts = np.concatenate([[0], np.cumsum(shapes[:, 0])[:-1]])
-        self._table_start = dict(zip(layout.tables, starts.tolist(), strict=True))
-        self._table_shape = dict(zip(layout.tables, map(tuple, shapes.tolist()), strict=True))
-        self.n_rows, self.n_columns = int(shapes[:, 0].sum()), int(shapes[:, 1].max())
-        self._agent_index = {agent: i for i, agent in enumerate(layout.agents)}
-        groups = [layout.groups[agent] for agent in layout.agents]
-        self._agent_start = np.array([self._table_start[g] for g in groups], dtype=np.int64)
-        self._space_groups = {
-            space: self._group_spaces(getattr(layout, space))
-            for space in ("observations", "actions")
-        }
-        self._agent_n_actions = np.array([self._table_shape[g][1] for g in groups], dtype=np.int64)
-        rank = np.array([groups[:i].count(g) for i, g in enumerate(groups)], dtype=np.int64)
-        self._rounds = [np.flatnonzero(rank == r) for r in range(int(rank.max()) + 1)]
-        columns = np.arange(self.n_columns)
-        row_width = np.repeat(shapes[:, 1], shapes[:, 0])
-        self._valid = columns[None, :] < row_width[:, None]  # [n_rows, n_columns]
+    # -- what a subclass writes ------------------------------------------------------------------
+    def initial_arrays(self) -> dict[str, np.ndarray]:
+        """The learned arrays before any update, by name: ``[n_rows, n_columns]`` tables (see
+        :meth:`value_array`) or ``[n_rows]`` per-observation arrays. ``"q"`` is the one
+        :meth:`greedy_actions` reads by default."""
+        raise NotImplementedError
 
-    def _group_spaces(self, spaces: Mapping[str, FlatSpace]) -> list[tuple]:
-        """Agents with equal spaces, as ``(names, indices, start, nvec, radix, discrete)``."""
-        groups: dict[tuple, list[str]] = {}
-        for agent in self.layout.agents:
-            space = spaces[agent]
-            key = (tuple(space.nvec.tolist()), tuple(space.start.tolist()), space.discrete)
-            groups.setdefault(key, []).append(agent)
-        result = []
-        for agents in groups.values():
-            space = spaces[agents[0]]
-            index = np.array([self._agent_index[a] for a in agents], dtype=np.int64)
-            result.append((agents, index, space.start, space.nvec, space.radix, space.discrete))
-        return result
+    def initial_scalars(self) -> dict[str, float]:
+        """Learned numbers that are not tables, by name (none by default)."""
+        return {}
 
+    def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
+        """Apply the update rule to a batch of transitions, in place.
+
+        Args:
+            arrays: every learned array by name, stacked over the runs learned together: those of
+                :meth:`initial_arrays` as ``[n_rows * n_runs, ...]`` (row ``r`` of run ``i`` at
+                ``r * n_runs + i``; one run: exactly ``self.arrays``) and those of
+                :meth:`initial_scalars` as ``[n_runs]`` arrays (index them with ``batch.runs``).
+            batch: the transitions (:class:`TransitionBatch`); no two of them touch the same row.
+
+        Read hyperparameters from ``self``; keep every learned quantity in ``arrays``, so that
+        one learner object updates the arrays of many runs.
+        """
+        raise NotImplementedError
+
+    def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
+        """The greedy action of each stacked row (any shape): the first maximum of ``q``."""
+        return row_argmax(arrays["q"], rows)
+
+    def hyperparameters(self) -> dict[str, Any]:
+        return {name: getattr(self, name) for name in self.hyperparameter_names}
+
+    # -- helpers for update rules ----------------------------------------------------------------
     def value_array(self, fill: float) -> np.ndarray:
         """A ``[n_rows, n_columns]`` value array: ``fill`` on real actions, ``-inf`` on padding."""
-        return np.where(self._valid, float(fill), -np.inf)
+        return np.where(self.layout.valid, float(fill), -np.inf)
 
-    def tables(self, name: str = "q") -> dict[str, np.ndarray]:
-        """Views of one learned table per table key: ``[n_obs, n_actions]`` (or ``[n_obs]``)."""
-        if name not in self.arrays:
-            raise ValueError(f"name: expected one of {sorted(self.arrays)}, got {name!r}")
-        array = self.arrays[name]
-        views = {}
-        for key, start in self._table_start.items():
-            n_obs, n_actions = self._table_shape[key]
-            rows = array[start : start + n_obs]
-            views[key] = rows[:, :n_actions] if array.ndim == 2 else rows
-        return views
-
-    @property
-    def q(self) -> dict[str, np.ndarray]:
-        """The Q tables, one ``[n_obs, n_actions]`` view per table key."""
-        return self.tables("q")
-
-    def _agents_in(self, values: Mapping, what: str) -> tuple[list[str], np.ndarray]:
-        """The agents keyed in ``values``, in agent order, and their indices."""
-        agents = [agent for agent in self.layout.agents if agent in values]
-        if len(agents) != len(values):
-            unknown = [agent for agent in values if agent not in self._agent_index]
-            raise ValueError(f"{what}: unknown agents {unknown}; agents are {self.layout.agents}")
-        return agents, np.array([self._agent_index[a] for a in agents], dtype=np.int64)
-
-    def _flat(self, agents: list[str], values: Mapping, what: str, space: str) -> np.ndarray:
-        """The flat indices of ``values[agent]`` in each agent's observation or action space.
-
-        FlatSpace's mixed radix, batched over the agents with equal spaces; every value is checked
-        (integers, right shape, each component inside its space).
-        """
-        flat = np.empty(len(agents), dtype=np.int64)
-        everyone = len(agents) == len(self.layout.agents)
-        position = None if everyone else {agent: i for i, agent in enumerate(agents)}
-        for names, index, start, nvec, radix, discrete in self._space_groups[space]:
-            if position is not None:
-                names = [agent for agent in names if agent in position]
-                index = [position[agent] for agent in names]
-                if not names:
-                    continue
-            shape = (len(names),) if discrete else (len(names), nvec.size)
-            try:
-                value = np.array([values[agent] for agent in names])
-            except ValueError:
-                value = None
-            if value is None or value.shape != shape or value.dtype.kind not in "iu":
-                got = {agent: values[agent] for agent in names}
-                raise ValueError(
-                    f"{what}: expected integer elements of the {space} spaces, got {got}"
-                )
-            offset = value - (start[0] if discrete else start)
-            above = offset.max() >= nvec[0] if discrete else (offset >= nvec).any()
-            if above or offset.min() < 0:
-                got = {agent: values[agent] for agent in names}
-                raise ValueError(f"{what}: values outside the agents' {space} spaces: {got}")
-            flat[index] = offset if discrete else offset @ radix
-        return flat
-
-    # -- acting ----------------------------------------------------------------------------------
-    @property
-    def p_explore(self) -> float:
-        """The exploration probability now (at the current point of the current budget)."""
-        return self.exploration(self.budget.progress)
-
-    def act(self, observations: Mapping, explore: bool = True) -> dict:
-        """Epsilon-greedy actions (``explore=True``) or greedy ones, for the agents observed."""
-        return self._act_rows(*self._rows(observations, "observations"), explore)
-
-    def _rows(self, observations: Mapping, what: str) -> tuple[list[str], np.ndarray, np.ndarray]:
-        """The observed agents (in agent order), their indices and their stacked table rows."""
-        agents, index = self._agents_in(observations, what)
-        obs = self._flat(agents, observations, what, "observations")
-        return agents, index, self._agent_start[index] + obs
-
-    def _act_rows(
-        self, agents: list[str], index: np.ndarray, rows: np.ndarray, explore: bool
-    ) -> dict:
-        actions = self._greedy_rows(rows)
-        if explore:
-            draw = self.rng.random((2, index.size))
-            actions = self._explore(actions, draw[0], draw[1], self._agent_n_actions[index])
-        spaces = self.layout.actions
-        return {a: spaces[a].value(x) for a, x in zip(agents, actions.tolist(), strict=True)}
-
-    def _explore(
-        self,
-        greedy: np.ndarray,
-        explore_draw: np.ndarray,
-        action_draw: np.ndarray,
-        n_actions: np.ndarray | int,
+    def bootstrap(
+        self, values: np.ndarray, batch: TransitionBatch, floor: float | np.ndarray = -np.inf
     ) -> np.ndarray:
-        """Epsilon-greedy: each ``greedy`` action is replaced by a random one where its uniform
-        ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform) scaled to
-        its ``n_actions``. All four broadcast together."""
-        explore = explore_draw < self.p_explore
-        random = (action_draw * n_actions).astype(np.int64)
-        # np.where(explore, random, greedy), as arithmetic: several times faster on many actions
-        return greedy + explore * (random - greedy)
+        """``[B]``: ``gamma * max(max_a' values[next_row, a'], floor)``, 0 where terminal.
 
-    def _greedy_rows(self, rows: np.ndarray) -> np.ndarray:
-        """The greedy action index of each stacked row (ties: lowest index)."""
-        return row_argmax(self.arrays["q"], rows)
-
-    def greedy_controller(self) -> LookupTableController:
-        """The greedy policy as a lookup-table (cellular automaton) controller."""
-        return LookupTableController(
-            self.layout,
-            {
-                key: self._greedy_rows(start + np.arange(self._table_shape[key][0]))
-                for key, start in self._table_start.items()
-            },
-        )
-
-    # -- learning --------------------------------------------------------------------------------
-    def update(self, transition: Transition) -> None:
-        """Learn from one joint transition (the agents that acted in it)."""
-        self._update(transition)
-
-    def _update(self, transition: Transition, observed: tuple | None = None) -> None:
-        """:meth:`update`, reusing ``observed = _rows(transition.observations)`` if given."""
-        agents, index = self._agents_in(transition.actions, "actions")
-        for what, values in zip(Transition._fields, transition, strict=True):
-            if not values.keys() >= set(agents):
-                missing = [agent for agent in agents if agent not in values]
-                raise ValueError(f"transition.{what}: missing agents {missing}")
-        if observed is None or observed[0] != agents:
-            observed = self._rows(
-                {a: transition.observations[a] for a in agents}, "transition.observations"
-            )
-        rows = observed[2]
-        action = self._flat(agents, transition.actions, "transition.actions", "actions")
-        next_rows = self._agent_start[index] + self._flat(
-            agents, transition.next_observations, "transition.next_observations", "observations"
-        )
-        reward = np.array([transition.rewards[a] for a in agents], dtype=np.float64)
-        terminal = np.array([bool(transition.terminations[a]) for a in agents])
-        if not np.isfinite(reward).all():
-            raise ValueError(f"transition.rewards: expected finite rewards, got {reward}")
-        for at in self._update_rounds(index, rows, next_rows):
-            self._update_rows(rows[at], action[at], reward[at], next_rows[at], terminal[at])
-
-    @staticmethod
-    def _one_round_suffices(rows: np.ndarray, next_rows: np.ndarray) -> bool:
-        """Whether no agent writes a row that another one writes or reads (stacked rows)."""
-        written = rows.tolist()
-        return len(set(written)) == len(written) and set(next_rows.tolist()).isdisjoint(written)
-
-    def _update_rounds(
-        self, index: np.ndarray, rows: np.ndarray, next_rows: np.ndarray
-    ) -> list[np.ndarray | slice]:
-        """Which agents (positions in ``index``) to update together, round after round.
-
-        Agents in one round lie in distinct tables. When no agent reads a row that another one
-        writes, all agents form one round: the result equals the agent-order sequence.
+        ``floor``: a number, or one per transition.
         """
-        if len(self._rounds) == 1 or self._one_round_suffices(rows, next_rows):
-            return [slice(None)]
-        position = np.full(len(self.layout.agents), -1)
-        position[index] = np.arange(index.size)
-        rounds = [position[members] for members in self._rounds]
-        return [at[at >= 0] for at in rounds if (at >= 0).any()]
-
-    def _next_values(
-        self,
-        values: np.ndarray,
-        next_rows: np.ndarray,
-        terminal: np.ndarray,
-        floor: float | np.ndarray = -np.inf,
-    ) -> np.ndarray:
-        """``gamma * max(max_a' values[s', a'], floor)``, and 0 where the transition terminated.
-
-        ``floor``: a number, or one per row (learners batched over seeds keep one per seed).
-        """
+        terminal, next_rows = batch.terminal, batch.next_rows
         if self.gamma > 0 and not terminal.any():  # the common case, without masks
             return self._discounted_best(values, next_rows, floor)
         out = np.zeros(next_rows.size)
@@ -464,12 +270,154 @@ class TabularLearner:
     def _discounted_best(
         self, values: np.ndarray, rows: np.ndarray, floor: float | np.ndarray
     ) -> np.ndarray:
-        """``gamma * max(max_a' values[rows, a'], floor)`` (a floor of ``-inf`` changes no bit, so
-        it is not applied)."""
         best = row_max(values, rows)
-        if isinstance(floor, np.ndarray) or floor > -np.inf:
+        if isinstance(floor, np.ndarray) or floor > -np.inf:  # a floor of -inf changes no bit
             best = np.maximum(best, floor)
         return self.gamma * best
+
+    # -- tables ----------------------------------------------------------------------------------
+    def tables(self, name: str = "q") -> dict[str, np.ndarray]:
+        """Views of one learned array per table key: ``[n_obs, n_actions]`` (or ``[n_obs]``)."""
+        if name not in self.arrays:
+            raise ValueError(f"name: expected one of {sorted(self.arrays)}, got {name!r}")
+        array = self.arrays[name]
+        views = {}
+        for key, start in self.layout.table_start.items():
+            n_obs, n_actions = self.layout.table_shape(key)
+            rows = array[start : start + n_obs]
+            views[key] = rows[:, :n_actions] if array.ndim == 2 else rows
+        return views
+
+    @property
+    def q(self) -> dict[str, np.ndarray]:
+        """The Q tables, one ``[n_obs, n_actions]`` view per table key."""
+        return self.tables("q")
+
+    def greedy_controller(self) -> LookupTableController:
+        """The greedy policy as a lookup-table (cellular automaton) controller."""
+        layout = self.layout
+        return LookupTableController(
+            layout,
+            {
+                key: self.greedy_actions(self.arrays, start + np.arange(layout.table_shape(key)[0]))
+                for key, start in layout.table_start.items()
+            },
+        )
+
+    # -- acting ----------------------------------------------------------------------------------
+    @property
+    def p_explore(self) -> float:
+        """The exploration probability now (at the current point of the current budget)."""
+        return self.exploration(self.budget.progress)
+
+    def act(self, observations: Mapping, explore: bool = True) -> dict:
+        """Epsilon-greedy actions (``explore=True``) or greedy ones, for the agents observed."""
+        agents, index = self.layout.agents_in(observations, "observations")
+        flat = self.layout.flat(agents, observations, "observations", "observations")
+        actions = self.greedy_actions(self.arrays, self.layout.agent_start[index] + flat)
+        if explore:
+            draw = self.rng.random((2, index.size))
+            actions = self.explore(actions, draw[0], draw[1], self.layout.agent_n_actions[index])
+        spaces = self.layout.actions
+        return {a: spaces[a].value(x) for a, x in zip(agents, actions.tolist(), strict=True)}
+
+    def explore(
+        self,
+        greedy: np.ndarray,
+        explore_draw: np.ndarray,
+        action_draw: np.ndarray,
+        n_actions: np.ndarray | int,
+    ) -> np.ndarray:
+        """Epsilon-greedy: each ``greedy`` action is replaced by a random one where its uniform
+        ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform in ``[0, 1)``)
+        scaled to its ``n_actions``. All four broadcast together."""
+        explore = explore_draw < self.p_explore
+        random = (action_draw * n_actions).astype(np.int64)
+        # np.where(explore, random, greedy), as arithmetic: several times faster on many actions
+        return greedy + explore * (random - greedy)
+
+    # -- learning --------------------------------------------------------------------------------
+    def update(self, transition: Transition) -> None:
+        """Learn from one joint transition (of the agents that acted in it)."""
+        layout = self.layout
+        agents, index = layout.agents_in(transition.actions, "actions")
+        for what, values in zip(Transition._fields, transition, strict=True):
+            if not values.keys() >= set(agents):
+                missing = [agent for agent in agents if agent not in values]
+                raise ValueError(f"transition.{what}: missing agents {missing}")
+        observed = {a: transition.observations[a] for a in agents}
+        start = layout.agent_start[index]
+        rows = start + layout.flat(agents, observed, "transition.observations", "observations")
+        actions = layout.flat(agents, transition.actions, "transition.actions", "actions")
+        next_rows = start + layout.flat(
+            agents, transition.next_observations, "transition.next_observations", "observations"
+        )
+        reward = np.array([transition.rewards[a] for a in agents], dtype=np.float64)
+        if not np.isfinite(reward).all():
+            raise ValueError(f"transition.rewards: expected finite rewards, got {reward}")
+        terminal = np.array([bool(transition.terminations[a]) for a in agents])
+        runs = Runs([self])
+        self.update_stacked(
+            runs.arrays,
+            index,
+            rows[:, None],
+            actions[:, None],
+            reward[:, None],
+            next_rows[:, None],
+            terminal[:, None],
+        )
+        runs.sync_scalars()
+
+    def update_stacked(
+        self,
+        arrays: dict[str, np.ndarray],
+        agents: np.ndarray,
+        rows: np.ndarray,
+        actions: np.ndarray,
+        rewards: np.ndarray,
+        next_rows: np.ndarray,
+        terminal: np.ndarray,
+    ) -> None:
+        """Learn from one step of every run: :meth:`update_batch` round after round.
+
+        ``agents`` are the indices of the agents that acted (in agent order); the other arguments
+        are ``[len(agents), n_runs]``, as :class:`TransitionBatch` describes each entry. Agents in
+        one round lie in distinct tables; when no agent of a single run reads or writes a row that
+        another one writes, all agents form one round (the same result, in fewer operations).
+        """
+        n_runs = rows.shape[1]
+        for at in self._rounds(agents, rows, next_rows):
+            self.update_batch(
+                arrays,
+                TransitionBatch(
+                    rows[at].ravel(),
+                    actions[at].ravel(),
+                    rewards[at].ravel(),
+                    next_rows[at].ravel(),
+                    terminal[at].ravel(),
+                    n_runs,
+                ),
+            )
+
+    def _rounds(
+        self, agents: np.ndarray, rows: np.ndarray, next_rows: np.ndarray
+    ) -> Sequence[np.ndarray | slice]:
+        """Which of ``agents`` (positions) update together, round after round."""
+        rounds = self.layout.rounds
+        if len(rounds) == 1:
+            return [slice(None)]
+        if rows.shape[1] == 1:
+            written = rows.ravel().tolist()
+            if len(set(written)) == len(written) and set(next_rows.ravel().tolist()).isdisjoint(
+                written
+            ):
+                return [slice(None)]
+        if agents.size == len(self.layout.agents):
+            return self.layout.round_slices
+        position = np.full(len(self.layout.agents), -1)
+        position[agents] = np.arange(agents.size)
+        located = [position[members] for members in rounds]
+        return [at[at >= 0] for at in located if (at >= 0).any()]
 
     def learn(
         self,
@@ -488,94 +436,19 @@ class TabularLearner:
         """
         self._check_env(env)
         budget = Budget.of(episodes, steps)
-        unit = budget.unit
-        callback = self._callback(callbacks, progress_bar)
-        self.budget = budget
-        callback.init_callback(self)
-        callback.on_training_start()
-        running = True
-
-        observed: tuple | None = None
-
-        def explore(observations: dict) -> dict:
-            nonlocal observed
-            observed = self._rows(observations, "observations")
-            return self._act_rows(*observed, explore=True)
-
-        def on_step(transition: Transition, infos: dict) -> bool:
-            nonlocal running
-            self._update(transition, observed)
-            running = callback.on_step(transition, infos)
-            self.num_timesteps += 1
-            if unit == "steps":
-                self._advance()
-            return running and self.budget.elapsed < self.budget.total
-
-        while running and self.budget.elapsed < self.budget.total:
-            seed = self._episode_seed()
-            episode = run_episode(env, explore, seed=seed, options=reset_options, on_step=on_step)
-            if episode.length == 0:
-                raise ValueError("env: reset() left no live agents, so there is nothing to learn")
-            if episode.finished:
-                running = callback.on_episode_end(episode) and running
-                self.num_episodes += 1
-                if unit == "episodes":
-                    self._advance()
-        callback.on_training_end()
+        callback = callback_of(callbacks, progress_bar)
+        learn_runs(Runs([self]), EnvEpisodes(env, self.layout, reset_options), budget, callback)
         return self
-
-    def _episode_seed(self) -> int:
-        """The env's reset seed for the next episode, from one double of the learner's generator.
-
-        A double rather than ``integers``: then everything a learner draws is doubles, one 64-bit
-        word each, in order, which runs batched over seeds draw ahead in blocks
-        (:mod:`agents.batched`)."""
-        return episode_seed(self.rng.random())
-
-    def _advance(self) -> None:
-        self.budget = Budget(self.budget.unit, self.budget.total, self.budget.elapsed + 1)
-
-    @staticmethod
-    def _callback(callbacks, progress_bar: bool) -> Callback:
-        if callbacks is None:
-            callbacks = []
-        elif isinstance(callbacks, Callback):
-            callbacks = [callbacks]
-        check.flag("progress_bar", progress_bar)
-        return CallbackList([*callbacks, *([ProgressBarCallback()] if progress_bar else [])])
 
     def _check_env(self, env) -> None:
         layout = TableLayout.from_env(env, self.layout.groups)
         if layout.agents != self.layout.agents or any(
-            layout.table_shape(key) != self._table_shape[key] for key in layout.tables
+            layout.table_shape(key) != self.layout.table_shape(key) for key in layout.tables
         ):
             raise ValueError(
                 f"env: its agents or spaces differ from those the learner was made for "
                 f"(agents {layout.agents} vs {self.layout.agents})"
             )
-
-    # -- what a subclass writes ------------------------------------------------------------------
-    def _initial_arrays(self) -> dict[str, np.ndarray]:
-        """The learned tables before any update (``[n_rows, n_columns]`` or ``[n_rows]``)."""
-        raise NotImplementedError
-
-    def _initial_scalars(self) -> dict[str, float]:
-        """Learned numbers that are not tables (saved with the metadata)."""
-        return {}
-
-    def _update_rows(
-        self,
-        rows: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_rows: np.ndarray,
-        terminal: np.ndarray,
-    ) -> None:
-        """Apply the update rule to stacked rows that lie in distinct tables (one round)."""
-        raise NotImplementedError
-
-    def hyperparameters(self) -> dict[str, Any]:
-        return {name: getattr(self, name) for name in self.hyperparameter_names}
 
     # -- save / load -----------------------------------------------------------------------------
     def _metadata(self) -> dict[str, Any]:
@@ -588,7 +461,7 @@ class TabularLearner:
             "seed": self.seed,
             "agents": list(self.layout.agents),
             "groups": dict(self.layout.groups),
-            "tables": {key: list(shape) for key, shape in self._table_shape.items()},
+            "tables": {key: list(self.layout.table_shape(key)) for key in self.layout.tables},
             "num_timesteps": self.num_timesteps,
             "num_episodes": self.num_episodes,
             "budget": [self.budget.unit, self.budget.total, self.budget.elapsed],
@@ -607,49 +480,73 @@ class TabularLearner:
         """Read a learner written by :meth:`save`, for ``env`` (whose spaces it must fit).
 
         Called on :class:`TabularLearner` itself, the learner's class is looked up in
-        :data:`agents.registry.LEARNERS` by the saved name.
+        :data:`agents.registry.LEARNERS` by the saved name. Whatever is wrong with the file is a
+        ValueError naming it.
         """
-        with np.load(path, allow_pickle=False) as data:
-            if "metadata" not in data.files:
-                raise ValueError(f"{path}: not a tabular learner file (no metadata)")
-            meta = json.loads(data["metadata"].item())
-            arrays = {key: data[key] for key in data.files if key != "metadata"}
-        if meta.get("format") != FORMAT or meta.get("version") != FORMAT_VERSION:
-            raise ValueError(
-                f"{path}: not a tabular learner of format version {FORMAT_VERSION} "
-                f"(format {meta.get('format')!r}, version {meta.get('version')!r})"
-            )
+        meta, arrays = read_npz(path, "metadata", "a tabular learner file")
+        check.file_format(path, meta, FORMAT, FORMAT_VERSION)
+        try:
+            return cls._from_saved(meta, arrays, env)
+        except (KeyError, TypeError, ValueError, OverflowError, AttributeError) as error:
+            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
+            raise ValueError(f"{path}: {problem}") from None
+
+    @classmethod
+    def _from_saved(cls, meta: dict, arrays: dict[str, np.ndarray], env) -> TabularLearner:
         learner_cls = cls
         if cls is TabularLearner:
             from agents.registry import LEARNERS
 
             learner_cls = LEARNERS.get(meta["learner"])
         if learner_cls is None or learner_cls.name != meta["learner"]:
-            raise ValueError(f"{path}: holds a {meta['learner']!r} learner, not a {cls.name!r}")
+            raise ValueError(f"holds a {meta['learner']!r} learner, not a {cls.name!r}")
+        hyperparameters = check.keys(
+            "hyperparameters", meta["hyperparameters"], learner_cls.hyperparameter_names
+        )
         learner = learner_cls(
             env,
             share=meta["groups"],
             exploration=schedule_from_dict(meta["exploration"]),
             seed=meta["seed"],
-            **meta["hyperparameters"],
+            **hyperparameters,
         )
+        layout = learner.layout
         saved = {key: tuple(shape) for key, shape in meta["tables"].items()}
-        if list(learner.layout.agents) != meta["agents"] or saved != learner._table_shape:
+        shapes = {key: layout.table_shape(key) for key in layout.tables}
+        if list(layout.agents) != meta["agents"] or saved != shapes:
             raise ValueError(
-                f"{path}: saved for agents {meta['agents']} with tables {saved}; the env gives "
-                f"{list(learner.layout.agents)} with {learner._table_shape}"
+                f"saved for agents {meta['agents']} with tables {saved}; the env gives "
+                f"{list(layout.agents)} with {shapes}"
             )
         for key, initial in learner.arrays.items():
             array = arrays.get(key)
             if array is None or array.shape != initial.shape or array.dtype != initial.dtype:
-                raise ValueError(f"{path}: array {key!r} is missing or has the wrong shape / dtype")
-        if set(meta["scalars"]) != set(learner.scalars):
-            raise ValueError(f"{path}: scalars {sorted(meta['scalars'])} do not fit the learner")
+                raise ValueError(f"array {key!r} is missing or has the wrong shape / dtype")
+        scalars = meta["scalars"]
+        if not isinstance(scalars, dict) or set(scalars) != set(learner.scalars):
+            raise ValueError(f"scalars {scalars!r} do not fit the learner")
         learner.arrays = {key: arrays[key].copy() for key in learner.arrays}
-        learner.scalars = {key: float(value) for key, value in meta["scalars"].items()}
-        learner.num_timesteps, learner.num_episodes = meta["num_timesteps"], meta["num_episodes"]
-        learner.budget = Budget(*meta["budget"])
-        if meta["rng"]["bit_generator"] != type(learner.rng.bit_generator).__name__:
-            raise ValueError(f"{path}: generator {meta['rng']['bit_generator']} is not supported")
-        learner.rng.bit_generator.state = meta["rng"]
+        learner.scalars = {
+            key: check.number(f"scalars.{key}", value, infinite=True)
+            for key, value in scalars.items()
+        }
+        learner.num_timesteps = check.integer("num_timesteps", meta["num_timesteps"], 0)
+        learner.num_episodes = check.integer("num_episodes", meta["num_episodes"], 0)
+        learner.budget = _saved_budget(meta["budget"])
+        rng = meta["rng"]
+        if (
+            not isinstance(rng, dict)
+            or rng.get("bit_generator") != type(learner.rng.bit_generator).__name__
+        ):
+            raise ValueError(f"generator {rng!r:.80} is not supported")
+        learner.rng.bit_generator.state = rng
         return learner
+
+
+def _saved_budget(saved: Any) -> Budget:
+    if not isinstance(saved, list) or len(saved) != 3:
+        raise ValueError(f"budget: expected [unit, total, elapsed], got {saved!r}")
+    unit, total, elapsed = saved
+    check.choice("budget unit", unit, ("steps", "episodes"))
+    total = check.integer("budget total", total, 1)
+    return Budget(unit, total, check.integer("budget elapsed", elapsed, 0, total))

@@ -56,11 +56,12 @@ import torch
 from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.base import Budget, Episode, TabularLearner, Transition
+from agents.base import Budget, Episode, Transition
 from agents.callbacks import Callback, CallbackList
 from agents.controller import LookupTableController
 from agents.layout import TableLayout
 from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
+from agents.training import callback_of
 from hexapod_envs import validation as check
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.files import write_atomically
@@ -331,7 +332,7 @@ class DQNBaseline:
         unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
         total = check.integer(unit, total, 1)
         robot_steps = total if unit == "steps" else total * env.max_cycles
-        callback = TabularLearner._callback(callbacks, progress_bar)
+        callback = callback_of(callbacks, progress_bar)
         venv = self._vec_env(env, reset_options)
         self.budget = Budget(unit, total)
         callback.init_callback(self)

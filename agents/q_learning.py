@@ -20,7 +20,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from agents.base import TabularLearner, cells, row_max
+from agents.base import TabularLearner, TransitionBatch, row_max
 from hexapod_envs import validation as check
 
 
@@ -46,15 +46,15 @@ class CooperativeQ(TabularLearner):
         self.initial_value = check.number("initial_value", initial_value, -np.inf, np.inf)
         super().__init__(env, **kwargs)
 
-    def _initial_arrays(self) -> dict[str, np.ndarray]:
+    def initial_arrays(self) -> dict[str, np.ndarray]:
         return {"q": self.value_array(self.initial_value), "r_max": self.value_array(-np.inf)}
 
-    def _update_rows(self, rows, actions, rewards, next_rows, terminal) -> None:
-        q, r_max = self.arrays["q"], self.arrays["r_max"]
-        at = cells(q, rows, actions)
-        best = np.maximum(r_max.ravel()[at], rewards)
+    def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
+        q, r_max = arrays["q"], arrays["r_max"]
+        at = batch.cells(q)
+        best = np.maximum(r_max.ravel()[at], batch.rewards)
         r_max.ravel()[at] = best
-        q.ravel()[at] = best + self._next_values(q, next_rows, terminal)
+        q.ravel()[at] = best + self.bootstrap(q, batch)
 
 
 class IndependentQ(TabularLearner):
@@ -74,16 +74,16 @@ class IndependentQ(TabularLearner):
         self.initial_value = check.number("initial_value", initial_value, -np.inf, np.inf)
         super().__init__(env, **kwargs)
 
-    def _initial_arrays(self) -> dict[str, np.ndarray]:
+    def initial_arrays(self) -> dict[str, np.ndarray]:
         return {"q": self.value_array(self.initial_value)}
 
-    def _update_rows(self, rows, actions, rewards, next_rows, terminal) -> None:
-        q = self.arrays["q"]
-        at = cells(q, rows, actions)
-        error = rewards + self._next_values(q, next_rows, terminal) - q.ravel()[at]
-        q.ravel()[at] += self._rates(error) * error
+    def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
+        q = arrays["q"]
+        at = batch.cells(q)
+        error = batch.rewards + self.bootstrap(q, batch) - q.ravel()[at]
+        q.ravel()[at] += self.rates(error) * error
 
-    def _rates(self, error: np.ndarray) -> np.ndarray | float:
+    def rates(self, error: np.ndarray) -> np.ndarray | float:
         """The learning rate applied to each temporal-difference error."""
         return self.alpha
 
@@ -106,7 +106,7 @@ class HystereticQ(IndependentQ):
         self.beta = check.number("beta", beta, 0.0, alpha, high_open=True)
         super().__init__(env, alpha=alpha, **kwargs)
 
-    def _rates(self, error: np.ndarray) -> np.ndarray:
+    def rates(self, error: np.ndarray) -> np.ndarray:
         return np.where(error >= 0, self.alpha, self.beta)
 
 
@@ -149,37 +149,35 @@ class DistributedQ(TabularLearner):
             )
         super().__init__(env, **kwargs)
 
-    def _initial_arrays(self) -> dict[str, np.ndarray]:
-        return {"q": self.value_array(-np.inf), "policy": np.zeros(self.n_rows, dtype=np.int64)}
+    def initial_arrays(self) -> dict[str, np.ndarray]:
+        return {"q": self.value_array(-np.inf), "policy": np.zeros(self.layout.n_rows, np.int64)}
 
-    def _initial_scalars(self) -> dict[str, float]:
+    def initial_scalars(self) -> dict[str, float]:
         """``reward_low``: the reward bound in use (the smallest seen, for ``reward_min=None``)."""
         return {"reward_low": np.inf if self.reward_min is None else self.reward_min}
 
-    def _greedy_rows(self, rows: np.ndarray) -> np.ndarray:
-        return self.arrays["policy"][rows]
+    def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
+        return arrays["policy"][rows]
 
-    def _update_rows(self, rows, actions, rewards, next_rows, terminal) -> None:
-        q, policy = self.arrays["q"], self.arrays["policy"]
-        floor = self._reward_low(rewards, rows) / (1 - self.gamma)
-        target = rewards + self._next_values(q, next_rows, terminal, floor)
-        improved = target > row_max(q, rows)
-        at = cells(q, rows, actions)
+    def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
+        q, policy = arrays["q"], arrays["policy"]
+        floor = self._reward_low(arrays["reward_low"], batch) / (1 - self.gamma)
+        target = batch.rewards + self.bootstrap(q, batch, floor)
+        improved = target > row_max(q, batch.rows)
+        at = batch.cells(q)
         q.ravel()[at] = np.maximum(q.ravel()[at], target)
-        policy[rows[improved]] = actions[improved]
+        policy[batch.rows[improved]] = batch.actions[improved]
 
-    def _reward_low(self, rewards: np.ndarray, rows: np.ndarray) -> float | np.ndarray:
-        """The reward bound in use after this round's ``rewards``: kept up to date for
-        ``reward_min=None``, checked against ``reward_min`` otherwise.
-
-        ``rows`` (the stacked rows updated) are for learners batched over seeds
-        (:mod:`agents.batched`), which keep one bound per seed.
-        """
+    def _reward_low(self, low: np.ndarray, batch: TransitionBatch) -> np.ndarray:
+        """``[B]``: the reward bound of each transition's run after this batch's rewards (``low``
+        is ``[n_runs]``): kept up to date for ``reward_min=None``, checked against
+        ``reward_min`` otherwise."""
+        runs = batch.runs
         if self.reward_min is None:
-            self.scalars["reward_low"] = min(self.scalars["reward_low"], float(rewards.min()))
-        elif rewards.min() < self.reward_min:
+            np.minimum.at(low, runs, batch.rewards)
+        elif batch.rewards.min() < self.reward_min:
             raise ValueError(
-                f"reward_min: a reward of {rewards.min()} was observed below reward_min="
+                f"reward_min: a reward of {batch.rewards.min()} was observed below reward_min="
                 f"{self.reward_min}; pass a lower bound of the env's rewards (or None)"
             )
-        return self.scalars["reward_low"]
+        return low[runs]

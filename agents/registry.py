@@ -1,50 +1,78 @@
 """Learners by name, for the benchmarks: ``LEARNERS[name](env, share=..., seed=..., **kwargs)``.
 
-The surface a learner offers (DESIGN 6), whatever its algorithm:
+The surface a learner offers (:class:`Learner`), whatever its algorithm:
 
 - ``__init__(env, *, share=None, seed=None, **hyperparameters)``: ``env`` a PettingZoo
   ``ParallelEnv`` (only its agents and spaces are read); ``share`` as
   :meth:`agents.layout.TableLayout.from_env`.
 - ``act(observations, explore=True) -> actions`` (dicts keyed by agent).
 - ``learn(env, episodes=None, steps=None, callbacks=None, progress_bar=False,
-  reset_options=None) -> self``.
+  reset_options=None) -> self`` (the budget keywords it takes among episodes, steps and
+  generations are the ones the benchmarks give it).
 - ``greedy_controller() -> agents.controller.LookupTableController``.
 - ``save(path)`` and the classmethod ``load(path, env)`` (no pickle).
-- per-step learners also ``update(transition)`` (:class:`agents.base.Transition`).
 
-A third-party learner registers itself from its own module; it need not derive from
-:class:`agents.base.TabularLearner` (``tests/test_learners.py`` registers one that does not)::
+A tabular rule is simplest written as a subclass of :class:`agents.base.TabularLearner` (it then
+also batches over seeds, :func:`agents.batched.learn_seeds`). A learner becomes a name
+everywhere (``hexapod train NAME``, ``hexapod sweep --algo NAME``, learner options keyed by
+NAME, reports) in one of three ways:
 
-    from agents.registry import register_learner
+- its distribution declares it as an entry point, found when the registry is first read and
+  imported only when the name is looked up::
 
-    class MyLearner:
-        def __init__(self, env, *, share=None, seed=None, **hyperparameters): ...
-        def act(self, observations, explore=True): ...
-        def learn(self, env, episodes=None, steps=None, callbacks=None, progress_bar=False,
-                  reset_options=None): ...
-        def greedy_controller(self): ...
-        def save(self, path): ...
-        @classmethod
-        def load(cls, path, env): ...
+      [project.entry-points."hexapod_gaits.learners"]
+      fmq = "mypkg.fmq:FMQ"
 
-    register_learner("my_learner", MyLearner)
+- its module registers it: ``register_learner("fmq", FMQ)`` (or ``"mypkg.fmq:FMQ"``, imported at
+  its first lookup);
+- the benchmarks take ``"mypkg.fmq:FMQ"`` wherever they take a learner name.
 """
 
 from __future__ import annotations
 
 import importlib
 from collections.abc import Iterator, MutableMapping
+from importlib.metadata import entry_points
+from pathlib import Path
+from typing import Any, Protocol, runtime_checkable
 
+from agents.controller import LookupTableController
 from agents.ga import GeneticAlgorithm
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 
+ENTRY_POINT_GROUP = "hexapod_gaits.learners"
+"""The entry-point group an installed distribution declares its learners in::
+
+    [project.entry-points."hexapod_gaits.learners"]
+    fmq = "mypkg.fmq:FMQ"
+"""
+
+
+@runtime_checkable
+class Learner(Protocol):
+    """What a learner is: the surface every benchmark uses (see the module docstring)."""
+
+    def act(self, observations: dict, explore: bool = True) -> dict: ...
+
+    def learn(self, env: Any, *args: Any, **kwargs: Any) -> Any: ...
+
+    def greedy_controller(self) -> LookupTableController: ...
+
+    def save(self, path: str | Path) -> None: ...
+
+    @classmethod
+    def load(cls, path: str | Path, env: Any) -> Any: ...
+
+
 SURFACE = ("act", "learn", "greedy_controller", "save", "load")
-"""The methods :func:`register_learner` checks a class for."""
+"""The methods of :class:`Learner`, which :func:`register_learner` checks a class for."""
 
 
 def load_entry_point(entry: str) -> type:
     """The class that an entry point ``"module:Class"`` names, its module imported."""
     module, _, attr = entry.partition(":")
+    if module.startswith("."):
+        raise ValueError(f"module {module!r}: a relative module name; give the absolute one")
     cls = getattr(importlib.import_module(module), attr, None)
     if not isinstance(cls, type):
         raise ValueError(f"module {module!r} has no class {attr!r}")
@@ -52,7 +80,7 @@ def load_entry_point(entry: str) -> type:
 
 
 def check_surface(cls: type) -> type:
-    """``cls`` if it has every method of :data:`SURFACE`, else a ValueError."""
+    """``cls`` if it has every method of :class:`Learner`, else a ValueError."""
     missing = [method for method in SURFACE if not callable(getattr(cls, method, None))]
     if missing:
         raise ValueError(f"cls: {cls.__name__} lacks the learner methods {missing}")
@@ -63,18 +91,30 @@ class LearnerRegistry(MutableMapping):
     """Learner name -> class, where a class may also be registered as a ``"module:Class"`` entry
     point (as Gymnasium's ``register`` takes one), imported the first time it is looked up.
 
-    The DQN baselines are entry points: they import torch and Stable-Baselines3, seconds of start-up
-    that every sweep worker and command would pay without ever running a DQN.
+    The learners that installed distributions declare in the :data:`ENTRY_POINT_GROUP` entry
+    points join the registry the first time it is read (names registered here first win), and
+    are imported only when looked up. The DQN baselines are entry points too: they import torch
+    and Stable-Baselines3, seconds of start-up that every sweep worker and command would pay
+    without ever running a DQN.
     """
 
     def __init__(self) -> None:
         self._entries: dict[str, type | str] = {}
+        self._discovered = False
+
+    def _discover(self) -> None:
+        if not self._discovered:
+            self._discovered = True
+            for point in entry_points(group=ENTRY_POINT_GROUP):
+                self._entries.setdefault(point.name, point.value)
 
     def entry(self, name: str) -> type | str | None:
         """What ``name`` was registered with (a class or an entry point), without importing."""
+        self._discover()
         return self._entries.get(name)
 
     def __getitem__(self, name: str) -> type:
+        self._discover()
         entry = self._entries[name]
         if isinstance(entry, str):
             entry = self._entries[name] = check_surface(load_entry_point(entry))
@@ -87,10 +127,21 @@ class LearnerRegistry(MutableMapping):
         del self._entries[name]
 
     def __iter__(self) -> Iterator[str]:
+        self._discover()
         return iter(self._entries)
 
     def __len__(self) -> int:
+        self._discover()
         return len(self._entries)
+
+    def snapshot(self) -> dict[str, type | str]:
+        """Every entry (name -> class or entry point), to restore with :meth:`restore`."""
+        self._discover()
+        return dict(self._entries)
+
+    def restore(self, entries: dict[str, type | str]) -> None:
+        """Put back the entries of a :meth:`snapshot` (tests that register learners use it)."""
+        self._entries = dict(entries)
 
 
 LEARNERS = LearnerRegistry()
@@ -106,7 +157,7 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
     if not isinstance(name, str) or not name:
         raise ValueError(f"name: expected a non-empty string, got {name!r}")
     if isinstance(cls, str):
-        if cls.count(":") != 1 or not all(cls.split(":")):
+        if cls.count(":") != 1 or not all(cls.split(":")) or cls.startswith("."):
             raise ValueError(f"cls: expected a class or 'module:Class', got {cls!r}")
     elif isinstance(cls, type):
         check_surface(cls)

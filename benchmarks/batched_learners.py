@@ -22,7 +22,8 @@ import pstats
 import time
 from collections.abc import Callable, Sequence
 
-from agents.batched import LEARNERS, learn_seeds
+from agents.batched import learn_seeds
+from agents.registry import TABULAR_LEARNERS as LEARNERS
 from agents.schedules import LinearSchedule
 from benchmarks.kafka_seeds import EPISODES, HORIZON, train
 

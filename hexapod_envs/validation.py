@@ -171,7 +171,7 @@ def file_format(path: Any, data: Any, expected: str, version: int) -> dict[str, 
         )
     if data.get("format") != expected or data.get("version") != version:
         raise ValueError(
-            f"{path}: not a {expected} file of version {version} (format "
+            f"{path}: not a {expected} file of format version {version} (format "
             f"{data.get('format')!r}, version {data.get('version')!r})"
         )
     return data

@@ -8,18 +8,21 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-import agents.batched as batched
+import agents.training as training
 from agents.base import row_argmax, row_max
-from agents.batched import LEARNERS, batchable, draw_block, learn_seeds, learn_seeds_with_returns
+from agents.batched import batchable, learn_seeds, learn_seeds_with_returns
 from agents.callbacks import CurveRecorder
 from agents.ga import GeneticAlgorithm
 from agents.q_learning import CooperativeQ, HystereticQ
 from agents.registry import LEARNERS as REGISTRY
+from agents.registry import TABULAR_LEARNERS
 from agents.schedules import ConstantSchedule, ExponentialSchedule, LinearSchedule
+from agents.training import draw_block
 from benchmarks.kafka_seeds import EPISODES, HORIZON, greedy_return, train
 from hexapod_envs.parallel import HexapodParallelEnv
 from hexapod_envs.presets import PRESETS
 
+LEARNERS = {name: REGISTRY[name] for name in TABULAR_LEARNERS}
 SEEDS = (0, 5, 17)
 BUDGETS = {"Kafka": {"steps": 305}, "Cruse": {"steps": 250}}  # both end inside an episode
 
@@ -84,9 +87,9 @@ def test_a_block_of_draws_is_the_successive_draws(seed, steps):
 
 @pytest.mark.parametrize("block", [12, 13, 40, 1 << 20])
 def test_seed_streams_give_each_generator_its_successive_draws(monkeypatch, block):
-    monkeypatch.setattr(batched, "BLOCK_DOUBLES", block * 3)  # so each seed holds `block`
+    monkeypatch.setattr(training, "BLOCK_DOUBLES", block * 3)  # so each seed holds `block`
     takes = [1, 12, 12, 5, 1, 12, 12, 12, 1, 12]
-    streams = batched.SeedStreams(
+    streams = training.SeedStreams(
         [np.random.default_rng(s) for s in (0, 1, 2)], total=sum(takes), longest=12
     )
     got = [streams.take(k).copy() for k in takes]
@@ -192,7 +195,7 @@ def test_seeds_are_independent_of_their_batch():
 
 
 def test_long_episodes_are_drawn_in_blocks(monkeypatch):
-    monkeypatch.setattr(batched, "BLOCK_DOUBLES", 3 * 2 * 6 * len(SEEDS))  # blocks of 3 steps
+    monkeypatch.setattr(training, "BLOCK_DOUBLES", 3 * 2 * 6 * len(SEEDS))  # blocks of 3 steps
     check("cooperative_q", "Cruse", {"steps": 210}, share="roles")
 
 
@@ -281,7 +284,8 @@ def test_batchable_says_which_learners_and_envs_learn_seeds_takes():
         assert not batchable("distributed_q", env), env
         with pytest.raises(ValueError, match="learn_seeds needs"):
             learn_seeds("distributed_q", env, [0], steps=5)
-    not_batched = ["ga", GeneticAlgorithm, REGISTRY["shared_dqn"], Subclassed, "dqn", None, 3]
+    assert batchable(Subclassed, kafka)  # any TabularLearner: its update keeps the contract
+    not_batched = ["ga", GeneticAlgorithm, REGISTRY["shared_dqn"], "dqn", None, 3]
     for learner in not_batched:
         assert not batchable(learner, kafka), learner
         with pytest.raises(ValueError, match="learner"):
@@ -304,14 +308,13 @@ def test_batchable_raises_for_a_bad_env_as_learn_seeds_does(env, match):
 
 # -- bad input -------------------------------------------------------------------------------------
 class Subclassed(CooperativeQ):
-    """A subclass may change the update rule: not batched."""
+    """A subclass of a learner: batched like every TabularLearner."""
 
 
 @pytest.mark.parametrize(
     ("arguments", "match"),
     [
         ({"learner": "dqn"}, "learner"),
-        ({"learner": Subclassed}, "learner"),
         ({"learner": CooperativeQ(HexapodParallelEnv(), seed=0)}, "learner"),
         ({"env": "Kafka-v0"}, "env"),
         ({"env": 3}, "env"),

@@ -236,7 +236,7 @@ def test_flat_indices_agree_with_flatspace_over_the_whole_space():
     values = [np.array([i, j]) for i in range(3) for j in range(4)]
     for value in values:
         obs = {"agent_0": value, "agent_1": value}
-        flat = learner._flat(list(AGENTS), obs, "obs", "observations")
+        flat = learner.layout.flat(list(AGENTS), obs, "obs", "observations")
         assert flat.tolist() == [int(space.index(value))] * 2
     assert sorted(int(space.index(v)) for v in values) == list(range(12))
 
@@ -622,8 +622,15 @@ def test_register_learner_refuses_bad_entries(monkeypatch):
             register_learner("entry", entry)
 
 
-def test_an_entry_point_is_imported_and_checked_at_its_first_lookup(monkeypatch):
-    monkeypatch.setattr(LEARNERS, "_entries", dict(LEARNERS._entries))  # restored after the test
+@pytest.fixture
+def registry():
+    """The learner registry, restored after the test."""
+    saved = LEARNERS.snapshot()
+    yield LEARNERS
+    LEARNERS.restore(saved)
+
+
+def test_an_entry_point_is_imported_and_checked_at_its_first_lookup(registry):
     register_learner("lazy", "agents.q_learning:HystereticQ")
     assert LEARNERS.entry("lazy") == "agents.q_learning:HystereticQ"
     assert LEARNERS["lazy"] is HystereticQ and LEARNERS.entry("lazy") is HystereticQ
