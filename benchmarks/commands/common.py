@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+import json
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -146,3 +147,60 @@ def existing_file(path: str | Path, what: str) -> Path:
     if path.is_dir():
         raise IsADirectoryError(f"{what} {path}: is a directory, expected a file")
     return path
+
+
+def output_directory(path: str | Path, what: str = "--out") -> Path:
+    """``path`` as a directory to write into, checked before any work: ``NotADirectoryError``
+    when it, or the nearest of its parents that exists, is not a directory."""
+    out = Path(path)
+    existing = next(p for p in (out, *out.parents) if p.exists())
+    if existing == out and not out.is_dir():
+        raise NotADirectoryError(f"{what} {out}: exists and is not a directory")
+    if not existing.is_dir():
+        raise NotADirectoryError(f"{what} {out}: {existing} is not a directory")
+    return out
+
+
+def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
+    if args.env is not None:
+        return args.env, env_options(args)
+    if args.option:
+        raise ValueError("--option: give --env too")
+    run_file = path.parent / "run.json"
+    if not run_file.exists():
+        raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
+    try:
+        spec = json.loads(run_file.read_text())["spec"]
+        return spec["env"], spec["env_options"]
+    except (json.JSONDecodeError, KeyError, TypeError):
+        raise ValueError(f"{run_file}: not a run.json written by train") from None
+
+
+def add_controller(parser: argparse.ArgumentParser) -> None:
+    """``CONTROLLER`` and the options that name its env (:func:`saved_controller`)."""
+    parser.add_argument(
+        "controller",
+        metavar="CONTROLLER",
+        help="a controller.json, as train writes it; its env is the one in the run.json beside "
+        "it, unless --env (and its --option) name another variant of the same robot",
+    )
+    add_env(parser, required=False)
+
+
+def saved_controller(args: argparse.Namespace, command: str):
+    """``(controller, model, description)``: the controller file ``args.controller`` loaded for
+    its env variant (the run.json beside it, unless ``args.env`` and ``args.option`` name one),
+    that variant's ``HexapodModel``, and ``"PATH on ENV OPTIONS"`` naming both.
+
+    A missing or malformed controller or run.json is a ``FileNotFoundError`` or ``ValueError``
+    naming the file."""
+    from agents.controller import LookupTableController
+
+    path = existing_file(args.controller, "CONTROLLER")
+    env_name, options = _controller_env(args, path)
+    env, model = hexapod_env(env_name, options, command)
+    try:
+        controller = LookupTableController.load(path, env)
+    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError, AttributeError):
+        raise ValueError(f"CONTROLLER {path}: not a controller file") from None
+    return controller, model, f"{path} on {env_name} {options or ''}".rstrip()

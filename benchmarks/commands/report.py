@@ -18,7 +18,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from benchmarks.commands.common import add_seed, existing_file
+from benchmarks.commands.common import add_seed, existing_file, output_directory
 from benchmarks.sweep import aggregate, plots
 from benchmarks.sweep.results import read_rows
 from hexapod_envs.files import write_atomically
@@ -60,9 +60,7 @@ def run(args: argparse.Namespace) -> int:
     unknown = [m for m in args.metrics if m not in known]
     if unknown:
         raise ValueError(f"--metrics: unknown metric(s) {unknown}; the results have {known}")
-    out = Path(args.out) if args.out else path.with_suffix("")
-    if out.exists() and not out.is_dir():
-        raise NotADirectoryError(f"--out {out}: exists and is not a directory")
+    out = output_directory(args.out or path.with_suffix(""))
     table = aggregate.summarise(runs, args.metrics, args.seed, args.confidence)
     markdown = aggregate.summary_markdown(table, args.metrics, args.confidence)
     _write_text(out / "summary.md", markdown)

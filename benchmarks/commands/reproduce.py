@@ -27,9 +27,8 @@ import argparse
 import os
 import sys
 import time
-from pathlib import Path
 
-from benchmarks.commands.common import add_seed, count
+from benchmarks.commands.common import add_seed, count, output_directory
 
 HELP = "the paper end to end: figures, tables and a report beside the paper's"
 
@@ -69,9 +68,7 @@ def run(args: argparse.Namespace) -> int:
     from benchmarks.reproduce.budgets import BUDGETS
     from benchmarks.reproduce.pipeline import reproduce
 
-    out = Path(args.out)
-    if out.exists() and not out.is_dir():
-        raise NotADirectoryError(f"--out {out}: exists and is not a directory")
+    out = output_directory(args.out)
     budget = BUDGETS["quick" if args.quick else "smoke" if args.smoke else "full"]
     seeds = args.seeds or budget.seeds
     start = time.perf_counter()

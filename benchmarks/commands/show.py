@@ -7,16 +7,13 @@ it, unless --env (and its --option) name another variant of the same robot.
 from __future__ import annotations
 
 import argparse
-import json
 
 from benchmarks.commands.common import (
-    add_env,
+    add_controller,
     add_seed,
     count,
-    env_options,
-    existing_file,
-    hexapod_env,
     initial_zones,
+    saved_controller,
 )
 from benchmarks.display import attractor_summary, cycle_summary
 from hexapod_envs.rendering import policy_gait
@@ -25,8 +22,7 @@ HELP = "the gait of a saved controller, in the terminal"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument("controller", metavar="CONTROLLER", help="a controller.json")
-    add_env(parser, required=False)
+    add_controller(parser)
     parser.add_argument(
         "--init",
         metavar="ZONES",
@@ -39,34 +35,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
 
 
-def _env_of(args: argparse.Namespace, path) -> tuple[str, dict]:
-    if args.env is not None:
-        return args.env, env_options(args)
-    if args.option:
-        raise ValueError("--option: give --env too")
-    run_file = path.parent / "run.json"
-    if not run_file.exists():
-        raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
-    try:
-        spec = json.loads(run_file.read_text())["spec"]
-        return spec["env"], spec["env_options"]
-    except (json.JSONDecodeError, KeyError, TypeError):
-        raise ValueError(f"{run_file}: not a run.json written by train") from None
-
-
 def run(args: argparse.Namespace) -> int:
-    from agents.controller import LookupTableController
-
-    path = existing_file(args.controller, "CONTROLLER")
-    env_name, options = _env_of(args, path)
-    env, model = hexapod_env(env_name, options, "show")
-    try:
-        controller = LookupTableController.load(path, env)
-    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError):
-        raise ValueError(f"CONTROLLER {path}: not a controller file") from None
+    controller, model, description = saved_controller(args, "show")
     policy = controller.joint_policy(model)
     start = initial_zones(model, args.init, args.seed)
-    print(f"{path} on {env_name} {options or ''}".rstrip())
+    print(description)
     print(cycle_summary(model, policy, start))
     print(policy_gait(model, policy, start, args.steps))
     print(attractor_summary(model, policy))
