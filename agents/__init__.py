@@ -2,6 +2,7 @@
 
 from agents.base import Episode, TabularLearner, Transition, run_episode
 from agents.batched import learn_seeds
+from agents.c_export import export_c
 from agents.callbacks import (
     Callback,
     CallbackList,
@@ -10,6 +11,7 @@ from agents.callbacks import (
     StopTrainingOnReturn,
 )
 from agents.controller import LookupTableController
+from agents.export import ExportedController, export_json
 from agents.layout import FlatSpace, TableLayout
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from agents.registry import LEARNERS, register_learner
@@ -31,6 +33,7 @@ __all__ = [
     "DistributedQ",
     "Episode",
     "ExponentialSchedule",
+    "ExportedController",
     "FlatSpace",
     "FloorSchedule",
     "HystereticQ",
@@ -43,6 +46,8 @@ __all__ = [
     "TableLayout",
     "TabularLearner",
     "Transition",
+    "export_c",
+    "export_json",
     "learn_seeds",
     "register_learner",
     "run_episode",

@@ -37,7 +37,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(
         prog="hexapod",
         description="Benchmarks of learners on the treadmill hexapod: sweeps, reports, training "
-        "one learner, the exact optimum, the gait of a controller.",
+        "one learner, the exact optimum, the gait of a controller, a controller for the robot.",
         epilog="Run 'hexapod COMMAND --help' for the options of a command.",
     )
     commands = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")

@@ -293,6 +293,11 @@ def test_train_saves_a_reproducible_controller_curve_and_gait_that_show_displays
         "show", "one/controller.json", "--env", "Kafka", "--init", "CCCCCC", cwd=tmp_path
     )
     assert other.returncode == 0 and "limit cycle from CCCCCC" in other.stdout
+    monkeypatch.chdir(tmp_path)  # export finds the env in run.json too, and writes beside it
+    assert main(["export", "one/controller.json", "--format", "json"]) == 0
+    exported = json.loads((tmp_path / "one" / "hexapod_controller.json").read_text())
+    assert exported["source"] == "one/controller.json on hexapod_envs/Kafka-v0"
+    assert exported["variant"]["zones"] == "ABC" and exported["variant"]["coupling"] == "full"
 
     learner = hexapod(
         "train", "cooperative_q", "--env", "Cruse", "--episodes", "5", "-o", "max_cycles", "20",
