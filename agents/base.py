@@ -484,7 +484,7 @@ class TabularLearner:
         ValueError naming it.
         """
         meta, arrays = read_npz(path, "metadata", "a tabular learner file")
-        check.file_format(path, meta, FORMAT, FORMAT_VERSION)
+        check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a tabular learner file")
         try:
             return cls._from_saved(meta, arrays, env)
         except (KeyError, TypeError, ValueError, OverflowError, AttributeError) as error:
@@ -500,6 +500,8 @@ class TabularLearner:
             learner_cls = LEARNERS.get(meta["learner"])
         if learner_cls is None or learner_cls.name != meta["learner"]:
             raise ValueError(f"holds a {meta['learner']!r} learner, not a {cls.name!r}")
+        if not isinstance(meta["groups"], dict):
+            raise ValueError(f"groups: expected agent -> table key, got {meta['groups']!r:.80}")
         hyperparameters = check.keys(
             "hyperparameters", meta["hyperparameters"], learner_cls.hyperparameter_names
         )
@@ -539,7 +541,10 @@ class TabularLearner:
             or rng.get("bit_generator") != type(learner.rng.bit_generator).__name__
         ):
             raise ValueError(f"generator {rng!r:.80} is not supported")
-        learner.rng.bit_generator.state = rng
+        try:
+            learner.rng.bit_generator.state = rng
+        except (TypeError, ValueError, KeyError) as error:
+            raise ValueError(f"generator state {rng!r:.80}: {error}") from None
         return learner
 
 

@@ -18,15 +18,19 @@ import numpy as np
 
 from agents.layout import TableLayout
 from hexapod_envs import analysis
+from hexapod_envs import validation as check
 from hexapod_envs.analysis import gaits
 from hexapod_envs.analysis.portrait import basin_portrait
-from hexapod_envs.files import write_atomically
+from hexapod_envs.files import read_json, write_atomically
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.rendering import policy_gait
 from hexapod_envs.zones import FOOT_AIRBORNE, FOOT_FRONT
 
 FORMAT = "hexapod-gaits/lookup-table-controller"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
+VERSIONS = (1, 2)
+"""Versions :meth:`LookupTableController.load` reads: 1 recorded no variant (checked by its table
+sizes only), 2 does."""
 
 
 class LookupTableController:
@@ -158,11 +162,14 @@ class LookupTableController:
         return cls(layout, tables)
 
     def to_dict(self) -> dict:
+        """The controller as JSON-able data: its format, agents, sharing, tables and the variant
+        of env it was made for (None for envs that do not describe one)."""
         return {
             "format": FORMAT,
             "version": FORMAT_VERSION,
             "agents": list(self.layout.agents),
             "groups": self.layout.groups,
+            "variant": self.layout.variant,
             "tables": {key: table.tolist() for key, table in self.tables.items()},
         }
 
@@ -173,17 +180,55 @@ class LookupTableController:
 
     @classmethod
     def load(cls, path: str | Path, env) -> LookupTableController:
-        """Read a controller saved by :meth:`save`, for ``env`` (whose spaces it must fit)."""
-        data = json.loads(Path(path).read_text())
-        if data.get("format") != FORMAT or data.get("version") != FORMAT_VERSION:
+        """Read a controller saved by :meth:`save`, for ``env``: its agents, sharing and table
+        sizes must fit the env's, and (for files that record one) the variant it was made for
+        must be the env's. Whatever is wrong with the file is a ValueError naming it."""
+        data = read_json(path, "a controller file")
+        version = data.get("version") if isinstance(data, dict) else None
+        latest = version if version in VERSIONS else FORMAT_VERSION
+        check.file_format(path, data, FORMAT, latest, "a controller file")
+        try:
+            return cls._from_saved(data, env)
+        except (KeyError, TypeError, ValueError, OverflowError) as error:
+            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
+            raise ValueError(f"{path}: {problem}") from None
+
+    @classmethod
+    def _from_saved(cls, data: dict, env) -> LookupTableController:
+        agents, groups, tables = data["agents"], data["groups"], data["tables"]
+        if not isinstance(agents, list) or not all(isinstance(a, str) for a in agents):
+            raise ValueError(f"agents: expected a list of agent names, got {agents!r:.80}")
+        if not isinstance(groups, dict) or not all(isinstance(g, str) for g in groups.values()):
+            raise ValueError(f"groups: expected agent -> table key, got {groups!r:.80}")
+        if not isinstance(tables, dict):
+            raise ValueError(f"tables: expected table key -> actions, got {tables!r:.80}")
+        layout = TableLayout.from_env(env, share=groups)
+        for key, table in tables.items():
+            if not isinstance(table, list) or not all(type(action) is int for action in table):
+                raise ValueError(
+                    f"tables[{key!r}]: expected a list of integer actions, got {table!r:.80}"
+                )
+            n_actions = layout.table_shape(key)[1] if key in layout.tables else 2**63
+            if table and not 0 <= min(table) <= max(table) < n_actions:
+                raise ValueError(
+                    f"tables[{key!r}]: actions must lie in [0, {n_actions}), got values from "
+                    f"{min(table)} to {max(table)}"
+                )
+        if list(layout.agents) != agents:
+            raise ValueError(f"saved for agents {agents}, the env has {list(layout.agents)}")
+        saved = data.get("variant")
+        if data["version"] >= 2 and saved != layout.variant:
             raise ValueError(
-                f"{path}: not a lookup-table controller of format version {FORMAT_VERSION} "
-                f"(format {data.get('format')!r}, version {data.get('version')!r})"
+                f"made for the variant {_describe(saved)}, not for the env's "
+                f"{_describe(layout.variant)}"
             )
-        layout = TableLayout.from_env(env, share=data["groups"])
-        if list(layout.agents) != data["agents"]:
-            raise ValueError(f"{path}: saved for agents {data['agents']}, env has {layout.agents}")
-        return cls(layout, {k: np.array(v, dtype=np.int64) for k, v in data["tables"].items()})
+        return cls(layout, {key: np.array(table, dtype=np.int64) for key, table in tables.items()})
+
+
+def _describe(variant: dict | None) -> str:
+    if variant is None:
+        return "(none recorded)"
+    return ", ".join(f"{key}={value!r}" for key, value in variant.items())
 
 
 def hexapod_model(env, what: str = "env") -> HexapodModel:

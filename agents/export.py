@@ -241,7 +241,7 @@ class ExportedController:
     @classmethod
     def from_dict(cls, data: Any, path: str | Path = "data") -> ExportedController:
         """The controller of :meth:`to_dict`; ValueError naming ``path`` and what is wrong."""
-        check.file_format(path, data, FORMAT, FORMAT_VERSION)
+        check.file_format(path, data, FORMAT, FORMAT_VERSION, "an exported controller")
         try:
             return cls._parse(data)
         except (KeyError, TypeError, AttributeError, ValueError) as error:

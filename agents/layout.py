@@ -73,12 +73,17 @@ class TableLayout:
             arrays below).
         groups: agent -> the key of the table it reads and writes.
         observations, actions: agent -> its flat observation / action space.
+        variant: what the observations and actions mean, as the env describes itself (its
+            ``variant`` mapping: the hexapod envs give their legs, zones, basis, coupling and
+            obs_type), or None for an env that does not. Tables transfer only between envs of
+            equal variants.
     """
 
     agents: tuple[str, ...]
     groups: dict[str, str]
     observations: dict[str, FlatSpace]
     actions: dict[str, FlatSpace]
+    variant: dict | None = None
 
     @classmethod
     def from_env(cls, env, share: str | Mapping[str, str] | None = None) -> TableLayout:
@@ -101,7 +106,10 @@ class TableLayout:
                     f"share: agents {members} share table {group!r} but their (observations, "
                     f"actions) sizes differ: {sorted(shapes)}"
                 )
-        return cls(agents, groups, observations, actions)
+        variant = getattr(env, "variant", None)
+        return cls(
+            agents, groups, observations, actions, None if variant is None else dict(variant)
+        )
 
     @staticmethod
     def _resolve_share(env, agents: Sequence[str], share) -> dict[str, str]:

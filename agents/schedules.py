@@ -114,11 +114,16 @@ SCHEDULES: dict[str, type[Schedule]] = {
 
 
 def schedule_from_dict(data: dict[str, Any]) -> Schedule:
-    """Rebuild a schedule written by :meth:`Schedule.to_dict`."""
+    """Rebuild a schedule written by :meth:`Schedule.to_dict`; ValueError for anything else."""
+    if not isinstance(data, dict):
+        raise ValueError(f"exploration: expected a schedule's dict, got {data!r:.80}")
     data = dict(data)
     kind = data.pop("kind", None)
     if kind not in SCHEDULES:
         raise ValueError(f"schedule kind: expected one of {sorted(SCHEDULES)}, got {kind!r}")
     if kind == FloorSchedule.kind:
         data["schedule"] = schedule_from_dict(data["schedule"])
+    fields = set(SCHEDULES[kind].__dataclass_fields__)
+    if set(data) - fields:
+        raise ValueError(f"exploration: unknown field(s) {sorted(set(data) - fields)} of {kind!r}")
     return SCHEDULES[kind](**data)

@@ -74,5 +74,23 @@ class HexapodConfig:
         return cls(**options)
 
     @property
+    def variant(self) -> dict[str, Any]:
+        """What a leg's observations and actions mean: the options that a lookup table's entries
+        depend on (legs, zones, basis, coupling, obs_type). Envs of equal variants (kinematic or
+        physical, whatever their other options) take each other's controllers."""
+        zones = self.discretization
+        coupling = self.coupling
+        if not isinstance(coupling, str):
+            coupling = np.asarray(coupling).astype(int).tolist()
+        return {
+            "n_pairs": int(self.n_pairs),
+            "zones": zones.names,
+            "feet": list(zones.feet),
+            "basis": str(getattr(self.basis, "name", self.basis)),
+            "coupling": coupling,
+            "obs_type": self.obs_type,
+        }
+
+    @property
     def discretization(self) -> Discretization:
         return self.zones if isinstance(self.zones, Discretization) else DISCRETIZATIONS[self.zones]

@@ -156,6 +156,12 @@ class HexapodParallelEnv(ParallelEnv):
     def action_space(self, agent: str) -> spaces.Space:
         return self._action_spaces[self._known(agent)]
 
+    @property
+    def variant(self) -> dict[str, Any]:
+        """What the legs' observations and actions mean (``HexapodConfig.variant``): lookup-table
+        controllers record it and load only into envs of the same variant."""
+        return self.config.variant
+
     def _known(self, agent: str) -> str:
         if agent not in self._action_spaces:
             raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")

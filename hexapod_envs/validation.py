@@ -7,6 +7,7 @@ of mistake gets one kind of message everywhere.
 
 from __future__ import annotations
 
+import math
 from collections.abc import Iterable, Mapping
 from numbers import Integral, Real
 from typing import Any
@@ -45,14 +46,19 @@ def number(
     ``-inf`` for a lower bound of rewards), otherwise the number must be finite.
     """
     ok = isinstance(value, Real) and not isinstance(value, (bool, np.bool_))
-    ok = ok and not np.isnan(value) and (infinite or np.isfinite(value))
-    ok = ok and (value > low if low_open else value >= low)
-    ok = ok and (value < high if high_open else value <= high)
+    if ok:
+        try:
+            number = float(value)  # an integer too large for a float overflows
+        except OverflowError:
+            number = math.nan
+        ok = not math.isnan(number) and (infinite or math.isfinite(number))
+        ok = ok and (number > low if low_open else number >= low)
+        ok = ok and (number < high if high_open else number <= high)
     if not ok:
         interval = f"{'(' if low_open else '['}{low}, {high}{')' if high_open else ']'}"
         kind = "a number" if infinite else "a finite number"
         raise ValueError(f"{option}: expected {kind} in {interval}, got {value!r}")
-    return float(value)
+    return number
 
 
 def integer(option: str, value: Any, low: int | None = None, high: int | None = None) -> int:
@@ -162,16 +168,15 @@ def index_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> n
 _UNSIGNED = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
 
 
-def file_format(path: Any, data: Any, expected: str, version: int) -> dict[str, Any]:
-    """``data`` (a file's parsed header) if it is a dict of ``format == expected`` and
-    ``version == version``; else a ValueError naming the file and what it holds instead."""
+def file_format(path: Any, data: Any, expected: str, version: int, what: str) -> dict[str, Any]:
+    """``data`` (a file's parsed header) if it is a dict with ``format == expected`` and
+    ``version == version``; else a ValueError naming the file as not ``what`` (``"a controller
+    file"``) and saying what it holds instead."""
     if not isinstance(data, dict):
-        raise ValueError(
-            f"{path}: not a {expected} file (expected a JSON object, got {data!r:.60})"
-        )
+        raise ValueError(f"{path}: not {what} (expected a JSON object, got {data!r:.60})")
     if data.get("format") != expected or data.get("version") != version:
         raise ValueError(
-            f"{path}: not a {expected} file of format version {version} (format "
-            f"{data.get('format')!r}, version {data.get('version')!r})"
+            f"{path}: not {what} of format version {version} (expected format {expected!r}; "
+            f"the file has format {data.get('format')!r}, version {data.get('version')!r})"
         )
     return data

@@ -225,3 +225,103 @@ def test_controller_on_a_generic_env(tmp_path):
         observations, *_ = env.step(actions)
     with pytest.raises(ValueError, match="hexapod env"):
         tripod_controller(env)
+
+
+def saved_tripod(tmp_path, **options) -> tuple[dict, object]:
+    """A Kafka tripod controller's saved data (and its env)."""
+    env = kafka_v0.parallel_env(**options)
+    path = tmp_path / "tripod.json"
+    tripod_controller(env).save(path)
+    return json.loads(path.read_text()), env
+
+
+def test_a_controller_records_its_variant_and_refuses_another(tmp_path):
+    data, env = saved_tripod(tmp_path)
+    assert data["version"] == 2
+    assert data["variant"] == env.config.variant  # legs, zones, basis, coupling, obs_type
+    assert data["variant"]["basis"] == "cyclic" and data["variant"]["n_pairs"] == 3
+    path = tmp_path / "tripod.json"
+    # the same table shapes, another meaning: refused, naming both variants
+    for options, differs in [
+        ({"basis": "goto", "zones": 4}, "basis"),
+        ({"obs_type": "index"}, "index"),
+    ]:
+        other = (
+            cruse_v0.parallel_env(**options)
+            if "zones" in options
+            else kafka_v0.parallel_env(**options)
+        )
+        with pytest.raises(
+            ValueError, match=rf"tripod.json: made for the variant .*not for the env's .*{differs}"
+        ):
+            LookupTableController.load(path, other)
+    # other options of the env (its dynamics, its start) do not change what the tables mean
+    LookupTableController.load(path, kafka_v0.parallel_env(p_fail=0.3, init="random"))
+
+
+def test_a_version_1_file_has_no_variant_and_loads_by_its_table_sizes(tmp_path):
+    data, env = saved_tripod(tmp_path)
+    del data["variant"]
+    path = tmp_path / "v1.json"
+    path.write_text(json.dumps({**data, "version": 1}))
+    loaded = LookupTableController.load(path, env)
+    np.testing.assert_array_equal(
+        loaded.joint_policy(env.model), tripod_controller(env).joint_policy(env.model)
+    )
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (
+            lambda d: d["tables"]["front"].__setitem__(0, 1.9),
+            r"tables\['front'\]: expected a list of integer actions",
+        ),
+        (
+            lambda d: d["tables"]["front"].__setitem__(0, "0"),
+            r"tables\['front'\]: expected a list of integer",
+        ),
+        (
+            lambda d: d["tables"]["front"].__setitem__(0, True),
+            r"tables\['front'\]: expected a list of integer",
+        ),
+        (lambda d: d["tables"]["front"].__setitem__(0, 2**70), r"tables\['front'\]"),
+        (
+            lambda d: d["tables"]["front"].__setitem__(0, 2),
+            r"tables\['front'\]: actions must lie in \[0, 2\)",
+        ),
+        (lambda d: d.__setitem__("tables", None), "tables: expected table key -> actions"),
+        (lambda d: d.__setitem__("agents", None), "agents: expected a list"),
+        (lambda d: d.__setitem__("groups", {"L1": 3}), "groups: expected"),
+        (lambda d: d.pop("tables"), "missing 'tables'"),
+        (lambda d: d["tables"].pop("rear"), "tables: expected keys"),
+    ],
+)
+def test_every_malformed_controller_is_a_value_error_naming_the_file(tmp_path, change, message):
+    data, env = saved_tripod(tmp_path)
+    change(data)
+    path = tmp_path / "bad.json"
+    path.write_text(json.dumps(data))
+    with pytest.raises(ValueError, match=rf"bad.json: .*{message}"):
+        LookupTableController.load(path, env)
+
+
+@pytest.mark.parametrize(
+    ("text", "message"),
+    [
+        ("[1]", "not a controller file .expected a JSON object"),
+        ("null", "not a controller file .expected a JSON object"),
+        ('{"tables": null}', "not a controller file of format version 2"),
+        (
+            '{"format": "hexapod-gaits/lookup-table-controller", "version": 2, "agents"',
+            "not a controller file .not JSON",
+        ),
+        ("\x00\xff binary", "not a controller file .not JSON"),
+        ("", "not a controller file .not JSON"),
+    ],
+)
+def test_a_file_that_is_no_controller_says_so(tmp_path, text, message):
+    path = tmp_path / "bad.json"
+    path.write_bytes(text.encode("latin-1"))
+    with pytest.raises(ValueError, match=rf"bad.json: {message}"):
+        LookupTableController.load(path, kafka_v0.parallel_env())

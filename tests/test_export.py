@@ -185,7 +185,7 @@ def test_json_tables_read_back_give_the_same_actions(case, tmp_path):
 
 BROKEN = {
     "not json": ("{", "not JSON"),
-    "format": (lambda d: d.update(format="other"), "not a hexapod-gaits/exported-controller"),
+    "format": (lambda d: d.update(format="other"), "not an exported controller"),
     "missing": (lambda d: d.pop("legs"), "missing 'legs'"),
     "action": (lambda d: d["tables"]["front"].__setitem__(0, 2), "tables['front']"),
     "radix": (lambda d: d["legs"][0].__setitem__("radix", [1, 4, 16]), "legs[0].radix"),
@@ -262,7 +262,7 @@ def test_export_writes_c_or_json_beside_the_controller_or_to_out(saved, capsys):
         (["list.json", "--env", "Cruse"], "CONTROLLER list.json: not a controller file"),
         (["text.json", "--env", "Cruse"], "CONTROLLER text.json: not a controller file"),
         (["controller.json"], "give the controller's env with --env"),
-        (["controller.json", "--env", "Kafka"], "expected 729 integer actions"),
+        (["controller.json", "--env", "Kafka"], "made for the variant n_pairs=3, zones='ABDC'"),
         (["controller.json", "--env", "Cruse", "--out", "file"], "--out file: exists and is not"),
         (["missing.json", "--out", "file/sub"], "--out file/sub: file is not a directory"),
         (["controller.json", "--env", "Cruse", "--out", "dir"], f"dir/{HEADER} is a directory"),

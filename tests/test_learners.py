@@ -656,3 +656,80 @@ def test_importing_the_learners_and_the_command_does_not_import_torch():
     result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
     assert result.returncode == 0, result.stderr
     assert result.stdout.strip() == "False"
+
+
+def saved_learner(tmp_path) -> tuple[dict, dict, object]:
+    """The metadata and arrays of a saved Kafka cooperative_q learner (and its env)."""
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "q.npz"
+    CooperativeQ(env, share="roles", seed=1).learn(env, episodes=3).save(path)
+    with np.load(path) as data:
+        arrays = {key: data[key] for key in data.files}
+    return json.loads(arrays.pop("metadata").item()), arrays, env
+
+
+@pytest.mark.parametrize(
+    ("content", "message"),
+    [
+        (b"", "not a tabular learner file"),
+        (b"PK\x03\x04 truncated zip", "not a tabular learner file"),
+        (b"\x93NUMPY not an archive", "not a tabular learner file"),
+        (b"just text", "not a tabular learner file"),
+    ],
+)
+def test_a_file_that_is_no_learner_is_a_value_error_naming_it(tmp_path, content, message):
+    path = tmp_path / "bad.npz"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match=rf"bad.npz: {message}"):
+        TabularLearner.load(path, kafka_v0.parallel_env())
+
+
+def test_a_truncated_learner_file_is_a_value_error_naming_it(tmp_path):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "q.npz"
+    CooperativeQ(env, share="roles").save(path)
+    data = path.read_bytes()
+    for cut in (len(data) // 2, len(data) - 10, 30):
+        path.write_bytes(data[:cut])
+        with pytest.raises(ValueError, match=r"q\.npz: not a tabular learner file"):
+            TabularLearner.load(path, env)
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda m: m.update(num_timesteps="a"), "num_timesteps: expected an integer >= 0"),
+        (lambda m: m.update(num_episodes=-1), "num_episodes: expected an integer >= 0"),
+        (lambda m: m.update(budget=["steps", 10, 11]), "budget elapsed"),
+        (lambda m: m.update(budget="steps"), "budget: expected"),
+        (lambda m: m.update(budget=["hours", 1, 0]), "budget unit"),
+        (lambda m: m.update(scalars=[1]), "scalars"),
+        (lambda m: m.update(rng={"bit_generator": "MT19937"}), "generator"),
+        (lambda m: m.update(rng=5), "generator"),
+        (lambda m: m["rng"]["state"].update(state="x"), "state"),
+        (lambda m: m.update(hyperparameters={"gama": 0.9}), "hyperparameters: unknown key"),
+        (lambda m: m.update(hyperparameters={"gamma": 2**70}), "gamma"),
+        (lambda m: m.update(exploration=None), "exploration"),
+        (lambda m: m.update(groups=None), "groups: expected"),
+        (lambda m: m.update(seed=-3), "seed"),
+        (lambda m: m.pop("tables"), "missing 'tables'"),
+        (lambda m: m.update(learner=7), "learner"),
+    ],
+)
+def test_every_malformed_learner_file_is_a_value_error_naming_it(tmp_path, change, message):
+    meta, arrays, env = saved_learner(tmp_path)
+    change(meta)
+    path = tmp_path / "bad.npz"
+    np.savez(path, metadata=np.array(json.dumps(meta)), **arrays)
+    with pytest.raises(ValueError, match=rf"bad.npz: .*{message}"):
+        TabularLearner.load(path, env)
+
+
+def test_a_learner_file_never_unpickles(tmp_path):
+    meta, arrays, env = saved_learner(tmp_path)
+    path = tmp_path / "pickled.npz"
+    np.savez(
+        path, metadata=np.array(json.dumps(meta)), q=np.array([object()]), r_max=arrays["r_max"]
+    )
+    with pytest.raises(ValueError, match=r"pickled\.npz: not a tabular learner file"):
+        TabularLearner.load(path, env)

@@ -201,6 +201,6 @@ def saved_controller(args: argparse.Namespace, command: str):
     env, model = hexapod_env(env_name, options, command)
     try:
         controller = LookupTableController.load(path, env)
-    except (json.JSONDecodeError, UnicodeDecodeError, KeyError, TypeError, AttributeError):
-        raise ValueError(f"CONTROLLER {path}: not a controller file") from None
+    except ValueError as error:
+        raise ValueError(f"CONTROLLER {error}") from None
     return controller, model, f"{path} on {env_name} {options or ''}".rstrip()

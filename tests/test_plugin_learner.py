@@ -1,0 +1,166 @@
+"""A third-party tabular learner, written as a user would from the docs: FMQ (Kapetanakis &
+Kudenko 2002) in a few lines of its own module, subclassing TabularLearner and writing only its
+update. It gets learn, exploration, callbacks, save / load, greedy controllers and learn_seeds
+(bit for bit its separate runs), and becomes a learner name everywhere through an entry point of
+an installed distribution, the commands included."""
+
+from __future__ import annotations
+
+import importlib.util
+import os
+import pydoc
+import subprocess
+import sys
+import textwrap
+from pathlib import Path
+
+import numpy as np
+import pytest
+from matrix_games import climbing_game
+
+from agents.base import TabularLearner, TransitionBatch
+from agents.batched import learn_seeds
+from agents.episodes import run_episode
+from agents.registry import ENTRY_POINT_GROUP, LEARNERS, LearnerRegistry, register_learner
+from agents.schedules import LinearSchedule
+from hexapod_envs import kafka_v0
+
+FMQ_SOURCE = textwrap.dedent(
+    '''
+    import numpy as np
+
+    from agents.base import TabularLearner, TransitionBatch
+    from hexapod_envs import validation as check
+
+
+    class FMQ(TabularLearner):
+        """Frequency maximum Q: Q-learning that acts greedily on EV = Q + weight * f * r_max,
+        f being how often the best reward seen for (s, a) came back."""
+
+        name = "fmq"
+        hyperparameter_names = ("gamma", "alpha", "weight")
+
+        def __init__(self, env, *, alpha=0.1, weight=10.0, **kwargs):
+            self.alpha = check.number("alpha", alpha, 0.0, 1.0, low_open=True)
+            self.weight = check.number("weight", weight, 0.0)
+            super().__init__(env, **kwargs)
+
+        def initial_arrays(self):
+            return {key: self.value_array(fill) for key, fill in
+                    (("q", 0.0), ("r_max", -np.inf), ("count", 0.0), ("at_max", 0.0))}
+
+        def greedy_actions(self, arrays, rows):
+            q, r_max, count, at_max = (arrays[k][rows] for k in ("q", "r_max", "count", "at_max"))
+            best = np.where(count > 0, r_max, 0.0) * at_max / np.maximum(count, 1.0)
+            return np.argmax(q + self.weight * best, axis=-1)
+
+        def update_batch(self, arrays, batch):
+            q, r_max, count, at_max = (arrays[k].ravel() for k in ("q", "r_max", "count", "at_max"))
+            at, reward = batch.cells(arrays["q"]), batch.rewards
+            at_max[at] = np.where(reward > r_max[at], 1.0, at_max[at] + (reward == r_max[at]))
+            r_max[at] = np.maximum(r_max[at], reward)
+            count[at] += 1.0
+            q[at] += self.alpha * (reward + self.bootstrap(arrays["q"], batch) - q[at])
+    '''
+)
+
+
+@pytest.fixture(scope="module")
+def plugin(tmp_path_factory) -> Path:
+    """A folder holding the user's module ``fmq_plugin`` and an installed distribution's
+    metadata that declares it as the learner ``fmq``."""
+    root = tmp_path_factory.mktemp("plugin")
+    (root / "fmq_plugin.py").write_text(FMQ_SOURCE)
+    info = root / "fmq_plugin-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fmq-plugin\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(f"[{ENTRY_POINT_GROUP}]\nfmq = fmq_plugin:FMQ\n")
+    return root
+
+
+@pytest.fixture(scope="module")
+def FMQ(plugin) -> type[TabularLearner]:
+    spec = importlib.util.spec_from_file_location("fmq_plugin", plugin / "fmq_plugin.py")
+    module = importlib.util.module_from_spec(spec)
+    sys.modules["fmq_plugin"] = module
+    spec.loader.exec_module(module)
+    return module.FMQ
+
+
+@pytest.fixture
+def registry():
+    saved = LEARNERS.snapshot()
+    yield LEARNERS
+    LEARNERS.restore(saved)
+
+
+def test_the_learner_is_a_few_lines_and_its_contract_is_in_help():
+    assert len(FMQ_SOURCE.strip().splitlines()) < 40
+    text = pydoc.render_doc(TabularLearner.update_batch, renderer=pydoc.plaintext)
+    for promise in ("arrays", "[n_rows * n_runs, ...]", "batch.runs", "TransitionBatch"):
+        assert promise in text
+    batch = pydoc.render_doc(TransitionBatch, renderer=pydoc.plaintext)
+    for field in ("rows", "actions", "rewards", "next_rows", "terminal", "n_runs", "cells"):
+        assert field in batch
+
+
+def test_fmq_solves_the_climbing_game_where_independent_learners_miss_it(FMQ):
+    game = climbing_game()
+    schedule = LinearSchedule(1.0, 0.0)
+    optimal = {"agent_0": 0, "agent_1": 0}  # (a, a) pays 11
+    fmq_hits = independent_hits = 0
+    for seed in range(10):
+        fmq = FMQ(game, seed=seed, exploration=schedule).learn(game, episodes=1000)
+        fmq_hits += fmq.act({"agent_0": 0, "agent_1": 0}, explore=False) == optimal
+        independent = LEARNERS["independent_q"](game, seed=seed, exploration=schedule)
+        independent.learn(game, episodes=1000)
+        independent_hits += independent.act({"agent_0": 0, "agent_1": 0}, explore=False) == optimal
+    assert fmq_hits == 10 and independent_hits == 0
+
+
+def test_learn_seeds_batches_it_bit_for_bit(FMQ):
+    seeds, budget = [0, 3, 8], {"steps": 205}
+    batched = learn_seeds(FMQ, "Kafka", seeds, share="roles", weight=2.0, **budget)
+    for seed, got in zip(seeds, batched, strict=True):
+        env = kafka_v0.parallel_env()
+        want = FMQ(env, share="roles", weight=2.0, seed=seed).learn(env, **budget)
+        for key, array in want.arrays.items():
+            assert got.arrays[key].tobytes() == array.tobytes(), key
+        assert got.rng.bit_generator.state == want.rng.bit_generator.state
+        assert (got.num_timesteps, got.num_episodes) == (want.num_timesteps, want.num_episodes)
+
+
+def test_save_load_and_the_greedy_controller_come_for_free(FMQ, registry, tmp_path):
+    register_learner("fmq", FMQ)
+    env = kafka_v0.parallel_env()
+    learner = FMQ(env, share="roles", seed=4, alpha=0.5).learn(env, episodes=30)
+    learner.save(tmp_path / "fmq.npz")
+    loaded = TabularLearner.load(tmp_path / "fmq.npz", env)
+    assert type(loaded) is FMQ and loaded.hyperparameters() == learner.hyperparameters()
+    controller = loaded.greedy_controller()
+    policy = lambda obs: learner.act(obs, explore=False)  # noqa: E731
+    assert (
+        run_episode(env, controller.act, seed=0).returns == run_episode(env, policy, seed=0).returns
+    )
+    with pytest.raises(ValueError, match="weight"):
+        FMQ(env, weight=-1.0)
+
+
+def test_an_installed_distribution_declares_it_by_entry_point(plugin, monkeypatch):
+    monkeypatch.syspath_prepend(str(plugin))
+    registry = LearnerRegistry()
+    assert registry.entry("fmq") == "fmq_plugin:FMQ"  # found, not imported
+    assert "fmq" in registry and registry["fmq"].name == "fmq"
+
+
+def test_the_commands_take_it_by_name(plugin, tmp_path):
+    path = os.pathsep.join([str(plugin), *filter(None, [os.environ.get("PYTHONPATH")])])
+    out = tmp_path / "run"
+    result = subprocess.run(
+        [sys.executable, "-m", "benchmarks.cli", "train", "fmq", "--env", "Kafka", "--steps",
+         "200", "--learner-option", "share", "roles", "--out", str(out)],
+        capture_output=True, text=True, cwd=tmp_path, env={**os.environ, "PYTHONPATH": path},
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    assert (out / "controller.json").exists()
+    assert np.isfinite(float(result.stdout.split("greedy_return:")[1].split()[0]))
