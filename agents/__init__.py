@@ -1,6 +1,6 @@
 """agents: learners and controllers for any PettingZoo ParallelEnv with discrete spaces."""
 
-from agents.base import Episode, TabularLearner, Transition, run_episode
+from agents.base import Episode, TabularLearner, Transition, TransitionBatch, run_episode
 from agents.batched import learn_seeds
 from agents.c_export import export_c
 from agents.callbacks import (
@@ -14,7 +14,7 @@ from agents.controller import LookupTableController
 from agents.export import ExportedController, export_json
 from agents.layout import FlatSpace, TableLayout
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
-from agents.registry import LEARNERS, register_learner
+from agents.registry import LEARNERS, Learner, register_learner
 from agents.schedules import (
     ConstantSchedule,
     ExponentialSchedule,
@@ -22,9 +22,11 @@ from agents.schedules import (
     LinearSchedule,
     Schedule,
 )
+from agents.training import Budget
 
 __all__ = [
     "LEARNERS",
+    "Budget",
     "Callback",
     "CallbackList",
     "ConstantSchedule",
@@ -38,6 +40,7 @@ __all__ = [
     "FloorSchedule",
     "HystereticQ",
     "IndependentQ",
+    "Learner",
     "LinearSchedule",
     "LookupTableController",
     "ProgressBarCallback",
@@ -46,6 +49,7 @@ __all__ = [
     "TableLayout",
     "TabularLearner",
     "Transition",
+    "TransitionBatch",
     "export_c",
     "export_json",
     "learn_seeds",

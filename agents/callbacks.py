@@ -5,8 +5,16 @@
 learner's update) and per finished episode :meth:`~Callback.on_episode_end`, and finally
 :meth:`~Callback.on_training_end`. ``on_step`` and ``on_episode_end`` return False to stop training.
 
+What a callback may read of ``self.learner`` (every learner of :mod:`agents.registry` has them):
+``budget`` (:class:`agents.training.Budget`: ``unit``, ``total``, ``elapsed``, ``progress``),
+``num_timesteps`` and ``num_episodes`` (over every ``learn`` call), ``p_explore`` (where the
+learner explores epsilon-greedily) and ``name``; a tabular learner also its ``arrays`` (updated in
+place) and ``layout``, and it may be saved from a callback.
+
 During ``on_step`` the learner's counters (``num_timesteps``, ``p_explore``) still describe the step
 just taken: they advance after the callbacks ran. Likewise ``num_episodes`` in ``on_episode_end``.
+``on_step`` receives the env's own transition and infos; runs batched over seeds
+(:func:`agents.batched.learn_seeds`) have none and take only the progress bar.
 """
 
 from __future__ import annotations
