@@ -1,0 +1,146 @@
+"""Which way of stepping many MuJoCo robots at once is fastest here: the measurement behind
+:mod:`hexapod_envs.physics.engine`'s choice.
+
+Every way runs the same work: ``n`` robots walking the 3-zone tripod (each from another state of
+its cycle), a decision step being two runs of substeps (the phased servo targets), with every
+robot's ``qpos`` read after each run, as the backend reads it. The ways:
+
+- ``mujoco.batch``: :class:`mujoco.batch.Batch` rows, stepped by MuJoCo's C threads (the one kept);
+- ``MjData + threads``: one ``MjData`` per robot, ``mj_step`` (which releases the GIL) mapped over
+  the robots by a Python ``ThreadPoolExecutor``;
+- ``mujoco.rollout``: :func:`mujoco.rollout.rollout` of the robots' states with per-substep
+  controls, its thread pool persistent, the last state carried to the next call.
+
+    python -m benchmarks.physics_engines [--robots 10] [--decisions 300] [--threads 2]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+from collections.abc import Callable
+from concurrent.futures import ThreadPoolExecutor
+
+import mujoco
+import mujoco.batch
+import mujoco.rollout
+import numpy as np
+
+from hexapod_envs import HexapodConfig, HexapodModel
+from hexapod_envs.analysis import tripod_cycle
+from hexapod_envs.physics.mjcf import build_mjcf
+from hexapod_envs.physics.params import PhysicsParams
+from hexapod_envs.physics.postures import Postures
+
+
+def tripod_controls(model: HexapodModel, params: PhysicsParams, robots: int, decisions: int):
+    """``[decisions, 2 phases, robots, n_legs * 2]`` servo targets of the tripod's cycle, robot
+    ``i`` starting ``i`` states into it."""
+    zones = model.decode_state(tripod_cycle(model))  # [T, L]
+    postures = Postures(model.discretization, params)
+    phased = postures.targets(zones, np.roll(zones, -1, axis=0))  # [T, L, 2, 2]
+    t = (np.arange(decisions)[:, None] + np.arange(robots)) % len(zones)  # [D, N]
+    return phased[t].transpose(0, 3, 1, 2, 4).reshape(decisions, 2, robots, -1)
+
+
+def recentre(qpos: np.ndarray, belt: int) -> None:
+    """Move the belts back by whole metres, as the backend does, so that they never run out."""
+    qpos[:, belt] -= np.trunc(qpos[:, belt])
+
+
+def batch_way(m: mujoco.MjModel, controls, first: int, rest: int, threads: int) -> Callable:
+    batch = mujoco.batch.Batch(m, controls.shape[2], nthread=threads)
+    ctrl, qpos = batch.bind("ctrl"), batch.bind("qpos")
+    belt = m.joint("belt").qposadr[0]
+
+    def run() -> None:
+        for step in controls:
+            for phase, nstep in ((0, first), (1, rest)):
+                ctrl[:] = step[phase]
+                batch.step(nstep=nstep)
+                qpos.copy()
+            recentre(qpos, belt)
+
+    return run
+
+
+def data_way(m: mujoco.MjModel, controls, first: int, rest: int, threads: int) -> Callable:
+    datas = [mujoco.MjData(m) for _ in range(controls.shape[2])]
+    parts = np.array_split(np.arange(len(datas)), threads)
+    pool = ThreadPoolExecutor(threads)
+    belt = m.joint("belt").qposadr[0]
+
+    def advance(robots, ctrl, nstep) -> None:
+        for i in robots:
+            datas[i].ctrl[:] = ctrl[i]
+            mujoco.mj_step(m, datas[i], nstep=nstep)
+
+    def run() -> None:
+        for step in controls:
+            for phase, nstep in ((0, first), (1, rest)):
+                list(pool.map(advance, parts, [step[phase]] * threads, [nstep] * threads))
+                qpos = np.stack([d.qpos for d in datas])
+            recentre(qpos, belt)
+            for d, q in zip(datas, qpos[:, belt], strict=True):
+                d.qpos[belt] = q
+
+    return run
+
+
+def rollout_way(m: mujoco.MjModel, controls, first: int, rest: int, threads: int) -> Callable:
+    datas = [mujoco.MjData(m) for _ in range(threads)]
+    spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    state = np.zeros((controls.shape[2], mujoco.mj_stateSize(m, spec)))
+    for row in state:
+        mujoco.mj_getState(m, datas[0], row, spec)
+    qpos = slice(1, 1 + m.nq)  # after the time
+    belt = 1 + m.joint("belt").qposadr[0]
+
+    def run() -> None:
+        nonlocal state
+        for step in controls:
+            for phase, nstep in ((0, first), (1, rest)):
+                ctrl = np.repeat(step[phase][:, None], nstep, axis=1)
+                out, _ = mujoco.rollout.rollout(m, datas, state, ctrl, persistent_pool=True)
+                state = out[:, -1]
+                state[:, qpos].copy()
+            recentre(state, belt)
+
+    return run
+
+
+WAYS = {"mujoco.batch": batch_way, "MjData + threads": data_way, "mujoco.rollout": rollout_way}
+
+
+def measure(robots: int, decisions: int, threads: int, repeats: int = 3) -> dict[str, float]:
+    """Robot decision steps per second of each way (best of ``repeats``, after a warm-up)."""
+    params = PhysicsParams()
+    model = HexapodModel(HexapodConfig(zones=3))
+    m = mujoco.MjModel.from_xml_string(build_mjcf(model.morphology, params))
+    controls = tripod_controls(model, params, robots, decisions)
+    first = round(params.phase_delay * params.frame_skip)
+    rates = {}
+    for name, way in WAYS.items():
+        run = way(m, controls, first, params.frame_skip - first, threads)
+        run()
+        times = []
+        for _ in range(repeats):
+            start = time.perf_counter()
+            run()
+            times.append(time.perf_counter() - start)
+        rates[name] = robots * decisions / min(times)
+    return rates
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--robots", type=int, default=10)
+    parser.add_argument("--decisions", type=int, default=300)
+    parser.add_argument("--threads", type=int, default=2)
+    args = parser.parse_args()
+    for name, rate in measure(args.robots, args.decisions, args.threads).items():
+        print(f"{name:18s} {rate:8.0f} robot-steps/s")
+
+
+if __name__ == "__main__":
+    main()

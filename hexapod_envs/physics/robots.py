@@ -1,0 +1,150 @@
+"""N robots in MuJoCo, stepped in place: the physics backend with :class:`RobotBatch`'s interface.
+
+Same names, same meanings: ``state`` is the joint state (mixed radix, L1 first) of the zones
+*measured* after each step, ``zones`` the zones, ``odometer`` the clicks walked this episode,
+``steps`` the steps since reset; ``reset``, ``step``, ``step_joint``, ``step_one`` and
+``observe_index`` take and return what :class:`hexapod_envs.simulator.RobotBatch`'s do, so an
+environment adapter steps either backend unchanged.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from hexapod_envs import validation as check
+from hexapod_envs.model import HexapodModel
+from hexapod_envs.physics.engine import Simulation
+from hexapod_envs.physics.params import PhysicsParams
+from hexapod_envs.physics.postures import Postures
+from hexapod_envs.simulator import FailureSampler, StepOutcome
+
+
+class PhysicsRobotBatch:
+    """``n`` simulated robots of one model on their rigs (treadmill or ground).
+
+    A decision step: each leg's basis behaviour (the model's, after any ``p_fail`` failure, which
+    makes the leg stay) picks its target zone; the servos drive every leg to its target posture
+    (phased: see :class:`Postures`) for the decision period; then each leg's zone is measured as
+    the posture nearest its joint angles. A leg that could not reach its target (blocked, dragged,
+    knocked) is seen where it is. The reward is the odometer's advance in clicks,
+    ``clicks_per_stroke`` for a foot's stroke (front posture to back) of travel, less
+    ``fall_penalty * clicks_per_stroke`` on a fall (see :meth:`BodyLayout.fallen`, checked at the
+    phase switch and at the end of the step); ``slip_std`` and ``odometer="integer"`` act on top
+    as in :class:`RobotBatch`. A fall ends nothing here.
+
+    Args:
+        model: the configuration (zones, basis, faults, ``p_fail``, rewards, ``init``) and
+            morphology.
+        n: robots.
+        params: the physical parameters (the defaults of :class:`PhysicsParams` if None).
+        n_threads: threads the robots are stepped on; None: one per core, at most ``n``.
+
+    Raises:
+        PhysicsDivergence: when a simulation diverges (NaN, absurd positions or speeds, a MuJoCo
+            warning), naming the robot and its step; the robots' state is then undefined.
+    """
+
+    def __init__(
+        self,
+        model: HexapodModel,
+        n: int,
+        params: PhysicsParams | None = None,
+        *,
+        n_threads: int | None = None,
+    ) -> None:
+        self.model = model
+        self.n = check.integer("n", n, 1)
+        check.optional_integer("n_threads", n_threads, 1)
+        if params is not None and not isinstance(params, PhysicsParams):
+            raise ValueError(f"params: expected None or a PhysicsParams, got {params!r}")
+        self.params = PhysicsParams() if params is None else params
+        self.postures = Postures(model.discretization, self.params)
+        self.simulation = Simulation(model.morphology, self.params, self.n, n_threads)
+        self.layout = self.simulation.layout
+        self.zones = np.zeros((self.n, model.n_legs), dtype=np.int64)
+        self.state = np.zeros(self.n, dtype=np.int64)
+        self.odometer = np.zeros(self.n)
+        self.steps = np.zeros(self.n, dtype=np.int64)
+        p_fail = model.config.p_fail
+        self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
+        self.clicks_per_metre = model.config.clicks_per_stroke / self.postures.stroke_metres
+        self._legs = np.arange(model.n_legs)
+
+    def observe_index(self) -> np.ndarray:
+        """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
+        table = self.model.observation_table
+        return self.model.observe_index(self.zones) if table is None else table[self.state]
+
+    def reset(self, rng: np.random.Generator, init=None, mask: np.ndarray | None = None) -> None:
+        """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default; as
+        :meth:`RobotBatch.reset`, or an ``[k, n_legs]`` array of zones, a start for each of the
+        ``k`` robots reset): legs at the initial zones' postures (plus ``reset_noise_scale``
+        noise), the body settled; the zones are then measured."""
+        model = self.model
+        ids = np.arange(self.n) if mask is None else np.flatnonzero(mask)
+        if isinstance(init, np.ndarray) and init.ndim == 2:
+            if not check.is_index_array(init, model.n_zones, (ids.size, model.n_legs)):
+                raise ValueError(
+                    f"init: expected zone indices in [0, {model.n_zones}) of shape "
+                    f"{(ids.size, model.n_legs)}, got {init.dtype} of shape {init.shape}"
+                )
+            start = model.hold_lifted(init.astype(np.int64))
+        else:
+            start = model.init if init is None else model.parse_init(init)
+        if start is None:
+            zones = model.hold_lifted(rng.integers(0, model.n_zones, size=(ids.size, model.n_legs)))
+        else:
+            zones = np.broadcast_to(start, (ids.size, model.n_legs))
+        angles = self.postures.table[zones]
+        noise = self.params.reset_noise_scale
+        if noise > 0:
+            angles = angles + rng.uniform(-noise, noise, size=angles.shape)
+        self.simulation.reset(ids, angles)
+        qpos = self.simulation.qpos[ids]
+        self.zones[ids] = self.postures.measure(self.layout.leg_angles(qpos), zones)
+        self.state[ids] = model.encode_state(self.zones[ids])
+        self.odometer[ids] = 0.0
+        self.steps[ids] = 0
+
+    def step(
+        self, actions: np.ndarray, rng: np.random.Generator, on_frame=None, frames: int = 1
+    ) -> StepOutcome:
+        """Step every robot with valid per-leg ``actions [n, n_legs]``; the state is updated in
+        place. ``on_frame()``, if given, is called ``frames`` times during the step, at equal
+        intervals of simulated time (the last at its end), to render it."""
+        return self._advance(actions, rng, on_frame, frames)
+
+    def step_joint(
+        self, joint_actions: np.ndarray, rng: np.random.Generator, on_frame=None, frames: int = 1
+    ) -> StepOutcome:
+        """Step every robot with valid joint action indices ``[n]`` (the centralized view);
+        ``on_frame`` and ``frames`` as in :meth:`step`."""
+        return self._advance(self.model.decode_action(joint_actions), rng, on_frame, frames)
+
+    def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
+        """Step a batch of one robot with a joint action: ``(reward, clicks, fallen)`` as Python
+        scalars (the same draws and physics as :meth:`step_joint`)."""
+        outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
+        return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
+
+    def _advance(self, actions, rng, on_frame, frames) -> StepOutcome:
+        model, config, sim = self.model, self.model.config, self.simulation
+        zones = self.zones
+        if self.failures is not None:
+            fail = self.failures.bits(self.failures.draw(rng, self.n))
+            actions = np.where(fail, model.stay_action[zones], actions)
+        target = model.leg_next[self._legs, zones, actions]  # the basis behaviours
+        before = self.layout.position(sim.qpos)
+        fallen = sim.decide(self.postures.targets(zones, target), self.steps, on_frame, frames)
+        clicks = (self.layout.position(sim.qpos) - before) * self.clicks_per_metre
+        sim.recentre_belt()
+        self.zones = self.postures.measure(self.layout.leg_angles(sim.qpos), target)
+        self.state = model.encode_state(self.zones)
+        if config.slip_std > 0:
+            clicks = clicks * (1.0 + config.slip_std * rng.standard_normal(self.n))
+        previous, self.odometer = self.odometer, self.odometer + clicks
+        walked = clicks
+        if config.odometer == "integer":
+            walked = np.floor(self.odometer) - np.floor(previous)
+        self.steps += 1
+        return StepOutcome(reward=walked - model.fall_clicks * fallen, clicks=clicks, fallen=fallen)
