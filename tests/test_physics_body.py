@@ -26,21 +26,9 @@ from hexapod_envs.physics import (
 )
 from hexapod_envs.physics.mjcf import standing_height
 from hexapod_envs.physics.postures import Postures, swing_front
+from hexapod_envs.physics.walking import tripod_policy, walk
 
 PARAMS = PhysicsParams()
-
-
-def walk(model, policy, steps, init=None, params=PARAMS, seed=0):
-    """Clicks walked per step and falls of one robot under a joint policy."""
-    robot = PhysicsRobotBatch(model, 1, params)
-    rng = np.random.default_rng(seed)
-    robot.reset(rng, init)
-    states, falls = [], 0
-    for _ in range(steps):
-        outcome = robot.step_joint(policy[robot.state], rng)
-        falls += int(outcome.fallen[0])
-        states.append(int(robot.state[0]))
-    return robot.odometer[0] / steps, falls, states
 
 
 # -- the robot ---------------------------------------------------------------------------------
@@ -113,29 +101,26 @@ def test_phased_targets():
 # -- walking -----------------------------------------------------------------------------------
 def test_the_kinematic_optimum_walks_the_belt_in_3_zones():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
-    speed, falls, states = walk(model, solve_average_reward(model).policy, 40)
-    assert speed >= 4.0
-    assert falls == 0
-    assert set(states) == set(tripod_cycle(model).tolist())  # the tripod, measured
+    walked = walk(model, solve_average_reward(model).policy, 40)
+    assert walked.speed[0] >= 4.0
+    assert walked.falls[0] == 0
+    assert set(walked.states[:, 0]) == set(tripod_cycle(model).tolist())  # the tripod, measured
 
 
 def test_the_abddcc_tripod_walks_the_belt_in_4_zones():
     model = HexapodModel(HexapodConfig(zones=4))
     cycle = tripod_cycle(model)
-    zones = model.decode_state(cycle)
-    policy = solve_average_reward(model).policy.copy()
-    policy[cycle] = model.encode_action(model.basis_actions(zones, np.roll(zones, -1, axis=0)))
-    speed, falls, states = walk(model, policy, 36, init=zones[0])
-    assert speed >= 2.67
-    assert falls == 0
-    assert set(states) == set(cycle.tolist())
+    walked = walk(model, tripod_policy(model), 36, init=model.decode_state(cycle[0]))
+    assert walked.speed[0] >= 2.67
+    assert walked.falls[0] == 0
+    np.testing.assert_array_equal(walked.states[:, 0], np.resize(cycle, 37))
 
 
 def test_staying_walks_nowhere_and_lifting_every_leg_falls():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
-    speed, falls, _ = walk(model, np.zeros(model.n_states, dtype=np.int64), 10)
-    assert abs(speed) < 0.05
-    assert falls == 0
+    walked = walk(model, np.zeros(model.n_states, dtype=np.int64), 10)
+    assert abs(walked.speed[0]) < 0.05
+    assert walked.falls[0] == 0
     robot = PhysicsRobotBatch(model, 1)
     rng = np.random.default_rng(0)
     robot.reset(rng, "AAAAAA")
@@ -146,11 +131,10 @@ def test_staying_walks_nowhere_and_lifting_every_leg_falls():
 
 def test_the_ground_rig_walks_forward():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
-    speed, falls, _ = walk(
-        model, solve_average_reward(model).policy, 16, params=PhysicsParams(rig="ground")
-    )
-    assert speed > 2.0
-    assert falls == 0
+    policy = solve_average_reward(model).policy
+    walked = walk(model, policy, 16, params=PhysicsParams(rig="ground"))
+    assert walked.speed[0] > 2.0
+    assert walked.falls[0] == 0
 
 
 def test_measured_zones_are_the_commanded_ones_when_nothing_blocks_a_leg():
@@ -293,7 +277,8 @@ def test_inconsistent_and_unknown_parameters():
             PhysicsRobotBatch(model, **kwargs)
 
 
-def test_a_diverging_simulation_raises_naming_the_step():
+def test_a_diverging_simulation_raises_naming_the_step(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)  # where MuJoCo writes its MUJOCO_LOG.TXT
     model = HexapodModel(HexapodConfig(init="BCBCBC"))
     stiff = PhysicsParams(swing_kp=1e4, swing_damping=0.0, armature=0.0, swing_timeconst=0.0)
     with pytest.raises(PhysicsDivergence, match=r"settling after a reset.*BADQACC"):

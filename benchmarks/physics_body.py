@@ -1,0 +1,222 @@
+"""What the MuJoCo body shows, measured: the tripods' speeds and falls, the speed of one robot and
+of a batch, and the agreement with the kinematic model (rows as :mod:`benchmarks.throughput`'s).
+
+- gaits: the kinematic optimum (3 zones, from ``BCBCBC``) and the ``ABDDCC`` tripod (4 zones) over
+  100 steps against two thirds of their kinematic speeds, no fall; every leg staying (about 0
+  clicks, no fall); every leg lifted (a fall); the same tripods on the ground rig, reported;
+- speed: one robot (3 pairs, one thread) walking the tripod, in decision steps per second, against
+  a floor measured in the same run, bare ``mj_step`` of the same substeps on one ``MjData``; and
+  the paper's experiment for 10 seeds, 10 robots x 3000 steps, on two threads;
+- agreement: :func:`hexapod_envs.physics.measure_agreement` for 3 and 4 zones.
+
+    python -m benchmarks.physics_body [--quick] [--out physics.json]
+"""
+
+from __future__ import annotations
+
+import argparse
+import time
+
+import mujoco
+import numpy as np
+
+from benchmarks.throughput import Row, best_times, table, write_json
+from hexapod_envs import HexapodConfig, HexapodModel
+from hexapod_envs.analysis import solve_average_reward, tripod_cycle
+from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, measure_agreement
+from hexapod_envs.physics.walking import tripod_policy, walk
+
+
+def _gaits() -> dict[str, tuple[HexapodModel, np.ndarray, np.ndarray]]:
+    kafka = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
+    cruse = HexapodModel(HexapodConfig(zones=4))
+    start = cruse.decode_state(tripod_cycle(cruse)[0])
+    return {
+        "3 zones, kinematic optimum from BCBCBC": (
+            kafka,
+            solve_average_reward(kafka).policy,
+            kafka.init,
+        ),
+        "4 zones, ABDDCC tripod": (cruse, tripod_policy(cruse), start),
+    }
+
+
+def gait_rows(steps: int = 100) -> list[Row]:
+    rows = []
+    for rig in ("treadmill", "ground"):
+        params = PhysicsParams(rig=rig)
+        for (label, (model, policy, init)), ideal in zip(_gaits().items(), (6.0, 4.0), strict=True):
+            walked = walk(model, policy, steps, params=params, init=init)
+            speed, falls = float(walked.speed[0]), int(walked.falls[0])
+            target = f">= {2 * ideal / 3:.2f} clicks/step, no fall"
+            passed = speed >= 2 * ideal / 3 - 5e-3 and falls == 0
+            if rig == "ground":
+                target, passed = "reported", True
+            rows.append(
+                Row(
+                    f"{rig}: {label}, {steps} steps",
+                    speed,
+                    "clicks/step",
+                    None,
+                    None,
+                    target,
+                    passed,
+                )
+            )
+            rows.append(Row(f"{rig}: {label}, falls", falls, "falls", None, None, target, passed))
+    kafka = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
+    stay = walk(kafka, np.zeros(kafka.n_states, dtype=np.int64), 20)
+    rows.append(
+        Row(
+            "treadmill: every leg staying, 20 steps",
+            float(stay.speed[0]),
+            "clicks/step",
+            None,
+            None,
+            "|speed| < 0.1, no fall",
+            abs(stay.speed[0]) < 0.1 and stay.falls[0] == 0,
+        )
+    )
+    lifted = walk(kafka, np.zeros(kafka.n_states, dtype=np.int64), 5, init="AAAAAA")
+    rows.append(
+        Row(
+            "treadmill: every leg lifted, 5 steps",
+            int(lifted.falls[0]),
+            "falls",
+            None,
+            None,
+            "5 falls",
+            lifted.falls[0] == 5,
+        )
+    )
+    return rows
+
+
+def speed_rows(seeds: int, steps: int, repeats: int) -> list[Row]:
+    model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
+    policy = solve_average_reward(model).policy
+    params = PhysicsParams()
+    one = PhysicsRobotBatch(model, 1, params, n_threads=1)
+    rng = np.random.default_rng(0)
+    one.reset(rng)
+    data = mujoco.MjData(one.simulation.mj_model)
+    data.qpos[:] = one.simulation.qpos[0]
+    n = 300
+
+    def robot(k: int) -> None:
+        for _ in range(k):
+            one.step_joint(policy[one.state], rng)
+
+    def bare(k: int) -> None:
+        for _ in range(k):
+            mujoco.mj_step(one.simulation.mj_model, data, nstep=params.frame_skip)
+
+    robot_time, floor_time = best_times([robot, bare], n, repeats)
+    rate, floor = n / robot_time, n / floor_time
+    cpu = time.process_time()
+    robot(n)
+    cpu_rate = n / (time.process_time() - cpu)
+    rows = [
+        Row(
+            "one robot, 3 pairs, one thread",
+            rate,
+            "steps/s",
+            None,
+            None,
+            ">= 300 steps/s",
+            rate >= 300,
+        ),
+        Row(
+            "one robot, vs bare mj_step of its substeps",
+            rate,
+            "steps/s",
+            floor,
+            rate / floor,
+            ">= 0.7x the bare physics",
+            rate / floor >= 0.7,
+        ),
+    ]
+    rows.append(
+        Row(
+            "one robot, per CPU second (what a busy machine's wall clock hides)",
+            cpu_rate,
+            "steps/s",
+            None,
+            None,
+            ">= 300 steps/s",
+            cpu_rate >= 300,
+        )
+    )
+    batch = PhysicsRobotBatch(model, seeds, params, n_threads=2)
+    batch.reset(rng)
+    start, cpu = time.perf_counter(), time.process_time()
+    for _ in range(steps):
+        batch.step_joint(policy[batch.state], rng)
+    scale = 3000 / steps
+    taken = (time.perf_counter() - start) * scale
+    cpu_per_core = (time.process_time() - cpu) * scale / 2
+    label = f"{seeds} robots x 3000 steps, two threads" + (
+        "" if steps == 3000 else f" (from {steps} steps)"
+    )
+    rows.append(Row(label, taken, "s", None, None, "<= 60 s", taken <= 60))
+    rows.append(
+        Row(
+            f"{label}, CPU seconds per core",
+            cpu_per_core,
+            "s",
+            None,
+            None,
+            "<= 60 s",
+            cpu_per_core <= 60,
+        )
+    )
+    return rows
+
+
+def agreement_rows(pairs: int) -> list[Row]:
+    rows = []
+    for zones in (3, 4):
+        a = measure_agreement(HexapodModel(HexapodConfig(zones=zones)), pairs=pairs)
+        for name in (
+            "fall_agreement",
+            "kinematic_falls",
+            "physics_falls",
+            "reward_correlation",
+            "clicks_correlation",
+            "next_state_agreement",
+        ):
+            rows.append(
+                Row(
+                    f"agreement, {zones} zones, {pairs} pairs: {name}",
+                    getattr(a, name),
+                    "",
+                    None,
+                    None,
+                    "reported",
+                    True,
+                )
+            )
+    return rows
+
+
+def measure(quick: bool = False) -> list[Row]:
+    rows = gait_rows()
+    rows += speed_rows(10, 300 if quick else 3000, 2 if quick else 5)
+    return rows + agreement_rows(300 if quick else 2000)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("--quick", action="store_true")
+    parser.add_argument("--out", default="physics.json")
+    args = parser.parse_args()
+    rows = [
+        Row(r.figure, float(r.value), r.unit, r.floor, r.ratio, r.target, bool(r.passed))
+        for r in measure(args.quick)
+    ]
+    print(table(rows))
+    write_json(rows, args.out)
+
+
+if __name__ == "__main__":
+    main()
