@@ -17,7 +17,6 @@ robot's ``qpos`` read after each run, as the backend reads it. The ways:
 from __future__ import annotations
 
 import argparse
-import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
@@ -26,6 +25,7 @@ import mujoco.batch
 import mujoco.rollout
 import numpy as np
 
+from benchmarks.throughput import best_times
 from hexapod_envs import HexapodConfig, HexapodModel
 from hexapod_envs.analysis import tripod_cycle
 from hexapod_envs.physics.mjcf import build_mjcf
@@ -113,7 +113,7 @@ WAYS = {"mujoco.batch": batch_way, "MjData + threads": data_way, "mujoco.rollout
 
 
 def measure(robots: int, decisions: int, threads: int, repeats: int = 3) -> dict[str, float]:
-    """Robot decision steps per second of each way (best of ``repeats``, after a warm-up)."""
+    """Robot decision steps per second of each way (the best of ``repeats`` timings)."""
     params = PhysicsParams()
     model = HexapodModel(HexapodConfig(zones=3))
     m = mujoco.MjModel.from_xml_string(build_mjcf(model.morphology, params))
@@ -122,13 +122,8 @@ def measure(robots: int, decisions: int, threads: int, repeats: int = 3) -> dict
     rates = {}
     for name, way in WAYS.items():
         run = way(m, controls, first, params.frame_skip - first, threads)
-        run()
-        times = []
-        for _ in range(repeats):
-            start = time.perf_counter()
-            run()
-            times.append(time.perf_counter() - start)
-        rates[name] = robots * decisions / min(times)
+        (taken,) = best_times([lambda _, run=run: run()], 1, repeats)
+        rates[name] = robots * decisions / taken
     return rates
 
 

@@ -265,8 +265,6 @@ def test_inconsistent_and_unknown_parameters():
         PhysicsParams(leg_reach=0.03)  # shorter than half a stroke
     with pytest.raises(ValueError, match="torso_thickness"):
         PhysicsParams(torso_thickness=0.2)
-    with pytest.raises(ValueError, match="unknown physics option"):
-        PhysicsParams.from_options({"kp": 3})
     model = HexapodModel(HexapodConfig())
     for kwargs, option in (
         ({"n": 0}, "n"),

@@ -2,8 +2,7 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass, fields
-from typing import Any
+from dataclasses import dataclass
 
 from hexapod_envs import validation as check
 
@@ -166,12 +165,3 @@ class PhysicsParams:
     def decision_period(self) -> float:
         """Simulated seconds per decision step."""
         return self.frame_skip * self.timestep
-
-    @classmethod
-    def from_options(cls, options: dict[str, Any]) -> PhysicsParams:
-        """The parameters of keyword options; an unknown name is a ``ValueError``."""
-        names = tuple(f.name for f in fields(cls))
-        unknown = sorted(set(options) - set(names))
-        if unknown:
-            raise ValueError(f"unknown physics option(s) {unknown}; the options are {list(names)}")
-        return cls(**options)
