@@ -17,6 +17,7 @@ robot's ``qpos`` read after each run, as the backend reads it. The ways:
 from __future__ import annotations
 
 import argparse
+import time
 from collections.abc import Callable
 from concurrent.futures import ThreadPoolExecutor
 
@@ -25,7 +26,6 @@ import mujoco.batch
 import mujoco.rollout
 import numpy as np
 
-from benchmarks.throughput import best_times
 from hexapod_envs import HexapodConfig, HexapodModel
 from hexapod_envs.analysis import tripod_cycle
 from hexapod_envs.physics.mjcf import build_mjcf
@@ -112,29 +112,44 @@ def rollout_way(m: mujoco.MjModel, controls, first: int, rest: int, threads: int
 WAYS = {"mujoco.batch": batch_way, "MjData + threads": data_way, "mujoco.rollout": rollout_way}
 
 
-def measure(robots: int, decisions: int, threads: int, repeats: int = 3) -> dict[str, float]:
-    """Robot decision steps per second of each way (the best of ``repeats`` timings)."""
+def measure(
+    robots: int, decisions: int, threads: int, repeats: int = 4
+) -> dict[str, tuple[float, float]]:
+    """Each way's robot decision steps per second of wall time and per second of CPU time (all
+    threads'), each the best of ``repeats`` timings, the ways timed in turn within every repeat
+    so that they see the same spells of a busy machine. On a busy machine the wall times mislead
+    and the CPU times rank the ways as an idle one would (their threads scale alike)."""
     params = PhysicsParams()
     model = HexapodModel(HexapodConfig(zones=3))
     m = mujoco.MjModel.from_xml_string(build_mjcf(model.morphology, params))
     controls = tripod_controls(model, params, robots, decisions)
     first = round(params.phase_delay * params.frame_skip)
-    rates = {}
-    for name, way in WAYS.items():
-        run = way(m, controls, first, params.frame_skip - first, threads)
-        (taken,) = best_times([lambda _, run=run: run()], 1, repeats)
-        rates[name] = robots * decisions / taken
-    return rates
+    runs = {
+        name: way(m, controls, first, params.frame_skip - first, threads)
+        for name, way in WAYS.items()
+    }
+    wall, cpu = dict.fromkeys(runs, np.inf), dict.fromkeys(runs, np.inf)
+    for run in runs.values():
+        run()  # warm up
+    for _ in range(repeats):
+        for name, run in runs.items():
+            start, used = time.perf_counter(), time.process_time()
+            run()
+            wall[name] = min(wall[name], time.perf_counter() - start)
+            cpu[name] = min(cpu[name], time.process_time() - used)
+    work = robots * decisions
+    return {name: (work / wall[name], work / cpu[name]) for name in runs}
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("--robots", type=int, default=10)
-    parser.add_argument("--decisions", type=int, default=300)
+    parser.add_argument("--decisions", type=int, default=100)
     parser.add_argument("--threads", type=int, default=2)
     args = parser.parse_args()
-    for name, rate in measure(args.robots, args.decisions, args.threads).items():
-        print(f"{name:18s} {rate:8.0f} robot-steps/s")
+    print(f"{'way':18s} {'robot-steps/s':>14s} {'per CPU second':>15s}")
+    for name, (wall, cpu) in measure(args.robots, args.decisions, args.threads).items():
+        print(f"{name:18s} {wall:14.0f} {cpu:15.0f}")
 
 
 if __name__ == "__main__":

@@ -2,7 +2,9 @@
 
 The simulations are :class:`mujoco.batch.Batch` rows (one state vector per robot, stepped by
 MuJoCo's own C threads, bit-identical to one ``MjData`` per robot at any thread count). Of the
-ways to batch MuJoCo, it measured the fastest here (see ``benchmarks/physics_engines.py``).
+three ways ``benchmarks/physics_engines.py`` times (this, one ``MjData`` per robot on a Python
+thread pool, and ``mujoco.rollout``), it used the least CPU per robot step (4-8% less than the
+other two), with no Python loop over robots; it needs mujoco >= 4.1.
 """
 
 from __future__ import annotations
