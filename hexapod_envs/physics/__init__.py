@@ -13,6 +13,7 @@ zones are measured from the joint angles afterwards.
 - :mod:`~hexapod_envs.physics.robots`: the backend itself;
 - :mod:`~hexapod_envs.physics.render`: frames and GIFs (set ``MUJOCO_GL=egl`` before importing
   this package on a machine without a display);
+- :mod:`~hexapod_envs.physics.walking`: a joint policy walked in physics;
 - :mod:`~hexapod_envs.physics.agreement`: how often the kinematic model and the body agree.
 
 How the defaults were tuned (the tripods' speeds are the measure, as the servo gains, damping and
@@ -35,8 +36,9 @@ decision period only matter together):
   foot that its servo holds lifted, or tilting past 0.35 rad. Walking tripods stay well inside
   these; kinematically unstable steps mostly cross them (see :func:`measure_agreement`).
 
-Every default survives a change of any single parameter by -30% or +40% with both tripods above
-two thirds of their kinematic speed and no fall.
+Any one of the masses, servo gains, damping, swing filter, friction, belt parameters, phase delay,
+lift angle and armature may change by -30% or +40% alone and both tripods still walk above two
+thirds of their kinematic speed (the slowest: 4.3 and 3.5 clicks/step), without a fall.
 """
 
 from hexapod_envs.physics.agreement import Agreement, measure_agreement
@@ -44,16 +46,24 @@ from hexapod_envs.physics.engine import PhysicsDivergence
 from hexapod_envs.physics.mjcf import build_mjcf
 from hexapod_envs.physics.params import RIGS, PhysicsParams
 from hexapod_envs.physics.postures import Postures, zone_postures
+from hexapod_envs.physics.render import PhysicsRenderer, walk_gif, write_gif
 from hexapod_envs.physics.robots import PhysicsRobotBatch
+from hexapod_envs.physics.walking import Walk, tripod_policy, walk
 
 __all__ = [
     "RIGS",
     "Agreement",
     "PhysicsDivergence",
     "PhysicsParams",
+    "PhysicsRenderer",
     "PhysicsRobotBatch",
     "Postures",
+    "Walk",
     "build_mjcf",
     "measure_agreement",
+    "tripod_policy",
+    "walk",
+    "walk_gif",
+    "write_gif",
     "zone_postures",
 ]

@@ -9,6 +9,8 @@ environment adapter steps either backend unchanged.
 
 from __future__ import annotations
 
+from collections.abc import Callable
+
 import numpy as np
 
 from hexapod_envs import validation as check
@@ -107,7 +109,12 @@ class PhysicsRobotBatch:
         self.steps[ids] = 0
 
     def step(
-        self, actions: np.ndarray, rng: np.random.Generator, on_frame=None, frames: int = 1
+        self,
+        actions: np.ndarray,
+        rng: np.random.Generator,
+        *,
+        on_frame: Callable[[], None] | None = None,
+        frames: int = 1,
     ) -> StepOutcome:
         """Step every robot with valid per-leg ``actions [n, n_legs]``; the state is updated in
         place. ``on_frame()``, if given, is called ``frames`` times during the step, at equal
@@ -115,7 +122,12 @@ class PhysicsRobotBatch:
         return self._advance(actions, rng, on_frame, frames)
 
     def step_joint(
-        self, joint_actions: np.ndarray, rng: np.random.Generator, on_frame=None, frames: int = 1
+        self,
+        joint_actions: np.ndarray,
+        rng: np.random.Generator,
+        *,
+        on_frame: Callable[[], None] | None = None,
+        frames: int = 1,
     ) -> StepOutcome:
         """Step every robot with valid joint action indices ``[n]`` (the centralized view);
         ``on_frame`` and ``frames`` as in :meth:`step`."""
