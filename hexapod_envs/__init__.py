@@ -2,6 +2,7 @@
 Gymnasium and batched numpy environments, with exact analysis of its optimum and of controllers."""
 
 from hexapod_envs import cruse_v0, hexapod_gait_v0, kafka_v0, registration
+from hexapod_envs.basis import Basis
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel, JointTables
 from hexapod_envs.morphology import Morphology
@@ -14,6 +15,7 @@ __all__ = [
     "FOUR_ZONES",
     "PRESETS",
     "THREE_ZONES",
+    "Basis",
     "Discretization",
     "HexapodConfig",
     "HexapodModel",

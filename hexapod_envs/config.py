@@ -1,4 +1,4 @@
-"""Every option of the treadmill model, validated once when an environment is made (DESIGN 3)."""
+"""Every option of the treadmill model, validated once when an environment is made."""
 
 from __future__ import annotations
 
@@ -7,11 +7,12 @@ from typing import Any
 
 import numpy as np
 
+from hexapod_envs import basis as bases
 from hexapod_envs import validation as check
+from hexapod_envs.basis import Basis
 from hexapod_envs.coupling import COUPLINGS
 from hexapod_envs.zones import DISCRETIZATIONS, Discretization
 
-BASES = ("cyclic", "goto")
 OBS_TYPES = ("multidiscrete", "index", "onehot")
 FAULTS = ("stuck", "lifted")
 ODOMETERS = ("continuous", "integer")
@@ -24,7 +25,7 @@ class HexapodConfig:
 
     n_pairs: int = 3
     zones: int | Discretization = 3
-    basis: str = "cyclic"
+    basis: str | Basis = "cyclic"
     coupling: str | np.ndarray = "full"
     obs_type: str = "multidiscrete"
     init: str | np.ndarray | list[int] = "random"
@@ -44,7 +45,7 @@ class HexapodConfig:
             or self.zones not in DISCRETIZATIONS
         ):
             raise ValueError(f"zones: expected 3, 4 or a Discretization, got {self.zones!r}")
-        check.choice("basis", self.basis, BASES)
+        bases.resolve(self.basis, self.discretization)
         check.choice("obs_type", self.obs_type, OBS_TYPES)
         check.choice("odometer", self.odometer, ODOMETERS)
         if isinstance(self.coupling, str) and self.coupling not in COUPLINGS:
@@ -75,4 +76,10 @@ class HexapodConfig:
 
     @property
     def discretization(self) -> Discretization:
+        """The zones, as a :class:`Discretization`."""
         return self.zones if isinstance(self.zones, Discretization) else DISCRETIZATIONS[self.zones]
+
+    @property
+    def behaviours(self) -> Basis:
+        """The basis behaviours, as a :class:`Basis` over :attr:`discretization`."""
+        return bases.resolve(self.basis, self.discretization)

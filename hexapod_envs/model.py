@@ -20,8 +20,6 @@ from hexapod_envs.zones import FOOT_FRONT
 
 MAX_TABLE_ENTRIES = 1 << 20
 """Joint tables are compiled only up to this many (state, action) entries."""
-FLOAT32_EXACT = 1 << 24
-"""float32 holds every integer up to this one exactly."""
 
 
 class JointTables:
@@ -82,26 +80,6 @@ def support_polygon_table(mounts: np.ndarray) -> np.ndarray:
     return (stance.sum(axis=1) >= 3) & ~separates.any(axis=1)
 
 
-def blas_weights(radix: np.ndarray, size: int) -> np.ndarray:
-    """The weights :func:`mixed_radix` multiplies by: float32 where that is exact."""
-    return radix.astype(np.float32) if size <= FLOAT32_EXACT else radix
-
-
-def mixed_radix(digits: np.ndarray, weights: np.ndarray) -> np.ndarray:
-    """``digits [..., k] @ weights`` as int64 (the mixed-radix encoding of the digits).
-
-    numpy's integer matmul has no fast kernel (it was the slowest step of a batch of robots), so
-    where every encoding is below ``2 ** 24`` and float32 holds each partial sum exactly, the
-    product goes through BLAS in float32 (:func:`blas_weights`).
-    """
-    if weights.dtype != np.float32:
-        return digits @ weights
-    digits = np.asarray(digits)
-    if digits.dtype.itemsize > 4:  # numpy casts int32 to float32 faster than int64 (exact here)
-        digits = digits.astype(np.int32)
-    return (digits.astype(np.float32) @ weights).astype(np.int64)
-
-
 class HexapodModel:
     """The compiled model of one configuration: per-leg transitions, stability, observations."""
 
@@ -111,23 +89,17 @@ class HexapodModel:
         self.discretization = config.discretization
         self.n_legs = self.morphology.n_legs
         self.n_zones = self.discretization.n_zones
-        self.n_actions = 2 if config.basis == "cyclic" else self.n_zones
+        self.behaviours = config.behaviours
+        self.n_actions = self.behaviours.n_actions
         self.n_states = self.n_zones**self.n_legs
         self.n_joint_actions = self.n_actions**self.n_legs
         self.state_radix = self.n_zones ** np.arange(self.n_legs - 1, -1, -1, dtype=np.int64)
         self.action_radix = self.n_actions ** np.arange(self.n_legs - 1, -1, -1, dtype=np.int64)
-        self._state_weights = blas_weights(self.state_radix, self.n_states)
-        self._action_weights = blas_weights(self.action_radix, self.n_joint_actions)
 
         zones = np.arange(self.n_zones)
-        if config.basis == "cyclic":
-            next_zone = np.stack([zones, (zones + 1) % self.n_zones], axis=1)  # [Z, M]
-            self.stay_action = np.zeros(self.n_zones, dtype=np.int64)
-        else:
-            next_zone = np.broadcast_to(zones, (self.n_zones, self.n_zones))
-            self.stay_action = zones.astype(np.int64)
+        self.stay_action = self.behaviours.stay_action  # [Z]
         self.faults = self._parse_faults(config.faults)
-        leg_next = np.repeat(next_zone[None], self.n_legs, axis=0).copy()  # [L, Z, M]
+        leg_next = np.repeat(self.behaviours.table[None], self.n_legs, axis=0)  # [L, Z, M]
         for leg, fault in self.faults.items():
             if fault == "stuck":
                 leg_next[leg] = zones[:, None]
@@ -233,19 +205,25 @@ class HexapodModel:
     @property
     def fall_clicks(self) -> float:
         """The reward lost on a fall, in clicks."""
-        return self.config.fall_penalty * self.config.clicks_per_stroke
+        return float(self.config.fall_penalty * self.config.clicks_per_stroke)
 
     # -- joint encodings -------------------------------------------------------------------------
     def encode_state(self, zones: np.ndarray) -> np.ndarray:
-        return mixed_radix(zones, self._state_weights)
+        """Joint state indices (int64) of zone indices ``[..., n_legs]`` (any integer dtype)."""
+        return zones @ self.state_radix
 
     def decode_state(self, states: np.ndarray) -> np.ndarray:
+        """Zone indices ``[..., n_legs]`` of joint state indices: the inverse of encode_state."""
         return (np.asarray(states)[..., None] // self.state_radix) % self.n_zones
 
     def encode_action(self, actions: np.ndarray) -> np.ndarray:
-        return mixed_radix(actions, self._action_weights)
+        """Joint action indices (int64) of per-leg actions ``[..., n_legs]`` (any integer
+        dtype)."""
+        return actions @ self.action_radix
 
     def decode_action(self, joint_actions: np.ndarray) -> np.ndarray:
+        """Per-leg actions ``[..., n_legs]`` of joint action indices: the inverse of
+        encode_action."""
         return (np.asarray(joint_actions)[..., None] // self.action_radix) % self.n_actions
 
     # -- observations ----------------------------------------------------------------------------

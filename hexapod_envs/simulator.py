@@ -87,40 +87,6 @@ class FailureSampler:
         return ((masks[:, None] >> self.shifts) & 1).astype(bool)
 
 
-class BinaryActionPacker:
-    """Joint action indices of ``n`` robots with binary legs, packed from their per-leg actions
-    ``[n, k]`` (``k <= 8`` legs, each action 0 or 1) by a multiplication per robot: a batch step
-    takes about 5% less time than with :meth:`HexapodModel.encode_action`.
-
-    :meth:`HexapodModel.encode_action` converts the actions to float32 for a BLAS product; this
-    copies them once, as bytes, into a buffer with ``8 - k`` spare bytes at its end. Robot ``i``'s
-    bytes start at ``k * i``, so the 8 bytes from there read as one (unaligned) uint64 whose byte
-    ``j`` is leg ``j``'s action (little-endian); bytes ``k`` to 7 belong to the next robot. Times
-    ``sum_j 2 ** (56 + k - 1 - 9 j)`` (modulo ``2 ** 64``), leg ``j``'s byte lands on bit
-    ``56 + k - 1 - j``. Every other product, and every product of the next robot's bytes, lands
-    above bit 63 (and is dropped) or below bit 56 on a bit of its own (no carries), so the top byte
-    is ``sum_j a_j 2 ** (k - 1 - j)``: the joint action, leg 0 most significant, as
-    ``encode_action`` gives it.
-    """
-
-    def __init__(self, n: int, k: int) -> None:
-        self._bytes = np.zeros(n * k + 8 - k, dtype=np.uint8)
-        self._legs = self._bytes[: n * k].reshape(n, k)
-        self._words = np.ndarray((n,), dtype=np.uint64, buffer=self._bytes, strides=(k,))
-        self._spread = np.uint64(sum(1 << (56 + k - 1 - 9 * j) for j in range(k)))
-
-    @staticmethod
-    def applies(model: HexapodModel) -> bool:
-        """Whether a batch of ``model`` packs its actions: compiled, binary, at most 8 legs."""
-        binary = model.n_actions == 2 and model.n_legs <= 8
-        return binary and model.compilable and sys.byteorder == "little"
-
-    def pack(self, actions: np.ndarray) -> np.ndarray:
-        """``[n]`` int64 joint actions of valid ``actions [n, k]``."""
-        np.copyto(self._legs, actions, casting="unsafe")  # exact: every action is 0 or 1
-        return ((self._words * self._spread) >> np.uint64(56)).view(np.int64)
-
-
 @dataclass
 class StepOutcome:
     """What one step of a batch returns, each an array over the robots."""
@@ -131,7 +97,15 @@ class StepOutcome:
 
 
 class RobotBatch:
-    """The joint states and odometers of ``n`` robots sharing one model."""
+    """The joint states and odometers of ``n`` robots sharing one model: the kinematic backend.
+
+    Attributes (arrays over the robots, updated in place by :meth:`reset` and the steps):
+    ``state [n]`` joint state indices (mixed radix, ``L1`` most significant), ``odometer [n]``
+    clicks walked since the robot's reset (distance only), ``steps [n]`` steps since its reset.
+
+    Randomness comes only from the generator passed to each call. A step draws the action failures
+    for every robot, then the slip, so a batch of one draws what a single env draws.
+    """
 
     def __init__(self, model: HexapodModel, n: int) -> None:
         self.model = model
@@ -143,27 +117,17 @@ class RobotBatch:
         p_fail = model.config.p_fail
         self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
         self._init_state = None if model.init is None else int(model.encode_state(model.init))
-        packs = BinaryActionPacker.applies(model)
-        self._encode = BinaryActionPacker(n, model.n_legs).pack if packs else model.encode_action
+        # With two actions of which 0 stays in every zone, a failed leg's action is its bit of
+        # the joint action cleared.
+        self._failing_clears_bits = model.n_actions == 2 and not model.stay_action.any()
         self._scalar = None  # the tables as flat arrays and lists, for step_one
-        self._reward_by_outcome = None
-        if self.tables is not None and (self.failures is None or model.n_actions == 2):
+        if self.tables is not None and (self.failures is None or self._failing_clears_bits):
             tables = self.tables
-            config = model.config
-            clicks = tables.outcome_clicks
-            integer = config.odometer == "integer"
-            if config.slip_std == 0 and not (integer and np.any(clicks != np.floor(clicks))):
-                # Then the reward is a function of the outcome: the clicks walked less the fall
-                # penalty, computed as the step computes it. An integer odometer that starts at 0
-                # and moves by whole clicks reads them exactly (and reads -0.0 clicks as 0.0).
-                walked = clicks + 0.0 if integer else clicks
-                self._reward_by_outcome = walked - model.fall_clicks * tables.outcome_fallen
             self._scalar = (
                 tables.next_state.ravel(),
                 tables.outcome.ravel(),
                 tables.outcome_clicks.tolist(),
                 tables.outcome_fallen.tolist(),
-                None if self._reward_by_outcome is None else self._reward_by_outcome.tolist(),
                 model.n_joint_actions,
                 model.fall_clicks,
             )
@@ -209,54 +173,56 @@ class RobotBatch:
         return self._advance(None, joint_actions, rng)
 
     def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
-        """Step a batch of one robot with a joint action, in Python scalars: ``(reward, clicks,
-        fallen)``. The same draws and arithmetic as :meth:`step_joint` (a test holds them equal),
-        without the cost of array operations on one element; for compiled cyclic-basis variants,
-        else it defers to :meth:`step_joint`."""
+        """Step a batch of one robot with a valid joint action: ``(reward, clicks, fallen)`` as
+        Python scalars, with the same draws and the same results as :meth:`step_joint`."""
         if self.n != 1 or self._scalar is None:
             outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
             return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
-        next_state, outcome_code, outcome_clicks, outcome_fallen, rewards, n_joint, fall_clicks = (
+        next_state, outcome_code, outcome_clicks, outcome_fallen, n_joint, fall_clicks = (
             self._scalar
         )
         config = self.model.config
         if self.failures is not None:
-            joint_action &= ~self.failures.draw_one(rng)
+            joint_action = self._failed(joint_action, self.failures.draw_one(rng))
         flat = int(self.state[0]) * n_joint + joint_action
         self.state[0] = next_state[flat]
         code = outcome_code[flat]
         clicks, fallen = outcome_clicks[code], outcome_fallen[code]
         self.steps[0] += 1
-        if rewards is not None:
-            self.odometer[0] += clicks
-            return rewards[code], clicks, fallen
         if config.slip_std > 0:
             clicks = clicks * (1.0 + config.slip_std * rng.standard_normal())
         before = float(self.odometer[0])
         odometer = before + clicks
         self.odometer[0] = odometer
-        reward = (
-            math.floor(odometer) - math.floor(before) if config.odometer == "integer" else clicks
-        )
+        if config.odometer == "integer":
+            reward = float(math.floor(odometer) - math.floor(before))
+        else:
+            reward = clicks
         return reward - fall_clicks * fallen, clicks, fallen
+
+    def _failed(self, joint, masks):
+        """The joint actions ``joint`` (an int, or ``[n]``) with the legs of the failure
+        ``masks`` (alike) taking their zones' stay action instead."""
+        if self._failing_clears_bits:
+            return joint & ~masks
+        model = self.model
+        actions = np.where(
+            self.failures.bits(masks), model.stay_action[self.zones], model.decode_action(joint)
+        )
+        return model.encode_action(actions)
 
     def _advance(self, actions, joint_actions, rng) -> StepOutcome:
         model, config = self.model, self.model.config
         fail = None if self.failures is None else self.failures.draw(rng, self.n)
-        if self.tables is not None and (fail is None or model.n_actions == 2):
-            # Cyclic basis: a failed leg's action becomes "stay" (0), i.e. its bit is cleared.
-            joint = self._encode(actions) if joint_actions is None else joint_actions
+        if self.tables is not None:
+            joint = model.encode_action(actions) if joint_actions is None else joint_actions
             if fail is not None:
-                joint = joint & ~fail
+                joint = self._failed(joint, fail)
             flat = self.state * model.n_joint_actions + joint
             self.state = self.tables.next_state.ravel().take(flat).astype(np.int64)
-            outcome = self.tables.outcome.ravel().take(flat).astype(np.intp)  # fast gathers
+            outcome = self.tables.outcome.ravel().take(flat).astype(np.intp)
             clicks = self.tables.outcome_clicks[outcome]
             fallen = self.tables.outcome_fallen[outcome]
-            if self._reward_by_outcome is not None:
-                self.odometer += clicks
-                self.steps += 1
-                return StepOutcome(self._reward_by_outcome[outcome], clicks, fallen)
         else:
             actions = model.decode_action(joint_actions) if actions is None else actions
             fail = None if fail is None else self.failures.bits(fail)

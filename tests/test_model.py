@@ -14,7 +14,7 @@ import numpy as np
 import pytest
 
 from hexapod_envs.config import HexapodConfig
-from hexapod_envs.model import HexapodModel, blas_weights, mixed_radix, support_polygon_table
+from hexapod_envs.model import HexapodModel, support_polygon_table
 from hexapod_envs.simulator import RobotBatch
 
 COMPILED = {
@@ -329,11 +329,3 @@ def test_the_joint_encodings_are_exact_bijections(kwargs):
             encoded = encode(digits.astype(dtype))
             assert encoded.dtype == np.int64
             np.testing.assert_array_equal(encoded, every)
-
-
-def test_mixed_radix_past_float32_exactness_stays_integer():
-    radix = 7 ** np.arange(9, -1, -1, dtype=np.int64)  # 7 ** 10 > 2 ** 24
-    weights = blas_weights(radix, 7**10)
-    digits = np.full((2, 10), 6)
-    digits[1, -1] = 5
-    np.testing.assert_array_equal(mixed_radix(digits, weights), [7**10 - 1, 7**10 - 2])

@@ -3,8 +3,8 @@
 import numpy as np
 import pytest
 
-from hexapod_envs import HexapodConfig, HexapodModel
-from hexapod_envs.simulator import BinaryActionPacker, FailureSampler, RobotBatch
+from hexapod_envs import Basis, Discretization, HexapodConfig, HexapodModel
+from hexapod_envs.simulator import FailureSampler, RobotBatch
 
 NOISY = {
     "slip": {"p_fail": 0.2, "slip_std": 0.3},
@@ -12,6 +12,12 @@ NOISY = {
     "goto": {"basis": "goto", "p_fail": 0.2},
     "faults": {"p_fail": 0.3, "faults": {"L2": "stuck", "R3": "lifted"}, "fall_penalty": 0.5},
     "uncompiled": {"n_pairs": 4, "p_fail": 0.1, "slip_std": 0.1},
+    "goto-2zones": {
+        "zones": Discretization("AB", ("front", "back")),
+        "basis": "goto",
+        "p_fail": 0.3,
+    },
+    "custom-basis": {"basis": Basis("backwards", [[2, 0], [0, 1], [1, 2]]), "p_fail": 0.2},
 }
 
 
@@ -67,17 +73,3 @@ def test_draw_one_is_draw_of_one():
     rng_a, rng_b = np.random.default_rng(7), np.random.default_rng(7)
     drawn = [sampler.draw_one(rng_a) for _ in range(500)]
     np.testing.assert_array_equal(drawn, np.concatenate([sampler.draw(rng_b, 1) for _ in drawn]))
-
-
-@pytest.mark.parametrize("k", [4, 6, 8])
-def test_packed_binary_actions_are_the_mixed_radix_encoding(k):
-    """Every joint action of k binary legs, for robots in random order: the packer's index is the
-    model's encoding (for legs 0..k-1, the first most significant)."""
-    every = (np.arange(2**k)[:, None] >> np.arange(k - 1, -1, -1)) & 1  # [2^k, k]
-    actions = every[np.random.default_rng(k).permutation(np.repeat(np.arange(2**k), 3))]
-    model = HexapodModel(HexapodConfig(n_pairs=k // 2))
-    packer = BinaryActionPacker(len(actions), k)
-    for dtype in (np.int64, np.uint8, np.int32, bool):
-        np.testing.assert_array_equal(
-            packer.pack(actions.astype(dtype)), model.encode_action(actions)
-        )
