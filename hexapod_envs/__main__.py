@@ -7,7 +7,10 @@ mirror-symmetry bound on the GA's fitness.
 
 from __future__ import annotations
 
+import argparse
+import sys
 import time
+from collections.abc import Sequence
 
 import numpy as np
 
@@ -16,6 +19,11 @@ from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.presets import PRESETS
 from hexapod_envs.rendering import gait_diagram
+
+MORE = (
+    "More: `hexapod --help` (training, sweeps, the paper's reproduction, the optimum of any "
+    "variant) and the README."
+)
 
 
 def _diagram(model: HexapodModel, cycle: np.ndarray, repeats: int = 2) -> str:
@@ -31,7 +39,14 @@ def _diagram(model: HexapodModel, cycle: np.ndarray, repeats: int = 2) -> str:
     return f"{header}\n{diagram}"
 
 
-def main() -> None:
+def main(argv: Sequence[str] = ()) -> None:
+    """Print the figures (``argv``: the command line's arguments; only ``--help`` is taken)."""
+    parser = argparse.ArgumentParser(
+        prog="python -m hexapod_envs",
+        description=__doc__.split("\n\n", 1)[1].replace("``", "'"),
+        epilog=MORE,
+    )
+    parser.parse_args(list(argv))
     for name in ("Kafka", "Cruse"):
         model = HexapodModel(HexapodConfig(**PRESETS[name].kwargs))
         start = time.perf_counter()
@@ -58,7 +73,8 @@ def main() -> None:
                 f"tripod from at most {bound:.4%} of starts"
             )
             print(f"the ABDDCC tripod: {_diagram(model, analysis.tripod_cycle(model))}")
+    print(f"\n{MORE}")
 
 
 if __name__ == "__main__":
-    main()
+    main(sys.argv[1:])

@@ -435,3 +435,5 @@ def test_the_demo_prints_the_reference_figures(capsys):
     out = capsys.readouterr().out
     for figure in ("optimal 6.000", "optimal 4.000", "60.0", "98.4375%", "ABDDCCABDDCCA"):
         assert figure in out
+    tripod, pointer = [line for line in out.splitlines() if line][-2:]  # a pointer under it
+    assert tripod.startswith("R3 ") and "`hexapod --help`" in pointer and "README" in pointer
