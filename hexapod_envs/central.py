@@ -1,9 +1,5 @@
-"""The centralized single-agent Gymnasium view of the hexapod (DESIGN 5, Gymnasium).
-
-One agent sees every leg's zone and picks the joint action of all legs. The dynamics are
-:class:`RobotBatch` over :class:`HexapodModel` with one robot; the pictures are
-:mod:`hexapod_envs.rendering`'s.
-"""
+"""The centralized single-agent Gymnasium view of the hexapod: one agent sees every leg's zone and
+picks the joint action of all legs."""
 
 from __future__ import annotations
 
@@ -14,23 +10,11 @@ import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
 
-from hexapod_envs.config import HexapodConfig
+from hexapod_envs import validation as check
+from hexapod_envs.backend import KINEMATIC, Backend, Robots, reset_init
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.rendering import EpisodeRenderer
-from hexapod_envs.simulator import RobotBatch, StepOutcome
-
-RESET_OPTIONS = ("init",)
-
-
-def reset_init(options: dict[str, Any] | None) -> Any:
-    """The ``init`` override of ``reset(options=...)``, or None for the configured one."""
-    if options is None:
-        return None
-    if not isinstance(options, dict) or set(options) - set(RESET_OPTIONS):
-        raise ValueError(
-            f"options: expected a dict with keys from {RESET_OPTIONS}, got {options!r}"
-        )
-    return options.get("init")
+from hexapod_envs.simulator import StepOutcome
 
 
 def idle_outcome(n: int) -> StepOutcome:
@@ -44,7 +28,7 @@ def central_spaces(model: HexapodModel) -> tuple[spaces.MultiDiscrete, spaces.Di
     return zones, spaces.Discrete(model.n_joint_actions)
 
 
-def step_infos(robots: RobotBatch, outcome: StepOutcome) -> dict[str, np.ndarray]:
+def step_infos(robots: Robots, outcome: StepOutcome) -> dict[str, np.ndarray]:
     """Per robot: ``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this
     step, before any fall penalty) and ``fallen`` (this step fell). Fresh arrays: the last two are
     the outcome's own, which each step makes anew and which no env hands out anywhere else."""
@@ -115,27 +99,30 @@ class HexapodCentralEnv(gym.Env):
         "render_modes": ["ansi", "human", "rgb_array"],
         "render_fps": 4,
     }
+    backend: ClassVar[Backend] = KINEMATIC
+    """Where the robot comes from (:mod:`hexapod_envs.backend`); the options go to it."""
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
-                f"got {render_mode!r}"
-            )
-        self.config = HexapodConfig.from_options(options)
-        self.model = HexapodModel(self.config)
-        self.robots = RobotBatch(self.model, 1)
+        modes = self.metadata["render_modes"]
+        self.render_mode = check.optional_choice("render_mode", render_mode, modes)
+        self.robots = self.backend.robots(options, 1)
+        """The robot this env steps (a batch of one of the backend's robots)."""
+        self.model = self.robots.model
+        self.config = self.model.config
         self.observation_space, self.action_space = central_spaces(self.model)
-        self.render_mode = render_mode
         self._outcome: StepOutcome | None = None  # None until reset
         self._done = False
-        self._renderer = EpisodeRenderer(self.model, render_mode)
+        self._renderer = EpisodeRenderer(
+            self.model, self.render_mode, lambda: self.backend.picture(self.robots)
+        )
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
+        seed = check.seed("seed", seed)
+        init = reset_init(options)
         super().reset(seed=seed)
-        self.robots.reset(self.np_random, reset_init(options))
+        self.robots.reset(self.np_random, init)
         self._outcome, self._done = idle_outcome(1), False
         self._renderer.record(self.robots.zones[0], fallen=False, reset=True)
         return self._observe()
@@ -143,11 +130,8 @@ class HexapodCentralEnv(gym.Env):
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._outcome is None or self._done:
             raise ResetNeeded("step: call reset() to start an episode (after a termination too)")
-        if not self.action_space.contains(action):
-            raise ValueError(
-                f"action: expected an integer in [0, {self.action_space.n}), got {action!r}"
-            )
-        self._outcome = self.robots.step_joint(np.array([action], dtype=np.int64), self.np_random)
+        joint = check.index("action", action, self.model.n_joint_actions)
+        self._outcome = self.robots.step_joint(np.array([joint], dtype=np.int64), self.np_random)
         self._done = bool(self._outcome.fallen[0]) and self.config.terminate_on_fall
         self._renderer.record(self.robots.zones[0], bool(self._outcome.fallen[0]))
         if self.render_mode == "human":

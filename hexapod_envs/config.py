@@ -11,12 +11,17 @@ from hexapod_envs import basis as bases
 from hexapod_envs import validation as check
 from hexapod_envs.basis import Basis
 from hexapod_envs.coupling import COUPLINGS
-from hexapod_envs.zones import DISCRETIZATIONS, Discretization
+from hexapod_envs.zones import DISCRETIZATIONS, AlternatingStart, Discretization
 
 OBS_TYPES = ("multidiscrete", "index", "onehot")
 FAULTS = ("stuck", "lifted")
 ODOMETERS = ("continuous", "integer")
 MAX_LEG_PAIRS = 8
+MAX_CLICKS_PER_STROKE = 1e6
+MAX_FALL_PENALTY = 1e6
+"""In strokes."""
+MAX_SLIP_STD = 100.0
+"""Bounds that keep every reward and odometer reading a finite float, over any run."""
 
 
 @dataclass(frozen=True)
@@ -39,6 +44,8 @@ class HexapodConfig:
 
     def __post_init__(self) -> None:
         check.integer("n_pairs", self.n_pairs, 2, MAX_LEG_PAIRS)
+        if isinstance(self.init, AlternatingStart) and len(self.init) != 2 * self.n_pairs:
+            object.__setattr__(self, "init", self.init.for_pairs(self.n_pairs))
         if not isinstance(self.zones, Discretization) and (
             isinstance(self.zones, bool)
             or not isinstance(self.zones, (int, np.integer))
@@ -53,9 +60,11 @@ class HexapodConfig:
                 f"coupling: expected 'sparse', 'full' or an adjacency matrix, got {self.coupling!r}"
             )
         check.number("p_fail", self.p_fail, 0.0, 1.0)
-        check.number("fall_penalty", self.fall_penalty, 0.0)
-        check.number("clicks_per_stroke", self.clicks_per_stroke, 0.0, low_open=True)
-        check.number("slip_std", self.slip_std, 0.0)
+        check.number("fall_penalty", self.fall_penalty, 0.0, MAX_FALL_PENALTY)
+        check.number(
+            "clicks_per_stroke", self.clicks_per_stroke, 0.0, MAX_CLICKS_PER_STROKE, low_open=True
+        )
+        check.number("slip_std", self.slip_std, 0.0, MAX_SLIP_STD)
         check.flag("terminate_on_fall", self.terminate_on_fall)
         if not isinstance(self.faults, dict):
             raise ValueError(f"faults: expected a dict leg -> fault, got {self.faults!r}")

@@ -1,5 +1,5 @@
 """The PettingZoo environments: a native ``ParallelEnv`` over one robot, its AEC twin, and the
-factories of the versioned preset modules (DESIGN 3.5, 3.6, 5)."""
+factories of the versioned preset modules."""
 
 from __future__ import annotations
 
@@ -13,16 +13,23 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils import parallel_to_aec
 
 from hexapod_envs import validation as check
-from hexapod_envs.config import HexapodConfig
-from hexapod_envs.model import HexapodModel
+from hexapod_envs.backend import KINEMATIC, Backend, reset_init
 from hexapod_envs.observations import leg_observation_space, observe
 from hexapod_envs.presets import PRESETS
 from hexapod_envs.rendering import EpisodeRenderer
-from hexapod_envs.simulator import RobotBatch
 
-RESET_OPTIONS = ("init",)
-INT = {int}
-"""The one type of the actions of the fast path of ``step`` (see ``_joint_action``)."""
+CACHED = 4096
+"""At most this many joint states' observations, and as many action dicts' joint actions, are
+kept by an env (the oldest go first): every state of the paper's robots, bounded memory beyond."""
+
+
+def remember(cache: dict, key: Any, value: Any) -> Any:
+    """Keep ``value`` under ``key`` in ``cache``, dropping the oldest entry past :data:`CACHED`;
+    returns ``value``."""
+    if len(cache) >= CACHED:
+        del cache[next(iter(cache))]
+    cache[key] = value
+    return value
 
 
 class HexapodParallelEnv(ParallelEnv):
@@ -108,18 +115,17 @@ class HexapodParallelEnv(ParallelEnv):
         "is_parallelizable": True,
         "render_fps": 4,
     }
+    backend: ClassVar[Backend] = KINEMATIC
+    """Where the robot comes from (:mod:`hexapod_envs.backend`); the options go to it."""
 
     def __init__(self, max_cycles: int = 100, render_mode: str | None = None, **options: Any):
-        check.integer("max_cycles", max_cycles, 1)
-        if render_mode is not None and render_mode not in self.metadata["render_modes"]:
-            raise ValueError(
-                f"render_mode: expected None or one of {self.metadata['render_modes']}, "
-                f"got {render_mode!r}"
-            )
-        self.config = HexapodConfig.from_options(options)
-        self.model = model = HexapodModel(self.config)
-        self.max_cycles = int(max_cycles)
-        self.render_mode = render_mode
+        self.max_cycles = check.integer("max_cycles", max_cycles, 1)
+        modes = self.metadata["render_modes"]
+        self.render_mode = check.optional_choice("render_mode", render_mode, modes)
+        self.robots = self.backend.robots(options, 1)
+        """The robot this env steps (a batch of one of the backend's robots)."""
+        self.model = model = self.robots.model
+        self.config = model.config
 
         morphology = model.morphology
         self.possible_agents = list(morphology.names)
@@ -138,7 +144,6 @@ class HexapodParallelEnv(ParallelEnv):
         )
 
         self.np_random: np.random.Generator | None = None
-        self._robot = RobotBatch(model, 1)
         self._action_radix = model.action_radix.tolist()
         self._agent_set = frozenset(self.possible_agents)  # the live agents: all, or none
         self._terminate_on_fall = bool(self.config.terminate_on_fall)
@@ -147,7 +152,9 @@ class HexapodParallelEnv(ParallelEnv):
         self._joint_actions: dict[tuple[int, ...], int] = {}  # checked action tuples seen
         self._started = False
         self._fallen = False
-        self._renderer = EpisodeRenderer(model, render_mode)
+        self._renderer = EpisodeRenderer(
+            model, self.render_mode, lambda: self.backend.picture(self.robots)
+        )
 
     # -- spaces ------------------------------------------------------------------------------------
     def observation_space(self, agent: str) -> spaces.Space:
@@ -165,40 +172,32 @@ class HexapodParallelEnv(ParallelEnv):
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
+        seed = check.seed("seed", seed)
+        init = reset_init(options)
+        if init is not None:
+            start = self.model.parse_init(init, "options['init']")
+            init = "random" if start is None else start
         if seed is not None:
             self.np_random = np.random.default_rng(seed)
         elif self.np_random is None:
             self.np_random = np.random.default_rng()
-        init = None
-        if options is not None:
-            if not isinstance(options, Mapping):
-                raise ValueError(f"options: expected a dict or None, got {options!r}")
-            unknown = sorted(set(options) - set(RESET_OPTIONS))
-            if unknown:
-                warnings.warn(
-                    f"reset: ignoring unknown options {unknown}; known: {RESET_OPTIONS}",
-                    stacklevel=2,
-                )
-            if "init" in options:
-                start = self.model.parse_init(options["init"], "options['init']")
-                init = "random" if start is None else start
-        self._robot.reset(self.np_random, init)
+        self.robots.reset(self.np_random, init)
         self.agents = self.possible_agents[:]
         self._started = True
         self._fallen = False
         self._steps = 0
         if self.render_mode is not None:
-            self._renderer.record(self._robot.zones[0], fallen=False, reset=True)
+            self._renderer.record(self.robots.zones[0], fallen=False, reset=True)
         if self.render_mode == "human":
             self.render()
         return self._observations_and_infos(0.0)
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
-        reward, clicks, self._fallen = self._robot.step_one(
+        reward, clicks, self._fallen = self.robots.step_one(
             self._joint_action(actions), self.np_random
         )
         if self.render_mode is not None:
-            self._renderer.record(self._robot.zones[0], self._fallen)
+            self._renderer.record(self.robots.zones[0], self._fallen)
         terminated = self._fallen and self._terminate_on_fall
         self._steps += 1
         truncated = self._steps >= self.max_cycles
@@ -214,26 +213,23 @@ class HexapodParallelEnv(ParallelEnv):
 
     def state(self) -> np.ndarray:
         """The joint zones ``[n_legs]`` in agent order (an element of ``state_space``)."""
-        return self._robot.zones[0].copy()
+        return self.robots.zones[0].copy()
 
     def _joint_action(self, actions: Mapping[str, Any]) -> int:
         """The action dict as a joint action index; every mistake raises, naming agent and value.
 
-        A dict of exact ``int`` actions seen before (in agent order) is one lookup; anything else
-        takes the checked path, whose accepted exact-int tuples join the lookup (at most
-        ``n_actions ** legs`` of them).
+        The joint actions of dicts of exact ``int`` actions are kept (:func:`remember`), so that
+        a dict seen before is one lookup.
         """
         exact = type(actions) is dict and len(actions) == len(self.agents)
         if exact:
             values = tuple(map(actions.get, self.agents))
-            exact = {*map(type, values)} == INT  # not only equal: 1.0 and True equal 1
+            exact = all(type(value) is int for value in values)  # 1.0 and True equal 1
             joint = self._joint_actions.get(values) if exact else None
             if joint is not None:
                 return joint
         joint = self._checked_joint_action(actions)
-        if exact:
-            self._joint_actions[values] = joint
-        return joint
+        return remember(self._joint_actions, values, joint) if exact else joint
 
     def _checked_joint_action(self, actions: Mapping[str, Any]) -> int:
         if not self.agents:
@@ -247,47 +243,30 @@ class HexapodParallelEnv(ParallelEnv):
                 raise ValueError(f"actions: no action for agent(s) {missing}")
             extra = [agent for agent in actions if agent not in self._action_spaces]
             raise ValueError(f"actions: unknown agent(s) {extra}; the agents are {self.agents}")
-        joint, n_actions = 0, self.model.n_actions
-        for agent, radix in zip(self.agents, self._action_radix, strict=True):
-            value = actions[agent]
-            if type(value) is not int:  # the common case is checked first, exactly
-                value = self._integer_action(agent, value)
-            if not 0 <= value < n_actions:
-                raise ValueError(
-                    f"actions[{agent!r}]: expected an integer in [0, {n_actions}), "
-                    f"got {actions[agent]!r}"
-                )
-            joint += value * radix
-        return joint
-
-    def _integer_action(self, agent: str, value: Any) -> int:
-        if isinstance(value, np.ndarray) and value.shape == ():
-            value = value[()]
-        if not check.is_integer(value):
-            raise ValueError(
-                f"actions[{agent!r}]: expected an integer in [0, {self.model.n_actions}), "
-                f"got {value!r}"
-            )
-        return int(value)
+        n_actions = self.model.n_actions
+        return sum(
+            check.index(f"actions[{agent!r}]", actions[agent], n_actions) * radix
+            for agent, radix in zip(self.agents, self._action_radix, strict=True)
+        )
 
     def _views(self, state: int) -> tuple[dict, str]:
         """Every agent's observation of joint state ``state`` (read-only arrays, or the index
-        scalars) and its zone string, computed on the state's first visit and kept (a robot has
-        at most ``zones ** legs`` states)."""
+        scalars) and its zone string, kept for the next visit (:func:`remember`)."""
         zones = self.model.decode_state(np.array([state]))
         seen = {}
         for i, name in enumerate(self.possible_agents):
             seen[name] = observation = observe(self.model, zones, i, self.config.obs_type)[0]
             if isinstance(observation, np.ndarray):
                 observation.flags.writeable = False  # shared by every visit of the state
-        self._state_views[state] = views = seen, self.model.discretization.format(zones[0])
-        return views
+        return remember(
+            self._state_views, state, (seen, self.model.discretization.format(zones[0]))
+        )
 
     def _observations_and_infos(self, displacement: float) -> tuple[dict, dict]:
         """Fresh dicts of the observations and infos of the current joint state."""
-        state = int(self._robot.state[0])
+        state = int(self.robots.state[0])
         observations, zones = self._state_views.get(state) or self._views(state)
-        odometer = float(self._robot.odometer[0])
+        odometer = float(self.robots.odometer[0])
         info = {
             "odometer": odometer,
             "displacement": displacement,
@@ -304,7 +283,7 @@ class HexapodParallelEnv(ParallelEnv):
         if not self._started:
             raise RuntimeError("render: call reset() first")
         return self._renderer.render(
-            self._robot.zones[0], float(self._robot.odometer[0]), self._fallen
+            self.robots.zones[0], float(self.robots.odometer[0]), self._fallen
         )
 
     def close(self) -> None:
@@ -322,9 +301,10 @@ def env(**kwargs: Any) -> AECEnv:
 
 
 def preset_factories(
-    preset: str, module: str
+    preset: str, module: str, env_class: type[HexapodParallelEnv] = HexapodParallelEnv
 ) -> tuple[Callable[..., HexapodParallelEnv], Callable[..., AECEnv]]:
-    """The ``parallel_env`` and ``env`` functions of the versioned module ``module`` for ``preset``.
+    """The ``parallel_env`` and ``env`` functions of the versioned module ``module`` for ``preset``
+    (``env_class`` instances: another backend's env class makes its presets the same way).
 
     The preset's options and ``max_cycles`` are the defaults; the caller's keyword arguments win.
     The functions are named as attributes of ``module``, so that they pickle by reference.
@@ -333,7 +313,7 @@ def preset_factories(
     name = module.rsplit(".", 1)[-1]
 
     def make_parallel(**kwargs: Any) -> HexapodParallelEnv:
-        created = HexapodParallelEnv(**{**spec.kwargs, "max_cycles": spec.max_cycles, **kwargs})
+        created = env_class(**{**spec.kwargs, "max_cycles": spec.max_cycles, **kwargs})
         created.metadata = {**created.metadata, "name": name}
         return created
 
@@ -348,6 +328,7 @@ def preset_factories(
         function.__module__, function.__name__, function.__qualname__ = module, attr, attr
         function.__doc__ = (
             f"The {preset} preset as a PettingZoo {kind} environment: {options}, "
-            f"max_cycles={spec.max_cycles}; keyword arguments as HexapodParallelEnv override them."
+            f"max_cycles={spec.max_cycles}; keyword arguments as {env_class.__name__} override "
+            "them (a preset's start follows n_pairs unless init is given)."
         )
     return make_parallel, make_aec

@@ -1,13 +1,18 @@
-"""The registered presets (DESIGN 3.5): the paper's two settings and the open one."""
+"""The registered presets: the paper's two settings and the open one."""
 
 from __future__ import annotations
 
 from dataclasses import dataclass, field
 from typing import Any
 
+from hexapod_envs.zones import AlternatingStart
+
 
 @dataclass(frozen=True)
 class Preset:
+    """A named setting: the env options it sets (``kwargs``; an :class:`AlternatingStart` start
+    follows ``n_pairs``) and its episode length."""
+
     name: str
     kwargs: dict[str, Any] = field(default_factory=dict)
     max_cycles: int = 100
@@ -17,7 +22,7 @@ class Preset:
 PRESETS = {
     "Kafka": Preset(
         "Kafka",
-        {"zones": 3, "coupling": "full", "basis": "cyclic", "init": "BCBCBC"},
+        {"zones": 3, "coupling": "full", "basis": "cyclic", "init": AlternatingStart("B", "C")},
         max_cycles=10,
     ),
     "Cruse": Preset(

@@ -1,21 +1,12 @@
-"""Pictures of the hexapod, kept apart from the dynamics (DESIGN 5, Rendering).
-
-- :func:`gait_diagram`: the paper's gait diagram (Figures 3 and 6) as text, a row per leg and a
-  column per time step, the leftmost column being the initial condition; :func:`policy_gait`, that
-  of a deterministic joint policy from one initial condition.
-- :class:`LiveTerminal`: prints a text frame to stdout, redrawn in place on a terminal.
-- :class:`EpisodeRenderer`: what an environment renders of its robot, in each render mode.
-- :class:`TopView`: an ``H x W x 3`` uint8 top view drawn with numpy alone: the treadmill belt
-  (its stripes move with the odometer), the support polygon (green when the centre of mass is
-  strictly inside it, red when not), the body, the mount points, each foot with its zone letter
-  (filled on the ground, hollow in the air) and the odometer reading.
-"""
+"""Pictures of the hexapod, kept apart from the dynamics: the paper's gait diagram as text, the
+live terminal view, what an env renders in each mode, and a numpy top view."""
 
 from __future__ import annotations
 
 import shutil
 import sys
-from collections.abc import Sequence
+from collections import deque
+from collections.abc import Callable, Sequence
 
 import numpy as np
 
@@ -44,10 +35,15 @@ def gait_diagram(
             ``fall`` row marks those columns with ``X``.
     """
     history = np.asarray(history)
-    if history.ndim != 2 or history.shape[1] != len(names):
+    if history.ndim != 2 or history.shape[1] != len(names) or history.dtype.kind not in "iu":
         raise ValueError(
-            f"history: expected an array [T, {len(names)}] of zone indices, got shape "
-            f"{history.shape}"
+            f"history: expected an integer array [T, {len(names)}] of zone indices, got dtype "
+            f"{history.dtype} and shape {history.shape}"
+        )
+    if fallen is not None and np.shape(fallen) != history.shape[:1]:
+        raise ValueError(
+            f"fallen: expected one flag per column ({history.shape[0]}), got shape "
+            f"{np.shape(fallen)}"
         )
     if history.size and (history.min() < 0 or history.max() >= discretization.n_zones):
         raise ValueError(
@@ -110,18 +106,35 @@ class LiveTerminal:
         self._lines = 0
 
 
-class EpisodeRenderer:
-    """What an environment renders of its one robot: the gait diagram of the episode so far
-    (``"ansi"``; ``"human"`` prints it live, as wide as the terminal) or the top view
-    (``"rgb_array"``). The environments record every joint state into it and ask it to draw."""
+DIAGRAM_COLUMNS = 1024
+"""An env's gait diagram shows the latest steps of the episode, at most this many columns."""
 
-    def __init__(self, model: HexapodModel, render_mode: str | None) -> None:
+
+class EpisodeRenderer:
+    """What an env renders of its robot: the gait diagram of the episode's latest
+    :data:`DIAGRAM_COLUMNS` joint states (``"ansi"``; ``"human"`` prints it live, as many columns
+    as the terminal is wide) or a picture (``"rgb_array"``). It keeps only what it can draw.
+
+    Args:
+        model: the robot's model (names the legs and zones).
+        render_mode: None, ``"ansi"``, ``"human"`` or ``"rgb_array"``.
+        picture: makes the ``rgb_array`` drawing function at the first such render; None for
+            the :class:`TopView` of ``model``.
+    """
+
+    def __init__(
+        self,
+        model: HexapodModel,
+        render_mode: str | None,
+        picture: Callable[[], Callable[[np.ndarray, float, bool], np.ndarray]] | None = None,
+    ) -> None:
         self.model = model
         self.render_mode = render_mode
-        self._history: list[np.ndarray] = []  # joint zones since reset (text modes only)
-        self._falls: list[bool] = []
+        self._history: deque[np.ndarray] = deque(maxlen=DIAGRAM_COLUMNS)  # joint zones
+        self._falls: deque[bool] = deque(maxlen=DIAGRAM_COLUMNS)
         self._terminal = LiveTerminal() if render_mode == "human" else None
-        self._top_view: TopView | None = None
+        self._make_picture = picture or (lambda: TopView(model).draw)
+        self._picture: Callable[[np.ndarray, float, bool], np.ndarray] | None = None
 
     def record(self, zones: np.ndarray, fallen: bool, reset: bool = False) -> None:
         """Note the robot's joint zones after a reset (``reset=True``) or a step."""
@@ -138,19 +151,16 @@ class EpisodeRenderer:
     def render(self, zones: np.ndarray, odometer: float, fallen: bool) -> str | np.ndarray | None:
         """The frame of the current mode (``"human"`` prints it and returns None)."""
         if self.render_mode == "rgb_array":
-            if self._top_view is None:
-                self._top_view = TopView(self.model)
-            return self._top_view.draw(zones, odometer, fallen)
+            if self._picture is None:
+                self._picture = self._make_picture()
+            return self._picture(zones, odometer, fallen)
         names = self.model.morphology.names
-        window = None
+        history, falls = np.array(self._history), np.array(self._falls)
         if self._terminal is not None:
-            window = -terminal_columns(max(len(label) for label in (*names, "fall")))
+            width = terminal_columns(max(len(label) for label in (*names, "fall")))
+            history, falls = history[-width:], falls[-width:]
         text = gait_diagram(
-            self.model.discretization,
-            names,
-            np.array(self._history[window:]),
-            odometer=odometer,
-            fallen=np.array(self._falls[window:]),
+            self.model.discretization, names, history, odometer=odometer, fallen=falls
         )
         if self._terminal is None:
             return text

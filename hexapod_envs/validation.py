@@ -92,6 +92,14 @@ def choice(option: str, value: Any, allowed: Iterable[str]) -> str:
     return value
 
 
+def optional_choice(option: str, value: Any, allowed: Iterable[str]) -> str | None:
+    """None, or ``value`` if it is one of the strings ``allowed``."""
+    allowed = tuple(allowed)
+    if value is not None and (not isinstance(value, str) or value not in allowed):
+        raise ValueError(f"{option}: expected None or one of {allowed}, got {value!r}")
+    return value
+
+
 def flag(option: str, value: Any) -> bool:
     """``value`` as a bool, if it is one (Python or numpy): 0 and 1 are not flags."""
     if not isinstance(value, (bool, np.bool_)):
@@ -135,31 +143,35 @@ def keys(option: str, value: Any, allowed: Iterable[str]) -> dict[str, Any]:
     return dict(value)
 
 
-def index_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
-    """``value`` as an integer array of ``shape`` with entries in ``[0, high)``.
+def index(option: str, value: Any, high: int) -> int:
+    """``value`` as an int in ``[0, high)``: a Python or numpy integer, or a 0-d integer array of
+    any dtype and byte order. Booleans, floats (even ``1.0``) and other shapes are refused."""
+    if type(value) is not int:  # the common case, checked first
+        if isinstance(value, np.ndarray) and value.shape == () and value.dtype.kind in "iu":
+            value = value[()]
+        if not is_integer(value):
+            raise ValueError(f"{option}: expected an integer in [0, {high}), got {value!r}")
+        value = int(value)
+    if not 0 <= value < high:
+        raise ValueError(f"{option}: expected an integer in [0, {high}), got {value!r}")
+    return value
 
-    Any integer dtype and byte order is accepted. The array keeps its integer dtype in native byte
-    order (no copy when it is native already: small dtypes are cheaper to read), except uint64,
-    which numpy does not mix with int64 and which becomes int64.
-    """
+
+def index_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
+    """``value`` as an int64 array of ``shape`` with entries in ``[0, high)``; any integer dtype
+    and byte order is accepted (booleans and floats are not)."""
     array = np.asarray(value)
     if array.shape != shape or array.dtype.kind not in "iu":
         raise ValueError(
             f"{option}: expected an integer array of shape {shape}, "
             f"got dtype {array.dtype} and shape {array.shape}"
         )
-    if not array.dtype.isnative:
-        array = array.astype(array.dtype.newbyteorder("="))
-    # One pass: a negative integer, seen as unsigned, is as large as can be.
-    if array.size and array.view(_UNSIGNED[array.dtype.itemsize]).max() >= high:
+    if array.size and (array.min() < 0 or array.max() >= high):
         raise ValueError(
             f"{option}: expected integers in [0, {high}), got values from {array.min()} "
             f"to {array.max()}"
         )
-    return array.astype(np.int64) if array.dtype == np.uint64 else array
-
-
-_UNSIGNED = {1: np.uint8, 2: np.uint16, 4: np.uint32, 8: np.uint64}
+    return array.astype(np.int64, copy=False)
 
 
 def file_format(path: Any, data: Any, expected: str, version: int) -> dict[str, Any]:

@@ -1,34 +1,27 @@
-"""Batched numpy environments: ``num_envs`` robots stepped at once, arrays in and out (DESIGN 5).
-
-- :class:`HexapodVectorEnv`: the centralized view (:class:`HexapodCentralEnv`) as a Gymnasium
-  ``VectorEnv``: joint actions ``[N]``, joint zones ``[N, n_legs]``.
-- :class:`HexapodBatchEnv`: the per-leg multi-agent view for batched learners (PufferLib / JaxMARL
-  style): leg actions ``[N, n_legs]``, each leg's observation index ``[N, n_legs]``.
-
-Both are thin views of one :class:`RobotEpisodes`: a :class:`RobotBatch` of ``N`` robots with their
-episodes (time limit, termination on fall) and next-step autoreset, all drawn from one generator.
-"""
+"""Batched environments: ``num_envs`` robots stepped at once, numpy arrays in and out, as
+Gymnasium vector envs: :class:`HexapodVectorEnv` (the centralized view) and
+:class:`HexapodBatchEnv` (the per-leg view, for batched multi-agent learners)."""
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
 
 import numpy as np
+from gymnasium import spaces
 from gymnasium.error import ResetNeeded
-from gymnasium.utils import seeding
 from gymnasium.vector import AutoresetMode, VectorEnv
 from gymnasium.vector.utils import batch_space
 
 from hexapod_envs import validation as check
-from hexapod_envs.central import central_spaces, idle_outcome, reset_init, step_infos
-from hexapod_envs.config import HexapodConfig
-from hexapod_envs.model import HexapodModel
-from hexapod_envs.simulator import RobotBatch, StepOutcome
+from hexapod_envs.backend import KINEMATIC, Backend, reset_init
+from hexapod_envs.central import central_spaces, idle_outcome, step_infos
+from hexapod_envs.presets import PRESETS
+from hexapod_envs.simulator import StepOutcome
 
 
 class RobotEpisodes:
-    """The episodes of ``num_envs`` robots on one :class:`RobotBatch`, with next-step autoreset.
+    """The episodes of ``num_envs`` robots of one backend, with next-step autoreset.
 
     A step that ends a robot's episode (a fall with ``terminate_on_fall``, or ``max_episode_steps``
     steps) returns that episode's last observation with ``terminated`` / ``truncated`` set. The
@@ -43,17 +36,22 @@ class RobotEpisodes:
     """
 
     def __init__(
-        self, options: dict[str, Any], num_envs: int, max_episode_steps: int | None
+        self,
+        options: Mapping[str, Any],
+        num_envs: int,
+        max_episode_steps: int | None,
+        backend: Backend = KINEMATIC,
     ) -> None:
         self.num_envs = check.integer("num_envs", num_envs, 1)
         self.max_episode_steps = check.optional_integer("max_episode_steps", max_episode_steps, 1)
-        self.config = HexapodConfig.from_options(options)
-        self.model = HexapodModel(self.config)
-        self.robots = RobotBatch(self.model, self.num_envs)
+        self.robots = backend.robots(options, self.num_envs)
+        self.model = self.robots.model
+        self.config = self.model.config
         self.autoreset = np.zeros(self.num_envs, dtype=bool)
         self.outcome: StepOutcome | None = None  # None until reset
 
-    def reset(self, rng: np.random.Generator, options: dict[str, Any] | None) -> None:
+    def reset(self, rng: np.random.Generator, options: Mapping[str, Any] | None) -> None:
+        """Reset every robot (``options``: ``reset(options=...)``'s, checked here)."""
         self.robots.reset(rng, reset_init(options))
         self.autoreset = np.zeros(self.num_envs, dtype=bool)
         self.outcome = idle_outcome(self.num_envs)
@@ -64,7 +62,7 @@ class RobotEpisodes:
         actions: np.ndarray,
         rng: np.random.Generator,
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Step with ``advance(actions, rng)`` (``RobotBatch.step`` or ``step_joint``); returns
+        """Step with ``advance(actions, rng)`` (``Robots.step`` or ``step_joint``); returns
         ``rewards [N]``, ``terminations [N]`` and ``truncations [N]``."""
         if self.outcome is None:
             raise ResetNeeded("step: call reset() first")
@@ -95,55 +93,107 @@ class RobotEpisodes:
         return step_infos(self.robots, self.outcome)
 
 
-class HexapodVectorEnv(VectorEnv):
-    """``num_envs`` centralized hexapods (:class:`HexapodCentralEnv`) as a Gymnasium ``VectorEnv``.
-
-    Actions are joint actions ``[num_envs]`` (``Discrete(M ** n_legs)`` each), observations the
-    joint zones ``[num_envs, n_legs]``; rewards, terminations and truncations are ``[num_envs]``;
-    ``infos`` maps ``odometer``, ``displacement`` and ``fallen`` to ``[num_envs]`` arrays (with
-    Gymnasium's all-true ``_odometer``, ... masks). Episodes are truncated after
-    ``max_episode_steps`` steps (None: never) and autoreset on the next step
-    (``metadata["autoreset_mode"]`` is ``AutoresetMode.NEXT_STEP``; see :class:`RobotEpisodes`).
+class RobotVectorEnv(VectorEnv):
+    """A Gymnasium ``VectorEnv`` over the :class:`RobotEpisodes` of ``num_envs`` robots; the
+    subclasses say what a robot observes and does.
 
     ``reset(seed=s)`` seeds one generator for the whole batch (not ``s + i`` per robot), so that a
-    batch of one is the central env seeded with ``s``. ``reset(options={"init": ...})`` sets every
-    robot's start for this episode; autoresets start from the configured ``init``. The other keyword
-    arguments are :class:`HexapodCentralEnv`'s (every :class:`HexapodConfig` option).
+    batch of one draws what the single env seeded with ``s`` draws. ``reset(options={"init": ...})``
+    sets every robot's start for this episode; autoresets start from the configured ``init``.
+    Episodes are truncated after ``max_episode_steps`` steps (None: never) and autoreset on the
+    next step (``metadata["autoreset_mode"]`` is ``AutoresetMode.NEXT_STEP``; see
+    :class:`RobotEpisodes`). Every array returned is fresh.
     """
 
     metadata: ClassVar[dict[str, Any]] = {
         "autoreset_mode": AutoresetMode.NEXT_STEP,
         "render_modes": [],
     }
+    backend: ClassVar[Backend] = KINEMATIC
+    """Where the robots come from (:mod:`hexapod_envs.backend`); the options go to it."""
 
     def __init__(
         self, num_envs: int = 1, max_episode_steps: int | None = None, **options: Any
     ) -> None:
-        self._episodes = RobotEpisodes(options, num_envs, max_episode_steps)
+        self._episodes = RobotEpisodes(options, num_envs, max_episode_steps, self.backend)
+        self.robots = self._episodes.robots
+        """The ``num_envs`` robots this env steps (the backend's)."""
         self.model = self._episodes.model
         self.config = self.model.config
         self.num_envs = self._episodes.num_envs
         self.max_episode_steps = self._episodes.max_episode_steps
-        self.single_observation_space, self.single_action_space = central_spaces(self.model)
+        self.single_observation_space, self.single_action_space = self._single_spaces()
         self.observation_space = batch_space(self.single_observation_space, self.num_envs)
         self.action_space = batch_space(self.single_action_space, self.num_envs)
+
+    @classmethod
+    def from_preset(cls, preset: str, num_envs: int = 1, **overrides: Any) -> RobotVectorEnv:
+        """``num_envs`` robots of a preset (``"Kafka"``, ``"Cruse"``, ``"HexapodGait"``): its
+        options, and its episode length as ``max_episode_steps``; ``overrides`` win."""
+        if preset not in PRESETS:
+            raise ValueError(f"preset: expected one of {sorted(PRESETS)}, got {preset!r}")
+        spec = PRESETS[preset]
+        return cls(num_envs, **{**spec.kwargs, "max_episode_steps": spec.max_cycles, **overrides})
 
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        super().reset(seed=seed)
+        super().reset(seed=check.seed("seed", seed))
         self._episodes.reset(self.np_random, options)
-        return self._episodes.robots.zones, self._infos()
+        return self._observe(), self._infos()
 
     def step(
         self, actions: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        joint = check.index_array("actions", actions, (self.num_envs,), self.model.n_joint_actions)
-        robots = self._episodes.robots
+        shape, high = self._action_shape()
+        actions = check.index_array("actions", actions, (self.num_envs, *shape), high)
         rewards, terminated, truncated = self._episodes.step(
-            robots.step_joint, joint, self.np_random
+            self._advance(), actions, self.np_random
         )
-        return robots.zones, rewards, terminated, truncated, self._infos()
+        return self._observe(), rewards, terminated, truncated, self._infos()
+
+    # -- what a view defines ---------------------------------------------------------------------
+    def _single_spaces(self) -> tuple[spaces.Space, spaces.Space]:
+        """One robot's observation and action spaces."""
+        raise NotImplementedError
+
+    def _action_shape(self) -> tuple[tuple[int, ...], int]:
+        """One robot's action shape, and the bound of each entry."""
+        raise NotImplementedError
+
+    def _advance(self) -> Callable[[np.ndarray, np.random.Generator], StepOutcome]:
+        """The robots' step that takes the actions (``step`` or ``step_joint``)."""
+        raise NotImplementedError
+
+    def _observe(self) -> np.ndarray:
+        raise NotImplementedError
+
+    def _infos(self) -> dict[str, np.ndarray]:
+        return self._episodes.infos()
+
+
+class HexapodVectorEnv(RobotVectorEnv):
+    """``num_envs`` centralized hexapods (:class:`~hexapod_envs.central.HexapodCentralEnv`) as a
+    Gymnasium ``VectorEnv`` (see :class:`RobotVectorEnv` for seeding, episodes and autoreset).
+
+    Actions are joint actions ``[num_envs]`` (``Discrete(M ** n_legs)`` each), observations the
+    joint zones ``[num_envs, n_legs]``; rewards, terminations and truncations are ``[num_envs]``;
+    ``infos`` maps ``odometer``, ``displacement`` and ``fallen`` to ``[num_envs]`` arrays (with
+    Gymnasium's all-true ``_odometer``, ... masks). The keyword arguments are the central env's
+    (every :class:`~hexapod_envs.config.HexapodConfig` option).
+    """
+
+    def _single_spaces(self) -> tuple[spaces.Space, spaces.Space]:
+        return central_spaces(self.model)
+
+    def _action_shape(self) -> tuple[tuple[int, ...], int]:
+        return (), self.model.n_joint_actions
+
+    def _advance(self) -> Callable[[np.ndarray, np.random.Generator], StepOutcome]:
+        return self.robots.step_joint
+
+    def _observe(self) -> np.ndarray:
+        return self.robots.zones
 
     def _infos(self) -> dict[str, np.ndarray]:
         infos = self._episodes.infos()
@@ -151,42 +201,41 @@ class HexapodVectorEnv(VectorEnv):
         return {**infos, **masks}
 
 
-class HexapodBatchEnv:
-    """``num_envs`` hexapods whose legs are agents, stepped as arrays (for batched MARL learners).
+class HexapodBatchEnv(RobotVectorEnv):
+    """``num_envs`` hexapods whose legs are agents, stepped as arrays (for batched MARL learners),
+    as a Gymnasium ``VectorEnv`` (see :class:`RobotVectorEnv` for seeding, episodes and autoreset).
 
-    The per-leg view of :class:`HexapodParallelEnv`, laid out as arrays over robots and legs in
-    agent order (``agents``: ``L1..Ln, R1..Rn``):
+    The per-leg view of :class:`~hexapod_envs.parallel.HexapodParallelEnv`, laid out as arrays over
+    robots and legs in agent order (``agents``: ``L1..Ln, R1..Rn``):
 
-    - ``reset(seed=None, options=None) -> observations [N, n_legs]``
+    - ``reset(seed=None, options=None) -> (observations [N, n_legs], infos)``
     - ``step(actions [N, n_legs]) -> (observations [N, n_legs], rewards [N], terminations [N],
       truncations [N], infos)``
 
     ``observations[i, j]`` is leg ``j``'s observation of robot ``i`` as one index in
     ``[0, obs_sizes[j])``: the zones the leg is coupled to, in egocentric order, in mixed radix with
     self most significant (``HexapodModel.observe_index``; the ``"index"`` obs_type of the parallel
-    env). ``obs_sizes [n_legs]`` is ``n_zones ** K`` per leg and ``n_actions`` the basis behaviours
-    per leg, the table sizes of tabular learners; ``roles`` and ``mirror_pairs`` say which legs may
-    share a table. ``zones`` (``[N, n_legs]``) and ``state()`` (``[N]`` joint state indices) give
-    the joint state. The reward ``[N]`` is shared by all legs of a robot. ``infos`` maps
-    ``odometer``, ``displacement`` (clicks this step) and ``fallen`` to ``[N]`` arrays.
+    env). One robot's spaces are ``single_observation_space = MultiDiscrete(obs_sizes)`` and
+    ``single_action_space = MultiDiscrete([n_actions] * n_legs)``; ``observation_space`` and
+    ``action_space`` are the batch's (``[N, n_legs]``). ``obs_sizes [n_legs]`` is ``n_zones ** K``
+    per leg and ``n_actions`` the basis behaviours per leg, the table sizes of tabular learners;
+    ``roles`` and ``mirror_pairs`` say which legs may share a table. ``zones`` (``[N, n_legs]``)
+    and ``state()`` (``[N]`` joint state indices) give the joint state. The reward ``[N]`` is
+    shared by all legs of a robot. ``infos`` maps ``odometer``, ``displacement`` (clicks this step)
+    and ``fallen`` to ``[N]`` arrays, one entry per robot always (so no ``_key`` masks).
 
-    Every array returned is fresh (safe to keep). Episodes end and autoreset exactly as in
-    :class:`HexapodVectorEnv` (next step, ``AutoresetMode.NEXT_STEP``; see :class:`RobotEpisodes`),
-    and ``reset(seed=s)`` seeds one generator for the batch. ``obs_type`` is accepted and unused
-    (observations here are always indices); the other keyword arguments are every
-    :class:`HexapodConfig` option.
+    ``obs_type`` is accepted and unused (observations here are always indices); the other keyword
+    arguments are every :class:`~hexapod_envs.config.HexapodConfig` option.
     """
 
     autoreset_mode = AutoresetMode.NEXT_STEP
+    """``metadata["autoreset_mode"]``."""
 
     def __init__(
         self, num_envs: int = 1, max_episode_steps: int | None = None, **options: Any
     ) -> None:
-        self._episodes = RobotEpisodes(options, num_envs, max_episode_steps)
-        self.model = model = self._episodes.model
-        self.config = model.config
-        self.num_envs = self._episodes.num_envs
-        self.max_episode_steps = self._episodes.max_episode_steps
+        super().__init__(num_envs, max_episode_steps, **options)
+        model = self.model
         morphology = model.morphology
         self.agents: tuple[str, ...] = morphology.names
         self.roles: dict[str, str] = dict(morphology.roles)
@@ -194,30 +243,28 @@ class HexapodBatchEnv:
         self.n_legs = model.n_legs
         self.n_zones = model.n_zones
         self.n_actions = model.n_actions
-        self.obs_sizes = model.n_zones ** model.obs_sizes.astype(np.int64)
-        self.np_random: np.random.Generator | None = None
+        self.obs_sizes = self.single_observation_space.nvec.copy()
 
-    def reset(self, seed: int | None = None, options: dict[str, Any] | None = None) -> np.ndarray:
-        if seed is not None or self.np_random is None:
-            self.np_random, _ = seeding.np_random(seed)
-        self._episodes.reset(self.np_random, options)
-        return self._episodes.robots.observe_index()
+    def _single_spaces(self) -> tuple[spaces.Space, spaces.Space]:
+        model = self.model
+        observations = spaces.MultiDiscrete(model.n_zones ** model.obs_sizes.astype(np.int64))
+        actions = spaces.MultiDiscrete(np.full(model.n_legs, model.n_actions, dtype=np.int64))
+        return observations, actions
 
-    def step(
-        self, actions: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, dict[str, np.ndarray]]:
-        actions = check.index_array(
-            "actions", actions, (self.num_envs, self.n_legs), self.n_actions
-        )
-        robots = self._episodes.robots
-        rewards, terminated, truncated = self._episodes.step(robots.step, actions, self.np_random)
-        return robots.observe_index(), rewards, terminated, truncated, self._episodes.infos()
+    def _action_shape(self) -> tuple[tuple[int, ...], int]:
+        return (self.model.n_legs,), self.model.n_actions
+
+    def _advance(self) -> Callable[[np.ndarray, np.random.Generator], StepOutcome]:
+        return self.robots.step
+
+    def _observe(self) -> np.ndarray:
+        return self.robots.observe_index()
 
     @property
     def zones(self) -> np.ndarray:
         """``[N, n_legs]`` the joint zones of every robot, in agent order."""
-        return self._episodes.robots.zones
+        return self.robots.zones
 
     def state(self) -> np.ndarray:
         """``[N]`` every robot's joint state index (mixed radix, ``L1`` most significant)."""
-        return self._episodes.robots.state.copy()
+        return self.robots.state.copy()

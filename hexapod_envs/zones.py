@@ -81,6 +81,36 @@ class Discretization:
         return "".join(self.names[int(z)] for z in zones)
 
 
+class AlternatingStart(str):
+    """A start that alternates two zones over the legs, as the paper's ``BCBCBC``: each leg is in
+    the other zone from its neighbours on its side and from its contralateral partner. It is the
+    zone string (agent order) for ``n_pairs`` leg pairs, and :class:`HexapodConfig` makes it again
+    for the config's own ``n_pairs``: a preset's start follows ``n_pairs``, while a zone string a
+    user gives is taken as it is.
+
+    Args:
+        first: the zone of ``L1`` (a zone letter).
+        second: the other zone.
+        n_pairs: the leg pairs of the robot the string is for.
+    """
+
+    first: str
+    second: str
+
+    def __new__(cls, first: str, second: str, n_pairs: int = 3) -> AlternatingStart:
+        legs = [(side + rank) % 2 for side in (0, 1) for rank in range(n_pairs)]
+        start = super().__new__(cls, "".join((first, second)[leg] for leg in legs))
+        start.first, start.second = first, second
+        return start
+
+    def __getnewargs__(self) -> tuple[str, str, int]:  # copies and pickles keep the pattern
+        return self.first, self.second, len(self) // 2
+
+    def for_pairs(self, n_pairs: int) -> AlternatingStart:
+        """The same pattern over ``n_pairs`` leg pairs."""
+        return AlternatingStart(self.first, self.second, n_pairs)
+
+
 THREE_ZONES = Discretization("ABC", (None, "front", "back"))
 """Figure 2 right: A lifted, B on the ground in front, C on the ground behind."""
 

@@ -242,3 +242,11 @@ def test_render_without_mode_warns():
     env.reset(seed=0)
     with pytest.warns(UserWarning, match="render_mode"):
         assert env.render() is None
+
+
+def test_a_presets_start_follows_n_pairs():
+    env = gym.make("hexapod_envs/KafkaCentral-v0", n_pairs=2)
+    assert env.unwrapped.config.init == "BCCB"
+    assert env.reset(seed=0)[0].tolist() == [1, 2, 2, 1]
+    vec = gym.make_vec("hexapod_envs/KafkaCentral-v0", num_envs=2, n_pairs=4)
+    assert vec.config.init == "BCBCCBCB"

@@ -67,11 +67,9 @@ def vector_record(output, robot: int = 0) -> Record:
 
 
 def batch_record(env: HexapodBatchEnv, output, robot: int = 0) -> Record:
-    if isinstance(output, np.ndarray):  # reset: observations only
-        return Record(env.zones[robot].tolist(), output[robot].tolist(), FRESH, None)
     obs, *outcome, infos = output
     info = {key: infos[key][robot].item() for key in INFO_KEYS}
-    outcome = tuple(x[robot].item() for x in outcome)
+    outcome = tuple(x[robot].item() for x in outcome) or FRESH
     return Record(env.zones[robot].tolist(), obs[robot].tolist(), outcome, info)
 
 

@@ -10,6 +10,12 @@ import numpy as np
 import pettingzoo
 import pettingzoo.test as pzt
 import pytest
+from checkers import (
+    CHECKERS_PROBE,
+    DESIGNED_ADVICE,
+    NAMING_ADVICE,
+    answering_the_checkers_probe,
+)
 from gymnasium.utils.env_checker import data_equivalence
 
 from hexapod_envs import cruse_v0, hexapod_gait_v0, kafka_v0, parallel
@@ -52,8 +58,6 @@ CASES += [
     )
     for i, kw in enumerate(VARIANTS)
 ]
-# The checkers warn about agent naming and pass reset(options={"options": 1}), which we ignore.
-checker_warnings = pytest.mark.filterwarnings("ignore::UserWarning")
 
 
 def moves_to(env: HexapodParallelEnv, target: str) -> dict[str, int]:
@@ -63,13 +67,22 @@ def moves_to(env: HexapodParallelEnv, target: str) -> dict[str, int]:
 
 
 # -- the official checkers -------------------------------------------------------------------------
-@checker_warnings
 @pytest.mark.parametrize(("make_parallel", "make_aec"), CASES)
 def test_pettingzoo_checkers(make_parallel, make_aec):
-    pzt.parallel_api_test(make_parallel(), num_cycles=200)
-    pzt.api_test(make_aec(), num_cycles=100)
-    pzt.seed_test(make_aec, num_cycles=100)
-    pzt.render_test(make_aec)
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        pzt.parallel_api_test(answering_the_checkers_probe(make_parallel()), num_cycles=200)
+        pzt.api_test(answering_the_checkers_probe(make_aec()), num_cycles=100)
+        pzt.seed_test(make_aec, num_cycles=100)
+        pzt.render_test(make_aec)
+    advice = {str(w.message) for w in caught}
+    assert NAMING_ADVICE in advice and advice <= DESIGNED_ADVICE
+
+
+def test_reset_refuses_unknown_options():
+    for env in (parallel.parallel_env(), parallel.env()):
+        with pytest.raises(ValueError, match=r"^options: unknown key\(s\) \['options'\]"):
+            env.reset(seed=0, options=CHECKERS_PROBE)
 
 
 @pytest.mark.parametrize("module", [*MODULES, parallel], ids=lambda m: m.__name__)
@@ -238,7 +251,7 @@ def test_reset_init_option_is_for_one_episode():
     assert env.reset()[1]["R3"]["zones"] == "BCBCBC"
     with pytest.raises(ValueError, match="options"):
         env.reset(options=["init"])
-    with pytest.warns(UserWarning, match="inti"):
+    with pytest.raises(ValueError, match="inti"):
         env.reset(options={"inti": "CACACA"})
 
 
@@ -402,3 +415,24 @@ def test_preset_kwargs_are_defaults_the_user_overrides():
     assert env.config.zones == 3 and env.config.coupling == "full"
     assert cruse_v0.parallel_env(max_cycles=7).max_cycles == 7
     assert cruse_v0.parallel_env().config.coupling == "sparse"
+
+
+@pytest.mark.parametrize(("n_pairs", "start"), [(2, "BCCB"), (3, "BCBCBC"), (4, "BCBCCBCB")])
+def test_a_presets_start_follows_n_pairs(n_pairs, start):
+    """Kafka's BCBCBC is a pattern: each leg in the other zone from its partner and from its
+    neighbours on its side, for any number of pairs, in every API of the preset."""
+    env = kafka_v0.parallel_env(n_pairs=n_pairs)
+    assert env.config.init == start and env.reset(seed=0)[1]["L1"]["zones"] == start
+    aec = kafka_v0.env(n_pairs=n_pairs)
+    aec.reset(seed=0)
+    assert aec.unwrapped.config.init == start
+    assert pettingzoo.make("parallel", pettingzoo_id("Kafka"), n_pairs=n_pairs).config.init == start
+    zones = np.array(list(start)).reshape(2, n_pairs)  # [side, rank]
+    assert (zones[0] != zones[1]).all() and (zones[:, 1:] != zones[:, :-1]).all()
+
+
+def test_a_start_the_user_gives_is_taken_as_it_is():
+    assert kafka_v0.parallel_env(n_pairs=2, init="BBBB").config.init == "BBBB"
+    assert kafka_v0.parallel_env(n_pairs=2, init="random").config.init == "random"
+    with pytest.raises(ValueError, match=r"init: expected 4 zone letters.*'BCBCBC'"):
+        kafka_v0.parallel_env(n_pairs=2, init="BCBCBC")

@@ -88,8 +88,7 @@ def test_one_noisy_robot_steps_exactly_as_gymnasium_sync_vector_env():
 @pytest.mark.parametrize("env_class", [HexapodVectorEnv, HexapodBatchEnv])
 def test_next_step_autoreset_ignores_the_action_and_returns_the_new_start(env_class):
     env = env_class(num_envs=2, max_episode_steps=2, init="BCBCBC")
-    first = env.reset(seed=0)
-    start = first[0] if env_class is HexapodVectorEnv else first
+    start, _ = env.reset(seed=0)
     stay = np.zeros(env.num_envs if env_class is HexapodVectorEnv else (2, 6), dtype=np.int64)
     advance = stay + (63 if env_class is HexapodVectorEnv else 1)
     for t in range(2):
@@ -170,6 +169,42 @@ def test_make_vec_builds_the_batched_env_of_a_preset():
     assert obs.tolist() == [[1, 2, 1, 2, 1, 2]] * 3
 
 
+@pytest.mark.parametrize("options", [{}, {"zones": 4, "coupling": "sparse", "basis": "goto"}])
+def test_batch_env_spaces_shapes_and_dtypes(options):
+    env = HexapodBatchEnv(num_envs=5, max_episode_steps=4, **options, **NOISY)
+    model = env.model
+    assert env.metadata["autoreset_mode"] is AutoresetMode.NEXT_STEP
+    sizes = model.n_zones**model.obs_sizes
+    assert env.single_observation_space == gym.spaces.MultiDiscrete(sizes)
+    assert env.single_action_space == gym.spaces.MultiDiscrete([model.n_actions] * 6)
+    assert env.observation_space.shape == env.action_space.shape == (5, 6)
+    np.testing.assert_array_equal(env.obs_sizes, sizes)
+    obs, infos = env.reset(seed=0)
+    assert env.observation_space.contains(obs)
+    assert sorted(infos) == ["displacement", "fallen", "odometer"]
+    assert not infos["odometer"].any() and not infos["fallen"].any()
+    env.action_space.seed(0)
+    for _ in range(12):
+        obs, reward, *_, infos = env.step(env.action_space.sample())
+        assert env.observation_space.contains(obs) and reward.shape == (5,)
+        assert all(value.shape == (5,) for value in infos.values())
+
+
+@pytest.mark.parametrize("env_class", [HexapodVectorEnv, HexapodBatchEnv])
+def test_vector_envs_from_a_preset(env_class):
+    env = env_class.from_preset("Kafka", num_envs=3)
+    assert env.max_episode_steps == 10 and env.config.init == "BCBCBC" and env.num_envs == 3
+    assert env.config.coupling == "full" and env.model.n_zones == 3
+    obs, _ = env.reset(seed=0)
+    zones = obs if env_class is HexapodVectorEnv else env.zones
+    assert zones.tolist() == [[1, 2, 1, 2, 1, 2]] * 3
+    two = env_class.from_preset("Kafka", num_envs=2, n_pairs=2, max_episode_steps=3, p_fail=0.1)
+    assert two.config.init == "BCCB" and two.max_episode_steps == 3 and two.config.p_fail == 0.1
+    assert env_class.from_preset("Cruse").config.coupling == "sparse"
+    with pytest.raises(ValueError, match="preset: expected one of"):
+        env_class.from_preset("kafka")
+
+
 def test_batch_env_observations_are_each_legs_index():
     env = HexapodBatchEnv(num_envs=64, max_episode_steps=8, zones=4, coupling="sparse", **NOISY)
     assert env.agents == ("L1", "L2", "L3", "R1", "R2", "R3")
@@ -177,7 +212,7 @@ def test_batch_env_observations_are_each_legs_index():
     assert env.n_actions == 2 and env.roles["L2"] == "centre"
     assert env.mirror_pairs == (("L1", "R1"), ("L2", "R2"), ("L3", "R3"))
     assert env.autoreset_mode is AutoresetMode.NEXT_STEP
-    obs = env.reset(seed=0)
+    obs, _ = env.reset(seed=0)
     rng = np.random.default_rng(3)
     for _ in range(50):
         zones = env.zones
@@ -196,7 +231,7 @@ def test_batch_env_is_the_vector_env_with_leg_actions(options):
     joint = HexapodVectorEnv(num_envs=12, max_episode_steps=6, **options, **FALLING)
     legs = HexapodBatchEnv(num_envs=12, max_episode_steps=6, **options, **FALLING)
     zones, _ = joint.reset(seed=4)
-    obs = legs.reset(seed=4)
+    obs, _ = legs.reset(seed=4)
     rng = np.random.default_rng(4)
     for _ in range(200):
         np.testing.assert_array_equal(legs.zones, zones)
@@ -232,7 +267,7 @@ def test_actions_of_any_integer_dtype_step_as_int64(dtype, options):
 
 def test_batch_env_returns_fresh_arrays():
     env = HexapodBatchEnv(num_envs=2, init="BCBCBC")
-    obs = env.reset(seed=0)
+    obs, _ = env.reset(seed=0)
     kept = obs.copy()
     obs[:] = 0
     env.zones[:] = 0

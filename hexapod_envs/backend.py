@@ -1,0 +1,126 @@
+"""The seam between the environment APIs and the robots they step.
+
+Every env (parallel, AEC, central, vector, batch) takes its robots from the :class:`Backend` in its
+class attribute ``backend``; :data:`KINEMATIC`, the treadmill model, is the default. A second body
+(the MuJoCo physics, say) is one more ``Backend`` whose robots have :class:`Robots`' interface, and
+its envs are the same classes with that backend, for example::
+
+    class PhysicsParallelEnv(HexapodParallelEnv):
+        backend = PHYSICS
+
+Spaces and observations come from the robots' ``model`` (a :class:`HexapodModel`), so a controller
+or a learner moves between backends unchanged.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from dataclasses import dataclass, field
+from typing import Any, Protocol
+
+import numpy as np
+
+from hexapod_envs import validation as check
+from hexapod_envs.config import HexapodConfig
+from hexapod_envs.model import HexapodModel
+from hexapod_envs.rendering import TopView
+from hexapod_envs.simulator import RobotBatch, StepOutcome
+
+RESET_OPTIONS = ("init",)
+"""The keys of ``reset(options=...)`` in every env: what :meth:`Robots.reset` takes."""
+
+Picture = Callable[[np.ndarray, float, bool], np.ndarray]
+"""Draws robot 0 as an ``[H, W, 3]`` uint8 image, given its joint zones, odometer and whether its
+last step fell."""
+
+
+class Robots(Protocol):
+    """``n`` robots stepped together: what an env needs of a backend (:class:`RobotBatch`'s
+    interface). Arrays are over the robots and updated in place by ``reset`` and the steps; all
+    randomness comes from the generator passed in."""
+
+    model: HexapodModel
+    """The options every backend shares, the zones, the basis and the observations (spaces)."""
+    n: int
+    state: np.ndarray
+    """``[n]`` int64: the joint state (zones in mixed radix, ``L1`` most significant)."""
+    odometer: np.ndarray
+    """``[n]`` float64: clicks walked since the robot's reset (distance only)."""
+    steps: np.ndarray
+    """``[n]`` int64: steps since the robot's reset."""
+
+    @property
+    def zones(self) -> np.ndarray:
+        """``[n, n_legs]``: the zone of every leg."""
+        ...
+
+    def reset(self, rng: np.random.Generator, init=None, mask: np.ndarray | None = None) -> None:
+        """Reset the robots in ``mask`` (all by default) to ``init`` (anything
+        :meth:`HexapodModel.parse_init` takes; the configured one by default)."""
+        ...
+
+    def step(self, actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
+        """Step every robot with valid per-leg actions ``[n, n_legs]``."""
+        ...
+
+    def step_joint(self, joint_actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
+        """Step every robot with valid joint actions ``[n]``."""
+        ...
+
+    def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
+        """Step a batch of one with a joint action: ``(reward, clicks, fallen)``, as
+        ``step_joint`` would give them."""
+        ...
+
+    def observe_index(self) -> np.ndarray:
+        """``[n, n_legs]``: every leg's observation as one index (``HexapodModel.observe_index``
+        of the zones)."""
+        ...
+
+
+@dataclass(frozen=True)
+class Backend:
+    """How an env makes and draws its robots.
+
+    Args:
+        name: the backend's name, for messages.
+        make_robots: ``make_robots(options, n)``: ``n`` robots for the env's keyword options
+            (validated there: a bad or unknown option is a ValueError naming it).
+        picture: ``picture(robots)``: the function that draws robot 0 (made at the first
+            ``rgb_array`` render).
+        refused: option name -> why it means nothing for this backend; giving one is a
+            ValueError that says so.
+    """
+
+    name: str
+    make_robots: Callable[[dict[str, Any], int], Robots]
+    picture: Callable[[Robots], Picture]
+    refused: Mapping[str, str] = field(default_factory=dict)
+
+    def robots(self, options: Mapping[str, Any], n: int) -> Robots:
+        """``n`` robots for ``options``, after refusing the options that mean nothing here."""
+        for option in options:
+            if option in self.refused:
+                raise ValueError(
+                    f"{option}: means nothing for the {self.name} robots ({self.refused[option]}); "
+                    "leave it out"
+                )
+        return self.make_robots(dict(options), n)
+
+
+def reset_init(options: Any) -> Any:
+    """The ``init`` of ``reset(options=...)`` (None: the configured start); any other key is a
+    ValueError naming it. The one check of reset options of every env."""
+    return check.keys("options", options, RESET_OPTIONS).get("init")
+
+
+def _kinematic_robots(options: dict[str, Any], n: int) -> RobotBatch:
+    return RobotBatch(HexapodModel(HexapodConfig.from_options(options)), n)
+
+
+def _top_view(robots: Robots) -> Picture:
+    return TopView(robots.model).draw
+
+
+KINEMATIC = Backend("kinematic", _kinematic_robots, _top_view)
+"""The treadmill model: :class:`RobotBatch` over :class:`HexapodModel`, drawn from above."""
