@@ -12,10 +12,10 @@ from functools import cached_property
 
 import numpy as np
 
+from hexapod_envs import validation as check
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.coupling import adjacency, egocentric_neighbours
 from hexapod_envs.morphology import STROKE, Morphology
-from hexapod_envs.validation import is_index_array
 from hexapod_envs.zones import FOOT_FRONT
 
 MAX_TABLE_ENTRIES = 1 << 20
@@ -137,13 +137,14 @@ class HexapodModel:
                 return None
             zones = self.discretization.parse(init, self.n_legs, option)
         else:
-            zones = np.asarray(init)
-            if not is_index_array(zones, self.n_zones, (self.n_legs,)):
+            try:
+                zones = check.index_array(option, init, (self.n_legs,), self.n_zones)
+            except ValueError:
                 raise ValueError(
                     f"{option}: expected a zone string, 'random' or {self.n_legs} zone indices "
                     f"in [0, {self.n_zones}), got {init!r}"
-                )
-        return self.hold_lifted(zones.astype(np.int64))
+                ) from None
+        return self.hold_lifted(zones.copy())
 
     def hold_lifted(self, zones: np.ndarray) -> np.ndarray:
         """Put every leg with a ``"lifted"`` fault in the first airborne zone (in place)."""

@@ -10,6 +10,7 @@ from collections.abc import Callable, Sequence
 
 import numpy as np
 
+from hexapod_envs import validation as check
 from hexapod_envs.analysis.attractors import successors, trajectory
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.morphology import STROKE
@@ -67,6 +68,8 @@ def policy_gait(model: HexapodModel, policy: np.ndarray, init, steps: int) -> st
     """The gait diagram of ``steps`` steps of a deterministic joint policy (``[S]`` joint actions,
     e.g. the DP optimum's or a controller's) from one initial condition ``init`` (a zone string or
     ``[n_legs]`` zone indices; no action failures), with its falls and odometer."""
+    policy = check.index_array("policy", policy, (model.n_states,), model.n_joint_actions)
+    steps = check.integer("steps", steps, 0)
     start = model.parse_init(init)
     if start is None:
         raise ValueError(f"init: expected one initial condition, got {init!r}")

@@ -159,8 +159,12 @@ def index(option: str, value: Any, high: int) -> int:
 
 def index_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
     """``value`` as an int64 array of ``shape`` with entries in ``[0, high)``; any integer dtype
-    and byte order is accepted (booleans and floats are not)."""
+    and byte order is accepted (booleans and floats are not, nor in a list)."""
     array = np.asarray(value)
+    if array.dtype.kind in "iu" and not isinstance(value, np.ndarray):
+        nested = np.asarray(value, dtype=object).ravel()  # numpy reads True in [0, True] as 1
+        if not all(map(is_integer, nested)):
+            array = nested
     if array.shape != shape or array.dtype.kind not in "iu":
         raise ValueError(
             f"{option}: expected an integer array of shape {shape}, "

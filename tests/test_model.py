@@ -284,6 +284,7 @@ BAD_OPTIONS = [
     ({"init": [0, 1, 2, 0, 1, 3]}, "init"),
     ({"init": [0, 1, 2, 0, 1, -1]}, "init"),
     ({"init": np.zeros(6)}, "init"),
+    ({"init": [True, 0, 1, 2, 0, 1]}, "init"),  # numpy would read True as 1
     ({"init": 5}, "init"),
     ({"p_fail": -0.1}, "p_fail"),
     ({"p_fail": 1.5}, "p_fail"),

@@ -83,12 +83,32 @@ def test_gait_diagram_of_the_four_zone_tripod():
 
 @pytest.mark.parametrize(
     "history",
-    [np.zeros((3, 5), dtype=int), np.zeros(6, dtype=int), np.full((2, 6), 3)],
-    ids=["wrong-legs", "1d", "zone-out-of-range"],
+    [
+        np.zeros((3, 5), dtype=int),
+        np.zeros(6, dtype=int),
+        np.full((2, 6), 3),
+        np.full((2, 6), 1.7),
+        np.ones((2, 6), dtype=bool),
+    ],
+    ids=["wrong-legs", "1d", "zone-out-of-range", "floats", "bools"],
 )
 def test_gait_diagram_rejects_bad_history(history):
     with pytest.raises(ValueError, match="history"):
         gait_diagram(THREE_ZONES, LEGS, history)
+
+
+def test_gait_diagram_and_policy_gait_reject_bad_flags_and_policies():
+    history = np.ones((3, 6), dtype=int)
+    with pytest.raises(ValueError, match=r"fallen: expected one flag per column \(3\)"):
+        gait_diagram(THREE_ZONES, LEGS, history, fallen=np.array([True, False]))
+    model = kafka_v0.parallel_env().model
+    policy = np.zeros(model.n_states, dtype=int)
+    assert rendering.policy_gait(model, policy, "BCBCBC", 2).startswith("L1 BBB")
+    for bad, option in [(policy[:-1], "policy"), (policy + 0.5, "policy"), (policy - 1, "policy")]:
+        with pytest.raises(ValueError, match=f"^{option}:"):
+            rendering.policy_gait(model, bad, "BCBCBC", 2)
+    with pytest.raises(ValueError, match=r"^steps:"):
+        rendering.policy_gait(model, policy, "BCBCBC", -1)
 
 
 def test_human_prints_the_diagram_live_and_returns_none(capsys, monkeypatch):

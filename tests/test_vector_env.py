@@ -304,6 +304,7 @@ def test_bad_options_raise_value_errors(env_class, kwargs, match):
         np.array([-1, 0, 0]),
         np.array([True, False, True]),
         [0, 1, "2"],
+        [0, True, 1],  # numpy would read True as 1
     ],
 )
 def test_vector_env_bad_actions_raise(actions):
