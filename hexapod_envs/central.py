@@ -54,8 +54,9 @@ class HexapodCentralEnv(gym.Env):
 
     ## Action Space
     ``Discrete(M ** n_legs)``: the joint action, in mixed radix with ``L1`` most significant
-    (``HexapodModel.decode_action``). ``M = 2`` for ``basis="cyclic"`` (0 stay, 1 advance to the
-    next zone) and ``M = n_zones`` for ``basis="goto"`` (action ``k`` moves the leg to zone ``k``).
+    (``HexapodModel.decode_action``), an integer (not a boolean). ``M = 2`` for ``basis="cyclic"``
+    (0 stay, 1 advance to the next zone), ``M = n_zones`` for ``basis="goto"`` (action ``k`` moves
+    the leg to zone ``k``), the basis's actions for a :class:`~hexapod_envs.basis.Basis`.
 
     ## Observation Space
     ``MultiDiscrete([n_zones] * n_legs)``: every leg's zone index in agent order ``L1..Ln, R1..Rn``
@@ -70,22 +71,24 @@ class HexapodCentralEnv(gym.Env):
     ``max_episode_steps`` steps (the registered presets set it). ``step`` after a termination raises
     ``ResetNeeded``.
 
-    ``reset(seed=..., options={"init": ...})`` starts from ``init`` for one episode. ``info`` holds
+    ``reset(seed=..., options={"init": ...})`` starts from ``init`` for one episode (any other
+    reset option is a ValueError). ``info`` holds
     ``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this step, before any
     fall penalty) and ``fallen``.
 
     ## Arguments
     Every :class:`HexapodConfig` option, validated when the env is made (see
     ``HexapodParallelEnv`` for each): ``n_pairs`` (3), ``zones`` (3, 4 or a ``Discretization``),
-    ``basis`` (``"cyclic"`` or ``"goto"``), ``init`` (a zone string such as ``"BCBCBC"``,
-    ``"random"`` or an array), ``p_fail`` (probability that a leg's zone change fails), ``faults``
-    (``{"L2": "stuck" | "lifted"}``), ``fall_penalty`` (strokes, 1.0), ``clicks_per_stroke`` (12),
-    ``terminate_on_fall`` (False), ``slip_std`` (multiplicative Gaussian noise on the distance),
-    ``odometer`` (``"continuous"`` or ``"integer"``). ``coupling`` and ``obs_type`` shape the
-    per-leg observations of the multi-agent views; they are accepted so that one set of options
-    makes every API, and do not change the central agent's view. ``render_mode``: ``"ansi"`` (the
-    gait diagram of the episode), ``"human"`` (the same, live in the terminal) or ``"rgb_array"``
-    (a top view).
+    ``basis`` (``"cyclic"``, ``"goto"`` or a ``Basis``), ``init`` (a zone string such as
+    ``"BCBCBC"``, ``"random"`` or an array), ``p_fail`` (probability that a leg's zone change
+    fails), ``faults`` (``{"L2": "stuck" | "lifted"}``), ``fall_penalty`` (strokes, 1.0),
+    ``clicks_per_stroke`` (12), ``terminate_on_fall`` (False), ``slip_std`` (multiplicative
+    Gaussian noise on the distance), ``odometer`` (``"continuous"`` or ``"integer"``). ``coupling``
+    and ``obs_type`` shape the per-leg observations of the multi-agent views; they are accepted so
+    that one set of options makes every API, and do not change the central agent's view.
+    ``render_mode``: ``"ansi"`` (the gait diagram of the episode's latest 1024 steps), ``"human"``
+    (the same, live in the terminal) or ``"rgb_array"`` (a top view). The robot is the class's
+    ``backend``'s, as in ``HexapodParallelEnv``.
 
     ```python
     import gymnasium as gym

@@ -1,4 +1,4 @@
-"""Which legs each leg observes, in egocentric order (DESIGN 3.6, the paper's Figure 1).
+"""Which legs each leg observes, in egocentric order (the paper's Figure 1).
 
 Egocentric order: self, contralateral partner, ipsilateral others front to rear, contralateral
 others front to rear, then filtered by the coupling graph. Mirroring the robot left-right maps each

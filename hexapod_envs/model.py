@@ -1,9 +1,6 @@
-"""The one implementation of the treadmill dynamics (DESIGN 3.4): a pure, vectorised step.
-
-Everything else (the PettingZoo, AEC, Gymnasium and batched environments, the analysis) is an
-adapter over :class:`HexapodModel`. ``step`` maps a batch of joint zones and joint actions to next
-zones, body displacement and falls; for small robots the same function is compiled, once, into joint
-tables ``next_state[S, A]``, ``clicks[S, A]`` and ``fallen[S, A]``.
+"""The one implementation of the treadmill dynamics: a pure, vectorised step of a batch of robots
+(:meth:`HexapodModel.step`), compiled for small robots into joint tables over every joint state and
+joint action. The environments and the analysis are adapters over it.
 """
 
 from __future__ import annotations

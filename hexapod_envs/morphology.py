@@ -1,4 +1,4 @@
-"""The robot's body: leg names, mount points, roles and mirror pairs (DESIGN 3.1)."""
+"""The robot's body: leg names, mount points, roles and mirror pairs."""
 
 from __future__ import annotations
 

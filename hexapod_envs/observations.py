@@ -1,4 +1,4 @@
-"""A leg's observation space and its observations for each ``obs_type`` (DESIGN 3.6)."""
+"""A leg's observation space and its observations for each ``obs_type`` ."""
 
 from __future__ import annotations
 

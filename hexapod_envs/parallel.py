@@ -52,9 +52,11 @@ class HexapodParallelEnv(ParallelEnv):
     hexapod gaits through reinforcement" (the ``Kafka`` and ``Cruse`` presets are its two settings).
 
     ## Action Space
-    ``Discrete(M)`` per leg. ``basis="cyclic"`` (M = 2): 0 stays in the current zone, 1 moves to
-    the next zone of the cycle. ``basis="goto"`` (M = zones): action ``k`` moves straight to zone
-    ``k``. A leg with a fault accepts its actions and ignores them.
+    ``Discrete(M)`` per leg: the basis behaviours. ``basis="cyclic"`` (M = 2): 0 stays in the
+    current zone, 1 moves to the next zone of the cycle. ``basis="goto"`` (M = zones): action ``k``
+    moves straight to zone ``k``. A :class:`~hexapod_envs.basis.Basis` defines others. An action is
+    a Python or numpy integer (booleans are not actions). A leg with a fault accepts its actions
+    and ignores them.
 
     ## Observation Space
     Each leg observes the zones of the legs it is coupled to, in egocentric order (self,
@@ -62,14 +64,15 @@ class HexapodParallelEnv(ParallelEnv):
     so that mirrored legs see the same thing. ``obs_type="multidiscrete"``: ``MultiDiscrete`` of
     those zone indices; ``"index"``: ``Discrete(zones ** K)``, one mixed-radix index with self most
     significant; ``"onehot"``: float32 ``Box`` of the zones one-hot, concatenated. Observation
-    arrays are read-only: every visit of a joint state returns the same ones (copy one to change
-    it), which spares a copy per agent and step. The joint zones
+    arrays are read-only and shared by the visits of a joint state (copy one to change it), which
+    spares a copy per agent and step. The joint zones
     (agent order) are ``state()`` in ``state_space`` (``MultiDiscrete``). ``roles`` maps each leg to
     ``"front"``, ``"centre"`` or ``"rear"``; ``mirror_pairs`` lists ``("L1", "R1"), ...``.
 
     ## Starting State
     ``init``: a zone string in agent order (``"BCBCBC"``), ``"random"`` (uniform over joint states)
-    or an array of zone indices; ``reset(options={"init": ...})`` overrides it for one episode.
+    or an array of zone indices; ``reset(options={"init": ...})`` overrides it for one episode (any
+    other reset option is a ValueError).
 
     ## Rewards
     Every leg gets the same reward: the odometer's advance in clicks, ``clicks_per_stroke`` for one
@@ -89,7 +92,8 @@ class HexapodParallelEnv(ParallelEnv):
     ## Arguments
     - ``n_pairs=3``: leg pairs, 2 to 8.
     - ``zones=3``: 3, 4 or a :class:`~hexapod_envs.zones.Discretization`.
-    - ``basis="cyclic"``: ``"cyclic"`` or ``"goto"`` (see Action Space).
+    - ``basis="cyclic"``: ``"cyclic"``, ``"goto"`` or a :class:`~hexapod_envs.basis.Basis` over
+      the zones (see Action Space).
     - ``coupling="full"``: ``"full"`` (every leg sees every leg), ``"sparse"`` (self, the
       contralateral partner and the ipsilateral neighbours) or a bool adjacency matrix
       ``[n_legs, n_legs]`` with a true diagonal (``adj[i, j]``: leg i sees leg j).
@@ -99,14 +103,19 @@ class HexapodParallelEnv(ParallelEnv):
       probability, independently.
     - ``faults={}``: leg name -> ``"stuck"`` (keeps its zone) or ``"lifted"`` (held in the first
       airborne zone).
-    - ``fall_penalty=1.0``: strokes of reward lost on a fall.
-    - ``clicks_per_stroke=12.0``: odometer clicks per full stroke of the support.
+    - ``fall_penalty=1.0``: strokes of reward lost on a fall, at most 1e6.
+    - ``clicks_per_stroke=12.0``: odometer clicks per full stroke of the support, at most 1e6.
     - ``terminate_on_fall=False``: end the episode on a fall.
-    - ``slip_std=0.0``: multiplicative Gaussian noise on the body displacement.
+    - ``slip_std=0.0``: multiplicative Gaussian noise on the body displacement, at most 100 (the
+      three bounds keep every reward finite).
     - ``odometer="continuous"``: ``"continuous"`` or ``"integer"`` (see Rewards).
     - ``max_cycles=100``: steps per episode.
-    - ``render_mode=None``: ``"ansi"`` (the gait diagram as a string), ``"human"`` (the same,
-      printed live to the terminal at every step) or ``"rgb_array"`` (a top view).
+    - ``render_mode=None``: ``"ansi"`` (the gait diagram of the episode's latest 1024 steps, as a
+      string), ``"human"`` (the same, printed live to the terminal at every step, as wide as the
+      terminal) or ``"rgb_array"`` (a top view).
+
+    The robot is the class's ``backend``'s (:mod:`hexapod_envs.backend`): another body is this
+    class with another backend, which may take options of its own and refuse some of these.
     """
 
     metadata: ClassVar[dict[str, Any]] = {

@@ -1,5 +1,5 @@
-"""Registration of the presets in PettingZoo's registry, run when ``hexapod_envs`` is imported
-(PettingZoo has no plugin entry points; DESIGN 5)."""
+"""Registration of the presets in PettingZoo's and Gymnasium's registries, run when
+``hexapod_envs`` is imported (neither has plugin entry points)."""
 
 from __future__ import annotations
 

@@ -1,11 +1,7 @@
-"""N robots on N treadmills, stepped in place: the state every environment API adapts.
+"""N robots on N treadmills, stepped in place: the kinematic backend of every environment.
 
-The dynamics are :class:`HexapodModel`'s; this module adds what is not a function of (zones,
-action): the action noise ``p_fail``, the treadmill slip ``slip_std``, the odometers and the reward.
-The joint state of each robot is kept as one integer (mixed radix, L1 first), so that variants small
-enough to compile step by three table gathers; larger ones step through :meth:`HexapodModel.step`.
-Both paths draw the same random numbers in the same order (failures, then slip), so a one-robot
-environment and a batch of one give identical trajectories for the same seed.
+It adds to :class:`HexapodModel`'s dynamics what is not a function of (zones, action): the action
+failures (``p_fail``), the slip (``slip_std``), the odometers and the reward.
 """
 
 from __future__ import annotations
@@ -20,20 +16,14 @@ from hexapod_envs.model import HexapodModel
 
 
 class FailureSampler:
-    """Draws which legs' actions fail, as one bit mask per robot (bit of leg j = its action radix).
+    """Draws which legs' actions fail: each leg independently with probability ``p``, as one bit
+    mask per robot (leg ``j`` at bit ``n_legs - 1 - j``, its place in a joint action of two-action
+    legs).
 
-    Every leg fails independently with probability ``p``; the ``2 ** n_legs`` masks are drawn with
-    one 32-bit half of a raw generator word per robot, through Walker's alias method: the top
-    ``n_legs`` bits pick a column ``c``, the rest is a uniform fraction that keeps ``c`` below the
-    column's threshold and takes its alias above it. Both tests are one comparison,
-    ``half < bound[c]``, and both outcomes one lookup, ``pick[2 c + kept]``: a few array operations
-    per batch instead of ``n_legs`` floating-point draws per robot. A column's threshold is
-    rounded to ``2 ** -32`` of the total, so a mask's probability (which at most all
-    ``2 ** n_legs`` columns share) is within ``2 ** (n_legs - 33)`` of exact: 7e-9 for six legs.
-
-    A word gives two robots their halves, in memory order (low half first on the little-endian
-    machines numpy runs on); an odd robot out leaves the other half of its word unused, so a batch
-    of one draws a word per step, as :meth:`draw_one` does.
+    Each robot takes one 32-bit half of a raw generator word (Walker's alias method over the
+    ``2 ** n_legs`` masks), so a mask's probability is within ``2 ** (n_legs - 33)`` of exact
+    (7e-9 for six legs); a batch of ``n`` draws ``ceil(n / 2)`` words, so a batch of one draws one
+    word per step, as :meth:`draw_one` does.
     """
 
     BITS = 32

@@ -1,4 +1,4 @@
-"""Exact analysis of the model (DESIGN 4): the optimum by dynamic programming, the attractors of
+"""Exact analysis of the model: the optimum by dynamic programming, the attractors of
 deterministic controllers, gait classification, the mirror-symmetry bound and basin portraits."""
 
 from hexapod_envs.analysis.attractors import (

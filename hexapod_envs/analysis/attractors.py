@@ -1,4 +1,4 @@
-"""Attractors of deterministic controllers (DESIGN 4): the joint-state map as a functional graph.
+"""Attractors of deterministic controllers: the joint-state map as a functional graph.
 
 A deterministic joint policy (a cellular-automaton controller) turns the model into a map
 ``next_state[s]`` over the ``S`` joint states. Every start state runs into exactly one limit cycle;

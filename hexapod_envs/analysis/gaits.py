@@ -1,4 +1,4 @@
-"""Gait classification of a limit cycle (DESIGN 4): period, duty factors, phases, tripod, speed."""
+"""Gait classification of a limit cycle: period, duty factors, phases, tripod, speed."""
 
 from __future__ import annotations
 

@@ -1,4 +1,4 @@
-"""The physical limit (DESIGN 4): the optimal average clicks per step by dynamic programming.
+"""The physical limit: the optimal average clicks per step by dynamic programming.
 
 The joint MDP is the compiled tables (``next_state``, ``clicks``, ``fallen`` over every joint state
 and joint action); the reward is ``clicks - fall_clicks * fallen``. With ``p_fail`` each leg's

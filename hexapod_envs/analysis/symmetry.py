@@ -1,4 +1,4 @@
-"""The mirror-symmetry bound (DESIGN 4, 7): why the paper's GA reaches the tripod from 98.4%.
+"""The mirror-symmetry bound: why the paper's GA reaches the tripod from 98.4%.
 
 A joint state is mirror-symmetric when every left leg is in the same zone as its right partner.
 Mirroring the robot maps each leg's egocentric observation to its partner's unchanged, so in a
