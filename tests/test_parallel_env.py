@@ -286,6 +286,20 @@ def test_bad_actions_raise_naming_agent_and_value(actions, message):
     assert env.state().tolist() == [1, 2, 1, 2, 1, 2]  # nothing moved
 
 
+def test_a_known_action_dict_is_checked_like_a_new_one():
+    """The joint actions of int dicts are kept; equal values of other types (True == 1, 1.0 == 1)
+    are still refused, the seen dict is still its joint action."""
+    env = _started()
+    ones = dict.fromkeys(LEGS, 1)
+    env.step(ones)
+    for value in (True, 1.0, np.float64(1)):
+        with pytest.raises(ValueError, match=r"actions\['L1'\]"):
+            env.step({**ones, "L1": value})
+    env.reset(seed=0)
+    env.step(ones)
+    assert env.model.discretization.format(env.state()) == "CACACA"
+
+
 def test_numpy_integer_actions_are_accepted():
     env = _started()
     env.step({k: np.int32(1) for k in ALL_STAY} | {"L1": np.array(0)})
