@@ -9,7 +9,7 @@ import numpy as np
 
 from hexapod_envs import basis as bases
 from hexapod_envs import validation as check
-from hexapod_envs.basis import Basis
+from hexapod_envs.basis import BASES, Basis  # noqa: F401 (BASES: the names basis takes, here too)
 from hexapod_envs.coupling import COUPLINGS
 from hexapod_envs.zones import DISCRETIZATIONS, AlternatingStart, Discretization
 
