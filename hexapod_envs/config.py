@@ -1,4 +1,4 @@
-"""Every option of the treadmill model, validated once when an environment is made (DESIGN 3)."""
+"""Every option of the treadmill model, validated once when an environment is made."""
 
 from __future__ import annotations
 
@@ -7,15 +7,21 @@ from typing import Any
 
 import numpy as np
 
+from hexapod_envs import basis as bases
 from hexapod_envs import validation as check
+from hexapod_envs.basis import BASES, Basis  # noqa: F401 (BASES: the names basis takes, here too)
 from hexapod_envs.coupling import COUPLINGS
-from hexapod_envs.zones import DISCRETIZATIONS, Discretization
+from hexapod_envs.zones import DISCRETIZATIONS, AlternatingStart, Discretization
 
-BASES = ("cyclic", "goto")
 OBS_TYPES = ("multidiscrete", "index", "onehot")
 FAULTS = ("stuck", "lifted")
 ODOMETERS = ("continuous", "integer")
 MAX_LEG_PAIRS = 8
+MAX_CLICKS_PER_STROKE = 1e6
+MAX_FALL_PENALTY = 1e6
+"""In strokes."""
+MAX_SLIP_STD = 100.0
+"""Bounds that keep every reward and odometer reading a finite float, over any run."""
 
 
 @dataclass(frozen=True)
@@ -24,7 +30,7 @@ class HexapodConfig:
 
     n_pairs: int = 3
     zones: int | Discretization = 3
-    basis: str = "cyclic"
+    basis: str | Basis = "cyclic"
     coupling: str | np.ndarray = "full"
     obs_type: str = "multidiscrete"
     init: str | np.ndarray | list[int] = "random"
@@ -38,13 +44,15 @@ class HexapodConfig:
 
     def __post_init__(self) -> None:
         check.integer("n_pairs", self.n_pairs, 2, MAX_LEG_PAIRS)
+        if isinstance(self.init, AlternatingStart) and len(self.init) != 2 * self.n_pairs:
+            object.__setattr__(self, "init", self.init.for_pairs(self.n_pairs))
         if not isinstance(self.zones, Discretization) and (
             isinstance(self.zones, bool)
             or not isinstance(self.zones, (int, np.integer))
             or self.zones not in DISCRETIZATIONS
         ):
             raise ValueError(f"zones: expected 3, 4 or a Discretization, got {self.zones!r}")
-        check.choice("basis", self.basis, BASES)
+        bases.resolve(self.basis, self.discretization)
         check.choice("obs_type", self.obs_type, OBS_TYPES)
         check.choice("odometer", self.odometer, ODOMETERS)
         if isinstance(self.coupling, str) and self.coupling not in COUPLINGS:
@@ -52,9 +60,11 @@ class HexapodConfig:
                 f"coupling: expected 'sparse', 'full' or an adjacency matrix, got {self.coupling!r}"
             )
         check.number("p_fail", self.p_fail, 0.0, 1.0)
-        check.number("fall_penalty", self.fall_penalty, 0.0)
-        check.number("clicks_per_stroke", self.clicks_per_stroke, 0.0, low_open=True)
-        check.number("slip_std", self.slip_std, 0.0)
+        check.number("fall_penalty", self.fall_penalty, 0.0, MAX_FALL_PENALTY)
+        check.number(
+            "clicks_per_stroke", self.clicks_per_stroke, 0.0, MAX_CLICKS_PER_STROKE, low_open=True
+        )
+        check.number("slip_std", self.slip_std, 0.0, MAX_SLIP_STD)
         check.flag("terminate_on_fall", self.terminate_on_fall)
         if not isinstance(self.faults, dict):
             raise ValueError(f"faults: expected a dict leg -> fault, got {self.faults!r}")
@@ -93,4 +103,10 @@ class HexapodConfig:
 
     @property
     def discretization(self) -> Discretization:
+        """The zones, as a :class:`Discretization`."""
         return self.zones if isinstance(self.zones, Discretization) else DISCRETIZATIONS[self.zones]
+
+    @property
+    def behaviours(self) -> Basis:
+        """The basis behaviours, as a :class:`Basis` over :attr:`discretization`."""
+        return bases.resolve(self.basis, self.discretization)
