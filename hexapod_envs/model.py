@@ -1,4 +1,4 @@
-"""The one implementation of the treadmill dynamics (DESIGN 3.4): a pure, vectorised step.
+"""The one implementation of the treadmill dynamics: a pure, vectorised step.
 
 Everything else (the PettingZoo, AEC, Gymnasium and batched environments, the analysis) is an
 adapter over :class:`HexapodModel`. ``step`` maps a batch of joint zones and joint actions to next
@@ -14,12 +14,15 @@ import numpy as np
 
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.coupling import adjacency, egocentric_neighbours
-from hexapod_envs.morphology import STROKE, Morphology
+from hexapod_envs.morphology import Morphology
+from hexapod_envs.stability import SupportPolygon
 from hexapod_envs.validation import is_index_array
 from hexapod_envs.zones import FOOT_FRONT
 
 MAX_TABLE_ENTRIES = 1 << 20
-"""Joint tables are compiled only up to this many (state, action) entries."""
+"""The environments step through compiled joint tables up to this many (state, action) entries."""
+COMPILE_CHUNK = 1 << 13
+"""(state, action) entries stepped at once while compiling: bounds the memory of the compilation."""
 FLOAT32_EXACT = 1 << 24
 """float32 holds every integer up to this one exactly."""
 
@@ -27,19 +30,64 @@ FLOAT32_EXACT = 1 << 24
 class JointTables:
     """The dynamics compiled over every joint state and joint action (mixed radix, L1 first).
 
-    A step's outcome (clicks walked, fallen) takes only a few distinct values, so it is stored as a
-    one-byte code into ``outcome_clicks`` / ``outcome_fallen``: the tables stay small enough to live
-    in cache, and the clicks stay exact float64.
+    ``next_state [S, A]`` (uint16, or int32 past ``2 ** 16`` states) is the next joint state;
+    ``outcome [S, A]`` (uint8 up to 16 legs) is a code into ``outcome_clicks`` (clicks walked,
+    distance only) and ``outcome_fallen`` (the step falls). The codes number the outcomes that
+    occur, in increasing order of clicks, falls first. Storage is 3 or 5 bytes per entry; the
+    clicks stay exact float64.
     """
 
-    def __init__(self, next_state: np.ndarray, clicks: np.ndarray, fallen: np.ndarray) -> None:
-        self.next_state = next_state  # [S, A] uint16 (or int32 past 2 ** 16 states)
-        key = np.where(fallen, -np.inf, clicks).ravel()  # a fall walks no distance
-        values, code = np.unique(key, return_inverse=True)
-        dtype = np.uint8 if len(values) <= 256 else np.uint16
-        self.outcome = code.astype(dtype).reshape(next_state.shape)  # [S, A]
-        self.outcome_fallen = np.isneginf(values)
-        self.outcome_clicks = np.where(self.outcome_fallen, 0.0, values)  # distance only
+    def __init__(
+        self,
+        next_state: np.ndarray,
+        outcome: np.ndarray,
+        outcome_clicks: np.ndarray,
+        outcome_fallen: np.ndarray,
+    ) -> None:
+        self.next_state = next_state
+        self.outcome = outcome
+        self.outcome_clicks = outcome_clicks
+        self.outcome_fallen = outcome_fallen
+
+    @classmethod
+    def compile(cls, model: HexapodModel, progress_bar: bool = False) -> JointTables:
+        """Step ``model`` over every (joint state, joint action), ``COMPILE_CHUNK`` entries at a
+        time (on a tqdm bar if ``progress_bar``): the memory needed is the tables' own and a few
+        MB."""
+        n_states, n_actions = model.n_states, model.n_joint_actions
+        # Every step's outcome is a fall (-inf) or n / d strokes with |n| <= d <= n_legs.
+        strokes = np.concatenate([np.arange(-d, d + 1) / d for d in range(1, model.n_legs + 1)])
+        keys = np.unique(np.append(model.clicks(strokes), -np.inf))
+        next_state = np.empty((n_states, n_actions), np.uint16 if n_states <= 1 << 16 else np.int32)
+        code_type = np.uint8 if len(keys) <= 256 else np.uint16
+        outcome = np.empty((n_states, n_actions), dtype=code_type)
+        occurs = np.zeros(len(keys), dtype=bool)
+        actions = model.decode_action(np.arange(n_actions))
+        rows = max(1, COMPILE_CHUNK // n_actions)
+        blocks = [slice(i, min(i + rows, n_states)) for i in range(0, n_states, rows)]
+        stepped = blocks
+        if progress_bar:
+            from tqdm.auto import tqdm
+
+            stepped = tqdm(blocks, desc="joint tables", unit="block", leave=False)
+        for block in stepped:
+            zones = model.decode_state(np.arange(block.start, block.stop))
+            z = np.repeat(zones, n_actions, axis=0)
+            a = np.tile(actions, (len(zones), 1))
+            next_zones, moved, fallen = model.step(z, a)
+            key = np.where(fallen, -np.inf, model.clicks(moved))  # a fall walks no distance
+            code = np.searchsorted(keys, key)
+            if not np.array_equal(keys[np.minimum(code, len(keys) - 1)], key):
+                raise RuntimeError("JointTables.compile: a step outcome is not n / d strokes")
+            next_state[block] = model.encode_state(next_zones).reshape(len(zones), n_actions)
+            outcome[block] = code.reshape(len(zones), n_actions)
+            occurs[code] = True
+        renumber = (np.cumsum(occurs) - 1).astype(code_type)  # the outcomes that occur, in order
+        for block in blocks:
+            outcome[block] = renumber[outcome[block]]
+        values = keys[occurs]
+        fallen = np.isneginf(values)
+        return cls(next_state, outcome, np.where(fallen, 0.0, values), fallen)
 
     @cached_property
     def clicks(self) -> np.ndarray:
@@ -60,26 +108,6 @@ class JointTables:
             + self.outcome_clicks.nbytes
             + self.outcome_fallen.nbytes
         )
-
-
-def support_polygon_table(mounts: np.ndarray) -> np.ndarray:
-    """``[3 ** n_legs]`` bool: is the origin strictly inside the convex hull of the stance feet?
-
-    Entry ``sum(code[j] * 3 ** j)`` describes a support: ``code[j]`` is 0 (leg ``j`` not in stance),
-    1 (foot in front) or 2 (foot behind). The origin is strictly inside the hull of points ``P``
-    iff no direction ``u != 0`` has ``u . p <= 0`` for every ``p``; such a ``u``, when one exists,
-    can be taken orthogonal to one of the points, so those are the only candidates checked.
-    """
-    n_legs = len(mounts)
-    codes = (np.arange(3**n_legs)[:, None] // 3 ** np.arange(n_legs)) % 3  # [C, L]
-    stance = codes > 0
-    x = mounts[:, 0] + np.where(codes == FOOT_FRONT, STROKE / 2, -STROKE / 2)
-    points = np.stack([x, np.broadcast_to(mounts[:, 1], x.shape)], axis=-1)  # [C, L, 2]
-    normals = np.stack([-points[..., 1], points[..., 0]], axis=-1)
-    candidates = np.concatenate([normals, -normals], axis=1)  # [C, 2L, 2]
-    dots = np.einsum("cud,cld->cul", candidates, points)  # [C, 2L, L]
-    separates = np.all((dots <= 1e-9) | ~stance[:, None, :], axis=2) & np.tile(stance, 2)
-    return (stance.sum(axis=1) >= 3) & ~separates.any(axis=1)
 
 
 def blas_weights(radix: np.ndarray, size: int) -> np.ndarray:
@@ -142,8 +170,7 @@ class HexapodModel:
         self.foot_code = foot
         self.ground = foot != 0
         self.foot_front = (foot == FOOT_FRONT).astype(np.int64)  # a foot strokes from 1 to 0
-        self.support_stable = support_polygon_table(self.morphology.mounts)
-        self.support_radix = 3 ** np.arange(self.n_legs, dtype=np.int64)
+        self.support = SupportPolygon(self.morphology.mounts)
 
         self.adjacency = adjacency(self.morphology, config.coupling)
         self.neighbours = egocentric_neighbours(self.morphology, self.adjacency)
@@ -199,9 +226,8 @@ class HexapodModel:
         legs = np.arange(self.n_legs)
         next_zones = self.leg_next[legs, zones, actions]
         stance = self.ground[zones] & self.ground[next_zones]
-        start = np.where(stance, self.foot_code[zones], 0) @ self.support_radix
-        end = np.where(stance, self.foot_code[next_zones], 0) @ self.support_radix
-        stable = self.support_stable[start] & self.support_stable[end]
+        start, end = self.foot_code[zones] * stance, self.foot_code[next_zones] * stance
+        stable = self.support.holds(start) & self.support.holds(end)
         # Strokes are counted in integers, so equal outcomes are equal floats whatever the legs.
         strokes = np.where(stance, self.foot_front[zones] - self.foot_front[next_zones], 0)
         n_stance = np.maximum(stance.sum(axis=1), 1)
@@ -255,8 +281,9 @@ class HexapodModel:
 
     @cached_property
     def observation_table(self) -> np.ndarray | None:
-        """``[S, n_legs]``: every leg's index observation of every joint state, where S is small."""
-        if self.n_states > MAX_TABLE_ENTRIES:
+        """``[S, n_legs]``: every leg's index observation of every joint state; None where that
+        is more than ``MAX_TABLE_ENTRIES`` entries."""
+        if self.n_states * self.n_legs > MAX_TABLE_ENTRIES:
             return None
         return self.observe_index(self.decode_state(np.arange(self.n_states)))
 
@@ -267,26 +294,19 @@ class HexapodModel:
     # -- compiled tables -------------------------------------------------------------------------
     @property
     def compilable(self) -> bool:
+        """Whether the environments step this variant through :attr:`tables` (at most
+        ``MAX_TABLE_ENTRIES`` entries); larger ones step through :meth:`step`."""
         return self.n_states * self.n_joint_actions <= MAX_TABLE_ENTRIES
 
     @cached_property
     def tables(self) -> JointTables:
-        """The joint tables (compiled on first use); raises for variants too large to compile."""
+        """The joint tables, compiled on first use and kept; a ``ValueError`` past
+        ``MAX_TABLE_ENTRIES`` (:meth:`JointTables.compile` builds larger ones on request)."""
         if not self.compilable:
             raise ValueError(
                 f"this variant has {self.n_states} joint states x {self.n_joint_actions} joint "
-                f"actions, more than the {MAX_TABLE_ENTRIES} entries compiled into tables; "
-                "step it with HexapodModel.step instead"
+                f"actions, more than the {MAX_TABLE_ENTRIES} entries the environments compile "
+                "into tables; step it with HexapodModel.step, or compile it with "
+                "JointTables.compile"
             )
-        zones = self.decode_state(np.arange(self.n_states))
-        actions = self.decode_action(np.arange(self.n_joint_actions))
-        z = np.repeat(zones, self.n_joint_actions, axis=0)
-        a = np.tile(actions, (self.n_states, 1))
-        next_zones, strokes, fallen = self.step(z, a)
-        shape = (self.n_states, self.n_joint_actions)
-        dtype = np.uint16 if self.n_states <= 1 << 16 else np.int32
-        return JointTables(
-            next_state=self.encode_state(next_zones).astype(dtype).reshape(shape),
-            clicks=self.clicks(strokes).reshape(shape),
-            fallen=fallen.reshape(shape),
-        )
+        return JointTables.compile(self)

@@ -238,8 +238,7 @@ class TopView:
         self._belt(img, odometer)
         ground = self.model.ground[zones]
         feet = np.stack([self._rows(self.mounts[:, 0] + self.foot_x[zones]), self.mount_cols], 1)
-        code = np.where(ground, self.model.foot_code[zones], 0) @ self.model.support_radix
-        stable = bool(self.model.support_stable[code])
+        stable = bool(self.model.support.holds(self.model.foot_code[zones] * ground))
         hull = _convex_hull(feet[ground])
         if len(hull) >= 3:
             _polygon(img, hull, _STABLE if stable else _UNSTABLE)

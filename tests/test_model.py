@@ -14,8 +14,10 @@ import numpy as np
 import pytest
 
 from hexapod_envs.config import HexapodConfig
-from hexapod_envs.model import HexapodModel, blas_weights, mixed_radix, support_polygon_table
+from hexapod_envs.model import HexapodModel, JointTables, blas_weights, mixed_radix
+from hexapod_envs.morphology import Morphology
 from hexapod_envs.simulator import RobotBatch
+from hexapod_envs.stability import SupportPolygon
 
 COMPILED = {
     "Kafka": {"zones": 3, "coupling": "full"},
@@ -30,6 +32,8 @@ LARGE = {
     "pairs4-3zones": {"n_pairs": 4, "zones": 3},
     "pairs4-4zones": {"n_pairs": 4, "zones": 4, "coupling": "sparse"},
     "goto-4zones": {"zones": 4, "basis": "goto", "faults": {"L1": "stuck"}},
+    "pairs7-3zones-sparse": {"n_pairs": 7, "zones": 3, "coupling": "sparse"},
+    "pairs8-4zones": {"n_pairs": 8, "zones": 4, "faults": {"R8": "lifted"}},
 }
 STROKE, CLICKS = 0.8, 12.0
 
@@ -49,6 +53,24 @@ def whole_table(model: HexapodModel) -> tuple[np.ndarray, np.ndarray]:
     return model.decode_state(s), model.decode_action(a)
 
 
+def reference_support(n_pairs: int, codes: np.ndarray) -> np.ndarray:
+    """DESIGN 3.4's stability of supports ``codes [N, n_legs]`` (agent order; 0 not in stance,
+    1 foot in front, 2 foot behind): the origin is strictly inside the hull of the stance feet iff
+    they number at least three and no angular gap between them, seen from the origin, reaches pi."""
+    names = [f"{side}{k}" for side in "LR" for k in range(1, n_pairs + 1)]
+    mount_x = np.array([(n_pairs + 1) / 2 - int(n[1:]) for n in names])
+    mount_y = np.array([1.0 if n[0] == "L" else -1.0 for n in names])
+    stance = codes > 0
+    foot_x = mount_x + np.where(codes == 1, STROKE / 2, -STROKE / 2)
+    angle = np.where(stance, np.arctan2(mount_y, foot_x), np.nan)
+    angle = np.sort(angle, axis=1)  # NaN (not in stance) last
+    count = stance.sum(axis=1)
+    gaps = np.nan_to_num(np.diff(angle, axis=1), nan=0.0).max(axis=1, initial=0.0)
+    last = np.take_along_axis(angle, np.maximum(count - 1, 0)[:, None], axis=1)[:, 0]
+    wrap = angle[:, 0] + 2 * np.pi - last
+    return (count >= 3) & (np.maximum(gaps, wrap) < np.pi - 1e-9)
+
+
 def reference_step(model: HexapodModel, zones: np.ndarray, actions: np.ndarray):
     """DESIGN 3.3-3.4, written independently of ``HexapodModel.step``."""
     config = model.config
@@ -64,20 +86,10 @@ def reference_step(model: HexapodModel, zones: np.ndarray, actions: np.ndarray):
         nxt[:, j] = zones[:, j] if fault == "stuck" else feet.index(None)
     ground = np.array([f is not None for f in feet])
     offset = np.array([{"front": STROKE / 2, "back": -STROKE / 2, None: 0.0}[f] for f in feet])
-    mount_x = np.array([(n_pairs + 1) / 2 - int(n[1:]) for n in names])
-    mount_y = np.array([1.0 if n[0] == "L" else -1.0 for n in names])
+    code = np.array([{"front": 1, "back": 2, None: 0}[f] for f in feet])
     stance = ground[zones] & ground[nxt]
-
-    def inside(z: np.ndarray) -> np.ndarray:
-        angle = np.where(stance, np.arctan2(mount_y, mount_x + offset[z]), np.nan)
-        angle = np.sort(angle, axis=1)  # NaN (not in stance) last
-        count = stance.sum(axis=1)
-        gaps = np.nan_to_num(np.diff(angle, axis=1), nan=0.0).max(axis=1, initial=0.0)
-        last = np.take_along_axis(angle, np.maximum(count - 1, 0)[:, None], axis=1)[:, 0]
-        wrap = angle[:, 0] + 2 * np.pi - last
-        return (count >= 3) & (np.maximum(gaps, wrap) < np.pi - 1e-9)
-
-    stable = inside(zones) & inside(nxt)
+    stable = reference_support(n_pairs, code[zones] * stance)
+    stable &= reference_support(n_pairs, code[nxt] * stance)
     dx = np.where(stance, offset[nxt] - offset[zones], 0.0)
     d = np.where(stable, -dx.sum(axis=1) / np.maximum(stance.sum(axis=1), 1), 0.0)
     return nxt, d / STROKE * config.clicks_per_stroke, ~stable, stance
@@ -126,6 +138,25 @@ def test_large_variants_step_like_the_reference_and_refuse_tables(name):
     np.testing.assert_array_equal(fallen, ref_fallen)
     np.testing.assert_allclose(model.clicks(strokes), ref_clicks, atol=1e-9)
     assert np.all(np.abs(model.clicks(strokes)) <= CLICKS + 1e-9)
+
+
+def test_tables_past_the_environments_limit_compile_in_blocks_as_the_step(monkeypatch):
+    model = make({"n_pairs": 4, "zones": 3, "faults": {"R2": "stuck"}})  # 6561 x 256 entries
+    tables = JointTables.compile(model)
+    assert tables.next_state.dtype == np.uint16 and tables.outcome.dtype == np.uint8
+    assert tables.nbytes < 3 * model.n_states * model.n_joint_actions + 1024
+    rng = np.random.default_rng(2)
+    s = rng.integers(0, model.n_states, 20_000)
+    a = rng.integers(0, model.n_joint_actions, 20_000)
+    nxt, clicks, fallen, _ = reference_step(model, model.decode_state(s), model.decode_action(a))
+    np.testing.assert_array_equal(tables.next_state[s, a], model.encode_state(nxt))
+    np.testing.assert_array_equal(tables.fallen[s, a], fallen)
+    np.testing.assert_allclose(tables.clicks[s, a], clicks, atol=1e-9)
+    kafka = make(COMPILED["Kafka"])
+    monkeypatch.setattr("hexapod_envs.model.COMPILE_CHUNK", 1000)  # blocks of 15 states
+    small = JointTables.compile(kafka)
+    for name in ("next_state", "outcome", "outcome_clicks", "outcome_fallen"):
+        np.testing.assert_array_equal(getattr(small, name), getattr(kafka.tables, name))
 
 
 def mirrored_faults(faults: dict[str, str]) -> dict[str, str]:
@@ -204,9 +235,14 @@ def support_code(model: HexapodModel, feet: dict[str, str]) -> int:
     return sum(codes[f] * 3 ** model.morphology.names.index(leg) for leg, f in feet.items())
 
 
+def every_support(n_legs: int) -> np.ndarray:
+    """``[3 ** n_legs, n_legs]``: every support's foot codes (row ``sum(code[j] * 3 ** j)``)."""
+    return (np.arange(3**n_legs)[:, None] // 3 ** np.arange(n_legs)) % 3
+
+
 def test_stability_table_spot_checks():
     model = make({})
-    table = support_polygon_table(model.morphology.mounts)
+    table = SupportPolygon(model.morphology.mounts).table
     assert table.shape == (3**6,)
     for tripod in (("L1", "R2", "L3"), ("R1", "L2", "R3")):
         for combo in np.ndindex(2, 2, 2):
@@ -222,6 +258,42 @@ def test_stability_table_spot_checks():
     assert not table[support_code(model, one_side)]  # collinear feet: origin not strictly inside
     assert table[support_code(model, dict.fromkeys(names, "back"))]
     assert not table[0]
+
+
+@pytest.mark.parametrize("n_pairs", range(2, 9))
+def test_stability_is_the_reference_geometry(n_pairs):
+    """Over every support up to 4 pairs, over random ones (every stance density) beyond."""
+    n_legs = 2 * n_pairs
+    if n_pairs <= 4:
+        codes = every_support(n_legs)
+    else:
+        rng = np.random.default_rng(n_pairs)
+        density = rng.random((20_000, 1))
+        feet = rng.integers(1, 3, size=(20_000, n_legs))
+        codes = np.where(rng.random((20_000, n_legs)) < density, feet, 0)
+    holds = SupportPolygon(Morphology(n_pairs).mounts).holds(codes)
+    np.testing.assert_array_equal(holds, reference_support(n_pairs, codes))
+    assert 0.1 < holds.mean() < 0.9
+
+
+@pytest.mark.parametrize("n_pairs", range(2, 7))
+def test_per_step_stability_equals_the_table(n_pairs):
+    mounts = Morphology(n_pairs).mounts
+    table = SupportPolygon(mounts).table
+    assert table.shape == (3 ** (2 * n_pairs),)
+    codes = every_support(2 * n_pairs)
+    for group_legs in (1, 2 * n_pairs - 1):  # a mask per leg; two groups
+        per_step = SupportPolygon(mounts, group_legs)
+        assert per_step.table is None
+        np.testing.assert_array_equal(per_step.holds(codes), table)
+        np.testing.assert_array_equal(per_step.holds(codes[:7].reshape(7, 1, -1)), table[:7, None])
+
+
+def test_big_robots_keep_no_whole_support_table():
+    for n_pairs in (7, 8):
+        support = SupportPolygon(Morphology(n_pairs).mounts)
+        assert support.table is None
+        assert support.nbytes <= 2 * 8 * 3**8  # two groups of 8 legs at most, a word per support
 
 
 def test_table_memory():
@@ -323,7 +395,7 @@ def test_the_joint_encodings_are_exact_bijections(kwargs):
         (model.n_states, model.encode_state, model.decode_state),
         (model.n_joint_actions, model.encode_action, model.decode_action),
     ):
-        every = np.arange(n)
+        every = np.arange(n) if n <= 1 << 22 else np.append(np.arange(0, n, n >> 16), n - 1)
         digits = decode(every)
         for dtype in (np.int64, np.uint8):  # any integer dtype
             encoded = encode(digits.astype(dtype))
