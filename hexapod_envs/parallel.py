@@ -23,6 +23,9 @@ from hexapod_envs.simulator import RobotBatch
 RESET_OPTIONS = ("init",)
 INT = {int}
 """The one type of the actions of the fast path of ``step`` (see ``_joint_action``)."""
+MAX_CACHED = 1 << 14
+"""Joint states (and action tuples) whose lookups an env keeps; past it the cache starts afresh,
+so that big robots (up to ``4 ** 16`` joint states) stay within a few tens of MB."""
 
 
 class HexapodParallelEnv(ParallelEnv):
@@ -221,7 +224,7 @@ class HexapodParallelEnv(ParallelEnv):
 
         A dict of exact ``int`` actions seen before (in agent order) is one lookup; anything else
         takes the checked path, whose accepted exact-int tuples join the lookup (at most
-        ``n_actions ** legs`` of them).
+        ``MAX_CACHED`` of them).
         """
         exact = type(actions) is dict and len(actions) == len(self.agents)
         if exact:
@@ -232,6 +235,8 @@ class HexapodParallelEnv(ParallelEnv):
                 return joint
         joint = self._checked_joint_action(actions)
         if exact:
+            if len(self._joint_actions) >= MAX_CACHED:
+                self._joint_actions.clear()
             self._joint_actions[values] = joint
         return joint
 
@@ -272,14 +277,16 @@ class HexapodParallelEnv(ParallelEnv):
 
     def _views(self, state: int) -> tuple[dict, str]:
         """Every agent's observation of joint state ``state`` (read-only arrays, or the index
-        scalars) and its zone string, computed on the state's first visit and kept (a robot has
-        at most ``zones ** legs`` states)."""
+        scalars) and its zone string, computed on the state's first visit and kept (for at most
+        ``MAX_CACHED`` states)."""
         zones = self.model.decode_state(np.array([state]))
         seen = {}
         for i, name in enumerate(self.possible_agents):
             seen[name] = observation = observe(self.model, zones, i, self.config.obs_type)[0]
             if isinstance(observation, np.ndarray):
                 observation.flags.writeable = False  # shared by every visit of the state
+        if len(self._state_views) >= MAX_CACHED:
+            self._state_views.clear()
         self._state_views[state] = views = seen, self.model.discretization.format(zones[0])
         return views
 
