@@ -166,11 +166,54 @@ def test_ties_are_broken_for_reward_earlier(kafka, kafka_solution):
     assert bias[cycle].mean() == pytest.approx(0.0, abs=1e-6)
 
 
-def test_analysis_refuses_variants_too_large_to_compile():
-    model = make(n_pairs=4, zones=4)
-    for call in (analysis.solve_average_reward, lambda m: analysis.best_return(m, 0, 3)):
-        with pytest.raises(ValueError, match="too many to compile"):
+def test_the_solution_gives_its_gain_from_a_start(kafka, kafka_solution):
+    assert kafka_solution.gain_from("BCBCBC") == pytest.approx(6.0, abs=1e-6)
+    assert kafka_solution.gain_from(None) == kafka_solution.gain_from("BCBCBC")  # Kafka's init
+    assert kafka_solution.gain_from("random") == pytest.approx(kafka_solution.gain.mean())
+    assert kafka_solution.gain_from(5) == kafka_solution.gain[5]
+    stuck = analysis.solve_average_reward(make(zones=3, faults={"L2": "stuck"}))
+    assert stuck.max_gain == stuck.gain.max() > stuck.gain_from("random")
+    with pytest.raises(ValueError, match="s0"):
+        kafka_solution.gain_from("BCBCB")
+
+
+def test_four_pairs_are_solved_exactly():
+    """4 pairs, 3 zones: 6561 states x 256 joint actions, past the environments' own tables."""
+    model = make(n_pairs=4, zones=3)
+    assert not model.compilable and analysis.solvable(model)
+    solution = analysis.solve_average_reward(model)
+    np.testing.assert_allclose(solution.gain, 10.0, atol=1e-6)
+    assert analysis.best_return(model, "BCBCBCBC", 10) == pytest.approx(95.0)
+    cycle = analysis.cycle_from(analysis.successors(model, solution.policy), 0)
+    report = analysis.classify_cycle(model, cycle)
+    assert report.falls == 0 and report.reward_per_step == pytest.approx(10.0)
+
+
+def test_results_do_not_depend_on_the_sweep_blocks(kafka, kafka_solution, monkeypatch):
+    goto = make(n_pairs=2, zones=3, basis="goto")  # 81 states x 81 joint actions
+    noisy = analysis.solve_average_reward(goto, p_fail=0.3)
+    monkeypatch.setattr("hexapod_envs.analysis.optimal.SOLVE_CHUNK", 100 * kafka.n_joint_actions)
+    blocked = analysis.solve_average_reward(kafka)  # blocks of 100 states, the last of 29
+    for name in ("gain", "bias", "policy", "ties"):
+        np.testing.assert_allclose(getattr(blocked, name), getattr(kafka_solution, name), atol=1e-9)
+    monkeypatch.setattr("hexapod_envs.analysis.optimal.SOLVE_CHUNK", 1)  # a state per block
+    single = analysis.solve_average_reward(goto, p_fail=0.3)
+    np.testing.assert_allclose(single.gain, noisy.gain, atol=1e-9)
+    np.testing.assert_array_equal(single.policy, noisy.policy)
+
+
+def test_variants_too_large_for_the_exact_solver_are_refused_saying_so():
+    model = make(n_pairs=5, zones=4)  # 2 ** 20 states x 2 ** 10 joint actions
+    assert not analysis.solvable(model)
+    calls = (
+        analysis.solve_average_reward,
+        lambda m: analysis.best_return(m, 0, 3),
+        analysis.expected_reward,
+    )
+    for call in calls:
+        with pytest.raises(ValueError, match="more than the 67108864 the exact solver takes"):
             call(model)
+    assert "the largest it solves: 5 pairs with 3 zones" in analysis.unsolvable_reason(model)
 
 
 @pytest.mark.parametrize("p_fail", [-0.1, 1.5, "0.1", True])

@@ -311,7 +311,16 @@ def test_optimal_prints_the_reference_figures(tmp_path, capsys):
     for text in ("6.0000 clicks/step", "(10 steps): 60.0000", "period 4, a tripod"):
         assert text in result.stdout
     for argv, expected in (
-        (["--env", "Cruse"], ["4.0000 clicks/step", "averaged over the initial states"]),
+        (
+            ["--env", "Cruse"],
+            [
+                "4.0000 clicks/step",
+                "averaged over the initial states",
+                "its first 2 step(s), before its cycle, are a transient",
+                "(1 fall(s) here)",
+                "transient-free, from its best start CDCDCD",
+            ],
+        ),
         (["--env", "Kafka", "-o", "fall_penalty", "0"], ["8.0000 clicks/step", "period 3"]),
     ):
         assert main(["optimal", *argv]) == 0
@@ -359,6 +368,10 @@ BAD_TOML = {
         (["optimal", "--env", "Nope"], "not a preset"),
         (["optimal", "--env", "Kafka", "-o", "p_fail", "-0.5"], "p_fail"),
         (["optimal", "--env", "Kafka", "--init", "XYZXYZ"], "--init"),
+        (
+            ["optimal", "--env", "HexapodGait", "-o", "n_pairs", "5", "-o", "zones", "4"],
+            "no exact optimum: this variant has 1048576 joint states x 1024 joint actions",
+        ),
         (["show", "missing.json"], "missing.json: no such file"),
         (["show", "bad.toml", "--env", "Kafka"], "not a controller file"),
         (["show", "bad.toml"], "give the controller's env with --env"),

@@ -2,8 +2,14 @@
 
 Prints the optimal average speed (clicks per step, the fall penalty included: the physical limit
 every learner is scored against), the best return of one episode, and the gait of the optimal
-policy from the initial state: its limit cycle and its gait diagram. With p_fail > 0 the policy is
-optimal in expectation; the diagram shows it without action failures.
+policy from the initial state: its limit cycle and its gait diagram. The policy is optimal for the
+average speed, which the steps before its cycle (the transient) do not change; where there are
+such steps the optimal cycle is shown as well, transient-free, from its best start. With p_fail > 0
+the policy is optimal in expectation; the diagrams show it without action failures.
+
+The exact solver takes variants of up to 2 ** 26 (joint state, joint action) entries: every variant
+of up to 4 pairs with the cyclic basis, and 5 pairs with 3 zones (59049 states x 1024 joint
+actions: about a minute and 250 MB); larger ones are refused, saying so.
 """
 
 from __future__ import annotations
@@ -40,22 +46,53 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from hexapod_envs.analysis import best_return, solve_average_reward
+    from hexapod_envs import analysis
     from hexapod_envs.rendering import policy_gait
 
     env, model = hexapod_env(args.env, env_options(args), "optimal")
+    if not analysis.solvable(model):
+        raise ValueError(f"--env {args.env}: {analysis.unsolvable_reason(model)}")
     start = initial_zones(model, args.init, args.seed)
-    solution = solve_average_reward(model)
-    states = np.arange(model.n_states) if model.init is None else model.encode_state(model.init)
-    gain = float(np.mean(solution.gain[states]))
+    slow = not model.compilable  # bars where the solver compiles its own tables (seconds on)
+    solution = analysis.solve_average_reward(model, progress_bar=slow)
     where = "averaged over the initial states" if model.init is None else "from the initial state"
     print(f"{args.env} {env_options(args) or ''}".rstrip())
-    print(f"optimal average speed: {gain:.4f} clicks/step ({where})")
-    low, high = solution.gain.min(), solution.gain.max()
+    print(f"optimal average speed: {solution.gain_from(None):.4f} clicks/step ({where})")
+    low, high = solution.gain.min(), solution.max_gain
     if high - low > 1e-6:
         print(f"  over all joint states: from {low:.4f} to {high:.4f} clicks/step")
     horizon = env.max_cycles
-    print(f"best return of an episode ({horizon} steps): {best_return(model, None, horizon):.4f}")
+    best = analysis.best_return(model, None, horizon, progress_bar=slow)
+    print(f"best return of an episode ({horizon} steps): {best:.4f}")
     print(cycle_summary(model, solution.policy, start))
+    transient, falls, best_start = _transient(model, solution, start)
+    if transient:
+        print(
+            f"the optimal policy from {start}: its first {transient} step(s), before its cycle, "
+            "are a transient that the average speed does not count, so they are not optimised "
+            f"({'no fall' if not falls else f'{falls} fall(s)'} here)"
+        )
     print(policy_gait(model, solution.policy, start, args.steps))
+    if transient:
+        print(
+            f"the optimal cycle, transient-free, from its best start {best_start} (the highest "
+            "bias on it):"
+        )
+        print(policy_gait(model, solution.policy, best_start, args.steps))
     return 0
+
+
+def _transient(model, solution, start: str) -> tuple[int, int, str]:
+    """``(steps before the cycle, falls in them, the cycle's state of highest bias)`` of the
+    optimal policy from ``start``."""
+    from hexapod_envs import analysis
+
+    s0 = int(model.encode_state(model.parse_init(start)))
+    successors = analysis.successors(model, solution.policy)
+    cycle = analysis.cycle_from(successors, s0)
+    path = analysis.trajectory(successors, s0, model.n_states)
+    transient = int(np.argmax(np.isin(path, cycle)))
+    zones = model.decode_state(path[: transient + 1])
+    _, _, fallen = model.step(zones[:-1], model.decode_action(solution.policy[path[:transient]]))
+    best = cycle[np.argmax(solution.bias[cycle])]
+    return transient, int(fallen.sum()), model.discretization.format(model.decode_state(best))

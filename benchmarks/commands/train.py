@@ -140,5 +140,8 @@ def run(args: argparse.Namespace) -> int:
         print(gait)
     for name, value in metrics.items():
         print(f"{name:>14}: {'n/a' if value is None else f'{value:.4g}'}")
+    if None in metrics.values():
+        why = runner.optimum_missing(spec.env, spec.env_options)
+        print(f"{'n/a':>14}: {why or 'a ratio to an optimum that is not positive'}")
     print(f"saved to {out}/")
     return 0

@@ -18,6 +18,12 @@ import numpy as np
 
 METRICS = ("speed", "speed_ratio", "greedy_return", "return_ratio", "fall_rate")
 """The metrics of the summary table unless told otherwise."""
+NOT_AVAILABLE = (
+    "n/a: no value in any seed of the group. The optima, and the ratios to them, exist only for "
+    "hexapod variants small enough for the exact solver (`hexapod optimal --env ENV -o ...` says "
+    "why a variant is not), and a ratio only where its optimum is positive."
+)
+"""The note under a summary table that shows n/a."""
 
 BOOTSTRAP_SAMPLES = 2000
 
@@ -152,6 +158,8 @@ def summary_markdown(
                 "n/a" if s is None else f"{s['mean']:.3g} [{s['low']:.3g}, {s['high']:.3g}]"
             )
         lines.append("| " + " | ".join(cells) + " |")
+    if any(row[metric] is None for row in table for metric in metrics):
+        lines += ["", NOT_AVAILABLE]
     return "\n".join(lines) + "\n"
 
 

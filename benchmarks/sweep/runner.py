@@ -13,7 +13,8 @@ process, under any executor. The metrics (all in treadmill clicks):
   ``reward_rate / optimal_gain`` (the speed as a fraction of the physical limit; for a controller
   that never falls, ``speed / optimal_gain``).
 
-The optima are None for envs that are not hexapods or too large to compile.
+The optima (and the ratios to them) are None for envs that are not hexapods or too large for the
+exact solver (:func:`optimum_missing`), and a ratio also where its optimum is not positive.
 
 Batches. Runs that differ only in their seed, of a learner that :mod:`agents.batched` batches
 over seeds on an env variant it supports, can learn together (:func:`plan` groups them,
@@ -104,14 +105,24 @@ def rollout(env, controller, seed: int) -> dict[str, float]:
 def optimum(env: str, options_json: str) -> tuple[float | None, float | None, int | None]:
     """``(optimal_gain, optimal_return, horizon)`` of a variant (None when it has none); cached,
     since every seed of a variant shares it."""
-    from hexapod_envs.analysis.optimal import best_return, optimal_gain
+    from hexapod_envs.analysis.optimal import best_return, optimal_gain, solvable
 
     made = make_env(env, json.loads(options_json))
     model = hexapod_model(made)
-    if model is None or not model.compilable:
+    if model is None or not solvable(model):
         return None, None, None
     horizon = int(made.max_cycles)
     return optimal_gain(model), best_return(model, None, horizon), horizon
+
+
+def optimum_missing(env: str, options: dict[str, Any]) -> str | None:
+    """Why a variant has no optimum (None when it has one), for where it would be shown."""
+    from hexapod_envs.analysis.optimal import solvable, unsolvable_reason
+
+    model = hexapod_model(make_env(env, options))
+    if model is None:
+        return "no exact optimum: not a hexapod env"
+    return None if solvable(model) else unsolvable_reason(model)
 
 
 def _ratio(value: float, best: float | None) -> float | None:

@@ -1,4 +1,4 @@
-"""Exact analysis of the model (DESIGN 4): the optimum by dynamic programming, the attractors of
+"""Exact analysis of the model: the optimum by dynamic programming, the attractors of
 deterministic controllers, gait classification, the mirror-symmetry bound and basin portraits."""
 
 from hexapod_envs.analysis.attractors import (
@@ -18,7 +18,9 @@ from hexapod_envs.analysis.optimal import (
     best_return,
     expected_reward,
     optimal_gain,
+    solvable,
     solve_average_reward,
+    unsolvable_reason,
 )
 from hexapod_envs.analysis.portrait import basin_portrait
 from hexapod_envs.analysis.symmetry import (
@@ -47,10 +49,12 @@ __all__ = [
     "optimal_gain",
     "reach_fraction",
     "settle",
+    "solvable",
     "solve_average_reward",
     "successors",
     "symmetric_states",
     "symmetry_bound",
     "trajectory",
     "tripod_cycle",
+    "unsolvable_reason",
 ]

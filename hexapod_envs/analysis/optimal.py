@@ -1,63 +1,105 @@
-"""The physical limit (DESIGN 4): the optimal average clicks per step by dynamic programming.
+"""The physical limit: the best average clicks per step of a variant, by dynamic programming.
 
-The joint MDP is the compiled tables (``next_state``, ``clicks``, ``fallen`` over every joint state
-and joint action); the reward is ``clicks - fall_clicks * fallen``. With ``p_fail`` each leg's
-action fails independently (the leg takes ``stay_action[zone]``), so a joint action ``a`` becomes
-the effective joint action ``b`` with probability ``prod_l k(z_l)[a_l, b_l]``. That kernel is a
-product over legs, so the expectation over the ``2 ** n_legs`` failure masks is exact without
-enumerating them (see :class:`_FailureKernel`).
+The joint MDP: a state is the joint zones, an action the joint action, the dynamics the joint
+tables (:class:`~hexapod_envs.model.JointTables`: the model's step over every pair), the reward
+``clicks - fall_clicks * fallen``. With ``p_fail`` each leg's action independently becomes its
+zone's stay action; the expectation over the ``2 ** n_legs`` failure masks is exact, by the
+factors of the failure kernel (a product over legs) rather than by enumerating the masks.
 
-Average reward is solved by value iteration on the aperiodicity transform ``P~ = tau P + (1-tau) I``
-(Puterman 8.5.4). ``V_n - V_{n-1}`` then converges to ``tau`` times the gain of every state, also in
-the multichain case (a stuck leg splits the state space into closed classes with different gains),
-and ``V_n - n (V_n - V_{n-1})`` to a solution of the optimality equations.
+Size. The solver keeps the joint tables (3 bytes per (state, action) entry up to ``2 ** 16``
+states, 5 beyond) and sweeps them ``SOLVE_CHUNK`` entries at a time, so that its memory is the
+tables' plus a bool per entry (the policy's ties). It takes variants of up to
+``MAX_SOLVER_ENTRIES`` entries (:func:`solvable`): every variant of up to 4 pairs with the cyclic
+basis, 4 pairs with 3 zones and the goto basis, and, the largest, 5 pairs with 3 zones (59049
+states x 1024 joint actions); larger ones get a ``ValueError`` that says so. Measured on 2 shared
+cores (CPU time to compile and solve at ``p_fail = 0``; peak memory traced by tracemalloc):
+
+==============================  ==========  ======  =======
+variant                         entries     time    memory
+==============================  ==========  ======  =======
+3 pairs, 3 zones (Kafka)        0.05 M      0.1 s   3 MB
+3 pairs, 4 zones (Cruse)        0.26 M      0.8 s   4 MB
+4 pairs, 3 zones                1.7 M       4 s     9 MB
+4 pairs, 4 zones                16.8 M      23 s    68 MB
+4 pairs, 3 zones, goto          43.0 M      46 s    166 MB
+5 pairs, 3 zones                60.5 M      63 s    235 MB
+==============================  ==========  ======  =======
+
+With ``p_fail > 0`` a sweep takes about 3 times as long (4 pairs, 3 zones: 9 s in all).
+
+Average reward is solved by relative value iteration on the aperiodicity transform
+``P~ = tau P + (1 - tau) I`` (Puterman 8.5.4): ``V_n - V_{n-1}`` converges to ``tau`` times the
+gain of every state, also when the chain is multichain (a stuck leg splits the states into closed
+classes of different gains), and ``V_n - n (V_n - V_{n-1})`` to a solution of the optimality
+equations.
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import weakref
+from collections.abc import Callable
+from dataclasses import dataclass, field
 from functools import partial, reduce
 
 import numpy as np
 
 from hexapod_envs import validation as check
-from hexapod_envs.model import HexapodModel
+from hexapod_envs.model import HexapodModel, JointTables
 
+MAX_SOLVER_ENTRIES = 1 << 26
+"""The most (joint state, joint action) entries the exact solver takes (at most 400 MB)."""
+SOLVE_CHUNK = 1 << 16
+"""(state, action) entries swept at once: bounds the solver's working memory."""
 TIE_TOLERANCE = 1e-6
 """Action values closer than this (in clicks) are ties in policy extraction."""
 
-
-@dataclass(frozen=True)
-class OptimalSolution:
-    """The solution of the average-reward joint MDP.
-
-    Attributes:
-        gain: ``[S]`` optimal average reward (clicks per step, fall penalty included) from each
-            joint state.
-        bias: ``[S]`` the optimal bias (``sum_t E[r_t - g]``, Cesaro) from each joint state.
-        policy: ``[S]`` a bias-optimal deterministic joint policy (joint action per joint state).
-        ties: ``[S]`` how many joint actions are equally good there (gain, then bias); the policy
-            takes the lowest index among them.
-        p_fail: the action failure probability it was solved for.
-        iterations: value-iteration sweeps of the gain problem until convergence.
-    """
-
-    gain: np.ndarray
-    bias: np.ndarray
-    policy: np.ndarray
-    ties: np.ndarray
-    p_fail: float
-    iterations: int
+_COMPILED: weakref.WeakKeyDictionary[HexapodModel, JointTables] = weakref.WeakKeyDictionary()
+"""Joint tables compiled for the solver, kept while their model lives (the model caches its own
+tables only up to the environments' limit)."""
 
 
-def _tables(model: HexapodModel):
-    if not model.compilable:
-        raise ValueError(
-            f"analysis: this variant has {model.n_states} joint states x "
-            f"{model.n_joint_actions} joint actions, too many to compile into joint tables; "
-            "exact dynamic programming needs a smaller variant (fewer legs, zones or actions)"
-        )
-    return model.tables
+def solvable(model: HexapodModel) -> bool:
+    """Whether the exact solver takes ``model`` (at most ``MAX_SOLVER_ENTRIES`` entries)."""
+    return model.n_states * model.n_joint_actions <= MAX_SOLVER_ENTRIES
+
+
+def unsolvable_reason(model: HexapodModel) -> str:
+    """Why the exact solver refuses ``model`` (for messages wherever an optimum is missing)."""
+    return (
+        f"no exact optimum: this variant has {model.n_states} joint states x "
+        f"{model.n_joint_actions} joint actions = {model.n_states * model.n_joint_actions} "
+        f"entries, more than the {MAX_SOLVER_ENTRIES} the exact solver takes (the largest it "
+        "solves: 5 pairs with 3 zones, the cyclic basis; fewer legs, zones or actions)"
+    )
+
+
+def _joint_tables(model: HexapodModel, progress_bar: bool = False) -> JointTables:
+    if model.compilable:
+        return model.tables
+    if not solvable(model):
+        raise ValueError(f"analysis: {unsolvable_reason(model)}")
+    if model not in _COMPILED:
+        _COMPILED[model] = JointTables.compile(model, progress_bar)
+    return _COMPILED[model]
+
+
+class _Sweeps:
+    """Counts the sweeps of a solve, on a tqdm bar when asked (``total`` when known)."""
+
+    def __init__(self, progress_bar: bool, desc: str, total: int | None = None) -> None:
+        self.bar = None
+        if progress_bar:
+            from tqdm.auto import tqdm
+
+            self.bar = tqdm(total=total, desc=desc, unit="sweep")
+
+    def __call__(self) -> None:
+        if self.bar is not None:
+            self.bar.update()
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def _p_fail(model: HexapodModel, p_fail: float | None) -> float:
@@ -66,62 +108,98 @@ def _p_fail(model: HexapodModel, p_fail: float | None) -> float:
 
 
 class _FailureKernel:
-    """The expectation over action failures, ``E[X[s, b]]`` for ``b ~ k(s, a)``, as ``[S, A]``.
+    """``E[X[s, b]]`` over the action failures, ``b ~ k(s, a)``, for a block of states.
 
-    Leg ``l`` takes ``b_l = a_l`` with probability ``1 - p_fail`` and its zone's stay action
-    otherwise. When the stay action is the same in every zone (the cyclic basis) the kernel does
-    not depend on the state and is one ``[A, A]`` matrix (a Kronecker product over legs);
-    otherwise it is applied one leg axis at a time.
+    Leg ``l`` keeps its action ``a_l`` with probability ``1 - p_fail`` and takes its zone's stay
+    action otherwise, so the kernel is a Kronecker product over legs. Where the stay action is the
+    same in every zone (the cyclic basis) it does not depend on the state: two matrix products, by
+    the Kronecker factors of the front and the back half of the legs. Otherwise a pass per leg
+    averages the joint-action axis over that leg, by each state's own stay action.
     """
 
     def __init__(self, model: HexapodModel, p_fail: float) -> None:
-        m = model.n_actions
-        stay = np.eye(m)[model.stay_action]  # [Z, M]: one-hot of the zone's stay action
-        per_zone = (1 - p_fail) * np.eye(m)[None] + p_fail * stay[:, None, :]  # [Z, a, b]
-        self.active = p_fail > 0
-        self.joint = None
-        if np.all(model.stay_action == model.stay_action[0]):
-            self.joint = reduce(np.kron, [per_zone[0]] * model.n_legs)  # [A, A]
+        self.p = p_fail
+        self.n_actions, self.n_legs = m, n_legs = model.n_actions, model.n_legs
+        stay = model.stay_action
+        if np.all(stay == stay[0]):
+            leg = (1 - p_fail) * np.eye(m) + p_fail * np.eye(m)[stay[:1]]  # [a, b]: P(b | a)
+            front = n_legs // 2
+            self.factors = (
+                reduce(np.kron, [leg] * front, np.eye(1)),
+                reduce(np.kron, [leg] * (n_legs - front), np.eye(1)).T,
+            )
         else:
-            zones = model.decode_state(np.arange(model.n_states))  # [S, L]
-            self.legs = per_zone[zones][:, :, None]  # [S, L, 1, a, b]
-        self.n_states, self.n_actions, self.n_legs = model.n_states, m, model.n_legs
+            self.factors = None
+            self.stay = stay[model.decode_state(np.arange(model.n_states))].astype(np.intp)
 
-    def __call__(self, values: np.ndarray) -> np.ndarray:
-        if not self.active:
-            return values
-        if self.joint is not None:
-            return values @ self.joint.T
-        x = values
-        for leg in range(self.n_legs):  # [S, before, b, after] -> [S, before, a, after]
-            shape = (self.n_states, self.n_actions**leg, self.n_actions, -1)
-            x = np.matmul(self.legs[:, leg], x.reshape(shape))
-        return x.reshape(values.shape)
+    def __call__(self, x: np.ndarray, block: slice) -> np.ndarray:
+        """``x [rows, A]`` (the block's states; it may be overwritten) averaged over failures."""
+        if self.p == 0:
+            return x
+        if self.factors is not None:
+            front, back = self.factors
+            return np.matmul(front, x.reshape(len(x), len(front), -1) @ back).reshape(x.shape)
+        m, p = self.n_actions, self.p
+        rows = np.arange(len(x))
+        for leg in range(self.n_legs):  # [rows, before, a_leg, after]
+            x4 = x.reshape(len(x), m**leg, m, -1)
+            failed = p * x4[rows, :, self.stay[block, leg]][:, :, None]
+            x4 *= 1 - p
+            x4 += failed
+        return x
 
 
-def _reward(model: HexapodModel) -> np.ndarray:
-    tables = _tables(model)
-    return tables.clicks - model.fall_clicks * tables.fallen
+class _JointMDP:
+    """The joint MDP of a model under ``p_fail``, swept a block of joint states at a time."""
 
+    def __init__(self, model: HexapodModel, p_fail: float, progress_bar: bool = False) -> None:
+        tables = _joint_tables(model, progress_bar)
+        self.next_state = tables.next_state
+        self.outcome = tables.outcome
+        self.reward_of = tables.outcome_clicks - model.fall_clicks * tables.outcome_fallen
+        self.n_states, self.n_actions = model.n_states, model.n_joint_actions
+        rows = max(1, SOLVE_CHUNK // self.n_actions)
+        self.blocks = [
+            slice(first, min(first + rows, self.n_states))
+            for first in range(0, self.n_states, rows)
+        ]
+        self.kernel = _FailureKernel(model, p_fail)
 
-def _expected(model: HexapodModel, p_fail: float):
-    kernel = _FailureKernel(model, p_fail)
-    next_state = _tables(model).next_state.astype(np.intp)
-    return kernel(_reward(model)), next_state, kernel
+    def expected(self, block: slice, value: np.ndarray, rewarded: bool = True) -> np.ndarray:
+        """``[rows, A]``: the expected reward (if ``rewarded``) plus ``value`` of the next state,
+        of every joint action in the block's states."""
+        x = value[self.next_state[block]]
+        if rewarded:
+            x += self.reward_of[self.outcome[block]]
+        return self.kernel(x, block)
+
+    def backup(self, value: np.ndarray) -> np.ndarray:
+        """``[S]``: ``max_a E[reward + value[next]]`` (one sweep)."""
+        return np.concatenate([self.expected(b, value).max(axis=1) for b in self.blocks])
 
 
 def expected_reward(model: HexapodModel, p_fail: float | None = None) -> np.ndarray:
     """``[S, A]`` the expected reward of every joint state and joint action under ``p_fail``."""
-    return _expected(model, _p_fail(model, p_fail))[0]
+    mdp = _JointMDP(model, _p_fail(model, p_fail))
+    zero = np.zeros(model.n_states)
+    return np.concatenate([mdp.expected(b, zero) for b in mdp.blocks])
 
 
-def _relative_value_iteration(reward, next_state, expect, tau, tol, max_iter):
-    """Gain and relative values of ``max_a reward + P V`` (``-inf`` rewards: forbidden actions)."""
-    value = np.zeros(len(reward))
-    step = np.full(len(reward), np.inf)
+def _relative_value_iteration(
+    backup: Callable[[np.ndarray], np.ndarray],
+    n_states: int,
+    tau: float,
+    tol: float,
+    max_iter: int,
+    swept: Callable[[], None],
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """Gain, relative values and sweeps of the average-reward problem whose Bellman operator is
+    ``backup`` (``-inf`` marks forbidden actions inside it); ``swept()`` after each sweep."""
+    value = np.zeros(n_states)
+    step = np.full(n_states, np.inf)
     for iteration in range(1, max_iter + 1):
-        backup = (reward + expect(value[next_state])).max(axis=1)
-        new_step = tau * (backup - value)  # (1 - tau) V + tau backup - V
+        new_step = tau * (backup(value) - value)  # (1 - tau) V + tau backup - V
+        swept()
         value = value + new_step
         if np.max(np.abs(new_step - step)) < tol:
             return new_step / tau, value - iteration * new_step, iteration
@@ -129,10 +207,48 @@ def _relative_value_iteration(reward, next_state, expect, tau, tol, max_iter):
     raise RuntimeError(f"value iteration did not converge in {max_iter} sweeps")
 
 
-def _best(q: np.ndarray, allowed: np.ndarray) -> np.ndarray:
-    """The allowed actions whose value ties with the best allowed one."""
-    q = np.where(allowed, q, -np.inf)
-    return allowed & (q >= q.max(axis=1, keepdims=True) - TIE_TOLERANCE)
+def _best(q: np.ndarray, allowed: np.ndarray | None) -> np.ndarray:
+    """The (allowed) actions whose value ties with the best allowed one."""
+    if allowed is not None:
+        q = np.where(allowed, q, -np.inf)
+    best = q >= q.max(axis=1, keepdims=True) - TIE_TOLERANCE
+    return best if allowed is None else best & allowed
+
+
+@dataclass(frozen=True)
+class OptimalSolution:
+    """The solution of the average-reward joint MDP of ``model``.
+
+    Attributes:
+        gain: ``[S]`` optimal average reward (clicks per step, fall penalty included) from each
+            joint state; :meth:`gain_from` gives it for a start, :attr:`max_gain` over all.
+        bias: ``[S]`` the optimal bias (``sum_t E[r_t - g]``, Cesaro) from each joint state.
+        policy: ``[S]`` a bias-optimal deterministic joint policy (joint action per joint state).
+        ties: ``[S]`` how many joint actions are equally good there (gain, then bias); the policy
+            takes the lowest index among them.
+        p_fail: the action failure probability it was solved for.
+        iterations: value-iteration sweeps of the gain problem until convergence.
+        model: the model solved.
+    """
+
+    gain: np.ndarray
+    bias: np.ndarray
+    policy: np.ndarray
+    ties: np.ndarray
+    p_fail: float
+    iterations: int
+    model: HexapodModel = field(repr=False, compare=False)
+
+    def gain_from(self, s0=None) -> float:
+        """The optimal average clicks per step from ``s0``: a zone string (``"BCBCBC"``), zone
+        indices or a joint state index; ``"random"`` averages over every joint state uniformly;
+        None means the model's ``init``."""
+        return float(self.gain[_initial_states(self.model, s0)].mean())
+
+    @property
+    def max_gain(self) -> float:
+        """The best optimal average clicks per step over every start."""
+        return float(self.gain.max())
 
 
 def solve_average_reward(
@@ -142,50 +258,59 @@ def solve_average_reward(
     tau: float = 0.5,
     tol: float = 1e-10,
     max_iter: int = 100_000,
+    progress_bar: bool = False,
 ) -> OptimalSolution:
     """The optimal gain, the optimal bias and a bias-optimal joint policy.
 
-    Relative value iteration gives the gain ``g`` and a solution ``h`` of the optimality equations;
-    many joint actions tie in them (lifting a tripod before or after the other strokes earns the
-    same average). Ties are broken by bias optimality (Puterman 10.3): among the actions that
-    conserve ``g`` and then ``h``, maximise the average of the state reward ``-h`` (a second,
-    restricted relative value iteration), which prefers the policies that earn their clicks
-    earlier; what still ties goes to the lowest joint action index.
+    Relative value iteration gives the gain ``g`` and a solution ``h`` of the optimality equations.
+    Among the actions that conserve ``g`` and then ``h`` (many tie: lifting a tripod before or
+    after the other strokes earns the same average), bias optimality (Puterman 10.3) keeps those
+    that maximise the average of the state reward ``-h`` (a second, restricted relative value
+    iteration): the policies that earn their clicks earlier. The lowest joint action index breaks
+    what still ties.
 
     Args:
-        model: a variant small enough to compile (a clear ``ValueError`` otherwise).
+        model: a variant of at most ``MAX_SOLVER_ENTRIES`` (state, action) entries (a
+            ``ValueError`` saying so otherwise).
         p_fail: the action failure probability; the model's own by default.
         tau: the aperiodicity transform's weight on the real transition, in ``(0, 1)``.
         tol: stop when no state's per-step increment changes by more than this.
         max_iter: give up (``RuntimeError``) after this many sweeps.
+        progress_bar: show the compilation of the tables (where the model has none) and the
+            sweeps on tqdm bars.
     """
     p = _p_fail(model, p_fail)
     if not 0 < tau < 1:
         raise ValueError(f"tau: expected a number in (0, 1), got {tau!r}")
-    reward, next_state, expect = _expected(model, p)
+    mdp = _JointMDP(model, p, progress_bar)
+    swept = _Sweeps(progress_bar, "optimum")
     solve = partial(
-        _relative_value_iteration,
-        next_state=next_state,
-        expect=expect,
-        tau=tau,
-        tol=tol,
-        max_iter=max_iter,
+        _relative_value_iteration, n_states=mdp.n_states, tau=tau, tol=tol, max_iter=max_iter
     )
-    gain, h, iterations = solve(reward)
-    allowed = _best(expect(gain[next_state]), np.ones(reward.shape, dtype=bool))
-    allowed = _best(reward + expect(h[next_state]), allowed)
-    # bias optimality: the bias of a policy conserving (g, h) is h - P* h, so maximise -P* h
-    u, w, _ = solve(np.where(allowed, -h[:, None], -np.inf))
-    allowed = _best(expect(u[next_state]), allowed)
-    allowed = _best(expect(w[next_state]), allowed)
-    return OptimalSolution(
-        gain=gain,
-        bias=h + u,
-        policy=allowed.argmax(axis=1),
-        ties=allowed.sum(axis=1),
-        p_fail=p,
-        iterations=iterations,
-    )
+    gain, h, iterations = solve(mdp.backup, swept=swept)
+    allowed = np.empty((mdp.n_states, mdp.n_actions), dtype=bool)
+    for b in mdp.blocks:
+        allowed[b] = _best(mdp.expected(b, h), _best(mdp.expected(b, gain, rewarded=False), None))
+
+    def restricted_backup(value: np.ndarray) -> np.ndarray:
+        # bias optimality: the bias of a policy conserving (g, h) is h - P* h, so maximise -P* h
+        return np.concatenate(
+            [
+                np.where(allowed[b], mdp.expected(b, value, rewarded=False), -np.inf).max(axis=1)
+                - h[b]
+                for b in mdp.blocks
+            ]
+        )
+
+    u, w, _ = solve(restricted_backup, swept=swept)
+    policy = np.empty(mdp.n_states, dtype=np.int64)
+    ties = np.empty(mdp.n_states, dtype=np.int64)
+    for b in mdp.blocks:
+        best = _best(mdp.expected(b, u, rewarded=False), allowed[b])
+        best = _best(mdp.expected(b, w, rewarded=False), best)
+        policy[b], ties[b] = best.argmax(axis=1), best.sum(axis=1)
+    swept.close()
+    return OptimalSolution(gain, h + u, policy, ties, p, iterations, model)
 
 
 def _initial_states(model: HexapodModel, s0) -> np.ndarray:
@@ -210,17 +335,28 @@ def _initial_states(model: HexapodModel, s0) -> np.ndarray:
 def optimal_gain(model: HexapodModel, p_fail: float | None = None, s0=None) -> float:
     """The best average clicks per step: from ``s0``, else averaged over the model's ``init``
     (its one initial state, or every joint state uniformly for ``init="random"``)."""
-    states = _initial_states(model, s0)
+    states = _initial_states(model, s0)  # checked before the solve
     return float(solve_average_reward(model, p_fail).gain[states].mean())
 
 
-def best_return(model: HexapodModel, s0, horizon: int, p_fail: float | None = None) -> float:
-    """The best expected return (clicks, fall penalty included) of ``horizon`` steps from ``s0``,
-    by finite-horizon dynamic programming (from ``"BCBCBC"``, 10 steps: 60 clicks)."""
+def best_return(
+    model: HexapodModel,
+    s0,
+    horizon: int,
+    p_fail: float | None = None,
+    *,
+    progress_bar: bool = False,
+) -> float:
+    """The best expected return (clicks, fall penalty included) of ``horizon`` steps from ``s0``
+    (as :meth:`OptimalSolution.gain_from` reads it), by finite-horizon dynamic programming (from
+    ``"BCBCBC"``, 10 steps: 60 clicks); ``progress_bar`` as :func:`solve_average_reward`'s."""
     check.integer("horizon", horizon, 0)
     states = _initial_states(model, s0)
-    reward, next_state, expect = _expected(model, _p_fail(model, p_fail))
+    mdp = _JointMDP(model, _p_fail(model, p_fail), progress_bar)
+    swept = _Sweeps(progress_bar, "best return", horizon)
     value = np.zeros(model.n_states)
     for _ in range(horizon):
-        value = (reward + expect(value[next_state])).max(axis=1)
+        value = mdp.backup(value)
+        swept()
+    swept.close()
     return float(value[states].mean())
