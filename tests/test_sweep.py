@@ -265,6 +265,14 @@ def test_speed_counts_distance_and_the_ratio_counts_falls():
     assert metrics["speed_ratio"] == pytest.approx(6.0 / 8.0)
 
 
+def test_the_optimum_is_missing_only_past_the_exact_solver():
+    assert runner.optimum_missing("Kafka", {}) is None
+    assert runner.optimum_missing("Kafka", {"n_pairs": 4, "init": "BCBCBCBC"}) is None
+    why = runner.optimum_missing("HexapodGait", {"n_pairs": 5, "zones": 4})
+    assert why.startswith("no exact optimum: this variant has 1048576 joint states")
+    assert runner.optimum("HexapodGait", '{"n_pairs": 5, "zones": 4}') == (None, None, None)
+
+
 def test_a_run_is_deterministic_and_records_its_curve():
     first, second = (
         runner.run(spec(budget={"episodes": 25})),
@@ -461,3 +469,15 @@ def test_groups_are_summarised_over_their_seeds():
     assert "| a | hexapod_envs/Kafka-v0 | default | episodes=5 | 3 | 2 [" in markdown
     curve = aggregate.mean_curve(aggregate.groups_of(runs)[runs[0].group], np.random.default_rng(0))
     assert curve["mean"].tolist() == [1.0, 1.0] and curve["n"] == 3
+    assert "n/a" not in markdown
+
+
+def test_a_summary_says_why_a_metric_is_missing():
+    rows = [
+        make_row(f"a{seed}", spec(seed=seed).to_dict(), {"speed": 1.0, "speed_ratio": None}, {}, {})
+        for seed in range(2)
+    ]
+    table = aggregate.summarise(aggregate.runs_of(rows), ["speed", "speed_ratio"], seed=0)
+    markdown = aggregate.summary_markdown(table, ["speed", "speed_ratio"])
+    assert "| n/a |" in markdown and aggregate.NOT_AVAILABLE in markdown
+    assert "exact solver" in aggregate.NOT_AVAILABLE
