@@ -213,7 +213,7 @@ def test_variants_too_large_for_the_exact_solver_are_refused_saying_so():
     for call in calls:
         with pytest.raises(ValueError, match="more than the 67108864 the exact solver takes"):
             call(model)
-    assert "the largest it solves: 5 pairs with 3 zones" in analysis.unsolvable_reason(model)
+    assert "the largest variant it solves has 5 pairs, 3 zones" in analysis.unsolvable_reason(model)
 
 
 @pytest.mark.parametrize("p_fail", [-0.1, 1.5, "0.1", True])

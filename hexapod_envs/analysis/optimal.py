@@ -68,8 +68,9 @@ def unsolvable_reason(model: HexapodModel) -> str:
     return (
         f"no exact optimum: this variant has {model.n_states} joint states x "
         f"{model.n_joint_actions} joint actions = {model.n_states * model.n_joint_actions} "
-        f"entries, more than the {MAX_SOLVER_ENTRIES} the exact solver takes (the largest it "
-        "solves: 5 pairs with 3 zones, the cyclic basis; fewer legs, zones or actions)"
+        f"entries, more than the {MAX_SOLVER_ENTRIES} the exact solver takes (the largest variant "
+        "it solves has 5 pairs, 3 zones and the cyclic basis; take fewer legs, zones or basis "
+        "behaviours)"
     )
 
 
@@ -121,6 +122,9 @@ class _FailureKernel:
         self.p = p_fail
         self.n_actions, self.n_legs = m, n_legs = model.n_actions, model.n_legs
         stay = model.stay_action
+        self.factors = self.stay = None
+        if p_fail == 0:
+            return
         if np.all(stay == stay[0]):
             leg = (1 - p_fail) * np.eye(m) + p_fail * np.eye(m)[stay[:1]]  # [a, b]: P(b | a)
             front = n_legs // 2
@@ -129,7 +133,6 @@ class _FailureKernel:
                 reduce(np.kron, [leg] * (n_legs - front), np.eye(1)).T,
             )
         else:
-            self.factors = None
             self.stay = stay[model.decode_state(np.arange(model.n_states))].astype(np.intp)
 
     def __call__(self, x: np.ndarray, block: slice) -> np.ndarray:
