@@ -73,10 +73,11 @@ def header_text(exported: ExportedController) -> str:
     variant, legs = exported.variant, exported.legs
     agents, zones = variant.agents, variant.zones
     zone_ids = _names(list(zones), "")
-    if variant.basis == "cyclic":
-        action_macros = [f"HEXAPOD_{name.upper()}" for name, _ in variant.actions]
-    else:
+    names = [name for name, _ in variant.actions]
+    if names == [f"goto_{zone}" for zone in zones]:
         action_macros = [f"HEXAPOD_GOTO_{zone_ids[z]}" for z in zones]
+    else:
+        action_macros = [f"HEXAPOD_{name.upper()}" for name in names]
     width = max(len(name) for name, _ in variant.actions)
     lines = [
         f"{HEADER}: a lookup-table (cellular automaton) controller for the {len(agents)} legs of "

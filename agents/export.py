@@ -22,8 +22,9 @@ from typing import Any
 import numpy as np
 
 from agents.controller import LookupTableController
+from hexapod_envs import basis as bases
 from hexapod_envs import validation as check
-from hexapod_envs.config import BASES, FAULTS, MAX_LEG_PAIRS
+from hexapod_envs.config import FAULTS, MAX_LEG_PAIRS
 from hexapod_envs.files import write_atomically
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.morphology import Morphology
@@ -61,7 +62,10 @@ class Variant:
     feet: tuple[str | None, ...]
     """Per zone, ``None`` (airborne), ``"front"`` or ``"back"`` (on the ground)."""
     basis: str
-    """``"cyclic"`` or ``"goto"``: what the actions mean (:attr:`actions`)."""
+    """The basis's name (``"cyclic"``, ``"goto"`` or a user's)."""
+    next_zone: tuple[tuple[int, ...], ...]
+    """``next_zone[z][k]``: the zone action ``k`` moves a leg in zone ``z`` to (what the actions
+    mean, :attr:`actions`)."""
     coupling: str
     """One of :data:`COUPLING_LABELS`."""
     faults: dict[str, str]
@@ -76,7 +80,8 @@ class Variant:
             model.morphology.n_pairs,
             zones.names,
             zones.feet,
-            config.basis,
+            model.behaviours.name,
+            model.behaviours.next_zone,
             coupling,
             dict(config.faults),
         )
@@ -93,13 +98,26 @@ class Variant:
     @property
     def actions(self) -> tuple[tuple[str, str], ...]:
         """Per action index, its name and what it does."""
-        if self.basis == "cyclic":
+        discretization = Discretization(self.zones, self.feet)
+        if self.next_zone == bases.cyclic(discretization).next_zone:
             cycle = " -> ".join([*self.zones, self.zones[0]])
             return (
                 ("stay", "keep the current zone"),
                 ("advance", f"move on to the next zone of the cycle {cycle}"),
             )
-        return tuple((f"goto_{zone}", f"move straight to zone {zone}") for zone in self.zones)
+        if self.next_zone == bases.goto(discretization).next_zone:
+            return tuple((f"goto_{zone}", f"move straight to zone {zone}") for zone in self.zones)
+        return tuple(
+            (
+                f"action_{k}",
+                "move to "
+                + ", ".join(
+                    f"{z}->{self.zones[row[k]]}"
+                    for z, row in zip(self.zones, self.next_zone, strict=True)
+                ),
+            )
+            for k in range(len(self.next_zone[0]))
+        )
 
     def to_dict(self) -> dict[str, Any]:
         return {
@@ -107,6 +125,7 @@ class Variant:
             "zones": self.zones,
             "feet": list(self.feet),
             "basis": self.basis,
+            "next_zone": [list(row) for row in self.next_zone],
             "actions": [name for name, _ in self.actions],
             "coupling": self.coupling,
             "faults": self.faults,
@@ -122,9 +141,16 @@ class Variant:
         faults = check.keys("variant.faults", data["faults"], Morphology(n_pairs).names)
         for leg, fault in faults.items():
             check.choice(f"variant.faults[{leg!r}]", fault, FAULTS)
-        basis = check.choice("variant.basis", data["basis"], BASES)
+        basis = bases.Basis(data["basis"], data["next_zone"])
+        if basis.n_zones != zones.n_zones:
+            raise ValueError(
+                f"variant.next_zone: a row per zone of {zones.names!r} expected, got "
+                f"{basis.n_zones} rows"
+            )
         coupling = check.choice("variant.coupling", data["coupling"], COUPLING_LABELS)
-        variant = cls(n_pairs, zones.names, zones.feet, basis, coupling, faults)
+        variant = cls(
+            n_pairs, zones.names, zones.feet, basis.name, basis.next_zone, coupling, faults
+        )
         if data["actions"] != [name for name, _ in variant.actions]:
             raise ValueError(
                 f"variant.actions: the {variant.basis} basis on zones {zones.names} has actions "

@@ -96,7 +96,8 @@ class HexapodConfig:
             "n_pairs": int(self.n_pairs),
             "zones": zones.names,
             "feet": list(zones.feet),
-            "basis": str(getattr(self.basis, "name", self.basis)),
+            "basis": self.behaviours.name,
+            "next_zone": [list(row) for row in self.behaviours.next_zone],
             "coupling": coupling,
             "obs_type": self.obs_type,
         }

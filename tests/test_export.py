@@ -21,6 +21,7 @@ from agents.layout import TableLayout
 from agents.q_learning import CooperativeQ
 from benchmarks.cli import main
 from hexapod_envs import cruse_v0, hexapod_gait_v0, kafka_v0
+from hexapod_envs.basis import Basis
 from hexapod_envs.observations import observe
 
 CC = shutil.which("cc") or shutil.which("gcc")
@@ -93,6 +94,11 @@ CASES = {
         {"n_pairs": 2, "zones": 4, "basis": "goto", "faults": {"L2": "stuck"}},
         lambda env: random_controller(env, None),
     ),
+    "Cruse, a basis of one's own": (
+        cruse_v0.parallel_env,
+        {"basis": Basis("hop", [[0, 1, 2], [1, 2, 3], [2, 3, 0], [3, 0, 1]])},  # stay, +1, +2
+        lambda env: random_controller(env, "roles"),
+    ),
     "4 pairs sparse tripod": (
         hexapod_gait_v0.parallel_env,
         {"n_pairs": 4, "zones": 4, "coupling": "sparse"},
@@ -157,8 +163,8 @@ def test_c_and_python_agree_on_every_joint_state(case, tmp_path):
         assert f"{leg:<3} reads {' '.join(names[j] for j in reads)}\n" in header
     for i, letter in enumerate(letters):
         assert f"#define HEXAPOD_ZONE_{letter} {i}\n" in header
-    action = "HEXAPOD_ADVANCE 1" if model.config.basis == "cyclic" else f"GOTO_{letters[-1]} "
-    assert action in header
+    last = {"cyclic": "HEXAPOD_ADVANCE 1", "goto": f"GOTO_{letters[-1]} "}
+    assert last.get(model.behaviours.name, f"HEXAPOD_ACTION_{model.n_actions - 1} ") in header
     tables = (tmp_path / SOURCE).read_text().count("static const uint8_t")
     assert tables == len(controller.tables)  # shared tables are one array
     faults = model.config.faults
@@ -191,7 +197,7 @@ BROKEN = {
     "radix": (lambda d: d["legs"][0].__setitem__("radix", [1, 4, 16]), "legs[0].radix"),
     "reads": (lambda d: d["legs"][1].__setitem__("reads", [0, 4, 1, 2]), "legs[1]"),
     "table": (lambda d: d["legs"][1].__setitem__("table", "front"), "legs[1].table"),
-    "basis": (lambda d: d["variant"].__setitem__("basis", "walk"), "variant.basis"),
+    "basis": (lambda d: d["variant"].__setitem__("next_zone", [[0, 5]] * 4), "basis 'cyclic'"),
 }
 
 
