@@ -4,6 +4,9 @@ A command module has a docstring (its ``--help`` description), ``HELP`` (its lin
 ``hexapod --help``), ``add_arguments(parser)`` and ``run(args) -> int``; adding a command is adding
 its module and its name to :data:`benchmarks.commands.COMMANDS`.
 
+On Linux without a display, MuJoCo renders through EGL (``MUJOCO_GL=egl``) unless ``MUJOCO_GL``
+says otherwise.
+
 Exit status: 0 on success, 2 for bad input (an option argparse or the command rejects, a missing
 or malformed file: the message names it), 1 when the work itself failed (a run raised), 130 when
 interrupted.
@@ -13,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
 import sys
 from collections.abc import Sequence
 
@@ -51,8 +55,18 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def headless_rendering_default() -> None:
+    """``MUJOCO_GL=egl`` unless set, on Linux without a display: what a command that draws the
+    MuJoCo body needs there (MuJoCo reads it once, when first imported)."""
+    if sys.platform.startswith("linux") and not (
+        os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")
+    ):
+        os.environ.setdefault("MUJOCO_GL", "egl")
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` (the process's arguments by default), run the command, return its status."""
+    headless_rendering_default()
     parser = build_parser()
     args = parser.parse_args(argv)
     try:

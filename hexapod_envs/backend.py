@@ -31,7 +31,7 @@ RESET_OPTIONS = ("init",)
 
 Picture = Callable[[np.ndarray, float, bool], np.ndarray]
 """Draws robot 0 as an ``[H, W, 3]`` uint8 image, given its joint zones, odometer and whether its
-last step fell."""
+last step fell. A picture with a ``close()`` method is closed when its env is."""
 
 
 class Robots(Protocol):

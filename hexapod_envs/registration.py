@@ -1,5 +1,10 @@
 """Registration of the presets in PettingZoo's and Gymnasium's registries, run when
-``hexapod_envs`` is imported (neither has plugin entry points)."""
+``hexapod_envs`` is imported (neither has plugin entry points).
+
+Every preset is registered twice: on the kinematic model (``hexapod_envs/Kafka-v0``) and on the
+MuJoCo body (``hexapod_envs/KafkaPhysics-v0``). Entry points are strings, so registering imports
+neither the env modules nor ``mujoco``.
+"""
 
 from __future__ import annotations
 
@@ -14,41 +19,59 @@ PETTINGZOO_MODULES = {
     "HexapodGait": "hexapod_envs.hexapod_gait_v0",
 }
 """Preset name -> its versioned module (with ``parallel_env`` and ``env``)."""
+PHYSICS = "Physics"
+"""What a physics env's name adds to its preset's: ``KafkaPhysics`` is ``Kafka`` on the body."""
+PHYSICS_MODULES = {
+    "Kafka": "hexapod_envs.kafka_physics_v0",
+    "Cruse": "hexapod_envs.cruse_physics_v0",
+    "HexapodGait": "hexapod_envs.hexapod_gait_physics_v0",
+}
+"""Preset name -> its versioned module on the MuJoCo body."""
+CENTRAL_ENTRY_POINTS = {
+    "": ("hexapod_envs.central:HexapodCentralEnv", "hexapod_envs.vector:HexapodVectorEnv"),
+    PHYSICS: (
+        "hexapod_envs.physics.envs:PhysicsCentralEnv",
+        "hexapod_envs.physics.envs:PhysicsVectorEnv",
+    ),
+}
+"""Body suffix of a name -> the central env's and the vector env's entry points."""
 
 
 def pettingzoo_id(preset: str) -> str:
-    """The registered id of a preset, ``hexapod_envs/<Preset>-v0``."""
+    """The registered id of a preset (or of its physics name, ``KafkaPhysics``),
+    ``hexapod_envs/<Preset>-v0``."""
     return f"hexapod_envs/{preset}-v0"
 
 
 def register_pettingzoo_envs() -> None:
-    """Register every preset for ``pettingzoo.make("parallel" | "aec", id)``; idempotent."""
-    for preset, module in PETTINGZOO_MODULES.items():
-        env_id = pettingzoo_id(preset)
+    """Register every preset, on both bodies, for ``pettingzoo.make("parallel" | "aec", id)``;
+    idempotent."""
+    modules = {**PETTINGZOO_MODULES, **{p + PHYSICS: m for p, m in PHYSICS_MODULES.items()}}
+    for name, module in modules.items():
+        env_id = pettingzoo_id(name)
+        max_cycles = PRESETS[name.removesuffix(PHYSICS)].max_cycles
         for env_type, registry, entry in (
             ("parallel", pettingzoo.parallel_registry, "parallel_env"),
             ("aec", pettingzoo.aec_registry, "env"),
         ):
             if env_id not in registry:
                 pettingzoo.register(
-                    env_type,
-                    env_id,
-                    entry_point=f"{module}:{entry}",
-                    max_cycles=PRESETS[preset].max_cycles,
+                    env_type, env_id, entry_point=f"{module}:{entry}", max_cycles=max_cycles
                 )
 
 
 def register_gymnasium_envs() -> None:
-    """Register every preset as ``hexapod_envs/<Preset>Central-v0`` for ``gymnasium.make`` (the
-    central env, time limit ``max_cycles``) and ``gymnasium.make_vec`` (the batched
-    ``HexapodVectorEnv``); idempotent."""
+    """Register every preset, on both bodies, as ``hexapod_envs/<Preset>Central-v0`` and
+    ``hexapod_envs/<Preset>PhysicsCentral-v0`` for ``gymnasium.make`` (the central env, time
+    limit ``max_cycles``) and ``gymnasium.make_vec`` (the batched vector env); idempotent."""
     for preset, spec in PRESETS.items():
-        env_id = f"hexapod_envs/{preset}Central-v0"
-        if env_id not in gymnasium.registry:
-            gymnasium.register(
-                id=env_id,
-                entry_point="hexapod_envs.central:HexapodCentralEnv",
-                vector_entry_point="hexapod_envs.vector:HexapodVectorEnv",
-                max_episode_steps=spec.max_cycles,
-                kwargs=dict(spec.kwargs),
-            )
+        for body, (entry_point, vector_entry_point) in CENTRAL_ENTRY_POINTS.items():
+            env_id = f"hexapod_envs/{preset}{body}Central-v0"
+            if env_id not in gymnasium.registry:
+                gymnasium.register(
+                    id=env_id,
+                    entry_point=entry_point,
+                    vector_entry_point=vector_entry_point,
+                    max_episode_steps=spec.max_cycles,
+                    kwargs=dict(spec.kwargs),
+                )

@@ -171,8 +171,14 @@ class EpisodeRenderer:
         return None
 
     def close(self) -> None:
+        """Detach the live terminal; close the picture if it has a ``close()`` (a renderer's
+        resources); a later ``rgb_array`` render makes a new one."""
         if self._terminal is not None:
             self._terminal.detach()
+        close_picture = getattr(self._picture, "close", None)
+        if close_picture is not None:
+            close_picture()
+        self._picture = None
 
 
 # A 3 x 5 pixel font: each glyph is 5 rows of 3 bits, written as 15 characters.

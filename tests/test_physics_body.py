@@ -2,16 +2,12 @@
 parameters, divergence and rendering."""
 
 import math
-import os
-import subprocess
-import sys
-import textwrap
 from dataclasses import fields
-from pathlib import Path
 
 import mujoco
 import numpy as np
 import pytest
+from fresh_python import run_python
 
 from hexapod_envs import FOUR_ZONES, THREE_ZONES, Discretization, HexapodConfig, HexapodModel
 from hexapod_envs.analysis import solve_average_reward, tripod_cycle
@@ -218,14 +214,16 @@ def test_reset_of_a_mask_and_of_per_robot_starts():
         robots.reset(rng, starts)  # two starts for three robots
 
 
-def test_integer_odometer_and_slip():
-    model = HexapodModel(HexapodConfig(init="BCBCBC", odometer="integer", slip_std=0.1))
+def test_integer_odometer_and_no_slip_noise():
+    model = HexapodModel(HexapodConfig(init="BCBCBC", odometer="integer"))
     policy = solve_average_reward(model).policy
     robot = PhysicsRobotBatch(model, 1)
     rng = np.random.default_rng(0)
     robot.reset(rng)
     total = sum(robot.step_joint(policy[robot.state], rng).reward[0] for _ in range(6))
-    assert total == math.floor(robot.odometer[0])
+    assert total == math.floor(robot.odometer[0]) > 0
+    with pytest.raises(ValueError, match=r"^slip_std: the body takes none .*friction"):
+        PhysicsRobotBatch(HexapodModel(HexapodConfig(slip_std=0.1)), 1)
 
 
 # -- bad input and divergence ------------------------------------------------------------------
@@ -305,20 +303,6 @@ def test_agreement_is_measured():
 
 
 # -- rendering ---------------------------------------------------------------------------------
-def run_python(code: str, **env: str) -> subprocess.CompletedProcess:
-    """Run ``code`` in a fresh interpreter (MUJOCO_GL is read when mujoco is first imported)."""
-    root = Path(__file__).resolve().parents[1]
-    environ = {k: v for k, v in os.environ.items() if k not in ("DISPLAY", "MUJOCO_GL")}
-    environ["PYTHONPATH"] = str(root)
-    return subprocess.run(
-        [sys.executable, "-c", textwrap.dedent(code)],
-        env={**environ, **env},
-        capture_output=True,
-        text=True,
-        timeout=120,
-    )
-
-
 def test_frames_and_a_gif_render_headless(tmp_path):
     gif = tmp_path / "walk.gif"
     done = run_python(

@@ -7,6 +7,7 @@ it, unless --env (and its --option) name another variant of the same robot.
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 from benchmarks.commands.common import (
     add_controller,
@@ -16,6 +17,7 @@ from benchmarks.commands.common import (
     saved_controller,
 )
 from benchmarks.display import attractor_summary, cycle_summary
+from benchmarks.physics_video import write_walk_gif
 from hexapod_envs.rendering import policy_gait
 
 HELP = "the gait of a saved controller, in the terminal"
@@ -33,6 +35,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
     )
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
+    parser.add_argument(
+        "--physics",
+        type=Path,
+        metavar="GIF",
+        help="also write a GIF of the controller walking the MuJoCo body on its belt (default "
+        "physical parameters), --steps steps from the same start",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
@@ -43,4 +52,6 @@ def run(args: argparse.Namespace) -> int:
     print(cycle_summary(model, policy, start))
     print(policy_gait(model, policy, start, args.steps))
     print(attractor_summary(model, policy))
+    if args.physics is not None:
+        print(write_walk_gif(args.physics, model, policy, start, steps=args.steps, seed=args.seed))
     return 0

@@ -2,7 +2,10 @@
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+import ast
+import inspect
+import itertools
+from dataclasses import dataclass, fields
 
 from hexapod_envs import validation as check
 
@@ -166,3 +169,16 @@ class PhysicsParams:
     def decision_period(self) -> float:
         """Simulated seconds per decision step."""
         return self.frame_skip * self.timestep
+
+
+def parameter_docs() -> dict[str, str]:
+    """Every field of :class:`PhysicsParams` -> its docstring (the string under it in the class's
+    source), whitespace collapsed, in field order: the one text of each parameter, which the
+    envs' docstrings list."""
+    body = ast.parse(inspect.getsource(PhysicsParams)).body[0].body
+    docs = {
+        field.target.id: " ".join(doc.value.value.split())
+        for field, doc in itertools.pairwise(body)
+        if isinstance(field, ast.AnnAssign) and isinstance(doc, ast.Expr)
+    }
+    return {f.name: docs[f.name] for f in fields(PhysicsParams)}

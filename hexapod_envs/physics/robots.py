@@ -1,7 +1,8 @@
 """N robots in MuJoCo, stepped in place: the physics backend with :class:`RobotBatch`'s interface.
 
 Same names, same meanings: ``state`` is the joint state (mixed radix, L1 first) of the zones
-*measured* after each step, ``zones`` the zones, ``odometer`` the clicks walked this episode,
+*measured* after each step, ``zones`` the zones (a fresh array), ``odometer`` the clicks walked
+this episode,
 ``steps`` the steps since reset; ``reset``, ``step``, ``step_joint``, ``step_one`` and
 ``observe_index`` take and return what :class:`hexapod_envs.simulator.RobotBatch`'s do, so an
 environment adapter steps either backend unchanged.
@@ -20,6 +21,13 @@ from hexapod_envs.physics.params import PhysicsParams
 from hexapod_envs.physics.postures import Postures
 from hexapod_envs.simulator import FailureSampler, StepOutcome
 
+SLIP_REFUSED = (
+    "the feet slip on the belt by themselves here, through friction and the belt's inertia, so "
+    "the kinematic model's stand-in for slip, a Gaussian factor on the distance, would count "
+    "slip twice"
+)
+"""Why the body takes no ``slip_std``."""
+
 
 class PhysicsRobotBatch:
     """``n`` simulated robots of one model on their rigs (treadmill or ground).
@@ -31,8 +39,9 @@ class PhysicsRobotBatch:
     knocked) is seen where it is. The reward is the odometer's advance in clicks,
     ``clicks_per_stroke`` for a foot's stroke (front posture to back) of travel, less
     ``fall_penalty * clicks_per_stroke`` on a fall (see :meth:`BodyLayout.fallen`, checked at the
-    phase switch and at the end of the step); ``slip_std`` and ``odometer="integer"`` act on top
-    as in :class:`RobotBatch`. A fall ends nothing here.
+    phase switch and at the end of the step); ``odometer="integer"`` acts on top as in
+    :class:`RobotBatch`. A fall ends nothing here. ``slip_std`` is refused (:data:`SLIP_REFUSED`).
+
 
     Args:
         model: the configuration (zones, basis, faults, ``p_fail``, rewards, ``init``) and
@@ -54,6 +63,8 @@ class PhysicsRobotBatch:
         *,
         n_threads: int | None = None,
     ) -> None:
+        if model.config.slip_std != 0:
+            raise ValueError(f"slip_std: the body takes none ({SLIP_REFUSED}); leave it at 0")
         self.model = model
         self.n = check.integer("n", n, 1)
         check.optional_integer("n_threads", n_threads, 1)
@@ -63,7 +74,7 @@ class PhysicsRobotBatch:
         self.postures = Postures(model.discretization, self.params)
         self.simulation = Simulation(model.morphology, self.params, self.n, n_threads)
         self.layout = self.simulation.layout
-        self.zones = np.zeros((self.n, model.n_legs), dtype=np.int64)
+        self._zones = np.zeros((self.n, model.n_legs), dtype=np.int64)
         self.state = np.zeros(self.n, dtype=np.int64)
         self.odometer = np.zeros(self.n)
         self.steps = np.zeros(self.n, dtype=np.int64)
@@ -72,10 +83,15 @@ class PhysicsRobotBatch:
         self.clicks_per_metre = model.config.clicks_per_stroke / self.postures.stroke_metres
         self._legs = np.arange(model.n_legs)
 
+    @property
+    def zones(self) -> np.ndarray:
+        """``[n, n_legs]`` the zones measured after the last reset or step (a fresh array)."""
+        return self._zones.copy()
+
     def observe_index(self) -> np.ndarray:
         """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
         table = self.model.observation_table
-        return self.model.observe_index(self.zones) if table is None else table[self.state]
+        return self.model.observe_index(self._zones) if table is None else table[self.state]
 
     def reset(self, rng: np.random.Generator, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default; as
@@ -103,8 +119,8 @@ class PhysicsRobotBatch:
             angles = angles + rng.uniform(-noise, noise, size=angles.shape)
         self.simulation.reset(ids, angles)
         qpos = self.simulation.qpos[ids]
-        self.zones[ids] = self.postures.measure(self.layout.leg_angles(qpos), zones)
-        self.state[ids] = model.encode_state(self.zones[ids])
+        self._zones[ids] = self.postures.measure(self.layout.leg_angles(qpos), zones)
+        self.state[ids] = model.encode_state(self._zones[ids])
         self.odometer[ids] = 0.0
         self.steps[ids] = 0
 
@@ -141,7 +157,7 @@ class PhysicsRobotBatch:
 
     def _advance(self, actions, rng, on_frame, frames) -> StepOutcome:
         model, config, sim = self.model, self.model.config, self.simulation
-        zones = self.zones
+        zones = self._zones
         if self.failures is not None:
             fail = self.failures.bits(self.failures.draw(rng, self.n))
             actions = np.where(fail, model.stay_action[zones], actions)
@@ -150,10 +166,8 @@ class PhysicsRobotBatch:
         fallen = sim.decide(self.postures.targets(zones, target), self.steps, on_frame, frames)
         clicks = (self.layout.position(sim.qpos) - before) * self.clicks_per_metre
         sim.recentre_belt()
-        self.zones = self.postures.measure(self.layout.leg_angles(sim.qpos), target)
-        self.state = model.encode_state(self.zones)
-        if config.slip_std > 0:
-            clicks = clicks * (1.0 + config.slip_std * rng.standard_normal(self.n))
+        self._zones = self.postures.measure(self.layout.leg_angles(sim.qpos), target)
+        self.state = model.encode_state(self._zones)
         previous, self.odometer = self.odometer, self.odometer + clicks
         walked = clicks
         if config.odometer == "integer":

@@ -1,0 +1,7 @@
+"""``CrusePhysics``: the ``Cruse`` preset (4 zones, sparse coupling, cyclic basis,
+``init="random"``) on the MuJoCo body (:class:`~hexapod_envs.physics.envs.PhysicsParallelEnv`)."""
+
+from hexapod_envs.parallel import preset_factories
+from hexapod_envs.physics.envs import PhysicsParallelEnv
+
+parallel_env, env = preset_factories("Cruse", __name__, PhysicsParallelEnv)

@@ -1,0 +1,220 @@
+"""Every env face of the kinematic hexapod over the MuJoCo body: the same classes with the
+:data:`~hexapod_envs.physics.backend.PHYSICS` backend (PettingZoo parallel and AEC, the
+centralized Gymnasium env, the vector and per-leg batch envs). Their agents, spaces, observations,
+reward scale and ``variant`` are the kinematic envs', so learners and controllers move between
+them unchanged; their steps are simulated.
+"""
+
+from __future__ import annotations
+
+import textwrap
+from dataclasses import fields
+from typing import Any, ClassVar
+
+from pettingzoo import AECEnv
+from pettingzoo.utils import parallel_to_aec
+
+from hexapod_envs.backend import Backend
+from hexapod_envs.central import HexapodCentralEnv
+from hexapod_envs.config import HexapodConfig
+from hexapod_envs.parallel import HexapodParallelEnv
+from hexapod_envs.physics.backend import PHYSICS, REFUSED, ROBOT_OPTIONS
+from hexapod_envs.physics.params import PhysicsParams, parameter_docs
+from hexapod_envs.vector import HexapodBatchEnv, HexapodVectorEnv
+
+DESCRIPTION = """\
+A box torso on ``2 * n_pairs`` legs (``L1..Ln`` on the left, ``R1..Rn`` on the right, numbered
+from the front), each leg a swing hinge (about the vertical) and a lift hinge (about the body's
+long axis) driven by position servos, with a rigid leg and a capsule foot. With
+``rig="treadmill"`` the torso is held above an unmotorised belt, free to heave, pitch and roll, and
+the feet push the belt back; with ``rig="ground"`` it is a free body on a plane. Each zone of the
+kinematic model is a posture of a leg (3 zones: ``A`` lifted at mid swing, ``B`` down in front,
+``C`` down behind; 4 zones ``A -> B -> D -> C``: ``A`` lifted behind, ``B`` lifted in front, ``D``
+down in front, ``C`` down behind). At every step each leg's basis behaviour picks its target zone
+and the servos drive the legs to their target postures for ``frame_skip`` substeps of
+``timestep`` seconds, phased: a leg leaving the ground lifts first and swings after
+``phase_delay`` of the period, a landing leg swings first and lowers after. Each leg's zone is then
+measured as the posture nearest its joint angles, so a leg that was blocked or dragged is seen
+where it is. The robot falls when its torso sags below ``fall_height`` of its standing height,
+touches the surface, leans on a foot its servo holds lifted, or tilts past ``fall_tilt``.
+
+The zones, basis behaviours, coupling, observations and reward scale are the kinematic model's,
+and so is ``variant``: a lookup-table controller of a kinematic env of the same variant loads and
+runs here unchanged. How the defaults were tuned, and how far the body agrees with the kinematic
+model: :mod:`hexapod_envs.physics`."""
+
+STARTING_STATE = """\
+``init``: a zone string in agent order (``"BCBCBC"``), ``"random"`` (uniform over joint states) or
+an array of zone indices; ``reset(options={"init": ...})`` overrides it for one episode (any other
+reset option is a ValueError). The legs start at those zones' postures (plus uniform noise of
+half-width ``reset_noise_scale`` on every joint), the servos holding them while the body settles
+for ``settle_time``; the zones are then measured. All randomness (starts, noise, ``p_fail``) comes
+from ``reset(seed=...)``; the physics itself is deterministic."""
+
+REWARDS = """\
+The odometer's advance in clicks: the belt's travel (the torso's forward travel on the ground
+rig), ``clicks_per_stroke`` clicks for a foot's stroke from its front posture to its back one, so
+that a perfect tripod would walk the kinematic model's 6.0 clicks per step with 3 zones and 4.0
+with 4; minus ``fall_penalty * clicks_per_stroke`` on a fall. With ``odometer="integer"`` the
+reward is the change of the integer odometer reading."""
+
+DIVERGENCE = """\
+A simulation that diverges (NaN, absurd positions or speeds, a MuJoCo warning) raises
+:class:`~hexapod_envs.physics.PhysicsDivergence` naming the robot and its step, and so does every
+step after it until ``reset``: it is never returned as a reward."""
+
+RENDER_MODES = """\
+``render_mode=None``: ``"ansi"`` (the gait diagram of the episode's latest 1024 steps), ``"human"``
+(the same, live in the terminal) or ``"rgb_array"`` (MuJoCo's 480 x 360 picture from a camera
+beside the robot: it needs OpenGL, so on a machine without a display set ``MUJOCO_GL=egl`` before
+``mujoco`` is imported, or the first render raises a RuntimeError that says so)."""
+
+
+def _arguments(episode: str) -> str:
+    """The Arguments section: the robot's options with their defaults, then every physical
+    parameter with its default and its documentation (from :class:`PhysicsParams`)."""
+    config, params = HexapodConfig(), PhysicsParams()
+    robot = ", ".join(f"``{name}={getattr(config, name)!r}``" for name in ROBOT_OPTIONS)
+    refused = "; ".join(f"``{name}`` is refused: {why}" for name, why in REFUSED.items())
+    lines = [
+        "The robot's options mean what they mean on the kinematic model (see "
+        f"``HexapodParallelEnv``): {robot} {episode}. {' '.join(RENDER_MODES.split())} "
+        f"{refused}.",
+        "",
+        "The body's physical parameters (lengths in metres, masses in kilograms, angles in "
+        "radians, times in seconds), each validated when the env is made (a ValueError naming "
+        "it); any other option name is a ValueError listing the options:",
+        "",
+    ]
+    docs = parameter_docs()
+    for field in fields(PhysicsParams):
+        item = f"- ``{field.name}={getattr(params, field.name)!r}``: {docs[field.name]}"
+        lines.append(textwrap.fill(item, 96, subsequent_indent="  "))
+    return "\n".join(textwrap.fill(line, 96) if line[:1] != "-" else line for line in lines)
+
+
+def _docstring(summary: str, **sections: str) -> str:
+    """A docstring in Gymnasium's sections, the body's shared ones filled in."""
+    sections = {
+        "Description": DESCRIPTION,
+        "Action Space": sections["action_space"],
+        "Observation Space": sections["observation_space"],
+        "Starting State": STARTING_STATE,
+        "Rewards": sections.get("rewards", REWARDS),
+        "Episode End": f"{sections['episode_end']}\n\n{DIVERGENCE}",
+        "Information": sections["information"],
+        "Arguments": _arguments(sections["episode"]),
+    }
+    summary = textwrap.fill(summary, 96)
+    return summary + "".join(f"\n\n## {title}\n{text}" for title, text in sections.items())
+
+
+def _with_decision_rate(metadata: dict[str, Any], robots) -> dict[str, Any]:
+    """``metadata`` with ``render_fps`` one frame per decision step of ``robots``' body (as
+    Gymnasium's MuJoCo envs set it from their ``dt``)."""
+    return {**metadata, "render_fps": 1.0 / robots.params.decision_period}
+
+
+class PhysicsParallelEnv(HexapodParallelEnv):
+    __doc__ = _docstring(
+        "The hexapod as a MuJoCo body walking a simulated treadmill; each leg is an agent, and all "
+        "legs share one reward: how far the odometer advanced (PettingZoo ``ParallelEnv``; "
+        ":func:`env` is its AEC twin).",
+        action_space="""\
+``Discrete(M)`` per leg, as in the kinematic env: ``basis="cyclic"`` (M = 2): 0 stays, 1 moves to
+the next zone of the cycle; ``basis="goto"`` (M = zones): action ``k`` moves to zone ``k``; a
+:class:`~hexapod_envs.basis.Basis` defines others. An action is a Python or numpy integer. An
+action that would change a leg's zone fails (the leg stays) with probability ``p_fail``, on top of
+the body's own failures; a leg with a fault accepts its actions and ignores them.""",
+        observation_space="""\
+As in the kinematic env, of the measured zones: each leg observes the zones of the legs it is
+coupled to, in egocentric order (self, contralateral partner, ipsilateral others front to rear,
+contralateral others front to rear); ``obs_type="multidiscrete"`` (zone indices), ``"index"``
+(one mixed-radix index, self most significant) or ``"onehot"``. Observation arrays are read-only.
+``state()`` is the joint zones in agent order (in ``state_space``); ``roles`` and
+``mirror_pairs`` are the kinematic env's.""",
+        episode_end="""\
+- Termination: the robot falls and ``terminate_on_fall=True``.
+- Truncation: ``max_cycles`` steps.
+
+After either, ``agents`` is empty and ``step`` raises until ``reset``.""",
+        information="""\
+Per leg, a fresh dict: ``odometer`` (clicks walked since reset, distance only), ``displacement``
+(clicks walked this step), ``fallen`` (this step fell) and ``zones`` (the measured joint zones as
+a string).""",
+        episode="and ``max_cycles=100`` (steps per episode)",
+    )
+
+    metadata: ClassVar[dict[str, Any]] = {
+        **HexapodParallelEnv.metadata,
+        "name": "hexapod_gait_physics_v0",
+    }
+    backend: ClassVar[Backend] = PHYSICS
+
+    def __init__(self, max_cycles: int = 100, render_mode: str | None = None, **options: Any):
+        super().__init__(max_cycles, render_mode, **options)
+        self.metadata = _with_decision_rate(self.metadata, self.robots)
+
+
+def parallel_env(**kwargs: Any) -> PhysicsParallelEnv:
+    """The PettingZoo parallel env on the MuJoCo body; ``kwargs`` as :class:`PhysicsParallelEnv`."""
+    return PhysicsParallelEnv(**kwargs)
+
+
+def env(**kwargs: Any) -> AECEnv:
+    """The AEC twin of :func:`parallel_env` (through ``parallel_to_aec``, order enforcing)."""
+    return parallel_to_aec(parallel_env(**kwargs))
+
+
+class PhysicsCentralEnv(HexapodCentralEnv):
+    __doc__ = _docstring(
+        "A centralized controller walks the hexapod as a MuJoCo body on a simulated treadmill "
+        "(Gymnasium ``Env``; the multi-agent view is :class:`PhysicsParallelEnv`).",
+        action_space="""\
+``Discrete(M ** n_legs)``: the joint action, in mixed radix with ``L1`` most significant
+(``HexapodModel.decode_action``), an integer; ``M`` as in the kinematic env (2 for
+``basis="cyclic"``: stay or advance). A leg's action fails (it stays) with probability ``p_fail``,
+on top of the body's own failures.""",
+        observation_space="""\
+``MultiDiscrete([n_zones] * n_legs)``: every leg's measured zone index in agent order
+``L1..Ln, R1..Rn`` (zone indices follow the cycle: for 4 zones ``A=0, B=1, D=2, C=3``).""",
+        episode_end="""\
+Termination: the robot falls and ``terminate_on_fall=True``. Truncation: after
+``max_episode_steps`` steps (the registered ids set it). ``step`` after a termination raises
+``ResetNeeded``.""",
+        information="""\
+``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this step, before any
+fall penalty) and ``fallen``.""",
+        episode="and ``max_episode_steps`` (of ``gymnasium.make``). ``coupling`` and ``obs_type`` "
+        "shape the per-leg views only; they are accepted so that one set of options makes every "
+        "API",
+    )
+
+    metadata: ClassVar[dict[str, Any]] = HexapodCentralEnv.metadata
+    backend: ClassVar[Backend] = PHYSICS
+
+    def __init__(self, render_mode: str | None = None, **options: Any) -> None:
+        super().__init__(render_mode, **options)
+        self.metadata = _with_decision_rate(self.metadata, self.robots)
+
+
+class PhysicsVectorEnv(HexapodVectorEnv):
+    """``num_envs`` centralized hexapods on the MuJoCo body as one Gymnasium ``VectorEnv``: the
+    :class:`~hexapod_envs.vector.HexapodVectorEnv` (spaces, seeding, next-step autoreset) over
+    simulated robots, stepped together on MuJoCo's own threads (one per core, at most
+    ``num_envs``; bit for bit the robots stepped alone). The keyword arguments are
+    :class:`PhysicsCentralEnv`'s, robot and body options alike. A diverging simulation raises
+    :class:`~hexapod_envs.physics.PhysicsDivergence` naming the robot and its step."""
+
+    backend: ClassVar[Backend] = PHYSICS
+
+
+class PhysicsBatchEnv(HexapodBatchEnv):
+    """``num_envs`` hexapods on the MuJoCo body whose legs are agents, as arrays ``[N, legs]`` for
+    batched multi-agent learners: the :class:`~hexapod_envs.vector.HexapodBatchEnv` (spaces,
+    per-leg observation indices, seeding, next-step autoreset) over simulated robots, stepped
+    together as in :class:`PhysicsVectorEnv`. The keyword arguments are
+    :class:`PhysicsParallelEnv`'s, robot and body options alike (``obs_type`` accepted and unused:
+    observations here are always indices)."""
+
+    backend: ClassVar[Backend] = PHYSICS
