@@ -4,10 +4,17 @@ of a batch, and the agreement with the kinematic model (rows as :mod:`benchmarks
 - gaits: the kinematic optimum (3 zones, from ``BCBCBC``) and the ``ABDDCC`` tripod (4 zones) over
   100 steps against two thirds of their kinematic speeds, no fall; every leg staying (about 0
   clicks, no fall); every leg lifted (a fall); the same tripods on the ground rig, reported;
-- speed: one robot (3 pairs, one thread) walking the tripod, in decision steps per second, against
-  a floor measured in the same run, bare ``mj_step`` of the same substeps on one ``MjData``; and
-  the paper's experiment for 10 seeds, 10 robots x 3000 steps, on two threads;
-- agreement: :func:`hexapod_envs.physics.measure_agreement` for 3 and 4 zones.
+- speed: one physics env (``KafkaPhysics``, 3 pairs) taking random actions, in decision steps per
+  second, against its own robot stepped the same way without the env (the adapter's cost); one
+  robot (3 pairs, one thread) walking the tripod, against a floor measured in the same run, bare
+  ``mj_step`` of the same substeps on one ``MjData``; and the physics of the paper's experiment
+  for 10 seeds, 10 robots x 3000 steps, on two threads (robot steps only: the experiment learned
+  on the body, ``learn_seeds`` over :class:`~hexapod_envs.physics.envs.PhysicsBatchEnv`, is not
+  timed here until the learners batch over a backend);
+- agreement: :func:`hexapod_envs.physics.measure_agreement` for 3 and 4 zones, the fall agreement
+  against the agreement of independent falls at the same two rates (chance).
+
+:func:`throughput_rows` are the rows ``hexapod throughput`` shows (all but the gaits).
 
     python -m benchmarks.physics_body [--quick] [--out physics.json]
 """
@@ -20,8 +27,8 @@ import time
 import mujoco
 import numpy as np
 
-from benchmarks.throughput import Row, best_times, table, write_json
-from hexapod_envs import HexapodConfig, HexapodModel
+from benchmarks.throughput import BANK, Row, best_times, table, write_json
+from hexapod_envs import HexapodConfig, HexapodModel, kafka_physics_v0
 from hexapod_envs.analysis import solve_average_reward, tripod_cycle
 from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, measure_agreement
 from hexapod_envs.physics.walking import tripod_policy, walk
@@ -92,6 +99,50 @@ def gait_rows(steps: int = 100) -> list[Row]:
     return rows
 
 
+def env_rows(steps: int, repeats: int, seed: int = 0) -> list[Row]:
+    """The ``KafkaPhysics`` parallel env (its 10-step episodes, resets included) taking random
+    valid actions, against a robot of the same body taking the same joint actions and resets
+    without the env."""
+    env = kafka_physics_v0.parallel_env()
+    model = env.model
+    robot = PhysicsRobotBatch(model, 1, env.robots.params, n_threads=1)
+    rng = np.random.default_rng(seed)
+    joint = rng.integers(0, model.n_joint_actions, size=BANK)
+    bank = [
+        dict(zip(env.possible_agents, model.decode_action(a).tolist(), strict=True)) for a in joint
+    ]
+    env.reset(seed=seed)
+    robot.reset(rng)
+
+    def run_env(n: int) -> None:
+        for t in range(n):
+            if not env.agents:
+                env.reset()
+            env.step(bank[t % BANK])
+
+    def run_robot(n: int) -> None:
+        for t in range(n):
+            if robot.steps[0] >= env.max_cycles:
+                robot.reset(rng)
+            robot.step_one(int(joint[t % BANK]), rng)
+
+    env_time, robot_time = best_times([run_env, run_robot], steps, repeats)
+    rate, floor = steps / env_time, steps / robot_time
+    label = "physics env, KafkaPhysics (3 pairs), random actions, one thread"
+    return [
+        Row(label, rate, "steps/s", None, None, ">= 300 steps/s", rate >= 300),
+        Row(
+            f"{label}, vs its robot without the env",
+            rate,
+            "steps/s",
+            floor,
+            rate / floor,
+            ">= 0.85x the robot's own steps",
+            rate / floor >= 0.85,
+        ),
+    ]
+
+
 def speed_rows(seeds: int, steps: int, repeats: int) -> list[Row]:
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
     policy = solve_average_reward(model).policy
@@ -155,7 +206,7 @@ def speed_rows(seeds: int, steps: int, repeats: int) -> list[Row]:
     scale = 3000 / steps
     taken = (time.perf_counter() - start) * scale
     cpu_per_core = (time.process_time() - cpu) * scale / 2
-    label = f"{seeds} robots x 3000 steps, two threads" + (
+    label = f"{seeds} robots x 3000 steps, two threads, robot steps only" + (
         "" if steps == 3000 else f" (from {steps} steps)"
     )
     rows.append(Row(label, taken, "s", None, None, "<= 60 s", taken <= 60))
@@ -177,8 +228,20 @@ def agreement_rows(pairs: int) -> list[Row]:
     rows = []
     for zones in (3, 4):
         a = measure_agreement(HexapodModel(HexapodConfig(zones=zones)), pairs=pairs)
+        k, p = a.kinematic_falls, a.physics_falls
+        chance = k * p + (1 - k) * (1 - p)
+        rows.append(
+            Row(
+                f"agreement, {zones} zones, {pairs} pairs: fall_agreement",
+                a.fall_agreement,
+                "",
+                chance,
+                a.fall_agreement / chance if chance > 0 else None,
+                "> chance (independent falls at the same rates)",
+                a.fall_agreement > chance,
+            )
+        )
         for name in (
-            "fall_agreement",
             "kinematic_falls",
             "physics_falls",
             "reward_correlation",
@@ -199,10 +262,16 @@ def agreement_rows(pairs: int) -> list[Row]:
     return rows
 
 
-def measure(quick: bool = False) -> list[Row]:
-    rows = gait_rows()
-    rows += speed_rows(10, 300 if quick else 3000, 2 if quick else 5)
+def throughput_rows(quick: bool = False, seed: int = 0) -> list[Row]:
+    """The speed and agreement rows (``quick``: shorter timings, fewer pairs)."""
+    repeats = 2 if quick else 5
+    rows = env_rows(200 if quick else 600, repeats, seed)
+    rows += speed_rows(10, 300 if quick else 3000, repeats)
     return rows + agreement_rows(300 if quick else 2000)
+
+
+def measure(quick: bool = False) -> list[Row]:
+    return gait_rows() + throughput_rows(quick)
 
 
 def main() -> None:

@@ -12,7 +12,11 @@ drawn before timing. The rows:
 - tabular learners batched across seeds: the paper's experiment (300 episodes x 10 steps on Kafka)
   for 1000 seeds of ``cooperative_q`` in one call, and one seed alone;
 - the GA's fitness of a whole population over all 4096 initial states, per controller;
-- the compiled tables' memory, and which variants are too large to compile.
+- the compiled tables' memory, and which variants are too large to compile;
+- the MuJoCo body (:func:`benchmarks.physics_body.throughput_rows`): one physics env's decision
+  steps per second (3 pairs) against its robot alone, one robot against bare ``mj_step``, ten
+  robots' physics on two threads, and how often the kinematic model's falls agree with the body's
+  (against chance) and how their rewards correlate.
 
     python benchmarks/throughput.py [--quick] [--out throughput.json]   (or: hexapod throughput)
 """
@@ -282,8 +286,11 @@ def memory_rows() -> list[Row]:
     return rows
 
 
-def measure(quick: bool = False, seed: int = 0, pettingzoo_benchmark: bool = True) -> list[Row]:
-    """Every row; ``quick`` shortens the timings (the figures are then rougher)."""
+def measure(
+    quick: bool = False, seed: int = 0, pettingzoo_benchmark: bool = True, physics: bool = True
+) -> list[Row]:
+    """Every row (the MuJoCo body's too, unless ``physics`` is false); ``quick`` shortens the
+    timings (the figures are then rougher)."""
     repeats = 2 if quick else 5
     rows = parallel_env_rows(5_000 if quick else 30_000, repeats, seed)
     if pettingzoo_benchmark:
@@ -291,7 +298,12 @@ def measure(quick: bool = False, seed: int = 0, pettingzoo_benchmark: bool = Tru
     rows += batch_env_rows(4096, 50 if quick else 100, 3 * repeats, seed)  # short, many: robust
     rows += batched_learner_rows(1000, 1 if quick else 3)
     rows.append(ga_fitness_row(100, repeats, seed))
-    return rows + memory_rows()
+    rows += memory_rows()
+    if physics:
+        from benchmarks.physics_body import throughput_rows
+
+        rows += throughput_rows(quick, seed)
+    return rows
 
 
 def table(rows: list[Row]) -> str:

@@ -5,7 +5,7 @@ import json
 
 import pettingzoo.test as pzt
 
-from benchmarks import throughput
+from benchmarks import physics_body, throughput
 from hexapod_envs import kafka_v0
 
 
@@ -32,3 +32,15 @@ def test_rows_table_and_json(tmp_path):
     throughput.write_json(rows, tmp_path / "t.json")
     saved = json.loads((tmp_path / "t.json").read_text())["rows"]
     assert [r["figure"] for r in saved] == [r.figure for r in rows]
+
+
+def test_physics_rows_on_tiny_budgets():
+    rows = [*physics_body.env_rows(steps=12, repeats=1), *physics_body.agreement_rows(pairs=6)]
+    assert [r.figure for r in rows[:2]] == [
+        "physics env, KafkaPhysics (3 pairs), random actions, one thread",
+        "physics env, KafkaPhysics (3 pairs), random actions, one thread, vs its robot without "
+        "the env",
+    ]
+    assert rows[1].value > 0 and rows[1].ratio == rows[1].value / rows[1].floor
+    falls = [r for r in rows if r.figure.endswith("fall_agreement")]
+    assert len(falls) == 2 and all(0 <= r.value <= 1 and 0 <= r.floor <= 1 for r in falls)

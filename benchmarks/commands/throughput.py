@@ -1,5 +1,6 @@
 """How fast the envs, the batched learners and the GA are, each against a floor measured in the
-same run (see :mod:`benchmarks.throughput`). Prints one table and writes it as JSON.
+same run, and the MuJoCo body's speed and agreement with the kinematic model (see
+:mod:`benchmarks.throughput`). Prints one table and writes it as JSON.
 
 None of this is a unit test: timings depend on the machine. Run it on an idle one, with numpy's
 threads pinned if you compare runs (``OMP_NUM_THREADS=1``).
@@ -31,13 +32,20 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="skip pettingzoo.test.performance_benchmark (it always runs for 5 s)",
     )
+    parser.add_argument(
+        "--skip-physics",
+        action="store_true",
+        help="skip the MuJoCo body's rows (about a minute; half with --quick)",
+    )
     add_seed(parser, "seed of the actions and genomes timed")
 
 
 def run(args: argparse.Namespace) -> int:
     from benchmarks import throughput
 
-    rows = throughput.measure(args.quick, args.seed, not args.skip_pettingzoo_benchmark)
+    rows = throughput.measure(
+        args.quick, args.seed, not args.skip_pettingzoo_benchmark, not args.skip_physics
+    )
     print(throughput.table(rows))
     throughput.write_json(rows, args.out)
     print(f"written to {args.out}")
