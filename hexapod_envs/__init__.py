@@ -1,5 +1,8 @@
 """hexapod_envs: the kinematic treadmill hexapod of Barfoot, Earon & D'Eleuterio, as PettingZoo,
-Gymnasium and batched numpy environments, with exact analysis of its optimum and of controllers."""
+Gymnasium and batched numpy environments, with exact analysis of its optimum and of controllers;
+and the same envs over a MuJoCo body (:mod:`hexapod_envs.physics`; ``kafka_physics_v0`` and the
+other ``*_physics_v0`` modules), imported only when used: importing this package registers every
+id without importing ``mujoco``."""
 
 from hexapod_envs import cruse_v0, hexapod_gait_v0, kafka_v0, registration
 from hexapod_envs.basis import Basis

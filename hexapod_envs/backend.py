@@ -2,8 +2,8 @@
 
 Every env (parallel, AEC, central, vector, batch) takes its robots from the :class:`Backend` in its
 class attribute ``backend``; :data:`KINEMATIC`, the treadmill model, is the default. A second body
-(the MuJoCo physics, say) is one more ``Backend`` whose robots have :class:`Robots`' interface, and
-its envs are the same classes with that backend, for example::
+(the MuJoCo physics: ``hexapod_envs.physics.backend.PHYSICS``) is one more ``Backend`` whose robots
+have :class:`Robots`' interface, and its envs are the same classes with that backend::
 
     class PhysicsParallelEnv(HexapodParallelEnv):
         backend = PHYSICS

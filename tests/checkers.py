@@ -1,6 +1,10 @@
 """PettingZoo's checkers as the env tests run them: the advice they give that the design answers,
 and their probe of reset's keywords."""
 
+import warnings
+
+import pettingzoo.test as pzt
+
 NAMING_ADVICE = (
     'We recommend agents to be named in the format <descriptor>_<number>, like "player_0"'
 )
@@ -28,3 +32,17 @@ def answering_the_checkers_probe(env):
 
     parallel.reset = reset_answering_the_probe
     return env
+
+
+def pettingzoo_checkers_advice(make_parallel, make_aec, cycles: int, render: bool) -> set[str]:
+    """Run ``parallel_api_test`` over ``cycles`` cycles, ``api_test`` and ``seed_test`` over half
+    as many (and ``render_test``, if ``render``) on the envs of ``make_parallel`` and
+    ``make_aec``, answering the probe; the advisory warnings they gave."""
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        pzt.parallel_api_test(answering_the_checkers_probe(make_parallel()), num_cycles=cycles)
+        pzt.api_test(answering_the_checkers_probe(make_aec()), num_cycles=cycles // 2)
+        pzt.seed_test(make_aec, num_cycles=cycles // 2)
+        if render:
+            pzt.render_test(make_aec)
+    return {str(w.message) for w in caught}

@@ -10,12 +10,7 @@ import numpy as np
 import pettingzoo
 import pettingzoo.test as pzt
 import pytest
-from checkers import (
-    CHECKERS_PROBE,
-    DESIGNED_ADVICE,
-    NAMING_ADVICE,
-    answering_the_checkers_probe,
-)
+from checkers import CHECKERS_PROBE, DESIGNED_ADVICE, NAMING_ADVICE, pettingzoo_checkers_advice
 from gymnasium.utils.env_checker import data_equivalence
 
 from hexapod_envs import cruse_v0, hexapod_gait_v0, kafka_v0, parallel
@@ -69,13 +64,7 @@ def moves_to(env: HexapodParallelEnv, target: str) -> dict[str, int]:
 # -- the official checkers -------------------------------------------------------------------------
 @pytest.mark.parametrize(("make_parallel", "make_aec"), CASES)
 def test_pettingzoo_checkers(make_parallel, make_aec):
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        pzt.parallel_api_test(answering_the_checkers_probe(make_parallel()), num_cycles=200)
-        pzt.api_test(answering_the_checkers_probe(make_aec()), num_cycles=100)
-        pzt.seed_test(make_aec, num_cycles=100)
-        pzt.render_test(make_aec)
-    advice = {str(w.message) for w in caught}
+    advice = pettingzoo_checkers_advice(make_parallel, make_aec, cycles=200, render=True)
     assert NAMING_ADVICE in advice and advice <= DESIGNED_ADVICE
 
 

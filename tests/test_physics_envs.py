@@ -13,7 +13,7 @@ import numpy as np
 import pettingzoo
 import pettingzoo.test as pzt
 import pytest
-from checkers import DESIGNED_ADVICE, answering_the_checkers_probe
+from checkers import DESIGNED_ADVICE, pettingzoo_checkers_advice
 from fresh_python import run_python
 from gymnasium.utils.env_checker import check_env, data_equivalence
 from PIL import Image
@@ -97,10 +97,9 @@ def test_registered_ids_make_the_physics_envs_of_the_presets(preset):
     assert isinstance(central.unwrapped, PhysicsCentralEnv)
     assert central.spec.max_episode_steps == PRESETS[preset].max_cycles
     vector = gym.make_vec(f"hexapod_envs/{preset}PhysicsCentral-v0", num_envs=2)
-    assert isinstance(vector, PhysicsVectorEnv) and vector.max_episode_steps == 10 * (
-        1 if preset == "Kafka" else 10
-    )
-    assert kafka_physics_v0.parallel_env().metadata["name"] == "kafka_physics_v0"
+    assert isinstance(vector, PhysicsVectorEnv)
+    assert vector.max_episode_steps == PRESETS[preset].max_cycles
+    assert par.metadata["name"] == PHYSICS_MODULES[preset].rsplit(".", 1)[1]  # kafka_physics_v0
 
 
 # -- the checkers ----------------------------------------------------------------------------------
@@ -117,18 +116,13 @@ CASES += [
 
 @pytest.mark.parametrize(("make_parallel", "make_aec"), CASES)
 def test_pettingzoo_checkers(make_parallel, make_aec):
-    with warnings.catch_warnings(record=True) as caught:
-        warnings.simplefilter("always")
-        pzt.parallel_api_test(answering_the_checkers_probe(make_parallel()), num_cycles=25)
-        pzt.api_test(answering_the_checkers_probe(make_aec()), num_cycles=15)
-        pzt.seed_test(make_aec, num_cycles=15)
-    assert {str(w.message) for w in caught} <= DESIGNED_ADVICE
+    advice = pettingzoo_checkers_advice(make_parallel, make_aec, cycles=30, render=False)
+    assert advice <= DESIGNED_ADVICE
 
 
-@pytest.mark.parametrize("module", MODULES[:1], ids=lambda m: m.__name__)
-def test_render_and_max_cycles_checkers(module):
-    pzt.render_test(module.env)
-    pzt.max_cycles_test(module)
+def test_render_and_max_cycles_checkers():
+    pzt.render_test(kafka_physics_v0.env)
+    pzt.max_cycles_test(kafka_physics_v0)
 
 
 def _rollout(seed: int, steps: int = 40) -> list:

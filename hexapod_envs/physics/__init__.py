@@ -10,7 +10,12 @@ zones are measured from the joint angles afterwards.
 - :mod:`~hexapod_envs.physics.postures`: zones as postures, phased targets, measured zones;
 - :mod:`~hexapod_envs.physics.layout`: where things sit in MuJoCo's state, falls, divergence;
 - :mod:`~hexapod_envs.physics.engine`: many robots stepped together on threads;
-- :mod:`~hexapod_envs.physics.robots`: the backend itself;
+- :mod:`~hexapod_envs.physics.robots`: the robots themselves;
+- :mod:`~hexapod_envs.physics.backend`: them as an env backend (``PHYSICS``), options split and
+  refused;
+- :mod:`~hexapod_envs.physics.envs`: every env face over it (parallel, AEC, central, vector,
+  batch); the versioned modules ``hexapod_envs.kafka_physics_v0``, ``cruse_physics_v0`` and
+  ``hexapod_gait_physics_v0`` are its presets;
 - :mod:`~hexapod_envs.physics.render`: frames and GIFs (set ``MUJOCO_GL=egl`` before importing
   this package on a machine without a display);
 - :mod:`~hexapod_envs.physics.walking`: a joint policy walked in physics;

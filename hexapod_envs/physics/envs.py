@@ -11,9 +11,6 @@ import textwrap
 from dataclasses import fields
 from typing import Any, ClassVar
 
-from pettingzoo import AECEnv
-from pettingzoo.utils import parallel_to_aec
-
 from hexapod_envs.backend import Backend
 from hexapod_envs.central import HexapodCentralEnv
 from hexapod_envs.config import HexapodConfig
@@ -118,8 +115,8 @@ def _with_decision_rate(metadata: dict[str, Any], robots) -> dict[str, Any]:
 class PhysicsParallelEnv(HexapodParallelEnv):
     __doc__ = _docstring(
         "The hexapod as a MuJoCo body walking a simulated treadmill; each leg is an agent, and all "
-        "legs share one reward: how far the odometer advanced (PettingZoo ``ParallelEnv``; "
-        ":func:`env` is its AEC twin).",
+        "legs share one reward: how far the odometer advanced (PettingZoo ``ParallelEnv``; its "
+        "AEC twin is ``parallel_to_aec`` of it, the versioned modules' ``env``).",
         action_space="""\
 ``Discrete(M)`` per leg, as in the kinematic env: ``basis="cyclic"`` (M = 2): 0 stays, 1 moves to
 the next zone of the cycle; ``basis="goto"`` (M = zones): action ``k`` moves to zone ``k``; a
@@ -156,16 +153,6 @@ a string).""",
         self.metadata = _with_decision_rate(self.metadata, self.robots)
 
 
-def parallel_env(**kwargs: Any) -> PhysicsParallelEnv:
-    """The PettingZoo parallel env on the MuJoCo body; ``kwargs`` as :class:`PhysicsParallelEnv`."""
-    return PhysicsParallelEnv(**kwargs)
-
-
-def env(**kwargs: Any) -> AECEnv:
-    """The AEC twin of :func:`parallel_env` (through ``parallel_to_aec``, order enforcing)."""
-    return parallel_to_aec(parallel_env(**kwargs))
-
-
 class PhysicsCentralEnv(HexapodCentralEnv):
     __doc__ = _docstring(
         "A centralized controller walks the hexapod as a MuJoCo body on a simulated treadmill "
@@ -190,7 +177,6 @@ fall penalty) and ``fallen``.""",
         "API",
     )
 
-    metadata: ClassVar[dict[str, Any]] = HexapodCentralEnv.metadata
     backend: ClassVar[Backend] = PHYSICS
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:
