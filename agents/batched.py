@@ -8,15 +8,15 @@ arrays, counters and generator states are bit for bit those of N separate runs::
     [learner_cls(env, seed=s, **hyperparameters).learn(env, steps=...) for s in seeds]
 
 It is the same learning loop as ``learn()`` (:func:`agents.training.learn_runs`), over the runs'
-arrays stacked together and a batch of robots in place of the env
-(:class:`agents.episodes.RobotEpisodes`): any subclass of
-:class:`~agents.base.TabularLearner` whose ``update_batch`` keeps to its contract batches.
+arrays stacked together and the envs' robots stepped as one batch, each drawing its random numbers
+from its own episode's generator (:class:`agents.episodes.RobotEpisodes`): any subclass of
+:class:`~agents.base.TabularLearner` whose ``update_batch`` keeps to its contract batches, on the
+kinematic robots or any other backend's (the MuJoCo body).
 :func:`learn_seeds_with_returns` also gives each run's per-episode team returns (what its
 ``CurveRecorder`` would record), and :func:`batchable` says beforehand whether a learner and env
 are batched.
 
-Scope: the env must be deterministic given the actions (``p_fail=0``, ``slip_std=0``) with
-episodes of equal length (``terminate_on_fall=False``); other settings raise ValueError.
+Scope: episodes of equal length (``terminate_on_fall=False``); otherwise a ValueError.
 """
 
 from __future__ import annotations
@@ -53,8 +53,9 @@ def learn_seeds(
         learner: a :class:`~agents.base.TabularLearner` subclass, or its name in
             :data:`agents.registry.LEARNERS`.
         env: a preset name (``"Kafka"``, ``"Cruse"``, ...), the keyword arguments of
-            :class:`HexapodParallelEnv` (``max_cycles`` included), or such an env (only its
-            model, spaces and ``max_cycles`` are read): the env each separate run learns on.
+            :class:`HexapodParallelEnv` (``max_cycles`` included), or such an env, of any backend
+            (its spaces, ``max_cycles`` and robots are used; it is not stepped): the env each
+            separate run learns on.
         seeds: one learner per seed (integers >= 0).
         episodes, steps: the budget of every run (exactly one), as ``learn()``.
         reset_options: as ``learn()``'s (only ``"init"``), given to every episode's reset.
@@ -94,15 +95,15 @@ def learn_seeds_with_returns(
 
 def batchable(learner: Any, env: Any) -> bool:
     """Whether :func:`learn_seeds` batches ``learner`` on ``env`` (as it takes them), by the checks
-    it makes: a tabular learner, and an env that is a :class:`HexapodParallelEnv` deterministic
-    given the actions (``p_fail=0``, ``slip_std=0``, ``terminate_on_fall=False``).
+    it makes: a tabular learner, and a :class:`HexapodParallelEnv` (of any backend) whose
+    episodes all last ``max_cycles`` steps (``terminate_on_fall=False``).
 
     Any other learner or env object is simply not batched; a bad preset name or bad env options
     raise ValueError, as in ``learn_seeds``.
     """
     if _learner_problem(learner) is not None:
         return False
-    if not isinstance(env, (str, Mapping)) and type(env) is not HexapodParallelEnv:
+    if not isinstance(env, (str, Mapping)) and not _steps_as_the_package_does(env):
         return False
     return _nondeterminism(_parallel_env(env).config) is None
 
@@ -128,10 +129,10 @@ def _learn(
     if problem is not None:
         raise ValueError(problem)
     callback = callback_of(None, progress_bar)
-    start = _start(parallel.model, reset_options)
+    init = _init(parallel.model, reset_options)
     first = cls(parallel, seed=seeds[0], **hyperparameters)
     learners = [first] + [first.reseeded(seed) for seed in seeds[1:]]
-    source = RobotEpisodes(parallel.model, parallel.max_cycles, start, len(learners))
+    source = RobotEpisodes(parallel.make_robots(len(learners)), parallel.max_cycles, init)
     learn_runs(Runs(learners), source, budget, callback)
     source.check_idle()
     return learners, source
@@ -164,7 +165,7 @@ def _learner_class(learner: Any) -> type[TabularLearner]:
 
 def _parallel_env(env: Any) -> HexapodParallelEnv:
     """The env of the separate runs: ``env`` itself, or made from a preset name or keywords."""
-    if type(env) is HexapodParallelEnv:  # a subclass may step differently
+    if _steps_as_the_package_does(env):
         return env
     if isinstance(env, str):
         if env not in PRESETS:
@@ -179,26 +180,31 @@ def _parallel_env(env: Any) -> HexapodParallelEnv:
     )
 
 
+def _steps_as_the_package_does(env: Any) -> bool:
+    """Whether ``env`` is a :class:`HexapodParallelEnv` that resets and steps as the class does
+    (a subclass may only choose its backend), so that its robots stepped in a batch are it."""
+    cls = type(env)
+    return isinstance(env, HexapodParallelEnv) and all(
+        getattr(cls, name) is getattr(HexapodParallelEnv, name) for name in ("reset", "step")
+    )
+
+
 def _nondeterminism(config: HexapodConfig) -> str | None:
     """Why batched runs would differ from separate ones under ``config`` (a ValueError's message),
     or None."""
-    why = {
-        "p_fail": "action failures are drawn from each env's own generator at every step",
-        "slip_std": "slip is drawn from each env's own generator at every step",
-        "terminate_on_fall": "episodes would end at different steps for different seeds",
-    }
-    for option, allowed in (("p_fail", 0.0), ("slip_std", 0.0), ("terminate_on_fall", False)):
-        value = getattr(config, option)
-        if value != allowed:
-            return (
-                f"{option}: learn_seeds needs {option}={allowed!r} ({why[option]}), got {value!r}"
-            )
+    if config.terminate_on_fall:
+        return (
+            "terminate_on_fall: learn_seeds needs terminate_on_fall=False (episodes would end at "
+            "different steps for different seeds), got True"
+        )
     return None
 
 
-def _start(model: HexapodModel, reset_options: Any) -> np.ndarray | None:
-    """Every episode's initial zones (None: random), as the env resets with ``reset_options``."""
+def _init(model: HexapodModel, reset_options: Any) -> Any:
+    """What every episode's reset passes the robots, as the env resets with ``reset_options``:
+    None (the configured start), ``"random"`` or the initial zones."""
     options = check.keys("reset_options", reset_options, ("init",))
     if "init" not in options:
-        return model.init
-    return model.parse_init(options["init"], "reset_options['init']")
+        return None
+    start = model.parse_init(options["init"], "reset_options['init']")
+    return "random" if start is None else start

@@ -13,13 +13,12 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass
-from typing import NamedTuple
+from typing import Any, NamedTuple
 
 import numpy as np
 
 from agents.layout import TableLayout
-from hexapod_envs.model import HexapodModel
-from hexapod_envs.simulator import RobotBatch
+from hexapod_envs.backend import Robots
 
 
 class Transition(NamedTuple):
@@ -182,40 +181,39 @@ class EnvEpisodes:
 
 
 class RobotEpisodes:
-    """The episodes of ``n_runs`` separate kinematic hexapod envs, stepped as one batch.
+    """The episodes of ``n_runs`` separate hexapod envs, their robots stepped as one batch.
 
-    Run ``i`` is what a :class:`~hexapod_envs.parallel.HexapodParallelEnv` of ``model`` and
-    ``max_cycles`` gives when it is reset with run ``i``'s episode seeds: every episode starts
-    from ``start`` (or, for None, from a joint state drawn with the episode seed, as the env
-    draws it) and lasts ``max_cycles`` steps; every agent gets its robot's reward. The dynamics
-    must not draw random numbers (``p_fail = slip_std = 0``): :meth:`check_idle` verifies it.
+    Run ``i`` is what the env gives when it is reset with run ``i``'s episode seeds: every
+    episode starts the robots with ``init`` (what the env's reset passes its robots: None for the
+    configured start) and lasts ``max_cycles`` steps; every agent gets its robot's reward. Each
+    robot draws its random numbers (a random start, action failures, slip, physical noise) from
+    a generator seeded with its episode seed, as its env would from its own.
 
     ``returns`` collects every finished episode's return per run.
     """
 
-    def __init__(
-        self, model: HexapodModel, max_cycles: int, start: np.ndarray | None, n_runs: int
-    ) -> None:
-        self.model, self.start, self.n_runs = model, start, n_runs
+    def __init__(self, robots: Robots, max_cycles: int, init: Any) -> None:
+        self.robots, self.init, self.n_runs = robots, init, robots.n
+        self.model = robots.model
         self.episode_length = max_cycles
-        self.robots = RobotBatch(model, n_runs)
-        self.live = np.arange(model.n_legs)
-        self._idle = np.random.default_rng(0)  # never drawn from: the dynamics are deterministic
+        self.live = np.arange(self.model.n_legs)
+        self._draws = robots.draws_random(init)
+        self._idle = np.random.default_rng(0)  # for robots that draw nothing: never drawn from
         self._idle_state = self._idle.bit_generator.state
-        self._terminal = np.zeros((model.n_legs, n_runs), dtype=bool)
-        self._return = np.zeros(n_runs)
+        self._terminal = np.zeros((self.model.n_legs, self.n_runs), dtype=bool)
+        self._return = np.zeros(self.n_runs)
         self.returns: list[np.ndarray] = []
 
     def reset(self, seeds: list[int]) -> None:
         """Start every run's next episode, with the episode seeds ``seeds``."""
-        if self.start is not None:
-            self.robots.reset(self._idle, self.start)
-        else:  # each robot draws its start from its own episode's generator, as its env does
-            mask = np.zeros(self.n_runs, dtype=bool)
-            for i, seed in enumerate(seeds):
-                mask[i] = True
-                self.robots.reset(np.random.default_rng(seed), "random", mask)
-                mask[i] = False
+        if not self._draws:
+            generators = self._idle
+        elif self.n_runs == 1:
+            generators = np.random.default_rng(seeds[0])
+        else:
+            generators = [np.random.default_rng(seed) for seed in seeds]
+        self._generators = generators
+        self.robots.reset(generators, self.init)
         self._return[:] = 0.0
         self._steps = 0
         self._observe()
@@ -224,9 +222,9 @@ class RobotEpisodes:
         """Step every robot with its legs' ``actions [n_legs, n_runs]``."""
         if self.n_runs == 1:  # one robot: the scalar step, without array overhead
             joint = int(actions[:, 0] @ self.model.action_radix)  # encode_action, of one
-            reward = np.array([self.robots.step_one(joint, self._idle)[0]])
+            reward = np.array([self.robots.step_one(joint, self._generators)[0]])
         else:
-            reward = self.robots.step(actions.T, self._idle).reward
+            reward = self.robots.step(actions.T, self._generators).reward
         self._return += reward
         self._steps += 1
         finished = self._steps == self.episode_length
@@ -242,10 +240,10 @@ class RobotEpisodes:
         return self.observations
 
     def check_idle(self) -> None:
-        """Raise if the dynamics drew random numbers (batched runs would then differ from
-        separate ones)."""
+        """Raise if the robots drew random numbers though they said they would not (batched
+        runs would then differ from separate ones)."""
         if self._idle.bit_generator.state != self._idle_state:
-            raise RuntimeError("the env drew random numbers: batched runs would differ")
+            raise RuntimeError("the robots drew random numbers: batched runs would differ")
 
     def team_returns(self, n_agents: int) -> np.ndarray:
         """``[n_runs, finished episodes]``: each run's ``Episode.team_return`` of every finished

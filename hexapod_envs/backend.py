@@ -24,7 +24,7 @@ from hexapod_envs import validation as check
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.rendering import TopView
-from hexapod_envs.simulator import RobotBatch, StepOutcome
+from hexapod_envs.simulator import Generators, RobotBatch, StepOutcome
 
 RESET_OPTIONS = ("init",)
 """The keys of ``reset(options=...)`` in every env: what :meth:`Robots.reset` takes."""
@@ -37,7 +37,9 @@ last step fell."""
 class Robots(Protocol):
     """``n`` robots stepped together: what an env needs of a backend (:class:`RobotBatch`'s
     interface). Arrays are over the robots and updated in place by ``reset`` and the steps; all
-    randomness comes from the generator passed in."""
+    randomness comes from the generators passed in: one for the batch, or one per robot
+    (:data:`~hexapod_envs.simulator.Generators`), each robot then drawing what a batch of one would
+    from its own."""
 
     model: HexapodModel
     """The options every backend shares, the zones, the basis and the observations (spaces)."""
@@ -54,16 +56,20 @@ class Robots(Protocol):
         """``[n, n_legs]``: the zone of every leg."""
         ...
 
-    def reset(self, rng: np.random.Generator, init=None, mask: np.ndarray | None = None) -> None:
+    def draws_random(self, init=None) -> bool:
+        """Whether ``reset(rng, init)`` or a step draws random numbers."""
+        ...
+
+    def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (anything
         :meth:`HexapodModel.parse_init` takes; the configured one by default)."""
         ...
 
-    def step(self, actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
+    def step(self, actions: np.ndarray, rng: Generators) -> StepOutcome:
         """Step every robot with valid per-leg actions ``[n, n_legs]``."""
         ...
 
-    def step_joint(self, joint_actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
+    def step_joint(self, joint_actions: np.ndarray, rng: Generators) -> StepOutcome:
         """Step every robot with valid joint actions ``[n]``."""
         ...
 

@@ -13,7 +13,7 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils import parallel_to_aec
 
 from hexapod_envs import validation as check
-from hexapod_envs.backend import KINEMATIC, Backend, reset_init
+from hexapod_envs.backend import KINEMATIC, Backend, Robots, reset_init
 from hexapod_envs.observations import leg_observation_space, observe
 from hexapod_envs.presets import PRESETS
 from hexapod_envs.rendering import EpisodeRenderer
@@ -131,7 +131,8 @@ class HexapodParallelEnv(ParallelEnv):
         self.max_cycles = check.integer("max_cycles", max_cycles, 1)
         modes = self.metadata["render_modes"]
         self.render_mode = check.optional_choice("render_mode", render_mode, modes)
-        self.robots = self.backend.robots(options, 1)
+        self._options = dict(options)
+        self.robots = self.make_robots(1)
         """The robot this env steps (a batch of one of the backend's robots)."""
         self.model = model = self.robots.model
         self.config = model.config
@@ -164,6 +165,11 @@ class HexapodParallelEnv(ParallelEnv):
         self._renderer = EpisodeRenderer(
             model, self.render_mode, lambda: self.backend.picture(self.robots)
         )
+
+    def make_robots(self, n: int) -> Robots:
+        """``n`` robots like this env's own (its backend, its options): the robots of ``n``
+        separate envs, to be stepped as one batch (each drawing from its own generator)."""
+        return self.backend.robots(self._options, n)
 
     # -- spaces ------------------------------------------------------------------------------------
     def observation_space(self, agent: str) -> spaces.Space:

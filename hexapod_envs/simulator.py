@@ -8,11 +8,31 @@ from __future__ import annotations
 
 import math
 import sys
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import numpy as np
 
 from hexapod_envs.model import HexapodModel
+
+Generators = np.random.Generator | Sequence[np.random.Generator]
+"""Where a batch's random numbers come from: one generator for the whole batch, or one per robot
+(each robot then draws from its own, in order, exactly what a batch of one draws: the robots of
+separate environments, stepped together)."""
+
+
+def draw_each(
+    rng: Generators, n: int, draw: Callable[[np.random.Generator, int], np.ndarray]
+) -> np.ndarray:
+    """``draw(rng, n)`` (the draws of ``n`` robots), or, given one generator per robot, every
+    robot's ``draw(generator, 1)`` in turn, stacked along the first axis."""
+    if isinstance(rng, np.random.Generator):
+        return draw(rng, n)
+    if len(rng) != n:
+        raise ValueError(
+            f"rng: expected a generator or {n} of them (one per robot), got {len(rng)}"
+        )
+    return np.concatenate([draw(generator, 1) for generator in rng])
 
 
 class FailureSampler:
@@ -59,9 +79,14 @@ class FailureSampler:
         threshold[small + large] = 1.0
         return threshold, alias
 
-    def draw(self, rng: np.random.Generator, n: int) -> np.ndarray:
-        """``[n]`` failure masks."""
-        half = rng.bit_generator.random_raw((n + 1) // 2).view(np.uint32)[:n]
+    def draw(self, rng: Generators, n: int) -> np.ndarray:
+        """``[n]`` failure masks (see :data:`Generators`: one generator per robot gives each
+        robot the mask :meth:`draw_one` draws from it)."""
+        if isinstance(rng, np.random.Generator):
+            half = rng.bit_generator.random_raw((n + 1) // 2).view(np.uint32)[:n]
+        else:
+            words = np.fromiter((g.bit_generator.random_raw() for g in rng), np.uint64, n)
+            half = (words & 0xFFFFFFFF if self._low_half_first else words >> 32).astype(np.uint32)
         column = (half >> self.column_shift).astype(np.intp)
         return self.pick[2 * column + (half < self.bound[column])]
 
@@ -75,6 +100,11 @@ class FailureSampler:
     def bits(self, masks: np.ndarray) -> np.ndarray:
         """``[n, n_legs]`` bool: the legs whose action fails."""
         return ((masks[:, None] >> self.shifts) & 1).astype(bool)
+
+
+def slip_draws(rng: Generators, n: int) -> np.ndarray:
+    """``[n]`` standard normal draws for the slip of ``n`` robots (see :data:`Generators`)."""
+    return draw_each(rng, n, lambda g, k: g.standard_normal(k))
 
 
 @dataclass
@@ -93,8 +123,9 @@ class RobotBatch:
     ``state [n]`` joint state indices (mixed radix, ``L1`` most significant), ``odometer [n]``
     clicks walked since the robot's reset (distance only), ``steps [n]`` steps since its reset.
 
-    Randomness comes only from the generator passed to each call. A step draws the action failures
-    for every robot, then the slip, so a batch of one draws what a single env draws.
+    Randomness comes only from the generators passed to each call (one for the batch, or one per
+    robot: :data:`Generators`). A step draws the action failures for every robot, then the slip,
+    so a batch of one draws what a single env draws.
     """
 
     def __init__(self, model: HexapodModel, n: int) -> None:
@@ -122,6 +153,13 @@ class RobotBatch:
                 model.fall_clicks,
             )
 
+    def draws_random(self, init=None) -> bool:
+        """Whether :meth:`reset` with ``init`` or a step draws random numbers (a random start,
+        action failures, slip)."""
+        start = self.model.init if init is None else self.model.parse_init(init)
+        config = self.model.config
+        return start is None or self.failures is not None or config.slip_std > 0
+
     @property
     def zones(self) -> np.ndarray:
         """``[n, n_legs]`` zone indices (decoded from the joint states)."""
@@ -134,31 +172,35 @@ class RobotBatch:
             return self.model.observe_index(self.zones)
         return table.take(self.state, axis=0)
 
-    def reset(self, rng: np.random.Generator, init=None, mask: np.ndarray | None = None) -> None:
+    def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default).
 
         ``init`` is anything :meth:`HexapodModel.parse_init` takes; ``"random"`` draws each leg's
-        zone uniformly, so that joint states are uniform.
+        zone uniformly, so that joint states are uniform (from one generator per robot reset, if
+        ``rng`` is a sequence).
         """
-        start = self.model.init if init is None else self.model.parse_init(init)
+        model = self.model
+        start = model.init if init is None else model.parse_init(init)
         idx = slice(None) if mask is None else np.flatnonzero(mask)
         if start is None:
             n = self.n if mask is None else idx.size
-            drawn = rng.integers(0, self.model.n_zones, size=(n, self.model.n_legs))
-            self.state[idx] = self.model.encode_state(self.model.hold_lifted(drawn))
+            drawn = draw_each(
+                rng, n, lambda g, k: g.integers(0, model.n_zones, size=(k, model.n_legs))
+            )
+            self.state[idx] = model.encode_state(model.hold_lifted(drawn))
         else:
             self.state[idx] = self._init_state if init is None else self.model.encode_state(start)
         self.odometer[idx] = 0.0
         self.steps[idx] = 0
 
-    def step(self, actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
+    def step(self, actions: np.ndarray, rng: Generators) -> StepOutcome:
         """Step every robot with per-leg ``actions [n, n_legs]``; the state is updated in place.
 
         The actions must be valid (integers in ``[0, n_actions)``): the environments check what
         their users give them once, so that this hot path does not check it again."""
         return self._advance(actions, None, rng)
 
-    def step_joint(self, joint_actions: np.ndarray, rng: np.random.Generator) -> StepOutcome:
+    def step_joint(self, joint_actions: np.ndarray, rng: Generators) -> StepOutcome:
         """Step every robot with valid joint action indices ``[n]`` (the centralized view)."""
         return self._advance(None, joint_actions, rng)
 
@@ -220,7 +262,7 @@ class RobotBatch:
             self.state = model.encode_state(next_zones)
             clicks = model.clicks(strokes)
         if config.slip_std > 0:
-            clicks = clicks * (1.0 + config.slip_std * rng.standard_normal(self.n))
+            clicks = clicks * (1.0 + config.slip_std * slip_draws(rng, self.n))
         before = self.odometer
         self.odometer = before + clicks
         if config.odometer == "integer":

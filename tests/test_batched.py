@@ -187,6 +187,15 @@ def test_other_variants_of_the_env_and_reset_options():
     check("independent_q", "Cruse", {"episodes": 2}, reset_options={"init": "ABDDCC"})
 
 
+@pytest.mark.parametrize("preset", ["Kafka", "Cruse"])
+@pytest.mark.parametrize("name", sorted(LEARNERS))
+def test_noisy_envs_equal_their_separate_runs(name, preset):
+    """Action failures and slip: each robot draws from its own episode's generator, as its env."""
+    noisy = {**env_kwargs(preset), "p_fail": 0.1, "slip_std": 0.05}
+    check(name, noisy, BUDGETS[preset], share="roles")
+    check(name, {**noisy, "odometer": "integer"}, {"episodes": 3}, seeds=(4,), share="roles")
+
+
 def test_seeds_are_independent_of_their_batch():
     alone = learn_seeds("distributed_q", "Cruse", [9], steps=120, share="roles")[0]
     together = learn_seeds("distributed_q", "Cruse", [3, 9, 9], steps=120, share="roles")
@@ -263,14 +272,19 @@ def test_the_env_may_be_given_as_the_env_itself():
 
 # -- which learners and envs are batched -----------------------------------------------------------
 class SteppedDifferently(HexapodParallelEnv):
-    """A subclass may change the dynamics: not batched."""
+    """A subclass that steps otherwise than its robots: not batched."""
+
+    def step(self, actions):
+        return super().step(actions)
+
+
+class OtherBackend(HexapodParallelEnv):
+    """A subclass that only chooses its backend: batched (on the kinematic one here)."""
 
 
 NOT_BATCHED_ENVS = [
-    {**env_kwargs("Kafka"), "p_fail": 0.1},
-    {**env_kwargs("Kafka"), "slip_std": 0.05},
     {**env_kwargs("Cruse"), "terminate_on_fall": True},
-    HexapodParallelEnv(p_fail=0.2),
+    HexapodParallelEnv(terminate_on_fall=True),
 ]
 
 
@@ -278,7 +292,7 @@ def test_batchable_says_which_learners_and_envs_learn_seeds_takes():
     kafka, noisy = HexapodParallelEnv(**env_kwargs("Kafka")), NOT_BATCHED_ENVS[-1]
     for learner in [*LEARNERS, *LEARNERS.values()]:
         assert batchable(learner, kafka) and not batchable(learner, noisy), learner
-    for env in ["Kafka", "Cruse", "HexapodGait", env_kwargs("Cruse"), {"zones": 4}]:
+    for env in ["Kafka", "Cruse", "HexapodGait", env_kwargs("Cruse"), {"zones": 4}, OtherBackend()]:
         assert batchable("hysteretic_q", env), env
     for env in NOT_BATCHED_ENVS:
         assert not batchable("distributed_q", env), env
@@ -318,8 +332,6 @@ class Subclassed(CooperativeQ):
         ({"learner": CooperativeQ(HexapodParallelEnv(), seed=0)}, "learner"),
         ({"env": "Kafka-v0"}, "env"),
         ({"env": 3}, "env"),
-        ({"env": {**env_kwargs("Kafka"), "p_fail": 0.1}}, "p_fail"),
-        ({"env": {**env_kwargs("Kafka"), "slip_std": 0.05}}, "slip_std"),
         ({"env": {**env_kwargs("Kafka"), "terminate_on_fall": True}}, "terminate_on_fall"),
         ({"env": {**env_kwargs("Kafka"), "obs_type": "onehot"}}, "Discrete"),
         ({"env": {"zones": 5}}, "zones"),

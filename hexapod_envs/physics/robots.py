@@ -18,7 +18,13 @@ from hexapod_envs.model import HexapodModel
 from hexapod_envs.physics.engine import Simulation
 from hexapod_envs.physics.params import PhysicsParams
 from hexapod_envs.physics.postures import Postures
-from hexapod_envs.simulator import FailureSampler, StepOutcome
+from hexapod_envs.simulator import (
+    FailureSampler,
+    Generators,
+    StepOutcome,
+    draw_each,
+    slip_draws,
+)
 
 
 class PhysicsRobotBatch:
@@ -72,12 +78,19 @@ class PhysicsRobotBatch:
         self.clicks_per_metre = model.config.clicks_per_stroke / self.postures.stroke_metres
         self._legs = np.arange(model.n_legs)
 
+    def draws_random(self, init=None) -> bool:
+        """Whether :meth:`reset` with ``init`` or a step draws random numbers (a random start,
+        reset noise, action failures, slip)."""
+        start = self.model.init if init is None else self.model.parse_init(init)
+        noisy = self.params.reset_noise_scale > 0 or self.model.config.slip_std > 0
+        return start is None or noisy or self.failures is not None
+
     def observe_index(self) -> np.ndarray:
         """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
         table = self.model.observation_table
         return self.model.observe_index(self.zones) if table is None else table[self.state]
 
-    def reset(self, rng: np.random.Generator, init=None, mask: np.ndarray | None = None) -> None:
+    def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default; as
         :meth:`RobotBatch.reset`, or an ``[k, n_legs]`` array of zones, a start for each of the
         ``k`` robots reset): legs at the initial zones' postures (plus ``reset_noise_scale``
@@ -94,13 +107,19 @@ class PhysicsRobotBatch:
         else:
             start = model.init if init is None else model.parse_init(init)
         if start is None:
-            zones = model.hold_lifted(rng.integers(0, model.n_zones, size=(ids.size, model.n_legs)))
+            zones = model.hold_lifted(
+                draw_each(
+                    rng, ids.size, lambda g, k: g.integers(0, model.n_zones, (k, model.n_legs))
+                )
+            )
         else:
             zones = np.broadcast_to(start, (ids.size, model.n_legs))
         angles = self.postures.table[zones]
         noise = self.params.reset_noise_scale
         if noise > 0:
-            angles = angles + rng.uniform(-noise, noise, size=angles.shape)
+            angles = angles + draw_each(
+                rng, ids.size, lambda g, k: g.uniform(-noise, noise, (k, *angles.shape[1:]))
+            )
         self.simulation.reset(ids, angles)
         qpos = self.simulation.qpos[ids]
         self.zones[ids] = self.postures.measure(self.layout.leg_angles(qpos), zones)
@@ -111,7 +130,7 @@ class PhysicsRobotBatch:
     def step(
         self,
         actions: np.ndarray,
-        rng: np.random.Generator,
+        rng: Generators,
         *,
         on_frame: Callable[[], None] | None = None,
         frames: int = 1,
@@ -124,7 +143,7 @@ class PhysicsRobotBatch:
     def step_joint(
         self,
         joint_actions: np.ndarray,
-        rng: np.random.Generator,
+        rng: Generators,
         *,
         on_frame: Callable[[], None] | None = None,
         frames: int = 1,
@@ -133,7 +152,7 @@ class PhysicsRobotBatch:
         ``on_frame`` and ``frames`` as in :meth:`step`."""
         return self._advance(self.model.decode_action(joint_actions), rng, on_frame, frames)
 
-    def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
+    def step_one(self, joint_action: int, rng: Generators) -> tuple[float, float, bool]:
         """Step a batch of one robot with a joint action: ``(reward, clicks, fallen)`` as Python
         scalars (the same draws and physics as :meth:`step_joint`)."""
         outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
@@ -153,7 +172,7 @@ class PhysicsRobotBatch:
         self.zones = self.postures.measure(self.layout.leg_angles(sim.qpos), target)
         self.state = model.encode_state(self.zones)
         if config.slip_std > 0:
-            clicks = clicks * (1.0 + config.slip_std * rng.standard_normal(self.n))
+            clicks = clicks * (1.0 + config.slip_std * slip_draws(rng, self.n))
         previous, self.odometer = self.odometer, self.odometer + clicks
         walked = clicks
         if config.odometer == "integer":
