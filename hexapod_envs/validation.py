@@ -120,6 +120,28 @@ def seeds(option: str, value: Any) -> list[int]:
     return [int(s) for s in items]
 
 
+def text(option: str, value: Any) -> str:
+    """``value`` if it is a non-empty string."""
+    if not isinstance(value, str) or not value:
+        raise ValueError(f"{option}: expected a non-empty string, got {value!r}")
+    return value
+
+
+def mapping(option: str, value: Any) -> dict[str, Any]:
+    """``value`` as a dict, if it is a mapping whose keys are strings (a JSON object, a TOML
+    table)."""
+    if not isinstance(value, Mapping) or not all(isinstance(key, str) for key in value):
+        raise ValueError(f"{option}: expected a table of names to values, got {value!r}")
+    return dict(value)
+
+
+def items(option: str, value: Any) -> list[Any]:
+    """``value`` if it is a non-empty list."""
+    if not isinstance(value, list) or not value:
+        raise ValueError(f"{option}: expected a non-empty list, got {value!r}")
+    return value
+
+
 def keys(option: str, value: Any, allowed: Iterable[str]) -> dict[str, Any]:
     """``value`` (None: empty) as a dict whose keys are all in ``allowed``."""
     allowed = tuple(allowed)

@@ -119,6 +119,12 @@ def test_help_lists_every_command_and_explains_every_option(tmp_path, capsys):
             assert not action.option_strings or action.help, (name, action.dest)
             for flag in action.option_strings:
                 assert flag in text, (name, flag)
+        if name in ("train", "sweep"):  # every learner and the budget it takes
+            assert "cooperative_q   --episodes or --steps" in text
+            assert "ga              --generations" in text and "share roles" in text
+            assert ("exactly one is required" in text) == (name == "train")
+        if name == "sweep":
+            assert "runs its code" in text
 
 
 # -- sweep and report ----------------------------------------------------------------------------
@@ -134,6 +140,9 @@ def swept(tmp_path_factory) -> tuple[Path, subprocess.CompletedProcess]:
 def test_sweep_writes_a_row_per_run_with_its_spec_and_metrics(swept):
     where, result = swept
     assert "8 runs, 0 already in r.jsonl, 8 to run" in result.stderr
+    assert result.stdout.endswith(
+        "8 runs of this sweep in r.jsonl (8 new); next: hexapod report r.jsonl\n"
+    )
     assert "8/8" in result.stderr  # the progress bar
     rows = rows_by_key(where / "r.jsonl")
     assert len(rows) == 8
@@ -183,6 +192,93 @@ def test_report_writes_tables_and_plots(swept, monkeypatch):
     monkeypatch.chdir(where)
     assert main(["report", "r.jsonl", "--metrics", "speed"]) == 0  # default --out: r/
     assert "| speed |" in (where / "r" / "summary.md").read_text()
+
+
+def test_report_counts_a_run_once_and_says_how_many_rows_repeated_one(swept, tmp_path, capsys):
+    where, _ = swept
+    lines = (where / "r.jsonl").read_bytes()
+    (tmp_path / "twice.jsonl").write_bytes(lines + lines)  # two files concatenated
+    assert main(["report", str(tmp_path / "twice.jsonl"), "--metrics", "speed"]) == 0
+    out, err = capsys.readouterr()
+    assert "left out 8 row(s) that repeat a run already read (same key)" in err
+    assert "8 runs in 4 groups" in out
+    assert {row["n"] for row in csv.DictReader((tmp_path / "twice" / "summary.csv").open())} == {
+        "2"
+    }
+
+
+def test_report_reads_the_run_files_train_writes_one_many_or_a_folder(trained, swept, capsys):
+    run_file = trained / "run.json"
+    assert main(["report", str(run_file)]) == 0
+    assert "1 runs in 1 groups" in capsys.readouterr().out
+    assert (trained / "run" / "summary.md").exists()
+    assert main(["report", str(trained.parent)]) == 0  # a folder: every run.json under it
+    assert "1 runs in 1 groups" in capsys.readouterr().out
+    assert (trained.parent / "report" / "summary.csv").exists()
+    both = [str(run_file), str(swept[0] / "r.jsonl")]
+    assert main(["report", *both]) == 2 and "--out: give it" in capsys.readouterr().err
+    assert main(["report", *both, "--out", str(trained.parent / "both")]) == 0
+    assert "9 runs in 5 groups" in capsys.readouterr().out
+
+
+def damaged(rows: list[bytes], line: int, text: bytes) -> bytes:
+    """The lines ``rows`` with line ``line`` (1-based) replaced by ``text``."""
+    return b"".join([*rows[: line - 1], text + b"\n", *rows[line:]])
+
+
+def bad_row(row: dict, case: str) -> bytes:
+    if case == "blank":
+        return b""
+    if case == "garbled":
+        return b'{"format": "hexapod-gaits/sweep-result", "version": 1, "key": '
+    if case == "no spec":
+        row = {k: v for k, v in row.items() if k != "spec"}
+    if case == "no curve":
+        row = {k: v for k, v in row.items() if k != "curve"}
+    if case == "seed zero":
+        row = {**row, "spec": {**row["spec"], "seed": "zero"}}
+    return json.dumps(row).encode()
+
+
+@pytest.mark.parametrize(
+    ("case", "reason"),
+    [
+        ("no spec", "spec: expected a table"),
+        ("no curve", "curve: expected a table"),
+        ("seed zero", "spec.seed: expected an integer >= 0, got 'zero'"),
+        ("blank", "a blank line"),
+        ("garbled", "not JSON"),
+    ],
+)
+def test_a_bad_row_is_named_by_line_in_report_and_resume(
+    swept, tmp_path, monkeypatch, capsys, case, reason
+):
+    where, _ = swept
+    lines = (where / "r.jsonl").read_bytes().splitlines(keepends=True)
+    (tmp_path / "bad.jsonl").write_bytes(damaged(lines, 3, bad_row(json.loads(lines[2]), case)))
+    monkeypatch.chdir(tmp_path)
+    for argv in (["report", "bad.jsonl"], ["sweep", *GRID, "--results", "bad.jsonl", "--dry-run"]):
+        assert main(argv) == 2
+        err = capsys.readouterr().err
+        assert f"bad.jsonl:3: not a results row ({reason}" in err and "--skip-bad-rows" in err
+
+
+def test_skip_bad_rows_goes_on_says_how_many_and_counts_no_bad_row_as_done(
+    swept, tmp_path, monkeypatch, capsys
+):
+    where, _ = swept
+    lines = (where / "r.jsonl").read_bytes().splitlines(keepends=True)
+    row = json.loads(lines[2])
+    (tmp_path / "bad.jsonl").write_bytes(damaged(lines, 3, bad_row(row, "seed zero")))
+    monkeypatch.chdir(tmp_path)
+    argv = ["sweep", *GRID, "--results", "bad.jsonl", "--dry-run", "--skip-bad-rows"]
+    assert main(argv) == 0
+    out, err = capsys.readouterr()
+    assert "skipped 1 bad row(s), not counted as done" in err and "bad.jsonl:3 (spec.seed" in err
+    assert "8 runs, 7 already in bad.jsonl, 1 to run" in err and f"todo  {row['key']}" in out
+    assert main(["report", "bad.jsonl", "--skip-bad-rows", "--metrics", "speed"]) == 0
+    out, err = capsys.readouterr()
+    assert "skipped 1 bad row(s): bad.jsonl:3 (spec.seed" in err and "7 runs in 4 groups" in out
 
 
 def test_a_failing_run_stops_the_sweep_with_status_1_and_its_traceback(tmp_path):
@@ -263,10 +359,161 @@ def test_a_failing_ray_task_raises_run_failed(ray_address):
 
 
 # -- train, show, optimal ------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def trained(tmp_path_factory) -> Path:
+    """The folder where ``hexapod train`` saved a GA's controller.json and run.json."""
+    out = tmp_path_factory.mktemp("runs") / "ga"
+    args = ["train", "--algo", "ga", "--env", "Kafka", "--generations", "1", *TINY_EVAL]
+    assert main([*args, "--out", str(out)]) == 0
+    return out
+
+
+def test_train_notes_when_a_tabular_learner_shares_no_table_between_legs(tmp_path, capsys):
+    args = ["train", "--env", "Kafka", "--episodes", "2", *TINY_EVAL, "--out", str(tmp_path)]
+    assert main([*args, "--algo", "hysteretic_q"]) == 0
+    err = capsys.readouterr().err
+    assert "note: hysteretic_q keeps one table per leg (share not given)" in err
+    assert "--learner-option share roles" in err
+    for extra in (["--learner-option", "share", "roles"], ["--learner-option", "share", "null"]):
+        assert main([*args, "--algo", "hysteretic_q", *extra]) == 0
+        assert "note:" not in capsys.readouterr().err
+    assert main([*args[:3], "--generations", "1", *args[5:], "--algo", "ga"]) == 0
+    assert "note:" not in capsys.readouterr().err  # the GA shares by roles already
+
+
+def _controller_cases(trained: Path) -> dict[str, tuple[str | None, str | None, str]]:
+    """case -> (controller.json text, run.json text (None: none), the message)."""
+    controller = json.loads((trained / "controller.json").read_text())
+    run = json.loads((trained / "run.json").read_text())
+    huge = {**controller, "tables": {**controller["tables"], "front": [2**70]}}
+    return {
+        "a list": ("[1]", None, "expected a JSON object, got [1]"),
+        "null": ("null", None, "expected a JSON object, got None"),
+        "tables null": ('{"tables": null}', None, "lookup-table-controller file of version 1"),
+        "a huge entry": (json.dumps(huge), None, "tables.front: expected a list of action"),
+        "truncated": (json.dumps(controller)[:50], None, "not a controller file (not JSON"),
+        "env 5": (
+            json.dumps(controller),
+            json.dumps({**run, "spec": {**run["spec"], "env": 5}}),
+            "run.json: not a run.json written by train: spec.env: expected a non-empty string",
+        ),
+    }
+
+
+@pytest.mark.parametrize(
+    "case", ["a list", "null", "tables null", "a huge entry", "truncated", "env 5"]
+)
+def test_show_names_the_file_and_its_problem_for_a_malformed_controller(
+    trained, tmp_path, capsys, case
+):
+    controller, run, message = _controller_cases(trained)[case]
+    (tmp_path / "controller.json").write_text(controller)
+    if run is not None:
+        (tmp_path / "run.json").write_text(run)
+    assert main(["show", str(tmp_path / "controller.json")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("hexapod show: error: ") and message in err, err
+    if run is None:  # the controller's own problem, although no run.json is beside it
+        assert "CONTROLLER " in err and str(tmp_path / "controller.json") in err
+
+
+def test_a_data_file_never_causes_an_import(trained, tmp_path, monkeypatch, capsys):
+    (tmp_path / "hexapod_test_plugin.py").write_text("open('imported', 'w').close()\n")
+    monkeypatch.syspath_prepend(str(tmp_path))
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "controller.json").write_text((trained / "controller.json").read_text())
+    run = json.loads((trained / "run.json").read_text())
+    run["spec"]["env"] = "hexapod_test_plugin:hexapod_envs/Kafka-v0"
+    (tmp_path / "run.json").write_text(json.dumps(run))
+    assert main(["show", "controller.json"]) == 2
+    assert "give --env hexapod_test_plugin:hexapod_envs/Kafka-v0" in capsys.readouterr().err
+    assert not (tmp_path / "imported").exists()
+    assert main(["report", "run.json"]) == 0 and not (tmp_path / "imported").exists()
+    argv = ["show", "controller.json", "--env", "hexapod_test_plugin:hexapod_envs/Kafka-v0"]
+    assert main(argv) == 0 and (tmp_path / "imported").exists()  # named by the user: imported
+
+
+@pytest.mark.parametrize(
+    "argv",
+    [
+        ["train", "--algo", "..x:Y", "--env", "Kafka", "--episodes", "5"],
+        ["train", "--algo", "cooperative_q", "--env", "..x:y", "--episodes", "5"],
+        ["sweep", "--algo", ".x:Y", "--episodes", "5"],
+        ["optimal", "--env", "..x:y"],
+    ],
+)
+def test_a_relative_module_name_is_a_clear_error(argv, capsys):
+    assert main(argv) == 2
+    assert "is not a module name" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("argv", "message", "work"),
+    [
+        (["train", "--out", "afile"], "--out afile: exists and is not a directory", "runner.build"),
+        (["train", "--out", "afile/sub"], "afile is a file, not a directory", "runner.build"),
+        (
+            ["train", "--out", "adir/controller.json/.."],
+            "is a directory, not a file",
+            "runner.build",
+        ),
+        (["sweep", "--results", "afile/r.jsonl"], "afile is a file", "sweep.check"),
+        (["sweep", "--results", "adir"], "--results adir: is a directory", "sweep.check"),
+        (["report", "r.jsonl", "--out", "afile"], "--out afile: exists", "report.read_results"),
+        (["throughput", "--out", "adir"], "--out adir: is a directory", "throughput.measure"),
+    ],
+)
+def test_every_output_path_is_checked_before_the_work_starts(
+    tmp_path, monkeypatch, capsys, argv, message, work
+):
+    from benchmarks import throughput
+    from benchmarks.commands import report, sweep
+
+    owners = {"runner": runner, "sweep": sweep, "report": report, "throughput": throughput}
+    owner, _, name = work.partition(".")
+
+    def started(*args, **kwargs):
+        raise AssertionError(f"{work} ran before the output path was checked")
+
+    monkeypatch.setattr(owners[owner], name, started)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("")
+    (tmp_path / "adir" / "controller.json").mkdir(parents=True)
+    budget = {"train": ["--algo", "ga", "--env", "Kafka", "--generations", "1"]}
+    budget["sweep"] = ["--episodes", "1"]
+    assert main([argv[0], *budget.get(argv[0], []), *argv[1:]]) == 2
+    assert message in capsys.readouterr().err
+
+
+def closed_stdout_run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
+    """Run ``hexapod ARGS`` with its standard output a pipe already closed for reading (as
+    ``| head -1`` leaves it once head has its line)."""
+    read, write = os.pipe()
+    os.close(read)
+    try:
+        return subprocess.run(
+            [sys.executable, "-m", "benchmarks.cli", *args],
+            cwd=cwd, stdout=write, stderr=subprocess.PIPE, text=True, timeout=120,
+        )  # fmt: skip
+    finally:
+        os.close(write)
+
+
+def test_a_closed_stdout_ends_every_command_quietly_and_a_huge_sweep_streams(trained, tmp_path):
+    shown = closed_stdout_run("show", str(trained / "controller.json"), cwd=tmp_path)
+    assert shown.returncode == 141 and shown.stderr == ""
+    listed = closed_stdout_run(
+        "sweep", "--n-seeds", "10000000", "--episodes", "5", "--dry-run", cwd=tmp_path
+    )
+    assert listed.returncode == 141, listed.stderr
+    assert "10000000 runs, 0 already in results.jsonl" in listed.stderr
+    assert "Traceback" not in listed.stderr and "Error" not in listed.stderr
+
+
 def test_train_saves_a_reproducible_controller_curve_and_gait_that_show_displays(
     tmp_path, monkeypatch, capsys
 ):
-    args = ["train", "ga", "--env", "Kafka", "--generations", "3", *TINY_EVAL]
+    args = ["train", "--algo", "ga", "--env", "Kafka", "--generations", "3", *TINY_EVAL]
     one = hexapod(*args, "--seed", "4", "--out", "one", cwd=tmp_path)
     assert one.returncode == 0, one.stderr
     two = hexapod(*args, "--seed", "4", "--out", "two", cwd=tmp_path)
@@ -295,8 +542,8 @@ def test_train_saves_a_reproducible_controller_curve_and_gait_that_show_displays
     assert other.returncode == 0 and "limit cycle from CCCCCC" in other.stdout
 
     learner = hexapod(
-        "train", "cooperative_q", "--env", "Cruse", "--episodes", "5", "-o", "max_cycles", "20",
-        *TINY_EVAL, "--out", "q", cwd=tmp_path,
+        "train", "--algo", "cooperative_q", "--env", "Cruse", "--episodes", "5",
+        "-o", "max_cycles", "20", *TINY_EVAL, "--out", "q", cwd=tmp_path,
     )  # fmt: skip
     assert learner.returncode == 0, learner.stderr
     assert "5/5" in learner.stderr  # the progress bar
@@ -325,6 +572,7 @@ BAD_TOML = {
     "bad.toml": "algos = [ga\n",
     "unknown.toml": 'colour = "red"\n',
     "type.toml": 'n_seeds = "two"\nepisodes = 5\n',
+    "typo.toml": "episodes = 5\n[learner_options.cooperative_q]\ngama = 0.9\n",
 }
 
 
@@ -340,20 +588,45 @@ BAD_TOML = {
         (["sweep"], "budget"),
         (["sweep", "--steps", "5", "--episodes", "5"], "budget: learner 'cooperative_q'"),
         (["sweep", "--episodes", "5", "--address", "auto"], "address: only the 'ray'"),
-        (["sweep", "--episodes", "5", "--learner-option", "cooperative_q", "gamma", "2"], "gamma"),
-        (["sweep", "--episodes", "5", "--learner-option", "cooperative_q", "nope", "1"], "nope"),
-        (["sweep", "--episodes", "5", "--learner-option", "ga", "elitism", "1"], "not in algos"),
+        (
+            ["sweep", "--episodes", "5", "--executor", "ray", "--address", "127.0.0.1:1"],
+            "address: no Ray cluster answers at '127.0.0.1:1'",
+        ),
+        (["sweep", "--episodes", "5", "--learner-option", "gamma", "2"], "gamma"),
+        (["sweep", "--episodes", "5", "--learner-option", "cooperative_q.nope", "1"], "nope"),
+        (["sweep", "--episodes", "5", "--learner-option", "ga.elitism", "1"], "not in algos"),
         (["sweep", "--config", "missing.toml"], "missing.toml: no such file"),
         (["sweep", "--config", "bad.toml"], "bad.toml: not valid TOML"),
         (["sweep", "--config", "unknown.toml"], "unknown key(s) ['colour']"),
         (["sweep", "--config", "type.toml"], "n_seeds: expected an integer >= 1, got 'two'"),
-        (["report", "missing.jsonl"], "missing.jsonl: no such file"),
-        (["report", "bad.toml"], "bad.toml:1: not a results row"),
-        (["train", "nope", "--env", "Kafka", "--episodes", "5"], "learner 'nope'"),
-        (["train", "cooperative_q", "--env", "Kafka"], "budget: give exactly one"),
-        (["train", "cooperative_q", "--env", "Kafka", "--generations", "5"], "not ['generations']"),
         (
-            ["train", "cooperative_q", "--env", "Kafka", "-o", "zones", "5", "--episodes", "5"],
+            ["sweep", "--config", "typo.toml"],
+            "learner 'cooperative_q': no option 'gama' (did you mean 'gamma'?); its options are "
+            "['exploration', 'gamma', 'initial_value', 'share']",
+        ),
+        (["sweep", "--episodes", "5", "--learner-option", "seed", "1"], "the run's seed"),
+        (["sweep", "--episodes", "5", "--zipped", "n_pairs", "2", "3"], "n_pairs"),  # no init
+        (["report", "missing.jsonl"], "missing.jsonl: no such file"),
+        (["report", "bad.toml"], "bad.toml:1: not a results row (not JSON)"),
+        (["train", "--algo", "nope", "--env", "Kafka", "--episodes", "5"], "learner 'nope'"),
+        (["train", "--algo", "cooperative_q", "--env", "Kafka"], "budget: give exactly one"),
+        (
+            ["train", "--algo", "cooperative_q", "--env", "Kafka", "--generations", "5"],
+            "not ['generations']",
+        ),
+        (
+            [
+                "train",
+                "--algo",
+                "cooperative_q",
+                "--env",
+                "Kafka",
+                "-o",
+                "zones",
+                "5",
+                "--episodes",
+                "5",
+            ],
             "zones",
         ),
         (["optimal", "--env", "Nope"], "not a preset"),
@@ -361,7 +634,7 @@ BAD_TOML = {
         (["optimal", "--env", "Kafka", "--init", "XYZXYZ"], "--init"),
         (["show", "missing.json"], "missing.json: no such file"),
         (["show", "bad.toml", "--env", "Kafka"], "not a controller file"),
-        (["show", "bad.toml"], "give the controller's env with --env"),
+        (["show", "bad.toml"], "not a controller file (not JSON"),  # before its missing run.json
     ],
 )
 def test_bad_input_is_a_clear_error_and_exit_status_2(tmp_path, monkeypatch, capsys, argv, message):
@@ -381,7 +654,8 @@ def test_bad_input_is_a_clear_error_and_exit_status_2(tmp_path, monkeypatch, cap
         ["sweep", "--seed", "-1"],
         ["sweep", "--executor", "dask"],
         ["sweep", "--colour", "red"],
-        ["train", "ga"],
+        ["train", "ga", "--env", "Kafka"],  # the learner is --algo
+        ["optimal", "--env", "Kafka", "--steps", "8"],  # the diagram's width is --gait-steps
         ["frobnicate"],
     ],
 )

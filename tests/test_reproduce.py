@@ -82,7 +82,7 @@ def test_report_sets_every_figure_beside_the_papers_claim(runs, results):
         assert claim in report
     for image in ("figure3_gait.png", "figure3_portrait.png", "figure5.png", "figure6.png"):
         assert f"]({image})" in report
-    assert f"hexapod reproduce --smoke --seed {SEED} --seeds 2" in report
+    assert f"hexapod reproduce --smoke --seed {SEED} --n-seeds 2" in report
     assert f"{results['figure3']['reach_states']}/4096" in report
 
 
@@ -190,8 +190,8 @@ def test_parse_gait_reads_back_what_gait_diagram_writes():
 @pytest.mark.parametrize(
     "argv",
     [
-        ["--seeds", "0"],
-        ["--seeds", "many"],
+        ["--n-seeds", "0"],
+        ["--n-seeds", "many"],
         ["--seed", "-1"],
         ["--workers", "0"],
         ["--quick", "--smoke"],
@@ -214,12 +214,12 @@ def test_an_out_that_is_a_file_is_a_clear_error(tmp_path, capsys):
 
 def test_a_bad_option_in_a_real_process(tmp_path):
     result = subprocess.run(
-        [sys.executable, "-m", "benchmarks.cli", "reproduce", "--seeds", "0"],
+        [sys.executable, "-m", "benchmarks.cli", "reproduce", "--n-seeds", "0"],
         cwd=tmp_path,
         capture_output=True,
         text=True,
         timeout=60,
     )
     assert result.returncode == 2
-    assert "--seeds: expected an integer >= 1, got '0'" in result.stderr
+    assert "--n-seeds: expected an integer >= 1, got '0'" in result.stderr
     assert "Traceback" not in result.stderr and not (tmp_path / "reproduction").exists()

@@ -4,11 +4,14 @@ aggregation."""
 
 from __future__ import annotations
 
+import itertools
 import json
 import math
 import os
 import subprocess
 import sys
+import tracemalloc
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -16,10 +19,10 @@ import pytest
 from agents.controller import tripod_controller
 from benchmarks.cli import main
 from benchmarks.sweep import aggregate, grid, runner
-from benchmarks.sweep.executors import LocalExecutor, RunFailed, make_executor
+from benchmarks.sweep.executors import AHEAD, LocalExecutor, RunFailed, make_executor
 from benchmarks.sweep.grid import RunSpec, Sweep, expand, parse_value, read_toml, sweep_from
 from benchmarks.sweep.plugins import env_id, make_env, resolve_learner
-from benchmarks.sweep.results import ResultsWriter, make_row, read_rows
+from benchmarks.sweep.results import BadRow, ResultsWriter, make_row, read_results, read_rows
 
 TINY = {"eval_steps": 40, "eval_rollouts": 2, "curve_points": 10}
 
@@ -77,6 +80,14 @@ def test_run_keys_hash_the_whole_spec_and_are_stable_across_processes():
     ):
         assert spec(**change).key != base.key, change
     assert RunSpec.from_dict(base.to_dict()) == base
+    # keys as earlier versions wrote them: old results files resume
+    assert base.key == "ee47a4b08ac29221adee"
+    toml = {
+        "algos": ["ga"], "env": "Cruse", "seed": 7, "generations": 3,
+        "vary": {"p_fail": [0.1], "coupling": ["sparse"]},
+        "learner_options": {"ga": {"population_size": 10}},
+    }  # fmt: skip
+    assert next(iter(expand(sweep_from(toml)))).key == "dcdb12dbf56945a1bc53"
     code = (
         "from benchmarks.sweep.grid import RunSpec; import json, sys; "
         "print(RunSpec.from_dict(json.loads(sys.argv[1])).key)"
@@ -106,9 +117,81 @@ def test_toml_then_flags_override_the_defaults(tmp_path):
     assert sweep.eval_steps == Sweep().eval_steps
 
 
+def test_a_learner_grid_gives_a_run_per_value_and_zipped_options_vary_together(tmp_path):
+    path = tmp_path / "sweep.toml"
+    path.write_text(
+        'algos = ["cooperative_q", "ga"]\nepisodes = 5\ngenerations = 2\nn_seeds = 2\n'
+        "[vary]\np_fail = [0.0, 0.1]\n"
+        '[[zipped]]\nn_pairs = [2, 3]\ninit = ["BCBC", "BCBCBC"]\n'
+        '[learner_options.cooperative_q]\nshare = "roles"\n'
+        "[grid.cooperative_q]\ngamma = [0.3, 0.9]\n"
+    )
+    runs = expand(sweep_from(read_toml(path)))
+    specs = list(runs)
+    assert len(runs) == len(specs) == 2 * 2 * 2 * (2 + 1)  # seeds x p_fail x zipped x settings
+    assert len({s.key for s in specs}) == len(specs)
+    pairs = {(s.env_options["n_pairs"], s.env_options["init"]) for s in specs}
+    assert pairs == {(2, "BCBC"), (3, "BCBCBC")}
+    for seed in (0, 1):
+        settings = [s.learner_options for s in specs if s.seed == seed and s.algo != "ga"]
+        assert sorted(o["gamma"] for o in settings) == [0.3] * 4 + [0.9] * 4
+        assert all(o["share"] == "roles" for o in settings)
+    assert all(s.learner_options == {} for s in specs if s.algo == "ga")
+    assert all(s in runs for s in specs)
+    first = specs[0]
+    for other in (
+        replace(first, seed=2),
+        replace(first, learner_options={"gamma": 0.5, "share": "roles"}),
+        replace(first, learner_options={"gamma": 0.3}),
+        replace(first, env_options={**first.env_options, "n_pairs": 3}),  # a zipped pair split
+        replace(first, env_options={**first.env_options, "p_fail": 0}),  # 0 is not 0.0 in a key
+        replace(first, budget={"episodes": 6}),
+    ):
+        assert other not in runs, other
+
+
+def test_flags_add_learner_options_to_the_tomls_option_by_option():
+    toml = {
+        "algos": ["cooperative_q", "independent_q"], "episodes": 5,
+        "learner_options": {"cooperative_q": {"gamma": 0.9, "share": "roles"}},
+    }  # fmt: skip
+    flags = {
+        "learner_options": {"*": {"initial_value": 1.0}},
+        "grid": {"cooperative_q": {"gamma": [0.3, 0.5]}},
+    }
+    sweep = sweep_from(toml, flags)
+    assert sweep.learner_options == {
+        "cooperative_q": {"share": "roles", "initial_value": 1.0},
+        "independent_q": {"initial_value": 1.0},
+    }
+    assert sweep.grid == {"cooperative_q": {"gamma": [0.3, 0.5]}}
+    assert len(expand(sweep)) == 3
+    with pytest.raises(ValueError, match=r"grid.cooperative_q: \['gamma'\] also in learner_opt"):
+        sweep_from({**toml, "grid": {"cooperative_q": {"gamma": [0.3]}}})  # one file, both tables
+
+
+def test_the_runs_of_ten_million_seeds_are_made_as_they_are_iterated():
+    tracemalloc.start()
+    try:
+        runs = expand(tiny_sweep(n_seeds=10_000_000))
+        first = list(itertools.islice(runs, 3))
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert len(runs) == 10_000_000 * 4 * 2 and peak < 20e6
+    assert [s.seed for s in first] == [0, 0, 0]
+    assert replace(first[0], seed=9_999_999) in runs and replace(first[0], seed=10**7) not in runs
+
+
 @pytest.mark.parametrize(
     ("fields", "message"),
     [
+        ({"zipped": [{"n_pairs": [2, 3], "init": ["BCBC"]}]}, "zipped.0.: the value lists differ"),
+        ({"zipped": [{"p_fail": [0.1]}]}, r"zipped\[0\]\.p_fail: also in vary"),
+        ({"zipped": {"n_pairs": [2]}}, "zipped: expected a list of tables"),
+        ({"grid": {"ga": {"elitism": 2}}}, "grid.ga.elitism: expected a non-empty list"),
+        ({"grid": {"ga": {"elitism": [1, 1]}}}, "grid.ga.elitism: a value is listed twice"),
+        ({"grid": {"nope": {"gamma": [0.5]}}}, "grid: options for"),
         ({"algos": []}, "algos"),
         ({"algos": ["ga", "ga"]}, "algos"),
         ({"env": 3}, "env"),
@@ -186,7 +269,8 @@ def test_learners_and_envs_resolve_by_name_or_module_path():
 
 # -- the results file ------------------------------------------------------------------------------
 def row(key: str, value: float = 1.0) -> dict:
-    return make_row(key, {"seed": 0}, {"speed": value}, {"x": [], "y": []}, {"train_s": 0.0})
+    curve = {"x_label": "episode", "y_label": "return", "x": [], "y": []}
+    return make_row(key, spec().to_dict(), {"speed": value}, curve, {"train_s": 0.0})
 
 
 def test_results_append_read_and_never_duplicate(tmp_path):
@@ -216,16 +300,51 @@ def test_a_torn_last_line_is_ignored_then_cut_off(tmp_path):
     assert path.read_bytes().count(b"\n") == 2
 
 
-def test_a_damaged_or_foreign_file_is_an_error_naming_the_line(tmp_path):
+@pytest.mark.parametrize(
+    ("line", "reason"),
+    [
+        (b"not json", "not JSON"),
+        (b"", "a blank line"),
+        (b'{"some": "json"}', "not of format 'hexapod-gaits/sweep-result' version 1"),
+        (json.dumps({**row("x"), "spec": None}).encode(), "spec: expected a table"),
+        (json.dumps({**row("x"), "metrics": {"speed": "fast"}}).encode(), "metrics.speed"),
+        (json.dumps({**row("x"), "curve": {**row("x")["curve"], "x": [1]}}).encode(), "curve: 1"),
+    ],
+)
+def test_a_bad_row_is_an_error_naming_the_line_or_is_skipped_and_listed(tmp_path, line, reason):
     path = tmp_path / "results.jsonl"
-    path.write_text(json.dumps(row("a")) + "\nnot json\n")
-    with pytest.raises(ValueError, match=r"results.jsonl:2: not a results row"):
+    path.write_bytes(
+        b"\n".join([json.dumps(row("a")).encode(), line, json.dumps(row("b")).encode(), b""])
+    )
+    with pytest.raises(BadRow, match=rf"results.jsonl:2: not a results row \({reason}"):
         read_rows(path)
-    path.write_text('{"some": "json"}\n')
-    with pytest.raises(ValueError, match=r"results.jsonl:1"):
-        read_rows(path)
+    with pytest.raises(BadRow, match=r"results\.jsonl:2"):
+        ResultsWriter(path).__enter__()
+    bad = []
+    assert [r["key"] for r in read_rows(path, skip_bad=True, bad=bad)] == ["a", "b"]
+    assert bad == [f"{path}:2 ({reason}" + bad[0].partition(reason)[2]]
+    with ResultsWriter(path, skip_bad=True) as writer:
+        assert writer.keys == {"a", "b"} and len(writer.bad) == 1
     with pytest.raises(FileNotFoundError, match="no such results file"):
         read_rows(tmp_path / "missing.jsonl")
+
+
+def test_results_of_several_files_and_run_files_count_each_run_once(tmp_path):
+    (tmp_path / "a.jsonl").write_text(json.dumps(row("a")) + "\n" + json.dumps(row("b")) + "\n")
+    (tmp_path / "runs" / "x").mkdir(parents=True)
+    (tmp_path / "runs" / "x" / "run.json").write_text(json.dumps(row("c"), indent=1))
+    (tmp_path / "runs" / "again.jsonl").write_text(
+        json.dumps(row("b")) + "\n" + json.dumps(row("a", 2.0)) + "\n"
+    )
+    read = read_results([tmp_path / "a.jsonl", tmp_path / "runs"])
+    assert [r["key"] for r in read.rows] == ["a", "b", "c"]
+    assert read.duplicates == 2 and read.differing == 1 and len(read.files) == 3
+    (tmp_path / "empty").mkdir()
+    with pytest.raises(FileNotFoundError, match=r"holds no run\.json"):
+        read_results([tmp_path / "empty"])
+    (tmp_path / "runs" / "x" / "run.json").write_text(json.dumps({**row("c"), "spec": 5}))
+    with pytest.raises(BadRow, match=r"run.json: not a results row \(spec: expected a table"):
+        read_results([tmp_path / "runs"])
 
 
 def test_one_writer_at_a_time(tmp_path):
@@ -344,6 +463,15 @@ def test_plan_batches_the_runs_that_differ_only_in_their_seed_where_the_learner_
             runner.plan(group, batch_size=bad)
 
 
+def test_a_stream_of_runs_is_planned_a_block_of_seeds_at_a_time(monkeypatch):
+    monkeypatch.setattr(runner, "BLOCK_RUNS", 5)
+    runs = expand(tiny_sweep(algos=["cooperative_q"], vary={"coupling": ["full", "sparse"]}))
+    runs = expand(replace(runs.sweep, n_seeds=5))  # 2 runs a seed: blocks of 3 seeds
+    tasks = list(runner.plan_stream(runs, workers=1))
+    assert [[s.seed for s in task] for task in tasks] == [[0, 1, 2]] * 2 + [[3, 4]] * 2
+    assert [len(t) for t in runner.plan_stream(runs, workers=1, batch_size=2)] == [2] * 4 + [1] * 2
+
+
 @pytest.mark.parametrize(
     "fields",
     [
@@ -385,7 +513,7 @@ def test_a_sweep_writes_the_same_rows_with_batches_as_without_and_resumes_seed_b
     assert main(["sweep", *BATCH_GRID, "--results", "single.jsonl", "--no-batch"]) == 0
     assert "batched" not in capsys.readouterr().err
     assert main(["sweep", *BATCH_GRID, "--results", "batched.jsonl", "--workers", "2"]) == 0
-    assert "6 of them batched over seeds, in 2 tasks" in capsys.readouterr().err
+    assert "6 of the 18 runs batched over seeds, in 2 tasks" in capsys.readouterr().err
     single = sweep_rows("single.jsonl")
     assert len(single) == 18 and sweep_rows("batched.jsonl") == single
 
@@ -401,15 +529,26 @@ def test_a_sweep_writes_the_same_rows_with_batches_as_without_and_resumes_seed_b
     assert main(["sweep", *BATCH_GRID, "--results", "resumed.jsonl", "--workers", "1"]) == 0
     err = capsys.readouterr().err
     assert f"{len(kept)} already in resumed.jsonl, {18 - len(kept)} to run" in err
-    assert "4 of them batched over seeds, in 2 tasks" in err  # seeds 1 and 2 of the two groups
+    ran = 18 - len(kept)
+    assert f"4 of the {ran} runs batched over seeds, in 2 tasks" in err  # seeds 1, 2 of 2 groups
     assert (tmp_path / "resumed.jsonl").read_bytes().startswith(b"".join(kept))
     assert sweep_rows("resumed.jsonl") == single
 
 
 # -- executors ------------------------------------------------------------------------------------
-def test_the_local_pool_gives_the_in_process_results():
-    specs = [spec(seed=s, budget={"episodes": 10}) for s in range(3)]
-    pooled = dict(LocalExecutor(2).map_unordered(runner.run, [s.to_dict() for s in specs]))
+def test_the_local_pool_gives_the_in_process_results_drawing_its_items_as_it_goes():
+    specs = [spec(seed=s, budget={"episodes": 10}) for s in range(4)]
+    drawn = []
+
+    def items():
+        for s in specs:
+            drawn.append(s)
+            yield s.to_dict()
+
+    outcomes = LocalExecutor(1).map_unordered(runner.run, items())
+    first = next(outcomes)
+    assert len(drawn) == AHEAD  # one running, one waiting: not all four
+    pooled = dict([first, *outcomes])
     for i, s in enumerate(specs):
         direct = runner.run(s)
         assert pooled[i]["key"] == s.key

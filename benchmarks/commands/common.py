@@ -1,14 +1,24 @@
-"""Arguments shared by several commands: the env and its options, budgets, evaluation, seeds."""
+"""What several commands share: the env and its options, learners and their options, budgets,
+evaluation, seeds, the gait diagram, and the checks of the files and folders they read and write."""
 
 from __future__ import annotations
 
 import argparse
+import os
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from benchmarks.sweep.grid import Sweep, field_docs, parse_value
-from benchmarks.sweep.plugins import BUDGETS, hexapod_model, make_env
+from benchmarks.sweep.grid import EVERY_LEARNER, Sweep, field_docs, parse_value
+from benchmarks.sweep.plugins import (
+    BUDGET_KEYWORDS,
+    hexapod_model_or_none,
+    learner_budgets,
+    make_env,
+    resolve_learner,
+    shares_no_tables_by_default,
+)
 
 DOCS = field_docs(Sweep)
 DEFAULTS = Sweep()
@@ -85,7 +95,7 @@ def add_field(parser: argparse.ArgumentParser, name: str, *flags: str, **kwargs:
 
 def add_budget(parser: argparse.ArgumentParser) -> None:
     """``--episodes``, ``--steps``, ``--generations``."""
-    for name in BUDGETS:
+    for name in BUDGET_KEYWORDS:
         add_field(parser, name, type=count, metavar="N")
 
 
@@ -100,25 +110,104 @@ def given(args: argparse.Namespace, names: Sequence[str]) -> dict[str, Any]:
     return {name: getattr(args, name) for name in names if hasattr(args, name)}
 
 
-def add_learner_options(parser: argparse.ArgumentParser) -> None:
+def add_learner_options(parser: argparse.ArgumentParser, several: bool) -> None:
+    """``--learner-option [ALGO.]NAME VALUE`` (``several``: ``VALUE [VALUE ...]``), repeatable."""
+    sweep = " Several values sweep the option: a run per value." if several else ""
     parser.add_argument(
         "--learner-option",
-        nargs=2,
+        nargs="+" if several else 2,
         action="append",
         default=[],
         metavar=("NAME", "VALUE"),
-        help="a keyword argument of the learner's constructor (e.g. gamma 0.9, share roles); "
-        "VALUE is JSON when it parses, else a string; repeat for several",
+        help="a keyword argument of the learner's constructor (e.g. gamma 0.9, share roles, "
+        "share null); ALGO.NAME (cooperative_q.gamma) gives it to that learner only. VALUE is "
+        f"JSON when it parses, else a string. Repeat for several options.{sweep}",
     )
 
 
-def hexapod_env(env: str, options: dict[str, Any], command: str):
+def learner_option_tables(
+    items: Sequence[Sequence[str]], algos: Sequence[str] | None = None
+) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, list[Any]]]]:
+    """The ``--learner-option`` items as ``(fixed, swept)``: learner -> {option: value} for the
+    options given one value, learner -> {option: values} for those given several. An unqualified
+    NAME is keyed :data:`EVERY_LEARNER`, or with ``algos`` of one learner, by it; a learner
+    outside ``algos`` (when given) or an option given twice is a ``ValueError``."""
+    fixed: dict[str, dict[str, Any]] = {}
+    swept: dict[str, dict[str, list[Any]]] = {}
+    for name, *texts in items:
+        algo, _, option = name.rpartition(".")
+        if not option.isidentifier():
+            raise ValueError(f"--learner-option {name}: expected NAME or ALGO.NAME")
+        if not texts:
+            raise ValueError(f"--learner-option {name}: give a value")
+        if not algo:
+            algo = algos[0] if algos is not None and len(algos) == 1 else EVERY_LEARNER
+        if algos is not None and algo not in (*algos, EVERY_LEARNER):
+            raise ValueError(f"--learner-option {name}: {algo!r} is not the learner {algos}")
+        if option in fixed.get(algo, {}) or option in swept.get(algo, {}):
+            raise ValueError(f"--learner-option {name}: given twice")
+        values = [parse_value(text) for text in texts]
+        if len(values) == 1:
+            fixed.setdefault(algo, {})[option] = values[0]
+        else:
+            swept.setdefault(algo, {})[option] = values
+    return fixed, swept
+
+
+HELP_WIDTH = 79
+
+
+def learners_help(budget_rule: str) -> str:
+    """The end of a command's ``--help``: the registered learners, the budget flag each takes
+    (``budget_rule`` says how many to give), and what sharing tables means."""
+    lines = [
+        textwrap.fill(
+            "Learners (agents.registry.LEARNERS, or 'module:Class', which imports module and "
+            f"runs its code) and the budget each takes; {budget_rule}:",
+            HELP_WIDTH,
+        )
+    ]
+    for name, budgets in learner_budgets().items():
+        lines.append(f"  {name:<15} {' or '.join(f'--{b}' for b in budgets)}")
+    share = (
+        "Tables: a tabular learner keeps one table per leg unless told to share (the learner's "
+        "own default); the paper's legs share one table per role (front, centre, rear), mirrored "
+        "legs alike, which learns far faster: --learner-option share roles. A note says so when "
+        "share is not given."
+    )
+    return "\n".join(lines) + "\n\n" + textwrap.fill(share, HELP_WIDTH)
+
+
+def share_note(algo: str, learner_options: dict[str, Any], env, flag: str) -> str | None:
+    """A note for a tabular learner left to keep a table per leg on an env whose legs have roles
+    (None when ``share`` is given, the env has no roles or the learner shares by default); ``flag``
+    is the option's name on the command line (share, or ALGO.share)."""
+    roles = getattr(getattr(env, "unwrapped", env), "roles", None)
+    if "share" in learner_options or not roles:
+        return None
+    if not shares_no_tables_by_default(resolve_learner(algo)):
+        return None
+    return (
+        f"note: {algo} keeps one table per leg (share not given); the paper's legs share a table "
+        "per role (front, centre, rear), mirrored legs alike, and learn far faster: "
+        f"--learner-option {flag} roles (or {flag} null: a table per leg, without this note)"
+    )
+
+
+def make_hexapod_env(env: str, options: dict[str, Any], command: str):
     """``(env, model)`` of a hexapod env variant; ``ValueError`` for any other env."""
     made = make_env(env, options)
-    model = hexapod_model(made)
+    model = hexapod_model_or_none(made)
     if model is None:
         raise ValueError(f"--env {env!r}: {command} needs a hexapod env (one with a model)")
     return made, model
+
+
+def add_gait_steps(parser: argparse.ArgumentParser) -> None:
+    """``--gait-steps N``: the columns of a gait diagram."""
+    parser.add_argument(
+        "--gait-steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
+    )
 
 
 def initial_zones(model, init: str | None, seed: int) -> str:
@@ -140,9 +229,60 @@ def initial_zones(model, init: str | None, seed: int) -> str:
 
 
 def existing_file(path: str | Path, what: str) -> Path:
+    """``path`` if it is an existing file; else the error naming ``what`` and the path."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{what} {path}: no such file")
     if path.is_dir():
         raise IsADirectoryError(f"{what} {path}: is a directory, expected a file")
     return path
+
+
+def output_dir(path: str | Path, flag: str, files: Sequence[str] = ()) -> Path:
+    """``path`` if files ``files`` can be written in it as a folder (it is one, or can be made),
+    checked before the work whose results go there; else the error naming ``flag``."""
+    path = Path(path)
+    if not path.exists():
+        _can_be_made(path, flag)
+        return path
+    if not path.is_dir():
+        raise NotADirectoryError(f"{flag} {path}: exists and is not a directory")
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise PermissionError(f"{flag} {path}: not writable")
+    for name in files:
+        if (path / name).is_dir():
+            raise IsADirectoryError(f"{flag} {path}: {path / name} is a directory, not a file")
+    return path
+
+
+def output_file(path: str | Path, flag: str) -> Path:
+    """``path`` if it can be written as a file (it is one, or can be made), checked before the
+    work whose results go there; else the error naming ``flag``."""
+    path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(f"{flag} {path}: is a directory, expected a file")
+    if path.exists():
+        if not os.access(path, os.W_OK):
+            raise PermissionError(f"{flag} {path}: not writable")
+    else:
+        _can_be_made(path, flag)
+    return path
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (:func:`hexapod_envs.files.write_atomically`)."""
+    from hexapod_envs.files import write_atomically
+
+    data = text.encode()
+    write_atomically(path, lambda file: file.write(data))
+
+
+def _can_be_made(path: Path, flag: str) -> None:
+    """Raise unless the nearest existing folder above ``path`` is a writable folder."""
+    for parent in path.absolute().parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise NotADirectoryError(f"{flag} {path}: {parent} is a file, not a directory")
+            if not os.access(parent, os.W_OK | os.X_OK):
+                raise PermissionError(f"{flag} {path}: cannot write in {parent}")
+            return

@@ -14,11 +14,11 @@ import numpy as np
 
 from benchmarks.commands.common import (
     add_env,
+    add_gait_steps,
     add_seed,
-    count,
     env_options,
-    hexapod_env,
     initial_zones,
+    make_hexapod_env,
 )
 from benchmarks.display import cycle_summary
 
@@ -33,9 +33,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the initial zones of the gait shown (default: the env's init; for a random init, a "
         "state drawn with --seed)",
     )
-    parser.add_argument(
-        "--steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
-    )
+    add_gait_steps(parser)
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
 
 
@@ -43,7 +41,7 @@ def run(args: argparse.Namespace) -> int:
     from hexapod_envs.analysis import best_return, solve_average_reward
     from hexapod_envs.rendering import policy_gait
 
-    env, model = hexapod_env(args.env, env_options(args), "optimal")
+    env, model = make_hexapod_env(args.env, env_options(args), "optimal")
     start = initial_zones(model, args.init, args.seed)
     solution = solve_average_reward(model)
     states = np.arange(model.n_states) if model.init is None else model.encode_state(model.init)
@@ -57,5 +55,5 @@ def run(args: argparse.Namespace) -> int:
     horizon = env.max_cycles
     print(f"best return of an episode ({horizon} steps): {best_return(model, None, horizon):.4f}")
     print(cycle_summary(model, solution.policy, start))
-    print(policy_gait(model, solution.policy, start, args.steps))
+    print(policy_gait(model, solution.policy, start, args.gait_steps))
     return 0

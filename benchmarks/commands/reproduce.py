@@ -4,7 +4,7 @@ Runs, in order: Figure 3 (a GA evolves phi_tripod on Cruse until it reaches the 
 symmetry bound 4032/4096 = 98.4% of the initial conditions, or its generation cap), Figure 5
 (cooperative Q-learning on Kafka: 300 episodes of 10 steps from BCBCBC, the paper's linear
 p_explore), Figure 6 (gait diagrams of four 100-step windows of that run), the baselines (the same
-experiment for every per-step learner over --seeds seeds) and the report. Writes, to --out:
+experiment for every per-step learner over --n-seeds seeds) and the report. Writes, to --out:
 
     report.md             each figure and number beside the paper's claim, with commentary
     results.json          the headline numbers
@@ -51,7 +51,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
     add_seed(parser, "the seed everything random derives from")
     parser.add_argument(
-        "--seeds",
+        "--n-seeds",
+        dest="seeds",
         type=count,
         metavar="K",
         help="seeds per learner in the baselines (default: 20; 3 with --quick; the DQNs get at "

@@ -1,6 +1,6 @@
-"""Run a grid of learners x env variants x seeds, one results row per run.
+"""Run a grid of learner settings x env variants x seeds, one results row per run.
 
-The grid comes from flags, from a TOML file (--config), or both (flags win; --vary and
+The grid comes from flags, from a TOML file (--config), or both (flags win; --vary, --zipped and
 --learner-option add to the file's tables). A TOML file holds the same keys as the flags:
 
     algos = ["cooperative_q", "independent_q"]
@@ -8,16 +8,31 @@ The grid comes from flags, from a TOML file (--config), or both (flags win; --va
     seed = 0
     n_seeds = 5
     episodes = 300
-    [vary]
+    [vary]                            # env variants: the product of the lists
     p_fail = [0.0, 0.1]
-    coupling = ["full", "sparse"]
-    [learner_options.cooperative_q]
-    gamma = 0.9
+    [[zipped]]                        # env options that vary together (one more factor)
+    n_pairs = [2, 3]
+    init = ["BCBC", "BCBCBC"]
+    [learner_options.cooperative_q]   # fixed options of one learner
+    share = "roles"
+    [grid.cooperative_q]              # swept options of one learner: a run per value
+    gamma = [0.3, 0.9]
+
+That is 2 x 2 env variants, 2 + 1 learner settings and 5 seeds: 60 runs. A learner option the
+learner does not take is an error naming the learner, the option, the options it takes and the
+closest, before any run starts; so is every other bad value.
+
+A learner or env named 'module:Class' or 'module:id' (by a flag or in the TOML file) imports that
+module, which runs its code: a sweep file is a program, like a Python script; run only those you
+trust. A results file is data: nothing it holds is ever imported.
 
 Each completed run is appended to the results file (JSON Lines) at once. Running the same sweep
 again, after Ctrl-C, a killed process or a crash, runs only the runs the file does not hold yet:
-no run is lost or duplicated. Runs are deterministic given their spec and seed, so the local pool
-and a Ray cluster write the same results.
+no run is lost or duplicated. Every row read is checked: a bad line (blank, garbled, a field
+missing or of the wrong type) stops the sweep, naming it; with --skip-bad-rows it is left in the
+file, not counted as done, and its run runs again. Runs are deterministic given their spec and
+seed, so the local pool and a Ray cluster write the same results. The runs are made as they are
+needed, never all at once (a sweep of millions of seeds starts at once).
 
 Runs that differ only in their seed, of a tabular Q-learner on an env variant without randomness
 in its steps (p_fail 0, slip_std 0, terminate_on_fall false), learn batched over seeds
@@ -29,9 +44,9 @@ of the learning time. --no-batch runs one run at a time.
 from __future__ import annotations
 
 import argparse
-import contextlib
-import json
 import sys
+from collections.abc import Iterator
+from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -40,18 +55,22 @@ from benchmarks.commands.common import (
     add_budget,
     add_evaluation,
     add_field,
+    add_learner_options,
     count,
     given,
-    pairs_to_dict,
+    learner_option_tables,
+    learners_help,
+    output_file,
     seed,
+    share_note,
 )
 from benchmarks.sweep.executors import EXECUTORS, RunFailed, make_executor
-from benchmarks.sweep.grid import RunSpec, expand, parse_value, read_toml, sweep_from
+from benchmarks.sweep.grid import Runs, RunSpec, expand, parse_value, read_toml, sweep_from
 from benchmarks.sweep.plugins import make_env
-from benchmarks.sweep.results import ResultsWriter, read_rows
-from benchmarks.sweep.runner import build, plan, run_task
+from benchmarks.sweep.results import BadRow, ResultsWriter, read_rows
+from benchmarks.sweep.runner import build, plan_stream, run_task
 
-HELP = "run a grid of learners x env variants x seeds (resumable)"
+HELP = "run a grid of learner settings x env variants x seeds (resumable)"
 
 
 SWEEP_FLAGS = (
@@ -68,42 +87,53 @@ SWEEP_FLAGS = (
 )
 
 
+def epilog() -> str:
+    """The end of ``--help``: the learners and their budgets, and sharing."""
+    return learners_help("give one or more: each learner gets the one it takes")
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", metavar="TOML", help="a TOML file of sweep keys (see above)")
     add_field(parser, "algos", "--algo", nargs="+", metavar="ALGO")
     add_field(parser, "env", metavar="ID")
+    values = ' Each VALUE is JSON when it parses (0.1, 4, true, \'{"L2": "stuck"}\'), else a string'
     parser.add_argument(
         "--vary",
         nargs="+",
         action="append",
         default=[],
         metavar=("OPTION", "VALUE"),
-        help=DOCS["vary"] + " Each VALUE is JSON when it parses (0.1, 4, true, "
-        '\'{"L2": "stuck"}\'), else a string (sparse). Repeat for several options.',
+        help=f"{DOCS['vary']}{values} (sparse). Repeat for several options.",
+    )
+    parser.add_argument(
+        "--zipped",
+        nargs="+",
+        action="append",
+        default=[],
+        metavar=("OPTION", "VALUE"),
+        help=f"{DOCS['zipped']} The options of every --zipped form one table.{values}.",
     )
     add_field(parser, "seed", type=seed, metavar="S")
     add_field(parser, "n_seeds", type=count, metavar="N")
     add_budget(parser)
-    parser.add_argument(
-        "--learner-option",
-        nargs=3,
-        action="append",
-        default=[],
-        metavar=("ALGO", "NAME", "VALUE"),
-        help="a keyword argument of one learner's constructor (VALUE parsed as --vary's); repeat "
-        "for several",
-    )
+    add_learner_options(parser, several=True)
     add_evaluation(parser)
     parser.add_argument(
         "--results", default="results.jsonl", metavar="FILE", help="the results file (JSONL)"
+    )
+    parser.add_argument(
+        "--skip-bad-rows",
+        action="store_true",
+        help="go on past bad lines of the results file (they stay in it; their runs run again)",
     )
     parser.add_argument("--executor", choices=EXECUTORS, default="local", help="where runs execute")
     parser.add_argument(
         "--workers",
         type=count,
         metavar="N",
-        help="local: worker processes (default: one per CPU); ray: CPUs of the local Ray "
-        "instance when no --address is given (default 2)",
+        help="local: worker processes (default: one per CPU); ray: the runs at once that "
+        "batches are split for (default: the cluster's CPUs with --address, else 2: the CPUs "
+        "of the local Ray instance started)",
     )
     parser.add_argument(
         "--address",
@@ -122,97 +152,156 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
+def _option_values(items: list[list[str]], flag: str) -> dict[str, list[Any]]:
+    """``OPTION VALUE [VALUE ...]`` items as option -> parsed values."""
+    table: dict[str, list[Any]] = {}
+    for option, *texts in items:
+        if not texts:
+            raise ValueError(f"{flag} {option}: give at least one value")
+        if option in table:
+            raise ValueError(f"{flag} {option}: given twice")
+        table[option] = [parse_value(text) for text in texts]
+    return table
+
+
 def _flags(args: argparse.Namespace) -> dict[str, Any]:
     """The sweep keys given as flags."""
     flags = given(args, SWEEP_FLAGS)
-    vary = {}
-    for option, *values in args.vary:
-        if not values:
-            raise ValueError(f"--vary {option}: give at least one value")
-        if option in vary:
-            raise ValueError(f"--vary {option}: given twice")
-        vary[option] = [parse_value(v) for v in values]
+    vary = _option_values(args.vary, "--vary")
     if vary:
         flags["vary"] = vary
-    learner_options: dict[str, list] = {}
-    for algo, name, value in args.learner_option:
-        learner_options.setdefault(algo, []).append((name, value))
-    if learner_options:
-        flags["learner_options"] = {
-            algo: pairs_to_dict(pairs, f"--learner-option {algo}")
-            for algo, pairs in learner_options.items()
-        }
+    zipped = _option_values(args.zipped, "--zipped")
+    if zipped:
+        flags["zipped"] = [zipped]
+    fixed, swept = learner_option_tables(args.learner_option)
+    if fixed:
+        flags["learner_options"] = fixed
+    if swept:
+        flags["grid"] = swept
     return flags
 
 
-def check(specs: list[RunSpec]) -> None:
-    """Make every env variant and every learner once, so that a bad option fails now, naming
-    itself, rather than in a worker."""
-    variants = {json.dumps(s.env_options, sort_keys=True): s for s in specs}
-    for spec in variants.values():
-        make_env(spec.env, spec.env_options)
-    for spec in {s.algo: s for s in specs}.values():
-        try:
-            build(spec)
-        except TypeError as error:
-            raise ValueError(f"learner {spec.algo!r}: {error}") from None
+def check(runs: Runs) -> None:
+    """Make every env variant and every learner setting once, so that a bad option fails now,
+    naming itself, rather than in a worker; print a note for a learner left to keep a table per
+    leg (:func:`~benchmarks.commands.common.share_note`)."""
+    for options in runs.variants:
+        make_env(runs.env, options)
+    first = next(iter(runs))
+    noted = set()
+    for algo, options in runs.learner_settings():
+        env, _ = build(
+            replace(first, algo=algo, learner_options=options, budget=runs.budgets[algo])
+        )
+        flag = "share" if len(runs.settings) == 1 else f"{algo}.share"
+        note = share_note(algo, options, env, flag)
+        if note and algo not in noted:
+            noted.add(algo)
+            print(f"hexapod sweep: {note}", file=sys.stderr)
+
+
+def _report_skipped(path: Path, bad: list[str]) -> None:
+    if bad:
+        print(
+            f"skipped {len(bad)} bad row(s), not counted as done (their runs run again; the "
+            f"lines stay in {path}): " + "; ".join(bad),
+            file=sys.stderr,
+        )
+
+
+def _done(runs: Runs, specs: dict[str, RunSpec]) -> int:
+    """How many of the runs the rows ``specs`` (key -> spec) hold."""
+    return sum(1 for key, spec in specs.items() if spec in runs and spec.key == key)
+
+
+def _summary(runs: Runs, done: int, results: Path) -> None:
+    print(
+        f"{len(runs)} runs, {done} already in {results}, {len(runs) - done} to run",
+        file=sys.stderr,
+    )
 
 
 def run(args: argparse.Namespace) -> int:
     toml = read_toml(args.config) if args.config else None
-    specs = expand(sweep_from(toml, _flags(args)))
+    runs = expand(sweep_from(toml, _flags(args)))
+    results = output_file(args.results, "--results")
     executor = make_executor(args.executor, args.workers, args.address)
-    check(specs)
-    results = Path(args.results)
-    if args.dry_run:
-        done = {row["key"] for row in read_rows(results)} if results.exists() else set()
-        _tasks(_summary(specs, done, results), args, executor.workers)
-        for spec in specs:
-            print(f"{'done' if spec.key in done else 'todo'}  {spec.key}  {spec.name}")
-        return 0
-    from tqdm.auto import tqdm
+    check(runs)
+    try:
+        if args.dry_run:
+            return _dry_run(runs, results, args.skip_bad_rows)
+        with ResultsWriter(results, args.skip_bad_rows) as writer:
+            return _sweep(runs, writer, executor, args.no_batch)
+    except BadRow as error:
+        raise ValueError(f"{error}; --skip-bad-rows goes on without such rows") from None
 
-    with ResultsWriter(results) as writer:
-        todo = _summary(specs, writer.keys, results)
-        tasks = _tasks(todo, args, executor.workers)
-        bar = tqdm(total=len(specs), initial=len(specs) - len(todo), unit="run", desc="sweep")
-        items = [[s.to_dict() for s in task] for task in tasks]
-        outcomes = executor.map_unordered(run_task, items)
-        try:
-            with contextlib.closing(outcomes):
-                for index, rows in outcomes:
-                    if [row["key"] for row in rows] != [s.key for s in tasks[index]]:
-                        raise RuntimeError(f"{_name(tasks[index])} returned other runs' rows")
-                    for row in rows:
-                        writer.append(row)
-                        bar.update(1)
-        except RunFailed as failure:
-            raise RuntimeError(
-                f"{_name(tasks[failure.index])} raised (the runs completed are saved; the same "
-                f"command runs the rest):\n{failure.detail}"
-            ) from None
-        except KeyboardInterrupt:
-            done = sum(s.key in writer.keys for s in specs)
-            bar.close()
-            print(
-                f"interrupted: {done} of the {len(specs)} runs are in {results}; run the same "
-                "command again to run the rest",
-                file=sys.stderr,
-            )
-            return 130
-        finally:
-            bar.close()
+
+def _dry_run(runs: Runs, results: Path, skip_bad: bool) -> int:
+    bad: list[str] = []
+    rows = read_rows(results, skip_bad, bad) if results.exists() else []
+    _report_skipped(results, bad)
+    specs = {row["key"]: RunSpec.from_dict(row["spec"]) for row in rows}
+    _summary(runs, _done(runs, specs), results)
+    for spec in runs:
+        print(f"{'done' if spec.key in specs else 'todo'}  {spec.key}  {spec.name}")
     return 0
 
 
-def _tasks(todo: list[RunSpec], args: argparse.Namespace, workers: int) -> list[list[RunSpec]]:
-    """The tasks that run ``todo`` (batches unless --no-batch); print how many runs are batched."""
-    tasks = [[s] for s in todo] if args.no_batch else plan(todo, workers)
-    batches = [task for task in tasks if len(task) > 1]
+def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool) -> int:
+    from tqdm.auto import tqdm
+
+    results = writer.path
+    _report_skipped(results, writer.bad)
+    done = _done(runs, writer.specs)
+    _summary(runs, done, results)
+    todo = (spec for spec in runs if spec.key not in writer.keys)
+    tasks = ([spec] for spec in todo) if no_batch else plan_stream(todo, executor.workers)
+    in_flight: dict[int, list[RunSpec]] = {}
+    batches: list[int] = []
+
+    def items() -> Iterator[list[dict]]:
+        for index, task in enumerate(tasks):
+            in_flight[index] = task
+            if len(task) > 1:
+                batches.append(len(task))
+            yield [spec.to_dict() for spec in task]
+
+    bar = tqdm(total=len(runs), initial=done, unit="run", desc="sweep")
+    ran = 0
+    outcomes = executor.map_unordered(run_task, items())
+    try:
+        for index, rows in outcomes:
+            task = in_flight.pop(index)
+            if [row["key"] for row in rows] != [spec.key for spec in task]:
+                raise RuntimeError(f"{_name(task)} returned other runs' rows")
+            for row in rows:
+                ran += writer.append(row)
+                bar.update(1)
+    except RunFailed as failure:
+        raise RuntimeError(
+            f"{_name(in_flight[failure.index])} raised (the runs completed are saved; the same "
+            f"command runs the rest):\n{failure.detail}"
+        ) from None
+    except KeyboardInterrupt:
+        bar.close()
+        print(
+            f"interrupted: {_done(runs, writer.specs)} of the {len(runs)} runs are in {results}; "
+            "run the same command again to run the rest",
+            file=sys.stderr,
+        )
+        return 130
+    finally:
+        outcomes.close()
+        bar.close()
     if batches:
-        runs = sum(map(len, batches))
-        print(f"{runs} of them batched over seeds, in {len(batches)} tasks", file=sys.stderr)
-    return tasks
+        print(
+            f"{sum(batches)} of the {ran} runs batched over seeds, in {len(batches)} tasks",
+            file=sys.stderr,
+        )
+    print(
+        f"{len(runs)} runs of this sweep in {results} ({ran} new); next: hexapod report {results}"
+    )
+    return 0
 
 
 def _name(task: list[RunSpec]) -> str:
@@ -220,13 +309,3 @@ def _name(task: list[RunSpec]) -> str:
     if len(task) == 1:
         return f"run {task[0].name}"
     return f"the batch of {len(task)} runs {task[0].name} ... {task[-1].name}"
-
-
-def _summary(specs: list[RunSpec], done: set[str], results: Path) -> list[RunSpec]:
-    """Print how many runs are done; return those to run."""
-    todo = [s for s in specs if s.key not in done]
-    print(
-        f"{len(specs)} runs, {len(specs) - len(todo)} already in {results}, {len(todo)} to run",
-        file=sys.stderr,
-    )
-    return todo

@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from benchmarks.commands.common import add_seed
+from benchmarks.commands.common import add_seed, output_file
 
 HELP = "throughput of the envs, batched learners and GA, as ratios to floors"
 
@@ -37,8 +37,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     from benchmarks import throughput
 
+    out = output_file(args.out, "--out")
     rows = throughput.measure(args.quick, args.seed, not args.skip_pettingzoo_benchmark)
     print(throughput.table(rows))
-    throughput.write_json(rows, args.out)
-    print(f"written to {args.out}")
+    throughput.write_json(rows, out)
+    print(f"written to {out}")
     return 0

@@ -3,14 +3,15 @@
 Writes, to --out:
 
     controller.json  the greedy lookup-table controller (hexapod show reads it)
-    run.json         the run's spec, metrics and timing (a results row, as sweep writes)
+    run.json         the run's results row, as a sweep writes it (hexapod report reads it)
     curve.csv        the learning curve (per episode the return; for the GA, per generation the
                      best fitness), binned to --curve-points points
     curve.png        the same, plotted
     gait.txt         the controller's gait diagram (hexapod envs)
 
 The run is the one a sweep would make for the same learner, variant, budget and seed: the same
-seed gives the same controller and metrics.
+seed gives the same controller and metrics. Exactly one budget is required: the one the learner's
+learn() takes (listed below). Every input and --out are checked before training starts.
 """
 
 from __future__ import annotations
@@ -19,6 +20,7 @@ import argparse
 import csv
 import io
 import json
+import sys
 from pathlib import Path
 
 from benchmarks.commands.common import (
@@ -26,48 +28,56 @@ from benchmarks.commands.common import (
     add_budget,
     add_env,
     add_evaluation,
+    add_gait_steps,
     add_learner_options,
     add_seed,
-    count,
     env_options,
     given,
     initial_zones,
-    pairs_to_dict,
+    learner_option_tables,
+    learners_help,
+    output_dir,
+    share_note,
+    write_text,
 )
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.grid import RunSpec
 from benchmarks.sweep.plugins import (
-    BUDGETS,
+    BUDGET_KEYWORDS,
     budget_keywords,
     env_id,
-    hexapod_model,
-    make_env,
+    hexapod_model_or_none,
     resolve_learner,
 )
 from benchmarks.sweep.results import make_row
-from hexapod_envs.files import write_atomically
 from hexapod_envs.rendering import policy_gait
 
 HELP = "train one learner on one env; save its controller, learning curve and gait"
 
+FILES = ("controller.json", "run.json", "curve.csv", "curve.png", "gait.txt")
+
+
+def epilog() -> str:
+    """The end of ``--help``: the learners and their budgets, and sharing."""
+    return learners_help("exactly one is required")
+
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
-        "algo",
+        "--algo",
+        required=True,
         metavar="ALGO",
-        help="the learner: a name in agents.registry.LEARNERS, or 'module:Class'",
+        help="the learner: a name in agents.registry.LEARNERS (listed below), or 'module:Class'",
     )
     add_env(parser)
     add_budget(parser)
-    add_learner_options(parser)
+    add_learner_options(parser, several=False)
     add_seed(parser, "the run's seed: the learner's and the evaluation's seeds derive from it")
     add_evaluation(parser)
     parser.add_argument(
         "--out", metavar="DIR", help="output directory (default: runs/ENV__ALGO__SEED)"
     )
-    parser.add_argument(
-        "--gait-steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
-    )
+    add_gait_steps(parser)
     parser.add_argument(
         "--init",
         metavar="ZONES",
@@ -77,7 +87,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _budget(algo: str, args: argparse.Namespace) -> dict[str, int]:
-    budget = given(args, BUDGETS)
+    budget = given(args, BUDGET_KEYWORDS)
     accepted = budget_keywords(resolve_learner(algo))
     refused = sorted(set(budget) - accepted)
     if refused:
@@ -97,20 +107,13 @@ def curve_csv(curve: dict) -> str:
     return out.getvalue()
 
 
-def _write_text(path: Path, text: str) -> None:
-    data = text.encode()
-    write_atomically(path, lambda file: file.write(data))
-
-
 def run(args: argparse.Namespace) -> int:
-    options = env_options(args)
+    fixed, _ = learner_option_tables(args.learner_option, [args.algo])
     spec = RunSpec(
         algo=args.algo,
         env=env_id(args.env),
-        env_options=options,
-        learner_options=dict(
-            sorted(pairs_to_dict(args.learner_option, "--learner-option").items())
-        ),
+        env_options=env_options(args),
+        learner_options=dict(sorted(fixed.get(args.algo, {}).items())),
         budget=_budget(args.algo, args),
         seed=args.seed,
         **{
@@ -118,27 +121,31 @@ def run(args: argparse.Namespace) -> int:
             for name in ("eval_steps", "eval_rollouts", "curve_points")
         },
     )
-    env = make_env(spec.env, spec.env_options)
-    out = Path(args.out or Path("runs") / f"{spec.env.replace('/', '_')}__{spec.algo}__{spec.seed}")
-    try:
-        learner, curve, train_s = runner.train(spec, progress_bar=True)
-    except TypeError as error:
-        raise ValueError(f"learner {spec.algo!r}: {error}") from None
+    out = output_dir(
+        args.out or Path("runs") / f"{spec.env.replace('/', '_')}__{spec.algo}__{spec.seed}",
+        "--out",
+        FILES,
+    )
+    env, learner = runner.build(spec)
+    model = hexapod_model_or_none(env)
+    init = None if model is None else initial_zones(model, args.init, args.seed)
+    note = share_note(spec.algo, spec.learner_options, env, "share")
+    if note:
+        print(f"hexapod train: {note}", file=sys.stderr)
+    learner, curve, train_s = runner.learn(spec, env, learner, progress_bar=True)
     controller = learner.greedy_controller()
     metrics = runner.evaluate(spec, controller, runner.run_seeds(spec.seed)[1])
     row = make_row(spec.key, spec.to_dict(), metrics, curve, {"train_s": train_s})
 
     controller.save(out / "controller.json")
-    _write_text(out / "run.json", json.dumps(row, indent=1))
-    _write_text(out / "curve.csv", curve_csv(curve))
+    write_text(out / "run.json", json.dumps(row, indent=1))
+    write_text(out / "curve.csv", curve_csv(curve))
     plots.save_png(plots.training_curve(curve, spec.name), out / "curve.png")
-    model = hexapod_model(env)
     if model is not None:
-        init = initial_zones(model, args.init, args.seed)
         gait = policy_gait(model, controller.joint_policy(model), init, args.gait_steps)
-        _write_text(out / "gait.txt", gait + "\n")
+        write_text(out / "gait.txt", gait + "\n")
         print(gait)
     for name, value in metrics.items():
         print(f"{name:>14}: {'n/a' if value is None else f'{value:.4g}'}")
-    print(f"saved to {out}/")
+    print(f"saved to {out}/; next: hexapod show {out / 'controller.json'}")
     return 0

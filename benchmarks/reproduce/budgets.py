@@ -46,7 +46,7 @@ class Budget:
     generations: int
     """The GA's generation cap (it stops earlier at the symmetry bound)."""
     seeds: int
-    """Seeds per tabular learner in the baselines (``--seeds`` overrides it)."""
+    """Seeds per tabular learner in the baselines (``--n-seeds`` overrides it)."""
     slow_seeds: int
     """At most this many seeds for the slow learners (the DQNs)."""
     slow_steps: int

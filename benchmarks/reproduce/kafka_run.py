@@ -17,7 +17,7 @@ from agents.controller import LookupTableController
 from benchmarks.reproduce.budgets import KAFKA_STEPS
 from benchmarks.sweep import runner
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import env_id, hexapod_model
+from benchmarks.sweep.plugins import env_id, hexapod_model_or_none
 from hexapod_envs.model import HexapodModel
 
 LEARNER = "cooperative_q"
@@ -90,7 +90,7 @@ def run_kafka(seed: int, eval_steps: int) -> KafkaRun:
     arrays = curves.arrays()
     return KafkaRun(
         spec=spec,
-        model=hexapod_model(env),
+        model=hexapod_model_or_none(env),
         reward=arrays["step_reward"],
         odometer=arrays["run_odometer"],
         p_explore=arrays["step_p_explore"],

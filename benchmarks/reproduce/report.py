@@ -69,7 +69,7 @@ def results(
 
 def command(settings: dict) -> str:
     flag = {"full": "", "quick": " --quick", "smoke": " --smoke"}[settings["budget"]]
-    return f"hexapod reproduce{flag} --seed {settings['seed']} --seeds {settings['seeds']}"
+    return f"hexapod reproduce{flag} --seed {settings['seed']} --n-seeds {settings['seeds']}"
 
 
 def section_figure3(data: dict, fig3: Figure3) -> str:

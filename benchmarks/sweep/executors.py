@@ -1,22 +1,26 @@
 """Where runs execute: a local process pool (the default) or a Ray cluster.
 
-Both take a picklable top-level function and a list of items and yield ``(index, result)`` as
-runs complete, in whatever order they complete (an item may be several runs, a batch, whose
-result is their rows); a run that raises stops the iteration with :class:`RunFailed` (carrying
-the worker's traceback), and leaving the iteration early (Ctrl-C, an error) stops the work still
+Both take a picklable top-level function and an iterable of items and yield ``(index, result)``
+as runs complete, in whatever order they complete (an item may be several runs, a batch, whose
+result is their rows; ``index`` counts the items from 0 in the order given). Items are drawn from
+the iterable as workers come free, a few ahead of them, so a stream of millions of items is
+never held at once. A run that raises stops the iteration with :class:`RunFailed` (carrying the
+worker's traceback), and leaving the iteration early (Ctrl-C, an error) stops the work still
 running. Runs are deterministic functions of their items, so the two executors give the same
 results.
 """
 
 from __future__ import annotations
 
+import itertools
 import multiprocessing
 import os
 import signal
+import socket
 import threading
 import time
 import traceback
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Callable, Iterable, Iterator
 from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from typing import Any
 
@@ -26,6 +30,9 @@ EXECUTORS = ("local", "ray")
 
 Item = Any
 Outcome = tuple[bool, Any]  # (True, result) or (False, formatted traceback)
+
+AHEAD = 2
+"""Items in flight per worker: one running, the next one waiting beside it."""
 
 
 class RunFailed(RuntimeError):
@@ -72,28 +79,39 @@ class LocalExecutor:
         self.workers = workers or os.cpu_count() or 1
 
     def map_unordered(
-        self, fn: Callable[[Item], Any], items: Sequence[Item]
+        self, fn: Callable[[Item], Any], items: Iterable[Item]
     ) -> Iterator[tuple[int, Any]]:
-        if not items:
+        items = enumerate(items)
+        first = next(items, None)
+        if first is None:
             return
         others = set(multiprocessing.active_children())
         pool = ProcessPoolExecutor(
-            max_workers=min(self.workers, len(items)),
+            max_workers=self.workers,  # started as work comes (the spawn context does)
             mp_context=multiprocessing.get_context("spawn"),
             initializer=_watch_parent,
             initargs=(os.getpid(),),
         )
         finished = False
         try:
-            futures = {pool.submit(call, fn, item): i for i, item in enumerate(items)}
-            pending = set(futures)
-            while pending:
-                done, pending = wait(pending, return_when=FIRST_COMPLETED)
+            futures = {}
+
+            def submit(entry) -> None:
+                futures[pool.submit(call, fn, entry[1])] = entry[0]
+
+            submit(first)
+            for entry in itertools.islice(items, AHEAD * self.workers - 1):
+                submit(entry)
+            while futures:
+                done, _ = wait(futures, return_when=FIRST_COMPLETED)
                 for future in sorted(done, key=futures.get):
+                    index = futures.pop(future)
                     ok, value = future.result()
                     if not ok:
-                        raise RunFailed(futures[future], value)
-                    yield futures[future], value
+                        raise RunFailed(index, value)
+                    yield index, value
+                    for entry in itertools.islice(items, 1):
+                        submit(entry)
             finished = True
         finally:
             pool.shutdown(wait=finished, cancel_futures=True)
@@ -105,56 +123,105 @@ class LocalExecutor:
 
 class RayExecutor:
     """Ray tasks of one CPU each: on the cluster at ``address`` (``"auto"``, ``"ray://..."`` or
-    ``host:port``), or on a local Ray instance of ``num_cpus`` CPUs started for the sweep.
+    ``host:port``), or on a local Ray instance of ``num_cpus`` CPUs (default 2) started for the
+    sweep. Every node needs this package installed (the same version); the rows come back to the
+    process that runs the sweep, which alone writes the results file.
 
     When Ray is already initialised in this process (a test fixture, a notebook), that instance
-    is used and left running.
+    is used and left running; one this executor started is shut down when its iteration ends.
     """
 
     def __init__(self, address: str | None = None, num_cpus: int | None = None) -> None:
         self.address = address
-        self.num_cpus = num_cpus or 2
+        self.num_cpus = check.optional_integer("workers", num_cpus, 1)
+        self._started = False
+        if address:
+            self._check_reachable()
 
     @property
     def workers(self) -> int:
-        """How many items run at once, as far as a sweep splits its batches: ``num_cpus`` (for a
-        cluster, the ``--workers`` given; default 2)."""
-        return self.num_cpus
+        """How many items run at once, as far as a sweep splits its batches: ``num_cpus`` when
+        given, else a cluster's CPUs (asking connects to it), else 2."""
+        if self.num_cpus is not None:
+            return self.num_cpus
+        if not self.address:
+            return 2
+        return self._cpus()
 
-    def map_unordered(
-        self, fn: Callable[[Item], Any], items: Sequence[Item]
-    ) -> Iterator[tuple[int, Any]]:
-        if not items:
-            return
+    def _ray(self):
+        """The ``ray`` module, connected to the cluster (or a local instance started)."""
         try:
             import ray
         except ImportError:
             raise RuntimeError(
                 "executor 'ray': Ray is not installed (pip install 'hexapod-gaits[ray]')"
             ) from None
-        started = not ray.is_initialized()
-        if started:
+        if not ray.is_initialized():
             if self.address:
-                ray.init(address=self.address, log_to_driver=False)
+                try:
+                    ray.init(address=self.address, log_to_driver=False)
+                except (ConnectionError, ValueError) as error:
+                    raise ValueError(
+                        f"address: no Ray cluster at {self.address!r} ({error}); start one with "
+                        "'ray start --head'"
+                    ) from None
             else:
-                ray.init(num_cpus=self.num_cpus, include_dashboard=False, log_to_driver=False)
+                ray.init(num_cpus=self.workers, include_dashboard=False, log_to_driver=False)
+            self._started = True
+        return ray
+
+    def _check_reachable(self, timeout: float = 10.0) -> None:
+        """For a ``host:port`` address, raise ``ValueError`` unless something listens there (Ray
+        itself would wait for it for ever)."""
+        host, _, port = self.address.rpartition(":")
+        if "://" in self.address or not host or not port.isdigit():
+            return
+        try:
+            socket.create_connection((host, int(port)), timeout=timeout).close()
+        except OSError as error:
+            raise ValueError(
+                f"address: no Ray cluster answers at {self.address!r} ({error}); start one with "
+                "'ray start --head'"
+            ) from None
+
+    def _cpus(self) -> int:
+        return max(1, int(self._ray().cluster_resources().get("CPU", 1)))
+
+    def map_unordered(
+        self, fn: Callable[[Item], Any], items: Iterable[Item]
+    ) -> Iterator[tuple[int, Any]]:
+        items = enumerate(items)
+        first = next(items, None)
+        if first is None:
+            return
+        ray = self._ray()
         try:
             task = ray.remote(num_cpus=1, max_retries=0)(call)
-            refs = {task.remote(fn, item): i for i, item in enumerate(items)}
-            pending = list(refs)
+            refs = {}
+
+            def submit(entry) -> None:
+                refs[task.remote(fn, entry[1])] = entry[0]
+
+            submit(first)
+            for entry in itertools.islice(items, AHEAD * self._cpus() - 1):
+                submit(entry)
             try:
-                while pending:
-                    done, pending = ray.wait(pending, num_returns=1)
-                    ok, value = ray.get(done[0])
+                while refs:
+                    (ref,), _ = ray.wait(list(refs), num_returns=1)
+                    index = refs.pop(ref)
+                    ok, value = ray.get(ref)
                     if not ok:
-                        raise RunFailed(refs[done[0]], value)
-                    yield refs[done[0]], value
+                        raise RunFailed(index, value)
+                    yield index, value
+                    for entry in itertools.islice(items, 1):
+                        submit(entry)
             finally:
-                for ref in pending:
+                for ref in refs:
                     ray.cancel(ref, force=True)
         finally:
-            if started:
+            if self._started:
                 ray.shutdown()
+                self._started = False
 
 
 def make_executor(name: str, workers: int | None = None, address: str | None = None):

@@ -1,10 +1,11 @@
-"""The experiment of a sweep and its grid: every learner x every env variant x every seed.
+"""The experiment of a sweep and its runs: every learner setting x every env variant x every seed.
 
 :class:`Sweep` is the one dataclass of arguments (CleanRL style: a docstring under each field,
 which is also the ``--help`` of the ``hexapod sweep`` flag of that name). It is filled from its
 defaults, then a TOML file, then the command-line flags, and validated as a whole.
-:func:`expand` turns it into :class:`RunSpec` s, one per run; a run's key is the hash of its whole
-spec, so that a results file knows which runs it already holds.
+:func:`expand` gives its :class:`Runs`: the :class:`RunSpec` of every run, generated one at a time
+(a sweep of ten million seeds holds none of them all at once). A run's key is the hash of its
+whole spec, so that a results file knows which runs it already holds.
 """
 
 from __future__ import annotations
@@ -15,9 +16,10 @@ import inspect
 import itertools
 import json
 import textwrap
+from collections.abc import Iterator
 from dataclasses import dataclass, field, fields
 from functools import cache
-from numbers import Integral
+from math import prod
 from pathlib import Path
 from typing import Any
 
@@ -26,30 +28,40 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from benchmarks.sweep.plugins import BUDGETS, budget_keywords, env_id, resolve_learner
+from benchmarks.sweep.plugins import BUDGET_KEYWORDS, budget_keywords, env_id, resolve_learner
+from hexapod_envs import validation as check
 
 SPEC_VERSION = 1
 """Bumped whenever what a run does for a given spec changes, so that old rows are not reused."""
 
+EVERY_LEARNER = "*"
+"""The learner key of options that flags give without naming a learner: they apply to every
+learner of the sweep."""
+
 
 @dataclass
 class Sweep:
-    """A benchmark sweep: every learner x every env variant x every seed, one run each."""
+    """A benchmark sweep: every learner setting x every env variant x every seed, one run each."""
 
     algos: list[str] = field(default_factory=lambda: ["cooperative_q"])
     """Learners: names in agents.registry.LEARNERS, or 'module:Class' for any learner with the
-    same surface (the module must be importable)."""
+    same surface (the module is imported: its code runs)."""
     env: str = "Kafka"
     """The environment: a preset (Kafka, Cruse, HexapodGait), a PettingZoo id
-    ('hexapod_envs/Kafka-v0'), or 'module:id' to import a module that registers the id."""
+    ('hexapod_envs/Kafka-v0'), or 'module:id' to import a module (running its code) that
+    registers the id."""
     vary: dict[str, list[Any]] = field(default_factory=dict)
     """Env options (any keyword of the env, e.g. zones, coupling, p_fail, faults, max_cycles):
-    option -> values. The env variants are the product of the value lists; one value just fixes
-    the option."""
+    option -> values. The env variants are the product of the value lists (and of the zipped
+    tables); one value just fixes the option."""
+    zipped: list[dict[str, list[Any]]] = field(default_factory=list)
+    """Env options that vary together: tables option -> values whose lists have one length, the
+    i-th values of a table making one variant (e.g. n_pairs = [2, 3] with init = ["BCBC",
+    "BCBCBC"]); each table is one factor of the product."""
     seed: int = 0
     """The first seed; the runs use seeds seed, seed+1, ..., seed+n_seeds-1."""
     n_seeds: int = 1
-    """Seeds per (learner, variant)."""
+    """Seeds per (learner setting, variant)."""
     episodes: int | None = None
     """Training budget in episodes, for learners whose learn() takes episodes=."""
     steps: int | None = None
@@ -58,6 +70,9 @@ class Sweep:
     """Training budget in generations, for learners whose learn() takes generations= (the GA)."""
     learner_options: dict[str, dict[str, Any]] = field(default_factory=dict)
     """Keyword arguments of a learner's constructor: learner -> {option: value}."""
+    grid: dict[str, dict[str, list[Any]]] = field(default_factory=dict)
+    """Learner options to sweep: learner -> {option: values}; each learner's settings are the
+    product of its value lists (with its fixed learner_options)."""
     eval_steps: int = 1000
     """Steps of each long greedy rollout that measures the controller's average speed."""
     eval_rollouts: int = 4
@@ -68,63 +83,51 @@ class Sweep:
 
     def validate(self) -> Sweep:
         """Raise ``ValueError`` naming the first bad field; return self."""
-        if not isinstance(self.algos, list) or not self.algos:
-            raise ValueError(f"algos: expected a non-empty list of learners, got {self.algos!r}")
-        for algo in self.algos:
-            _check(isinstance(algo, str) and algo, "algos", algo, "learner names")
+        for algo in check.items("algos", self.algos):
+            check.text("algos", algo)
         if len(set(self.algos)) != len(self.algos):
             raise ValueError(f"algos: a learner is listed twice in {self.algos}")
-        _check(isinstance(self.env, str) and self.env, "env", self.env, "an env id or preset")
-        _check(isinstance(self.vary, dict), "vary", self.vary, "a table option -> values")
-        for option, values in self.vary.items():
-            if not isinstance(values, list) or not values:
-                raise ValueError(
-                    f"vary.{option}: expected a non-empty list of values, got {values!r}"
-                )
-            canon = [_canonical(v, f"vary.{option}") for v in values]
-            if len(set(canon)) != len(canon):
-                raise ValueError(f"vary.{option}: a value is listed twice in {values!r}")
-        _check(_is_int(self.seed) and self.seed >= 0, "seed", self.seed, "an integer >= 0")
+        check.text("env", self.env)
+        for option, values in check.mapping("vary", self.vary).items():
+            _distinct_values(f"vary.{option}", values)
+        if not isinstance(self.zipped, list):
+            raise ValueError(f"zipped: expected a list of tables, got {self.zipped!r}")
+        for i, table in enumerate(self.zipped):
+            _zipped_rows(f"zipped[{i}]", table)
+        _one_factor_each(self.vary, self.zipped)
+        check.integer("seed", self.seed, 0)
         for name in ("n_seeds", "eval_steps", "eval_rollouts", "curve_points"):
-            value = getattr(self, name)
-            _check(_is_int(value) and value >= 1, name, value, "an integer >= 1")
-        for name in BUDGETS:
-            value = getattr(self, name)
-            _check(value is None or (_is_int(value) and value >= 1), name, value, "an integer >= 1")
-        if all(getattr(self, name) is None for name in BUDGETS):
+            check.integer(name, getattr(self, name), 1)
+        for name in BUDGET_KEYWORDS:
+            check.optional_integer(name, getattr(self, name), 1)
+        if all(getattr(self, name) is None for name in BUDGET_KEYWORDS):
             raise ValueError("budget: give at least one of episodes, steps, generations")
-        _check(
-            isinstance(self.learner_options, dict)
-            and all(isinstance(v, dict) for v in self.learner_options.values()),
-            "learner_options",
-            self.learner_options,
-            "a table learner -> {option: value}",
-        )
-        for algo, options in self.learner_options.items():
-            _canonical(options, f"learner_options.{algo}")
-        unused = sorted(set(self.learner_options) - set(self.algos))
-        if unused:
-            raise ValueError(
-                f"learner_options: options for {unused}, which are not in algos {self.algos}"
-            )
+        for algo, options in check.mapping("learner_options", self.learner_options).items():
+            name = f"learner_options.{algo}"
+            _canonical(check.mapping(name, options), name)
+        for algo, options in check.mapping("grid", self.grid).items():
+            for option, values in check.mapping(f"grid.{algo}", options).items():
+                _distinct_values(f"grid.{algo}.{option}", values)
+            both = sorted(set(options) & set(self.learner_options.get(algo, {})))
+            if both:
+                raise ValueError(f"grid.{algo}: {both} also in learner_options.{algo}: give one")
+        for table in ("learner_options", "grid"):
+            unused = sorted(set(getattr(self, table)) - set(self.algos))
+            if unused:
+                raise ValueError(
+                    f"{table}: options for {unused}, which are not in algos {self.algos}"
+                )
         return self
 
     @property
-    def seeds(self) -> list[int]:
-        return list(range(self.seed, self.seed + self.n_seeds))
+    def seeds(self) -> range:
+        return range(self.seed, self.seed + self.n_seeds)
 
     @property
     def budget(self) -> dict[str, int]:
-        return {name: getattr(self, name) for name in BUDGETS if getattr(self, name) is not None}
-
-
-def _is_int(value: Any) -> bool:
-    return isinstance(value, Integral) and not isinstance(value, bool)
-
-
-def _check(ok: Any, name: str, value: Any, expected: str) -> None:
-    if not ok:
-        raise ValueError(f"{name}: expected {expected}, got {value!r}")
+        return {
+            name: getattr(self, name) for name in BUDGET_KEYWORDS if getattr(self, name) is not None
+        }
 
 
 def _canonical(value: Any, name: str = "value") -> str:
@@ -135,6 +138,36 @@ def _canonical(value: Any, name: str = "value") -> str:
         raise ValueError(
             f"{name}: expected numbers, strings, booleans, lists or tables, got {value!r}"
         ) from None
+
+
+def _distinct_values(name: str, values: Any) -> list[str]:
+    """The canonical JSON of a non-empty list of distinct values."""
+    canon = [_canonical(v, name) for v in check.items(name, values)]
+    if len(set(canon)) != len(canon):
+        raise ValueError(f"{name}: a value is listed twice in {values!r}")
+    return canon
+
+
+def _zipped_rows(name: str, table: Any) -> None:
+    """A zipped table: option -> values, every list of one length, no variant twice."""
+    table = check.mapping(name, table)
+    if not table:
+        raise ValueError(f"{name}: expected a table of options -> values, got an empty one")
+    lengths = {option: len(check.items(f"{name}.{option}", v)) for option, v in table.items()}
+    if len(set(lengths.values())) != 1:
+        raise ValueError(f"{name}: the value lists differ in length: {lengths}")
+    rows = [_canonical(row, name) for row in zip(*table.values(), strict=True)]
+    if len(set(rows)) != len(rows):
+        raise ValueError(f"{name}: a variant is listed twice in {table!r}")
+
+
+def _one_factor_each(vary: dict[str, list], zipped: list[dict[str, list]]) -> None:
+    seen: dict[str, str] = {option: "vary" for option in vary}
+    for i, table in enumerate(zipped):
+        for option in table:
+            if option in seen:
+                raise ValueError(f"zipped[{i}].{option}: also in {seen[option]}: give it once")
+            seen[option] = f"zipped[{i}]"
 
 
 @cache
@@ -156,18 +189,50 @@ def field_docs(cls: type = Sweep) -> dict[str, str]:
 
 def sweep_from(toml: dict[str, Any] | None = None, flags: dict[str, Any] | None = None) -> Sweep:
     """The sweep of the defaults, overridden by a TOML table, overridden by flags (each a dict
-    field -> value; flags' ``vary`` and ``learner_options`` merge into the TOML's, key by key)."""
+    field -> value).
+
+    Flags add to the TOML's tables rather than replace them: ``vary`` option by option, ``zipped``
+    table by table, ``learner_options`` and ``grid`` learner by learner and option by option (an
+    option a flag sets, fixed or swept, replaces the TOML's). Flags' ``learner_options`` and
+    ``grid`` may be keyed :data:`EVERY_LEARNER`: every learner of the sweep.
+    """
     names = [f.name for f in fields(Sweep)]
-    merged: dict[str, Any] = {}
-    for source, table in (("TOML", toml or {}), ("flags", flags or {})):
-        unknown = sorted(set(table) - set(names))
+    toml, flags = toml or {}, flags or {}
+    for source, table in (("TOML", toml), ("flags", flags)):
+        unknown = sorted(set(check.mapping(source, table)) - set(names))
         if unknown:
             raise ValueError(f"{source}: unknown key(s) {unknown}; the keys are {names}")
-        for key, value in table.items():
-            if key in ("vary", "learner_options") and isinstance(merged.get(key), dict):
-                value = {**merged[key], **value} if isinstance(value, dict) else value
-            merged[key] = value
-    return Sweep(**merged).validate()
+    merged = {k: v for source in (toml, flags) for k, v in source.items() if k not in _TABLES}
+    merged["vary"] = {**_table(toml, "vary"), **_table(flags, "vary")}
+    merged["zipped"] = [*_list(toml, "zipped"), *_list(flags, "zipped")]
+    learners = {key: _learner_tables(toml, key) for key in ("learner_options", "grid")}
+    for key, other in (("learner_options", "grid"), ("grid", "learner_options")):
+        for algo, options in _learner_tables(flags, key).items():
+            for learner in merged.get("algos", Sweep().algos) if algo == EVERY_LEARNER else [algo]:
+                table = learners[key].setdefault(learner, {})
+                for option, value in options.items():
+                    learners[other].get(learner, {}).pop(option, None)
+                    table[option] = value
+    return Sweep(**merged, **learners).validate()
+
+
+_TABLES = ("vary", "zipped", "learner_options", "grid")
+
+
+def _table(source: dict[str, Any], key: str) -> dict[str, Any]:
+    return check.mapping(key, source.get(key, {}))
+
+
+def _learner_tables(source: dict[str, Any], key: str) -> dict[str, dict[str, Any]]:
+    """A copy of the table learner -> {option: value} ``source[key]``."""
+    return {a: check.mapping(f"{key}.{a}", o) for a, o in _table(source, key).items()}
+
+
+def _list(source: dict[str, Any], key: str) -> list[Any]:
+    value = source.get(key, [])
+    if not isinstance(value, list):
+        raise ValueError(f"{key}: expected a list of tables, got {value!r}")
+    return value
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
@@ -178,7 +243,9 @@ def read_toml(path: str | Path) -> dict[str, Any]:
             return tomllib.load(file)
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: no such file") from None
-    except tomllib.TOMLDecodeError as error:
+    except IsADirectoryError:
+        raise IsADirectoryError(f"{path}: is a directory, expected a TOML file") from None
+    except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"{path}: not valid TOML: {error}") from None
 
 
@@ -193,7 +260,8 @@ def parse_value(text: str) -> Any:
 
 @dataclass(frozen=True)
 class RunSpec:
-    """Everything that determines one run; equal specs give equal results."""
+    """Everything that determines one run; equal specs give equal results. Made only valid: a bad
+    field is a ``ValueError`` naming it."""
 
     algo: str
     env: str
@@ -205,6 +273,19 @@ class RunSpec:
     eval_rollouts: int
     curve_points: int
 
+    def __post_init__(self) -> None:
+        check.text("algo", self.algo)
+        check.text("env", self.env)
+        check.mapping("env_options", self.env_options)
+        check.mapping("learner_options", self.learner_options)
+        for unit, total in check.keys("budget", self.budget, BUDGET_KEYWORDS).items():
+            check.integer(f"budget.{unit}", total, 1)
+        if not self.budget:
+            raise ValueError(f"budget: expected one of {list(BUDGET_KEYWORDS)}, got none")
+        check.integer("seed", self.seed, 0)
+        for name in ("eval_steps", "eval_rollouts", "curve_points"):
+            check.integer(name, getattr(self, name), 1)
+
     def to_dict(self) -> dict[str, Any]:
         return {
             "spec_version": SPEC_VERSION,
@@ -212,8 +293,17 @@ class RunSpec:
         }
 
     @classmethod
-    def from_dict(cls, data: dict[str, Any]) -> RunSpec:
-        return cls(**{f.name: data[f.name] for f in fields(cls)})
+    def from_dict(cls, data: Any) -> RunSpec:
+        """The spec of :meth:`to_dict`'s dict (of any ``spec_version``); ``ValueError`` naming the
+        field (``spec.<field>``) that is missing or bad."""
+        data = check.mapping("spec", data)
+        missing = [f.name for f in fields(cls) if f.name not in data]
+        if missing:
+            raise ValueError(f"spec: missing field(s) {missing}")
+        try:
+            return cls(**{f.name: data[f.name] for f in fields(cls)})
+        except ValueError as error:
+            raise ValueError(f"spec.{error}") from None
 
     @property
     def key(self) -> str:
@@ -222,49 +312,141 @@ class RunSpec:
 
     @property
     def name(self) -> str:
-        """A readable name (CleanRL's env__algo__seed, with the variant's options)."""
+        """A readable name (CleanRL's env__algo__seed, with the variant's and the learner's
+        options)."""
         options = ",".join(f"{k}={_canonical(v)}" for k, v in self.env_options.items())
-        return f"{self.env}[{options}]__{self.algo}__{self.seed}"
+        learner = ",".join(f"{k}={_canonical(v)}" for k, v in self.learner_options.items())
+        algo = f"{self.algo}[{learner}]" if learner else self.algo
+        return f"{self.env}[{options}]__{algo}__{self.seed}"
 
 
-def variants(vary: dict[str, list[Any]]) -> list[dict[str, Any]]:
-    """The product of the option value lists, options in sorted order."""
-    options = sorted(vary)
-    product = itertools.product(*(vary[o] for o in options))
-    return [dict(zip(options, values, strict=True)) for values in product]
+@dataclass(frozen=True)
+class _Factor:
+    """Options that take their values together: one row of values per setting."""
+
+    options: tuple[str, ...]
+    rows: tuple[tuple[Any, ...], ...]
+
+    @classmethod
+    def product_of(cls, tables: list[dict[str, list[Any]]]) -> list[_Factor]:
+        """The factors of option tables, a factor per zipped table (a table of one option per
+        swept option), in the order of their first option's name."""
+        factors = [cls(tuple(t), tuple(zip(*t.values(), strict=True))) for t in tables]
+        return sorted(factors, key=lambda f: min(f.options))
+
+    @property
+    def canonical_rows(self) -> set[str]:
+        return {_canonical(list(row)) for row in self.rows}
 
 
-def expand(sweep: Sweep) -> list[RunSpec]:
-    """The runs of a sweep, seeds outermost (so that an interrupted sweep has whole seeds done).
+class _Settings:
+    """The settings of one table of options: fixed options and a product of factors."""
 
-    Learner names and budgets are checked here: each learner gets the one budget its ``learn``
-    takes among those given (episodes for the Q-learners, generations for the GA); none, or
-    several, is a ``ValueError``.
+    def __init__(self, fixed: dict[str, Any], factors: list[_Factor]) -> None:
+        self.fixed = fixed
+        self.factors = factors
+        self._rows = [f.canonical_rows for f in factors]
+        self._names = set(fixed).union(*(f.options for f in factors))
+
+    def __len__(self) -> int:
+        return prod(len(f.rows) for f in self.factors)
+
+    def __iter__(self) -> Iterator[dict[str, Any]]:
+        for rows in itertools.product(*(f.rows for f in self.factors)):
+            options = dict(self.fixed)
+            for factor, row in zip(self.factors, rows, strict=True):
+                options.update(zip(factor.options, row, strict=True))
+            yield dict(sorted(options.items()))
+
+    def __contains__(self, options: dict[str, Any]) -> bool:
+        if set(options) != self._names:
+            return False
+        if any(_canonical(options[k]) != _canonical(v) for k, v in self.fixed.items()):
+            return False
+        return all(
+            _canonical([options[o] for o in factor.options]) in rows
+            for factor, rows in zip(self.factors, self._rows, strict=True)
+        )
+
+
+class Runs:
+    """The runs of a sweep, made one at a time as they are iterated, seeds outermost (so that an
+    interrupted sweep has whole seeds done), then env variants, then learners, then each learner's
+    settings. ``len`` and ``in`` (is this spec one of the runs?) need no iteration.
+
+    Learner names and budgets are checked when it is made: each learner gets the one budget its
+    ``learn`` takes among those given (episodes for the Q-learners, generations for the GA); none,
+    or several, is a ``ValueError``.
     """
-    sweep.validate()
-    env = env_id(sweep.env)
-    budgets = {}
-    for algo in sweep.algos:
-        accepted = budget_keywords(resolve_learner(algo))
-        budgets[algo] = {k: v for k, v in sweep.budget.items() if k in accepted}
-        if len(budgets[algo]) != 1:
-            raise ValueError(
-                f"budget: learner {algo!r} takes one of {sorted(accepted) or 'no budget'} in "
-                f"learn(); the sweep gives {sorted(sweep.budget)}"
+
+    def __init__(self, sweep: Sweep) -> None:
+        self.sweep = sweep.validate()
+        self.env = env_id(sweep.env)
+        self.budgets: dict[str, dict[str, int]] = {}
+        for algo in sweep.algos:
+            accepted = budget_keywords(resolve_learner(algo))
+            self.budgets[algo] = {k: v for k, v in sweep.budget.items() if k in accepted}
+            if len(self.budgets[algo]) != 1:
+                raise ValueError(
+                    f"budget: learner {algo!r} takes one of {sorted(accepted) or 'no budget'} in "
+                    f"learn(); the sweep gives {sorted(sweep.budget)}"
+                )
+        self.variants = _Settings(
+            {}, _Factor.product_of([{o: v} for o, v in sweep.vary.items()] + sweep.zipped)
+        )
+        self.settings = {
+            algo: _Settings(
+                sweep.learner_options.get(algo, {}),
+                _Factor.product_of([{o: v} for o, v in sweep.grid.get(algo, {}).items()]),
             )
-    return [
-        RunSpec(
+            for algo in sweep.algos
+        }
+
+    def __len__(self) -> int:
+        per_variant = sum(len(s) for s in self.settings.values())
+        return self.sweep.n_seeds * len(self.variants) * per_variant
+
+    def __iter__(self) -> Iterator[RunSpec]:
+        for seed in self.sweep.seeds:
+            for env_options in self.variants:
+                for algo, settings in self.settings.items():
+                    for learner_options in settings:
+                        yield self._spec(algo, env_options, learner_options, seed)
+
+    def learner_settings(self) -> Iterator[tuple[str, dict[str, Any]]]:
+        """Every (learner, learner options) of the sweep, once."""
+        for algo, settings in self.settings.items():
+            for options in settings:
+                yield algo, options
+
+    def _spec(self, algo: str, env_options: dict, learner_options: dict, seed: int) -> RunSpec:
+        sweep = self.sweep
+        return RunSpec(
             algo=algo,
-            env=env,
-            env_options=options,
-            learner_options=dict(sorted(sweep.learner_options.get(algo, {}).items())),
-            budget=budgets[algo],
+            env=self.env,
+            env_options=env_options,
+            learner_options=learner_options,
+            budget=self.budgets[algo],
             seed=seed,
             eval_steps=sweep.eval_steps,
             eval_rollouts=sweep.eval_rollouts,
             curve_points=sweep.curve_points,
         )
-        for seed in sweep.seeds
-        for options in variants(sweep.vary)
-        for algo in sweep.algos
-    ]
+
+    def __contains__(self, spec: RunSpec) -> bool:
+        sweep = self.sweep
+        return (
+            spec.algo in self.settings
+            and spec.env == self.env
+            and spec.seed in sweep.seeds
+            and spec.budget == self.budgets[spec.algo]
+            and (spec.eval_steps, spec.eval_rollouts, spec.curve_points)
+            == (sweep.eval_steps, sweep.eval_rollouts, sweep.curve_points)
+            and spec.env_options in self.variants
+            and spec.learner_options in self.settings[spec.algo]
+        )
+
+
+def expand(sweep: Sweep) -> Runs:
+    """The runs of a sweep (see :class:`Runs`)."""
+    return Runs(sweep)

@@ -4,40 +4,49 @@ A learner is a name in ``agents.registry.LEARNERS`` or ``"package.module:Class"`
 is a preset name (``Kafka``), a PettingZoo id (``hexapod_envs/Kafka-v0``) or ``"module:id"``, the
 module being imported first so that it registers the id (as Gymnasium's ``gym.make`` does). Both
 resolve the same way in the sweep's process and in every worker, which is what lets a third-party
-learner or env run in every benchmark.
+learner or env run in every benchmark. Importing a module runs its code: only names the user gives
+(on the command line or in a sweep file) are imported, never names read from a results or run file.
 """
 
 from __future__ import annotations
 
+import difflib
 import importlib
 import inspect
+from dataclasses import dataclass
 from typing import Any
 
-BUDGETS = ("episodes", "steps", "generations")
+BUDGET_KEYWORDS = ("episodes", "steps", "generations")
 """Budget keywords of ``learn``: a learner gets every one it accepts."""
 
 PETTINGZOO_NAMESPACE = "hexapod_envs"
 
+RESERVED_OPTIONS = {
+    "env": "the run's env variant",
+    "seed": "the run's seed (each run's learner seed derives from it)",
+}
+"""Constructor keywords that a run sets itself, never a learner option."""
 
-def _import(module: str, what: str):
+
+def import_module(module: str, what: str):
+    """Import ``module`` (an absolute dotted name); ``ValueError`` naming ``what`` otherwise."""
+    if not module or not all(part.isidentifier() for part in module.split(".")):
+        raise ValueError(
+            f"{what}: {module!r} is not a module name (expected dotted identifiers such as "
+            "'mypackage.learners'; relative imports are not allowed)"
+        )
     try:
         return importlib.import_module(module)
     except ImportError as error:
         raise ValueError(f"{what}: cannot import module {module!r}: {error}") from None
 
 
-def learner_names() -> list[str]:
-    from agents.registry import LEARNERS
-
-    return sorted(LEARNERS)
-
-
 def resolve_learner(algo: str) -> type:
-    """The learner class of a registry name or of ``"module:Class"``."""
+    """The learner class of a registry name or of ``"module:Class"`` (whose module is imported)."""
     from agents.registry import LEARNERS, load_entry_point
 
     if ":" in algo:
-        _import(algo.partition(":")[0], f"learner {algo!r}")  # a clear error if it cannot
+        import_module(algo.partition(":")[0], f"learner {algo!r}")
         try:
             return load_entry_point(algo)
         except ValueError as error:
@@ -55,20 +64,106 @@ def budget_keywords(learner: type) -> set[str]:
     learn = getattr(learner, "learn", None)
     if learn is None:
         raise ValueError(f"learner {learner.__name__}: has no learn() method")
-    return set(inspect.signature(learn).parameters) & set(BUDGETS)
+    return set(inspect.signature(learn).parameters) & set(BUDGET_KEYWORDS)
 
 
-def env_id(env: str) -> str:
-    """The canonical id of a preset name, a PettingZoo id or ``"module:id"`` (checked to exist)."""
+def learner_budgets() -> dict[str, list[str]]:
+    """Every registered learner's name -> the budget keywords its ``learn`` takes (this imports
+    every learner, the DQN baselines' torch too)."""
+    from agents.registry import LEARNERS
+
+    return {name: sorted(budget_keywords(LEARNERS[name])) for name in sorted(LEARNERS)}
+
+
+@dataclass(frozen=True)
+class Keywords:
+    """The keyword arguments a learner's constructor declares, ``env`` and ``seed`` aside."""
+
+    defaults: dict[str, Any]
+    """Name -> default (``inspect.Parameter.empty`` for a required one)."""
+    complete: bool
+    """False when a ``**kwargs`` leads to no declared signature (the learner may take others)."""
+
+
+def learner_keywords(learner: type) -> Keywords:
+    """The keywords of ``learner(env, ...)``: its ``__init__``'s, and where that passes
+    ``**kwargs`` on, those of the next ``__init__`` up the class hierarchy, and so on."""
+    defaults: dict[str, Any] = {}
+    named = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
+    for cls in learner.__mro__:
+        init = cls.__dict__.get("__init__")
+        if init is None:
+            continue
+        if cls is object:
+            break
+        parameters = list(inspect.signature(init).parameters.values())[1:]  # self
+        for p in parameters:
+            if p.kind in named and p.name not in RESERVED_OPTIONS:
+                defaults.setdefault(p.name, p.default)
+        if not any(p.kind is inspect.Parameter.VAR_KEYWORD for p in parameters):
+            return Keywords(defaults, complete=True)
+    return Keywords(defaults, complete=False)
+
+
+def make_learner(algo: str, env, seed: int, options: dict[str, Any]):
+    """``resolve_learner(algo)(env, seed=seed, **options)``; an option the constructor refuses is
+    a ``ValueError`` naming the learner, the option, the options it takes and the closest."""
+    for name, meaning in RESERVED_OPTIONS.items():
+        if name in options:
+            raise ValueError(f"learner {algo!r}: {name!r} is {meaning}, not a learner option")
+    cls = resolve_learner(algo)
+    try:
+        return cls(env, seed=seed, **options)
+    except TypeError as error:
+        raise ValueError(option_error(algo, cls, options, error)) from None
+
+
+def option_error(algo: str, cls: type, options: dict[str, Any], error: Exception) -> str:
+    """The message for ``cls`` refusing ``options`` with ``error``: the options it does not
+    declare, each with the closest it does, and those it takes."""
+    keywords = learner_keywords(cls)
+    takes = sorted(keywords.defaults)
+    unknown = [name for name in options if name not in keywords.defaults]
+    if not unknown or not keywords.complete:
+        return f"learner {algo!r}: {error}"
+    parts = []
+    for name in unknown:
+        close = difflib.get_close_matches(name, takes, n=1)
+        parts.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
+    return f"learner {algo!r}: no option {', '.join(parts)}; its options are {takes}"
+
+
+def shares_no_tables_by_default(learner: type) -> bool:
+    """Whether ``learner`` is a tabular learner whose ``share`` defaults to one table per agent
+    (where the hexapod's legs could share a table per role, as the paper's do)."""
+    from agents.base import TabularLearner
+
+    defaults = learner_keywords(learner).defaults
+    return issubclass(learner, TabularLearner) and "share" in defaults and defaults["share"] is None
+
+
+def env_id(env: str, imports: bool = True) -> str:
+    """The canonical id of a preset name, a PettingZoo id or ``"module:id"`` (checked to exist).
+
+    ``imports=False`` (for a name read from a file) refuses ``"module:id"`` rather than import the
+    module.
+    """
     import pettingzoo
 
     import hexapod_envs
 
+    if not isinstance(env, str) or not env:
+        raise ValueError(f"env: expected a preset name or an env id, got {env!r}")
     if env in hexapod_envs.PRESETS:
         return f"{PETTINGZOO_NAMESPACE}/{env}-v0"
     module, _, name = env.rpartition(":")
+    if module and not imports:
+        raise ValueError(
+            f"env {env!r}: names module {module!r}, which a name read from a file never imports "
+            f"(importing runs the module's code); give --env {env} to import it"
+        )
     if module:
-        _import(module, f"env {env!r}")
+        import_module(module, f"env {env!r}")
     if name not in pettingzoo.parallel_registry:
         ours = sorted(i for i in pettingzoo.parallel_registry if i.startswith(PETTINGZOO_NAMESPACE))
         raise ValueError(
@@ -93,8 +188,8 @@ def make_env(env: str, options: dict[str, Any], **extra: Any):
         raise ValueError(f"env {canonical} with options {options}: {error}") from None
 
 
-def hexapod_model(env):
-    """The env's ``HexapodModel`` (None for an env that is not a hexapod)."""
+def hexapod_model_or_none(env):
+    """The env's ``HexapodModel``, or None for an env that is not a hexapod."""
     from hexapod_envs.model import HexapodModel
 
     model = getattr(getattr(env, "unwrapped", env), "model", None)

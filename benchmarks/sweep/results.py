@@ -7,6 +7,10 @@ appending (that run had not completed, so it runs again). Each row carries its r
 of its spec), which is how a resumed sweep skips the runs that are done, and the writer refuses a
 key it already holds, so no run is ever recorded twice. One writer at a time holds an exclusive
 lock on the file.
+
+Every row is checked when it is read (its spec, metrics, curve and timing): a complete line that
+is not a row (blank, garbled, a field missing or of the wrong type) is a :class:`BadRow` naming
+the file and the line, or, where the reader is told to skip bad rows, left out and listed.
 """
 
 from __future__ import annotations
@@ -14,11 +18,20 @@ from __future__ import annotations
 import fcntl
 import json
 import os
+from collections.abc import Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
+from benchmarks.sweep.grid import RunSpec
+from hexapod_envs import validation as check
+
 ROW_FORMAT = "hexapod-gaits/sweep-result"
 ROW_VERSION = 1
+
+
+class BadRow(ValueError):
+    """A complete line of a results file (or a run file) that is not a results row."""
 
 
 def make_row(
@@ -37,53 +50,160 @@ def make_row(
     }
 
 
-def _complete_lines(data: bytes) -> list[bytes]:
-    """The lines of ``data`` that end with a newline (a torn last line is dropped)."""
-    return data.split(b"\n")[:-1]
+def check_row(row: Any) -> dict[str, Any]:
+    """``row`` if it is a results row of this format and version whose every part has its type
+    (what the report and a resumed sweep read); else a ``ValueError`` saying what is wrong."""
+    header = (row.get("format"), row.get("version")) if isinstance(row, dict) else None
+    if header != (ROW_FORMAT, ROW_VERSION):
+        raise ValueError(f"not of format {ROW_FORMAT!r} version {ROW_VERSION}")
+    check.text("key", row.get("key"))
+    RunSpec.from_dict(row.get("spec"))
+    for name, value in check.mapping("metrics", row.get("metrics")).items():
+        if value is not None:
+            check.number(f"metrics.{name}", value)
+    curve = check.mapping("curve", row.get("curve"))
+    for name in ("x_label", "y_label"):
+        check.text(f"curve.{name}", curve.get(name))
+    points = [curve.get("x"), curve.get("y")]
+    for name, values in zip(("x", "y"), points, strict=True):
+        if not isinstance(values, list):
+            raise ValueError(f"curve.{name}: expected a list of numbers, got {values!r:.60}")
+        for value in values:
+            check.number(f"curve.{name}", value)
+    if len(points[0]) != len(points[1]):
+        raise ValueError(f"curve: {len(points[0])} x values but {len(points[1])} y values")
+    for name, value in check.mapping("timing", row.get("timing")).items():
+        check.number(f"timing.{name}", value, 0.0)
+    return row
 
 
-def read_rows(path: str | Path) -> list[dict[str, Any]]:
-    """Every complete row of a results file, in the order written.
+def _parse(line: bytes) -> dict[str, Any]:
+    """The row of one line; ``ValueError`` saying what is wrong."""
+    if not line.strip():
+        raise ValueError("a blank line")
+    try:
+        row = json.loads(line)
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise ValueError("not JSON") from None
+    return check_row(row)
 
-    Raises ``FileNotFoundError`` for a missing file and ``ValueError`` naming the line for a line
-    that is not a results row (the file is damaged or is not a results file).
+
+def read_rows(
+    path: str | Path, skip_bad: bool = False, bad: list[str] | None = None
+) -> list[dict[str, Any]]:
+    """Every complete row of a results file, in the order written (a torn last line, without its
+    newline, is not a row yet and is ignored).
+
+    Raises ``FileNotFoundError`` for a missing file and :class:`BadRow` naming the line for a
+    complete line that is not a results row; with ``skip_bad`` such a line is left out and where
+    and why is appended to ``bad``.
     """
     path = Path(path)
     try:
         data = path.read_bytes()
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: no such results file") from None
+    except IsADirectoryError:
+        raise IsADirectoryError(f"{path}: is a directory, expected a results file") from None
     rows = []
-    for number, line in enumerate(_complete_lines(data), start=1):
+    for number, line in enumerate(data.split(b"\n")[:-1], start=1):
         try:
-            row = json.loads(line)
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            row = None
-        if not (
-            isinstance(row, dict)
-            and row.get("format") == ROW_FORMAT
-            and row.get("version") == ROW_VERSION
-            and isinstance(row.get("key"), str)
-        ):
-            raise ValueError(
-                f"{path}:{number}: not a results row of format {ROW_FORMAT!r} version "
-                f"{ROW_VERSION}: {line[:80]!r}"
-            )
-        rows.append(row)
+            rows.append(_parse(line))
+        except ValueError as error:
+            if not skip_bad:
+                raise BadRow(
+                    f"{path}:{number}: not a results row ({error}): {line[:80]!r}"
+                ) from None
+            if bad is not None:
+                bad.append(f"{path}:{number} ({error})")
     return rows
+
+
+@dataclass
+class Results:
+    """The rows of several results and run files, each run once."""
+
+    rows: list[dict[str, Any]] = field(default_factory=list)
+    """Every run's first row, in the order read."""
+    files: list[Path] = field(default_factory=list)
+    """The files read."""
+    bad: list[str] = field(default_factory=list)
+    """Where and why, of each bad row skipped."""
+    duplicates: int = 0
+    """Rows left out because a row of their run (the same key) was read before."""
+    differing: int = 0
+    """Of those, the rows whose metrics differ from the row kept."""
+
+
+def result_files(path: str | Path) -> list[Path]:
+    """``path`` if it is a file; for a folder, every ``run.json`` and ``*.jsonl`` under it."""
+    path = Path(path)
+    if not path.exists():
+        raise FileNotFoundError(f"{path}: no such file or folder")
+    if not path.is_dir():
+        return [path]
+    found = sorted({*path.rglob("run.json"), *path.rglob("*.jsonl")})
+    if not found:
+        raise FileNotFoundError(f"{path}: a folder that holds no run.json nor *.jsonl file")
+    return found
+
+
+def read_results(paths: Sequence[str | Path], skip_bad: bool = False) -> Results:
+    """The rows of results files (JSON Lines), run files (a file that is one JSON document: the
+    run.json of ``hexapod train``) and folders of them (:func:`result_files`), each run once: a
+    row whose key was read before is counted in ``duplicates`` and left out."""
+    results = Results()
+    metrics: dict[str, dict] = {}
+    for path in (file for given in paths for file in result_files(given)):
+        results.files.append(path)
+        for row in _rows_of(path, skip_bad, results.bad):
+            if row["key"] in metrics:
+                results.duplicates += 1
+                results.differing += row["metrics"] != metrics[row["key"]]
+            else:
+                metrics[row["key"]] = row["metrics"]
+                results.rows.append(row)
+    return results
+
+
+def _rows_of(path: Path, skip_bad: bool, bad: list[str]) -> list[dict[str, Any]]:
+    """The rows of a run file (a file, not named ``*.jsonl``, whose text is one JSON object) or
+    of a results file; as :func:`read_rows` for bad rows."""
+    if path.suffix != ".jsonl":
+        try:
+            document = json.loads(path.read_bytes())
+        except (json.JSONDecodeError, UnicodeDecodeError):
+            document = None
+        if isinstance(document, dict):
+            try:
+                return [check_row(document)]
+            except ValueError as error:
+                if not skip_bad:
+                    raise BadRow(f"{path}: not a results row ({error})") from None
+                bad.append(f"{path} ({error})")
+                return []
+    return read_rows(path, skip_bad, bad)
 
 
 class ResultsWriter:
     """Appends rows to a results file (created if missing); use as a context manager.
 
     On entry it takes an exclusive lock (a second sweep on the same file is a ``RuntimeError``),
-    cuts off a torn last line and reads the keys already present.
+    cuts off a torn last line and reads the rows already present (:func:`read_rows`, with
+    ``skip_bad``: a bad row is no run done). ``specs`` maps each key held to its run's spec.
     """
 
-    def __init__(self, path: str | Path) -> None:
+    def __init__(self, path: str | Path, skip_bad: bool = False) -> None:
         self.path = Path(path)
-        self.keys: set[str] = set()
+        self.skip_bad = skip_bad
+        self.specs: dict[str, RunSpec] = {}
+        self.bad: list[str] = []
         self._fd: int | None = None
+
+    @property
+    def keys(self):
+        """The keys of the runs the file holds (a set-like view)."""
+        return self.specs.keys()
 
     def __enter__(self) -> ResultsWriter:
         self.path.parent.mkdir(parents=True, exist_ok=True)
@@ -96,7 +216,8 @@ class ResultsWriter:
         self._fd = fd
         try:
             self._cut_torn_line()
-            self.keys = {row["key"] for row in read_rows(self.path)}
+            for row in read_rows(self.path, self.skip_bad, self.bad):
+                self.specs.setdefault(row["key"], RunSpec.from_dict(row["spec"]))
         except BaseException:
             self.close()
             raise
@@ -112,13 +233,13 @@ class ResultsWriter:
         """Write ``row`` durably; False (and nothing written) when its key is already there."""
         if self._fd is None:
             raise RuntimeError("ResultsWriter.append: the writer is not open (use `with`)")
-        if row["key"] in self.keys:
+        if row["key"] in self.specs:
             return False
         line = memoryview((json.dumps(row, separators=(",", ":"), allow_nan=False) + "\n").encode())
         while line:
             line = line[os.write(self._fd, line) :]
         os.fsync(self._fd)
-        self.keys.add(row["key"])
+        self.specs[row["key"]] = RunSpec.from_dict(row["spec"])
         return True
 
     def close(self) -> None:

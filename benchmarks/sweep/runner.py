@@ -6,7 +6,7 @@ process, under any executor. The metrics (all in treadmill clicks):
 
 - ``greedy_return``: the greedy controller's mean return over ``eval_rollouts`` episodes of the
   env's own length (the fall penalty included), and ``optimal_return``, the best expected return
-  of that many steps by dynamic programming (DESIGN 4), with ``return_ratio`` their ratio;
+  of that many steps by dynamic programming, with ``return_ratio`` their ratio;
 - ``speed``: its average distance per step over ``eval_rollouts`` rollouts of ``eval_steps`` steps,
   ``reward_rate`` the same with fall penalties, ``fall_rate`` the falls per step;
 - ``optimal_gain``: the DP optimum of the average reward per step, and ``speed_ratio`` =
@@ -27,14 +27,14 @@ from __future__ import annotations
 import itertools
 import json
 import time
-from collections.abc import Sequence
+from collections.abc import Iterable, Iterator, Sequence
 from functools import lru_cache
 from typing import Any
 
 import numpy as np
 
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import hexapod_model, make_env, resolve_learner
+from benchmarks.sweep.plugins import hexapod_model_or_none, make_env, make_learner, resolve_learner
 from benchmarks.sweep.results import make_row
 from hexapod_envs import validation as check
 
@@ -46,11 +46,11 @@ def run_seeds(seed: int) -> tuple[int, list[int]]:
 
 
 def build(spec: RunSpec):
-    """The env and the (untrained) learner of a run."""
+    """The env and the (untrained) learner of a run; a learner option the learner refuses is a
+    ``ValueError`` (:func:`~benchmarks.sweep.plugins.make_learner`)."""
     env = make_env(spec.env, spec.env_options)
     learner_seed, _ = run_seeds(spec.seed)
-    learner = resolve_learner(spec.algo)(env, seed=learner_seed, **spec.learner_options)
-    return env, learner
+    return env, make_learner(spec.algo, env, learner_seed, spec.learner_options)
 
 
 def learning_curve(learner, recorder, points: int) -> dict[str, Any]:
@@ -107,7 +107,7 @@ def optimum(env: str, options_json: str) -> tuple[float | None, float | None, in
     from hexapod_envs.analysis.optimal import best_return, optimal_gain
 
     made = make_env(env, json.loads(options_json))
-    model = hexapod_model(made)
+    model = hexapod_model_or_none(made)
     if model is None or not model.compilable:
         return None, None, None
     horizon = int(made.max_cycles)
@@ -142,9 +142,14 @@ def evaluate(spec: RunSpec, controller, seeds: list[int]) -> dict[str, Any]:
 
 def train(spec: RunSpec, progress_bar: bool = False):
     """Build and train a run's learner; returns ``(learner, curve, seconds)``."""
+    return learn(spec, *build(spec), progress_bar=progress_bar)
+
+
+def learn(spec: RunSpec, env, learner, progress_bar: bool = False):
+    """Train ``learner`` (:func:`build`'s for ``spec``) on ``env`` for the spec's budget; returns
+    ``(learner, curve, seconds)``."""
     from agents.callbacks import CurveRecorder
 
-    env, learner = build(spec)
     recorder = CurveRecorder()
     start = time.perf_counter()
     learner.learn(env, **spec.budget, callbacks=[recorder], progress_bar=progress_bar)
@@ -211,6 +216,30 @@ def plan(
             tasks += [[spec] for spec in group]
     position = {spec.key: i for i, spec in enumerate(specs)}
     return sorted(tasks, key=lambda task: position[task[0].key])
+
+
+BLOCK_RUNS = 100_000
+"""A streamed sweep is planned a block of whole seeds at a time, of at most ``BATCH_SIZE`` seeds
+and (where a seed has fewer runs) about this many runs."""
+
+
+def plan_stream(
+    specs: Iterable[RunSpec], workers: int = 1, batch_size: int = BATCH_SIZE
+) -> Iterator[list[RunSpec]]:
+    """The tasks of :func:`plan` for specs that come seed by seed (as :class:`Runs` gives them),
+    planned a block of consecutive seeds at a time (:data:`BLOCK_RUNS`): the tasks of ten million
+    runs are never all held at once. A batch never spans two blocks."""
+    block: list[RunSpec] = []
+    seeds = 0
+    for spec in specs:
+        if block and spec.seed != block[-1].seed:
+            seeds += 1
+            if seeds >= batch_size or len(block) >= BLOCK_RUNS:
+                yield from plan(block, workers, batch_size)
+                block, seeds = [], 0
+        block.append(spec)
+    if block:
+        yield from plan(block, workers, batch_size)
 
 
 def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
