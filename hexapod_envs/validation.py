@@ -135,7 +135,7 @@ def mapping(option: str, value: Any) -> dict[str, Any]:
     return dict(value)
 
 
-def items(option: str, value: Any) -> list[Any]:
+def nonempty_list(option: str, value: Any) -> list[Any]:
     """``value`` if it is a non-empty list."""
     if not isinstance(value, list) or not value:
         raise ValueError(f"{option}: expected a non-empty list, got {value!r}")

@@ -389,7 +389,7 @@ def _controller_cases(trained: Path) -> dict[str, tuple[str | None, str | None, 
     return {
         "a list": ("[1]", None, "expected a JSON object, got [1]"),
         "null": ("null", None, "expected a JSON object, got None"),
-        "tables null": ('{"tables": null}', None, "lookup-table-controller file of version 1"),
+        "tables null": ('{"tables": null}', None, "not a hexapod-gaits/lookup-table-controller"),
         "a huge entry": (json.dumps(huge), None, "tables.front: expected a list of action"),
         "truncated": (json.dumps(controller)[:50], None, "not a controller file (not JSON"),
         "env 5": (
@@ -605,7 +605,21 @@ BAD_TOML = {
             "['exploration', 'gamma', 'initial_value', 'share']",
         ),
         (["sweep", "--episodes", "5", "--learner-option", "seed", "1"], "the run's seed"),
-        (["sweep", "--episodes", "5", "--zipped", "n_pairs", "2", "3"], "n_pairs"),  # no init
+        (
+            [
+                "sweep",
+                "--episodes",
+                "5",
+                "--zipped",
+                "n_pairs",
+                "2",
+                "3",
+                "--zipped",
+                "init",
+                "BCBC",
+            ],
+            "zipped[0]: the value lists differ in length",
+        ),
         (["report", "missing.jsonl"], "missing.jsonl: no such file"),
         (["report", "bad.toml"], "bad.toml:1: not a results row (not JSON)"),
         (["train", "--algo", "nope", "--env", "Kafka", "--episodes", "5"], "learner 'nope'"),

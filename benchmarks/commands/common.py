@@ -4,6 +4,7 @@ evaluation, seeds, the gait diagram, and the checks of the files and folders the
 from __future__ import annotations
 
 import argparse
+import json
 import os
 import textwrap
 from collections.abc import Sequence
@@ -13,12 +14,15 @@ from typing import Any
 from benchmarks.sweep.grid import EVERY_LEARNER, Sweep, field_docs, parse_value
 from benchmarks.sweep.plugins import (
     BUDGET_KEYWORDS,
+    env_id,
     hexapod_model_or_none,
     learner_budgets,
     make_env,
     resolve_learner,
     shares_no_tables_by_default,
 )
+from benchmarks.sweep.results import check_row
+from hexapod_envs import validation as check
 
 DOCS = field_docs(Sweep)
 DEFAULTS = Sweep()
@@ -238,34 +242,34 @@ def existing_file(path: str | Path, what: str) -> Path:
     return path
 
 
-def output_dir(path: str | Path, flag: str, files: Sequence[str] = ()) -> Path:
-    """``path`` if files ``files`` can be written in it as a folder (it is one, or can be made),
-    checked before the work whose results go there; else the error naming ``flag``."""
+def output_directory(path: str | Path, what: str = "--out", files: Sequence[str] = ()) -> Path:
+    """``path`` if the files ``files`` can be written in it as a directory (it is one, or can be
+    made), checked before the work whose results go there; else the error naming ``what``."""
     path = Path(path)
     if not path.exists():
-        _can_be_made(path, flag)
+        _can_be_made(path, what)
         return path
     if not path.is_dir():
-        raise NotADirectoryError(f"{flag} {path}: exists and is not a directory")
+        raise NotADirectoryError(f"{what} {path}: exists and is not a directory")
     if not os.access(path, os.W_OK | os.X_OK):
-        raise PermissionError(f"{flag} {path}: not writable")
+        raise PermissionError(f"{what} {path}: not writable")
     for name in files:
         if (path / name).is_dir():
-            raise IsADirectoryError(f"{flag} {path}: {path / name} is a directory, not a file")
+            raise IsADirectoryError(f"{what} {path}: {path / name} is a directory, not a file")
     return path
 
 
-def output_file(path: str | Path, flag: str) -> Path:
+def output_file(path: str | Path, what: str) -> Path:
     """``path`` if it can be written as a file (it is one, or can be made), checked before the
-    work whose results go there; else the error naming ``flag``."""
+    work whose results go there; else the error naming ``what``."""
     path = Path(path)
     if path.is_dir():
-        raise IsADirectoryError(f"{flag} {path}: is a directory, expected a file")
+        raise IsADirectoryError(f"{what} {path}: is a directory, expected a file")
     if path.exists():
         if not os.access(path, os.W_OK):
-            raise PermissionError(f"{flag} {path}: not writable")
+            raise PermissionError(f"{what} {path}: not writable")
     else:
-        _can_be_made(path, flag)
+        _can_be_made(path, what)
     return path
 
 
@@ -277,12 +281,94 @@ def write_text(path: Path, text: str) -> None:
     write_atomically(path, lambda file: file.write(data))
 
 
-def _can_be_made(path: Path, flag: str) -> None:
-    """Raise unless the nearest existing folder above ``path`` is a writable folder."""
+def _can_be_made(path: Path, what: str) -> None:
+    """Raise unless the nearest existing directory above ``path`` is a writable directory."""
     for parent in path.absolute().parents:
         if parent.exists():
             if not parent.is_dir():
-                raise NotADirectoryError(f"{flag} {path}: {parent} is a file, not a directory")
+                raise NotADirectoryError(f"{what} {path}: {parent} is a file, not a directory")
             if not os.access(parent, os.W_OK | os.X_OK):
-                raise PermissionError(f"{flag} {path}: cannot write in {parent}")
+                raise PermissionError(f"{what} {path}: cannot write in {parent}")
             return
+
+
+MAX_ACTION = 2**63
+"""Action indices are int64: no table entry of a controller file reaches this."""
+
+LOAD_ERRORS = (ValueError, TypeError, KeyError, AttributeError, OverflowError)
+"""What loading a malformed controller file may raise: each is reported as the file's problem."""
+
+
+def add_controller(parser: argparse.ArgumentParser) -> None:
+    """``CONTROLLER`` and the options that name its env (:func:`saved_controller`)."""
+    parser.add_argument(
+        "controller",
+        metavar="CONTROLLER",
+        help="a controller.json, as train writes it; its env is the one in the run.json beside "
+        "it (never imported from there: a data file runs no code), unless --env (and its "
+        "--option) name another variant of the same robot",
+    )
+    add_env(parser, required=False)
+
+
+def saved_controller(args: argparse.Namespace, command: str):
+    """``(controller, model, description)``: the controller file ``args.controller`` loaded for
+    its env variant (the run.json beside it, unless ``args.env`` and ``args.option`` name one),
+    that variant's ``HexapodModel``, and ``"PATH on ENV OPTIONS"`` naming both.
+
+    The controller file is checked first (:func:`check_controller_file`), then the run.json (a
+    results row; an env it names as ``module:id`` is refused, not imported). A missing or
+    malformed file is a ``FileNotFoundError`` or ``ValueError`` naming it."""
+    from agents.controller import LookupTableController
+
+    path = existing_file(args.controller, "CONTROLLER")
+    check_controller_file(path)
+    env_name, options = _controller_env(args, path)
+    env, model = make_hexapod_env(env_name, options, command)
+    try:
+        controller = LookupTableController.load(path, env)
+    except LOAD_ERRORS as error:
+        problem = str(error).removeprefix(f"{path}: ")
+        variant = f"{env_name} {options}" if options else env_name
+        raise ValueError(f"CONTROLLER {path}: not a controller for {variant}: {problem}") from None
+    return controller, model, f"{path} on {env_name} {options or ''}".rstrip()
+
+
+def check_controller_file(path: Path) -> None:
+    """Raise ``ValueError`` naming ``path`` unless it is JSON with a lookup-table controller's
+    format and version and tables of action indices (what can be checked before its env is
+    known; whether the tables fit the env is the controller's ``load``'s to check)."""
+    from agents.controller import FORMAT, FORMAT_VERSION
+
+    try:
+        data = json.loads(path.read_bytes())
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise ValueError(f"CONTROLLER {path}: not a controller file (not JSON: {error})") from None
+    check.file_format(f"CONTROLLER {path}", data, FORMAT, FORMAT_VERSION)
+    tables = check.mapping(f"CONTROLLER {path}: tables", data.get("tables"))
+    for key, table in tables.items():
+        if not isinstance(table, list) or not all(
+            check.is_integer(action) and 0 <= action < MAX_ACTION for action in table
+        ):
+            raise ValueError(
+                f"CONTROLLER {path}: tables.{key}: expected a list of action indices (integers "
+                f"from 0), got {table!r:.60}"
+            )
+
+
+def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
+    """The controller's env and options: the flags', else the run.json's beside it."""
+    if args.env is not None:
+        return env_id(args.env), env_options(args)
+    if args.option:
+        raise ValueError("--option: give --env too")
+    run_file = path.parent / "run.json"
+    if not run_file.is_file():
+        raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
+    try:
+        spec = check_row(json.loads(run_file.read_bytes()))["spec"]
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise ValueError(f"{run_file}: not a run.json written by train (not JSON)") from None
+    except ValueError as error:
+        raise ValueError(f"{run_file}: not a run.json written by train: {error}") from None
+    return env_id(spec["env"], imports=False), spec["env_options"]

@@ -25,7 +25,7 @@ import argparse
 import sys
 from pathlib import Path
 
-from benchmarks.commands.common import add_seed, output_dir, write_text
+from benchmarks.commands.common import add_seed, output_directory, write_text
 from benchmarks.sweep import aggregate, plots
 from benchmarks.sweep.results import BadRow, read_results
 from hexapod_envs import validation as check
@@ -73,7 +73,7 @@ def _default_out(results: list[str]) -> Path:
 
 def run(args: argparse.Namespace) -> int:
     check.number("--confidence", args.confidence, 0.0, 1.0, low_open=True, high_open=True)
-    out = output_dir(args.out or _default_out(args.results), "--out", FILES)
+    out = output_directory(args.out or _default_out(args.results), "--out", FILES)
     try:
         read = read_results(args.results, args.skip_bad_rows)
     except BadRow as error:

@@ -36,7 +36,7 @@ from benchmarks.commands.common import (
     initial_zones,
     learner_option_tables,
     learners_help,
-    output_dir,
+    output_directory,
     share_note,
     write_text,
 )
@@ -121,7 +121,7 @@ def run(args: argparse.Namespace) -> int:
             for name in ("eval_steps", "eval_rollouts", "curve_points")
         },
     )
-    out = output_dir(
+    out = output_directory(
         args.out or Path("runs") / f"{spec.env.replace('/', '_')}__{spec.algo}__{spec.seed}",
         "--out",
         FILES,

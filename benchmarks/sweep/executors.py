@@ -68,7 +68,54 @@ def _watch_parent(parent: int) -> None:
     threading.Thread(target=watch, name="parent-watchdog", daemon=True).start()
 
 
-class LocalExecutor:
+def _unordered(
+    items: Iterator[tuple[int, Item]],
+    ahead: int,
+    submit: Callable[[Item], Any],
+    wait_done: Callable[[list], Any],
+    outcome: Callable[[Any], Outcome],
+    pending: dict,
+) -> Iterator[tuple[int, Any]]:
+    """``(index, result)`` of the ``(index, item)`` s of ``items`` as they complete, with at most
+    ``ahead`` of them submitted at a time: ``submit(item)`` starts one and gives its handle,
+    ``wait_done(handles)`` waits for some to complete and gives those, ``outcome(handle)`` is its
+    :func:`call`'s outcome. ``pending`` (handle -> index) holds the handles still running."""
+    for index, item in itertools.islice(items, ahead):
+        pending[submit(item)] = index
+    while pending:
+        for handle in sorted(wait_done(list(pending)), key=pending.get):
+            index = pending.pop(handle)
+            ok, value = outcome(handle)
+            if not ok:
+                raise RunFailed(index, value)
+            yield index, value
+            for next_index, item in itertools.islice(items, 1):
+                pending[submit(item)] = next_index
+
+
+class Executor:
+    """Where runs execute; ``workers`` is how many items run at once (what a sweep splits its
+    batches for)."""
+
+    workers: int
+
+    def map_unordered(
+        self, fn: Callable[[Item], Any], items: Iterable[Item]
+    ) -> Iterator[tuple[int, Any]]:
+        """``(index, fn(item))`` for every item, as they complete (see the module docstring);
+        nothing starts (no pool, no connection) for no items."""
+        numbered = enumerate(items)
+        first = next(numbered, None)
+        if first is not None:
+            yield from self._map(fn, itertools.chain([first], numbered))
+
+    def _map(
+        self, fn: Callable[[Item], Any], numbered: Iterator[tuple[int, Item]]
+    ) -> Iterator[tuple[int, Any]]:
+        raise NotImplementedError
+
+
+class LocalExecutor(Executor):
     """A pool of ``workers`` spawned processes on this machine (default: one per CPU).
 
     ``workers`` is also how many items run at once (what a sweep splits its batches for).
@@ -78,13 +125,9 @@ class LocalExecutor:
         workers = check.optional_integer("workers", workers, 1)
         self.workers = workers or os.cpu_count() or 1
 
-    def map_unordered(
-        self, fn: Callable[[Item], Any], items: Iterable[Item]
+    def _map(
+        self, fn: Callable[[Item], Any], numbered: Iterator[tuple[int, Item]]
     ) -> Iterator[tuple[int, Any]]:
-        items = enumerate(items)
-        first = next(items, None)
-        if first is None:
-            return
         others = set(multiprocessing.active_children())
         pool = ProcessPoolExecutor(
             max_workers=self.workers,  # started as work comes (the spawn context does)
@@ -94,24 +137,14 @@ class LocalExecutor:
         )
         finished = False
         try:
-            futures = {}
-
-            def submit(entry) -> None:
-                futures[pool.submit(call, fn, entry[1])] = entry[0]
-
-            submit(first)
-            for entry in itertools.islice(items, AHEAD * self.workers - 1):
-                submit(entry)
-            while futures:
-                done, _ = wait(futures, return_when=FIRST_COMPLETED)
-                for future in sorted(done, key=futures.get):
-                    index = futures.pop(future)
-                    ok, value = future.result()
-                    if not ok:
-                        raise RunFailed(index, value)
-                    yield index, value
-                    for entry in itertools.islice(items, 1):
-                        submit(entry)
+            yield from _unordered(
+                numbered,
+                AHEAD * self.workers,
+                lambda item: pool.submit(call, fn, item),
+                lambda futures: wait(futures, return_when=FIRST_COMPLETED)[0],
+                lambda future: future.result(),
+                {},
+            )
             finished = True
         finally:
             pool.shutdown(wait=finished, cancel_futures=True)
@@ -121,7 +154,7 @@ class LocalExecutor:
                 pool.shutdown(wait=True)
 
 
-class RayExecutor:
+class RayExecutor(Executor):
     """Ray tasks of one CPU each: on the cluster at ``address`` (``"auto"``, ``"ray://..."`` or
     ``host:port``), or on a local Ray instance of ``num_cpus`` CPUs (default 2) started for the
     sweep. Every node needs this package installed (the same version); the rows come back to the
@@ -187,36 +220,24 @@ class RayExecutor:
     def _cpus(self) -> int:
         return max(1, int(self._ray().cluster_resources().get("CPU", 1)))
 
-    def map_unordered(
-        self, fn: Callable[[Item], Any], items: Iterable[Item]
+    def _map(
+        self, fn: Callable[[Item], Any], numbered: Iterator[tuple[int, Item]]
     ) -> Iterator[tuple[int, Any]]:
-        items = enumerate(items)
-        first = next(items, None)
-        if first is None:
-            return
         ray = self._ray()
         try:
             task = ray.remote(num_cpus=1, max_retries=0)(call)
-            refs = {}
-
-            def submit(entry) -> None:
-                refs[task.remote(fn, entry[1])] = entry[0]
-
-            submit(first)
-            for entry in itertools.islice(items, AHEAD * self._cpus() - 1):
-                submit(entry)
+            pending: dict = {}
             try:
-                while refs:
-                    (ref,), _ = ray.wait(list(refs), num_returns=1)
-                    index = refs.pop(ref)
-                    ok, value = ray.get(ref)
-                    if not ok:
-                        raise RunFailed(index, value)
-                    yield index, value
-                    for entry in itertools.islice(items, 1):
-                        submit(entry)
+                yield from _unordered(
+                    numbered,
+                    AHEAD * self._cpus(),
+                    lambda item: task.remote(fn, item),
+                    lambda refs: ray.wait(refs, num_returns=1)[0],
+                    ray.get,
+                    pending,
+                )
             finally:
-                for ref in refs:
+                for ref in pending:
                     ray.cancel(ref, force=True)
         finally:
             if self._started:

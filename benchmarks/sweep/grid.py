@@ -83,7 +83,7 @@ class Sweep:
 
     def validate(self) -> Sweep:
         """Raise ``ValueError`` naming the first bad field; return self."""
-        for algo in check.items("algos", self.algos):
+        for algo in check.nonempty_list("algos", self.algos):
             check.text("algos", algo)
         if len(set(self.algos)) != len(self.algos):
             raise ValueError(f"algos: a learner is listed twice in {self.algos}")
@@ -142,7 +142,7 @@ def _canonical(value: Any, name: str = "value") -> str:
 
 def _distinct_values(name: str, values: Any) -> list[str]:
     """The canonical JSON of a non-empty list of distinct values."""
-    canon = [_canonical(v, name) for v in check.items(name, values)]
+    canon = [_canonical(v, name) for v in check.nonempty_list(name, values)]
     if len(set(canon)) != len(canon):
         raise ValueError(f"{name}: a value is listed twice in {values!r}")
     return canon
@@ -153,7 +153,9 @@ def _zipped_rows(name: str, table: Any) -> None:
     table = check.mapping(name, table)
     if not table:
         raise ValueError(f"{name}: expected a table of options -> values, got an empty one")
-    lengths = {option: len(check.items(f"{name}.{option}", v)) for option, v in table.items()}
+    lengths = {
+        option: len(check.nonempty_list(f"{name}.{option}", v)) for option, v in table.items()
+    }
     if len(set(lengths.values())) != 1:
         raise ValueError(f"{name}: the value lists differ in length: {lengths}")
     rows = [_canonical(row, name) for row in zip(*table.values(), strict=True)]
