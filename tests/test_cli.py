@@ -387,8 +387,8 @@ def _controller_cases(trained: Path) -> dict[str, tuple[str | None, str | None, 
     run = json.loads((trained / "run.json").read_text())
     huge = {**controller, "tables": {**controller["tables"], "front": [2**70]}}
     return {
-        "a list": ("[1]", None, "expected a JSON object, got [1]"),
-        "null": ("null", None, "expected a JSON object, got None"),
+        "a list": ("[1]", None, "not a controller file (expected a JSON object, got [1])"),
+        "null": ("null", None, "not a controller file (expected a JSON object, got None)"),
         "tables null": ('{"tables": null}', None, "not a hexapod-gaits/lookup-table-controller"),
         "a huge entry": (json.dumps(huge), None, "tables.front: expected a list of action"),
         "truncated": (json.dumps(controller)[:50], None, "not a controller file (not JSON"),
@@ -451,13 +451,13 @@ def test_a_relative_module_name_is_a_clear_error(argv, capsys):
     ("argv", "message", "work"),
     [
         (["train", "--out", "afile"], "--out afile: exists and is not a directory", "runner.build"),
-        (["train", "--out", "afile/sub"], "afile is a file, not a directory", "runner.build"),
+        (["train", "--out", "afile/sub"], "afile is not a directory", "runner.build"),
         (
             ["train", "--out", "adir/controller.json/.."],
             "is a directory, not a file",
             "runner.build",
         ),
-        (["sweep", "--results", "afile/r.jsonl"], "afile is a file", "sweep.check"),
+        (["sweep", "--results", "afile/r.jsonl"], "afile is not a directory", "sweep.check"),
         (["sweep", "--results", "adir"], "--results adir: is a directory", "sweep.check"),
         (["report", "r.jsonl", "--out", "afile"], "--out afile: exists", "report.read_results"),
         (["throughput", "--out", "adir"], "--out adir: is a directory", "throughput.measure"),

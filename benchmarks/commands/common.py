@@ -283,10 +283,10 @@ def write_text(path: Path, text: str) -> None:
 
 def _can_be_made(path: Path, what: str) -> None:
     """Raise unless the nearest existing directory above ``path`` is a writable directory."""
-    for parent in path.absolute().parents:
+    for parent in path.parents:
         if parent.exists():
             if not parent.is_dir():
-                raise NotADirectoryError(f"{what} {path}: {parent} is a file, not a directory")
+                raise NotADirectoryError(f"{what} {path}: {parent} is not a directory")
             if not os.access(parent, os.W_OK | os.X_OK):
                 raise PermissionError(f"{what} {path}: cannot write in {parent}")
             return
@@ -344,6 +344,10 @@ def check_controller_file(path: Path) -> None:
         data = json.loads(path.read_bytes())
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"CONTROLLER {path}: not a controller file (not JSON: {error})") from None
+    if not isinstance(data, dict):
+        raise ValueError(
+            f"CONTROLLER {path}: not a controller file (expected a JSON object, got {data!r:.60})"
+        )
     check.file_format(f"CONTROLLER {path}", data, FORMAT, FORMAT_VERSION)
     tables = check.mapping(f"CONTROLLER {path}: tables", data.get("tables"))
     for key, table in tables.items():
@@ -359,7 +363,7 @@ def check_controller_file(path: Path) -> None:
 def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
     """The controller's env and options: the flags', else the run.json's beside it."""
     if args.env is not None:
-        return env_id(args.env), env_options(args)
+        return args.env, env_options(args)
     if args.option:
         raise ValueError("--option: give --env too")
     run_file = path.parent / "run.json"
