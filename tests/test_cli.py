@@ -276,6 +276,9 @@ def test_skip_bad_rows_goes_on_says_how_many_and_counts_no_bad_row_as_done(
     out, err = capsys.readouterr()
     assert "skipped 1 bad row(s), not counted as done" in err and "bad.jsonl:3 (spec.seed" in err
     assert "8 runs, 7 already in bad.jsonl, 1 to run" in err and f"todo  {row['key']}" in out
+    assert (
+        "note: cooperative_q keeps one table per leg" in err and "cooperative_q.share roles" in err
+    )
     assert main(["report", "bad.jsonl", "--skip-bad-rows", "--metrics", "speed"]) == 0
     out, err = capsys.readouterr()
     assert "skipped 1 bad row(s): bad.jsonl:3 (spec.seed" in err and "7 runs in 4 groups" in out

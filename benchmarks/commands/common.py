@@ -172,7 +172,8 @@ def learners_help(budget_rule: str) -> str:
         )
     ]
     for name, budgets in learner_budgets().items():
-        lines.append(f"  {name:<15} {' or '.join(f'--{b}' for b in budgets)}")
+        flags = budgets if isinstance(budgets, str) else " or ".join(f"--{b}" for b in budgets)
+        lines.append(f"  {name:<15} {flags}")
     share = (
         "Tables: a tabular learner keeps one table per leg unless told to share (the learner's "
         "own default); the paper's legs share one table per role (front, centre, rear), mirrored "

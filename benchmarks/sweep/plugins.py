@@ -67,12 +67,18 @@ def budget_keywords(learner: type) -> set[str]:
     return set(inspect.signature(learn).parameters) & set(BUDGET_KEYWORDS)
 
 
-def learner_budgets() -> dict[str, list[str]]:
-    """Every registered learner's name -> the budget keywords its ``learn`` takes (this imports
-    every learner, the DQN baselines' torch too)."""
+def learner_budgets() -> dict[str, list[str] | str]:
+    """Every registered learner's name -> the budget keywords its ``learn`` takes, or why it
+    cannot be loaded (this imports every learner, the DQN baselines' torch too)."""
     from agents.registry import LEARNERS
 
-    return {name: sorted(budget_keywords(LEARNERS[name])) for name in sorted(LEARNERS)}
+    budgets: dict[str, list[str] | str] = {}
+    for name in sorted(LEARNERS):
+        try:
+            budgets[name] = sorted(budget_keywords(LEARNERS[name]))
+        except (ImportError, ValueError) as error:
+            budgets[name] = f"cannot be loaded: {error}"
+    return budgets
 
 
 @dataclass(frozen=True)
