@@ -295,7 +295,8 @@ def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool) -> int:
         bar.close()
     if batches:
         print(
-            f"{sum(batches)} of the {ran} runs batched over seeds, in {len(batches)} tasks",
+            f"{sum(batches)} of the {ran} runs batched over seeds, in {len(batches)} "
+            + ("task" if len(batches) == 1 else "tasks"),
             file=sys.stderr,
         )
     print(
