@@ -1,7 +1,9 @@
 """Show the gait of a saved controller: its gait diagram, its limit cycle and its attractors.
 
 The controller is a controller.json written by train. Its env is the one in the run.json beside
-it, unless --env (and its --option) name another variant of the same robot.
+it, unless --env (and its --option) name another variant of the same robot. The controller file
+is checked first, then the run.json; an env that the run.json names as 'module:id' is not
+imported (a data file never runs code): give it with --env to import its module.
 """
 
 from __future__ import annotations
@@ -10,8 +12,8 @@ import argparse
 
 from benchmarks.commands.common import (
     add_controller,
+    add_gait_steps,
     add_seed,
-    count,
     initial_zones,
     saved_controller,
 )
@@ -29,9 +31,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the initial zones (default: the env's init; for a random init, a state drawn "
         "with --seed)",
     )
-    parser.add_argument(
-        "--steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
-    )
+    add_gait_steps(parser)
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
 
 
@@ -41,6 +41,6 @@ def run(args: argparse.Namespace) -> int:
     start = initial_zones(model, args.init, args.seed)
     print(description)
     print(cycle_summary(model, policy, start))
-    print(policy_gait(model, policy, start, args.steps))
+    print(policy_gait(model, policy, start, args.gait_steps))
     print(attractor_summary(model, policy))
     return 0
