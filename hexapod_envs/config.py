@@ -13,7 +13,7 @@ from hexapod_envs.basis import BASES, Basis  # noqa: F401 (BASES: the names basi
 from hexapod_envs.coupling import COUPLINGS
 from hexapod_envs.zones import DISCRETIZATIONS, AlternatingStart, Discretization
 
-OBS_TYPES = ("multidiscrete", "index", "onehot")
+OBS_TYPES = ("multidiscrete", "index", "onehot", "padded")
 FAULTS = ("stuck", "lifted")
 ODOMETERS = ("continuous", "integer")
 MAX_LEG_PAIRS = 8

@@ -63,7 +63,9 @@ class HexapodParallelEnv(ParallelEnv):
     contralateral partner, ipsilateral others front to rear, contralateral others front to rear),
     so that mirrored legs see the same thing. ``obs_type="multidiscrete"``: ``MultiDiscrete`` of
     those zone indices; ``"index"``: ``Discrete(zones ** K)``, one mixed-radix index with self most
-    significant; ``"onehot"``: float32 ``Box`` of the zones one-hot, concatenated. Observation
+    significant; ``"onehot"``: float32 ``Box`` of the zones one-hot, concatenated; ``"padded"``:
+    the one-hot padded to the widest leg's view, then the leg's role one-hot, so that every leg
+    has the same space (for parameter-shared policies and SuperSuit). Observation
     arrays are read-only and shared by the visits of a joint state (copy one to change it), which
     spares a copy per agent and step. The joint zones
     (agent order) are ``state()`` in ``state_space`` (``MultiDiscrete``). ``roles`` maps each leg to
@@ -97,7 +99,8 @@ class HexapodParallelEnv(ParallelEnv):
     - ``coupling="full"``: ``"full"`` (every leg sees every leg), ``"sparse"`` (self, the
       contralateral partner and the ipsilateral neighbours) or a bool adjacency matrix
       ``[n_legs, n_legs]`` with a true diagonal (``adj[i, j]``: leg i sees leg j).
-    - ``obs_type="multidiscrete"``: ``"multidiscrete"``, ``"index"`` or ``"onehot"``.
+    - ``obs_type="multidiscrete"``: ``"multidiscrete"``, ``"index"``, ``"onehot"`` or
+      ``"padded"``.
     - ``init="random"``: see Starting State.
     - ``p_fail=0.0``: each action that would change a leg's zone fails (the leg stays) with this
       probability, independently.

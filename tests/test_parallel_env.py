@@ -20,6 +20,7 @@ from gymnasium.utils.env_checker import data_equivalence
 
 from hexapod_envs import cruse_v0, hexapod_gait_v0, kafka_v0, parallel
 from hexapod_envs.model import HexapodModel
+from hexapod_envs.observations import observe
 from hexapod_envs.parallel import HexapodParallelEnv
 from hexapod_envs.presets import PRESETS
 from hexapod_envs.registration import PETTINGZOO_MODULES, pettingzoo_id, register_pettingzoo_envs
@@ -44,6 +45,7 @@ VARIANTS = [
     {"obs_type": "multidiscrete", "coupling": "sparse"},
     {"obs_type": "index", "coupling": "sparse"},
     {"obs_type": "onehot", "zones": 4},
+    {"obs_type": "padded", "zones": 4, "coupling": "sparse"},
     {"p_fail": 0.2},
     {"faults": {"L2": "stuck"}},
     {"faults": {"R1": "lifted", "L3": "stuck"}, "zones": 4},
@@ -111,7 +113,7 @@ def test_parallel_env_is_deterministic_over_many_steps():
     assert len(np.unique(rewards)) > 50  # the slip noise is drawn (without it: a few values)
 
 
-@pytest.mark.parametrize("obs_type", ["multidiscrete", "onehot", "index"])
+@pytest.mark.parametrize("obs_type", ["multidiscrete", "onehot", "index", "padded"])
 def test_observations_are_read_only_and_the_dicts_fresh(obs_type):
     env = parallel.parallel_env(init="BCBCBC", obs_type=obs_type)
     first, infos = env.reset(seed=0)
@@ -375,7 +377,7 @@ def test_roles_and_mirror_pairs(n_pairs, roles):
     assert isinstance(env.model, HexapodModel)
 
 
-@pytest.mark.parametrize("obs_type", ["multidiscrete", "index", "onehot"])
+@pytest.mark.parametrize("obs_type", ["multidiscrete", "index", "onehot", "padded"])
 @pytest.mark.parametrize(
     "kwargs",
     [
@@ -398,6 +400,28 @@ def test_mirroring_the_robot_maps_each_observation_to_its_partner(obs_type, kwar
         mirrored, _ = env.reset(options={"init": zones[mirror]})
         for leg in legs:
             assert np.array_equal(mirrored[partner[leg]], obs[leg])
+
+
+@pytest.mark.parametrize("n_pairs", [2, 3, 4])
+def test_padded_observations_give_every_leg_one_space_and_say_its_role(n_pairs):
+    """Sparse coupling: legs see 3 or 4 legs, yet every padded space is the same; each
+    observation is the leg's one-hot view, zero padding, then its role."""
+    env = cruse_v0.parallel_env(obs_type="padded", n_pairs=n_pairs)
+    model, legs = env.model, env.possible_agents
+    assert all(env.observation_space(leg) == env.observation_space(legs[0]) for leg in legs)
+    widest, zones = int(model.obs_sizes.max()), model.n_zones
+    states = np.random.default_rng(1).integers(0, zones, size=(50, len(legs)))
+    for state in states:
+        padded, _ = env.reset(options={"init": state})
+        onehot = {leg: observe(model, state[None], i, "onehot")[0] for i, leg in enumerate(legs)}
+        for leg in legs:
+            width = onehot[leg].size
+            np.testing.assert_array_equal(padded[leg][:width], onehot[leg])
+            assert not padded[leg][width : widest * zones].any()
+            role = padded[leg][widest * zones :]
+            assert role.tolist() == [
+                float(env.roles[leg] == r) for r in ("front", "centre", "rear")
+            ]
 
 
 # -- registration ----------------------------------------------------------------------------------
