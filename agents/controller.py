@@ -179,22 +179,34 @@ class LookupTableController:
         write_atomically(path, lambda file: file.write(text))
 
     @classmethod
-    def load(cls, path: str | Path, env) -> LookupTableController:
-        """Read a controller saved by :meth:`save`, for ``env``: its agents, sharing and table
-        sizes must fit the env's, and (for files that record one) the variant it was made for
-        must be the env's. Whatever is wrong with the file is a ValueError naming it."""
+    def read(cls, path: str | Path) -> dict:
+        """The saved data of a controller file, checked as far as it can be without its env (its
+        format and version, agent names, sharing, tables of integer actions); whatever is wrong
+        is a ValueError naming the file."""
         data = read_json(path, "a controller file")
         version = data.get("version") if isinstance(data, dict) else None
         latest = version if version in VERSIONS else FORMAT_VERSION
         check.file_format(path, data, FORMAT, latest, "a controller file")
         try:
-            return cls._from_saved(data, env)
-        except (KeyError, TypeError, ValueError, OverflowError) as error:
+            return cls._checked(data)
+        except (KeyError, TypeError, ValueError) as error:
             problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
             raise ValueError(f"{path}: {problem}") from None
 
     @classmethod
-    def _from_saved(cls, data: dict, env) -> LookupTableController:
+    def load(cls, path: str | Path, env) -> LookupTableController:
+        """Read a controller saved by :meth:`save`, for ``env``: its agents, sharing and table
+        sizes must fit the env's, and (for files that record one) the variant it was made for
+        must be the env's. Whatever is wrong with the file is a ValueError naming it."""
+        data = cls.read(path)
+        try:
+            return cls._for_env(data, env)
+        except (KeyError, TypeError, ValueError) as error:
+            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
+            raise ValueError(f"{path}: {problem}") from None
+
+    @staticmethod
+    def _checked(data: dict) -> dict:
         agents, groups, tables = data["agents"], data["groups"], data["tables"]
         if not isinstance(agents, list) or not all(isinstance(a, str) for a in agents):
             raise ValueError(f"agents: expected a list of agent names, got {agents!r:.80}")
@@ -202,14 +214,25 @@ class LookupTableController:
             raise ValueError(f"groups: expected agent -> table key, got {groups!r:.80}")
         if not isinstance(tables, dict):
             raise ValueError(f"tables: expected table key -> actions, got {tables!r:.80}")
-        layout = TableLayout.from_env(env, share=groups)
         for key, table in tables.items():
             if not isinstance(table, list) or not all(type(action) is int for action in table):
                 raise ValueError(
                     f"tables[{key!r}]: expected a list of integer actions, got {table!r:.80}"
                 )
-            n_actions = layout.table_shape(key)[1] if key in layout.tables else 2**63
-            if table and not 0 <= min(table) <= max(table) < n_actions:
+            if table and not 0 <= min(table) <= max(table) < 2**63:
+                raise ValueError(
+                    f"tables[{key!r}]: expected actions from 0, got values from {min(table)} to "
+                    f"{max(table)}"
+                )
+        return data
+
+    @classmethod
+    def _for_env(cls, data: dict, env) -> LookupTableController:
+        agents, groups, tables = data["agents"], data["groups"], data["tables"]
+        layout = TableLayout.from_env(env, share=groups)
+        for key, table in tables.items():
+            n_actions = layout.table_shape(key)[1] if key in layout.tables else None
+            if n_actions is not None and table and max(table) >= n_actions:
                 raise ValueError(
                     f"tables[{key!r}]: actions must lie in [0, {n_actions}), got values from "
                     f"{min(table)} to {max(table)}"

@@ -13,7 +13,7 @@ from pettingzoo import AECEnv, ParallelEnv
 from pettingzoo.utils import parallel_to_aec
 
 from hexapod_envs import validation as check
-from hexapod_envs.backend import KINEMATIC, Backend, reset_init
+from hexapod_envs.backend import KINEMATIC, Backend, Robots, reset_init
 from hexapod_envs.observations import leg_observation_space, observe
 from hexapod_envs.presets import PRESETS
 from hexapod_envs.rendering import EpisodeRenderer
@@ -63,7 +63,9 @@ class HexapodParallelEnv(ParallelEnv):
     contralateral partner, ipsilateral others front to rear, contralateral others front to rear),
     so that mirrored legs see the same thing. ``obs_type="multidiscrete"``: ``MultiDiscrete`` of
     those zone indices; ``"index"``: ``Discrete(zones ** K)``, one mixed-radix index with self most
-    significant; ``"onehot"``: float32 ``Box`` of the zones one-hot, concatenated. Observation
+    significant; ``"onehot"``: float32 ``Box`` of the zones one-hot, concatenated; ``"padded"``:
+    the one-hot padded to the widest leg's view, then the leg's role one-hot, so that every leg
+    has the same space (for parameter-shared policies and SuperSuit). Observation
     arrays are read-only and shared by the visits of a joint state (copy one to change it), which
     spares a copy per agent and step. The joint zones
     (agent order) are ``state()`` in ``state_space`` (``MultiDiscrete``). ``roles`` maps each leg to
@@ -97,7 +99,8 @@ class HexapodParallelEnv(ParallelEnv):
     - ``coupling="full"``: ``"full"`` (every leg sees every leg), ``"sparse"`` (self, the
       contralateral partner and the ipsilateral neighbours) or a bool adjacency matrix
       ``[n_legs, n_legs]`` with a true diagonal (``adj[i, j]``: leg i sees leg j).
-    - ``obs_type="multidiscrete"``: ``"multidiscrete"``, ``"index"`` or ``"onehot"``.
+    - ``obs_type="multidiscrete"``: ``"multidiscrete"``, ``"index"``, ``"onehot"`` or
+      ``"padded"``.
     - ``init="random"``: see Starting State.
     - ``p_fail=0.0``: each action that would change a leg's zone fails (the leg stays) with this
       probability, independently.
@@ -131,7 +134,8 @@ class HexapodParallelEnv(ParallelEnv):
         self.max_cycles = check.integer("max_cycles", max_cycles, 1)
         modes = self.metadata["render_modes"]
         self.render_mode = check.optional_choice("render_mode", render_mode, modes)
-        self.robots = self.backend.robots(options, 1)
+        self._options = dict(options)
+        self.robots = self.make_robots(1)
         """The robot this env steps (a batch of one of the backend's robots)."""
         self.model = model = self.robots.model
         self.config = model.config
@@ -164,6 +168,11 @@ class HexapodParallelEnv(ParallelEnv):
         self._renderer = EpisodeRenderer(
             model, self.render_mode, lambda: self.backend.picture(self.robots)
         )
+
+    def make_robots(self, n: int) -> Robots:
+        """``n`` robots like this env's own (its backend, its options): the robots of ``n``
+        separate envs, to be stepped as one batch (each drawing from its own generator)."""
+        return self.backend.robots(self._options, n)
 
     # -- spaces ------------------------------------------------------------------------------------
     def observation_space(self, agent: str) -> spaces.Space:

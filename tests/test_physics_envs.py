@@ -313,12 +313,12 @@ def test_rgb_array_without_gl_is_an_error_naming_mujoco_gl():
 def test_show_writes_a_gif_of_the_controller_walking_the_body(tmp_path, capsys):
     tripod_controller(kafka_v0.parallel_env()).save(tmp_path / "tripod.json")
     gif = tmp_path / "walk.gif"
-    args = ["show", str(tmp_path / "tripod.json"), "--env", "Kafka", "--steps", "3"]
+    args = ["show", str(tmp_path / "tripod.json"), "--env", "Kafka", "--gait-steps", "3"]
     assert hexapod([*args, "--physics", str(gif)]) == 0
     out = capsys.readouterr().out
     assert f"the GIF is {gif}" in out and "0 falls in 3 steps" in out
     assert Image.open(gif).n_frames == 1 + 3 * 5  # the start, then 5 frames a step
     on_physics = tmp_path / "physics.gif"  # the controller loaded into the physics env
     args = ["show", str(tmp_path / "tripod.json"), "--env", pettingzoo_id("KafkaPhysics")]
-    assert hexapod([*args, "--steps", "2", "--physics", str(on_physics)]) == 0
+    assert hexapod([*args, "--gait-steps", "2", "--physics", str(on_physics)]) == 0
     assert Image.open(on_physics).n_frames == 1 + 2 * 5

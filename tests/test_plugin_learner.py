@@ -157,8 +157,8 @@ def test_the_commands_take_it_by_name(plugin, tmp_path):
     path = os.pathsep.join([str(plugin), *filter(None, [os.environ.get("PYTHONPATH")])])
     out = tmp_path / "run"
     result = subprocess.run(
-        [sys.executable, "-m", "benchmarks.cli", "train", "fmq", "--env", "Kafka", "--steps",
-         "200", "--learner-option", "share", "roles", "--out", str(out)],
+        [sys.executable, "-m", "benchmarks.cli", "train", "--algo", "fmq", "--env", "Kafka",
+         "--steps", "200", "--learner-option", "share", "roles", "--out", str(out)],
         capture_output=True, text=True, cwd=tmp_path, env={**os.environ, "PYTHONPATH": path},
     )  # fmt: skip
     assert result.returncode == 0, result.stderr

@@ -1,15 +1,27 @@
-"""Arguments shared by several commands: the env and its options, budgets, evaluation, seeds."""
+"""What several commands share: the env and its options, learners and their options, budgets,
+evaluation, seeds, the gait diagram, and the checks of the files and folders they read and write."""
 
 from __future__ import annotations
 
 import argparse
 import json
+import os
+import textwrap
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from benchmarks.sweep.grid import Sweep, field_docs, parse_value
-from benchmarks.sweep.plugins import BUDGETS, hexapod_model, make_env
+from benchmarks.sweep.grid import EVERY_LEARNER, Sweep, field_docs, parse_value
+from benchmarks.sweep.plugins import (
+    BUDGET_KEYWORDS,
+    env_id,
+    hexapod_model_or_none,
+    learner_budgets,
+    make_env,
+    resolve_learner,
+    shares_no_tables_by_default,
+)
+from benchmarks.sweep.results import check_row
 
 DOCS = field_docs(Sweep)
 DEFAULTS = Sweep()
@@ -86,7 +98,7 @@ def add_field(parser: argparse.ArgumentParser, name: str, *flags: str, **kwargs:
 
 def add_budget(parser: argparse.ArgumentParser) -> None:
     """``--episodes``, ``--steps``, ``--generations``."""
-    for name in BUDGETS:
+    for name in BUDGET_KEYWORDS:
         add_field(parser, name, type=count, metavar="N")
 
 
@@ -101,25 +113,105 @@ def given(args: argparse.Namespace, names: Sequence[str]) -> dict[str, Any]:
     return {name: getattr(args, name) for name in names if hasattr(args, name)}
 
 
-def add_learner_options(parser: argparse.ArgumentParser) -> None:
+def add_learner_options(parser: argparse.ArgumentParser, several: bool) -> None:
+    """``--learner-option [ALGO.]NAME VALUE`` (``several``: ``VALUE [VALUE ...]``), repeatable."""
+    sweep = " Several values sweep the option: a run per value." if several else ""
     parser.add_argument(
         "--learner-option",
-        nargs=2,
+        nargs="+" if several else 2,
         action="append",
         default=[],
         metavar=("NAME", "VALUE"),
-        help="a keyword argument of the learner's constructor (e.g. gamma 0.9, share roles); "
-        "VALUE is JSON when it parses, else a string; repeat for several",
+        help="a keyword argument of the learner's constructor (e.g. gamma 0.9, share roles, "
+        "share null); ALGO.NAME (cooperative_q.gamma) gives it to that learner only. VALUE is "
+        f"JSON when it parses, else a string. Repeat for several options.{sweep}",
     )
 
 
-def hexapod_env(env: str, options: dict[str, Any], command: str):
+def learner_option_tables(
+    items: Sequence[Sequence[str]], algos: Sequence[str] | None = None
+) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, list[Any]]]]:
+    """The ``--learner-option`` items as ``(fixed, swept)``: learner -> {option: value} for the
+    options given one value, learner -> {option: values} for those given several. An unqualified
+    NAME is keyed :data:`EVERY_LEARNER`, or with ``algos`` of one learner, by it; a learner
+    outside ``algos`` (when given) or an option given twice is a ``ValueError``."""
+    fixed: dict[str, dict[str, Any]] = {}
+    swept: dict[str, dict[str, list[Any]]] = {}
+    for name, *texts in items:
+        algo, _, option = name.rpartition(".")
+        if not option.isidentifier():
+            raise ValueError(f"--learner-option {name}: expected NAME or ALGO.NAME")
+        if not texts:
+            raise ValueError(f"--learner-option {name}: give a value")
+        if not algo:
+            algo = algos[0] if algos is not None and len(algos) == 1 else EVERY_LEARNER
+        if algos is not None and algo not in (*algos, EVERY_LEARNER):
+            raise ValueError(f"--learner-option {name}: {algo!r} is not the learner {algos}")
+        if option in fixed.get(algo, {}) or option in swept.get(algo, {}):
+            raise ValueError(f"--learner-option {name}: given twice")
+        values = [parse_value(text) for text in texts]
+        if len(values) == 1:
+            fixed.setdefault(algo, {})[option] = values[0]
+        else:
+            swept.setdefault(algo, {})[option] = values
+    return fixed, swept
+
+
+HELP_WIDTH = 79
+
+
+def learners_help(budget_rule: str) -> str:
+    """The end of a command's ``--help``: the registered learners, the budget flag each takes
+    (``budget_rule`` says how many to give), and what sharing tables means."""
+    lines = [
+        textwrap.fill(
+            "Learners (agents.registry.LEARNERS, or 'module:Class', which imports module and "
+            f"runs its code) and the budget each takes; {budget_rule}:",
+            HELP_WIDTH,
+        )
+    ]
+    for name, budgets in learner_budgets().items():
+        flags = budgets if isinstance(budgets, str) else " or ".join(f"--{b}" for b in budgets)
+        lines.append(f"  {name:<15} {flags}")
+    share = (
+        "Tables: a tabular learner keeps one table per leg unless told to share (the learner's "
+        "own default); the paper's legs share one table per role (front, centre, rear), mirrored "
+        "legs alike, which learns far faster: --learner-option share roles. A note says so when "
+        "share is not given."
+    )
+    return "\n".join(lines) + "\n\n" + textwrap.fill(share, HELP_WIDTH)
+
+
+def share_note(algo: str, learner_options: dict[str, Any], env, flag: str) -> str | None:
+    """A note for a tabular learner left to keep a table per leg on an env whose legs have roles
+    (None when ``share`` is given, the env has no roles or the learner shares by default); ``flag``
+    is the option's name on the command line (share, or ALGO.share)."""
+    roles = getattr(getattr(env, "unwrapped", env), "roles", None)
+    if "share" in learner_options or not roles:
+        return None
+    if not shares_no_tables_by_default(resolve_learner(algo)):
+        return None
+    return (
+        f"note: {algo} keeps one table per leg (share not given); the paper's legs share a table "
+        "per role (front, centre, rear), mirrored legs alike, and learn far faster: "
+        f"--learner-option {flag} roles (or {flag} null: a table per leg, without this note)"
+    )
+
+
+def make_hexapod_env(env: str, options: dict[str, Any], command: str):
     """``(env, model)`` of a hexapod env variant; ``ValueError`` for any other env."""
     made = make_env(env, options)
-    model = hexapod_model(made)
+    model = hexapod_model_or_none(made)
     if model is None:
         raise ValueError(f"--env {env!r}: {command} needs a hexapod env (one with a model)")
     return made, model
+
+
+def add_gait_steps(parser: argparse.ArgumentParser) -> None:
+    """``--gait-steps N``: the columns of a gait diagram."""
+    parser.add_argument(
+        "--gait-steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
+    )
 
 
 def initial_zones(model, init: str | None, seed: int) -> str:
@@ -141,6 +233,7 @@ def initial_zones(model, init: str | None, seed: int) -> str:
 
 
 def existing_file(path: str | Path, what: str) -> Path:
+    """``path`` if it is an existing file; else the error naming ``what`` and the path."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{what} {path}: no such file")
@@ -149,31 +242,54 @@ def existing_file(path: str | Path, what: str) -> Path:
     return path
 
 
-def output_directory(path: str | Path, what: str = "--out") -> Path:
-    """``path`` as a directory to write into, checked before any work: ``NotADirectoryError``
-    when it, or the nearest of its parents that exists, is not a directory."""
-    out = Path(path)
-    existing = next(p for p in (out, *out.parents) if p.exists())
-    if existing == out and not out.is_dir():
-        raise NotADirectoryError(f"{what} {out}: exists and is not a directory")
-    if not existing.is_dir():
-        raise NotADirectoryError(f"{what} {out}: {existing} is not a directory")
-    return out
+def output_directory(path: str | Path, what: str = "--out", files: Sequence[str] = ()) -> Path:
+    """``path`` if the files ``files`` can be written in it as a directory (it is one, or can be
+    made), checked before the work whose results go there; else the error naming ``what``."""
+    path = Path(path)
+    if not path.exists():
+        _can_be_made(path, what)
+        return path
+    if not path.is_dir():
+        raise NotADirectoryError(f"{what} {path}: exists and is not a directory")
+    if not os.access(path, os.W_OK | os.X_OK):
+        raise PermissionError(f"{what} {path}: not writable")
+    for name in files:
+        if (path / name).is_dir():
+            raise IsADirectoryError(f"{what} {path}: {path / name} is a directory, not a file")
+    return path
 
 
-def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
-    if args.env is not None:
-        return args.env, env_options(args)
-    if args.option:
-        raise ValueError("--option: give --env too")
-    run_file = path.parent / "run.json"
-    if not run_file.exists():
-        raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
-    try:
-        spec = json.loads(run_file.read_text())["spec"]
-        return spec["env"], spec["env_options"]
-    except (json.JSONDecodeError, KeyError, TypeError):
-        raise ValueError(f"{run_file}: not a run.json written by train") from None
+def output_file(path: str | Path, what: str) -> Path:
+    """``path`` if it can be written as a file (it is one, or can be made), checked before the
+    work whose results go there; else the error naming ``what``."""
+    path = Path(path)
+    if path.is_dir():
+        raise IsADirectoryError(f"{what} {path}: is a directory, expected a file")
+    if path.exists():
+        if not os.access(path, os.W_OK):
+            raise PermissionError(f"{what} {path}: not writable")
+    else:
+        _can_be_made(path, what)
+    return path
+
+
+def write_text(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` atomically (:func:`hexapod_envs.files.write_atomically`)."""
+    from hexapod_envs.files import write_atomically
+
+    data = text.encode()
+    write_atomically(path, lambda file: file.write(data))
+
+
+def _can_be_made(path: Path, what: str) -> None:
+    """Raise unless the nearest existing directory above ``path`` is a writable directory."""
+    for parent in path.parents:
+        if parent.exists():
+            if not parent.is_dir():
+                raise NotADirectoryError(f"{what} {path}: {parent} is not a directory")
+            if not os.access(parent, os.W_OK | os.X_OK):
+                raise PermissionError(f"{what} {path}: cannot write in {parent}")
+            return
 
 
 def add_controller(parser: argparse.ArgumentParser) -> None:
@@ -182,7 +298,8 @@ def add_controller(parser: argparse.ArgumentParser) -> None:
         "controller",
         metavar="CONTROLLER",
         help="a controller.json, as train writes it; its env is the one in the run.json beside "
-        "it, unless --env (and its --option) name another variant of the same robot",
+        "it (never imported from there: a data file runs no code), unless --env (and its "
+        "--option) name another variant of the same robot",
     )
     add_env(parser, required=False)
 
@@ -192,15 +309,49 @@ def saved_controller(args: argparse.Namespace, command: str):
     its env variant (the run.json beside it, unless ``args.env`` and ``args.option`` name one),
     that variant's ``HexapodModel``, and ``"PATH on ENV OPTIONS"`` naming both.
 
-    A missing or malformed controller or run.json is a ``FileNotFoundError`` or ``ValueError``
-    naming the file."""
+    The controller file is checked first (:func:`check_controller_file`), then the run.json (a
+    results row; an env it names as ``module:id`` is refused, not imported). A missing or
+    malformed file is a ``FileNotFoundError`` or ``ValueError`` naming it."""
     from agents.controller import LookupTableController
 
     path = existing_file(args.controller, "CONTROLLER")
+    check_controller_file(path)
     env_name, options = _controller_env(args, path)
-    env, model = hexapod_env(env_name, options, command)
+    env, model = make_hexapod_env(env_name, options, command)
     try:
         controller = LookupTableController.load(path, env)
     except ValueError as error:
-        raise ValueError(f"CONTROLLER {error}") from None
+        problem = str(error).removeprefix(f"{path}: ")
+        variant = f"{env_name} {options}" if options else env_name
+        raise ValueError(f"CONTROLLER {path}: not a controller for {variant}: {problem}") from None
     return controller, model, f"{path} on {env_name} {options or ''}".rstrip()
+
+
+def check_controller_file(path: Path) -> None:
+    """Raise ``ValueError`` naming ``path`` as the CONTROLLER unless it holds a lookup-table
+    controller (what can be checked before its env is known:
+    :meth:`~agents.controller.LookupTableController.read`)."""
+    from agents.controller import LookupTableController
+
+    try:
+        LookupTableController.read(path)
+    except ValueError as error:
+        raise ValueError(f"CONTROLLER {error}") from None
+
+
+def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
+    """The controller's env and options: the flags', else the run.json's beside it."""
+    if args.env is not None:
+        return args.env, env_options(args)
+    if args.option:
+        raise ValueError("--option: give --env too")
+    run_file = path.parent / "run.json"
+    if not run_file.is_file():
+        raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
+    try:
+        spec = check_row(json.loads(run_file.read_bytes()))["spec"]
+    except (json.JSONDecodeError, UnicodeDecodeError):
+        raise ValueError(f"{run_file}: not a run.json written by train (not JSON)") from None
+    except ValueError as error:
+        raise ValueError(f"{run_file}: not a run.json written by train: {error}") from None
+    return env_id(spec["env"], imports=False), spec["env_options"]

@@ -20,11 +20,11 @@ import numpy as np
 
 from benchmarks.commands.common import (
     add_env,
+    add_gait_steps,
     add_seed,
-    count,
     env_options,
-    hexapod_env,
     initial_zones,
+    make_hexapod_env,
 )
 from benchmarks.display import cycle_summary
 
@@ -39,9 +39,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the initial zones of the gait shown (default: the env's init; for a random init, a "
         "state drawn with --seed)",
     )
-    parser.add_argument(
-        "--steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
-    )
+    add_gait_steps(parser)
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
 
 
@@ -49,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
     from hexapod_envs import analysis
     from hexapod_envs.rendering import policy_gait
 
-    env, model = hexapod_env(args.env, env_options(args), "optimal")
+    env, model = make_hexapod_env(args.env, env_options(args), "optimal")
     if not analysis.solvable(model):
         raise ValueError(f"--env {args.env}: {analysis.unsolvable_reason(model)}")
     start = initial_zones(model, args.init, args.seed)
@@ -72,13 +70,13 @@ def run(args: argparse.Namespace) -> int:
             "are a transient that the average speed does not count, so they are not optimised "
             f"({'no fall' if not falls else f'{falls} fall(s)'} here)"
         )
-    print(policy_gait(model, solution.policy, start, args.steps))
+    print(policy_gait(model, solution.policy, start, args.gait_steps))
     if transient:
         print(
             f"the optimal cycle, transient-free, from its best start {best_start} (the highest "
             "bias on it):"
         )
-        print(policy_gait(model, solution.policy, best_start, args.steps))
+        print(policy_gait(model, solution.policy, best_start, args.gait_steps))
     return 0
 
 

@@ -1,7 +1,9 @@
 """Show the gait of a saved controller: its gait diagram, its limit cycle and its attractors.
 
 The controller is a controller.json written by train. Its env is the one in the run.json beside
-it, unless --env (and its --option) name another variant of the same robot.
+it, unless --env (and its --option) name another variant of the same robot. The controller file
+is checked first, then the run.json; an env that the run.json names as 'module:id' is not
+imported (a data file never runs code): give it with --env to import its module.
 """
 
 from __future__ import annotations
@@ -11,8 +13,8 @@ from pathlib import Path
 
 from benchmarks.commands.common import (
     add_controller,
+    add_gait_steps,
     add_seed,
-    count,
     initial_zones,
     saved_controller,
 )
@@ -31,16 +33,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="the initial zones (default: the env's init; for a random init, a state drawn "
         "with --seed)",
     )
-    parser.add_argument(
-        "--steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
-    )
+    add_gait_steps(parser)
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
     parser.add_argument(
         "--physics",
         type=Path,
         metavar="GIF",
         help="also write a GIF of the controller walking the MuJoCo body on its belt (default "
-        "physical parameters), --steps steps from the same start",
+        "physical parameters), --gait-steps steps from the same start",
     )
 
 
@@ -50,8 +50,12 @@ def run(args: argparse.Namespace) -> int:
     start = initial_zones(model, args.init, args.seed)
     print(description)
     print(cycle_summary(model, policy, start))
-    print(policy_gait(model, policy, start, args.steps))
+    print(policy_gait(model, policy, start, args.gait_steps))
     print(attractor_summary(model, policy))
     if args.physics is not None:
-        print(write_walk_gif(args.physics, model, policy, start, steps=args.steps, seed=args.seed))
+        print(
+            write_walk_gif(
+                args.physics, model, policy, start, steps=args.gait_steps, seed=args.seed
+            )
+        )
     return 0
