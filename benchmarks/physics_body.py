@@ -8,9 +8,9 @@ of a batch, and the agreement with the kinematic model (rows as :mod:`benchmarks
   second, against its own robot stepped the same way without the env (the adapter's cost); one
   robot (3 pairs, one thread) walking the tripod, against a floor measured in the same run, bare
   ``mj_step`` of the same substeps on one ``MjData``; and the physics of the paper's experiment
-  for 10 seeds, 10 robots x 3000 steps, on two threads (robot steps only: the experiment learned
-  on the body, ``learn_seeds`` over :class:`~hexapod_envs.physics.envs.PhysicsBatchEnv`, is not
-  timed here until the learners batch over a backend);
+  for 10 seeds, 10 robots x 3000 steps, on two threads (robot steps only), and the experiment
+  itself learned on the body: cooperative Q-learning, 300 episodes x 10 steps of ``KafkaPhysics``
+  for 10 seeds in one :func:`agents.batched.learn_seeds` call;
 - agreement: :func:`hexapod_envs.physics.measure_agreement` for 3 and 4 zones, the fall agreement
   against the agreement of independent falls at the same two rates (chance).
 
@@ -262,11 +262,28 @@ def agreement_rows(pairs: int) -> list[Row]:
     return rows
 
 
+def learn_seeds_row(seeds: int, steps: int) -> Row:
+    """The paper's Kafka experiment (cooperative Q-learning, shared role tables, 3000 steps)
+    learned on the body for ``seeds`` seeds in one ``learn_seeds`` call, in seconds (timed over
+    ``steps`` steps and scaled to 3000: the learners' time is linear in their steps)."""
+    from agents.batched import learn_seeds
+
+    env = kafka_physics_v0.parallel_env()
+    start = time.perf_counter()
+    learn_seeds("cooperative_q", env, range(seeds), steps=steps, share="roles")
+    taken = (time.perf_counter() - start) * 3000 / steps
+    label = f"cooperative_q, paper's experiment on the body, {seeds} seeds batched" + (
+        "" if steps == 3000 else f" (from {steps} steps)"
+    )
+    return Row(label, taken, "s", None, None, "<= 60 s", taken <= 60)
+
+
 def throughput_rows(quick: bool = False, seed: int = 0) -> list[Row]:
     """The speed and agreement rows (``quick``: shorter timings, fewer pairs)."""
     repeats = 2 if quick else 5
     rows = env_rows(200 if quick else 600, repeats, seed)
     rows += speed_rows(10, 300 if quick else 3000, repeats)
+    rows.append(learn_seeds_row(10, 300 if quick else 3000))
     return rows + agreement_rows(300 if quick else 2000)
 
 

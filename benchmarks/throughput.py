@@ -15,7 +15,8 @@ drawn before timing. The rows:
 - the compiled tables' memory, and which variants are too large to compile;
 - the MuJoCo body (:func:`benchmarks.physics_body.throughput_rows`): one physics env's decision
   steps per second (3 pairs) against its robot alone, one robot against bare ``mj_step``, ten
-  robots' physics on two threads, and how often the kinematic model's falls agree with the body's
+  robots' physics on two threads, the paper's experiment learned on the body for 10 seeds, and
+  how often the kinematic model's falls agree with the body's
   (against chance) and how their rewards correlate.
 
     python benchmarks/throughput.py [--quick] [--out throughput.json]   (or: hexapod throughput)

@@ -36,6 +36,8 @@ def test_rows_table_and_json(tmp_path):
 
 def test_physics_rows_on_tiny_budgets():
     rows = [*physics_body.env_rows(steps=12, repeats=1), *physics_body.agreement_rows(pairs=6)]
+    learned = physics_body.learn_seeds_row(seeds=2, steps=10)
+    assert learned.value > 0 and learned.figure.endswith("2 seeds batched (from 10 steps)")
     assert [r.figure for r in rows[:2]] == [
         "physics env, KafkaPhysics (3 pairs), random actions, one thread",
         "physics env, KafkaPhysics (3 pairs), random actions, one thread, vs its robot without "
