@@ -251,6 +251,7 @@ def test_learners_and_envs_resolve_by_name_or_module_path():
     assert resolve_learner("cooperative_q") is CooperativeQ
     assert resolve_learner("agents.q_learning:CooperativeQ") is CooperativeQ
     assert env_id("Cruse") == "hexapod_envs/Cruse-v0"
+    assert env_id("KafkaPhysics") == "hexapod_envs/KafkaPhysics-v0"  # a short name of ours
     assert env_id("hexapod_envs.kafka_v0:hexapod_envs/Kafka-v0").endswith("Kafka-v0")
     for bad, message in (
         ("nope", "not in the registry"),

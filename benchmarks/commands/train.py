@@ -47,10 +47,10 @@ from benchmarks.sweep.plugins import (
     budget_keywords,
     env_id,
     hexapod_model_or_none,
+    make_env,
     resolve_learner,
 )
 from benchmarks.sweep.results import make_row
-from hexapod_envs.rendering import policy_gait
 
 HELP = "train one learner on one env; save its controller, learning curve and gait"
 
@@ -99,6 +99,19 @@ def _budget(algo: str, args: argparse.Namespace) -> dict[str, int]:
     return budget
 
 
+def walked_gait(spec: RunSpec, controller, init: str, steps: int) -> str:
+    """The gait diagram of ``controller`` walking ``steps`` steps of the run's env from ``init``
+    (its episode seeded with the run's seed): what the tables do in that env, physics included."""
+    options = {**spec.env_options, "max_cycles": steps}
+    env = make_env(spec.env, options, render_mode="ansi")
+    observations, _ = env.reset(seed=spec.seed, options={"init": init})
+    while env.agents:
+        observations, *_ = env.step(controller.act(observations))
+    diagram = env.render()
+    env.close()
+    return diagram
+
+
 def curve_csv(curve: dict) -> str:
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
@@ -142,7 +155,7 @@ def run(args: argparse.Namespace) -> int:
     write_text(out / "curve.csv", curve_csv(curve))
     plots.save_png(plots.training_curve(curve, spec.name), out / "curve.png")
     if model is not None:
-        gait = policy_gait(model, controller.joint_policy(model), init, args.gait_steps)
+        gait = walked_gait(spec, controller, init, args.gait_steps)
         write_text(out / "gait.txt", gait + "\n")
         print(gait)
     for name, value in metrics.items():

@@ -149,7 +149,9 @@ def shares_no_tables_by_default(learner: type) -> bool:
 
 
 def env_id(env: str, imports: bool = True) -> str:
-    """The canonical id of a preset name, a PettingZoo id or ``"module:id"`` (checked to exist).
+    """The canonical id of a preset name (``Kafka``), a short name of the package's registered envs
+    (``KafkaPhysics``: ``hexapod_envs/KafkaPhysics-v0``), a PettingZoo id or ``"module:id"``
+    (checked to exist).
 
     ``imports=False`` (for a name read from a file) refuses ``"module:id"`` rather than import the
     module.
@@ -160,8 +162,9 @@ def env_id(env: str, imports: bool = True) -> str:
 
     if not isinstance(env, str) or not env:
         raise ValueError(f"env: expected a preset name or an env id, got {env!r}")
-    if env in hexapod_envs.PRESETS:
-        return f"{PETTINGZOO_NAMESPACE}/{env}-v0"
+    short = f"{PETTINGZOO_NAMESPACE}/{env}-v0"
+    if env in hexapod_envs.PRESETS or short in pettingzoo.parallel_registry:
+        return short  # a preset, or a registered name of ours (KafkaPhysics)
     module, _, name = env.rpartition(":")
     if module and not imports:
         raise ValueError(
