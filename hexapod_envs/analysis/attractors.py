@@ -50,6 +50,32 @@ def successors(model: HexapodModel, joint_action: np.ndarray) -> np.ndarray:
         ``[..., S]`` the next joint state of every joint state. Through the compiled tables when
         the model compiles, else through :meth:`HexapodModel.step` on the decoded states.
     """
+    a = _joint_actions(model, joint_action)
+    states = np.arange(model.n_states)
+    if model.compilable:
+        return model.tables.next_state[states, a].astype(np.intp)
+    return _stepped(model, a)[0]
+
+
+def policy_step(
+    model: HexapodModel, joint_action: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """Every joint state's step under a deterministic joint policy ``[..., S]``.
+
+    Returns:
+        ``next_state``, ``clicks`` (distance walked, no fall penalty) and ``fallen``, each
+        ``[..., S]``: what :meth:`HexapodModel.step` gives for the state and its joint action.
+    """
+    a = _joint_actions(model, joint_action)
+    if not model.compilable:
+        return _stepped(model, a)
+    tables, states = model.tables, np.arange(model.n_states)
+    outcome = tables.outcome[states, a]
+    next_state = tables.next_state[states, a].astype(np.intp)
+    return next_state, tables.outcome_clicks[outcome], tables.outcome_fallen[outcome]
+
+
+def _joint_actions(model: HexapodModel, joint_action: np.ndarray) -> np.ndarray:
     a = np.asarray(joint_action)
     if a.ndim < 1 or a.shape[-1] != model.n_states or not np.issubdtype(a.dtype, np.integer):
         raise ValueError(
@@ -58,15 +84,18 @@ def successors(model: HexapodModel, joint_action: np.ndarray) -> np.ndarray:
         )
     if a.size and (a.min() < 0 or a.max() >= model.n_joint_actions):
         raise ValueError(f"joint_action: joint actions must lie in [0, {model.n_joint_actions})")
-    states = np.arange(model.n_states)
-    if model.compilable:
-        return model.tables.next_state[states, a].astype(np.intp)
-    zones = np.broadcast_to(model.decode_state(states), (*a.shape, model.n_legs))
+    return a
+
+
+def _stepped(model: HexapodModel, a: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """:func:`policy_step` through :meth:`HexapodModel.step` (variants too large to compile)."""
+    zones = np.broadcast_to(model.decode_state(np.arange(model.n_states)), (*a.shape, model.n_legs))
     actions = model.decode_action(a)
-    next_zones, _, _ = model.step(
+    next_zones, strokes, fallen = model.step(
         zones.reshape(-1, model.n_legs), actions.reshape(-1, model.n_legs)
     )
-    return model.encode_state(next_zones).reshape(a.shape).astype(np.intp)
+    next_state = model.encode_state(next_zones).reshape(a.shape).astype(np.intp)
+    return next_state, model.clicks(strokes).reshape(a.shape), fallen.reshape(a.shape)
 
 
 def joint_policy_from_tables(model: HexapodModel, leg_tables: Sequence[np.ndarray]) -> np.ndarray:
@@ -122,6 +151,40 @@ def settle(next_state: np.ndarray, steps: int | None = None) -> np.ndarray:
     return np.array(result)
 
 
+def _orbit_minimum(f: np.ndarray) -> np.ndarray:
+    """``[..., S]``: the smallest state on each state's forward orbit over at least ``S`` steps,
+    which for a state on a limit cycle is the smallest state of its cycle."""
+    low, jump = np.broadcast_to(np.arange(f.shape[-1]), f.shape), f
+    for _ in range(max(f.shape[-1] - 1, 1).bit_length()):
+        low = np.minimum(low, _compose(low, jump))
+        jump = _compose(jump, jump)
+    return low
+
+
+def cycle_means(next_state: np.ndarray, values: np.ndarray) -> np.ndarray:
+    """``[..., S]``: for every start state, the mean of ``values`` over the limit cycle it runs
+    into: the long-run average per step of a quantity earned in each state (e.g. the clicks of
+    each state's step under a controller), exactly.
+
+    Args:
+        next_state: ``[..., S]`` maps (a batch of controllers' joint-state maps).
+        values: ``[..., S]`` the quantity of each state, broadcasting against ``next_state``.
+    """
+    f = _map_array(next_state)
+    v = np.broadcast_to(np.asarray(values, dtype=np.float64), f.shape).reshape(-1, f.shape[-1])
+    n_maps, n_states = v.shape
+    flat = f.reshape(n_maps, n_states)
+    settled = settle(flat)
+    offset = n_states * np.arange(n_maps)[:, None]
+    on_cycle = np.zeros(n_maps * n_states, dtype=bool)
+    on_cycle[(settled + offset).ravel()] = True
+    key = (_orbit_minimum(flat) + offset).ravel()  # each cycle state's cycle, by its minimum
+    sums = np.bincount(key[on_cycle], weights=v.ravel()[on_cycle], minlength=on_cycle.size)
+    counts = np.bincount(key[on_cycle], minlength=on_cycle.size)
+    cycle = key[(settled + offset).ravel()]
+    return (sums[cycle] / counts[cycle]).reshape(f.shape)
+
+
 def _on_cycle(f: np.ndarray, settled: np.ndarray) -> np.ndarray:
     """``[S]`` bool: the state lies on a limit cycle (it is the settled state of some start)."""
     mask = np.zeros(f.shape[-1], dtype=bool)
@@ -141,12 +204,7 @@ def limit_cycles(next_state: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
     if f.ndim != 1:
         raise ValueError(f"next_state: expected one map [S], got shape {f.shape}")
     settled = settle(f)
-    # smallest state on the forward orbit of length >= S (= the cycle's minimum for cycle states)
-    low, jump = np.arange(f.size), f
-    for _ in range(max(f.size - 1, 1).bit_length()):
-        low = np.minimum(low, low[jump])
-        jump = jump[jump]
-    rep = low[settled]
+    rep = _orbit_minimum(f)[settled]
     heads, cycle_id = np.unique(rep, return_inverse=True)
     on_cycle = _on_cycle(f, settled)
     periods = np.bincount(rep[on_cycle], minlength=f.size)[heads]
