@@ -2,10 +2,16 @@
 
 A genome is a whole CA lookup table: the concatenated tables of the layout (with the paper's
 ``share="roles"``, one table per leg role, ``4^3 + 4^4 + 4^3 = 384`` genes on Cruse, each a basis
-behaviour in ``[0, M)``). A controller's fitness is the fraction of all joint states whose limit
-cycle is the target gait (the tripod by default), computed exactly and for the whole population at
-once by :mod:`hexapod_envs.analysis`. With mirrored legs sharing tables no controller can exceed
-``4032 / 4096`` on Cruse (DESIGN 4, the symmetry bound): the paper's 98.4%.
+behaviour in ``[0, M)``). A controller's fitness is computed exactly over every joint state, for the
+whole population at once, by :mod:`hexapod_envs.analysis`:
+
+- ``fitness="reach"`` (the paper's): the fraction of all joint states whose limit cycle is the
+  target gait (the tripod by default). With mirrored legs sharing tables no controller can exceed
+  ``4032 / 4096`` on Cruse (the symmetry bound of the README): the paper's 98.4%. A target the robot
+  cannot walk (a leg stuck in the tripod's way) is refused.
+- ``fitness="speed"``: the mean over all joint states of the long-run reward per step of the limit
+  cycle each one runs into (clicks walked, less the fall penalty of every falling step), which is
+  defined on every robot, a damaged one included.
 """
 
 from __future__ import annotations
@@ -29,6 +35,7 @@ from agents.layout import TableLayout
 from hexapod_envs import analysis
 from hexapod_envs import validation as check
 
+FITNESSES = ("reach", "speed")
 SELECTIONS = ("tournament", "truncation")
 CROSSOVERS = ("uniform", "one_point", "per_table")
 FORMAT = "hexapod-gaits/genetic-algorithm"
@@ -40,6 +47,10 @@ _GA_ENV = "env (the GA scores controllers on a hexapod model)"
 class GAOptions:
     """The GA's options, validated on construction."""
 
+    fitness: str = "reach"
+    """``"reach"``: the fraction of all joint states whose limit cycle is the target gait (the
+    paper's); ``"speed"``: the mean over all joint states of their limit cycle's reward per step
+    (clicks, falls penalised). See the module docstring."""
     population_size: int = 100
     """Controllers per generation."""
     selection: str = "tournament"
@@ -57,8 +68,9 @@ class GAOptions:
     elitism: int = 2
     """The best controllers copied unchanged into the next generation (best fitness never drops)."""
     shaping: bool = True
-    """Rank controllers of equal fitness by two tie-breaks: how many legs make their step of the
-    target cycle (over the cycle's states), then the fraction of starts that end on a target state.
+    """With the reach fitness, rank controllers of equal fitness by two tie-breaks: how many legs
+    make their step of the target cycle (over the cycle's states), then the fraction of starts
+    that end on a target state.
 
     Fitness is 0 for a controller that misses even one step of one leg on the target cycle, which
     is almost every random controller (all 18 table entries the tripod visits must be right, one
@@ -69,6 +81,7 @@ class GAOptions:
     seed: int | None = None
 
     def __post_init__(self) -> None:
+        check.choice("fitness", self.fitness, FITNESSES)
         check.integer("population_size", self.population_size, 2)
         check.choice("selection", self.selection, SELECTIONS)
         check.integer("tournament_size", self.tournament_size, 1)
@@ -113,8 +126,9 @@ class GeneticAlgorithm:
     Args:
         env: a hexapod PettingZoo env (its ``model`` gives the dynamics the fitness is computed on).
         share: how agents share tables (:meth:`TableLayout.from_env`); ``"roles"`` is the paper's.
-        target: the gait to reach: ``"tripod"``, zone strings or joint states of an ordered cycle
-            (see :func:`agents.controller.target_cycle`).
+        target: the gait the reach fitness aims at: ``"tripod"`` (its default), zone strings or
+            joint states of an ordered cycle (see :func:`agents.controller.target_cycle`); a
+            ValueError when the robot cannot walk it. The speed fitness takes no target.
         **options: the fields of :class:`GAOptions`.
 
     Attributes:
@@ -127,7 +141,7 @@ class GeneticAlgorithm:
 
     name = "ga"
 
-    def __init__(self, env, share="roles", target="tripod", **options) -> None:
+    def __init__(self, env, share="roles", target=None, **options) -> None:
         known = list(GAOptions.__dataclass_fields__)
         unknown = sorted(set(options) - set(known))
         if unknown:
@@ -136,7 +150,7 @@ class GeneticAlgorithm:
         hexapod_model(env, _GA_ENV)
         self.layout = TableLayout.from_env(env, share)
         self.model = self._model_of(env)
-        self.target = target_cycle(self.model, target)
+        self.target = self._target(target)
         rows = [self.layout.table_shape(key)[0] for key in self.layout.tables]
         actions = [self.layout.table_shape(key)[1] for key in self.layout.tables]
         self.table_of_gene = np.repeat(np.arange(len(rows)), rows)
@@ -171,33 +185,77 @@ class GeneticAlgorithm:
         LookupTableController(self.layout, tables).check_model(model)
         return model
 
+    def _target(self, target) -> np.ndarray | None:
+        """The reach fitness's target cycle on the current model (None for the speed fitness)."""
+        if self.options.fitness == "speed":
+            if target is not None:
+                raise ValueError(
+                    f"target: the speed fitness has no target gait, got {target!r} (the reach "
+                    "fitness takes one)"
+                )
+            return None
+        cycle = target_cycle(self.model, "tripod" if target is None else target)
+        zones = self.model.decode_state(cycle)
+        try:
+            self.model.basis_actions(zones, np.roll(zones, -1, axis=0), option="target")
+        except ValueError as error:
+            faults = self.model.config.faults
+            robot = f"this robot (faults {faults})" if faults else "this robot"
+            raise ValueError(
+                f"{error}: {robot} cannot walk the target gait, so the reach fitness would score "
+                "every controller 0; give a gait it can walk, or use fitness='speed'"
+            ) from None
+        return cycle
+
+    @property
+    def fitness_label(self) -> str:
+        """What the fitness measures, in words (for plots and reports)."""
+        if self.options.fitness == "speed":
+            return "long-run clicks per step, falls penalised (mean over all starts)"
+        return "fraction of all starts reaching the target gait"
+
     # -- fitness ----------------------------------------------------------------------------------
     def leg_tables(self, genomes: np.ndarray) -> list[np.ndarray]:
         """Per leg, in agent order, its table ``[..., n_observations]`` out of ``genomes``."""
         return [genomes[..., self.table_slices[self.layout.groups[a]]] for a in self.layout.agents]
 
+    def policies(self, genomes: np.ndarray) -> np.ndarray:
+        """``[..., S]``: the joint policy of each genome."""
+        return analysis.joint_policy_from_tables(self.model, self.leg_tables(np.asarray(genomes)))
+
     def successors(self, genomes: np.ndarray) -> np.ndarray:
         """``[..., S]``: the joint-state map of each genome."""
-        policy = analysis.joint_policy_from_tables(self.model, self.leg_tables(np.asarray(genomes)))
-        return analysis.successors(self.model, policy)
+        return analysis.successors(self.model, self.policies(genomes))
 
     def fitness(self, genomes: np.ndarray) -> np.ndarray:
-        """``[...]``: the fraction of joint states that reach the target, for genomes
-        ``[..., n_genes]``; one vectorised call for a whole population."""
+        """``[...]``: the fitness (the option's) of genomes ``[..., n_genes]``; one vectorised call
+        for a whole population."""
+        if self.options.fitness == "speed":
+            return self._speed(self.policies(genomes))
         return analysis.reach_fraction(self.successors(genomes), self.target)
+
+    def _speed(self, policies: np.ndarray) -> np.ndarray:
+        next_state, clicks, fallen = analysis.policy_step(self.model, policies)
+        reward = clicks - self.model.fall_clicks * fallen
+        return analysis.cycle_means(next_state, reward).mean(axis=-1)
 
     def _score(self) -> None:
         """Score the population and rank it, best first."""
-        next_state = self.successors(self.population)
-        self.scores = analysis.reach_fraction(next_state, self.target)
-        keys = [self.scores]
-        if self.options.shaping:
+        if self.options.fitness == "speed":
+            self.scores = self._speed(self.policies(self.population))
+            keys = [self.scores]
+        else:
+            next_state = self.successors(self.population)
             on_target = np.zeros(self.model.n_states, dtype=bool)
             on_target[self.target] = True
             landing = on_target[analysis.settle(next_state)].mean(axis=-1)
-            decode = self.model.decode_state
-            made = decode(next_state[..., self.target]) == decode(np.roll(self.target, -1))
-            keys = [landing, made.sum(axis=(-2, -1)), self.scores]
+            # analysis.reach_fraction, from the settled states computed once for both keys
+            self.scores = np.where(analysis.is_cycle(next_state, self.target), landing, 0.0)
+            keys = [self.scores]
+            if self.options.shaping:
+                decode = self.model.decode_state
+                made = decode(next_state[..., self.target]) == decode(np.roll(self.target, -1))
+                keys = [landing, made.sum(axis=(-2, -1)), self.scores]
         self.order = np.lexsort([-key for key in keys])  # the last key is the primary one
         self.rank = np.empty_like(self.order)
         self.rank[self.order] = np.arange(self.order.size)
@@ -278,6 +336,8 @@ class GeneticAlgorithm:
         callback = CallbackList([*callbacks, *([GenerationProgressBar()] if progress_bar else [])])
         per_generation = [c for c in callback.callbacks if isinstance(c, GenerationCallback)]
         self.model = self._model_of(env)
+        if self.target is not None:
+            self.target = self._target(self.target)
         self._score()
         self.budget = Budget("generations", generations)
         callback.init_callback(self)
@@ -323,7 +383,7 @@ class GeneticAlgorithm:
             "options": asdict(self.options),
             "groups": self.layout.groups,
             "agents": list(self.layout.agents),
-            "target": self.target.tolist(),
+            "target": None if self.target is None else self.target.tolist(),
             "generation": self.generation,
             "history": self.history,
             "rng": self.rng.bit_generator.state,

@@ -278,7 +278,9 @@ def test_train_saves_a_reproducible_controller_curve_and_gait_that_show_displays
     assert run["metrics"] == json.loads((tmp_path / "two" / "run.json").read_text())["metrics"]
     assert run["key"] == RunSpec.from_dict(run["spec"]).key
     curve = list(csv.reader((tmp_path / "one" / "curve.csv").open()))
-    assert curve[0] == ["generation", "best fitness"] and len(curve) == 1 + 4
+    fitness = "best fitness (fraction of all starts reaching the target gait)"
+    assert curve[0] == ["generation", fitness]
+    assert len(curve) == 1 + 4
     assert (tmp_path / "one" / "curve.png").read_bytes().startswith(PNG)
     gait = (tmp_path / "one" / "gait.txt").read_text().splitlines()
     assert [line.split()[0] for line in gait[:6]] == ["L1", "L2", "L3", "R1", "R2", "R3"]

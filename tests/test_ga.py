@@ -10,7 +10,7 @@ from agents.controller import LookupTableController, tripod_controller
 from agents.ga import GenerationCallback, GeneticAlgorithm
 from agents.registry import LEARNERS
 from hexapod_envs import cruse_v0, kafka_v0
-from hexapod_envs.analysis import gaits, symmetry
+from hexapod_envs.analysis import gaits, solve_average_reward, symmetry
 
 BOUND = 4032 / 4096
 
@@ -148,8 +148,8 @@ def test_any_ordered_cycle_can_be_the_target(cruse):
     default = GeneticAlgorithm(cruse, seed=2, population_size=10)
     hand = genome_of(default, tripod_controller(cruse))
     assert rotated.fitness(hand) == default.fitness(hand) == 3100 / 4096
-    backwards = GeneticAlgorithm(cruse, seed=2, population_size=10, target=strings[::-1])
-    assert backwards.fitness(hand) == 0
+    with pytest.raises(ValueError, match="cannot walk the target gait"):
+        GeneticAlgorithm(cruse, seed=2, population_size=10, target=strings[::-1])  # backwards
 
 
 def test_save_load_resumes_the_run_exactly(cruse, tmp_path):
@@ -205,6 +205,7 @@ def test_ga_on_kafka_evolves_full_coupling_tables():
         ("elitism", -1),
         ("elitism", 10),
         ("shaping", 1),
+        ("fitness", "distance"),
         ("generations", -1),
         ("generations", True),
         ("seed", -3),
@@ -232,3 +233,45 @@ def test_bad_arguments_are_refused(cruse):
         ga.learn(cruse, 1, callbacks=[print])
     with pytest.raises(ValueError, match="model"):
         ga.learn(kafka_v0.parallel_env())
+
+
+# -- the speed fitness ----------------------------------------------------------------------------
+def test_speed_fitness_is_the_mean_limit_cycle_reward_over_every_start(cruse):
+    ga = GeneticAlgorithm(cruse, seed=0, population_size=6, fitness="speed")
+    hand = genome_of(ga, tripod_controller(cruse))
+    genomes = np.concatenate([hand[None], ga.population])
+    fitness = ga.fitness(genomes)
+    for genome, value in zip(genomes, fitness, strict=True):
+        controller = LookupTableController(
+            ga.layout, {key: genome[sl] for key, sl in ga.table_slices.items()}
+        )
+        cycle_id, cycles = controller.attractors(cruse.model)
+        rewards = [gaits.classify_cycle(cruse.model, c).reward_per_step for c in cycles]
+        assert value == pytest.approx(np.mean(np.array(rewards)[cycle_id]), abs=1e-12)
+    # 3100 starts reach the tripod's 4 clicks/step; no cycle earns less than a fall per step
+    assert (3100 * 4.0 - 996 * 12.0) / 4096 <= fitness[0] <= 4.0
+    np.testing.assert_array_equal(ga.scores, ga.fitness(ga.population))
+    assert ga.fitness_label.startswith("long-run clicks per step")
+
+
+def test_a_stuck_leg_refuses_the_tripod_and_the_speed_fitness_learns_to_walk():
+    env = kafka_v0.parallel_env(faults={"L2": "stuck"})
+    with pytest.raises(ValueError, match="cannot walk the target gait.*fitness='speed'"):
+        GeneticAlgorithm(env, seed=0)
+    with pytest.raises(ValueError, match="target"):
+        GeneticAlgorithm(env, seed=0, fitness="speed", target="tripod")
+    ga = GeneticAlgorithm(env, seed=0, fitness="speed", population_size=30).learn(env, 15)
+    best = [h["best"] for h in ga.history]
+    assert np.all(np.diff(best) >= 0) and best[-1] > best[0] > -12
+    optimum = solve_average_reward(env.model).gain.mean()
+    assert best[-1] <= optimum + 1e-9  # no controller beats the DP optimum
+
+
+def test_a_speed_run_resumes_from_its_file(tmp_path):
+    env = kafka_v0.parallel_env(faults={"L1": "stuck"})
+    whole = GeneticAlgorithm(env, seed=5, population_size=10, fitness="speed").learn(env, 4)
+    half = GeneticAlgorithm(env, seed=5, population_size=10, fitness="speed").learn(env, 2)
+    half.save(tmp_path / "ga.npz")
+    loaded = GeneticAlgorithm.load(tmp_path / "ga.npz", env).learn(env, 2)
+    np.testing.assert_array_equal(loaded.population, whole.population)
+    assert loaded.target is None and loaded.options.fitness == "speed"

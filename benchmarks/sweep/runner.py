@@ -57,7 +57,8 @@ def learning_curve(learner, recorder, points: int) -> dict[str, Any]:
     """The run's learning curve, binned to at most ``points`` points.
 
     Per episode the team return, from the recorder; for a learner that reports no episodes (the
-    GA), its per-generation ``history`` of best fitness.
+    GA), its per-generation ``history`` of best fitness, labelled with the learner's
+    ``fitness_label`` (what its fitness measures) where it has one.
     """
     return episode_curve(learner, recorder.episode_return, points)
 
@@ -69,7 +70,8 @@ def episode_curve(learner, returns: Sequence[float] | np.ndarray, points: int) -
         y = np.asarray(returns, dtype=np.float64)
         x = np.arange(1, y.size + 1)
     elif getattr(learner, "history", None):
-        x_label, y_label = "generation", "best fitness"
+        x_label = "generation"
+        y_label = f"best fitness ({getattr(learner, 'fitness_label', 'as the learner defines it')})"
         x = np.array([h["generation"] for h in learner.history])
         y = np.array([h["best"] for h in learner.history], dtype=np.float64)
     else:
@@ -213,13 +215,12 @@ def plan(
     return sorted(tasks, key=lambda task: position[task[0].key])
 
 
-def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
-    """The rows of specs that differ only in their seed, learned in one batch; each row is
-    :func:`run`'s for its spec apart from ``timing`` (see the module docstring). Specs that
+def train_batch(specs: Sequence[RunSpec]) -> tuple[list[tuple[Any, dict[str, Any]]], float]:
+    """Train specs that differ only in their seed in one batch (:func:`run_batch`'s learning):
+    each run's ``(learner, learning curve)``, and the batch's learning time. Specs that
     :func:`can_batch` rejects raise learn_seeds's ValueError."""
     from agents.batched import learn_seeds_with_returns
 
-    specs = [RunSpec.from_dict(s) if isinstance(s, dict) else s for s in specs]
     if not specs or len({seedless(s) for s in specs}) != 1:
         raise ValueError(
             f"specs: expected runs that differ only in their seed, got {[s.name for s in specs]}"
@@ -234,10 +235,23 @@ def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]
         **first.budget,
         **first.learner_options,
     )
-    train_s = (time.perf_counter() - start) / len(specs)
-    return [
-        _row(spec, learner, episode_curve(learner, episode_returns, spec.curve_points), train_s)
+    seconds = time.perf_counter() - start
+    curves = [
+        episode_curve(learner, episode_returns, spec.curve_points)
         for spec, learner, episode_returns in zip(specs, learners, returns, strict=True)
+    ]
+    return list(zip(learners, curves, strict=True)), seconds
+
+
+def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows of specs that differ only in their seed, learned in one batch; each row is
+    :func:`run`'s for its spec apart from ``timing`` (see the module docstring). Specs that
+    :func:`can_batch` rejects raise learn_seeds's ValueError."""
+    specs = [RunSpec.from_dict(s) if isinstance(s, dict) else s for s in specs]
+    trained, seconds = train_batch(specs)
+    return [
+        _row(spec, learner, curve, seconds / len(specs))
+        for spec, (learner, curve) in zip(specs, trained, strict=True)
     ]
 
 
