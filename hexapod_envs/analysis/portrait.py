@@ -34,7 +34,8 @@ def _depths(f: np.ndarray, in_cycle: np.ndarray, in_basin: np.ndarray) -> list[n
 
 def radial_layout(next_state: np.ndarray, cycle: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Positions of the basin of ``cycle`` under the map ``next_state [S]``: the cycle on a circle
-    of radius ``max(1, depth / 4)``, then one unit further out per level of the trees.
+    of radius ``max(2, depth / 3)`` (room inside for its labels), then one unit further out per
+    level of the trees.
 
     Returns:
         ``basin`` (the joint states of the basin, cycle first in its order) and ``xy [len, 2]``.
@@ -60,7 +61,7 @@ def radial_layout(next_state: np.ndarray, cycle: np.ndarray) -> tuple[np.ndarray
     span[cycle] = 2 * np.pi * wedge / wedge.sum()
     start[cycle] = np.cumsum(span[cycle]) - span[cycle]
     radius = np.zeros(f.size)
-    ring = max(1.0, len(levels) / 4)
+    ring = max(2.0, len(levels) / 3)
     radius[cycle] = ring
     for depth, level in enumerate(levels[1:], start=1):
         parent = f[level]
@@ -76,6 +77,34 @@ def radial_layout(next_state: np.ndarray, cycle: np.ndarray) -> tuple[np.ndarray
     basin = np.concatenate(levels)
     angle = start[basin] + span[basin] / 2
     return basin, np.stack([radius[basin] * np.cos(angle), radius[basin] * np.sin(angle)], axis=1)
+
+
+LABEL_OFFSET = 11.0
+"""Points between a tree state and its label."""
+CYCLE_LABEL_RADIUS = 0.62
+"""A cycle state's label sits this fraction of the way from the centre to the state: inside the
+polygon, clear of its arrows (the sides of a polygon of four or more stay beyond cos(pi / 4),
+about 0.71, of the way out)."""
+
+
+def _label(ax, xy: np.ndarray, text: str, on_cycle: bool) -> None:
+    """Label a state away from its edges: a cycle state inside the polygon (the trees grow
+    outward), a tree state just outside its node, on a white box."""
+    style = {
+        "ha": "center",
+        "va": "center",
+        "fontsize": 7,
+        "family": "monospace",
+        "color": "tab:red" if on_cycle else "0.15",
+        "bbox": {"boxstyle": "round,pad=0.15", "facecolor": "white", "edgecolor": "none"},
+        "zorder": 5,
+    }
+    if on_cycle:
+        ax.annotate(text, tuple(xy), xytext=tuple(CYCLE_LABEL_RADIUS * xy), **style)
+        return
+    direction = xy / (float(np.hypot(*xy)) or 1.0)
+    offset = tuple(LABEL_OFFSET * direction)
+    ax.annotate(text, tuple(xy), xytext=offset, textcoords="offset points", **style)
 
 
 def basin_portrait(
@@ -133,10 +162,7 @@ def basin_portrait(
     if labels is not None:
         shown = basin if basin.size <= max_labels else cycle[: max_labels if n_cycle <= 12 else 0]
         for state, text in zip(shown, labels(shown), strict=True):
-            x, y = xy[where[state]]
-            color = "tab:red" if where[state] < n_cycle else "0.15"
-            ax.annotate(text, (x, y), xytext=(3, 3), textcoords="offset points", fontsize=7,
-                        family="monospace", color=color)  # fmt: skip
+            _label(ax, xy[where[state]], text, on_cycle=where[state] < n_cycle)
     low, high = xy.min(axis=0), xy.max(axis=0)
     pad = 0.06 * (high - low).max() + 0.5
     ax.set_xlim(low[0] - pad, high[0] + pad)
