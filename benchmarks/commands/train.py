@@ -131,7 +131,9 @@ def run(args: argparse.Namespace) -> int:
     controller.save(out / "controller.json")
     _write_text(out / "run.json", json.dumps(row, indent=1))
     _write_text(out / "curve.csv", curve_csv(curve))
-    plots.save_png(plots.training_curve(curve, spec.name), out / "curve.png")
+    optimum = metrics["optimal_return"] if curve["y_label"] == "return" else None
+    figure = plots.training_curve(curve, plots.run_title(spec.to_dict()), optimum)
+    plots.save_png(figure, out / "curve.png")
     model = hexapod_model(env)
     if model is not None:
         init = initial_zones(model, args.init, args.seed)
