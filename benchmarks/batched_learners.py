@@ -24,7 +24,7 @@ from collections.abc import Callable, Sequence
 
 from agents.batched import LEARNERS, learn_seeds
 from agents.schedules import LinearSchedule
-from benchmarks.kafka_seeds import EPISODES, HORIZON, train
+from benchmarks.reproduce.kafka import EPISODES, HORIZON, train
 
 TARGET_BATCH = 5.0  # seconds, for 1000 seeds
 TARGET_SEED = 0.5  # seconds, for one seed

@@ -16,7 +16,7 @@ from agents.ga import GeneticAlgorithm
 from agents.q_learning import CooperativeQ, HystereticQ
 from agents.registry import LEARNERS as REGISTRY
 from agents.schedules import ConstantSchedule, ExponentialSchedule, LinearSchedule
-from benchmarks.kafka_seeds import EPISODES, HORIZON, greedy_return, train
+from benchmarks.reproduce.kafka import EPISODES, HORIZON, greedy_return, train
 from hexapod_envs.parallel import HexapodParallelEnv
 from hexapod_envs.presets import PRESETS
 

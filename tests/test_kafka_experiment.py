@@ -2,7 +2,7 @@
 
 300 episodes of 10 steps from BCBCBC, one table per leg role, a linear ``p_explore`` from 1 to 0;
 then the greedy controller's 10-step return from BCBCBC, against the dynamic-programming optimum
-(60 clicks) and random lookup tables. ``benchmarks/kafka_seeds.py`` runs the same over 20+ seeds.
+(60 clicks) and random lookup tables. ``hexapod reproduce`` runs the same over more seeds.
 """
 
 from __future__ import annotations
@@ -14,7 +14,7 @@ import pytest
 
 from agents.callbacks import CurveRecorder
 from agents.registry import TABULAR_LEARNERS
-from benchmarks.kafka_seeds import (
+from benchmarks.reproduce.kafka import (
     EPISODES,
     HORIZON,
     START,

@@ -1,6 +1,7 @@
 """``hexapod reproduce`` end to end: two real runs on the smoke budget (the real code path, one
 through the process pool and one serial, at the same time), every file they write, their
-determinism, and bad options."""
+determinism, and bad options; the exact scoring against the sweep's rollouts; the plots' words,
+optima and scales."""
 
 from __future__ import annotations
 
@@ -13,10 +14,21 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from agents.batched import learn_seeds
 from agents.registry import LEARNERS
 from benchmarks.cli import main
+from benchmarks.reproduce import baselines, scoring
+from benchmarks.reproduce.budgets import BUDGETS, KAFKA_STEPS
 from benchmarks.reproduce.gait_png import parse_gait
-from hexapod_envs import THREE_ZONES, gait_diagram
+from benchmarks.reproduce.kafka import random_controller
+from benchmarks.reproduce.kafka_run import LEARNER, LEARNER_OPTIONS
+from benchmarks.reproduce.training import kafka_spec
+from benchmarks.sweep import plots, runner
+from benchmarks.sweep.aggregate import runs_of
+from benchmarks.sweep.results import make_row
+from benchmarks.sweep.runner import rollout
+from hexapod_envs import THREE_ZONES, gait_diagram, kafka_v0
+from hexapod_envs.analysis import best_return
 
 PNG = b"\x89PNG\r\n\x1a\n"
 SEED = 3
@@ -76,11 +88,14 @@ def test_the_same_seed_gives_the_same_files_whatever_the_workers(runs):
 
 def test_report_sets_every_figure_beside_the_papers_claim(runs, results):
     report = (runs[0] / "report.md").read_text()
-    for heading in ("## Figure 3", "## Figure 5", "## Figure 6", "## Baselines", "## Files"):
+    headings = ("## Figure 3", "## Past the paper's 98.4%", "## Figure 5", "## Figure 6")
+    headings += ("## Baselines", "## Sensitivity", "## The learners under noise", "## Files")
+    for heading in headings:
         assert heading in report
+    assert "DESIGN" not in report and "issue" not in report.lower()
     for claim in ("98.4%", "around 6 click/time-step", "becoming more regular"):
         assert claim in report
-    for image in ("figure3_gait.png", "figure3_portrait.png", "figure5.png", "figure6.png"):
+    for image in [name for name in results["files"] if name.endswith(".png")]:
         assert f"]({image})" in report
     assert f"hexapod reproduce --smoke --seed {SEED} --seeds 2" in report
     assert f"{results['figure3']['reach_states']}/4096" in report
@@ -157,22 +172,59 @@ def test_baselines_cover_every_per_step_learner(runs, results):
     assert table["DP optimum"]["speed"]["mean"] == 6.0
     for name in per_step:
         row = table[name]
-        slow = "dqn" in name
-        assert row["seeds"] == (config["slow_seeds"] if slow else config["seeds"])
-        assert row["steps"] == (config["slow_steps"] if slow else 3000)
+        assert row["seeds"] == (config["dqn_seeds"] if "dqn" in name else config["seeds"])
+        assert row["steps"] == config["steps"]
         for metric in ("return_ratio", "speed", "fall_rate"):
             summary = row[metric]
             assert summary["low"] <= summary["mean"] <= summary["high"]
         assert row["return_ratio"]["high"] <= 1 + 1e-9 and 0 <= row["speed"]["mean"] <= 6
     runs_csv = read_csv(out / "baselines_runs.csv")
     assert len(runs_csv) == sum(table[name]["seeds"] for name in per_step)
-    coop = next(r for r in runs_csv if r["learner"] == "cooperative_q" and r["seed"] == str(SEED))
-    # Figure 5's run is the baselines' first cooperative Q-learning run
-    assert float(coop["return_ratio"]) == pytest.approx(results["figure5"]["return_ratio"])
+    assert {r["learner"] for r in runs_csv} == set(per_step)
     header = next(csv.reader((out / "baselines.csv").open()))
     assert header[:4] == ["learner", "seeds", "steps", "optimal_seeds"]
     assert "return_ratio_mean" in header and "speed_high" in header
-    assert "| cooperative_q | 2 | 3000 |" in (out / "baselines.md").read_text()
+    assert f"| cooperative_q | 2 | {config['steps']} |" in (out / "baselines.md").read_text()
+
+
+def test_figure5_is_the_baselines_first_cooperative_q_run():
+    full = BUDGETS["full"]
+    first = next(s for s in baselines.specs(full, SEED, 20) if s.algo == LEARNER)
+    spec = kafka_spec(LEARNER, LEARNER_OPTIONS, SEED, KAFKA_STEPS, full.long_run_steps)
+    assert first == spec and first.seed == SEED
+
+
+def test_past_the_bound_the_sensitivity_and_the_damage(runs, results):
+    out, config = runs[0], results["config"]
+    beyond, fig3 = results["beyond"], results["figure3"]
+    assert beyond["history_states"][0] == fig3["reach_states"]  # it starts from phi_tripod
+    assert np.all(np.diff(beyond["history_states"]) > 0)  # every sweep it keeps improves
+    assert beyond["reach_states"] == beyond["history_states"][-1] <= 4096
+    rows = read_csv(out / "sensitivity.csv")
+    assert [r["varied"] for r in rows] == ["paper", *["gamma"] * 4, *["initial_value"] * 2,
+                                           "p0", *["fall_penalty"] * 2]  # fmt: skip
+    assert {float(r["gamma"]) for r in rows} == {0.0, 0.3, 0.5, 0.7, 0.9}
+    assert {float(r["fall_penalty"]) for r in rows} == {0.0, 0.5, 1.0}
+    for row in rows:
+        assert int(row["seeds"]) == config["sensitivity_seeds"]
+        low, mean, high = (float(row[f"return_ratio_{k}"]) for k in ("low", "mean", "high"))
+        assert low <= mean <= high <= 1 + 1e-9
+        assert 0 <= float(row["good_return_fraction"]) <= 1
+    assert float(rows[-2]["optimal_gain"]) == 8.0  # no fall penalty: the falling gait's 8
+    damage = results["damage"]
+    assert list(damage) == ["no damage", "p_fail 0.1", "front leg stuck", "centre leg stuck",
+                            "rear leg stuck"]  # fmt: skip
+    for variant, table in damage.items():
+        best_return, gain = table["optimum"]
+        if variant == "no damage":
+            assert (best_return, gain) == (60.0, 6.0)
+        else:  # noise and damage cost speed, even at the optimum
+            assert best_return < 60.0 and gain < 6.0
+        assert set(table) >= {"DP optimum", "cooperative_q", "hysteretic_q"}
+        assert ("ga" in table) == (variant != "no damage")
+        for name, row in table.items():
+            if name not in ("optimum", "DP optimum"):
+                assert row["return_ratio"]["high"] <= 1 + 1e-9
 
 
 def test_parse_gait_reads_back_what_gait_diagram_writes():
@@ -223,3 +275,71 @@ def test_a_bad_option_in_a_real_process(tmp_path):
     assert result.returncode == 2
     assert "--seeds: expected an integer >= 1, got '0'" in result.stderr
     assert "Traceback" not in result.stderr and not (tmp_path / "reproduction").exists()
+
+
+# -- exact scores ---------------------------------------------------------------------------------
+@pytest.fixture(scope="module")
+def controllers() -> list:
+    learned = learn_seeds("hysteretic_q", "Kafka", range(3), steps=3000, share="roles")
+    return [c.greedy_controller() for c in learned] + [random_controller(s) for s in range(3)]
+
+
+def test_scores_without_noise_are_the_sweeps_rollouts(controllers):
+    spec = kafka_spec("hysteretic_q", LEARNER_OPTIONS, 0, 3000, 300)
+    model = kafka_v0.parallel_env().model
+    for controller, exact in zip(
+        controllers, scoring.score(model, controllers, 10, 300), strict=True
+    ):
+        sampled = runner.evaluate(spec, controller, runner.run_seeds(0)[1])
+        for metric in sampled:
+            assert exact[metric] == pytest.approx(sampled[metric], abs=1e-9), metric
+
+
+def test_scores_under_action_failures_are_the_expectations_of_rollouts(controllers):
+    env = kafka_v0.parallel_env(p_fail=0.2)
+    (exact,) = scoring.score(env.model, controllers[:1], 10, 10)
+    episodes = [rollout(env, controllers[0], seed) for seed in range(1500)]
+    returns = np.array([e["return"] for e in episodes])
+    assert exact["greedy_return"] == pytest.approx(returns.mean(), abs=4 * returns.std() / 40)
+    falls = np.array([e["falls"] for e in episodes]) / 10
+    assert exact["fall_rate"] == pytest.approx(falls.mean(), abs=4 * falls.std() / 40 + 1e-3)
+    assert exact["optimal_return"] == pytest.approx(best_return(env.model, None, 10, 0.2))
+
+
+# -- plots ----------------------------------------------------------------------------------------
+def test_plots_say_what_they_show_in_words():
+    spec = kafka_spec("hysteretic_q", LEARNER_OPTIONS, 4, 3000, 300, {"faults": {"L2": "stuck"}})
+    assert plots.run_title(spec.to_dict()) == "hysteretic Q on Kafka, L2 stuck, seed 4"
+    assert plots.variant_name("hexapod_envs/Cruse-v0", {"p_fail": 0.1}) == "Cruse, p_fail 0.1"
+
+
+def test_learning_curves_and_scores_carry_the_optimum_and_share_their_scale():
+    rows = []
+    for algo, faults, level in (("hysteretic_q", {}, 10.0), ("cooperative_q", {}, -40.0),
+                                ("hysteretic_q", {"L1": "stuck"}, 30.0)):  # fmt: skip
+        for seed in range(2):
+            spec = kafka_spec(algo, LEARNER_OPTIONS, seed, 3000, 300, {"faults": faults})
+            best = 60.0 if not faults else 45.0
+            metrics = {"return_ratio": level / best, "speed": 3.0, "optimal_return": best,
+                       "optimal_gain": 6.0 if not faults else 4.5}  # fmt: skip
+            curve = {"x_label": "episode", "y_label": "return", "x": [1, 2], "y": [level, level]}
+            rows.append(make_row(spec.key, spec.to_dict(), metrics, curve, {}))
+    runs = runs_of(rows)
+    axes = [ax for ax in plots.learning_curves(runs, 0).axes if ax.get_visible()]
+    assert len(axes) == 2 and len({ax.get_ylim() for ax in axes}) == 1  # one y scale
+    optima = sorted(line.get_ydata()[0] for ax in axes for line in ax.lines if "DP" in
+                    line.get_label())  # fmt: skip
+    assert optima == [45.0, 60.0]
+    assert {ax.get_title() for ax in axes} == {"Kafka, no faults", "Kafka, L1 stuck"}
+    figure = plots.final_speeds(runs, ("return_ratio", "speed"))
+    speed_axes = figure.axes[2:]
+    assert len({ax.get_ylim() for ax in speed_axes}) == 1
+    assert sorted(line.get_ydata()[0] for ax in speed_axes for line in ax.lines
+                  if "DP" in line.get_label()) == [4.5, 6.0]  # fmt: skip
+
+
+def test_generation_ticks_are_integers():
+    curve = {"x_label": "generation", "y_label": "best fitness (x)", "x": [0, 1, 2], "y": [0, 1, 1]}
+    (ax,) = plots.training_curve(curve, "a genetic algorithm").axes
+    ax.figure.canvas.draw()
+    assert all(float(t).is_integer() for t in ax.get_xticks())

@@ -1,24 +1,26 @@
 """Reproduce the paper (Barfoot, Earon & D'Eleuterio) end to end, on the simulated treadmill.
 
-Runs, in order: Figure 3 (a GA evolves phi_tripod on Cruse until it reaches the tripod from the
-symmetry bound 4032/4096 = 98.4% of the initial conditions, or its generation cap), Figure 5
-(cooperative Q-learning on Kafka: 300 episodes of 10 steps from BCBCBC, the paper's linear
-p_explore), Figure 6 (gait diagrams of four 100-step windows of that run), the baselines (the same
-experiment for every per-step learner over --seeds seeds) and the report. Writes, to --out:
+Runs: Figure 3 (a GA evolves phi_tripod on Cruse until it reaches the tripod from the symmetry
+bound 4032/4096 = 98.4% of the initial conditions, or its generation cap; then six unshared tables
+go past the bound), Figure 5 (cooperative Q-learning on Kafka: 300 episodes of 10 steps from
+BCBCBC, the paper's linear p_explore), Figure 6 (gait diagrams of four 100-step windows of that
+run), the baselines (the same experiment for every per-step learner over --seeds seeds, the
+Stable-Baselines3 DQNs included), the sensitivity of cooperative Q-learning to what the paper
+leaves open, the learners under noise and damage, and the report. Writes, to --out:
 
     report.md             each figure and number beside the paper's claim, with commentary
     results.json          the headline numbers
-    figure3_gait.png/.txt phi_tripod's gait diagram from a random initial condition
-    figure3_portrait.png  its attractor basin portrait
-    figure3_fitness.*     the GA's best and mean fitness per generation (CSV, PNG)
-    figure3_controller.json  phi_tripod (hexapod show reads it with --env Cruse)
-    figure5.png           odometer, its cubic slope and p_explore against time
-    figure5_steps.csv     the run, step by step
-    figure6.png, figure6_gaits.txt  the four windows' gait diagrams
-    baselines.md/.csv     the comparison table; baselines_runs.csv every run
+    figure3_*             phi_tripod: gait diagram, basin portrait, fitness per generation,
+                          the controller (hexapod show reads it with --env Cruse)
+    beyond_*              the unshared controller that reaches the tripod from every start
+    figure5.png, figure5_steps.csv   odometer, its cubic slope and p_explore, step by step
+    figure6.png, figure6_gaits.txt   the four windows' gait diagrams
+    baselines.*, baselines_*.png     the comparison table, every run, curves and scores
+    sensitivity.csv/.png  cooperative Q-learning under each setting the paper leaves open
+    damage.md/.png        the learners with p_fail 0.1 and with one leg stuck
 
-The same --seed gives the same files. The full run takes 5 to 15 minutes on 2 cores, by the
-machine; --quick about a minute.
+The same --seed gives the same files, whatever --workers. The full run takes about two minutes on
+an idle 2-core machine; --quick about 20 seconds.
 """
 
 from __future__ import annotations
@@ -40,8 +42,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     budget.add_argument(
         "--quick",
         action="store_true",
-        help="a smaller budget, about a minute: GA capped at 100 generations, 3 seeds per "
-        "baseline, the DQNs 1 seed of 1000 steps",
+        help="a smaller budget, about 20 seconds: GA capped at 40 generations, 5 seeds per "
+        "baseline, one seed per DQN, 20 per sensitivity setting, 3 under noise and damage",
     )
     budget.add_argument(
         "--smoke",
@@ -54,14 +56,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--seeds",
         type=count,
         metavar="K",
-        help="seeds per learner in the baselines (default: 20; 3 with --quick; the DQNs get at "
+        help="seeds per learner in the baselines (default: 20; 5 with --quick; the DQNs get at "
         "most 10, 1 with --quick)",
     )
     parser.add_argument(
         "--workers",
         type=count,
         metavar="N",
-        help="processes for the baselines (default: one per CPU); changes no result",
+        help="processes for the experiments (default: one per CPU); changes no result",
     )
 
 
@@ -75,14 +77,15 @@ def run(args: argparse.Namespace) -> int:
     budget = BUDGETS["quick" if args.quick else "smoke" if args.smoke else "full"]
     seeds = args.seeds or budget.seeds
     start = time.perf_counter()
-    data = reproduce(out, budget, args.seed, seeds, args.workers or os.cpu_count() or 1)
-    seconds = time.perf_counter() - start
-    fig3, fig5 = data["figure3"], data["figure5"]
+    data, seconds = reproduce(out, budget, args.seed, seeds, args.workers or os.cpu_count() or 1)
+    elapsed = time.perf_counter() - start
+    fig3, fig5, beyond = data["figure3"], data["figure5"], data["beyond"]
     coop = data["baselines"]["cooperative_q"]["return_ratio"]
     print(
         f"Figure 3: phi_tripod reaches the tripod from {fig3['reach_states']}/"
         f"{fig3['joint_states']} initial conditions ({100 * fig3['reach_fraction']:.2f}%; paper "
-        f"98.4%) after {fig3['generations']} generations"
+        f"98.4%) after {fig3['generations']} generations; with six unshared tables from "
+        f"{beyond['reach_states']}/{beyond['joint_states']}"
     )
     print(
         f"Figure 5: cooperative Q-learning ends at {fig5['final_slope']:.2f} clicks/step (cubic "
@@ -93,6 +96,8 @@ def run(args: argparse.Namespace) -> int:
         f"Baselines: cooperative Q-learning's greedy return is {coop['mean']:.3f} "
         f"[{coop['low']:.3f}, {coop['high']:.3f}] of the optimum over {seeds} seeds"
     )
+    work = ", ".join(f"{stage} {s:.1f}" for stage, s in seconds.items())
+    print(f"CPU seconds per stage: {work}", file=sys.stderr)
     written = f"wrote {out}/report.md and {len(data['files']) - 1} other files"
-    print(f"{written} in {seconds:.1f} s", file=sys.stderr)
+    print(f"{written} in {elapsed:.1f} s", file=sys.stderr)
     return 0

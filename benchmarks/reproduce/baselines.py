@@ -3,42 +3,63 @@
 Each learner of :data:`agents.registry.LEARNERS` whose ``learn`` takes a budget of steps (the
 tabular Q-learners and the DQN baselines; not the GA, which scores whole controllers) gets the
 experiment of Figure 5: the Kafka robot, 10-step episodes from BCBCBC, the paper's linear
-``p_explore`` from 1 to 0 over the run, 3000 steps. Each run is a sweep run
-(:func:`benchmarks.sweep.runner.run`), so its metrics are the sweep's: ``return_ratio`` (the greedy
-controller's 10-step return from BCBCBC over the DP optimum, 60 clicks) and ``speed`` (its clicks
-per step over a long rollout). The DQNs are slow, so they get fewer seeds (and, in a quick run,
-fewer steps). Random lookup tables, one per seed, give the floor.
+``p_explore`` from 1 to 0 over the run, 3000 steps. Each run is a sweep run, scored exactly
+(:mod:`benchmarks.reproduce.training`): ``return_ratio`` (the greedy controller's 10-step return
+from BCBCBC over the DP optimum, 60 clicks) and ``speed`` (its clicks per step over a long run).
+Random lookup tables, one per seed, give the floor. The same machinery runs the experiment on
+noisy and damaged variants (:mod:`benchmarks.reproduce.damage`).
 """
 
 from __future__ import annotations
 
-from collections.abc import Callable, Iterator, Sequence
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from agents.dqn import DQNBaseline
+from agents.batched import batchable
 from agents.registry import LEARNERS
-from benchmarks.kafka_seeds import random_controller
-from benchmarks.reproduce.budgets import KAFKA_STEPS, Budget
+from benchmarks.reproduce import scoring
 from benchmarks.reproduce.files import write_csv, write_text
-from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS, kafka_spec
+from benchmarks.reproduce.jobs import Job
+from benchmarks.reproduce.kafka import STEPS, random_controller
+from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS
 from benchmarks.reproduce.markdown import table
-from benchmarks.sweep import runner
-from benchmarks.sweep.aggregate import mean_interval
-from benchmarks.sweep.executors import LocalExecutor
+from benchmarks.reproduce.training import kafka_spec
+from benchmarks.sweep import plots
+from benchmarks.sweep.aggregate import mean_interval, runs_of
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import budget_keywords
+from benchmarks.sweep.plugins import budget_keywords, make_env, resolve_learner
+from benchmarks.sweep.results import make_row
 
-FILES = {"table_md": "baselines.md", "table_csv": "baselines.csv", "runs_csv": "baselines_runs.csv"}
-DQN_OPTIONS = {"n_envs": 1, "exploration_fraction": 1.0, "exploration_final_eps": 0.0}
-"""One robot, as the paper's, and its linear p_explore from 1 to 0 over the run; the DQNs' other
-hyperparameters are their defaults."""
+FILES = {
+    "table_md": "baselines.md",
+    "table_csv": "baselines.csv",
+    "runs_csv": "baselines_runs.csv",
+    "curves": "baselines_curves.png",
+    "scores": "baselines_scores.png",
+}
+DQN_OPTIONS = {
+    "n_envs": 2,
+    "train_freq": 1,
+    "gradient_steps": 1,
+    "batch_size": 256,
+    "learning_rate": 3e-3,
+    "exploration_fraction": 1.0,
+    "exploration_final_eps": 0.0,
+}
+"""The DQN baselines' settings here: the paper's linear p_explore from 1 to 0 over the run (each
+leg, or robot for the central DQN, exploring on its own draw: agents.dqn's default), and one
+gradient step of 256 transitions per step of 2 robots (1500 steps in a run of 3000 robot steps)
+at a learning rate of 3e-3; the others are agents.dqn's defaults. The README says why."""
 RANDOM = "random tables"
 OPTIMUM = "DP optimum"
-METRICS = ("return_ratio", "speed", "fall_rate")
+METRICS = ("return_ratio", "speed", "fall_rate", "standstill")
 CONFIDENCE = 0.95
+SEPARATE_CHUNK = 5
+"""Runs that cannot learn batched over seeds go to the pool this many at a time."""
 
 
 def learners() -> list[str]:
@@ -46,56 +67,94 @@ def learners() -> list[str]:
     return [name for name, cls in LEARNERS.items() if "steps" in budget_keywords(cls)]
 
 
-def is_slow(name: str) -> bool:
-    return issubclass(LEARNERS[name], DQNBaseline)
+def is_dqn(name: str) -> bool:
+    """Whether ``name`` is a DQN baseline (known without importing torch)."""
+    entry = LEARNERS.entry(name)
+    return (entry.partition(":")[0] if isinstance(entry, str) else entry.__module__) == "agents.dqn"
 
 
-def specs(budget: Budget, seed: int, seeds: int) -> list[RunSpec]:
-    """Every run: ``seeds`` seeds from ``seed`` per learner (fewer for the slow ones)."""
+def specs(budget, seed: int, seeds: int, env_options: dict | None = None) -> list[RunSpec]:
+    """Every run: ``seeds`` seeds from ``seed`` per learner (at most the budget's ``dqn_seeds``
+    for the DQNs), on the Kafka variant ``env_options``."""
     runs = []
     for name in learners():
-        slow = is_slow(name)
-        options = DQN_OPTIONS if slow else LEARNER_OPTIONS
-        steps = budget.slow_steps if slow else KAFKA_STEPS
-        n = min(seeds, budget.slow_seeds) if slow else seeds
+        dqn = is_dqn(name)
+        options = DQN_OPTIONS if dqn else LEARNER_OPTIONS
+        n = min(seeds, budget.dqn_seeds) if dqn else seeds
         runs += [
-            kafka_spec(name, options, s, steps, budget.eval_steps) for s in range(seed, seed + n)
+            kafka_spec(name, options, s, budget.steps, budget.long_run_steps, env_options)
+            for s in range(seed, seed + n)
         ]
     return runs
 
 
-def execute(runs: Sequence[RunSpec], workers: int, done: Callable[[], None]) -> list[dict]:
-    """Every run's metrics, in the order of ``runs``; ``done()`` after each run completes.
-
-    With several workers the runs go to a process pool, the slow ones first (so that they do not
-    end up last on one core); the results do not depend on where a run ran.
-    """
-    order = sorted(range(len(runs)), key=lambda i: not is_slow(runs[i].algo))
-    items = [runs[i].to_dict() for i in order]
-    outcomes: Iterator[tuple[int, dict]]
-    if workers > 1:
-        outcomes = LocalExecutor(workers).map_unordered(runner.run, items)
-    else:
-        outcomes = enumerate(map(runner.run, items))
-    metrics: list[dict | None] = [None] * len(runs)
-    for index, row in outcomes:
-        metrics[order[index]] = row["metrics"]
-        done()
-    return metrics
+def cost(spec: RunSpec, batched: int = 1) -> float:
+    """Estimated CPU seconds of a run (its share of a batch of ``batched``), as measured on this
+    package's machine: the progress bar weighs the jobs by it."""
+    if is_dqn(spec.algo):
+        options = {**DQN_OPTIONS, **spec.learner_options}
+        batch_steps = spec.budget["steps"] / options["n_envs"]
+        updates = batch_steps / options["train_freq"] * options["gradient_steps"]
+        return 0.5 + 0.0003 * spec.budget["steps"] + 0.0022 * updates
+    if "generations" in spec.budget:
+        return 0.2 + 0.025 * spec.budget["generations"]
+    share = spec.budget["steps"] / STEPS
+    return (0.35 + 0.002 * batched) * share / batched if batched > 1 else 0.95 * share
 
 
-def random_tables(seed: int, seeds: int, eval_steps: int) -> list[dict]:
-    """The metrics of uniformly random lookup tables (one per leg role), one per seed."""
-    rows = []
-    for s in range(seed, seed + seeds):
-        spec = kafka_spec("cooperative_q", LEARNER_OPTIONS, s, KAFKA_STEPS, eval_steps)
-        rows.append(runner.evaluate(spec, random_controller(s), runner.run_seeds(s)[1]))
-    return rows
+def jobs(stage: str, runs: Sequence[RunSpec]) -> list[Job]:
+    """The jobs that train and score ``runs``: the seeds of a tabular learner on a variant in one
+    job (learned in one batch where :mod:`agents.batched` supports the variant, else in chunks
+    of separate runs); every other run a job of its own."""
+    groups: dict[tuple, list[RunSpec]] = {}
+    for spec in runs:
+        key = (spec.algo, repr(spec.env_options), repr(spec.learner_options), repr(spec.budget))
+        groups.setdefault(key, []).append(spec)
+    out = []
+    for group in groups.values():
+        first = group[0]
+        single = is_dqn(first.algo) or "generations" in first.budget
+        env = make_env(first.env, first.env_options)
+        if not single and batchable(resolve_learner(first.algo), env):
+            chunks = [group]
+        else:
+            size = 1 if single else SEPARATE_CHUNK
+            chunks = [group[i : i + size] for i in range(0, len(group), size)]
+        for chunk in chunks:
+            seeds = f"seed {chunk[0].seed}" + (f"-{chunk[-1].seed}" if len(chunk) > 1 else "")
+            out.append(
+                Job(
+                    stage,
+                    f"{plots.learner_name(first.algo)}, {seeds}",
+                    "benchmarks.reproduce.training:train_and_score",
+                    ([spec.to_dict() for spec in chunk],),
+                    sum(cost(spec, len(chunk) if len(chunks) == 1 else 1) for spec in chunk),
+                )
+            )
+    return out
+
+
+def random_rows(
+    seed: int, seeds: int, long_run_steps: int, env_options: dict | None = None
+) -> list[dict[str, Any]]:
+    """Rows for uniformly random lookup tables (one per leg role), one per seed."""
+    runs = [
+        kafka_spec("cooperative_q", LEARNER_OPTIONS, s, STEPS, long_run_steps, env_options)
+        for s in range(seed, seed + seeds)
+    ]
+    env = make_env(runs[0].env, runs[0].env_options)
+    controllers = [random_controller(run.seed, env) for run in runs]
+    metrics = scoring.score(env.model, controllers, int(env.max_cycles), long_run_steps)
+    empty = {"x_label": "episode", "y_label": "return", "x": [], "y": []}
+    return [
+        make_row(run.key, {**run.to_dict(), "algo": RANDOM}, m, empty, {})
+        for run, m in zip(runs, metrics, strict=True)
+    ]
 
 
 @dataclass(frozen=True)
 class Row:
-    """One line of the comparison table."""
+    """One line of a comparison table."""
 
     learner: str
     seeds: int
@@ -104,89 +163,124 @@ class Row:
     optimal: int | None  # seeds whose greedy return is the optimum
 
 
-def summarise(
-    runs: Sequence[RunSpec], metrics: Sequence[dict], random: Sequence[dict], seed: int
-) -> list[Row]:
-    """The DP optimum, random tables, then each learner: mean and bootstrap interval over seeds."""
+def summarise(rows: Sequence[dict], random: Sequence[dict], seed: int) -> list[Row]:
+    """The DP optimum, random tables, then each learner in the order of ``rows``: the mean and
+    bootstrap interval over seeds of each metric."""
     rng = np.random.default_rng(seed)
-    first = metrics[0]
-    optimum = {"return_ratio": 1.0, "speed": first["optimal_gain"], "fall_rate": 0.0}
-    rows = [Row(OPTIMUM, 0, None, {m: (v, v, v) for m, v in optimum.items()}, None)]
-    groups: dict[str, tuple[int | None, list[dict]]] = {RANDOM: (None, list(random))}
-    for spec, values in zip(runs, metrics, strict=True):
-        groups.setdefault(spec.algo, (spec.budget["steps"], []))[1].append(values)
+    first = rows[0]["metrics"]
+    optimum = {
+        "return_ratio": 1.0,
+        "speed": first["optimal_gain"],
+        "fall_rate": 0.0,
+        "standstill": 0.0,
+    }
+    table_rows = [Row(OPTIMUM, 0, None, {m: (v, v, v) for m, v in optimum.items()}, None)]
+    groups: dict[str, tuple[int | None, list[dict]]] = {}
+    if random:
+        groups[RANDOM] = (None, list(random))
+    for row in rows:
+        spec = row["spec"]
+        budget = spec["budget"].get("steps", spec["budget"].get("generations"))
+        groups.setdefault(spec["algo"], (budget, []))[1].append(row)
     for name, (steps, members) in groups.items():
         summary = {}
         for metric in METRICS:
-            values = np.array([m[metric] for m in members], dtype=np.float64)
+            values = np.array([m["metrics"][metric] for m in members], dtype=np.float64)
             mean, low, high = mean_interval(values, rng, CONFIDENCE)
             summary[metric] = (float(mean), float(low), float(high))
-        reached = sum(m["return_ratio"] > 1 - 1e-9 for m in members)
-        rows.append(Row(name, len(members), steps, summary, reached))
-    return rows
+        reached = sum(m["metrics"]["return_ratio"] > 1 - 1e-9 for m in members)
+        table_rows.append(Row(name, len(members), steps, summary, reached))
+    return table_rows
 
 
-def _cell(value: tuple[float, float, float], digits: int) -> str:
+def cell(value: tuple[float, float, float], digits: int) -> str:
     mean, low, high = value
     if low == high:
         return f"{mean:.{digits}f}"
     return f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
-def markdown(rows: Sequence[Row]) -> str:
+def markdown(rows: Sequence[Row], budget_name: str = "training steps") -> str:
     header = [
         "learner",
         "seeds",
-        "training steps",
+        budget_name,
         "greedy 10-step return / optimum",
         "seeds at the optimum",
         "long-run speed (clicks/step)",
         "falls per step",
+        "long run standing still",
     ]
     cells = [
         [
             row.learner,
             row.seeds or "-",
             "-" if row.steps is None else row.steps,
-            _cell(row.summary["return_ratio"], 3),
+            cell(row.summary["return_ratio"], 3),
             "-" if row.optimal is None else f"{row.optimal}/{row.seeds}",
-            _cell(row.summary["speed"], 2),
-            _cell(row.summary["fall_rate"], 3),
+            cell(row.summary["speed"], 2),
+            cell(row.summary["fall_rate"], 3),
+            cell(row.summary["standstill"], 2),
         ]
         for row in rows
     ]
-    return table(header, cells, align="lrrlrll")
+    return table(header, cells, align="lrrlrlll")
 
 
-def write(
-    rows: Sequence[Row], runs: Sequence[RunSpec], metrics: Sequence[dict], out: Path
-) -> list[str]:
+def table_csv(rows: Sequence[Row]) -> tuple[list[str], list[list]]:
+    header = ["learner", "seeds", "steps", "optimal_seeds"]
+    header += [f"{m}_{part}" for m in METRICS for part in ("mean", "low", "high")]
+    body = [
+        [r.learner, r.seeds, r.steps or "", "" if r.optimal is None else r.optimal]
+        + [x for m in METRICS for x in r.summary[m]]
+        for r in rows
+    ]
+    return header, body
+
+
+RUN_COLUMNS = ("greedy_return", "return_ratio", "speed", "reward_rate", "fall_rate", "standstill")
+
+
+def runs_table(rows: Sequence[dict]) -> tuple[list[str], list[list]]:
+    """Every run on a line: learner, variant options, seed, budget and metrics."""
+    return (
+        ["learner", "env_options", "seed", "budget", *RUN_COLUMNS],
+        [
+            [
+                row["spec"]["algo"],
+                plots.variant_name(row["spec"]["env"], row["spec"]["env_options"]),
+                row["spec"]["seed"],
+                next(iter(row["spec"]["budget"].values())),
+                *(row["metrics"][c] for c in RUN_COLUMNS),
+            ]
+            for row in rows
+        ],
+    )
+
+
+def figures(rows: Sequence[dict], random: Sequence[dict], seed: int):
+    """The learning curves (episode return, DP optimum) and the scores of every learner."""
+    runs = runs_of(rows)
+    return (
+        plots.learning_curves(runs, seed),
+        plots.final_speeds(runs_of([*random, *rows]), ("return_ratio", "speed")),
+    )
+
+
+def write(rows: Sequence[dict], random: Sequence[dict], seed: int, out: Path) -> dict[str, Any]:
+    """Write the tables and figures; returns the summary rows and file names."""
+    summary = summarise(rows, random, seed)
     note = (
         f"Mean over seeds [{100 * CONFIDENCE:g}% bootstrap interval of the mean]; Kafka, "
         "10-step episodes from BCBCBC, linear p_explore from 1 to 0 over the training steps.\n\n"
     )
-    write_text(out / FILES["table_md"], note + markdown(rows))
-    header = ["learner", "seeds", "steps", "optimal_seeds"]
-    header += [f"{m}_{part}" for m in METRICS for part in ("mean", "low", "high")]
-    write_csv(
-        out / FILES["table_csv"],
-        header,
-        [
-            [r.learner, r.seeds, r.steps or "", "" if r.optimal is None else r.optimal]
-            + [x for m in METRICS for x in r.summary[m]]
-            for r in rows
-        ],
-    )
-    columns = ("greedy_return", "return_ratio", "speed", "reward_rate", "fall_rate")
-    write_csv(
-        out / FILES["runs_csv"],
-        ["learner", "seed", "steps", *columns],
-        [
-            [spec.algo, spec.seed, spec.budget["steps"], *(m[c] for c in columns)]
-            for spec, m in zip(runs, metrics, strict=True)
-        ],
-    )
-    return list(FILES.values())
+    write_text(out / FILES["table_md"], note + markdown(summary))
+    write_csv(out / FILES["table_csv"], *table_csv(summary))
+    write_csv(out / FILES["runs_csv"], *runs_table(rows))
+    curves, scores = figures(rows, random, seed)
+    plots.save_png(curves, out / FILES["curves"])
+    plots.save_png(scores, out / FILES["scores"])
+    return {"rows": summary, "files": list(FILES.values())}
 
 
 def headline(rows: Sequence[Row]) -> dict:

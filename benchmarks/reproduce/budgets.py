@@ -1,17 +1,16 @@
 """What a reproduction spends, and the paper's fixed settings.
 
 The paper's experiments have fixed sizes (3000 steps of cooperative Q-learning, four 100-step
-windows); a budget only sets how hard the GA may try, how many seeds the baselines get and how long
-the slow learners train.
+windows); a budget sets how hard the GA may try and how many seeds every experiment gets.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from benchmarks.kafka_seeds import EPISODES, HORIZON, START
+from benchmarks.reproduce.kafka import START, STEPS
 
-KAFKA_STEPS = EPISODES * HORIZON
+KAFKA_STEPS = STEPS
 """The paper's run: 300 episodes of 10 steps from BCBCBC, 3000 time steps."""
 
 WINDOW = 100
@@ -44,24 +43,36 @@ class Budget:
 
     name: str
     generations: int
-    """The GA's generation cap (it stops earlier at the symmetry bound)."""
+    """The GA's generation cap on Cruse (it stops earlier at the symmetry bound)."""
+    sweeps: int
+    """At most this many sweeps of the local search past the bound (it stops at 4096/4096)."""
+    steps: int
+    """Training steps of every learner in the baselines, the sensitivity study and under damage
+    (the paper's 3000 but in smoke tests; Figure 5's run always has the paper's 3000)."""
     seeds: int
     """Seeds per tabular learner in the baselines (``--seeds`` overrides it)."""
-    slow_seeds: int
-    """At most this many seeds for the slow learners (the DQNs)."""
-    slow_steps: int
-    """Training steps of the slow learners (the others always get the paper's 3000)."""
-    eval_steps: int
-    """Steps of the greedy rollout that measures a controller's long-run speed."""
+    dqn_seeds: int
+    """At most this many seeds for each DQN baseline."""
+    long_run_steps: int
+    """Steps over which a controller's long-run speed is measured."""
+    sensitivity_seeds: int
+    """Seeds per setting of the sensitivity study."""
+    damage_seeds: int
+    """Seeds per learner and variant under noise and damage (the GA gets a fifth of them)."""
+    damage_generations: int
+    """Generations of the GA (speed fitness) per damaged variant."""
 
 
 BUDGETS = {
-    "full": Budget("full", generations=300, seeds=20, slow_seeds=10, slow_steps=KAFKA_STEPS,
-                   eval_steps=1000),
-    "quick": Budget("quick", generations=100, seeds=3, slow_seeds=1, slow_steps=1000,
-                    eval_steps=1000),
-    "smoke": Budget("smoke", generations=10, seeds=2, slow_seeds=1, slow_steps=200,
-                    eval_steps=100),
+    "full": Budget("full", generations=300, sweeps=20, steps=KAFKA_STEPS, seeds=20, dqn_seeds=10,
+                   long_run_steps=1000, sensitivity_seeds=100, damage_seeds=10,
+                   damage_generations=120),
+    "quick": Budget("quick", generations=30, sweeps=3, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
+                    long_run_steps=300, sensitivity_seeds=20, damage_seeds=3,
+                    damage_generations=10),
+    "smoke": Budget("smoke", generations=4, sweeps=2, steps=200, seeds=2, dqn_seeds=1,
+                    long_run_steps=50, sensitivity_seeds=2, damage_seeds=2,
+                    damage_generations=2),
 }  # fmt: skip
-"""``full`` (the default), ``--quick`` (about a minute on 2 cores) and ``--smoke`` (seconds, for
-tests: the real code path on budgets too small to mean anything)."""
+"""``full`` (the default), ``--quick`` (seconds on 2 cores: every stage, few seeds) and ``--smoke``
+(for tests: the real code path on budgets too small to mean anything)."""

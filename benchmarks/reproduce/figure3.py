@@ -4,7 +4,8 @@ A genetic algorithm evolves CA lookup tables (one per leg role, mirrored legs sh
 best controller reaches the tripod from as many initial conditions as mirrored shared tables allow,
 the symmetry bound 4032 / 4096 (the paper's 98.4%), or until the budget's generation cap. Then:
 its gait diagram from one random initial condition (left of the paper's figure), the attractor basin
-portrait of its largest basin (right), and the best fitness per generation.
+portrait of its largest basin (right), and the best fitness per generation. The same job goes past
+the bound with unshared tables (:mod:`benchmarks.reproduce.beyond`).
 """
 
 from __future__ import annotations
@@ -18,8 +19,10 @@ from agents.controller import LookupTableController
 from agents.ga import GenerationCallback, GeneticAlgorithm
 from benchmarks.commands.common import initial_zones
 from benchmarks.display import attractor_summary, cycle_summary
+from benchmarks.reproduce import beyond
 from benchmarks.reproduce.files import write_csv, write_text
 from benchmarks.reproduce.gait_png import GaitPanel, gait_figure
+from benchmarks.sweep import plots
 from benchmarks.sweep.plots import save_png
 from hexapod_envs import analysis, cruse_v0
 from hexapod_envs.model import HexapodModel
@@ -114,7 +117,8 @@ def fitness_figure(figure3: Figure3):
     ax.axhline(100 * figure3.bound, color="grey", linestyle="--", label=bound)
     ax.axhline(100 * PAPER_REACH, color="tab:red", linestyle=":", label="paper: 98.4%")
     ax.set_xlabel("generation")
-    ax.set_ylabel("initial conditions reaching the tripod (%)")
+    plots.integer_ticks(ax)
+    ax.set_ylabel("fitness: initial conditions reaching the tripod (%)")
     ax.set_ylim(-2, 102)
     ax.set_title("GA on Cruse: fitness of phi_tripod per generation", fontsize=10)
     ax.legend(fontsize=8, loc="center right")
@@ -146,6 +150,20 @@ def write(figure3: Figure3, out: Path) -> list[str]:
     save_png(fitness_figure(figure3), out / FILES["fitness_png"])
     figure3.controller.save(out / FILES["controller"])
     return list(FILES.values())
+
+
+def job(seed: int, generations: int, sweeps: int, out: str) -> dict:
+    """Evolve φ_tripod, write Figure 3, go past the symmetry bound (``sweeps`` of local search
+    at most); what the report needs."""
+    figure3 = evolve(seed, generations)
+    files = write(figure3, Path(out))
+    past = beyond.extend(figure3.controller, seed, sweeps, Path(out))
+    texts = {"gait": figure3.gait, "cycle": figure3.cycle, "attractors": figure3.attractors}
+    return {
+        "figure3": {**headline(figure3), "ga_seed": seed, **texts},
+        "beyond": past,
+        "files": [*files, *past.pop("files")],
+    }
 
 
 def headline(figure3: Figure3) -> dict:

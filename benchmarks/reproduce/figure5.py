@@ -15,9 +15,10 @@ import numpy as np
 from numpy.polynomial import Polynomial
 
 from benchmarks.display import cycle_summary
+from benchmarks.reproduce import figure6
 from benchmarks.reproduce.budgets import PAPER_SPEED, START
 from benchmarks.reproduce.files import write_csv
-from benchmarks.reproduce.kafka_run import KafkaRun
+from benchmarks.reproduce.kafka_run import KafkaRun, run_kafka
 from benchmarks.sweep.plots import save_png
 from hexapod_envs import analysis
 
@@ -71,7 +72,7 @@ def figure(run: KafkaRun):
     middle.plot(ends, episode_speed, ".", color="0.7", markersize=3, label="per episode")
     middle.plot(t, slope, color="tab:blue", linewidth=2, label="slope of the cubic")
     label = "tripod = DP optimum" if np.isclose(tripod, optimum) else "tripod"
-    middle.axhline(tripod, color="tab:green", linestyle="--", label=f"{label}: {tripod:g}")
+    middle.axhline(tripod, color="black", linestyle="--", label=f"{label}: {tripod:g}")
     if not np.isclose(tripod, optimum):
         middle.axhline(optimum, color="grey", linestyle="--", label=f"DP optimum: {optimum:g}")
     greedy = run.metrics["speed"]
@@ -109,6 +110,13 @@ def write(run: KafkaRun, out: Path) -> list[str]:
     )
     save_png(figure(run), out / FILES["figure"])
     return list(FILES.values())
+
+
+def job(seed: int, long_run_steps: int, out: str) -> dict:
+    """The run of Figures 5 and 6: learn, write both figures; what the report needs."""
+    run = run_kafka(seed, long_run_steps)
+    files = [*write(run, Path(out)), *figure6.write(run, Path(out))]
+    return {"figure5": headline(run), "figure6": figure6.headline(run), "files": files}
 
 
 def headline(run: KafkaRun) -> dict:

@@ -89,6 +89,7 @@ def write(run: KafkaRun, out: Path) -> list[str]:
 
 
 def headline(run: KafkaRun) -> list[dict]:
+    """Per window: its numbers, its title and its gait diagram."""
     return [
         {
             "start": w.start,
@@ -97,6 +98,8 @@ def headline(run: KafkaRun) -> list[dict]:
             "episodes": w.episodes,
             "distinct_gaits": w.distinct,
             "p_explore": list(w.p_explore),
+            "title": w.title,
+            "text": w.text,
         }
         for w in windows(run)
     ]

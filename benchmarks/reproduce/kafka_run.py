@@ -14,32 +14,17 @@ import numpy as np
 
 from agents.callbacks import Callback, CurveRecorder
 from agents.controller import LookupTableController
-from benchmarks.reproduce.budgets import KAFKA_STEPS
+from benchmarks.reproduce import scoring
+from benchmarks.reproduce.kafka import STEPS
+from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import runner
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import env_id, hexapod_model
+from benchmarks.sweep.plugins import hexapod_model
 from hexapod_envs.model import HexapodModel
 
 LEARNER = "cooperative_q"
 LEARNER_OPTIONS = {"share": "roles"}
 """The paper's: mirrored legs share a table; gamma and the linear p_explore are the defaults."""
-
-
-def kafka_spec(algo: str, options: dict, seed: int, steps: int, eval_steps: int) -> RunSpec:
-    """The sweep run of ``algo`` in the paper's Kafka experiment. The greedy controller is
-    evaluated on one rollout of each length: Kafka starts from BCBCBC and, with no action
-    failures, every rollout of a controller is the same."""
-    return RunSpec(
-        algo=algo,
-        env=env_id("Kafka"),
-        env_options={},
-        learner_options=dict(sorted(options.items())),
-        budget={"steps": steps},
-        seed=seed,
-        eval_steps=eval_steps,
-        eval_rollouts=1,
-        curve_points=50,
-    )
 
 
 class ZoneRecorder(Callback):
@@ -73,24 +58,25 @@ class KafkaRun:
     zones: np.ndarray  # [T, n_legs] the zones before each step
     fallen: np.ndarray  # [T] the step fell
     controller: LookupTableController
-    metrics: dict  # runner.evaluate's metrics of the greedy controller
+    metrics: dict  # the exact scores of the greedy controller (benchmarks.reproduce.scoring)
 
     @property
     def steps(self) -> int:
         return int(self.reward.size)
 
 
-def run_kafka(seed: int, eval_steps: int) -> KafkaRun:
-    """Train cooperative Q-learning for the paper's 3000 steps with recorders; evaluate it."""
-    spec = kafka_spec(LEARNER, LEARNER_OPTIONS, seed, KAFKA_STEPS, eval_steps)
+def run_kafka(seed: int, long_run_steps: int) -> KafkaRun:
+    """Train cooperative Q-learning for the paper's 3000 steps with recorders; score it."""
+    spec = kafka_spec(LEARNER, LEARNER_OPTIONS, seed, STEPS, long_run_steps)
     env, learner = runner.build(spec)
     curves, zones = CurveRecorder(), ZoneRecorder()
     learner.learn(env, **spec.budget, callbacks=[curves, zones])
     controller = learner.greedy_controller()
     arrays = curves.arrays()
+    model = hexapod_model(env)
     return KafkaRun(
         spec=spec,
-        model=hexapod_model(env),
+        model=model,
         reward=arrays["step_reward"],
         odometer=arrays["run_odometer"],
         p_explore=arrays["step_p_explore"],
@@ -98,5 +84,5 @@ def run_kafka(seed: int, eval_steps: int) -> KafkaRun:
         zones=np.array(zones.zones, dtype=np.int64),
         fallen=np.array(zones.fallen, dtype=bool),
         controller=controller,
-        metrics=runner.evaluate(spec, controller, runner.run_seeds(seed)[1]),
+        metrics=scoring.score(model, [controller], int(env.max_cycles), long_run_steps)[0],
     )

@@ -1,59 +1,131 @@
-"""The reproduction's stages, in order, with a progress bar over them."""
+"""The reproduction's stages as jobs on a pool of processes, with one honest progress bar.
+
+Every stage is a list of :class:`~benchmarks.reproduce.jobs.Job` s; all jobs of all stages go to
+one pool, the dearest first, and a stage's tables and figures are written as soon as its last job
+is done (while the pool works on). The progress bar advances by each job's estimated cost, so its
+time left is the work left at the rate measured so far.
+"""
 
 from __future__ import annotations
 
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from benchmarks.reproduce import baselines, figure3, figure5, figure6, kafka_run, report
+from benchmarks.reproduce import baselines, damage, report, sensitivity
 from benchmarks.reproduce.budgets import Budget
-
-STAGES = (
-    "Figure 3: the GA on Cruse",
-    "Figure 5: cooperative Q-learning on Kafka",
-    "Figure 6: gait windows",
-    "baselines",
-    "report",
-)
+from benchmarks.reproduce.jobs import Job, progress_bar, run_jobs
 
 
-def reproduce(out: Path, budget: Budget, seed: int, seeds: int, workers: int) -> dict[str, Any]:
-    """Run every stage into ``out``; returns the headline results (results.json).
+@dataclass
+class Stage:
+    """Jobs, and what to make of their results (in the jobs' order) once all are done."""
 
-    Everything random derives from ``seed``: the GA's seed and the random initial condition of
-    its gait diagram, the Kafka run (the sweep run of ``cooperative_q`` with that seed), and the
-    baselines' seeds ``seed .. seed + seeds - 1``. ``workers`` only sets how many processes the
-    baselines use; it changes no result.
+    name: str
+    jobs: list[Job]
+    finish: Callable[[list[Any]], Any]
+
+
+def stages(out: Path, budget: Budget, seed: int, seeds: int) -> list[Stage]:
+    """The stages of a reproduction. Everything random derives from ``seed``: the GA's seed and
+    the random initial condition of its gait diagram, the Kafka run (the sweep run of
+    ``cooperative_q`` with that seed), and every other experiment's seeds ``seed, seed + 1, ...``.
     """
-    from tqdm.auto import tqdm
+    where = str(out)
+    baseline_runs = baselines.specs(budget, seed, seeds)
+    done: dict[str, Any] = {}
 
-    files: list[str] = []
-    with tqdm(total=len(STAGES), desc="reproduce", unit="stage") as bar:
+    def keep(name: str, value: Any) -> Any:
+        done[name] = value
+        return value
 
-        def stage(index: int) -> None:
-            bar.set_postfix_str(STAGES[index], refresh=True)
+    def finish_baselines(results: list) -> dict:
+        rows = [row for result in results for row in result]
+        random = baselines.random_rows(seed, seeds, budget.long_run_steps)
+        return keep("baselines", {**baselines.write(rows, random, seed, out), "runs": rows})
 
-        stage(0)
-        fig3 = figure3.evolve(seed, budget.generations)
-        files.extend(figure3.write(fig3, out))
-        bar.update()
-        stage(1)
-        run = kafka_run.run_kafka(seed, budget.eval_steps)
-        files.extend(figure5.write(run, out))
-        bar.update()
-        stage(2)
-        files.extend(figure6.write(run, out))
-        bar.update()
-        stage(3)
-        runs = baselines.specs(budget, seed, seeds)
-        with tqdm(total=len(runs), desc="baselines", unit="run", leave=False) as inner:
-            metrics = baselines.execute(runs, workers, inner.update)
-        random = baselines.random_tables(seed, seeds, budget.eval_steps)
-        rows = baselines.summarise(runs, metrics, random, seed)
-        files.extend(baselines.write(rows, runs, metrics, out))
-        bar.update()
-        stage(4)
-        settings = report.config(budget, seed, seeds)
-        data = report.write(out, settings, fig3, run, rows, files)
-        bar.update()
-    return data
+    def finish_damage(results: list) -> dict:
+        rows = [row for result in results for row in result]
+        clean = [r for r in done["baselines"]["runs"] if r["spec"]["algo"] in damage.TABULAR]
+        return damage.write(rows, clean, seed, out)
+
+    def finish_sensitivity(results: list) -> dict:
+        rows = sensitivity.summarise(results, seed)
+        return {"rows": rows, "files": sensitivity.write(rows, out)}
+
+    # estimated CPU seconds (the GA stops at the symmetry bound after about 70 generations)
+    costs = {"figure3": 0.1 * min(budget.generations, 70) + 0.6 * budget.sweeps + 2.0, "kafka": 2.3}
+    return [
+        Stage(
+            "Figure 3",
+            [
+                Job(
+                    "Figure 3",
+                    "the GA on Cruse, then unshared tables",
+                    "benchmarks.reproduce.figure3:job",
+                    (seed, budget.generations, budget.sweeps, where),
+                    costs["figure3"],
+                )
+            ],
+            lambda results: results[0],
+        ),
+        Stage(
+            "Figures 5 and 6",
+            [
+                Job(
+                    "Figures 5 and 6",
+                    "cooperative Q-learning on Kafka",
+                    "benchmarks.reproduce.figure5:job",
+                    (seed, budget.long_run_steps, where),
+                    costs["kafka"],
+                )
+            ],
+            lambda results: results[0],
+        ),
+        Stage("baselines", baselines.jobs("baselines", baseline_runs), finish_baselines),
+        Stage(
+            "sensitivity",
+            sensitivity.jobs(seed, budget.sensitivity_seeds, budget.steps, budget.long_run_steps),
+            finish_sensitivity,
+        ),
+        Stage("noise and damage", damage.jobs(budget, seed), finish_damage),
+    ]
+
+
+def reproduce(
+    out: Path, budget: Budget, seed: int, seeds: int, workers: int
+) -> tuple[dict[str, Any], dict[str, float]]:
+    """Run every stage into ``out``; returns the headline results (results.json) and the CPU
+    seconds of each stage (its jobs' and its tables' and figures'). ``workers`` only sets how many
+    processes run the jobs; it changes no result."""
+    out.mkdir(parents=True, exist_ok=True)
+    plan = stages(out, budget, seed, seeds)
+    jobs = [job for stage in plan for job in stage.jobs]
+    owner = [i for i, stage in enumerate(plan) for _ in stage.jobs]
+    results: list[list] = [[None] * len(stage.jobs) for stage in plan]
+    position = [sum(len(s.jobs) for s in plan[:i]) for i in range(len(plan))]
+    left = [len(stage.jobs) for stage in plan]
+    finished: dict[str, Any] = {}
+    seconds = {stage.name: 0.0 for stage in plan}
+    with progress_bar(jobs) as bar:
+        for index, (elapsed, result) in run_jobs(jobs, workers):
+            stage = owner[index]
+            results[stage][index - position[stage]] = result
+            seconds[plan[stage].name] += elapsed
+            left[stage] -= 1
+            bar.set_postfix_str(f"{jobs[index].stage}: {jobs[index].label}", refresh=False)
+            bar.update(jobs[index].cost)
+            for i, s in enumerate(plan):  # a stage may wait for an earlier one (damage's clean)
+                if left[i] == 0 and s.name not in finished and _ready(plan, finished, i):
+                    start = time.process_time()
+                    finished[s.name] = s.finish(results[i])
+                    seconds[s.name] += time.process_time() - start
+        bar.set_postfix_str("report", refresh=True)
+        return report.write(out, budget, seed, seeds, finished), seconds
+
+
+def _ready(plan: list[Stage], finished: dict, i: int) -> bool:
+    """A stage finishes after every earlier stage has (damage reads the baselines' rows)."""
+    return all(s.name in finished for s in plan[:i])

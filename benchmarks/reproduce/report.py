@@ -1,7 +1,9 @@
-"""report.md and results.json: each of our figures and numbers beside the paper's.
+"""report.md and results.json: each of our figures and numbers beside the paper's, then what
+goes past it.
 
 The paper's claims are quoted; ours are measured, and where they differ the report says so and
-by how much. results.json holds the headline numbers (no timings: a given seed gives the same file).
+by how much. results.json holds the headline numbers (no timings: a given seed gives the same
+file). The model is the README's kinematic treadmill; the report cites the README for it.
 """
 
 from __future__ import annotations
@@ -10,18 +12,20 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from benchmarks.reproduce import baselines, figure3, figure5, figure6
+from benchmarks.reproduce import baselines, sensitivity
 from benchmarks.reproduce.baselines import OPTIMUM, RANDOM, Row
 from benchmarks.reproduce.budgets import PAPER_REACH, PAPER_SPEED, WINDOW, Budget
-from benchmarks.reproduce.figure3 import Figure3
 from benchmarks.reproduce.files import write_json, write_text
-from benchmarks.reproduce.kafka_run import LEARNER, KafkaRun
+from benchmarks.reproduce.kafka_run import LEARNER
 from benchmarks.reproduce.markdown import block, percent, table
+from benchmarks.sweep.plots import learner_name
 
 FORMAT = "hexapod-gaits/reproduction"
-FORMAT_VERSION = 1
+FORMAT_VERSION = 2
 FILES = {"report": "report.md", "results": "results.json"}
 TITLE = "A step in the right direction: learning hexapod gaits through reinforcement"
+TEXTS = ("gait", "cycle", "attractors", "title", "text")
+"""Keys of the stages' results that hold text for the report, not numbers for results.json."""
 
 QUOTES = {
     "reach": "The best solution we found in this way was labelled φ_tripod which got to a tripod "
@@ -44,26 +48,46 @@ def config(budget: Budget, seed: int, seeds: int) -> dict[str, Any]:
         "budget": budget.name,
         "seed": seed,
         "seeds": seeds,
-        "slow_seeds": min(seeds, budget.slow_seeds),
-        "slow_steps": budget.slow_steps,
+        "dqn_seeds": min(seeds, budget.dqn_seeds),
+        "steps": budget.steps,
+        "dqn_options": baselines.DQN_OPTIONS,
         "generation_cap": budget.generations,
-        "eval_steps": budget.eval_steps,
+        "long_run_steps": budget.long_run_steps,
+        "sensitivity_seeds": budget.sensitivity_seeds,
+        "damage_seeds": budget.damage_seeds,
+        "damage_generations": budget.damage_generations,
     }
 
 
-def results(
-    settings: dict, fig3: Figure3, run: KafkaRun, rows: Sequence[Row], files: Sequence[str]
-) -> dict[str, Any]:
+def numbers(value: Any) -> Any:
+    """``value`` without the report's texts (what results.json keeps)."""
+    if isinstance(value, dict):
+        return {k: numbers(v) for k, v in value.items() if k not in TEXTS}
+    if isinstance(value, list):
+        return [numbers(v) for v in value]
+    return value
+
+
+def results(settings: dict, stages: dict[str, Any]) -> dict[str, Any]:
     """The headline numbers of every section (results.json)."""
+    paper, run = stages["Figure 3"], stages["Figures 5 and 6"]
+    files = [f for stage in stages.values() for f in stage["files"]]
+    damaged = stages["noise and damage"]
     return {
         "format": FORMAT,
         "version": FORMAT_VERSION,
         "config": settings,
-        "figure3": figure3.headline(fig3),
-        "figure5": figure5.headline(run),
-        "figure6": figure6.headline(run),
-        "baselines": baselines.headline(rows),
-        "files": sorted([*files, *FILES.values()]),
+        "figure3": numbers(paper["figure3"]),
+        "beyond": numbers(paper["beyond"]),
+        "figure5": numbers(run["figure5"]),
+        "figure6": numbers(run["figure6"]),
+        "baselines": baselines.headline(stages["baselines"]["rows"]),
+        "sensitivity": stages["sensitivity"]["rows"],
+        "damage": {
+            variant: {"optimum": list(damaged["optima"][variant]), **baselines.headline(rows)}
+            for variant, rows in damaged["tables"].items()
+        },
+        "files": sorted({*files, *FILES.values()}),
     }
 
 
@@ -72,11 +96,11 @@ def command(settings: dict) -> str:
     return f"hexapod reproduce{flag} --seed {settings['seed']} --seeds {settings['seeds']}"
 
 
-def section_figure3(data: dict, fig3: Figure3) -> str:
+def section_figure3(data: dict) -> str:
     states = data["joint_states"]
     ours = (
-        f"φ_tripod (our GA's best, {data['generations']} generations, seed "
-        f"{fig3.ga.options.seed}) reaches the tripod from **{data['reach_states']}/{states} = "
+        f"φ_tripod (our GA's best, {data['generations']} generations, seed {data['ga_seed']}) "
+        f"reaches the tripod from **{data['reach_states']}/{states} = "
         f"{percent(data['reach_fraction'])}** of all joint states."
     )
     if data["reached_bound"]:
@@ -95,7 +119,7 @@ def section_figure3(data: dict, fig3: Figure3) -> str:
             f"{data['symmetry_bound_states']}/{states} = {percent(data['symmetry_bound'])} (the "
             "paper's 98.4%); a full run (no --quick / --smoke) goes on until it does."
         )
-    gait = block(f"{fig3.gait}\n{fig3.cycle}")
+    gait = block(f"{data['gait']}\n{data['cycle']}")
     beside = table(
         ["Paper", "This reproduction"],
         [
@@ -125,13 +149,47 @@ step, the leftmost the initial condition; `X` marks a step into a fall):
 The paper says "{QUOTES["portrait"]}" That holds for the nodes its portrait draws, the tripod's
 basin. Over all joint states our φ_tripod has these attractors:
 
-{block(fig3.attractors)}"""
+{block(data["attractors"])}"""
+
+
+def section_beyond(data: dict, fig3: dict) -> str:
+    states = data["joint_states"]
+    flips = "\n".join(f"- {flip}" for flip in data["flips"]) or "- (none)"
+    steps = " -> ".join(str(n) for n in data["history_states"])
+    if data["reach_states"] < states:
+        steps += (
+            f" (**short of all {states}**: this budget caps the search at {data['sweeps']} "
+            "sweep(s), or no single change helped; a full run goes on)"
+        )
+    return f"""## Past the paper's 98.4%: six unshared tables reach the tripod from every start
+
+The symmetry bound binds only controllers whose mirrored legs share a table (the paper's Q_f, Q_c,
+Q_r). Given six tables, one per leg, φ_tripod (its role tables copied to both legs of each pair:
+the same controller, {data["start_states"]}/{states}) needs only a local search: each sweep tries
+every single change of one leg's action at one observation (all 768 of them, scored exactly) and
+keeps the best. The reach went {steps} joint states in {data["sweeps"]} sweep(s):
+**{data["reach_states"]}/{states} = {percent(data["reach_fraction"])}**, against the symmetry
+bound's {fig3["symmetry_bound_states"]}/{states} = {percent(fig3["symmetry_bound"])} for shared
+tables. The changes (a leg, what it observes in its egocentric order, its action before -> after):
+
+{flips}
+
+They sit where only mirror-symmetric states lead: there two mirrored legs see the same thing, and
+now act differently, which breaks the symmetry. From the symmetric start
+{data["symmetric_start"]} (the one with the longest way in):
+
+{block(data["gait"])}
+![unshared gait](beyond_gait.png)
+
+![basin portrait of the tripod, six unshared tables](beyond_portrait.png)
+
+{block(data["attractors"])}"""
 
 
 def why_cooperative_differs(rows: Sequence[Row]) -> str:
     coop = next((r for r in rows if r.learner == LEARNER), None)
     better = [
-        r.learner
+        learner_name(r.learner)
         for r in rows
         if coop is not None
         and r.learner not in (OPTIMUM, RANDOM, LEARNER)
@@ -139,11 +197,11 @@ def why_cooperative_differs(rows: Sequence[Row]) -> str:
     ]
     text = (
         'Why ours may differ: the paper reports one "typical run" on the real robot and leaves '
-        "γ and the initial Q open; here the treadmill is the kinematic model, whose optimum is "
-        "exactly the tripod's 6 clicks/step. A likely reason on our side: cooperative Q-learning "
-        "keeps the best reward seen (r_max, optimistic in the reward) but overwrites Q with the "
-        "value of the last next state seen, which during the run is mostly reached through the "
-        "other legs' exploratory actions."
+        "γ and the initial Q open (the sensitivity study below varies them); here the treadmill "
+        "is the kinematic model, whose optimum is exactly the tripod's 6 clicks/step. A likely "
+        "reason on our side: cooperative Q-learning keeps the best reward seen (r_max, "
+        "optimistic in the reward) but overwrites Q with the value of the last next state seen, "
+        "which during the run is mostly reached through the other legs' exploratory actions."
     )
     if better:
         text += (
@@ -196,7 +254,7 @@ def section_figure5(data: dict, rows: Sequence[Row]) -> str:
                 f"{data['final_slope']:.3g}",
             ],
             ["measured over the last 300 steps", "", f"{data['late_speed']:.3g}"],
-            ["the greedy controller after learning (long rollout)", "", f"{greedy:.3g}"],
+            ["the greedy controller after learning (long run)", "", f"{greedy:.3g}"],
             ["the tripod gait", f"{PAPER_SPEED:g}", f"{tripod:g}"],
             ["the DP optimum (the model's physical limit)", "", f"{data['optimal_gain']:g}"],
         ],
@@ -217,13 +275,13 @@ The greedy controller's {data["greedy_cycle"]}.
 """
 
 
-def section_figure6(windows: Sequence[figure6.Window], data: dict) -> str:
+def section_figure6(windows: Sequence[dict], data: dict) -> str:
     first, last = windows[0], windows[-1]
-    regular = last.distinct < first.distinct or last.falls < first.falls
+    regular = last["distinct_gaits"] < first["distinct_gaits"] or last["falls"] < first["falls"]
     trend = (
-        f"The pattern does become more regular: from {first.distinct} different gaits in "
-        f"{first.episodes} episodes and {first.falls} falls in the first window to "
-        f"{last.distinct} and {last.falls} in the last, as p_explore falls to 0."
+        f"The pattern does become more regular: from {first['distinct_gaits']} different gaits "
+        f"in {first['episodes']} episodes and {first['falls']} falls in the first window to "
+        f"{last['distinct_gaits']} and {last['falls']} in the last, as p_explore falls to 0."
         if regular
         else "We do not see the pattern become more regular between the first and last window."
     )
@@ -243,17 +301,17 @@ def section_figure6(windows: Sequence[figure6.Window], data: dict) -> str:
         ["steps", "p_explore", "clicks/step", "falls", "different gaits / episodes"],
         [
             [
-                f"{w.start}-{w.start + WINDOW - 1}",
-                f"{w.p_explore[0]:.2f} to {w.p_explore[1]:.2f}",
-                f"{w.speed:.2f}",
-                w.falls,
-                f"{w.distinct} / {w.episodes}",
+                f"{w['start']}-{w['start'] + WINDOW - 1}",
+                f"{w['p_explore'][0]:.2f} to {w['p_explore'][1]:.2f}",
+                f"{w['speed']:.2f}",
+                w["falls"],
+                f"{w['distinct_gaits']} / {w['episodes']}",
             ]
             for w in windows
         ],
         align="llrrr",
     )
-    texts = "\n".join(f"{w.title}\n\n{block(w.text)}" for w in windows)
+    texts = "\n".join(f"{w['title']}\n\n{block(w['text'])}" for w in windows)
     return f"""## Figure 6: gait diagrams at four times of the run
 
 {beside}
@@ -267,8 +325,16 @@ robot fell into.
 
 
 def _ranked(row: Row) -> str:
-    paper = " (the paper's)" if row.learner == LEARNER else ""
-    return f"{row.learner}{paper} {row.summary['return_ratio'][0]:.3g}"
+    return f"{learner_name(row.learner)} {row.summary['return_ratio'][0]:.3g}"
+
+
+def dqn_settings(settings: dict) -> str:
+    options = ", ".join(f"{k}={v}" for k, v in settings["dqn_options"].items())
+    return (
+        f" The DQN baselines (Stable-Baselines3's DQN) get {settings['dqn_seeds']} seed(s) of "
+        f"{settings['steps']} robot steps with {options}; their other hyperparameters are "
+        "the defaults of agents.dqn (the README says why these)."
+    )
 
 
 def section_baselines(rows: Sequence[Row], settings: dict) -> str:
@@ -278,34 +344,146 @@ def section_baselines(rows: Sequence[Row], settings: dict) -> str:
     )
     ranking = ", ".join(_ranked(r) for r in learned)
     random = next(r for r in rows if r.learner == RANDOM)
-    slow = [r for r in learned if baselines.is_slow(r.learner)]
-    slow_note = ""
-    if slow:
-        slow_note = (
-            " The DQN baselines cost far more per run than the tabular learners (tens of "
-            f"seconds against one), so they get {settings['slow_seeds']} seed(s) and "
-            f"{settings['slow_steps']} training steps; they run with one robot (n_envs=1), the "
-            "paper's linear p_explore from 1 to 0, and SB3's first 500 transitions of random "
-            "actions; their other hyperparameters are the defaults of agents.dqn."
-        )
+    dqn = dqn_settings(settings) if any(baselines.is_dqn(r.learner) for r in learned) else ""
     return f"""## Baselines: the same experiment for every per-step learner
 
 Every learner that learns per step gets the Figure 5 experiment (Kafka, 10-step episodes from
-BCBCBC, the paper's linear p_explore, 3000 steps), over {settings["seeds"]} seeds from
-{settings["seed"]}. Scored: the greedy controller's 10-step return from BCBCBC as a fraction of the
-DP optimum (60 clicks), and its speed over a {settings["eval_steps"]}-step rollout. The paper has
-no such table; it ran one learner once.{slow_note}
+BCBCBC, the paper's linear p_explore, {settings["steps"]} steps), over {settings["seeds"]} seeds
+from {settings["seed"]}. Scored exactly: the greedy controller's 10-step return from BCBCBC as a
+fraction of the DP optimum (60 clicks), and its speed over a {settings["long_run_steps"]}-step run.
+The paper has no such table; it ran one learner once.{dqn}
 
 {baselines.markdown(rows)}
 By mean return ratio: {ranking}. Random lookup tables (one per seed) fall on
 {percent(random.summary["fall_rate"][0])} of their steps.
+
+![learning curves of every learner, with the DP optimum](baselines_curves.png)
+
+![scores of every learner over its seeds](baselines_scores.png)
 """
 
 
-def markdown(settings: dict, data: dict, fig3: Figure3, run: KafkaRun, rows: Sequence[Row]) -> str:
+def section_sensitivity(rows: Sequence[dict]) -> str:
+    paper = rows[0]
+    near = sensitivity.closest(rows)
+    reproduced = [r for r in rows if r["speed_mean"] >= sensitivity.GOOD * PAPER_SPEED]
+    cells = [
+        [
+            sensitivity.FACTOR_NAMES.get(r["varied"], "the paper's setting"),
+            f"{r['gamma']:g}",
+            f"{r['initial_value']:g}",
+            f"{r['p0']:g}",
+            f"{r['fall_penalty']:g}",
+            f"{r['return_ratio_mean']:.3f} [{r['return_ratio_low']:.3f}, "
+            f"{r['return_ratio_high']:.3f}]",
+            f"{r['good_return_fraction']:.2f}",
+            f"{r['speed_mean']:.2f} [{r['speed_low']:.2f}, {r['speed_high']:.2f}]",
+            f"{r['good_speed_fraction']:.2f}",
+            f"{r['optimal_gain']:g}",
+        ]
+        for r in rows
+    ]
+    header = [
+        "varied",
+        "γ",
+        "initial Q",
+        "p_explore from",
+        "fall penalty",
+        "greedy return / optimum",
+        "seeds ≥ 0.9",
+        "long-run speed",
+        f"seeds ≥ {sensitivity.GOOD * PAPER_SPEED:g} clicks/step",
+        "DP optimum (clicks/step)",
+    ]
+    which = (
+        "the paper's own setting"
+        if near is paper
+        else f"{sensitivity.label(near['varied'], sensitivity.Setting(**_setting(near)))}"
+    )
+    if reproduced:
+        verdict = (
+            f"{len(reproduced)} setting(s) reproduce the paper's claim on average (a mean speed "
+            f"of at least {sensitivity.GOOD * PAPER_SPEED:g} clicks/step)."
+        )
+    else:
+        verdict = (
+            "**No setting reproduces it**: none brings the mean long-run speed to "
+            f"{sensitivity.GOOD * PAPER_SPEED:g} clicks/step (0.9 of the tripod's); the best "
+            f"lets {near['good_speed_fraction']:.0%} of its seeds walk that fast."
+        )
+    return f"""## Sensitivity: what the paper leaves open
+
+Cooperative Q-learning in the Figure 5 experiment, one factor at a time around the paper's
+setting as we read it (γ 0.9, Q from 0, p_explore from 1, a fall costing one stroke),
+{paper["seeds"]} seeds per setting learned in one batch. The initial Q levels are the bounds of a
+discounted return (rewards lie in [-12, 12] clicks: ±120 at γ 0.9). A fall penalty changes the
+task, so each setting's return is scored against its own DP optimum; speed is distance walked per
+step, as the paper's odometer measures it. (`sensitivity.csv` has every number.)
+
+{table(header, cells, align="lrrrrlrlrr")}
+![sensitivity of cooperative Q-learning](sensitivity.png)
+
+The setting closest to the paper's "around 6 clicks/step" is {which}, at {near["speed_mean"]:.2f}
+[{near["speed_low"]:.2f}, {near["speed_high"]:.2f}] clicks/step. {verdict}
+"""
+
+
+def _setting(row: dict) -> dict:
+    return {k: row[k] for k in ("gamma", "initial_value", "p0", "fall_penalty")}
+
+
+def divergence(tables: dict[str, list[Row]], optima: dict[str, tuple]) -> str:
+    """What the 10-step return and the long run say under action failures, in numbers."""
+    noisy = tables.get("p_fail 0.1")
+    if not noisy:
+        return ""
+    learners = [r for r in noisy if r.learner not in (OPTIMUM, RANDOM, "ga")]
+    best = max(learners, key=lambda r: r.summary["return_ratio"][0])
+    gain = optima["p_fail 0.1"][1]
+    still = [r.summary["standstill"][0] for r in learners]
+    clean = {r.learner: r for r in tables.get("no damage", [])}
+    before = clean.get(best.learner)
+    was = f" (without failures: {before.summary['speed'][0]:.2f})" if before else ""
+    return (
+        "Under action failures the 10-step return and the long-run speed part ways: "
+        f"{learner_name(best.learner)} keeps {best.summary['return_ratio'][0]:.2f} of the "
+        f"optimal 10-step return but walks {best.summary['speed'][0]:.2f} clicks/step in the "
+        f"long run{was}, against the optimum's {gain:.2f}, and the tabular learners spend "
+        f"{100 * min(still):.0f}-{100 * max(still):.0f}% of the long run standing still. Their "
+        "tables were learned on episodes that all start from BCBCBC and follow a few "
+        "trajectories; a failed step takes the robot off them, into joint states where every "
+        "leg's table says stay: entries never updated (a tie, which goes to action 0, stay) or "
+        "updated mostly with the falls of exploring from there. A leg that stays cannot fail, so "
+        "the robot stands there for good. "
+        "Ten steps from BCBCBC seldom get that far. The GA's speed fitness is exact on the "
+        "noiseless robot (every start, no failures), so its controllers are not trained for "
+        "failures either."
+    )
+
+
+def section_damage(data: dict) -> str:
+    return f"""## The learners under noise and damage
+
+The baselines again on four variants of Kafka: every action failing with probability 0.1 (the leg
+stays), and one leg stuck (it keeps its zone from BCBCBC and ignores its actions) for each leg
+role. Every tabular learner, and the GA with the speed fitness (the mean long-run clicks per step
+over all starts, falls penalised; with a leg stuck it refuses the tripod as a target, which no
+controller can walk), mirrored legs sharing tables as in the baselines, each scored exactly
+against the variant's own DP optimum (the expected values under action failures).
+
+{data["markdown"]}
+![scores under noise and damage](damage.png)
+
+{divergence(data["tables"], data["optima"])}
+"""
+
+
+def markdown(settings: dict, data: dict, stages: dict[str, Any]) -> str:
+    rows = stages["baselines"]["rows"]
     coop = next((r for r in rows if r.learner == LEARNER), None)
-    f3, f5 = data["figure3"], data["figure5"]
-    windows = figure6.windows(run)
+    f3, f5 = stages["Figure 3"]["figure3"], data["figure5"]
+    windows = stages["Figures 5 and 6"]["figure6"]
+    beyond = stages["Figure 3"]["beyond"]
     tripod = (
         "is the tripod"
         if f5["greedy_is_tripod"]
@@ -316,7 +494,8 @@ def markdown(settings: dict, data: dict, fig3: Figure3, run: KafkaRun, rows: Seq
             "φ_tripod reaches the tripod from",
             f"{percent(PAPER_REACH)} of the initial conditions",
             f"{percent(f3['reach_fraction'])} ({f3['reach_states']}/{f3['joint_states']}; "
-            f"symmetry bound {percent(f3['symmetry_bound'])})",
+            f"symmetry bound {percent(f3['symmetry_bound'])}); with six unshared tables "
+            f"{beyond['reach_states']}/{beyond['joint_states']}",
         ],
         [
             "cooperative Q-learning's speed after 3000 steps",
@@ -327,8 +506,9 @@ def markdown(settings: dict, data: dict, fig3: Figure3, run: KafkaRun, rows: Seq
         [
             "the gait at the end of the run",
             "more regular, similar to the tripod",
-            f"{windows[-1].distinct} different gaits in the last {windows[-1].episodes} episodes "
-            f"(first window: {windows[0].distinct}); the greedy gait {tripod}",
+            f"{windows[-1]['distinct_gaits']} different gaits in the last "
+            f"{windows[-1]['episodes']} episodes (first window: {windows[0]['distinct_gaits']}); "
+            f"the greedy gait {tripod}",
         ],
     ]
     if coop is not None:
@@ -345,14 +525,17 @@ def markdown(settings: dict, data: dict, fig3: Figure3, run: KafkaRun, rows: Seq
     return f"""# Reproduction: "{TITLE}"
 
 Barfoot, Earon & D'Eleuterio. Regenerated by `{command(settings)}` (budget
-`{settings["budget"]}`); every number below is simulated on the kinematic treadmill model of
-DESIGN 3 (not on the robot), and the same seed gives the same files.
+`{settings["budget"]}`); every number below is simulated on the kinematic treadmill model that
+the README describes (not on the robot), and the same seed gives the same files.
 
 {summary}
-{section_figure3(f3, fig3)}
+{section_figure3(f3)}
+{section_beyond(beyond, f3)}
 {section_figure5(f5, rows)}
 {section_figure6(windows, f5)}
 {section_baselines(rows, settings)}
+{section_sensitivity(stages["sensitivity"]["rows"])}
+{section_damage(stages["noise and damage"])}
 ## Files
 
 {files}
@@ -360,15 +543,11 @@ DESIGN 3 (not on the robot), and the same seed gives the same files.
 
 
 def write(
-    out: Path,
-    settings: dict,
-    fig3: Figure3,
-    run: KafkaRun,
-    rows: Sequence[Row],
-    files: Sequence[str],
+    out: Path, budget: Budget, seed: int, seeds: int, stages: dict[str, Any]
 ) -> dict[str, Any]:
     """Write report.md and results.json; returns the results."""
-    data = results(settings, fig3, run, rows, files)
+    settings = config(budget, seed, seeds)
+    data = results(settings, stages)
     write_json(out / FILES["results"], data)
-    write_text(out / FILES["report"], markdown(settings, data, fig3, run, rows))
+    write_text(out / FILES["report"], markdown(settings, data, stages))
     return data

@@ -1,0 +1,67 @@
+"""The reproduction's units of work, and running them on a pool of processes.
+
+A :class:`Job` is a call of a top-level function on plain arguments, with an estimate of what it
+costs; its result is plain data (numbers, strings, lists, dicts), so that it comes back from a
+worker process unchanged. Jobs are deterministic functions of their arguments: where a job runs
+changes nothing in its result.
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Iterator, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+from benchmarks.sweep.executors import LocalExecutor
+
+
+@dataclass(frozen=True)
+class Job:
+    """``function(*args)``, with ``function`` named as ``"module:name"`` (so that a worker can
+    import it). ``cost`` estimates its seconds on one idle core: the pool starts the dearest jobs
+    first, and the progress bar advances by a job's cost when it ends."""
+
+    stage: str
+    label: str
+    function: str
+    args: tuple = field(default_factory=tuple)
+    cost: float = 1.0
+
+    def __call__(self) -> Any:
+        module, _, name = self.function.partition(":")
+        return getattr(importlib.import_module(module), name)(*self.args)
+
+
+def call(job: Job) -> tuple[float, Any]:
+    """Run ``job`` (the pool's picklable entry point): the CPU seconds it took and its result
+    (CPU time: what it would take on an idle core, whatever else the machine runs)."""
+    start = time.process_time()
+    result = job()
+    return time.process_time() - start, result
+
+
+def run_jobs(jobs: Sequence[Job], workers: int) -> Iterator[tuple[int, tuple[float, Any]]]:
+    """``(index, (CPU seconds, result))`` of every job as it ends: on a pool of ``workers``
+    processes, dearest first, or one after the other in this process (``workers=1``)."""
+    order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost)
+    ordered = [jobs[i] for i in order]
+    if workers > 1:
+        outcomes = LocalExecutor(workers).map_unordered(call, ordered)
+    else:
+        outcomes = enumerate(map(call, ordered))
+    for index, result in outcomes:
+        yield order[index], result
+
+
+def progress_bar(jobs: Sequence[Job]):
+    """A tqdm bar over the jobs' total cost, in percent (its rate and time left follow the work
+    actually done, weighted by cost)."""
+    from tqdm.auto import tqdm
+
+    return tqdm(
+        total=round(sum(job.cost for job in jobs), 3),
+        desc="reproduce",
+        bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]{postfix}",
+    )

@@ -1,0 +1,67 @@
+"""The paper's Kafka experiment (section 5), for any tabular learner and any number of seeds.
+
+The ``Kafka`` preset (3 zones, full coupling, cyclic basis), one table per leg role shared by the
+mirrored legs (``share="roles"``: ``Q_f, Q_c, Q_r``), 300 episodes of 10 steps from ``BCBCBC``: a
+budget of 3000 steps, so that ``p_explore`` falls linearly per time step from its start (1) to 0
+at the end of the run, as in the paper's Figure 5. After learning, the greedy controller walks one
+10-step episode from ``BCBCBC``; its return is scored against the dynamic-programming optimum (60
+clicks).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+import numpy as np
+
+from agents.base import run_episode
+from agents.batched import learn_seeds
+from agents.controller import LookupTableController
+from agents.layout import TableLayout
+from agents.registry import LEARNERS
+from agents.schedules import LinearSchedule
+from hexapod_envs import kafka_v0
+
+EPISODES = 300
+HORIZON = 10
+START = "BCBCBC"
+STEPS = EPISODES * HORIZON
+"""The paper's run: 300 episodes of 10 steps from BCBCBC, 3000 time steps."""
+GAMMA = 0.9
+"""The discount of every learner here (the paper leaves it open; agents.q_learning's default)."""
+
+
+def hyperparameters(p0: float = 1.0, gamma: float = GAMMA, **others) -> dict:
+    """The paper's learner arguments: one table per leg role, linear ``p_explore`` from ``p0`` to
+    0 over the run, and any ``others`` (``initial_value``, ...)."""
+    return {"share": "roles", "gamma": gamma, "exploration": LinearSchedule(p0, 0.0), **others}
+
+
+def greedy_return(controller: LookupTableController) -> float:
+    """The controller's return over one Kafka episode (10 steps from BCBCBC)."""
+    return run_episode(kafka_v0.parallel_env(), controller.act, seed=0).team_return
+
+
+def random_controller(seed: int, env=None) -> LookupTableController:
+    """A uniformly random lookup table per leg role, for ``env`` (Kafka by default)."""
+    layout = TableLayout.from_env(env or kafka_v0.parallel_env(), share="roles")
+    rng = np.random.default_rng(seed)
+    tables = {}
+    for key in layout.tables:
+        n_obs, n_actions = layout.table_shape(key)
+        tables[key] = rng.integers(0, n_actions, size=n_obs)
+    return LookupTableController(layout, tables)
+
+
+def train(name: str, seed: int, p0: float = 1.0, gamma: float = GAMMA, callbacks=None):
+    """The paper's experiment for one learner and seed; returns the trained learner."""
+    env = kafka_v0.parallel_env()
+    learner = LEARNERS[name](env, seed=seed, **hyperparameters(p0, gamma))
+    return learner.learn(env, steps=STEPS, callbacks=callbacks)
+
+
+def train_seeds(name: str, seeds: Sequence[int], p0: float = 1.0, gamma: float = GAMMA) -> list:
+    """:func:`train` for every seed, learned in lockstep: the same learners as separate runs
+    (:mod:`agents.batched`), in a fraction of the time."""
+    env = kafka_v0.parallel_env()
+    return learn_seeds(name, env, seeds, steps=STEPS, **hyperparameters(p0, gamma))

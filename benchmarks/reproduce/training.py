@@ -1,0 +1,69 @@
+"""Sweep runs of the reproduction, scored exactly.
+
+A run is a sweep :class:`~benchmarks.sweep.grid.RunSpec` (learner, env variant, budget, seed) and
+learns as ``hexapod sweep`` learns it: runs that differ only in their seed learn in one batch where
+:mod:`agents.batched` supports the learner and variant, separately otherwise
+(:mod:`benchmarks.sweep.runner`). Its row is a sweep row whose metrics are the exact scores of
+:mod:`benchmarks.reproduce.scoring` (the expectations of what the sweep's rollouts sample), over
+episodes of the env's length and long runs of the spec's ``eval_steps``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from typing import Any
+
+from benchmarks.reproduce import scoring
+from benchmarks.sweep import runner
+from benchmarks.sweep.grid import RunSpec
+from benchmarks.sweep.plugins import hexapod_model, make_env
+from benchmarks.sweep.results import make_row
+
+
+def kafka_spec(
+    algo: str,
+    options: dict,
+    seed: int,
+    steps: int | None,
+    long_run_steps: int,
+    env_options: dict | None = None,
+    generations: int | None = None,
+) -> RunSpec:
+    """The sweep run of ``algo`` in the paper's Kafka experiment (on the variant
+    ``env_options``): ``steps`` training steps, or ``generations`` for the GA."""
+    from benchmarks.sweep.plugins import env_id
+
+    budget = {"steps": steps} if generations is None else {"generations": generations}
+    return RunSpec(
+        algo=algo,
+        env=env_id("Kafka"),
+        env_options=dict(sorted((env_options or {}).items())),
+        learner_options=dict(sorted(options.items())),
+        budget=budget,
+        seed=seed,
+        eval_steps=long_run_steps,
+        eval_rollouts=1,
+        curve_points=50,
+    )
+
+
+def train_and_score(specs: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """The rows of runs (spec dicts) of one learner on one env variant, in order; without timing,
+    so that a row is a function of its spec."""
+    runs = [RunSpec.from_dict(spec) for spec in specs]
+    if len(runs) > 1 and runner.can_batch(runs[0]):
+        trained, _ = runner.train_batch(runs)
+    else:
+        trained = [runner.train(run)[:2] for run in runs]
+    first = runs[0]
+    env = make_env(first.env, first.env_options)
+    metrics = scoring.score(
+        hexapod_model(env),
+        [learner.greedy_controller() for learner, _ in trained],
+        horizon=int(env.max_cycles),
+        steps=first.eval_steps,
+    )
+    return [
+        make_row(run.key, run.to_dict(), values, curve, {})
+        for run, (_, curve), values in zip(runs, trained, metrics, strict=True)
+    ]
