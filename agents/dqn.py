@@ -1,4 +1,4 @@
-"""Stable-Baselines3 DQN baselines on the hexapod (DESIGN 6): centralized and parameter-shared.
+"""Stable-Baselines3 DQN baselines on the hexapod: centralized and parameter-shared.
 
 - :class:`CentralDQN` (``central_dqn``): one DQN over the joint action ``Discrete(M ** n_legs)``
   of the joint zones, on :class:`~agents.sb3_adapter.CentralVecEnv` with ``n_envs`` robots.
@@ -90,6 +90,9 @@ class DQNHyperparameters:
     """Transitions per gradient step."""
     gamma: float = 0.9
     """Discount, in ``[0, 1)``."""
+    n_steps: int = 1
+    """Steps of reward summed into each update's target (n-step returns; 1: one-step Q-learning).
+    They are cut at an episode's end and bootstrap past a time limit, as one-step targets."""
     tau: float = 1.0
     """Target network update coefficient (1: hard copy)."""
     train_freq: int = 1
@@ -104,6 +107,10 @@ class DQNHyperparameters:
     """Epsilon at the start of a ``learn`` run."""
     exploration_final_eps: float = 0.05
     """Epsilon after ``exploration_fraction`` of the run."""
+    independent_exploration: bool = True
+    """Each sub-env (a robot for the central DQN, a leg for the shared one) explores on its own
+    coin of probability epsilon, as the paper's legs each explore with ``p_explore``; False: SB3's
+    DQN, one coin for the whole batch (every leg of every robot random, or none)."""
     max_grad_norm: float = 10.0
     """Gradient clipping norm."""
     net_arch: tuple[int, ...] = (64, 64)
@@ -113,7 +120,8 @@ class DQNHyperparameters:
     a 2-thread pool makes a single forward pass ~30 times slower on 2 cores)."""
 
     def __post_init__(self) -> None:
-        for name in ("n_envs", "buffer_size", "batch_size", "train_freq", "gradient_steps"):
+        counts = ("n_envs", "buffer_size", "batch_size", "train_freq", "gradient_steps", "n_steps")
+        for name in counts:
             check.integer(name, getattr(self, name), 1)
         check.integer("target_update_interval", self.target_update_interval, 1)
         check.integer("learning_starts", self.learning_starts, 0)
@@ -124,6 +132,7 @@ class DQNHyperparameters:
         check.number("max_grad_norm", self.max_grad_norm, 0.0, np.inf, low_open=True)
         for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps"):
             check.number(name, getattr(self, name), 0.0, 1.0)
+        check.flag("independent_exploration", self.independent_exploration)
         arch = self.net_arch
         if not isinstance(arch, (tuple, list)) or not all(
             check.is_integer(w) and w >= 1 for w in arch
@@ -143,7 +152,7 @@ class DQNHyperparameters:
 
     def sb3_kwargs(self) -> dict[str, Any]:
         """The arguments of SB3's ``DQN``."""
-        own = ("n_envs", "net_arch", "torch_threads")
+        own = ("n_envs", "net_arch", "torch_threads", "independent_exploration")
         kwargs = {k: v for k, v in asdict(self).items() if k not in own}
         return {**kwargs, "policy_kwargs": {"net_arch": list(self.net_arch)}}
 
@@ -160,6 +169,25 @@ def torch_threads(n: int) -> Iterator[None]:
         yield
     finally:
         torch.set_num_threads(before)
+
+
+class IndependentExplorationDQN(DQN):
+    """SB3's DQN, but epsilon-greedy per sub-env: while learning, each sub-env takes a uniformly
+    random action with probability epsilon on its own draw (SB3's ``DQN.predict`` draws one for
+    the whole batch). The draws come from a generator seeded with SB3's seed
+    (:meth:`set_random_seed`); greedy predictions (``deterministic=True``) are SB3's."""
+
+    def set_random_seed(self, seed: int | None = None) -> None:
+        super().set_random_seed(seed)
+        self.explore_rng = np.random.default_rng(seed)
+
+    def predict(self, observation, state=None, episode_start=None, deterministic=False):
+        actions, state = self.policy.predict(observation, state, episode_start, deterministic)
+        if not deterministic:
+            rng = self.explore_rng
+            random = rng.integers(0, self.action_space.n, size=actions.shape)
+            actions = np.where(rng.random(actions.shape) < self.exploration_rate, random, actions)
+        return actions, state
 
 
 def hexapod_env(env: Any) -> HexapodParallelEnv:
@@ -220,7 +248,8 @@ class DQNBaseline:
         self.budget = Budget("steps", 1)
         h = self.hyperparameters
         with torch_threads(h.torch_threads):
-            self.dqn = DQN(
+            sb3_class = IndependentExplorationDQN if h.independent_exploration else DQN
+            self.dqn = sb3_class(
                 "MlpPolicy",
                 self._vec_env(env, None),
                 seed=self._draw_seed(),

@@ -302,6 +302,24 @@ def test_load_rejects_other_files_and_envs(trained, tmp_path):
         DQNBaseline.load(tmp_path / "junk.pt", kafka_v0.parallel_env())
 
 
+def test_every_leg_explores_on_its_own_draw():
+    env = kafka_v0.parallel_env()
+    learner = SharedDQN(env, seed=0, n_envs=4)  # 24 sub-envs: 4 robots x 6 legs
+    venv = learner.dqn.get_env()
+    observations = venv.reset()
+    greedy, _ = learner.dqn.predict(observations, deterministic=True)
+    learner.dqn.exploration_rate = 0.5
+    changed = np.array([learner.dqn.predict(observations)[0] != greedy for _ in range(200)])
+    # a leg explores with probability 1/2 and then picks the other of 2 actions half the time
+    assert changed.mean() == pytest.approx(0.25, abs=0.03)
+    assert np.mean([0 < row.sum() < row.size for row in changed]) > 0.9  # not all or none
+    sb3 = SharedDQN(env, seed=0, n_envs=4, independent_exploration=False).dqn
+    sb3.exploration_rate = 0.5
+    sb3_greedy, _ = sb3.predict(observations, deterministic=True)
+    rows = [sb3.predict(observations)[0] != sb3_greedy for _ in range(200)]
+    assert np.mean([row.any() for row in rows]) < 0.6  # SB3: the whole batch, or no leg
+
+
 def test_training_is_determined_by_the_seed():
     env = kafka_v0.parallel_env()
 
@@ -364,6 +382,8 @@ def test_registered():
         ({"tau": 0.0}, "tau"),
         ({"net_arch": (64, 0)}, "net_arch"),
         ({"torch_threads": 0}, "torch_threads"),
+        ({"n_steps": 0}, "n_steps"),
+        ({"independent_exploration": 1}, "independent_exploration"),
         ({"lr": 1e-3}, "lr"),
         ({"seed": -1}, "seed"),
     ],
