@@ -42,8 +42,9 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     budget.add_argument(
         "--quick",
         action="store_true",
-        help="a smaller budget, about 20 seconds: GA capped at 40 generations, 5 seeds per "
-        "baseline, one seed per DQN, 20 per sensitivity setting, 3 under noise and damage",
+        help="a smaller budget, about 20 seconds: the GA capped at 20 generations, 5 seeds per "
+        "tabular learner, one DQN run of 1000 steps each, 20 seeds per sensitivity setting, one "
+        "under noise and damage",
     )
     budget.add_argument(
         "--smoke",

@@ -81,8 +81,9 @@ def specs(budget, seed: int, seeds: int, env_options: dict | None = None) -> lis
         dqn = is_dqn(name)
         options = DQN_OPTIONS if dqn else LEARNER_OPTIONS
         n = min(seeds, budget.dqn_seeds) if dqn else seeds
+        steps = budget.dqn_steps if dqn else budget.steps
         runs += [
-            kafka_spec(name, options, s, budget.steps, budget.long_run_steps, env_options)
+            kafka_spec(name, options, s, steps, budget.long_run_steps, env_options)
             for s in range(seed, seed + n)
         ]
     return runs

@@ -142,6 +142,7 @@ def extend(phi: LookupTableController, seed: int, sweeps: int, out: Path) -> dic
         "reach_fraction": reach,
         "start_states": round(history[0] * model.n_states),
         "sweeps": len(history) - 1,
+        "genes": ga.n_genes,
         "history_states": [round(h * model.n_states) for h in history],
         "flips": [str(f) for f in flips(ga, start, genome)],
         "symmetric_start": init,

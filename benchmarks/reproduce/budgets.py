@@ -53,26 +53,31 @@ class Budget:
     """Seeds per tabular learner in the baselines (``--seeds`` overrides it)."""
     dqn_seeds: int
     """At most this many seeds for each DQN baseline."""
+    dqn_steps: int
+    """Training steps of each DQN baseline (the paper's 3000 in a full run)."""
     long_run_steps: int
     """Steps over which a controller's long-run speed is measured."""
     sensitivity_seeds: int
     """Seeds per setting of the sensitivity study."""
     damage_seeds: int
     """Seeds per learner and variant under noise and damage (the GA gets a fifth of them)."""
+    separate_seeds: int
+    """At most this many of them where the tabular learners cannot learn batched over seeds
+    (action failures, until agents.batched supports them), each run costing a second."""
     damage_generations: int
     """Generations of the GA (speed fitness) per damaged variant."""
 
 
 BUDGETS = {
     "full": Budget("full", generations=300, sweeps=20, steps=KAFKA_STEPS, seeds=20, dqn_seeds=10,
-                   long_run_steps=1000, sensitivity_seeds=100, damage_seeds=10,
-                   damage_generations=120),
-    "quick": Budget("quick", generations=30, sweeps=3, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
-                    long_run_steps=300, sensitivity_seeds=20, damage_seeds=3,
-                    damage_generations=10),
+                   dqn_steps=KAFKA_STEPS, long_run_steps=1000, sensitivity_seeds=100,
+                   damage_seeds=10, separate_seeds=5, damage_generations=120),
+    "quick": Budget("quick", generations=20, sweeps=2, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
+                    dqn_steps=1000, long_run_steps=300, sensitivity_seeds=20, damage_seeds=1,
+                    separate_seeds=1, damage_generations=10),
     "smoke": Budget("smoke", generations=4, sweeps=2, steps=200, seeds=2, dqn_seeds=1,
-                    long_run_steps=50, sensitivity_seeds=2, damage_seeds=2,
-                    damage_generations=2),
+                    dqn_steps=200, long_run_steps=50, sensitivity_seeds=2, damage_seeds=2,
+                    separate_seeds=2, damage_generations=2),
 }  # fmt: skip
 """``full`` (the default), ``--quick`` (seconds on 2 cores: every stage, few seeds) and ``--smoke``
 (for tests: the real code path on budgets too small to mean anything)."""

@@ -15,6 +15,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from agents.batched import LEARNERS, batchable
 from benchmarks.reproduce import baselines
 from benchmarks.reproduce.files import write_text
 from benchmarks.reproduce.jobs import Job
@@ -23,6 +24,7 @@ from benchmarks.reproduce.markdown import table
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots
 from benchmarks.sweep.aggregate import runs_of
+from benchmarks.sweep.plugins import make_env
 
 FILES = {"table": "damage.md", "figure": "damage.png"}
 VARIANTS = {
@@ -37,15 +39,19 @@ TABULAR = ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q")
 
 
 def specs(budget, seed: int) -> list:
-    """Every run of every variant: the tabular learners over ``damage_seeds`` seeds, the GA over
-    a fifth of them (at least one)."""
+    """Every run of every variant: the tabular learners over ``damage_seeds`` seeds (at most
+    ``separate_seeds`` where they cannot learn batched), the GA over a fifth of them (at least
+    one)."""
     runs = []
     ga_seeds = max(1, budget.damage_seeds // 5)
     for options in VARIANTS.values():
         for name in TABULAR:
+            n = budget.damage_seeds
+            if not batchable(LEARNERS[name], make_env("Kafka", options)):
+                n = min(n, budget.separate_seeds)
             runs += [
                 kafka_spec(name, LEARNER_OPTIONS, s, budget.steps, budget.long_run_steps, options)
-                for s in range(seed, seed + budget.damage_seeds)
+                for s in range(seed, seed + n)
             ]
         runs += [
             kafka_spec(

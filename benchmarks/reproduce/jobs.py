@@ -55,13 +55,18 @@ def run_jobs(jobs: Sequence[Job], workers: int) -> Iterator[tuple[int, tuple[flo
         yield order[index], result
 
 
+def weight(job: Job) -> int:
+    """A job's share of the progress bar: its cost in milliseconds (integers add up exactly)."""
+    return max(1, round(1000 * job.cost))
+
+
 def progress_bar(jobs: Sequence[Job]):
-    """A tqdm bar over the jobs' total cost, in percent (its rate and time left follow the work
-    actually done, weighted by cost)."""
+    """A tqdm bar over the jobs' total :func:`weight`, in percent (its rate and time left follow
+    the work actually done, weighted by cost); advance it by a job's weight when the job ends."""
     from tqdm.auto import tqdm
 
     return tqdm(
-        total=round(sum(job.cost for job in jobs), 3),
+        total=sum(weight(job) for job in jobs),
         desc="reproduce",
         bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]{postfix}",
     )

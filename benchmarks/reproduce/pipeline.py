@@ -16,7 +16,7 @@ from typing import Any
 
 from benchmarks.reproduce import baselines, damage, report, sensitivity
 from benchmarks.reproduce.budgets import Budget
-from benchmarks.reproduce.jobs import Job, progress_bar, run_jobs
+from benchmarks.reproduce.jobs import Job, progress_bar, run_jobs, weight
 
 
 @dataclass
@@ -116,7 +116,7 @@ def reproduce(
             seconds[plan[stage].name] += elapsed
             left[stage] -= 1
             bar.set_postfix_str(f"{jobs[index].stage}: {jobs[index].label}", refresh=False)
-            bar.update(jobs[index].cost)
+            bar.update(weight(jobs[index]))
             for i, s in enumerate(plan):  # a stage may wait for an earlier one (damage's clean)
                 if left[i] == 0 and s.name not in finished and _ready(plan, finished, i):
                     start = time.process_time()

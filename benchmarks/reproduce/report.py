@@ -50,11 +50,13 @@ def config(budget: Budget, seed: int, seeds: int) -> dict[str, Any]:
         "seeds": seeds,
         "dqn_seeds": min(seeds, budget.dqn_seeds),
         "steps": budget.steps,
+        "dqn_steps": budget.dqn_steps,
         "dqn_options": baselines.DQN_OPTIONS,
         "generation_cap": budget.generations,
         "long_run_steps": budget.long_run_steps,
         "sensitivity_seeds": budget.sensitivity_seeds,
         "damage_seeds": budget.damage_seeds,
+        "separate_seeds": budget.separate_seeds,
         "damage_generations": budget.damage_generations,
     }
 
@@ -166,17 +168,18 @@ def section_beyond(data: dict, fig3: dict) -> str:
 The symmetry bound binds only controllers whose mirrored legs share a table (the paper's Q_f, Q_c,
 Q_r). Given six tables, one per leg, φ_tripod (its role tables copied to both legs of each pair:
 the same controller, {data["start_states"]}/{states}) needs only a local search: each sweep tries
-every single change of one leg's action at one observation (all 768 of them, scored exactly) and
-keeps the best. The reach went {steps} joint states in {data["sweeps"]} sweep(s):
+every single change of one leg's action at one observation (all {data["genes"]} of them, scored
+exactly) and keeps the best. The reach went {steps} joint states in {data["sweeps"]} sweep(s):
 **{data["reach_states"]}/{states} = {percent(data["reach_fraction"])}**, against the symmetry
 bound's {fig3["symmetry_bound_states"]}/{states} = {percent(fig3["symmetry_bound"])} for shared
 tables. The changes (a leg, what it observes in its egocentric order, its action before -> after):
 
 {flips}
 
-They sit where only mirror-symmetric states lead: there two mirrored legs see the same thing, and
-now act differently, which breaks the symmetry. From the symmetric start
-{data["symmetric_start"]} (the one with the longest way in):
+In a mirror-symmetric state every leg sees its partner in its own zone, and two legs sharing a
+table must act alike; with their own tables one leg of a pair can act differently there, which
+breaks the symmetry. From the symmetric start {data["symmetric_start"]} (the one with the longest
+way in):
 
 {block(data["gait"])}
 ![unshared gait](beyond_gait.png)
@@ -332,7 +335,7 @@ def dqn_settings(settings: dict) -> str:
     options = ", ".join(f"{k}={v}" for k, v in settings["dqn_options"].items())
     return (
         f" The DQN baselines (Stable-Baselines3's DQN) get {settings['dqn_seeds']} seed(s) of "
-        f"{settings['steps']} robot steps with {options}; their other hyperparameters are "
+        f"{settings['dqn_steps']} robot steps with {options}; their other hyperparameters are "
         "the defaults of agents.dqn (the README says why these)."
     )
 
@@ -469,7 +472,9 @@ stays), and one leg stuck (it keeps its zone from BCBCBC and ignores its actions
 role. Every tabular learner, and the GA with the speed fitness (the mean long-run clicks per step
 over all starts, falls penalised; with a leg stuck it refuses the tripod as a target, which no
 controller can walk), mirrored legs sharing tables as in the baselines, each scored exactly
-against the variant's own DP optimum (the expected values under action failures).
+against the variant's own DP optimum (the expected values under action failures). Under action
+failures the tabular learners cannot yet learn batched over seeds (agents.batched needs an env
+that draws nothing while stepping), so they run separately, a second each, on fewer seeds.
 
 {data["markdown"]}
 ![scores under noise and damage](damage.png)

@@ -176,6 +176,7 @@ def figure(rows: Sequence[dict]):
             high = np.array([r[f"{metric}_high"] for r in members])
             ax.errorbar(x, mean, yerr=[mean - low, high - mean], fmt="o", capsize=4)
             ax.set_xticks(x, labels, fontsize=8)
+            ax.set_xlim(-0.5, len(members) - 0.5)
         top.axhline(1.0, **plots.OPTIMUM_STYLE, label="DP optimum")
         optima = [r["optimal_gain"] for r in members]
         bottom.plot(x, optima, "_", color="black", markersize=22, mew=1.5, label="DP optimum")

@@ -51,7 +51,7 @@ def train_and_score(specs: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
     """The rows of runs (spec dicts) of one learner on one env variant, in order; without timing,
     so that a row is a function of its spec."""
     runs = [RunSpec.from_dict(spec) for spec in specs]
-    if len(runs) > 1 and runner.can_batch(runs[0]):
+    if runner.can_batch(runs[0]):  # a batch of one too: learn_seeds' path is the faster one
         trained, _ = runner.train_batch(runs)
     else:
         trained = [runner.train(run)[:2] for run in runs]

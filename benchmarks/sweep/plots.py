@@ -17,6 +17,7 @@ from benchmarks.sweep.aggregate import Run, groups_of, mean_curve
 from hexapod_envs.files import write_atomically
 
 LEARNER_NAMES = {
+    "random tables": "random tables",
     "cooperative_q": "cooperative Q (the paper's)",
     "independent_q": "independent Q",
     "distributed_q": "distributed Q",
@@ -24,9 +25,9 @@ LEARNER_NAMES = {
     "central_dqn": "central DQN (SB3)",
     "shared_dqn": "leg-shared DQN (SB3)",
     "ga": "genetic algorithm",
-    "random tables": "random tables",
 }
-"""How the built-in learners are named in titles and legends (others keep their name)."""
+"""How the built-in learners are named in titles and legends (others keep their name), in the
+order panels show them."""
 
 OPTIMUM_STYLE = {"color": "black", "linestyle": "--", "linewidth": 1.2}
 
@@ -117,18 +118,26 @@ def integer_ticks(ax, axis: str = "x") -> None:
 
 
 def _panels(runs: Sequence[Run]) -> dict[tuple[str, str], dict[str, list[Run]]]:
-    """(env, variant) -> learner label -> runs. A label is the learner's name and the learner
-    options that not every group of runs shares."""
+    """(env, variant) -> learner label -> runs. A label is the learner's name, and its options
+    where the panel has the learner with other options too."""
+    panels: dict[tuple[str, str], dict[tuple, list[Run]]] = {}
+    order = list(LEARNER_NAMES)
     groups = groups_of(runs)
-    options = {group: _options(members[0]) for group, members in groups.items()}
-    common = set.intersection(*map(set, options.values())) if options else set()
-    panels: dict[tuple[str, str], dict[str, list[Run]]] = {}
-    for group, members in groups.items():
-        algo, env, variant = group[:3]
-        own = ", ".join(f"{k}={v}" for k, v in sorted(set(options[group]) - common))
-        label = learner_name(algo) + (f" ({own})" if own else "")
-        panels.setdefault((env, variant), {}).setdefault(label, []).extend(members)
-    return panels
+    for group in sorted(
+        groups, key=lambda g: (order.index(g[0]) if g[0] in order else len(order), g)
+    ):
+        members = groups[group]
+        panels.setdefault(group[1:3], {})[group] = members
+    out: dict[tuple[str, str], dict[str, list[Run]]] = {}
+    for key, groups in panels.items():
+        algos = [group[0] for group in groups]
+        labels = out.setdefault(key, {})
+        for group, members in groups.items():
+            label = learner_name(group[0])
+            if algos.count(group[0]) > 1:
+                label += " (" + ", ".join(f"{k}={v}" for k, v in _options(members[0])) + ")"
+            labels.setdefault(label, []).extend(members)
+    return out
 
 
 def _options(run: Run) -> list[tuple[str, str]]:
@@ -165,7 +174,7 @@ def learning_curves(runs: Sequence[Run], seed: int, confidence: float = 0.95):
             if curve is not None:
                 kind = (curve["x_label"], curve["y_label"])
                 panels.setdefault((title, *kind), []).append((label, curve, members))
-    figure, axes = _figure(len(panels))
+    figure, axes = _figure(len(panels), width=7.0 if len(panels) == 1 else 5.0, height=4.0)
     kinds: dict[str, list] = {}
     for ax, ((title, x_label, y_label), curves) in zip(axes, panels.items(), strict=False):
         for label, curve, _ in curves:
