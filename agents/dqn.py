@@ -190,7 +190,7 @@ class IndependentExplorationDQN(DQN):
         return actions, state
 
 
-def hexapod_env(env: Any) -> HexapodParallelEnv:
+def hexapod_parallel_env(env: Any) -> HexapodParallelEnv:
     """``env`` as the hexapod's PettingZoo env, else a ValueError."""
     base = getattr(env, "unwrapped", env)
     if not isinstance(base, HexapodParallelEnv):
@@ -237,7 +237,7 @@ class DQNBaseline:
         seed: int | None = None,
         **hyperparameters: Any,
     ) -> None:
-        env = hexapod_env(env)
+        env = hexapod_parallel_env(env)
         self.hyperparameters = DQNHyperparameters.from_kwargs(hyperparameters)
         self.seed = check.seed("seed", seed)
         self.rng = np.random.default_rng(self.seed)
@@ -342,7 +342,7 @@ class DQNBaseline:
         buffer and the networks carry over between runs. Training stops early when a callback
         returns False.
         """
-        env = hexapod_env(env)
+        env = hexapod_parallel_env(env)
         same_agents = tuple(env.possible_agents) == self.layout.agents
         layout = TableLayout.from_env(env, self.layout.groups) if same_agents else None
         if layout is None or any(
@@ -478,7 +478,7 @@ class DQNBaseline:
             raise ValueError(
                 f"{path}: holds a {meta['learner']!r} learner, not a {getattr(cls, 'name', cls)!r}"
             )
-        agents = hexapod_env(env).possible_agents
+        agents = hexapod_parallel_env(env).possible_agents
         if list(agents) != meta["agents"]:
             raise ValueError(f"{path}: saved for agents {meta['agents']}, the env has {agents}")
         learner = learner_cls(

@@ -256,7 +256,7 @@ def test_speed_fitness_is_the_mean_limit_cycle_reward_over_every_start(cruse):
 
 def test_a_stuck_leg_refuses_the_tripod_and_the_speed_fitness_learns_to_walk():
     env = kafka_v0.parallel_env(faults={"L2": "stuck"})
-    with pytest.raises(ValueError, match="cannot walk the target gait.*fitness='speed'"):
+    with pytest.raises(ValueError, match=r"cannot walk the target gait.*fitness='speed'"):
         GeneticAlgorithm(env, seed=0)
     with pytest.raises(ValueError, match="target"):
         GeneticAlgorithm(env, seed=0, fitness="speed", target="tripod")

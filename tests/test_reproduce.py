@@ -1,4 +1,4 @@
-"""``hexapod reproduce`` end to end: two real runs on the smoke budget (the real code path, one
+"""``hexapod reproduce`` end to end: two real runs on the smoke effort (the real code path, one
 through the process pool and one serial, at the same time), every file they write, their
 determinism, and bad options; the exact scoring against the sweep's rollouts; the plots' words,
 optima and scales."""
@@ -18,7 +18,7 @@ from agents.batched import learn_seeds
 from agents.registry import LEARNERS
 from benchmarks.cli import main
 from benchmarks.reproduce import baselines, scoring
-from benchmarks.reproduce.budgets import BUDGETS, KAFKA_STEPS
+from benchmarks.reproduce.effort import EFFORTS, KAFKA_STEPS
 from benchmarks.reproduce.gait_png import parse_gait
 from benchmarks.reproduce.kafka import random_controller
 from benchmarks.reproduce.kafka_run import LEARNER, LEARNER_OPTIONS
@@ -105,7 +105,7 @@ def test_figure3_numbers_and_files(runs, results):
     out, fig3 = runs[0], results["figure3"]
     assert fig3["joint_states"] == 4096
     assert fig3["symmetry_bound_states"] == 4032 and fig3["symmetry_bound"] == 4032 / 4096
-    assert 1 <= fig3["generations"] <= 10  # the smoke budget's cap
+    assert 1 <= fig3["generations"] <= 10  # the smoke effort's cap
     assert 0 <= fig3["reach_states"] <= 4032
     assert fig3["reach_states"] == round(fig3["reach_fraction"] * 4096)
     assert fig3["reached_bound"] == (fig3["reach_states"] == 4032)
@@ -173,7 +173,7 @@ def test_baselines_cover_every_per_step_learner(runs, results):
     for name in per_step:
         row = table[name]
         assert row["seeds"] == (config["dqn_seeds"] if "dqn" in name else config["seeds"])
-        assert row["steps"] == config["steps"]
+        assert row["steps"] == config["dqn_steps" if "dqn" in name else "steps"]
         for metric in ("return_ratio", "speed", "fall_rate"):
             summary = row[metric]
             assert summary["low"] <= summary["mean"] <= summary["high"]
@@ -188,7 +188,7 @@ def test_baselines_cover_every_per_step_learner(runs, results):
 
 
 def test_figure5_is_the_baselines_first_cooperative_q_run():
-    full = BUDGETS["full"]
+    full = EFFORTS["full"]
     first = next(s for s in baselines.specs(full, SEED, 20) if s.algo == LEARNER)
     spec = kafka_spec(LEARNER, LEARNER_OPTIONS, SEED, KAFKA_STEPS, full.long_run_steps)
     assert first == spec and first.seed == SEED

@@ -38,18 +38,18 @@ HELP = "the paper end to end: figures, tables and a report beside the paper's"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--out", default="reproduction", metavar="DIR", help="output directory")
-    budget = parser.add_mutually_exclusive_group()
-    budget.add_argument(
+    effort = parser.add_mutually_exclusive_group()
+    effort.add_argument(
         "--quick",
         action="store_true",
-        help="a smaller budget, about 20 seconds: the GA capped at 20 generations, 5 seeds per "
+        help="a smaller effort, about 20 seconds: the GA capped at 20 generations, 5 seeds per "
         "tabular learner, one DQN run of 1000 steps each, 20 seeds per sensitivity setting, one "
         "under noise and damage",
     )
-    budget.add_argument(
+    effort.add_argument(
         "--smoke",
         action="store_true",
-        help="a budget of seconds for tests: the real code path, numbers too small to mean "
+        help="an effort of seconds for tests: the real code path, numbers too small to mean "
         "anything",
     )
     add_seed(parser, "the seed everything random derives from")
@@ -69,16 +69,16 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from benchmarks.reproduce.budgets import BUDGETS
+    from benchmarks.reproduce.effort import EFFORTS
     from benchmarks.reproduce.pipeline import reproduce
 
     out = Path(args.out)
     if out.exists() and not out.is_dir():
         raise NotADirectoryError(f"--out {out}: exists and is not a directory")
-    budget = BUDGETS["quick" if args.quick else "smoke" if args.smoke else "full"]
-    seeds = args.seeds or budget.seeds
+    effort = EFFORTS["quick" if args.quick else "smoke" if args.smoke else "full"]
+    seeds = args.seeds or effort.seeds
     start = time.perf_counter()
-    data, seconds = reproduce(out, budget, args.seed, seeds, args.workers or os.cpu_count() or 1)
+    data, seconds = reproduce(out, effort, args.seed, seeds, args.workers or os.cpu_count() or 1)
     elapsed = time.perf_counter() - start
     fig3, fig5, beyond = data["figure3"], data["figure5"], data["beyond"]
     coop = data["baselines"]["cooperative_q"]["return_ratio"]

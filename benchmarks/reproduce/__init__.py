@@ -1,6 +1,6 @@
 """``hexapod reproduce``: the paper (Barfoot, Earon & D'Eleuterio) end to end.
 
-One module per job: :mod:`~benchmarks.reproduce.budgets` (what a full, quick or smoke run
+One module per job: :mod:`~benchmarks.reproduce.effort` (what a full, quick or smoke run
 spends), :mod:`~benchmarks.reproduce.figure3` (the GA's tripod controller on Cruse),
 :mod:`~benchmarks.reproduce.kafka_run` (the paper's cooperative Q-learning run on Kafka, shared by)
 :mod:`~benchmarks.reproduce.figure5` (odometer, its cubic slope, ``p_explore``) and

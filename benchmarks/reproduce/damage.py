@@ -38,19 +38,19 @@ GA_OPTIONS = {"fitness": "speed", "share": "roles"}
 TABULAR = ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q")
 
 
-def specs(budget, seed: int) -> list:
+def specs(effort, seed: int) -> list:
     """Every run of every variant: the tabular learners over ``damage_seeds`` seeds (at most
     ``separate_seeds`` where they cannot learn batched), the GA over a fifth of them (at least
     one)."""
     runs = []
-    ga_seeds = max(1, budget.damage_seeds // 5)
+    ga_seeds = max(1, effort.damage_seeds // 5)
     for options in VARIANTS.values():
         for name in TABULAR:
-            n = budget.damage_seeds
+            n = effort.damage_seeds
             if not batchable(LEARNERS[name], make_env("Kafka", options)):
-                n = min(n, budget.separate_seeds)
+                n = min(n, effort.separate_seeds)
             runs += [
-                kafka_spec(name, LEARNER_OPTIONS, s, budget.steps, budget.long_run_steps, options)
+                kafka_spec(name, LEARNER_OPTIONS, s, effort.steps, effort.long_run_steps, options)
                 for s in range(seed, seed + n)
             ]
         runs += [
@@ -59,17 +59,17 @@ def specs(budget, seed: int) -> list:
                 GA_OPTIONS,
                 s,
                 None,
-                budget.long_run_steps,
+                effort.long_run_steps,
                 options,
-                generations=budget.damage_generations,
+                generations=effort.damage_generations,
             )
             for s in range(seed, seed + ga_seeds)
         ]
     return runs
 
 
-def jobs(budget, seed: int) -> list[Job]:
-    return baselines.jobs("noise and damage", specs(budget, seed))
+def jobs(effort, seed: int) -> list[Job]:
+    return baselines.jobs("noise and damage", specs(effort, seed))
 
 
 def variant_of(row: dict) -> str:

@@ -2,7 +2,7 @@
 
 A genetic algorithm evolves CA lookup tables (one per leg role, mirrored legs sharing one) until its
 best controller reaches the tripod from as many initial conditions as mirrored shared tables allow,
-the symmetry bound 4032 / 4096 (the paper's 98.4%), or until the budget's generation cap. Then:
+the symmetry bound 4032 / 4096 (the paper's 98.4%), or until the effort's generation cap. Then:
 its gait diagram from one random initial condition (left of the paper's figure), the attractor basin
 portrait of its largest basin (right), and the best fitness per generation. The same job goes past
 the bound with unshared tables (:mod:`benchmarks.reproduce.beyond`).
@@ -105,7 +105,7 @@ def fitness_figure(figure3: Figure3):
     """Best and mean fitness per generation, against the symmetry bound and the paper's 98.4%."""
     from matplotlib.figure import Figure
 
-    from benchmarks.reproduce.budgets import PAPER_REACH
+    from benchmarks.reproduce.effort import PAPER_REACH
 
     history = figure3.ga.history
     generation = [h["generation"] for h in history]

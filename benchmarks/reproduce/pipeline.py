@@ -15,7 +15,7 @@ from pathlib import Path
 from typing import Any
 
 from benchmarks.reproduce import baselines, damage, report, sensitivity
-from benchmarks.reproduce.budgets import Budget
+from benchmarks.reproduce.effort import Effort
 from benchmarks.reproduce.jobs import Job, progress_bar, run_jobs, weight
 
 
@@ -28,13 +28,13 @@ class Stage:
     finish: Callable[[list[Any]], Any]
 
 
-def stages(out: Path, budget: Budget, seed: int, seeds: int) -> list[Stage]:
+def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
     """The stages of a reproduction. Everything random derives from ``seed``: the GA's seed and
     the random initial condition of its gait diagram, the Kafka run (the sweep run of
     ``cooperative_q`` with that seed), and every other experiment's seeds ``seed, seed + 1, ...``.
     """
     where = str(out)
-    baseline_runs = baselines.specs(budget, seed, seeds)
+    baseline_runs = baselines.specs(effort, seed, seeds)
     done: dict[str, Any] = {}
 
     def keep(name: str, value: Any) -> Any:
@@ -43,7 +43,7 @@ def stages(out: Path, budget: Budget, seed: int, seeds: int) -> list[Stage]:
 
     def finish_baselines(results: list) -> dict:
         rows = [row for result in results for row in result]
-        random = baselines.random_rows(seed, seeds, budget.long_run_steps)
+        random = baselines.random_rows(seed, seeds, effort.long_run_steps)
         return keep("baselines", {**baselines.write(rows, random, seed, out), "runs": rows})
 
     def finish_damage(results: list) -> dict:
@@ -56,7 +56,7 @@ def stages(out: Path, budget: Budget, seed: int, seeds: int) -> list[Stage]:
         return {"rows": rows, "files": sensitivity.write(rows, out)}
 
     # estimated CPU seconds (the GA stops at the symmetry bound after about 70 generations)
-    costs = {"figure3": 0.1 * min(budget.generations, 70) + 0.6 * budget.sweeps + 2.0, "kafka": 2.3}
+    costs = {"figure3": 0.1 * min(effort.generations, 70) + 0.6 * effort.sweeps + 2.0, "kafka": 2.3}
     return [
         Stage(
             "Figure 3",
@@ -65,7 +65,7 @@ def stages(out: Path, budget: Budget, seed: int, seeds: int) -> list[Stage]:
                     "Figure 3",
                     "the GA on Cruse, then unshared tables",
                     "benchmarks.reproduce.figure3:job",
-                    (seed, budget.generations, budget.sweeps, where),
+                    (seed, effort.generations, effort.sweeps, where),
                     costs["figure3"],
                 )
             ],
@@ -78,7 +78,7 @@ def stages(out: Path, budget: Budget, seed: int, seeds: int) -> list[Stage]:
                     "Figures 5 and 6",
                     "cooperative Q-learning on Kafka",
                     "benchmarks.reproduce.figure5:job",
-                    (seed, budget.long_run_steps, where),
+                    (seed, effort.long_run_steps, where),
                     costs["kafka"],
                 )
             ],
@@ -87,21 +87,21 @@ def stages(out: Path, budget: Budget, seed: int, seeds: int) -> list[Stage]:
         Stage("baselines", baselines.jobs("baselines", baseline_runs), finish_baselines),
         Stage(
             "sensitivity",
-            sensitivity.jobs(seed, budget.sensitivity_seeds, budget.steps, budget.long_run_steps),
+            sensitivity.jobs(seed, effort.sensitivity_seeds, effort.steps, effort.long_run_steps),
             finish_sensitivity,
         ),
-        Stage("noise and damage", damage.jobs(budget, seed), finish_damage),
+        Stage("noise and damage", damage.jobs(effort, seed), finish_damage),
     ]
 
 
 def reproduce(
-    out: Path, budget: Budget, seed: int, seeds: int, workers: int
+    out: Path, effort: Effort, seed: int, seeds: int, workers: int
 ) -> tuple[dict[str, Any], dict[str, float]]:
     """Run every stage into ``out``; returns the headline results (results.json) and the CPU
     seconds of each stage (its jobs' and its tables' and figures'). ``workers`` only sets how many
     processes run the jobs; it changes no result."""
     out.mkdir(parents=True, exist_ok=True)
-    plan = stages(out, budget, seed, seeds)
+    plan = stages(out, effort, seed, seeds)
     jobs = [job for stage in plan for job in stage.jobs]
     owner = [i for i, stage in enumerate(plan) for _ in stage.jobs]
     results: list[list] = [[None] * len(stage.jobs) for stage in plan]
@@ -123,7 +123,7 @@ def reproduce(
                     finished[s.name] = s.finish(results[i])
                     seconds[s.name] += time.process_time() - start
         bar.set_postfix_str("report", refresh=True)
-        return report.write(out, budget, seed, seeds, finished), seconds
+        return report.write(out, effort, seed, seeds, finished), seconds
 
 
 def _ready(plan: list[Stage], finished: dict, i: int) -> bool:

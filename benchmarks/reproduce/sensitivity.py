@@ -20,7 +20,7 @@ import numpy as np
 
 from agents.batched import learn_seeds
 from benchmarks.reproduce import scoring
-from benchmarks.reproduce.budgets import PAPER_SPEED
+from benchmarks.reproduce.effort import PAPER_SPEED
 from benchmarks.reproduce.files import write_csv
 from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.kafka import GAMMA, STEPS, hyperparameters

@@ -1,6 +1,6 @@
 """Sweep runs of the reproduction, scored exactly.
 
-A run is a sweep :class:`~benchmarks.sweep.grid.RunSpec` (learner, env variant, budget, seed) and
+A run is a sweep :class:`~benchmarks.sweep.grid.RunSpec` (learner, env variant, effort, seed) and
 learns as ``hexapod sweep`` learns it: runs that differ only in their seed learn in one batch where
 :mod:`agents.batched` supports the learner and variant, separately otherwise
 (:mod:`benchmarks.sweep.runner`). Its row is a sweep row whose metrics are the exact scores of

@@ -1,7 +1,7 @@
-"""What a reproduction spends, and the paper's fixed settings.
+"""How much a reproduction spends, and the paper's fixed settings.
 
 The paper's experiments have fixed sizes (3000 steps of cooperative Q-learning, four 100-step
-windows); a budget sets how hard the GA may try and how many seeds every experiment gets.
+windows); an effort sets how hard the GA may try and how many seeds every experiment gets.
 """
 
 from __future__ import annotations
@@ -26,19 +26,19 @@ PAPER_SPEED = 6.0
 """The paper's Figure 5: the learned speed, "around 6 click/time-step" (the tripod's)."""
 
 __all__ = [
-    "BUDGETS",
+    "EFFORTS",
     "KAFKA_STEPS",
     "PAPER_REACH",
     "PAPER_SPEED",
     "START",
     "WINDOW",
     "WINDOW_STARTS",
-    "Budget",
+    "Effort",
 ]
 
 
 @dataclass(frozen=True)
-class Budget:
+class Effort:
     """The effort of one reproduction."""
 
     name: str
@@ -68,14 +68,14 @@ class Budget:
     """Generations of the GA (speed fitness) per damaged variant."""
 
 
-BUDGETS = {
-    "full": Budget("full", generations=300, sweeps=20, steps=KAFKA_STEPS, seeds=20, dqn_seeds=10,
+EFFORTS = {
+    "full": Effort("full", generations=300, sweeps=20, steps=KAFKA_STEPS, seeds=20, dqn_seeds=10,
                    dqn_steps=KAFKA_STEPS, long_run_steps=1000, sensitivity_seeds=100,
                    damage_seeds=10, separate_seeds=5, damage_generations=120),
-    "quick": Budget("quick", generations=20, sweeps=2, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
+    "quick": Effort("quick", generations=20, sweeps=2, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
                     dqn_steps=1000, long_run_steps=300, sensitivity_seeds=20, damage_seeds=1,
                     separate_seeds=1, damage_generations=10),
-    "smoke": Budget("smoke", generations=4, sweeps=2, steps=200, seeds=2, dqn_seeds=1,
+    "smoke": Effort("smoke", generations=4, sweeps=2, steps=200, seeds=2, dqn_seeds=1,
                     dqn_steps=200, long_run_steps=50, sensitivity_seeds=2, damage_seeds=2,
                     separate_seeds=2, damage_generations=2),
 }  # fmt: skip
