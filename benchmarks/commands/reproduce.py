@@ -43,7 +43,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--quick",
         action="store_true",
         help="a smaller effort, about 20 seconds: the GA capped at 20 generations, 5 seeds per "
-        "tabular learner, one DQN run of 1000 steps each, 20 seeds per sensitivity setting, one "
+        "tabular learner, one DQN run of 500 steps each, 20 seeds per sensitivity setting, one "
         "under noise and damage",
     )
     effort.add_argument(

@@ -89,9 +89,10 @@ def specs(effort, seed: int, seeds: int, env_options: dict | None = None) -> lis
     return runs
 
 
-def cost(spec: RunSpec, batched: int = 1) -> float:
-    """Estimated CPU seconds of a run (its share of a batch of ``batched``), as measured on this
-    package's machine: the progress bar weighs the jobs by it."""
+def cost(spec: RunSpec, batch: int | None = None) -> float:
+    """Estimated CPU seconds of a run (its share of a batch of ``batch`` runs learned together;
+    None: a run of its own), as measured on this package's machine: the progress bar weighs the
+    jobs by it."""
     if is_dqn(spec.algo):
         options = {**DQN_OPTIONS, **spec.learner_options}
         batch_steps = spec.budget["steps"] / options["n_envs"]
@@ -100,7 +101,7 @@ def cost(spec: RunSpec, batched: int = 1) -> float:
     if "generations" in spec.budget:
         return 0.2 + 0.025 * spec.budget["generations"]
     share = spec.budget["steps"] / STEPS
-    return (0.35 + 0.002 * batched) * share / batched if batched > 1 else 0.95 * share
+    return 0.95 * share if batch is None else (0.35 + 0.002 * batch) * share / batch
 
 
 def jobs(stage: str, runs: Sequence[RunSpec]) -> list[Job]:
@@ -116,7 +117,8 @@ def jobs(stage: str, runs: Sequence[RunSpec]) -> list[Job]:
         first = group[0]
         single = is_dqn(first.algo) or "generations" in first.budget
         env = make_env(first.env, first.env_options)
-        if not single and batchable(resolve_learner(first.algo), env):
+        batched = not single and batchable(resolve_learner(first.algo), env)
+        if batched:
             chunks = [group]
         else:
             size = 1 if single else SEPARATE_CHUNK
@@ -129,7 +131,7 @@ def jobs(stage: str, runs: Sequence[RunSpec]) -> list[Job]:
                     f"{plots.learner_name(first.algo)}, {seeds}",
                     "benchmarks.reproduce.training:train_and_score",
                     ([spec.to_dict() for spec in chunk],),
-                    sum(cost(spec, len(chunk) if len(chunks) == 1 else 1) for spec in chunk),
+                    sum(cost(spec, len(chunk) if batched else None) for spec in chunk),
                 )
             )
     return out
