@@ -28,7 +28,7 @@ from benchmarks.reproduce.kafka import STEPS, random_controller
 from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS
 from benchmarks.reproduce.markdown import table
 from benchmarks.reproduce.training import kafka_spec
-from benchmarks.sweep import plots
+from benchmarks.sweep import plots, runner
 from benchmarks.sweep.aggregate import mean_interval, runs_of
 from benchmarks.sweep.grid import RunSpec
 from benchmarks.sweep.plugins import budget_keywords, make_env, resolve_learner
@@ -59,7 +59,10 @@ OPTIMUM = "DP optimum"
 METRICS = ("return_ratio", "speed", "fall_rate", "standstill")
 CONFIDENCE = 0.95
 SEPARATE_CHUNK = 5
-"""Runs that cannot learn batched over seeds go to the pool this many at a time."""
+"""Tabular runs that cannot learn batched over seeds go to the pool this many at a time."""
+SHORTEST_JOB = 4.0
+"""The DQN and GA runs go to the pool in jobs of this many estimated seconds or more, so that short
+runs share a worker's start-up (torch and Stable-Baselines3 for the DQNs)."""
 
 
 def learners() -> list[str]:
@@ -107,34 +110,54 @@ def cost(spec: RunSpec, batch: int | None = None) -> float:
 def jobs(stage: str, runs: Sequence[RunSpec]) -> list[Job]:
     """The jobs that train and score ``runs``: the seeds of a tabular learner on a variant in one
     job (learned in one batch where :mod:`agents.batched` supports the variant, else in chunks
-    of separate runs); every other run a job of its own."""
-    groups: dict[tuple, list[RunSpec]] = {}
+    of separate runs); the other runs (the DQNs, the GA) in jobs of at least
+    :data:`SHORTEST_JOB` estimated seconds."""
+    groups: dict[str, list[RunSpec]] = {}
     for spec in runs:
-        key = (spec.algo, repr(spec.env_options), repr(spec.learner_options), repr(spec.budget))
-        groups.setdefault(key, []).append(spec)
-    out = []
+        groups.setdefault(runner.seedless(spec), []).append(spec)
+    chunks: list[tuple[list[RunSpec], float]] = []
+    singles: list[RunSpec] = []
     for group in groups.values():
         first = group[0]
-        single = is_dqn(first.algo) or "generations" in first.budget
-        env = make_env(first.env, first.env_options)
-        batched = not single and batchable(resolve_learner(first.algo), env)
-        if batched:
-            chunks = [group]
+        if is_dqn(first.algo) or "generations" in first.budget:
+            singles += group
+        elif batchable(resolve_learner(first.algo), make_env(first.env, first.env_options)):
+            chunks.append((group, sum(cost(spec, len(group)) for spec in group)))
         else:
-            size = 1 if single else SEPARATE_CHUNK
-            chunks = [group[i : i + size] for i in range(0, len(group), size)]
-        for chunk in chunks:
-            seeds = f"seed {chunk[0].seed}" + (f"-{chunk[-1].seed}" if len(chunk) > 1 else "")
-            out.append(
-                Job(
-                    stage,
-                    f"{plots.learner_name(first.algo)}, {seeds}",
-                    "benchmarks.reproduce.training:train_and_score",
-                    ([spec.to_dict() for spec in chunk],),
-                    sum(cost(spec, len(chunk) if batched else None) for spec in chunk),
-                )
-            )
-    return out
+            chunks += [
+                (group[i : i + SEPARATE_CHUNK], sum(map(cost, group[i : i + SEPARATE_CHUNK])))
+                for i in range(0, len(group), SEPARATE_CHUNK)
+            ]
+    packed: list[RunSpec] = []
+    for spec in singles:
+        packed.append(spec)
+        if sum(map(cost, packed)) >= SHORTEST_JOB or spec is singles[-1]:
+            chunks.append((packed, sum(map(cost, packed))))
+            packed = []
+    return [
+        Job(
+            stage,
+            label(chunk),
+            "benchmarks.reproduce.training:train_and_score",
+            ([spec.to_dict() for spec in chunk],),
+            estimate,
+        )
+        for chunk, estimate in chunks
+    ]
+
+
+def label(chunk: Sequence[RunSpec]) -> str:
+    """``"hysteretic Q, seed 0-19"`` (every learner of a mixed chunk with its variant and seeds)."""
+    names: dict[str, list[int]] = {}
+    for spec in chunk:
+        name = plots.learner_name(spec.algo)
+        if spec.env_options:
+            name += f" ({plots.variant_name(spec.env, spec.env_options)})"
+        names.setdefault(name, []).append(spec.seed)
+    return "; ".join(
+        f"{name}, seed {seeds[0]}" + (f"-{seeds[-1]}" if len(seeds) > 1 else "")
+        for name, seeds in names.items()
+    )
 
 
 def random_rows(

@@ -48,9 +48,21 @@ def kafka_spec(
 
 
 def train_and_score(specs: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The rows of runs (spec dicts) of one learner on one env variant, in order; without timing,
-    so that a row is a function of its spec."""
+    """The rows of runs (spec dicts), in order; without timing, so that a row is a function of its
+    spec. Runs that differ only in their seed learn together where they can."""
     runs = [RunSpec.from_dict(spec) for spec in specs]
+    groups: dict[str, list[int]] = {}
+    for i, run in enumerate(runs):
+        groups.setdefault(runner.seedless(run), []).append(i)
+    rows: list[dict[str, Any]] = [{}] * len(runs)
+    for members in groups.values():
+        for i, row in zip(members, _group_rows([runs[i] for i in members]), strict=True):
+            rows[i] = row
+    return rows
+
+
+def _group_rows(runs: list[RunSpec]) -> list[dict[str, Any]]:
+    """The rows of runs that differ only in their seed."""
     if runner.can_batch(runs[0]):  # a batch of one too: learn_seeds' path is the faster one
         trained, _ = runner.train_batch(runs)
     else:
