@@ -525,6 +525,33 @@ def markdown(settings: dict, data: dict, stages: dict[str, Any]) -> str:
                 f"{mean:.3g} [{low:.3g}, {high:.3g}]",
             ]
         )
+    rows_s = stages["sensitivity"]["rows"]
+    near = sensitivity.closest(rows_s)
+    factor = sensitivity.FACTOR_NAMES.get(near["varied"], "the paper's setting")
+    level = "" if near["varied"] == "paper" else f" {near[near['varied']]:g}"
+    claims.append(
+        [
+            f"cooperative Q-learning's speed, whatever γ, initial Q, p_explore's start and the "
+            f"fall cost ({rows_s[0]['seeds']} seeds each)",
+            "(left open)",
+            f"at most {near['speed_mean']:.2f} clicks/step ({factor}{level}); "
+            f"{near['good_speed_fraction']:.0%} of its seeds at "
+            f"{sensitivity.GOOD * PAPER_SPEED:g} or more",
+        ]
+    )
+    noisy = stages["noise and damage"]["tables"].get("p_fail 0.1")
+    if noisy:
+        learned = [r for r in noisy if r.learner not in (OPTIMUM, RANDOM, "ga")]
+        claims.append(
+            [
+                "the tabular learners with 10% of the actions failing",
+                "-",
+                f"10-step return up to {max(r.summary['return_ratio'][0] for r in learned):.2f} "
+                f"of the optimum, long-run speed up to "
+                f"{max(r.summary['speed'][0] for r in learned):.2f} of "
+                f"{stages['noise and damage']['optima']['p_fail 0.1'][1]:.2f} clicks/step",
+            ]
+        )
     summary = table(["claim", "paper", "this reproduction"], claims)
     files = "\n".join(f"- `{name}`" for name in data["files"])
     return f"""# Reproduction: "{TITLE}"
