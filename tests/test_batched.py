@@ -18,7 +18,7 @@ from agents.registry import LEARNERS as REGISTRY
 from agents.registry import TABULAR_LEARNERS
 from agents.schedules import ConstantSchedule, ExponentialSchedule, LinearSchedule
 from agents.training import draw_block
-from benchmarks.kafka_seeds import EPISODES, HORIZON, greedy_return, train
+from benchmarks.reproduce.kafka import EPISODES, HORIZON, greedy_return, train
 from hexapod_envs.parallel import HexapodParallelEnv
 from hexapod_envs.presets import PRESETS
 

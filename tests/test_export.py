@@ -61,7 +61,7 @@ int main(void)
 
 def random_controller(env, share) -> LookupTableController:
     """Tables of uniformly random actions: the better of a GA's first generation of two."""
-    ga = GeneticAlgorithm(env, share=share, population_size=2, elitism=0, seed=0)
+    ga = GeneticAlgorithm(env, share=share, population_size=2, elitism=0, seed=0, fitness="speed")
     return ga.greedy_controller()
 
 

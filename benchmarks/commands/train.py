@@ -153,7 +153,9 @@ def run(args: argparse.Namespace) -> int:
     controller.save(out / "controller.json")
     write_text(out / "run.json", json.dumps(row, indent=1))
     write_text(out / "curve.csv", curve_csv(curve))
-    plots.save_png(plots.training_curve(curve, spec.name), out / "curve.png")
+    optimum = metrics["optimal_return"] if curve["y_label"] == "return" else None
+    figure = plots.training_curve(curve, plots.run_title(spec.to_dict()), optimum)
+    plots.save_png(figure, out / "curve.png")
     if model is not None:
         gait = walked_gait(spec, controller, init, args.gait_steps)
         write_text(out / "gait.txt", gait + "\n")

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 
-from benchmarks.reproduce.budgets import WINDOW, WINDOW_STARTS
+from benchmarks.reproduce.effort import WINDOW, WINDOW_STARTS
 from benchmarks.reproduce.files import write_text
 from benchmarks.reproduce.gait_png import GaitPanel, gait_figure
 from benchmarks.reproduce.kafka_run import KafkaRun
@@ -89,6 +89,7 @@ def write(run: KafkaRun, out: Path) -> list[str]:
 
 
 def headline(run: KafkaRun) -> list[dict]:
+    """Per window: its numbers, its title and its gait diagram."""
     return [
         {
             "start": w.start,
@@ -97,6 +98,8 @@ def headline(run: KafkaRun) -> list[dict]:
             "episodes": w.episodes,
             "distinct_gaits": w.distinct,
             "p_explore": list(w.p_explore),
+            "title": w.title,
+            "text": w.text,
         }
         for w in windows(run)
     ]

@@ -1,0 +1,83 @@
+"""How much a reproduction spends, and the paper's fixed settings.
+
+The paper's experiments have fixed sizes (3000 steps of cooperative Q-learning, four 100-step
+windows); an effort sets how hard the GA may try and how many seeds every experiment gets.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from benchmarks.reproduce.kafka import START, STEPS
+
+KAFKA_STEPS = STEPS
+"""The paper's run: 300 episodes of 10 steps from BCBCBC, 3000 time steps."""
+
+WINDOW = 100
+"""Steps per gait diagram of Figure 6."""
+
+WINDOW_STARTS = (0, 1000, 2000, KAFKA_STEPS - WINDOW)
+"""Where the four windows of Figure 6 begin."""
+
+PAPER_REACH = 0.984
+"""The paper's Figure 3: phi_tripod reaches the tripod from 98.4% of the initial conditions."""
+
+PAPER_SPEED = 6.0
+"""The paper's Figure 5: the learned speed, "around 6 click/time-step" (the tripod's)."""
+
+__all__ = [
+    "EFFORTS",
+    "KAFKA_STEPS",
+    "PAPER_REACH",
+    "PAPER_SPEED",
+    "START",
+    "WINDOW",
+    "WINDOW_STARTS",
+    "Effort",
+]
+
+
+@dataclass(frozen=True)
+class Effort:
+    """The effort of one reproduction."""
+
+    name: str
+    generations: int
+    """The GA's generation cap on Cruse (it stops earlier at the symmetry bound)."""
+    sweeps: int
+    """At most this many sweeps of the local search past the bound (it stops at 4096/4096)."""
+    steps: int
+    """Training steps of every learner in the baselines, the sensitivity study and under damage
+    (the paper's 3000 but in smoke tests; Figure 5's run always has the paper's 3000)."""
+    seeds: int
+    """Seeds per tabular learner in the baselines (``--n-seeds`` overrides it)."""
+    dqn_seeds: int
+    """At most this many seeds for each DQN baseline."""
+    dqn_steps: int
+    """Training steps of each DQN baseline (the paper's 3000 in a full run)."""
+    long_run_steps: int
+    """Steps over which a controller's long-run speed is measured."""
+    sensitivity_seeds: int
+    """Seeds per setting of the sensitivity study."""
+    damage_seeds: int
+    """Seeds per learner and variant under noise and damage (the GA gets a fifth of them)."""
+    separate_seeds: int
+    """At most this many of them where the tabular learners cannot learn batched over seeds
+    (action failures, until agents.batched supports them), each run costing a second."""
+    damage_generations: int
+    """Generations of the GA (speed fitness) per damaged variant."""
+
+
+EFFORTS = {
+    "full": Effort("full", generations=300, sweeps=20, steps=KAFKA_STEPS, seeds=20, dqn_seeds=10,
+                   dqn_steps=KAFKA_STEPS, long_run_steps=1000, sensitivity_seeds=100,
+                   damage_seeds=10, separate_seeds=5, damage_generations=120),
+    "quick": Effort("quick", generations=20, sweeps=2, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
+                    dqn_steps=500, long_run_steps=300, sensitivity_seeds=20, damage_seeds=1,
+                    separate_seeds=1, damage_generations=5),
+    "smoke": Effort("smoke", generations=4, sweeps=2, steps=200, seeds=2, dqn_seeds=1,
+                    dqn_steps=200, long_run_steps=50, sensitivity_seeds=2, damage_seeds=2,
+                    separate_seeds=2, damage_generations=2),
+}  # fmt: skip
+"""``full`` (the default), ``--quick`` (seconds on 2 cores: every stage, few seeds) and ``--smoke``
+(for tests: the real code path on budgets too small to mean anything)."""
