@@ -464,7 +464,7 @@ class TabularLearner:
             "tables": {key: list(self.layout.table_shape(key)) for key in self.layout.tables},
             "num_timesteps": self.num_timesteps,
             "num_episodes": self.num_episodes,
-            "budget": [self.budget.unit, self.budget.total, self.budget.elapsed],
+            "budget": self.budget.to_saved(),
             "scalars": self.scalars,
             "rng": self.rng.bit_generator.state,
         }
@@ -534,24 +534,6 @@ class TabularLearner:
         }
         learner.num_timesteps = check.integer("num_timesteps", meta["num_timesteps"], 0)
         learner.num_episodes = check.integer("num_episodes", meta["num_episodes"], 0)
-        learner.budget = _saved_budget(meta["budget"])
-        rng = meta["rng"]
-        if (
-            not isinstance(rng, dict)
-            or rng.get("bit_generator") != type(learner.rng.bit_generator).__name__
-        ):
-            raise ValueError(f"generator {rng!r:.80} is not supported")
-        try:
-            learner.rng.bit_generator.state = rng
-        except (TypeError, ValueError, KeyError) as error:
-            raise ValueError(f"generator state {rng!r:.80}: {error}") from None
+        learner.budget = Budget.from_saved(meta["budget"])
+        check.restore_state(learner.rng, meta["rng"])
         return learner
-
-
-def _saved_budget(saved: Any) -> Budget:
-    if not isinstance(saved, list) or len(saved) != 3:
-        raise ValueError(f"budget: expected [unit, total, elapsed], got {saved!r}")
-    unit, total, elapsed = saved
-    check.choice("budget unit", unit, ("steps", "episodes"))
-    total = check.integer("budget total", total, 1)
-    return Budget(unit, total, check.integer("budget elapsed", elapsed, 0, total))

@@ -63,7 +63,6 @@ from agents.layout import TableLayout
 from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
 from agents.training import callback_of
 from hexapod_envs import validation as check
-from hexapod_envs.config import HexapodConfig
 from hexapod_envs.files import write_atomically
 from hexapod_envs.observations import observe
 from hexapod_envs.parallel import HexapodParallelEnv
@@ -315,7 +314,7 @@ class DQNBaseline:
         return int(self.rng.integers(0, 2**31 - 1))
 
     def _vec_env(self, env: HexapodParallelEnv, reset_options: dict | None) -> HexapodVecEnv:
-        options = {f.name: getattr(env.config, f.name) for f in fields(HexapodConfig)}
+        options = env.options
         if reset_options is not None:
             if not isinstance(reset_options, Mapping) or set(reset_options) - {"init"}:
                 raise ValueError(
@@ -324,7 +323,11 @@ class DQNBaseline:
                 )
             options.update(reset_options)
         return self.vec_env_class(
-            self.hyperparameters.n_envs, env.max_cycles, options, **self._vec_env_kwargs()
+            self.hyperparameters.n_envs,
+            env.max_cycles,
+            options,
+            backend=env.backend,
+            **self._vec_env_kwargs(),
         )
 
     def learn(
@@ -441,7 +444,7 @@ class DQNBaseline:
             "action_space": repr(self.dqn.action_space),
             "num_timesteps": self.num_timesteps,
             "num_episodes": self.num_episodes,
-            "budget": [self.budget.unit, self.budget.total, self.budget.elapsed],
+            "budget": self.budget.to_saved(),
             "exploration_rate": self.p_explore,
             "rng": self.rng.bit_generator.state,
         }
@@ -462,38 +465,50 @@ class DQNBaseline:
         """Read a learner written by :meth:`save`, for ``env`` (whose spaces it must fit).
 
         Called on :class:`DQNBaseline` itself, the class is the one the file names."""
+        path = Path(path)
+        if not path.is_file():
+            raise FileNotFoundError(f"{path}: no such file")
         try:
             data = torch.load(path, map_location="cpu", weights_only=True)
-        except (RuntimeError, pickle.UnpicklingError, EOFError) as error:
-            raise ValueError(f"{path}: not a DQN baseline file ({error})") from error
+        except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as error:
+            raise ValueError(f"{path}: not a DQN baseline file ({error})") from None
         if not isinstance(data, dict) or not isinstance(data.get("metadata"), str):
             raise ValueError(f"{path}: not a DQN baseline file (no metadata)")
-        meta = json.loads(data["metadata"])
-        if meta.get("format") != FORMAT or meta.get("version") != FORMAT_VERSION:
-            raise ValueError(
-                f"{path}: not a DQN baseline of format version {FORMAT_VERSION} "
-                f"(format {meta.get('format')!r}, version {meta.get('version')!r})"
-            )
+        try:
+            meta = json.loads(data["metadata"])
+        except json.JSONDecodeError as error:
+            raise ValueError(f"{path}: not a DQN baseline file (metadata: {error})") from None
+        check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a DQN baseline file")
+        try:
+            return cls._from_saved(meta, data, env)
+        except (KeyError, TypeError, ValueError, RuntimeError, OverflowError) as error:
+            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
+            raise ValueError(f"{path}: {problem}") from None
+
+    @classmethod
+    def _from_saved(cls, meta: dict, data: dict, env) -> DQNBaseline:
         learner_cls = BASELINES.get(meta["learner"]) if cls is DQNBaseline else cls
         if learner_cls is None or meta["learner"] != learner_cls.name:
             raise ValueError(
-                f"{path}: holds a {meta['learner']!r} learner, not a {getattr(cls, 'name', cls)!r}"
+                f"holds a {meta['learner']!r} learner, not a {getattr(cls, 'name', cls)!r}"
             )
         agents = hexapod_parallel_env(env).possible_agents
         if list(agents) != meta["agents"]:
-            raise ValueError(f"{path}: saved for agents {meta['agents']}, the env has {agents}")
-        learner = learner_cls(
-            env, share=meta["share"], seed=meta["seed"], **meta["hyperparameters"]
-        )
+            raise ValueError(f"saved for agents {meta['agents']}, the env has {agents}")
+        hyperparameters = check.mapping("hyperparameters", meta["hyperparameters"])
+        learner = learner_cls(env, share=meta["share"], seed=meta["seed"], **hyperparameters)
         saved = [meta["observation_space"], meta["action_space"]]
         spaces = [repr(learner.dqn.observation_space), repr(learner.dqn.action_space)]
         if spaces != saved:
-            raise ValueError(f"{path}: saved for the spaces {saved}, the env gives {spaces}")
+            raise ValueError(f"saved for the spaces {saved}, the env gives {spaces}")
         learner.dqn.policy.load_state_dict(data["policy"])
-        learner.num_timesteps, learner.num_episodes = meta["num_timesteps"], meta["num_episodes"]
-        learner.budget = Budget(*meta["budget"])
-        learner.dqn.exploration_rate = meta["exploration_rate"]
-        learner.rng.bit_generator.state = meta["rng"]
+        learner.num_timesteps = check.integer("num_timesteps", meta["num_timesteps"], 0)
+        learner.num_episodes = check.integer("num_episodes", meta["num_episodes"], 0)
+        learner.budget = Budget.from_saved(meta["budget"])
+        learner.dqn.exploration_rate = check.number(
+            "exploration_rate", meta["exploration_rate"], 0.0, 1.0
+        )
+        check.restore_state(learner.rng, meta["rng"])
         return learner
 
 

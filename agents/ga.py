@@ -12,10 +12,16 @@ whole population at once, by :mod:`hexapod_envs.analysis`:
 - ``fitness="speed"``: the mean over all joint states of the long-run reward per step of the limit
   cycle each one runs into (clicks walked, less the fall penalty of every falling step), which is
   defined on every robot, a damaged one included.
+
+On an env whose robots are not the kinematic model's (the MuJoCo body), no exact fitness exists:
+each controller is walked on the env's own robots from ``walk_starts`` sampled starts for
+``walk_steps`` steps (:class:`agents.walking.Walks`), and its fitness is the fraction of walks that
+end on the target gait (reach) or its mean reward per step (speed).
 """
 
 from __future__ import annotations
 
+import difflib
 import json
 import time
 from dataclasses import asdict, dataclass
@@ -32,8 +38,11 @@ from agents.controller import (
     write_atomically,
 )
 from agents.layout import TableLayout
+from agents.walking import Walks
 from hexapod_envs import analysis
 from hexapod_envs import validation as check
+from hexapod_envs.backend import KINEMATIC
+from hexapod_envs.files import read_npz
 
 FITNESSES = ("reach", "speed")
 SELECTIONS = ("tournament", "truncation")
@@ -78,6 +87,12 @@ class GAOptions:
     complete the cycle. The tie-breaks never reorder controllers of different fitness."""
     generations: int = 200
     """Generations per :meth:`GeneticAlgorithm.learn` unless it is given ``generations``."""
+    walk_starts: int = 16
+    """Starts sampled (once) for a fitness measured by walking (a physics env's)."""
+    walk_steps: int = 20
+    """Decision steps walked from each start for a fitness measured by walking: a generation
+    costs ``population_size * walk_starts * walk_steps`` robot steps (about 1000 a second on 2
+    cores for the MuJoCo body)."""
     seed: int | None = None
 
     def __post_init__(self) -> None:
@@ -97,6 +112,8 @@ class GAOptions:
             )
         check.flag("shaping", self.shaping)
         check.integer("generations", self.generations, 0)
+        check.integer("walk_starts", self.walk_starts, 1)
+        check.integer("walk_steps", self.walk_steps, 1)
         check.seed("seed", self.seed)
 
 
@@ -145,11 +162,14 @@ class GeneticAlgorithm:
         known = list(GAOptions.__dataclass_fields__)
         unknown = sorted(set(options) - set(known))
         if unknown:
-            raise TypeError(f"unknown option(s) {unknown}; the options are {known}")
+            close = {name: difflib.get_close_matches(name, known, n=1) for name in unknown}
+            hints = "".join(f" (did you mean {c[0]!r} for {n!r}?)" for n, c in close.items() if c)
+            raise TypeError(f"unknown option(s) {unknown}{hints}; the options are {known}")
         self.options = GAOptions(**options)
         hexapod_model(env, _GA_ENV)
         self.layout = TableLayout.from_env(env, share)
         self.model = self._model_of(env)
+        self.walks = self._walks(env)
         self.target = self._target(target)
         rows = [self.layout.table_shape(key)[0] for key in self.layout.tables]
         actions = [self.layout.table_shape(key)[1] for key in self.layout.tables]
@@ -185,6 +205,14 @@ class GeneticAlgorithm:
         LookupTableController(self.layout, tables).check_model(model)
         return model
 
+    def _walks(self, env) -> Walks | None:
+        """The walks that measure fitness on ``env``'s robots where they are not the kinematic
+        model's (None: the fitness is exact)."""
+        if getattr(env, "backend", KINEMATIC) is KINEMATIC:
+            return None
+        opts = self.options
+        return Walks(env, opts.walk_starts, opts.walk_steps, opts.seed)
+
     def _target(self, target) -> np.ndarray | None:
         """The reach fitness's target cycle on the current model (None for the speed fitness)."""
         if self.options.fitness == "speed":
@@ -210,6 +238,11 @@ class GeneticAlgorithm:
     @property
     def fitness_label(self) -> str:
         """What the fitness measures, in words (for plots and reports)."""
+        if self.walks is not None:
+            sample = f"{self.walks.n_starts} sampled starts, {self.walks.steps} steps each, walked"
+            if self.options.fitness == "speed":
+                return f"clicks per step, falls penalised ({sample})"
+            return f"fraction of walks ending on the target gait ({sample})"
         if self.options.fitness == "speed":
             return "long-run clicks per step, falls penalised (mean over all starts)"
         return "fraction of all starts reaching the target gait"
@@ -230,9 +263,19 @@ class GeneticAlgorithm:
     def fitness(self, genomes: np.ndarray) -> np.ndarray:
         """``[...]``: the fitness (the option's) of genomes ``[..., n_genes]``; one vectorised call
         for a whole population."""
+        if self.walks is not None:
+            return self._walked(self.policies(np.atleast_2d(genomes))).reshape(
+                np.shape(genomes)[:-1]
+            )
         if self.options.fitness == "speed":
             return self._speed(self.policies(genomes))
         return analysis.reach_fraction(self.successors(genomes), self.target)
+
+    def _walked(self, policies: np.ndarray) -> np.ndarray:
+        speed, ends = self.walks.walk(policies)
+        if self.options.fitness == "speed":
+            return speed
+        return np.isin(ends, self.target).mean(axis=-1)
 
     def _speed(self, policies: np.ndarray) -> np.ndarray:
         next_state, clicks, fallen = analysis.policy_step(self.model, policies)
@@ -241,7 +284,10 @@ class GeneticAlgorithm:
 
     def _score(self) -> None:
         """Score the population and rank it, best first."""
-        if self.options.fitness == "speed":
+        if self.walks is not None:
+            self.scores = self._walked(self.policies(self.population))
+            keys = [self.scores]
+        elif self.options.fitness == "speed":
             self.scores = self._speed(self.policies(self.population))
             keys = [self.scores]
         else:
@@ -336,6 +382,7 @@ class GeneticAlgorithm:
         callback = CallbackList([*callbacks, *([GenerationProgressBar()] if progress_bar else [])])
         per_generation = [c for c in callback.callbacks if isinstance(c, GenerationCallback)]
         self.model = self._model_of(env)
+        self.walks = self._walks(env)
         if self.target is not None:
             self.target = self._target(self.target)
         self._score()
@@ -393,29 +440,36 @@ class GeneticAlgorithm:
 
     @classmethod
     def load(cls, path: str | Path, env) -> GeneticAlgorithm:
-        """Read a GA saved by :meth:`save`, for ``env``; learning continues where it stopped."""
-        with np.load(path, allow_pickle=False) as data:
-            if "meta" not in data.files or "population" not in data.files:
-                raise ValueError(f"{path}: not a genetic algorithm file (no meta / population)")
-            meta = json.loads(str(data["meta"]))
-            population = data["population"]
-        if meta.get("format") != FORMAT or meta.get("version") != FORMAT_VERSION:
-            raise ValueError(
-                f"{path}: not a genetic algorithm of format version {FORMAT_VERSION} "
-                f"(format {meta.get('format')!r}, version {meta.get('version')!r})"
-            )
-        ga = cls(env, share=meta["groups"], target=meta["target"], **meta["options"])
+        """Read a GA saved by :meth:`save`, for ``env``; learning continues where it stopped.
+        Whatever is wrong with the file is a ValueError naming it."""
+        meta, arrays = read_npz(path, "meta", "a genetic algorithm file")
+        check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a genetic algorithm file")
+        try:
+            return cls._from_saved(meta, arrays, env)
+        except (KeyError, TypeError, ValueError, OverflowError) as error:
+            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
+            raise ValueError(f"{path}: {problem}") from None
+
+    @classmethod
+    def _from_saved(cls, meta: dict, arrays: dict[str, np.ndarray], env) -> GeneticAlgorithm:
+        options = check.mapping("options", meta["options"])
+        ga = cls(env, share=meta["groups"], target=meta["target"], **options)
+        population = arrays["population"]
         if (
             population.shape != ga.population.shape
             or not np.issubdtype(population.dtype, np.integer)
             or np.any((population < 0) | (population >= ga.gene_high))
         ):
             raise ValueError(
-                f"{path}: expected a population of {ga.population.shape} genes within the "
-                f"env's action spaces, got {population.dtype} of shape {population.shape}"
+                f"expected a population of {ga.population.shape} genes within the env's action "
+                f"spaces, got {population.dtype} of shape {population.shape}"
             )
+        history = meta["history"]
+        if not isinstance(history, list) or not all(isinstance(h, dict) for h in history):
+            raise ValueError(f"history: expected a list of generation records, got {history!r:.80}")
         ga.population = population.astype(np.int64)
         ga._score()
-        ga.generation, ga.history = meta["generation"], meta["history"]
-        ga.rng.bit_generator.state = meta["rng"]
+        ga.generation = check.integer("generation", meta["generation"], 0)
+        ga.history = history
+        check.restore_state(ga.rng, meta["rng"])
         return ga

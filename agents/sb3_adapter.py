@@ -41,6 +41,7 @@ from gymnasium.utils import seeding
 from stable_baselines3.common.vec_env import VecEnv
 
 from hexapod_envs import validation as check
+from hexapod_envs.backend import KINEMATIC, Backend
 from hexapod_envs.central import central_spaces, idle_outcome
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.simulator import StepOutcome
@@ -125,16 +126,23 @@ class HexapodVecEnv(VecEnv):
     Args:
         n_robots: robots stepped at once.
         max_episode_steps: the time limit (``max_cycles`` of the PettingZoo env); None for none.
-        options: every :class:`~hexapod_envs.config.HexapodConfig` option.
+        options: the robots' options (every :class:`~hexapod_envs.config.HexapodConfig` option,
+            and the backend's own).
+        backend: whose robots (:mod:`hexapod_envs.backend`; the kinematic model by default, the
+            MuJoCo body's ``PHYSICS``).
     """
 
     per_leg: bool = False
     """Whether each leg of a robot is a sub-env (else each robot is one)."""
 
     def __init__(
-        self, n_robots: int, max_episode_steps: int | None, options: dict[str, Any]
+        self,
+        n_robots: int,
+        max_episode_steps: int | None,
+        options: dict[str, Any],
+        backend: Backend = KINEMATIC,
     ) -> None:
-        self.episodes = RobotEpisodes(options, n_robots, max_episode_steps)
+        self.episodes = RobotEpisodes(options, n_robots, max_episode_steps, backend)
         self.model = self.episodes.model
         self.n_robots = self.episodes.num_envs
         self.envs_per_robot = self.model.n_legs if self.per_leg else 1
@@ -297,9 +305,10 @@ class LegVecEnv(HexapodVecEnv):
         max_episode_steps: int | None,
         options: dict[str, Any],
         groups: Sequence[str] | None = None,
+        backend: Backend = KINEMATIC,
     ) -> None:
         self._groups = groups
-        super().__init__(n_robots, max_episode_steps, options)
+        super().__init__(n_robots, max_episode_steps, options, backend)
 
     def _spaces(self) -> tuple[spaces.Space, spaces.Discrete]:
         morphology = self.model.morphology

@@ -19,7 +19,7 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Protocol
+from typing import TYPE_CHECKING, Any, Protocol
 
 import numpy as np
 
@@ -76,6 +76,20 @@ class Budget:
             )
         unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
         return cls(unit, check.integer(unit, total, 1))
+
+    def to_saved(self) -> list:
+        """The budget as JSON: ``[unit, total, elapsed]``."""
+        return [self.unit, self.total, self.elapsed]
+
+    @classmethod
+    def from_saved(cls, saved: Any, units: tuple[str, ...] = ("steps", "episodes")) -> Budget:
+        """The budget of :meth:`to_saved`'s list, checked (a ValueError says what is wrong)."""
+        if not isinstance(saved, list) or len(saved) != 3:
+            raise ValueError(f"budget: expected [unit, total, elapsed], got {saved!r:.80}")
+        unit, total, elapsed = saved
+        check.choice("budget unit", unit, units)
+        total = check.integer("budget total", total, 1)
+        return cls(unit, total, check.integer("budget elapsed", elapsed, 0, total))
 
     def episode_lengths(self, length: int) -> list[int]:
         """The length of every episode this budget runs when every episode lasts ``length``

@@ -169,6 +169,12 @@ class HexapodParallelEnv(ParallelEnv):
             model, self.render_mode, lambda: self.backend.picture(self.robots)
         )
 
+    @property
+    def options(self) -> dict[str, Any]:
+        """The keyword options the env was made with (its backend's, ``max_cycles`` and
+        ``render_mode`` aside): with :attr:`backend`, what makes robots like its own."""
+        return dict(self._options)
+
     def make_robots(self, n: int) -> Robots:
         """``n`` robots like this env's own (its backend, its options): the robots of ``n``
         separate envs, to be stepped as one batch (each drawing from its own generator)."""

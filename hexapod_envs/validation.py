@@ -218,3 +218,16 @@ def file_format(path: Any, data: Any, expected: str, version: int, what: str) ->
             f"the file has format {data.get('format')!r}, version {data.get('version')!r})"
         )
     return data
+
+
+def restore_state(rng: np.random.Generator, state: Any) -> np.random.Generator:
+    """``rng`` set to a saved ``bit_generator.state`` (a file's), if ``state`` is one of its kind;
+    else a ValueError naming ``rng``'s option."""
+    kind = type(rng.bit_generator).__name__
+    if not isinstance(state, Mapping) or state.get("bit_generator") != kind:
+        raise ValueError(f"rng: expected a saved {kind} state, got {state!r:.80}")
+    try:
+        rng.bit_generator.state = dict(state)
+    except (TypeError, ValueError, KeyError) as error:
+        raise ValueError(f"rng: not a generator state ({error})") from None
+    return rng

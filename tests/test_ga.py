@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import json
+
 import numpy as np
 import pytest
 from matrix_games import CLIMBING, MatrixGameEnv
@@ -275,3 +277,66 @@ def test_a_speed_run_resumes_from_its_file(tmp_path):
     loaded = GeneticAlgorithm.load(tmp_path / "ga.npz", env).learn(env, 2)
     np.testing.assert_array_equal(loaded.population, whole.population)
     assert loaded.target is None and loaded.options.fitness == "speed"
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda meta, arrays: arrays.update(population=np.zeros((3, 3))), "population"),
+        (lambda meta, arrays: meta.update(generation="a"), "generation: expected an integer"),
+        (lambda meta, arrays: meta.update(history=5), "history: expected a list"),
+        (lambda meta, arrays: meta.update(options=[1]), "options: expected a table"),
+        (lambda meta, arrays: meta["options"].update(popsize=3), "popsize"),
+        (lambda meta, arrays: meta.update(rng={"bit_generator": "PCG64", "state": 1}), "rng"),
+        (lambda meta, arrays: meta.pop("groups"), "missing 'groups'"),
+        (lambda meta, arrays: meta.update(version=7), "not a genetic algorithm file of format"),
+    ],
+)
+def test_every_malformed_ga_file_is_a_value_error_naming_it(cruse, tmp_path, change, message):
+    path = tmp_path / "ga.npz"
+    GeneticAlgorithm(cruse, population_size=4, elitism=1, seed=0).save(path)
+    with np.load(path) as data:
+        arrays = {key: data[key] for key in data.files}
+    meta = json.loads(arrays.pop("meta").item())
+    change(meta, arrays)
+    np.savez(path, meta=np.array(json.dumps(meta)), **arrays)
+    with pytest.raises(ValueError, match=rf"ga\.npz: .*{message}"):
+        GeneticAlgorithm.load(path, cruse)
+
+
+@pytest.mark.parametrize("content", [b"", b"PK\x03\x04 a torn zip", b"plain text"])
+def test_a_file_that_is_no_ga_is_a_value_error_naming_it(cruse, tmp_path, content):
+    path = tmp_path / "ga.npz"
+    path.write_bytes(content)
+    with pytest.raises(ValueError, match=r"ga\.npz: not a genetic algorithm file"):
+        GeneticAlgorithm.load(path, cruse)
+
+
+def test_an_unknown_option_names_the_closest(cruse):
+    with pytest.raises(TypeError, match="did you mean 'population_size'"):
+        GeneticAlgorithm(cruse, popsize=10)
+
+
+def test_on_a_physics_env_the_fitness_is_walked_on_the_body():
+    """No exact fitness exists for the MuJoCo body: each controller walks sampled starts, the same
+    ones at every generation, so the scores repeat; the DP tripod walks the belt from BCBCBC."""
+    from agents.walking import Walks
+    from hexapod_envs import kafka_physics_v0
+
+    body = kafka_physics_v0.parallel_env()
+    options = {"population_size": 3, "elitism": 1, "walk_starts": 2, "walk_steps": 3, "seed": 4}
+    first = GeneticAlgorithm(body, fitness="speed", **options).learn(body, generations=1)
+    again = GeneticAlgorithm(body, fitness="speed", **options).learn(body, generations=1)
+    np.testing.assert_array_equal(first.scores, again.scores)
+    assert "walked" in first.fitness_label and first.walks is not None
+    np.testing.assert_array_equal(  # the fitness is the walks' own measure
+        first.fitness(first.population),
+        Walks(body, 2, 3, 4).walk(first.policies(first.population))[0],
+    )
+    kafka = kafka_v0.parallel_env()
+    assert GeneticAlgorithm(kafka, fitness="speed", population_size=2, elitism=0).walks is None
+    policy = solve_average_reward(kafka.model).policy
+    walks = Walks(body, 1, 12, 0)
+    walks.starts[:] = kafka.model.encode_state(kafka.model.parse_init("BCBCBC"))
+    speed, _ = walks.walk(policy[None])
+    assert speed[0] >= 4.0  # two thirds of the kinematic 6.0, as the body's own tests hold

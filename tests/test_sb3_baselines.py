@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import functools
+import json
 
 import numpy as np
 import pytest
@@ -415,3 +416,54 @@ def test_bad_arguments_raise():
         CentralDQN(cruse_v0.parallel_env()).greedy_controller()
     with pytest.raises(ValueError, match="every agent"):
         CentralDQN(env).act({"L1": np.zeros(6, dtype=np.int64)})
+
+
+@pytest.mark.parametrize(
+    ("change", "message"),
+    [
+        (lambda d, m: m.update(num_timesteps="a"), "num_timesteps: expected an integer"),
+        (lambda d, m: m.update(budget=["steps", 1, 9]), "budget elapsed"),
+        (lambda d, m: m.update(exploration_rate=2.0), "exploration_rate"),
+        (lambda d, m: m.update(hyperparameters={"n_envs": 0}), "n_envs"),
+        (lambda d, m: m.update(hyperparameters=3), "hyperparameters: expected a table"),
+        (lambda d, m: m.pop("share"), "missing 'share'"),
+        (lambda d, m: m.update(rng=None), "rng: expected a saved PCG64 state"),
+        (lambda d, m: d["policy"].clear(), r"Error\(s\) in loading state_dict"),
+        (lambda d, m: m.update(version=9), "not a DQN baseline file of format version 1"),
+    ],
+)
+def test_every_malformed_dqn_file_is_a_value_error_naming_it(tmp_path, change, message):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "learner.pt"
+    SharedDQN(env, seed=0, n_envs=1).save(path)
+    data = torch.load(path, weights_only=True)
+    meta = json.loads(data["metadata"])
+    change(data, meta)
+    torch.save({**data, "metadata": json.dumps(meta)}, path)
+    with pytest.raises(ValueError, match=rf"learner\.pt: .*{message}"):
+        DQNBaseline.load(path, env)
+
+
+def test_a_dqn_file_that_is_not_one_is_a_value_error_naming_it(tmp_path):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "learner.pt"
+    SharedDQN(env, seed=0, n_envs=1).save(path)
+    whole = path.read_bytes()
+    for content in (whole[: len(whole) // 2], b"", b"PK\x03\x04"):
+        path.write_bytes(content)
+        with pytest.raises(ValueError, match=r"learner\.pt: not a DQN baseline file"):
+            DQNBaseline.load(path, env)
+    torch.save({"metadata": "{not json"}, path)
+    with pytest.raises(ValueError, match=r"learner\.pt: not a DQN baseline file \(metadata"):
+        DQNBaseline.load(path, env)
+
+
+def test_the_dqns_learn_on_the_physics_body_unchanged():
+    from hexapod_envs import kafka_physics_v0
+
+    body = kafka_physics_v0.parallel_env()
+    learner = SharedDQN(body, seed=0, n_envs=1, learning_starts=20, batch_size=16).learn(
+        body, steps=40
+    )
+    assert type(learner.dqn.get_env().episodes.robots).__name__ == "PhysicsRobotBatch"
+    assert learner.num_timesteps == 40 and learner.greedy_controller().tables
