@@ -1,6 +1,6 @@
-"""Properties of the model over whole tables (DESIGN 3): the one implementation of the dynamics.
+"""Properties of the model over whole tables (docs/design.md §2): the one implementation of the dynamics.
 
-The compiled tables are checked against a reference written here from DESIGN 3.4 alone (with its
+The compiled tables are checked against a reference written here from docs/design.md §2.4 alone (with its
 own stability test: the origin is strictly inside the hull of the feet iff no angular gap between
 feet, seen from the origin, reaches pi), against ``model.step`` in any batching, and for the
 symmetries and bounds the design implies.
@@ -54,7 +54,7 @@ def whole_table(model: HexapodModel) -> tuple[np.ndarray, np.ndarray]:
 
 
 def reference_support(n_pairs: int, codes: np.ndarray) -> np.ndarray:
-    """DESIGN 3.4's stability of supports ``codes [N, n_legs]`` (agent order; 0 not in stance,
+    """docs/design.md §2.4's stability of supports ``codes [N, n_legs]`` (agent order; 0 not in stance,
     1 foot in front, 2 foot behind): the origin is strictly inside the hull of the stance feet iff
     they number at least three and no angular gap between them, seen from the origin, reaches pi."""
     names = [f"{side}{k}" for side in "LR" for k in range(1, n_pairs + 1)]
@@ -72,7 +72,7 @@ def reference_support(n_pairs: int, codes: np.ndarray) -> np.ndarray:
 
 
 def reference_step(model: HexapodModel, zones: np.ndarray, actions: np.ndarray):
-    """DESIGN 3.3-3.4, written independently of ``HexapodModel.step``."""
+    """docs/design.md §2.3-2.4, written independently of ``HexapodModel.step``."""
     config = model.config
     n_pairs, n_zones = config.n_pairs, model.n_zones
     feet = model.discretization.feet

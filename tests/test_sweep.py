@@ -381,7 +381,7 @@ def test_speed_counts_distance_and_the_ratio_counts_falls():
     metrics = runner.evaluate(
         spec(env_options={"fall_penalty": 0.0}), tripod_controller(env), runner.run_seeds(0)[1]
     )
-    assert metrics["optimal_gain"] == pytest.approx(8.0)  # the falling gait (DESIGN 7)
+    assert metrics["optimal_gain"] == pytest.approx(8.0)  # the falling gait (docs/design.md §7)
     assert metrics["speed_ratio"] == pytest.approx(6.0 / 8.0)
 
 
