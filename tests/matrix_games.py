@@ -1,7 +1,8 @@
 """Two-agent matrix games as PettingZoo ParallelEnvs: test helpers (not collected by pytest).
 
 The cooperative games of the literature on independent learners (Claus & Boutilier 1998;
-Kapetanakis & Kudenko 2002): both agents get the payoff of the joint action, rows = ``agent_0``'s action.
+Kapetanakis & Kudenko 2002): both agents get the payoff of the joint action, rows = ``agent_0``'s
+action.
 
 - Climbing game (Claus & Boutilier 1998): optimum ``(a, a) = 11``, surrounded by penalties.
 - Partially stochastic climbing game (Kapetanakis & Kudenko 2002): ``(b, b)`` pays 14 or 0 with

@@ -44,7 +44,7 @@ def stay_joint_action(model: HexapodModel) -> np.ndarray:
     return model.encode_action(model.stay_action[model.decode_state(np.arange(model.n_states))])
 
 
-# -- docs/design.md §7: the reference figures ---------------------------------------------------------------
+# -- docs/design.md §7: the reference figures -----------------------------------------------
 def test_kafka_optimum_is_6_clicks_per_step_by_the_tripod(kafka, kafka_solution):
     np.testing.assert_allclose(kafka_solution.gain, 6.0, atol=1e-6)
     assert analysis.optimal_gain(kafka) == pytest.approx(6.0, abs=1e-6)

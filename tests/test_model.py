@@ -1,9 +1,10 @@
-"""Properties of the model over whole tables (docs/design.md §2): the one implementation of the dynamics.
+"""Properties of the model over whole tables (docs/design.md §2): the one implementation of the
+dynamics.
 
-The compiled tables are checked against a reference written here from docs/design.md §2.4 alone (with its
-own stability test: the origin is strictly inside the hull of the feet iff no angular gap between
-feet, seen from the origin, reaches pi), against ``model.step`` in any batching, and for the
-symmetries and bounds the design implies.
+The compiled tables are checked against a reference written here from docs/design.md §2.4 alone
+(with its own stability test: the origin is strictly inside the hull of the feet iff no angular
+gap between feet, seen from the origin, reaches pi), against ``model.step`` in any batching, and
+for the symmetries and bounds the design implies.
 """
 
 from __future__ import annotations
@@ -54,9 +55,10 @@ def whole_table(model: HexapodModel) -> tuple[np.ndarray, np.ndarray]:
 
 
 def reference_support(n_pairs: int, codes: np.ndarray) -> np.ndarray:
-    """docs/design.md §2.4's stability of supports ``codes [N, n_legs]`` (agent order; 0 not in stance,
-    1 foot in front, 2 foot behind): the origin is strictly inside the hull of the stance feet iff
-    they number at least three and no angular gap between them, seen from the origin, reaches pi."""
+    """docs/design.md §2.4's stability of supports ``codes [N, n_legs]`` (agent order; 0 not in
+    stance, 1 foot in front, 2 foot behind): the origin is strictly inside the hull of the stance
+    feet iff they number at least three and no angular gap between them, seen from the origin,
+    reaches pi."""
     names = [f"{side}{k}" for side in "LR" for k in range(1, n_pairs + 1)]
     mount_x = np.array([(n_pairs + 1) / 2 - int(n[1:]) for n in names])
     mount_y = np.array([1.0 if n[0] == "L" else -1.0 for n in names])
