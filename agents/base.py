@@ -60,7 +60,7 @@ from agents.layout import TableLayout
 from agents.schedules import LinearSchedule, Schedule, schedule_from_dict
 from agents.training import Budget, Runs, callback_of, learn_runs
 from hexapod_envs import validation as check
-from hexapod_envs.files import read_npz, write_atomically
+from hexapod_envs.files import naming_the_file, read_npz, write_atomically
 
 FORMAT = "hexapod-gaits/tabular-learner"
 FORMAT_VERSION = 1
@@ -485,11 +485,8 @@ class TabularLearner:
         """
         meta, arrays = read_npz(path, "metadata", "a tabular learner file")
         check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a tabular learner file")
-        try:
+        with naming_the_file(path):
             return cls._from_saved(meta, arrays, env)
-        except (KeyError, TypeError, ValueError, OverflowError, AttributeError) as error:
-            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
-            raise ValueError(f"{path}: {problem}") from None
 
     @classmethod
     def _from_saved(cls, meta: dict, arrays: dict[str, np.ndarray], env) -> TabularLearner:

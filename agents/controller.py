@@ -21,7 +21,7 @@ from hexapod_envs import analysis
 from hexapod_envs import validation as check
 from hexapod_envs.analysis import gaits
 from hexapod_envs.analysis.portrait import basin_portrait
-from hexapod_envs.files import read_json, write_atomically
+from hexapod_envs.files import naming_the_file, read_json, write_atomically
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.rendering import policy_gait
 from hexapod_envs.zones import FOOT_AIRBORNE, FOOT_FRONT
@@ -187,11 +187,8 @@ class LookupTableController:
         version = data.get("version") if isinstance(data, dict) else None
         latest = version if version in VERSIONS else FORMAT_VERSION
         check.file_format(path, data, FORMAT, latest, "a controller file")
-        try:
+        with naming_the_file(path):
             return cls._checked(data)
-        except (KeyError, TypeError, ValueError) as error:
-            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
-            raise ValueError(f"{path}: {problem}") from None
 
     @classmethod
     def load(cls, path: str | Path, env) -> LookupTableController:
@@ -199,11 +196,8 @@ class LookupTableController:
         sizes must fit the env's, and (for files that record one) the variant it was made for
         must be the env's. Whatever is wrong with the file is a ValueError naming it."""
         data = cls.read(path)
-        try:
+        with naming_the_file(path):
             return cls._for_env(data, env)
-        except (KeyError, TypeError, ValueError) as error:
-            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
-            raise ValueError(f"{path}: {problem}") from None
 
     @staticmethod
     def _checked(data: dict) -> dict:

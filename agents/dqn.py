@@ -63,7 +63,7 @@ from agents.layout import TableLayout
 from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
 from agents.training import callback_of
 from hexapod_envs import validation as check
-from hexapod_envs.files import write_atomically
+from hexapod_envs.files import naming_the_file, write_atomically
 from hexapod_envs.observations import observe
 from hexapod_envs.parallel import HexapodParallelEnv
 
@@ -479,11 +479,8 @@ class DQNBaseline:
         except json.JSONDecodeError as error:
             raise ValueError(f"{path}: not a DQN baseline file (metadata: {error})") from None
         check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a DQN baseline file")
-        try:
+        with naming_the_file(path):
             return cls._from_saved(meta, data, env)
-        except (KeyError, TypeError, ValueError, RuntimeError, OverflowError) as error:
-            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
-            raise ValueError(f"{path}: {problem}") from None
 
     @classmethod
     def _from_saved(cls, meta: dict, data: dict, env) -> DQNBaseline:

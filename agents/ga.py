@@ -42,7 +42,7 @@ from agents.walking import Walks
 from hexapod_envs import analysis
 from hexapod_envs import validation as check
 from hexapod_envs.backend import KINEMATIC
-from hexapod_envs.files import read_npz
+from hexapod_envs.files import naming_the_file, read_npz
 
 FITNESSES = ("reach", "speed")
 SELECTIONS = ("tournament", "truncation")
@@ -444,11 +444,8 @@ class GeneticAlgorithm:
         Whatever is wrong with the file is a ValueError naming it."""
         meta, arrays = read_npz(path, "meta", "a genetic algorithm file")
         check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a genetic algorithm file")
-        try:
+        with naming_the_file(path):
             return cls._from_saved(meta, arrays, env)
-        except (KeyError, TypeError, ValueError, OverflowError) as error:
-            problem = f"missing {error}" if isinstance(error, KeyError) else str(error)
-            raise ValueError(f"{path}: {problem}") from None
 
     @classmethod
     def _from_saved(cls, meta: dict, arrays: dict[str, np.ndarray], env) -> GeneticAlgorithm:

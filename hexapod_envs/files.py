@@ -7,7 +7,8 @@ import json
 import os
 import tempfile
 import zipfile
-from collections.abc import Callable
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any, BinaryIO
 
@@ -72,3 +73,19 @@ def read_npz(path: str | Path, header: str, what: str) -> tuple[Any, dict[str, n
         return json.loads(text.item()), arrays
     except (ValueError, OSError, EOFError, zipfile.BadZipFile, KeyError) as error:
         raise ValueError(f"{path}: not {what} ({error})") from None
+
+
+@contextmanager
+def naming_the_file(path: str | Path) -> Iterator[None]:
+    """Whatever building an object from ``path``'s contents raises (a missing key, a value of the
+    wrong type, out of range, too large, arrays that do not fit) becomes a ValueError naming the
+    file and the problem: one error type for every malformed file."""
+    try:
+        yield
+    except KeyError as error:
+        raise ValueError(f"{path}: missing {error}") from None
+    except (TypeError, ValueError, OverflowError, AttributeError, RuntimeError) as error:
+        message = str(error)
+        raise ValueError(
+            message if message.startswith(f"{path}: ") else f"{path}: {message}"
+        ) from None
