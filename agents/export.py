@@ -25,7 +25,7 @@ from agents.controller import LookupTableController
 from hexapod_envs import basis as bases
 from hexapod_envs import validation as check
 from hexapod_envs.config import FAULTS, MAX_LEG_PAIRS
-from hexapod_envs.files import write_atomically
+from hexapod_envs.files import naming_the_file, write_atomically
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.morphology import Morphology
 from hexapod_envs.zones import Discretization
@@ -268,11 +268,8 @@ class ExportedController:
     def from_dict(cls, data: Any, path: str | Path = "data") -> ExportedController:
         """The controller of :meth:`to_dict`; ValueError naming ``path`` and what is wrong."""
         check.file_format(path, data, FORMAT, FORMAT_VERSION, "an exported controller")
-        try:
+        with naming_the_file(path):
             return cls._parse(data)
-        except (KeyError, TypeError, AttributeError, ValueError) as error:
-            what = f"missing {error}" if isinstance(error, KeyError) else error
-            raise ValueError(f"{path}: malformed {FORMAT} file: {what}") from None
 
     @classmethod
     def _parse(cls, data: dict[str, Any]) -> ExportedController:
