@@ -17,7 +17,8 @@ import pytest
 from agents.batched import learn_seeds
 from agents.registry import LEARNERS
 from benchmarks.cli import main
-from benchmarks.reproduce import baselines, scoring
+from benchmarks.reproduce import baselines, body, physics, scoring
+from benchmarks.reproduce.damage import TABULAR
 from benchmarks.reproduce.effort import EFFORTS, KAFKA_STEPS
 from benchmarks.reproduce.gait_png import parse_gait
 from benchmarks.reproduce.kafka import random_controller
@@ -27,7 +28,7 @@ from benchmarks.sweep import plots, runner
 from benchmarks.sweep.aggregate import runs_of
 from benchmarks.sweep.results import make_row
 from benchmarks.sweep.runner import rollout
-from hexapod_envs import THREE_ZONES, gait_diagram, kafka_v0
+from hexapod_envs import THREE_ZONES, gait_diagram, kafka_physics_v0, kafka_v0
 from hexapod_envs.analysis import best_return
 
 PNG = b"\x89PNG\r\n\x1a\n"
@@ -225,6 +226,60 @@ def test_past_the_bound_the_sensitivity_and_the_damage(runs, results):
         for name, row in table.items():
             if name not in ("optimum", "DP optimum"):
                 assert row["return_ratio"]["high"] <= 1 + 1e-9
+
+
+def test_physics_section(runs, results):
+    out, config, stderr = runs[0], results["config"], runs[3]
+    report, found = (out / "report.md").read_text(), results["physics"]
+    assert "## On the MuJoCo body" in report and "### Where they disagree" in report
+    assert set(physics.FILES.values()) <= set(results["files"])
+    gif = (out / physics.FILES["gif"]).read_bytes()
+    assert gif.startswith(b"GIF89a") and len(gif) < 500_000
+    assert "](physics_tripod.gif)" in report and "\nphysics " in stderr  # its times
+    assert found["deterministic"] and found["rollouts"] == 1  # the defaults draw nothing
+    tripod, phi = found["tripods"]
+    assert (tripod["the model"]["speed"], tripod["the model"]["return_ratio"]) == (6.0, 1.0)
+    assert tripod["the body"]["speed"] >= 4.0 and tripod["the body"]["falls"] == 0
+    assert phi["start"] == results["figure3"]["initial_condition"]
+    on_body = (out / "physics_gaits.txt").read_text().split("\n\n")[1]  # the DP tripod's
+    assert on_body.startswith("the DP tripod on the body from BCBCBC")
+    _, rows, _ = parse_gait(on_body.split("\n", 1)[1])  # the zones as the body measured them
+    assert "".join(row[0] for row in rows[:6]) == "BCBCBC"
+    assert len(rows[0]) == min(physics.figure3.GAIT_STEPS, config["body_steps"]) + 1
+    for a in found["agreement"].values():
+        assert a["pairs"] == config["agreement_pairs"] and 0 <= a["chance"] <= 1
+        assert a["fall_agreement"] == pytest.approx(1 - a["missed_falls"] - a["extra_falls"])
+    seeds = {(line["learner"], line["learned_on"]): line["seeds"] for line in found["lines"]}
+    assert seeds == {("random tables", "-"): 2} | {
+        (name, where): 2 for name in TABULAR for where in ("the model", "the body")
+    }
+    # the tables walked on the body are the baselines' own: the same scores on the model
+    kinematic = {(r["learner"], r["seed"]): r for r in read_csv(out / "baselines_runs.csv")}
+    walked = [r for r in read_csv(out / "physics_runs.csv") if r["learned_on"] == "the model"]
+    assert len(walked) == 5 * config["transfer_seeds"]
+    for row in walked[: -config["transfer_seeds"]]:  # the random tables last
+        same = kinematic[row["learner"], row["seed"]]
+        assert float(row["return_ratio_model"]) == pytest.approx(float(same["return_ratio"]))
+    assert set(found["rankings"]) == {f"learned on {a}, scored on {b}" for a, b in
+                                      (("the model", "the model"), ("the model", "the body"),
+                                       ("the body", "the body"))}  # fmt: skip
+
+
+def test_body_scores_are_the_physics_envs_episodes(controllers):
+    env = kafka_physics_v0.parallel_env()
+    chosen = [controllers[0], controllers[-1]]  # a learned and a random table
+    for controller, score in zip(chosen, body.score(env.model, chosen, 10, 10), strict=True):
+        episode = rollout(env, controller, seed=0)
+        assert score["greedy_return"] == pytest.approx(episode["return"], abs=1e-9)
+        assert score["speed"] == pytest.approx(episode["distance"] / 10, abs=1e-9)
+        assert score["fall_rate"] == episode["falls"] / 10
+
+
+def test_settled_is_the_step_from_which_a_walk_stays_on_the_cycle():
+    cycle = np.array([1, 2])
+    assert physics.settled(np.array([5, 1, 5, 1, 2, 1]), cycle) == 3
+    assert physics.settled(np.array([1, 2]), cycle) == 0
+    assert physics.settled(np.array([1, 2, 5]), cycle) is None
 
 
 def test_parse_gait_reads_back_what_gait_diagram_writes():

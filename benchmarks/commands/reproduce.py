@@ -76,7 +76,7 @@ def run(args: argparse.Namespace) -> int:
     effort = EFFORTS["quick" if args.quick else "smoke" if args.smoke else "full"]
     seeds = args.seeds or effort.seeds
     start = time.perf_counter()
-    data, seconds = reproduce(out, effort, args.seed, seeds, args.workers or os.cpu_count() or 1)
+    data, times = reproduce(out, effort, args.seed, seeds, args.workers or os.cpu_count() or 1)
     elapsed = time.perf_counter() - start
     fig3, fig5, beyond = data["figure3"], data["figure5"], data["beyond"]
     coop = data["baselines"]["cooperative_q"]["return_ratio"]
@@ -95,8 +95,22 @@ def run(args: argparse.Namespace) -> int:
         f"Baselines: cooperative Q-learning's greedy return is {coop['mean']:.3f} "
         f"[{coop['low']:.3f}, {coop['high']:.3f}] of the optimum over {seeds} seeds"
     )
-    work = ", ".join(f"{stage} {s:.1f}" for stage, s in seconds.items())
-    print(f"CPU seconds per stage: {work}", file=sys.stderr)
+    print(times_table(times), file=sys.stderr)
     written = f"wrote {out}/report.md and {len(data['files']) - 1} other files"
     print(f"{written} in {elapsed:.1f} s", file=sys.stderr)
     return 0
+
+
+def times_table(times: dict) -> str:
+    """Seconds per stage: CPU (its jobs' and its tables' and figures'), wall (the same as they
+    ran: more than CPU when the machine was busy) and when it was done (wall, from the start)."""
+    width = max(len(stage) for stage in times)
+    lines = [f"{'stage':<{width}}  CPU s  wall s  done at s"]
+    lines += [
+        f"{stage:<{width}}  {t.cpu:5.1f}  {t.wall:6.1f}  {t.done:9.1f}"
+        for stage, t in times.items()
+    ]
+    total_cpu = sum(t.cpu for t in times.values())
+    total_wall = sum(t.wall for t in times.values())
+    lines.append(f"{'all stages':<{width}}  {total_cpu:5.1f}  {total_wall:6.1f}")
+    return "\n".join(lines)

@@ -66,18 +66,34 @@ class Effort:
     (action failures, until agents.batched supports them), each run costing a second."""
     damage_generations: int
     """Generations of the GA (speed fitness) per damaged variant."""
+    body_steps: int
+    """Steps of a walk on the MuJoCo body: the tripods' and every controller's long run there."""
+    physics_seeds: int
+    """Seeds per tabular learner of the paper's experiment learned on the body (0: none)."""
+    transfer_seeds: int
+    """At most this many of the baselines' seeds per tabular learner walked on the body (0:
+    none)."""
+    agreement_pairs: int
+    """Random (joint state, joint action) pairs on which the model and the body are compared, per
+    number of zones (0: none)."""
+    gif_steps: int
+    """Decision steps of the GIF of the DP tripod on the belt (0: none)."""
 
 
 EFFORTS = {
     "full": Effort("full", generations=300, sweeps=20, steps=KAFKA_STEPS, seeds=20, dqn_seeds=10,
                    dqn_steps=KAFKA_STEPS, long_run_steps=1000, sensitivity_seeds=100,
-                   damage_seeds=10, separate_seeds=5, damage_generations=120),
+                   damage_seeds=10, separate_seeds=5, damage_generations=120, body_steps=100,
+                   physics_seeds=5, transfer_seeds=20, agreement_pairs=2000, gif_steps=8),
     "quick": Effort("quick", generations=20, sweeps=2, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
                     dqn_steps=500, long_run_steps=300, sensitivity_seeds=20, damage_seeds=1,
-                    separate_seeds=1, damage_generations=5),
+                    separate_seeds=1, damage_generations=5, body_steps=100, physics_seeds=0,
+                    transfer_seeds=0, agreement_pairs=0, gif_steps=0),
     "smoke": Effort("smoke", generations=4, sweeps=2, steps=200, seeds=2, dqn_seeds=1,
                     dqn_steps=200, long_run_steps=50, sensitivity_seeds=2, damage_seeds=2,
-                    separate_seeds=2, damage_generations=2),
+                    separate_seeds=2, damage_generations=2, body_steps=12, physics_seeds=2,
+                    transfer_seeds=2, agreement_pairs=20, gif_steps=1),
 }  # fmt: skip
-"""``full`` (the default), ``--quick`` (seconds on 2 cores: every stage, few seeds) and ``--smoke``
-(for tests: the real code path on budgets too small to mean anything)."""
+"""``full`` (the default), ``--quick`` (seconds on 2 cores: every stage, few seeds; of the physics,
+only the tripods walking on the body) and ``--smoke`` (for tests: the real code path on budgets too
+small to mean anything)."""

@@ -34,16 +34,41 @@ class Job:
         return getattr(importlib.import_module(module), name)(*self.args)
 
 
-def call(job: Job) -> tuple[float, Any]:
-    """Run ``job`` (the pool's picklable entry point): the CPU seconds it took and its result
-    (CPU time: what it would take on an idle core, whatever else the machine runs)."""
-    start = time.process_time()
-    result = job()
-    return time.process_time() - start, result
+@dataclass
+class Seconds:
+    """Time taken: ``cpu`` (what it would take on an idle core, whatever else the machine runs)
+    and ``wall`` (as it ran; more than ``cpu`` when other processes took the cores)."""
+
+    cpu: float = 0.0
+    wall: float = 0.0
+
+    def __iadd__(self, other: Seconds) -> Seconds:
+        self.cpu += other.cpu
+        self.wall += other.wall
+        return self
 
 
-def run_jobs(jobs: Sequence[Job], workers: int) -> Iterator[tuple[int, tuple[float, Any]]]:
-    """``(index, (CPU seconds, result))`` of every job as it ends: on a pool of ``workers``
+class Timer:
+    """``with Timer() as t: ...`` leaves the block's :class:`Seconds` in ``t.seconds``."""
+
+    def __enter__(self) -> Timer:
+        self._start = (time.process_time(), time.perf_counter())
+        return self
+
+    def __exit__(self, *_) -> None:
+        cpu, wall = self._start
+        self.seconds = Seconds(time.process_time() - cpu, time.perf_counter() - wall)
+
+
+def call(job: Job) -> tuple[Seconds, Any]:
+    """Run ``job`` (the pool's picklable entry point): the seconds it took and its result."""
+    with Timer() as timer:
+        result = job()
+    return timer.seconds, result
+
+
+def run_jobs(jobs: Sequence[Job], workers: int) -> Iterator[tuple[int, tuple[Seconds, Any]]]:
+    """``(index, (seconds, result))`` of every job as it ends: on a pool of ``workers``
     processes, dearest first, or one after the other in this process (``workers=1``)."""
     order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost)
     ordered = [jobs[i] for i in order]

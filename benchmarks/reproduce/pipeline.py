@@ -2,8 +2,8 @@
 
 Every stage is a list of :class:`~benchmarks.reproduce.jobs.Job` s; all jobs of all stages go to
 one pool, the dearest first, and a stage's tables and figures are written as soon as its last job
-is done (while the pool works on). The progress bar advances by each job's estimated cost, so its
-time left is the work left at the rate measured so far.
+is done and the stages it reads have finished (while the pool works on). The progress bar advances
+by each job's estimated cost, so its time left is the work left at the rate measured so far.
 """
 
 from __future__ import annotations
@@ -14,18 +14,28 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from benchmarks.reproduce import baselines, damage, report, sensitivity
+from benchmarks.reproduce import baselines, damage, physics, report, sensitivity
 from benchmarks.reproduce.effort import Effort
-from benchmarks.reproduce.jobs import Job, progress_bar, run_jobs, weight
+from benchmarks.reproduce.jobs import Job, Seconds, Timer, progress_bar, run_jobs, weight
 
 
 @dataclass
 class Stage:
-    """Jobs, and what to make of their results (in the jobs' order) once all are done."""
+    """Jobs, and what to make of their results (in the jobs' order) once all are done and the
+    stages named in ``needs`` have finished."""
 
     name: str
     jobs: list[Job]
     finish: Callable[[list[Any]], Any]
+    needs: tuple[str, ...] = ()
+
+
+@dataclass
+class StageTime(Seconds):
+    """A stage's :class:`Seconds` (its jobs' and its tables' and figures'), and ``done``: the wall
+    seconds from the start of the run to the end of its finish."""
+
+    done: float = 0.0
 
 
 def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
@@ -55,6 +65,9 @@ def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
         rows = sensitivity.summarise(results, seed)
         return {"rows": rows, "files": sensitivity.write(rows, out)}
 
+    def finish_physics(results: list) -> dict:
+        return physics.write(results, done["Figure 3"]["figure3"], effort, seed, out)
+
     # estimated CPU seconds (the GA stops at the symmetry bound after about 70 generations)
     costs = {"figure3": 0.1 * min(effort.generations, 70) + 0.6 * effort.sweeps + 2.0, "kafka": 2.3}
     return [
@@ -69,7 +82,7 @@ def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
                     costs["figure3"],
                 )
             ],
-            lambda results: results[0],
+            lambda results: keep("Figure 3", results[0]),
         ),
         Stage(
             "Figures 5 and 6",
@@ -90,16 +103,16 @@ def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
             sensitivity.jobs(seed, effort.sensitivity_seeds, effort.steps, effort.long_run_steps),
             finish_sensitivity,
         ),
-        Stage("noise and damage", damage.jobs(effort, seed), finish_damage),
+        Stage("noise and damage", damage.jobs(effort, seed), finish_damage, ("baselines",)),
+        Stage(physics.STAGE, physics.jobs(effort, seed, seeds, out), finish_physics, ("Figure 3",)),
     ]
 
 
 def reproduce(
     out: Path, effort: Effort, seed: int, seeds: int, workers: int
-) -> tuple[dict[str, Any], dict[str, float]]:
-    """Run every stage into ``out``; returns the headline results (results.json) and the CPU
-    seconds of each stage (its jobs' and its tables' and figures'). ``workers`` only sets how many
-    processes run the jobs; it changes no result."""
+) -> tuple[dict[str, Any], dict[str, StageTime]]:
+    """Run every stage into ``out``; returns the headline results (results.json) and the time
+    of each stage. ``workers`` only sets how many processes run the jobs; it changes no result."""
     out.mkdir(parents=True, exist_ok=True)
     plan = stages(out, effort, seed, seeds)
     jobs = [job for stage in plan for job in stage.jobs]
@@ -108,24 +121,27 @@ def reproduce(
     position = [sum(len(s.jobs) for s in plan[:i]) for i in range(len(plan))]
     left = [len(stage.jobs) for stage in plan]
     finished: dict[str, Any] = {}
-    seconds = {stage.name: 0.0 for stage in plan}
+    times = {stage.name: StageTime() for stage in plan}
+
+    def finish_ready() -> None:
+        """Finish every stage whose jobs are done and whose needs have finished, in order."""
+        for i, s in enumerate(plan):
+            if left[i] == 0 and s.name not in finished and set(s.needs) <= set(finished):
+                with Timer() as timer:
+                    finished[s.name] = s.finish(results[i])
+                times[s.name] += timer.seconds
+                times[s.name].done = time.perf_counter() - start
+
+    start = time.perf_counter()
     with progress_bar(jobs) as bar:
-        for index, (elapsed, result) in run_jobs(jobs, workers):
+        finish_ready()  # stages without jobs
+        for index, (taken, result) in run_jobs(jobs, workers):
             stage = owner[index]
             results[stage][index - position[stage]] = result
-            seconds[plan[stage].name] += elapsed
+            times[plan[stage].name] += taken
             left[stage] -= 1
             bar.set_postfix_str(f"{jobs[index].stage}: {jobs[index].label}", refresh=False)
             bar.update(weight(jobs[index]))
-            for i, s in enumerate(plan):  # a stage may wait for an earlier one (damage's clean)
-                if left[i] == 0 and s.name not in finished and _ready(plan, finished, i):
-                    start = time.process_time()
-                    finished[s.name] = s.finish(results[i])
-                    seconds[s.name] += time.process_time() - start
+            finish_ready()
         bar.set_postfix_str("report", refresh=True)
-        return report.write(out, effort, seed, seeds, finished), seconds
-
-
-def _ready(plan: list[Stage], finished: dict, i: int) -> bool:
-    """A stage finishes after every earlier stage has (damage reads the baselines' rows)."""
-    return all(s.name in finished for s in plan[:i])
+        return report.write(out, effort, seed, seeds, finished), times

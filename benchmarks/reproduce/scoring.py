@@ -88,12 +88,24 @@ def score(
     if not controllers:
         return []
     values = _propagated(model, policies(model, controllers), _starts(model), horizon, steps)
+    return with_optima(model, horizon, values)
+
+
+def with_optima(
+    model: HexapodModel, horizon: int, values: dict[str, np.ndarray]
+) -> list[dict[str, float]]:
+    """Every metric of each of ``N`` controllers: their measured ``values`` (``greedy_return`` and
+    :data:`LONG_RUN`, ``[N]`` each) with the variant's optima and the ratios to them."""
+    n = len(values["greedy_return"])
     best, gain = optimum(model, horizon)
-    values["optimal_return"] = np.full(len(controllers), best)
-    values["optimal_gain"] = np.full(len(controllers), gain)
-    values["return_ratio"] = values["greedy_return"] / best
-    values["speed_ratio"] = values["reward_rate"] / gain
-    return [{m: float(values[m][i]) for m in METRICS} for i in range(len(controllers))]
+    values = {
+        **values,
+        "optimal_return": np.full(n, best),
+        "optimal_gain": np.full(n, gain),
+        "return_ratio": values["greedy_return"] / best,
+        "speed_ratio": values["reward_rate"] / gain,
+    }
+    return [{m: float(values[m][i]) for m in METRICS} for i in range(n)]
 
 
 def effective_actions(model: HexapodModel, policy: np.ndarray) -> np.ndarray:

@@ -1,0 +1,166 @@
+"""The MuJoCo body as the reproduction uses it: physics envs on one thread, and lookup-table
+controllers walked on the body, many at once, scored as :mod:`benchmarks.reproduce.scoring` scores
+them on the kinematic model.
+
+The reproduction's jobs run on a pool of one process per core. A physics env steps its robots on
+MuJoCo's own threads, one per core by default, so physics jobs in every worker at once would ask
+for twice the cores there are; here every robot steps on its worker's one thread (MuJoCo's batch
+is bit for bit the same at any thread count, so no result changes).
+
+Scores on the body have the names and meanings of :data:`scoring.METRICS`, measured by rollouts:
+every controller walks a long run of ``steps`` steps from the variant's start, and its greedy
+return is the reward of the first ``horizon`` of them (an episode: the body starts every episode
+from the same settled posture). When the body draws no random numbers (no action failures, no
+reset noise, a fixed start: :meth:`PhysicsRobotBatch.draws_random`) the physics is deterministic
+and one rollout is the score; otherwise scores are means over ``rollouts`` seeded rollouts. The
+optima they are divided by are the kinematic model's: the body's reward is in the model's clicks,
+so the model's optimum is the reference on the body too (docs/design.md §8).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from agents.controller import LookupTableController
+from benchmarks.reproduce import scoring
+from hexapod_envs.analysis import successors, trajectory
+from hexapod_envs.config import HexapodConfig
+from hexapod_envs.model import HexapodModel
+from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch
+from hexapod_envs.physics.backend import PHYSICS, split_options
+from hexapod_envs.physics.envs import PhysicsParallelEnv
+from hexapod_envs.presets import PRESETS
+
+
+def one_thread_robots(options: dict[str, Any], n: int) -> PhysicsRobotBatch:
+    """``n`` robots for a physics env's options (as the package's physics backend makes them,
+    validated the same way), stepped on one thread."""
+    robot, body = split_options(options)
+    model = HexapodModel(HexapodConfig(**robot))
+    return PhysicsRobotBatch(model, n, PhysicsParams(**body), n_threads=1)
+
+
+ONE_THREAD = dataclasses.replace(PHYSICS, make_robots=one_thread_robots)
+"""The physics backend, its robots on one thread."""
+
+
+class OneThreadPhysicsEnv(PhysicsParallelEnv):
+    """:class:`~hexapod_envs.physics.envs.PhysicsParallelEnv` whose robots (its own, and those it
+    makes for :func:`agents.batched.learn_seeds`) step on one thread."""
+
+    backend = ONE_THREAD
+
+
+def kafka_env() -> OneThreadPhysicsEnv:
+    """``KafkaPhysics`` (the Kafka preset on the body: 3 zones, full coupling, 10-step episodes
+    from BCBCBC, the body's default parameters) on one thread."""
+    preset = PRESETS["Kafka"]
+    return OneThreadPhysicsEnv(**preset.kwargs, max_cycles=preset.max_cycles)
+
+
+@dataclass(frozen=True)
+class Walked:
+    """What ``n`` robots did, step by step (on the body, or on the model for comparison).
+
+    Attributes:
+        reward: ``[T, n]`` the reward of each step (fall penalties included).
+        clicks: ``[T, n]`` the clicks walked in each step (distance only).
+        fallen: ``[T, n]`` the step fell.
+        states: ``[T + 1, n]`` the measured joint states, from the start.
+    """
+
+    reward: np.ndarray
+    clicks: np.ndarray
+    fallen: np.ndarray
+    states: np.ndarray
+
+
+def walk_policies(
+    model: HexapodModel,
+    policies: np.ndarray,
+    steps: int,
+    *,
+    init=None,
+    seed: int = 0,
+    params: PhysicsParams | None = None,
+) -> Walked:
+    """Robot ``i`` walks the joint policy ``policies[i]`` (``[n, n_states]`` joint actions) on the
+    body for ``steps`` steps from ``init`` (the model's start by default), on one thread, every
+    draw from ``seed``."""
+    robots = PhysicsRobotBatch(model, len(policies), params, n_threads=1)
+    rng = np.random.default_rng(seed)
+    robots.reset(rng, init)
+    rows = np.arange(robots.n)
+    states = [robots.state.copy()]
+    reward, clicks, fallen = [], [], []
+    for _ in range(steps):
+        outcome = robots.step_joint(policies[rows, robots.state], rng)
+        reward.append(outcome.reward)
+        clicks.append(outcome.clicks)
+        fallen.append(outcome.fallen)
+        states.append(robots.state.copy())
+    return Walked(np.array(reward), np.array(clicks), np.array(fallen), np.array(states))
+
+
+def model_walk(model: HexapodModel, policies: np.ndarray, steps: int, init=None) -> Walked:
+    """:func:`walk_policies` on the kinematic model (no action failures): the same record, exact."""
+    start = model.init if init is None else model.parse_init(init)
+    first = np.full(len(policies), model.encode_state(start))
+    states = trajectory(successors(model, policies), first, steps).T  # [T + 1, n]
+    before, actions = states[:-1], policies[np.arange(len(policies)), states[:-1]]
+    clicks = model.tables.clicks[before, actions].astype(np.float64)
+    fallen = model.tables.fallen[before, actions]
+    return Walked(clicks - model.fall_clicks * fallen, clicks, fallen, states)
+
+
+def draws_random(model: HexapodModel, params: PhysicsParams | None = None) -> bool:
+    """Whether the body of ``model`` draws random numbers (then one rollout is not a score)."""
+    return PhysicsRobotBatch(model, 1, params, n_threads=1).draws_random()
+
+
+def score(
+    model: HexapodModel,
+    controllers: list[LookupTableController],
+    horizon: int,
+    steps: int,
+    *,
+    rollouts: int = 1,
+    seed: int = 0,
+) -> list[dict[str, float]]:
+    """The metrics of :data:`scoring.METRICS` of each controller on the body of ``model`` (see
+    the module docstring), in order: episodes of ``horizon`` steps, long runs of ``steps``, each
+    the mean over ``rollouts`` rollouts drawn from ``seed``."""
+    if not controllers:
+        return []
+    policies = np.repeat(scoring.policies(model, controllers), rollouts, axis=0)
+    walked = walk_policies(model, policies, max(horizon, steps), seed=seed)
+    return measured(model, policies, walked, horizon, steps, rollouts)
+
+
+def measured(
+    model: HexapodModel,
+    policies: np.ndarray,
+    walked: Walked,
+    horizon: int,
+    steps: int,
+    rollouts: int = 1,
+) -> list[dict[str, float]]:
+    """The metrics of :func:`score` from the walks of ``policies`` (``[n * rollouts, n_states]``,
+    each policy's rollouts together), of at least ``max(horizon, steps)`` steps."""
+    zones = model.decode_state(walked.states[:steps])  # [T, N, L]
+    actions = model.decode_action(policies[np.arange(len(policies)), walked.states[:steps]])
+    kept = model.leg_next[np.arange(model.n_legs), zones, actions] == zones
+    values = {
+        "greedy_return": walked.reward[:horizon].sum(axis=0),
+        "speed": walked.clicks[:steps].mean(axis=0),
+        "reward_rate": walked.reward[:steps].mean(axis=0),
+        "fall_rate": walked.fallen[:steps].mean(axis=0),
+        "standstill": kept.all(axis=-1).mean(axis=0),
+    }
+    n = len(policies) // rollouts
+    means = {name: value.reshape(n, rollouts).mean(axis=1) for name, value in values.items()}
+    return scoring.with_optima(model, horizon, means)

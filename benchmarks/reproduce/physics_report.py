@@ -1,0 +1,279 @@
+"""The report's physics section: the MuJoCo body beside the kinematic model, in numbers, and in
+words where the two disagree (every sentence is made from the stage's figures,
+:mod:`benchmarks.reproduce.physics`)."""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+
+from benchmarks.reproduce.markdown import percent, table
+from benchmarks.reproduce.physics import BODY, FILES, MODEL
+from benchmarks.sweep.plots import learner_name
+
+
+def _mean(line: dict, scored: str, metric: str = "return_ratio") -> float:
+    return line[scored][metric]["mean"]
+
+
+def _learned(data: dict, where: str) -> list[dict]:
+    return [line for line in data["lines"] if line["learned_on"] == where]
+
+
+def _order(names: Sequence[str]) -> str:
+    return " > ".join(learner_name(name) for name in names)
+
+
+def _step(value: int | None) -> str:
+    return "-" if value is None else f"step {value}"
+
+
+def _settles(walk: dict, where: str) -> str:
+    step = walk[where]["tripod_from"]
+    if step is None:
+        return f"does not settle into the tripod in {walk['steps']} steps on {where}"
+    return f"walks the tripod from step {step} on {where}"
+
+
+def tripods_table(data: dict) -> str:
+    header = [
+        "gait",
+        "start",
+        "speed (clicks/step): model",
+        "body",
+        "falls: model",
+        "body",
+        "10-step return / best: model",
+        "body",
+        "walks the tripod from: model",
+        "body",
+    ]
+    rows = []
+    for walk in data["tripods"]:
+        model, on_body = walk[MODEL], walk[BODY]
+        rows.append(
+            [
+                walk["name"],
+                walk["start"],
+                f"{model['speed']:.2f}",
+                f"{on_body['speed']:.2f} ({percent(on_body['speed'] / model['speed'])})"
+                if model["speed"] > 0
+                else f"{on_body['speed']:.2f}",
+                model["falls"],
+                on_body["falls"],
+                f"{model['return_ratio']:.3f}",
+                f"{on_body['return_ratio']:.3f}",
+                _step(model["tripod_from"]),
+                _step(on_body["tripod_from"]),
+            ]
+        )
+    return table(header, rows, align="llrrrrrrll")
+
+
+def agreement_table(data: dict) -> str:
+    names = {
+        "fall_agreement": "the two agree on falling",
+        "chance": "... as independent falls at these rates would",
+        "kinematic_falls": "the model falls",
+        "physics_falls": "the body falls",
+        "missed_falls": "the model falls, the body stands",
+        "extra_falls": "the body falls, the model stands",
+        "next_state_agreement": "the body ends in the model's next joint state",
+        "reward_correlation": "correlation of the rewards (falls penalised)",
+        "clicks_correlation": "correlation of the distance, where neither falls",
+    }
+    variants = list(data["agreement"])
+    rows = []
+    for key, name in names.items():
+        values = [data["agreement"][v][key] for v in variants]
+        cells = [f"{x:.2f}" if key.endswith("correlation") else percent(x) for x in values]
+        rows.append([name, *cells])
+    pairs = data["agreement"][variants[0]]["pairs"]
+    return table(
+        [f"of {pairs} random (joint state, joint action) pairs", *variants],
+        rows,
+        align="l" + "r" * len(variants),
+    )
+
+
+def disagreements(data: dict) -> list[str]:
+    """Where the body and the model disagree, a sentence each, from the figures."""
+    out = []
+    for variant, a in data["agreement"].items():
+        most = (
+            "steps the model calls unstable that the body stands through"
+            if a["missed_falls"] >= a["extra_falls"]
+            else "falls of the body that the model does not predict"
+        )
+        out.append(
+            f"With {variant}, over {a['pairs']} random steps, the model falls on "
+            f"{percent(a['kinematic_falls'])} and the body on {percent(a['physics_falls'])}; "
+            f"they agree on {percent(a['fall_agreement'])} of them (independent falls at the "
+            f"same rates would agree on {percent(a['chance'])}). The disagreements are mostly "
+            f"{most} ({percent(a['missed_falls'])} of the steps, against "
+            f"{percent(a['extra_falls'])} the other way). Their rewards correlate at "
+            f"{a['reward_correlation']:.2f} ({a['clicks_correlation']:.2f} for the distance of "
+            f"the steps where neither falls), and the body ends the step in the model's next "
+            f"joint state on {percent(a['next_state_agreement'])} of them."
+        )
+    for walk in data["tripods"]:
+        model, on_body = walk[MODEL], walk[BODY]
+        if model["speed"] > 0:
+            out.append(
+                f"{walk['name'][0].upper()}{walk['name'][1:]} from {walk['start']} walks "
+                f"{on_body['speed']:.2f} clicks/step on the body, "
+                f"{percent(on_body['speed'] / model['speed'])} of its {model['speed']:.2f} on "
+                f"the model, with {on_body['falls']} falls in {walk['steps']} steps (the model: "
+                f"{model['falls']}); it {_settles(walk, BODY)} and {_settles(walk, MODEL)}."
+            )
+    on_model = _learned(data, MODEL)
+    if on_model:
+        lower = [line for line in on_model if _mean(line, BODY) < _mean(line, MODEL)]
+        scores = ", ".join(
+            f"{learner_name(line['learner'])} {_mean(line, BODY):.2f} against "
+            f"{_mean(line, MODEL):.2f}"
+            for line in on_model
+        )
+        out.append(
+            f"Tables learned on the model score lower on the body for {len(lower)} of the "
+            f"{len(on_model)} learners (greedy 10-step return / optimum, on the body against on "
+            f"the model): {scores}."
+        )
+    ranks = data["rankings"]
+    if len(ranks) > 1:
+        orders = "; ".join(f"{where}: {_order(order)}" for where, order in ranks.items())
+        kept = len({tuple(order) for order in ranks.values()}) == 1
+        verdict = "the same order every way" if kept else "**the order changes**"
+        out.append(f"Ranked by greedy return ({orders}): {verdict}.")
+    return out
+
+
+def section(data: dict) -> str:
+    rollouts = (
+        "With the defaults (Kafka: no action failures, the start BCBCBC; the body: no reset "
+        "noise, `reset_noise_scale=0`) the body draws no random number, so the physics is "
+        "deterministic and one walk per controller is its score."
+        if data["deterministic"]
+        else f"The body draws random numbers here, so every score is the mean of "
+        f"{data['rollouts']} seeded walks."
+    )
+    parts = [
+        f"""## On the MuJoCo body: what survives mass, servos, friction and contact
+
+Every number above is the kinematic model's. Here the same controllers and learners run on the
+MuJoCo body (the README's "Physics", docs/design.md §8): a box torso on twelve servoed hinges
+above an unmotorised belt, each zone a posture, a decision step 75 physics substeps, each leg's
+zone measured from its joint angles afterwards, and the reward the belt's travel in the model's
+clicks, so that the model's DP optimum (60 clicks in 10 steps, 6 clicks/step with 3 zones) is the
+reference on the body too. {rollouts} Walks are {data["body_steps"]} steps long.
+
+### The tripods on the body
+
+{tripods_table(data)}
+![the DP tripod on the model and on the body](physics_gait_kafka.png)
+
+![φ_tripod on the model and on the body](physics_gait_cruse.png)
+"""
+    ]
+    if FILES["gif"] in data["files"]:
+        parts.append(f"![the DP tripod walking the belt]({FILES['gif']})\n")
+    if data["lines"]:
+        on_body = _learned(data, BODY)
+        learned = (
+            f"The paper's Kafka experiment (cooperative Q-learning, 300 episodes of 10 steps "
+            f"from BCBCBC, one table per leg role, the paper's linear p_explore) learned "
+            f"directly on the body, beside the other tabular learners, {on_body[0]['seeds']} "
+            "seeds each, batched over seeds on the physics env: the runs of the baselines' "
+            "first seeds (the same learner seeds and options), on the body. "
+            if on_body
+            else ""
+        )
+        parts.append(
+            f"""### Learned on the body, and the model's tables on the body
+
+{learned}Rows "learned on the model" are the baselines' tables (the same seeds give the same
+tables) walked on the body. Every controller is scored on both.
+
+{data["markdown"]}
+![scores on the model and on the body](physics_scores.png)
+"""
+        )
+        if FILES["curves"] in data["files"]:
+            parts.append("![learning curves on the body](physics_curves.png)\n")
+    else:
+        parts.append(
+            "\nThis effort learns nothing on the body and walks no learned table there; the full "
+            "run does.\n"
+        )
+    if data["agreement"]:
+        parts.append(
+            f"""### How far the body and the model agree
+
+Each pair: a robot reset to a random joint state, settled, then one random joint action on the
+body, against the model's compiled step (`hexapod_envs.physics.measure_agreement`).
+
+{agreement_table(data)}"""
+        )
+    parts.append("### Where they disagree\n\n" + "\n".join(f"- {s}" for s in disagreements(data)))
+    return "\n".join(parts) + "\n"
+
+
+def claims(data: dict) -> list[list[str]]:
+    """The section's rows of the report's summary table (claim, paper, this reproduction)."""
+    walks = data["tripods"]
+    rows = [
+        [
+            f"the DP tripod and φ_tripod on the MuJoCo body ({data['body_steps']} steps)",
+            "-",
+            " and ".join(f"{w[BODY]['speed']:.2f}" for w in walks)
+            + " clicks/step (on the model "
+            + " and ".join(f"{w[MODEL]['speed']:.2f}" for w in walks)
+            + "), "
+            + " and ".join(str(w[BODY]["falls"]) for w in walks)
+            + " falls",
+        ]
+    ]
+    on_body = _learned(data, BODY)
+    if on_body:
+        scores = ", ".join(
+            f"{learner_name(line['learner'])} {_mean(line, BODY):.2f}" for line in on_body
+        )
+        rows.append(
+            [
+                f"the paper's Kafka experiment learned on the body ({on_body[0]['seeds']} seeds "
+                "per tabular learner), greedy return / optimum there",
+                "-",
+                f"{scores} (the DP tripod's policy: {walks[0][BODY]['return_ratio']:.2f})",
+            ]
+        )
+    on_model = _learned(data, MODEL)
+    if on_model:
+        kept = ", ".join(
+            f"{learner_name(line['learner'])} {_mean(line, BODY):.2f} (model "
+            f"{_mean(line, MODEL):.2f})"
+            for line in on_model
+        )
+        rows.append(
+            [
+                f"the baselines' tables walked on the body ({on_model[0]['seeds']} seeds each), "
+                "greedy return / optimum",
+                "-",
+                kept,
+            ]
+        )
+    if data["agreement"]:
+        agreement = data["agreement"]
+        names = " / ".join(agreement)
+        rows.append(
+            [
+                f"the model against the body on {next(iter(agreement.values()))['pairs']} random "
+                f"steps ({names})",
+                "-",
+                "agree on falling "
+                + " / ".join(percent(a["fall_agreement"]) for a in agreement.values())
+                + " (chance "
+                + " / ".join(percent(a["chance"]) for a in agreement.values())
+                + "), rewards correlate at "
+                + " / ".join(f"{a['reward_correlation']:.2f}" for a in agreement.values()),
+            ]
+        )
+    return rows
