@@ -260,9 +260,13 @@ def test_physics_section(runs, results):
     for row in walked[: -config["transfer_seeds"]]:  # the random tables last
         same = kinematic[row["learner"], row["seed"]]
         assert float(row["return_ratio_model"]) == pytest.approx(float(same["return_ratio"]))
-    assert set(found["rankings"]) == {f"learned on {a}, scored on {b}" for a, b in
-                                      (("the model", "the model"), ("the model", "the body"),
-                                       ("the body", "the body"))}  # fmt: skip
+    ranked = [(r["learned_on"], r["scored_on"]) for r in found["rankings"]]
+    assert ranked == [
+        ("the model", "the model"),
+        ("the model", "the body"),
+        ("the body", "the body"),
+    ]
+    assert all(sorted(r["order"]) == sorted(TABULAR) for r in found["rankings"])
 
 
 def test_body_scores_are_the_physics_envs_episodes(controllers):

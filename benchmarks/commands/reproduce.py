@@ -6,7 +6,9 @@ go past the bound), Figure 5 (cooperative Q-learning on Kafka: 300 episodes of 1
 BCBCBC, the paper's linear p_explore), Figure 6 (gait diagrams of four 100-step windows of that
 run), the baselines (the same experiment for every per-step learner over --n-seeds seeds, the
 Stable-Baselines3 DQNs included), the sensitivity of cooperative Q-learning to what the paper
-leaves open, the learners under noise and damage, and the report. Writes, to --out:
+leaves open, the learners under noise and damage, the same on the MuJoCo body (the tripods, the
+experiment learned on the body, the baselines' tables walked there, where the two disagree), and
+the report. Writes, to --out:
 
     report.md             each figure and number beside the paper's claim, with commentary
     results.json          the headline numbers
@@ -18,9 +20,13 @@ leaves open, the learners under noise and damage, and the report. Writes, to --o
     baselines.*, baselines_*.png     the comparison table, every run, curves and scores
     sensitivity.csv/.png  cooperative Q-learning under each setting the paper leaves open
     damage.md/.png        the learners with p_fail 0.1 and with one leg stuck
+    physics*              the MuJoCo body: the comparison table and every controller on the model
+                          and on the body, scores, learning curves on the body, the tripods' gait
+                          diagrams as the body measures them, a GIF of the DP tripod
 
-The same --seed gives the same files, whatever --workers. The full run takes about two minutes on
-an idle 2-core machine; --quick about 20 seconds.
+The same --seed gives the same files, whatever --workers. The full run takes about two and a half
+minutes on an idle 2-core machine; --quick (of the physics, only the tripods walked on the body)
+about 20 seconds. The run ends with the CPU and wall seconds of each stage.
 """
 
 from __future__ import annotations
@@ -43,7 +49,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         action="store_true",
         help="a smaller effort, about 20 seconds: the GA capped at 20 generations, 5 seeds per "
         "tabular learner, one DQN run of 500 steps each, 20 seeds per sensitivity setting, one "
-        "under noise and damage",
+        "under noise and damage; on the MuJoCo body only the two tripods walking (nothing "
+        "learned there, no GIF, no agreement)",
     )
     effort.add_argument(
         "--smoke",
@@ -58,7 +65,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=count,
         metavar="K",
         help="seeds per learner in the baselines (default: 20; 5 with --quick; the DQNs get at "
-        "most 10, 1 with --quick)",
+        "most 10, 1 with --quick; at most 20 of them are walked on the MuJoCo body)",
     )
     parser.add_argument(
         "--workers",

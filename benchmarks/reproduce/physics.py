@@ -19,6 +19,7 @@ rollouts on the body (:mod:`benchmarks.reproduce.body`), against the model's DP 
 from __future__ import annotations
 
 import dataclasses
+import itertools
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
@@ -267,6 +268,7 @@ def _walk(name: str, model, policy: np.ndarray, start: str, steps: int) -> dict[
         out[where] = {
             "speed": float(walked.clicks.mean()),
             "falls": int(walked.fallen.sum()),
+            "return": float(walked.reward[:HORIZON].sum()),
             "return_ratio": float(walked.reward[:HORIZON].sum() / best),
             "tripod_from": settled(walked.states[:, 0], cycle),
             "gait": gait_diagram(
@@ -318,21 +320,29 @@ def summarise(rows: Sequence[dict], seed: int) -> list[dict[str, Any]]:
     return lines
 
 
-def rankings(lines: Sequence[dict]) -> dict[str, list[str]]:
-    """The learners by mean greedy return, best first: of the tables learned on the model, on the
-    model and on the body; of those learned on the body, on the body."""
+RANKINGS = ((MODEL, MODEL), (MODEL, BODY), (BODY, BODY))
+"""The rankings compared: (where the tables learned, where they are scored)."""
 
-    def ranked(where: str, scored: str) -> list[str]:
-        chosen = [line for line in lines if line["learned_on"] == where]
-        chosen.sort(key=lambda line: -line[scored]["return_ratio"]["mean"])
-        return [line["learner"] for line in chosen]
 
-    out = {
-        "learned on the model, scored on the model": ranked(MODEL, MODEL),
-        "learned on the model, scored on the body": ranked(MODEL, BODY),
-        "learned on the body, scored on the body": ranked(BODY, BODY),
-    }
-    return {name: order for name, order in out.items() if order}
+def rankings(lines: Sequence[dict]) -> list[dict[str, Any]]:
+    """The learners by mean greedy return, best first, for each of :data:`RANKINGS` that has
+    lines: ``{"learned_on", "scored_on", "order"}``; and ``swaps``, the pairs of learners ranked
+    the other way round than in the first ranking, each with whether their bootstrap intervals
+    there overlap (then the swap is within the noise of the seeds)."""
+    out = []
+    for where, scored in RANKINGS:
+        chosen = {line["learner"]: line for line in lines if line["learned_on"] == where}
+        if not chosen:
+            continue
+        order = sorted(chosen, key=lambda name: -chosen[name][scored]["return_ratio"]["mean"])
+        swaps = []
+        for above, below in itertools.combinations(out[0]["order"] if out else order, 2):
+            if order.index(above) > order.index(below):
+                a, b = (chosen[name][scored]["return_ratio"] for name in (above, below))
+                overlap = a["low"] <= b["high"] and b["low"] <= a["high"]
+                swaps.append({"learners": [below, above], "intervals_overlap": overlap})
+        out.append({"learned_on": where, "scored_on": scored, "order": order, "swaps": swaps})
+    return out
 
 
 def _cell(summary: dict[str, float], digits: int) -> str:
@@ -391,7 +401,7 @@ def scores_figure(lines: Sequence[dict], tripod: dict):
     names = list(dict.fromkeys(line["learner"] for line in lines))
     kinds = [(MODEL, MODEL), (MODEL, BODY), (BODY, BODY), (BODY, MODEL)]
     kinds = [k for k in kinds if any(line["learned_on"] in (k[0], "-") for line in lines)]
-    figure = Figure(figsize=(10.0, 4.2), layout="constrained")
+    figure = Figure(figsize=(10.0, 4.8), layout="constrained")
     axes = figure.subplots(1, 2)
     width = 0.8 / len(kinds)
     for ax, metric, best, on_body in (
@@ -423,10 +433,8 @@ def scores_figure(lines: Sequence[dict], tripod: dict):
                 label=f"learned on {where}, on {scored}",
                 capsize=2,
             )
-        ax.axhline(best, **plots.OPTIMUM_STYLE, label=f"DP optimum on the model: {best:.3g}")
-        ax.axhline(
-            on_body, color="tab:red", linestyle=":", label=f"its policy on the body: {on_body:.3g}"
-        )
+        ax.axhline(best, **plots.OPTIMUM_STYLE, label="the DP optimum on the model")
+        ax.axhline(on_body, color="tab:red", linestyle=":", label="its policy on the body")
         ax.set_xticks(
             range(len(names)),
             [plots.learner_name(n) for n in names],
@@ -435,10 +443,32 @@ def scores_figure(lines: Sequence[dict], tripod: dict):
             fontsize=8,
         )
         ax.set_ylabel(plots.METRIC_LABELS[metric])
-    axes[0].legend(fontsize=7, loc="upper left")
+    figure.legend(
+        *axes[0].get_legend_handles_labels(),
+        loc="outside lower center",
+        ncol=3,
+        fontsize=8,
+        frameon=False,
+    )
     figure.suptitle(
         "Kafka: the tabular learners on the kinematic model and on the MuJoCo body", fontsize=11
     )
+    return figure
+
+
+def curves_figure(rows: Sequence[dict], tripod: dict, seed: int):
+    """The learning curves on the body (:func:`plots.learning_curves`), with the DP tripod's
+    episode return on the body beside the model's optimum."""
+    figure = plots.learning_curves(runs_of(rows), seed)
+    ax = figure.axes[0]
+    ax.axhline(
+        tripod[BODY]["return"],
+        color="tab:red",
+        linestyle=":",
+        label=f"the DP tripod on the body: {tripod[BODY]['return']:.3g}",
+    )
+    ax.set_title("KafkaPhysics: the paper's experiment learned on the MuJoCo body", fontsize=10)
+    ax.legend(fontsize=7, loc="lower right")
     return figure
 
 
@@ -486,7 +516,7 @@ def write(results: Sequence[dict], figure3_data: dict, effort, seed: int, out: P
         "tripods": [{k: v for k, v in w.items() if k != "model"} for w in walked],
         "agreement": dict(sorted(agreements.items())),
         "lines": [],
-        "rankings": {},
+        "rankings": [],
     }
     if rows:
         lines = summarise(rows, seed)
@@ -494,8 +524,9 @@ def write(results: Sequence[dict], figure3_data: dict, effort, seed: int, out: P
         note = (
             "Mean over seeds [95% bootstrap interval of the mean]; Kafka (10-step episodes from "
             "BCBCBC, the paper's linear p_explore); every controller scored exactly on the "
-            f"kinematic model and by a {effort.body_steps}-step walk on the MuJoCo body, against "
-            "the model's DP optimum (60 clicks, 6 clicks/step).\n\n"
+            "kinematic model and by a walk on the MuJoCo body, its greedy return over the first "
+            f"10 steps and its speed over {effort.body_steps} on both, against the model's DP "
+            "optimum (60 clicks, 6 clicks/step).\n\n"
         )
         write_text(out / FILES["table"], note + text)
         write_csv(out / FILES["runs"], *runs_table(rows))
@@ -503,7 +534,7 @@ def write(results: Sequence[dict], figure3_data: dict, effort, seed: int, out: P
         files += [FILES["table"], FILES["runs"], FILES["scores"]]
         learned = [row for row in rows if learned_on(row) == BODY]
         if learned:
-            plots.save_png(plots.learning_curves(runs_of(learned), seed), out / FILES["curves"])
+            plots.save_png(curves_figure(learned, tripod, seed), out / FILES["curves"])
             files.append(FILES["curves"])
         data.update(lines=lines, rankings=rankings(lines), markdown=text)
     data["files"] = files

@@ -30,8 +30,30 @@ def _step(value: int | None) -> str:
 def _settles(walk: dict, where: str) -> str:
     step = walk[where]["tripod_from"]
     if step is None:
-        return f"does not settle into the tripod in {walk['steps']} steps on {where}"
-    return f"walks the tripod from step {step} on {where}"
+        return f"it is not on the tripod at the end of {walk['steps']} steps on {where}"
+    return f"it walks the tripod from step {step} on {where}"
+
+
+def _settling(walk: dict) -> str:
+    steps = {walk[where]["tripod_from"] for where in (MODEL, BODY)}
+    if steps == {None}:
+        return f"on neither is it on the tripod at the end of {walk['steps']} steps"
+    if len(steps) == 1:
+        return f"on both it walks the tripod from step {steps.pop()}"
+    return f"{_settles(walk, BODY)} and {_settles(walk, MODEL)}"
+
+
+def _ranking(ranking: dict) -> str:
+    return (
+        f"learned on {ranking['learned_on']} and scored on {ranking['scored_on']}: "
+        f"{_order(ranking['order'])}"
+    )
+
+
+def _swap(swap: dict) -> str:
+    first, second = (learner_name(name) for name in swap["learners"])
+    noise = "within" if swap["intervals_overlap"] else "**beyond**"
+    return f"{first} now above {second}, {noise} the seeds' intervals"
 
 
 def tripods_table(data: dict) -> str:
@@ -119,13 +141,12 @@ def disagreements(data: dict) -> list[str]:
         model, on_body = walk[MODEL], walk[BODY]
         if model["speed"] > 0:
             out.append(
-                f"{walk['name'][0].upper()}{walk['name'][1:]} from {walk['start']} walks "
-                f"{on_body['speed']:.2f} clicks/step on the body, "
-                f"{percent(on_body['speed'] / model['speed'])} of its {model['speed']:.2f} on "
-                f"the model, with {on_body['falls']} falls in {walk['steps']} steps (the model: "
-                f"{model['falls']}); it {_settles(walk, BODY)} and {_settles(walk, MODEL)}."
+                f"From {walk['start']}, {walk['name']} walks {on_body['speed']:.2f} clicks/step "
+                f"on the body, {percent(on_body['speed'] / model['speed'])} of its "
+                f"{model['speed']:.2f} on the model, with {on_body['falls']} falls in "
+                f"{walk['steps']} steps (the model: {model['falls']}); {_settling(walk)}."
             )
-    on_model = _learned(data, MODEL)
+    on_model, on_body = _learned(data, MODEL), _learned(data, BODY)
     if on_model:
         lower = [line for line in on_model if _mean(line, BODY) < _mean(line, MODEL)]
         scores = ", ".join(
@@ -138,12 +159,35 @@ def disagreements(data: dict) -> list[str]:
             f"{len(on_model)} learners (greedy 10-step return / optimum, on the body against on "
             f"the model): {scores}."
         )
-    ranks = data["rankings"]
-    if len(ranks) > 1:
-        orders = "; ".join(f"{where}: {_order(order)}" for where, order in ranks.items())
-        kept = len({tuple(order) for order in ranks.values()}) == 1
-        verdict = "the same order every way" if kept else "**the order changes**"
-        out.append(f"Ranked by greedy return ({orders}): {verdict}.")
+    if on_model and on_body:
+        model_tables = {line["learner"]: line for line in on_model}
+        better = [
+            learner_name(line["learner"])
+            for line in on_body
+            if _mean(line, BODY) > _mean(model_tables[line["learner"]], BODY)
+        ]
+        scores = ", ".join(
+            f"{learner_name(line['learner'])} {_mean(line, BODY):.2f} against "
+            f"{_mean(model_tables[line['learner']], BODY):.2f}"
+            for line in on_body
+        )
+        back = ", ".join(
+            f"{learner_name(line['learner'])} {_mean(line, MODEL):.2f}" for line in on_body
+        )
+        out.append(
+            f"Learning on the body itself beats walking the model's tables there for "
+            f"{', '.join(better) or 'none of the learners'} (greedy return / optimum on the "
+            f"body, learned on the body against on the model: {scores}); on the model, the "
+            f"tables learned on the body score {back}."
+        )
+    if len(data["rankings"]) > 1:
+        first, *others = data["rankings"]
+        text = f"Ranked by greedy return, {_ranking(first)}."
+        for ranking in others:
+            change = "; ".join(_swap(swap) for swap in ranking["swaps"]) or "the same order"
+            words = _ranking(ranking)
+            text += f" {words[0].upper()}{words[1:]} ({change})."
+        out.append(text)
     return out
 
 
@@ -191,7 +235,9 @@ reference on the body too. {rollouts} Walks are {data["body_steps"]} steps long.
             f"""### Learned on the body, and the model's tables on the body
 
 {learned}Rows "learned on the model" are the baselines' tables (the same seeds give the same
-tables) walked on the body. Every controller is scored on both.
+tables) walked on the body. Every controller is scored on both: its greedy 10-step return from
+BCBCBC, and its speed over {data["body_steps"]} steps (on the model too, so that both see the
+same stretch of walking; the baselines' long runs are longer).
 
 {data["markdown"]}
 ![scores on the model and on the body](physics_scores.png)
