@@ -66,8 +66,9 @@ runs share a worker's start-up (torch and Stable-Baselines3 for the DQNs)."""
 
 
 def learners() -> list[str]:
-    """The registered learners that learn per step, in registry order."""
-    return [name for name, cls in LEARNERS.items() if "steps" in budget_keywords(cls)]
+    """The registered learners that learn per step, in registry order (the DQN baselines do,
+    known without importing torch, which this process does not need)."""
+    return [name for name in LEARNERS if is_dqn(name) or "steps" in budget_keywords(LEARNERS[name])]
 
 
 def is_dqn(name: str) -> bool:

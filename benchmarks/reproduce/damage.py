@@ -5,8 +5,7 @@ paper's experiment for every tabular learner and the GA with the speed fitness (
 sharing tables, as in the baselines; the GA's fitness is exact on the noiseless robot, so under
 action failures it is not trained for them), scored exactly against that variant's own DP optimum
 (:mod:`benchmarks.reproduce.scoring`): the greedy 10-step return from BCBCBC beside the long-run
-speed. The tabular learners learn batched over seeds where :mod:`agents.batched` supports the
-variant, in separate runs otherwise.
+speed. The tabular learners learn batched over seeds (:mod:`agents.batched`).
 """
 
 from __future__ import annotations
@@ -15,7 +14,6 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from agents.batched import batchable
 from benchmarks.reproduce import baselines
 from benchmarks.reproduce.files import write_text
 from benchmarks.reproduce.jobs import Job
@@ -24,7 +22,6 @@ from benchmarks.reproduce.markdown import table
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots
 from benchmarks.sweep.aggregate import runs_of
-from benchmarks.sweep.plugins import make_env
 
 FILES = {"table": "damage.md", "figure": "damage.png"}
 VARIANTS = {
@@ -39,19 +36,15 @@ TABULAR = ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q")
 
 
 def specs(effort, seed: int) -> list:
-    """Every run of every variant: the tabular learners over ``damage_seeds`` seeds (at most
-    ``separate_seeds`` where they cannot learn batched), the GA over a fifth of them (at least
-    one)."""
+    """Every run of every variant: the tabular learners over ``damage_seeds`` seeds, the GA over a
+    fifth of them (at least one)."""
     runs = []
     ga_seeds = max(1, effort.damage_seeds // 5)
     for options in VARIANTS.values():
         for name in TABULAR:
-            n = effort.damage_seeds
-            if not batchable(name, make_env("Kafka", options)):
-                n = min(n, effort.separate_seeds)
             runs += [
                 kafka_spec(name, LEARNER_OPTIONS, s, effort.steps, effort.long_run_steps, options)
-                for s in range(seed, seed + n)
+                for s in range(seed, seed + effort.damage_seeds)
             ]
         runs += [
             kafka_spec(

@@ -61,9 +61,6 @@ class Effort:
     """Seeds per setting of the sensitivity study."""
     damage_seeds: int
     """Seeds per learner and variant under noise and damage (the GA gets a fifth of them)."""
-    separate_seeds: int
-    """At most this many of them where the tabular learners cannot learn batched over seeds
-    (action failures, until agents.batched supports them), each run costing a second."""
     damage_generations: int
     """Generations of the GA (speed fitness) per damaged variant."""
     body_steps: int
@@ -83,15 +80,15 @@ class Effort:
 EFFORTS = {
     "full": Effort("full", generations=300, sweeps=20, steps=KAFKA_STEPS, seeds=20, dqn_seeds=10,
                    dqn_steps=KAFKA_STEPS, long_run_steps=1000, sensitivity_seeds=100,
-                   damage_seeds=10, separate_seeds=5, damage_generations=120, body_steps=100,
+                   damage_seeds=10, damage_generations=120, body_steps=100,
                    physics_seeds=5, transfer_seeds=20, agreement_pairs=2000, gif_steps=8),
     "quick": Effort("quick", generations=20, sweeps=2, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
                     dqn_steps=500, long_run_steps=300, sensitivity_seeds=20, damage_seeds=1,
-                    separate_seeds=1, damage_generations=5, body_steps=100, physics_seeds=0,
+                    damage_generations=5, body_steps=100, physics_seeds=0,
                     transfer_seeds=0, agreement_pairs=0, gif_steps=0),
     "smoke": Effort("smoke", generations=4, sweeps=2, steps=200, seeds=2, dqn_seeds=1,
                     dqn_steps=200, long_run_steps=50, sensitivity_seeds=2, damage_seeds=2,
-                    separate_seeds=2, damage_generations=2, body_steps=12, physics_seeds=2,
+                    damage_generations=2, body_steps=12, physics_seeds=2,
                     transfer_seeds=2, agreement_pairs=20, gif_steps=1),
 }  # fmt: skip
 """``full`` (the default), ``--quick`` (seconds on 2 cores: every stage, few seeds; of the physics,

@@ -56,7 +56,6 @@ def config(effort: Effort, seed: int, seeds: int) -> dict[str, Any]:
         "long_run_steps": effort.long_run_steps,
         "sensitivity_seeds": effort.sensitivity_seeds,
         "damage_seeds": effort.damage_seeds,
-        "separate_seeds": effort.separate_seeds,
         "damage_generations": effort.damage_generations,
         "body_steps": effort.body_steps,
         "physics_seeds": effort.physics_seeds,
@@ -478,9 +477,9 @@ stays), and one leg stuck (it keeps its zone from BCBCBC and ignores its actions
 role. Every tabular learner, and the GA with the speed fitness (the mean long-run clicks per step
 over all starts, falls penalised; with a leg stuck it refuses the tripod as a target, which no
 controller can walk), mirrored legs sharing tables as in the baselines, each scored exactly
-against the variant's own DP optimum (the expected values under action failures). Under action
-failures the tabular learners cannot yet learn batched over seeds (agents.batched needs an env
-that draws nothing while stepping), so they run separately, a second each, on fewer seeds.
+against the variant's own DP optimum (the expected values under action failures). The tabular
+learners learn batched over seeds, action failures included (agents.batched: one random generator
+per robot, so each seed's run is the one it would be alone).
 
 {data["markdown"]}
 ![scores under noise and damage](damage.png)
