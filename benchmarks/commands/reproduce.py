@@ -24,9 +24,9 @@ the report. Writes, to --out:
                           and on the body, scores, learning curves on the body, the tripods' gait
                           diagrams as the body measures them, a GIF of the DP tripod
 
-The same --seed gives the same files, whatever --workers. The full run takes about two and a half
-minutes on an idle 2-core machine; --quick (of the physics, only the tripods walked on the body)
-about 20 seconds. The run ends with the CPU and wall seconds of each stage.
+The same --seed gives the same files, whatever --workers. The full run takes about 135 seconds on
+an idle 2-core machine; --quick (of the physics, only the tripods walked on the body) about 17
+seconds. The run ends with the CPU and wall seconds of each stage.
 """
 
 from __future__ import annotations
