@@ -14,7 +14,7 @@ The surface a learner offers (:class:`Learner`), whatever its algorithm:
 
 A tabular rule is simplest written as a subclass of :class:`agents.base.TabularLearner` (it then
 also batches over seeds, :func:`agents.batched.learn_seeds`). A learner becomes a name
-everywhere (``hexapod train NAME``, ``hexapod sweep --algo NAME``, learner options keyed by
+everywhere (``hexapod train --algo NAME``, ``hexapod sweep --algo NAME``, learner options keyed by
 NAME, reports) in one of three ways:
 
 - its distribution declares it as an entry point, found when the registry is first read and
