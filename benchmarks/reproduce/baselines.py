@@ -108,7 +108,7 @@ def cost(spec: RunSpec, batch: int | None = None) -> float:
     return 0.95 * share if batch is None else (0.35 + 0.002 * batch) * share / batch
 
 
-def jobs(stage: str, runs: Sequence[RunSpec]) -> list[Job]:
+def jobs(runs: Sequence[RunSpec]) -> list[Job]:
     """The jobs that train and score ``runs``: the seeds of a tabular learner on a variant in one
     job (learned in one batch where :mod:`agents.batched` supports the variant, else in chunks
     of separate runs); the other runs (the DQNs, the GA) in jobs of at least
@@ -137,7 +137,6 @@ def jobs(stage: str, runs: Sequence[RunSpec]) -> list[Job]:
             packed = []
     return [
         Job(
-            stage,
             label(chunk),
             "benchmarks.reproduce.training:train_and_score",
             ([spec.to_dict() for spec in chunk],),

@@ -62,7 +62,7 @@ def specs(effort, seed: int) -> list:
 
 
 def jobs(effort, seed: int) -> list[Job]:
-    return baselines.jobs("noise and damage", specs(effort, seed))
+    return baselines.jobs(specs(effort, seed))
 
 
 def variant_of(row: dict) -> str:

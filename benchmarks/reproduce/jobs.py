@@ -23,7 +23,6 @@ class Job:
     import it). ``cost`` estimates its seconds on one idle core: the pool starts the dearest jobs
     first, and the progress bar advances by a job's cost when it ends."""
 
-    stage: str
     label: str
     function: str
     args: tuple = field(default_factory=tuple)

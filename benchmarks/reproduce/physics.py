@@ -41,7 +41,6 @@ from benchmarks.sweep.plugins import env_id
 from benchmarks.sweep.results import make_row
 from hexapod_envs import cruse_v0, kafka_v0
 
-STAGE = "physics"
 FILES = {
     "table": "physics.md",
     "runs": "physics_runs.csv",
@@ -97,7 +96,6 @@ def jobs(effort, seed: int, seeds: int, out: Path) -> list[Job]:
         label = f"{plots.learner_name(name)} learned on the body, seed {seed}{last}"
         jobs.append(
             Job(
-                STAGE,
                 label,
                 f"{__name__}:learned_on_body",
                 (name, seed, n, steps, long_run, walk),
@@ -113,20 +111,17 @@ def jobs(effort, seed: int, seeds: int, out: Path) -> list[Job]:
         cost = IMPORT_COST + learning + (len(TABULAR) + 1) * m * walk * BODY_STEP_COST
         label = f"the baselines' tables on the body, seed {seed}-{seed + m - 1}"
         jobs.append(
-            Job(
-                STAGE, label, f"{__name__}:learned_on_model", (seed, m, steps, long_run, walk), cost
-            )
+            Job(label, f"{__name__}:learned_on_model", (seed, m, steps, long_run, walk), cost)
         )
     pairs = effort.agreement_pairs
     for zones in (3, 4) if pairs else ():
         label = f"the model against the body, {zones} zones, {pairs} pairs"
         cost = IMPORT_COST + pairs * PAIR_COST
-        jobs.append(Job(STAGE, label, f"{__name__}:agreement", (zones, pairs, seed), cost))
+        jobs.append(Job(label, f"{__name__}:agreement", (zones, pairs, seed), cost))
     if effort.gif_steps:
         frames = effort.gif_steps * GIF["frames_per_step"] + 1
         jobs.append(
             Job(
-                STAGE,
                 "a GIF of the DP tripod on the belt",
                 f"{__name__}:tripod_gif",
                 (effort.gif_steps, str(out)),

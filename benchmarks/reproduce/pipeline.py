@@ -22,11 +22,12 @@ from benchmarks.reproduce.jobs import Job, Seconds, Timer, progress_bar, run_job
 @dataclass
 class Stage:
     """Jobs, and what to make of their results (in the jobs' order) once all are done and the
-    stages named in ``needs`` have finished."""
+    stages named in ``needs`` have finished: ``finish(results, finished)``, with ``finished`` what
+    the finished stages made, by name."""
 
     name: str
     jobs: list[Job]
-    finish: Callable[[list[Any]], Any]
+    finish: Callable[[list[Any], dict[str, Any]], Any]
     needs: tuple[str, ...] = ()
 
 
@@ -45,28 +46,23 @@ def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
     """
     where = str(out)
     baseline_runs = baselines.specs(effort, seed, seeds)
-    done: dict[str, Any] = {}
 
-    def keep(name: str, value: Any) -> Any:
-        done[name] = value
-        return value
-
-    def finish_baselines(results: list) -> dict:
+    def finish_baselines(results: list, _) -> dict:
         rows = [row for result in results for row in result]
         random = baselines.random_rows(seed, seeds, effort.long_run_steps)
-        return keep("baselines", {**baselines.write(rows, random, seed, out), "runs": rows})
+        return {**baselines.write(rows, random, seed, out), "runs": rows}
 
-    def finish_damage(results: list) -> dict:
+    def finish_damage(results: list, finished: dict) -> dict:
         rows = [row for result in results for row in result]
-        clean = [r for r in done["baselines"]["runs"] if r["spec"]["algo"] in damage.TABULAR]
+        clean = [r for r in finished["baselines"]["runs"] if r["spec"]["algo"] in damage.TABULAR]
         return damage.write(rows, clean, seed, out)
 
-    def finish_sensitivity(results: list) -> dict:
+    def finish_sensitivity(results: list, _) -> dict:
         rows = sensitivity.summarise(results, seed)
         return {"rows": rows, "files": sensitivity.write(rows, out)}
 
-    def finish_physics(results: list) -> dict:
-        return physics.write(results, done["Figure 3"]["figure3"], effort, seed, out)
+    def finish_physics(results: list, finished: dict) -> dict:
+        return physics.write(results, finished["Figure 3"]["figure3"], effort, seed, out)
 
     # estimated CPU seconds (the GA stops at the symmetry bound after about 70 generations)
     costs = {"figure3": 0.1 * min(effort.generations, 70) + 0.6 * effort.sweeps + 2.0, "kafka": 2.3}
@@ -75,36 +71,34 @@ def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
             "Figure 3",
             [
                 Job(
-                    "Figure 3",
                     "the GA on Cruse, then unshared tables",
                     "benchmarks.reproduce.figure3:job",
                     (seed, effort.generations, effort.sweeps, where),
                     costs["figure3"],
                 )
             ],
-            lambda results: keep("Figure 3", results[0]),
+            lambda results, _: results[0],
         ),
         Stage(
             "Figures 5 and 6",
             [
                 Job(
-                    "Figures 5 and 6",
                     "cooperative Q-learning on Kafka",
                     "benchmarks.reproduce.figure5:job",
                     (seed, effort.long_run_steps, where),
                     costs["kafka"],
                 )
             ],
-            lambda results: results[0],
+            lambda results, _: results[0],
         ),
-        Stage("baselines", baselines.jobs("baselines", baseline_runs), finish_baselines),
+        Stage("baselines", baselines.jobs(baseline_runs), finish_baselines),
         Stage(
             "sensitivity",
             sensitivity.jobs(seed, effort.sensitivity_seeds, effort.steps, effort.long_run_steps),
             finish_sensitivity,
         ),
         Stage("noise and damage", damage.jobs(effort, seed), finish_damage, ("baselines",)),
-        Stage(physics.STAGE, physics.jobs(effort, seed, seeds, out), finish_physics, ("Figure 3",)),
+        Stage("physics", physics.jobs(effort, seed, seeds, out), finish_physics, ("Figure 3",)),
     ]
 
 
@@ -128,7 +122,7 @@ def reproduce(
         for i, s in enumerate(plan):
             if left[i] == 0 and s.name not in finished and set(s.needs) <= set(finished):
                 with Timer() as timer:
-                    finished[s.name] = s.finish(results[i])
+                    finished[s.name] = s.finish(results[i], finished)
                 times[s.name] += timer.seconds
                 times[s.name].done = time.perf_counter() - start
 
@@ -140,7 +134,7 @@ def reproduce(
             results[stage][index - position[stage]] = result
             times[plan[stage].name] += taken
             left[stage] -= 1
-            bar.set_postfix_str(f"{jobs[index].stage}: {jobs[index].label}", refresh=False)
+            bar.set_postfix_str(f"{plan[stage].name}: {jobs[index].label}", refresh=False)
             bar.update(weight(jobs[index]))
             finish_ready()
         bar.set_postfix_str("report", refresh=True)

@@ -110,7 +110,6 @@ def jobs(seed: int, seeds: int, steps: int, long_run_steps: int) -> list[Job]:
     seed_list = list(range(seed, seed + seeds))
     return [
         Job(
-            "sensitivity",
             label(factor, setting),
             "benchmarks.reproduce.sensitivity:score_setting",
             (asdict(setting), seed_list, steps, long_run_steps),
