@@ -19,7 +19,6 @@ from typing import Any
 
 import numpy as np
 
-from agents.batched import batchable
 from agents.registry import LEARNERS
 from benchmarks.reproduce import scoring
 from benchmarks.reproduce.files import write_csv, write_text
@@ -31,7 +30,7 @@ from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.aggregate import mean_interval, runs_of
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import budget_keywords, make_env, resolve_learner
+from benchmarks.sweep.plugins import budget_keywords, make_env
 from benchmarks.sweep.results import make_row
 
 FILES = {
@@ -122,7 +121,7 @@ def jobs(runs: Sequence[RunSpec]) -> list[Job]:
         first = group[0]
         if is_dqn(first.algo) or "generations" in first.budget:
             singles += group
-        elif batchable(resolve_learner(first.algo), make_env(first.env, first.env_options)):
+        elif runner.can_batch(first):
             chunks.append((group, sum(cost(spec, len(group)) for spec in group)))
         else:
             chunks += [
