@@ -208,17 +208,17 @@ def tripod_gif(steps: int, out: str) -> dict[str, Any]:
     """Write the GIF of the DP tripod walking ``steps`` steps from BCBCBC: ``{"files": [it]}``."""
     from hexapod_envs.physics import walk_gif
 
-    model, policy = _dp_tripod()
-    walk_gif(Path(out) / FILES["gif"], model, policy, steps=steps, **GIF)
+    model, solution = _dp_tripod()
+    walk_gif(Path(out) / FILES["gif"], model, solution.policy, steps=steps, **GIF)
     return {"files": [FILES["gif"]]}
 
 
 def _dp_tripod():
-    """Kafka's model and the DP optimum's joint policy (the tripod from BCBCBC)."""
+    """Kafka's model and its DP optimum (whose joint policy is the tripod from BCBCBC)."""
     from hexapod_envs.analysis import solve_average_reward
 
     model = kafka_v0.parallel_env().model
-    return model, solve_average_reward(model).policy
+    return model, solve_average_reward(model)
 
 
 # -- the tripods, walked when the stage finishes (φ_tripod is Figure 3's) ---------------------
@@ -226,34 +226,39 @@ def walks(figure3_data: dict, steps: int, out: Path) -> list[dict[str, Any]]:
     """The DP tripod and φ_tripod, each walked ``steps`` steps on the model and on the body: their
     numbers, gait diagrams and the model they walk."""
     from agents.controller import LookupTableController
+    from hexapod_envs.analysis import optimal_gain
 
-    kafka, tripod = _dp_tripod()
+    kafka, optimum = _dp_tripod()
     cruse_env = cruse_v0.parallel_env()
     phi = LookupTableController.load(out / figure3.FILES["controller"], cruse_env)
     return [
-        _walk(TRIPOD, kafka, tripod, START, steps),
+        _walk(TRIPOD, kafka, optimum.policy, START, steps, optimum.gain_from()),
         _walk(
             PHI_TRIPOD,
             cruse_env.model,
             phi.joint_policy(cruse_env.model),
             figure3_data["initial_condition"],
             steps,
+            optimal_gain(cruse_env.model),
         ),
     ]
 
 
-def _walk(name: str, model, policy: np.ndarray, start: str, steps: int) -> dict[str, Any]:
+def _walk(
+    name: str, model, policy: np.ndarray, start: str, steps: int, gain: float
+) -> dict[str, Any]:
     """One joint policy walked on the model and on the body from ``start``: per place, its speed,
     falls, greedy return (the first :data:`HORIZON` steps, over the best from ``start``), the step
     from which it walks the tripod cycle (None: not at the end) and its first
-    :data:`figure3.GAIT_STEPS` steps as a gait diagram."""
+    :data:`figure3.GAIT_STEPS` steps as a gait diagram; ``gain`` (the model's optimal gain, from
+    its ``init``) as ``optimal_gain``."""
     from hexapod_envs.analysis import best_return, tripod_cycle
     from hexapod_envs.rendering import gait_diagram
 
     policies, cycle = policy[None], tripod_cycle(model)
     best = best_return(model, start, HORIZON)
     out: dict[str, Any] = {"name": name, "start": start, "steps": steps, "model": model}
-    out["optimal_gain"] = scoring.optimum(model, HORIZON)[1]
+    out["optimal_gain"] = gain
     columns = slice(0, figure3.GAIT_STEPS + 1)
     for where, walked in (
         (MODEL, body.model_walk(model, policies, steps, start)),
