@@ -19,9 +19,9 @@ from agents.registry import LEARNERS
 from benchmarks.cli import main
 from benchmarks.reproduce import baselines, body, physics, scoring
 from benchmarks.reproduce.damage import TABULAR
-from benchmarks.reproduce.effort import EFFORTS, KAFKA_STEPS
+from benchmarks.reproduce.effort import EFFORTS
 from benchmarks.reproduce.gait_png import parse_gait
-from benchmarks.reproduce.kafka import random_controller
+from benchmarks.reproduce.kafka import STEPS, random_controller
 from benchmarks.reproduce.kafka_run import LEARNER, LEARNER_OPTIONS
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
@@ -191,7 +191,7 @@ def test_baselines_cover_every_per_step_learner(runs, results):
 def test_figure5_is_the_baselines_first_cooperative_q_run():
     full = EFFORTS["full"]
     first = next(s for s in baselines.specs(full, SEED, 20) if s.algo == LEARNER)
-    spec = kafka_spec(LEARNER, LEARNER_OPTIONS, SEED, KAFKA_STEPS, full.long_run_steps)
+    spec = kafka_spec(LEARNER, LEARNER_OPTIONS, SEED, STEPS, full.long_run_steps)
     assert first == spec and first.seed == SEED
 
 

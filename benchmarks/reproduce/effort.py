@@ -1,22 +1,22 @@
 """How much a reproduction spends, and the paper's fixed settings.
 
-The paper's experiments have fixed sizes (3000 steps of cooperative Q-learning, four 100-step
-windows); an effort sets how hard the GA may try and how many seeds every experiment gets.
+An :class:`Effort` sets every budget of a run: the GA's generations and sweeps on Cruse, every
+learner's training steps and seeds (baselines, sensitivity study, noise and damage), the long runs
+that measure speed, and the physics stage's walks, seeds, agreement pairs and GIF. What the paper
+fixes stays fixed: Figure 5's run of 3000 steps (:data:`benchmarks.reproduce.kafka.STEPS`), Figure
+6's four 100-step windows, and the paper's figures the report compares with.
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
 
-from benchmarks.reproduce.kafka import START, STEPS
-
-KAFKA_STEPS = STEPS
-"""The paper's run: 300 episodes of 10 steps from BCBCBC, 3000 time steps."""
+from benchmarks.reproduce.kafka import STEPS
 
 WINDOW = 100
 """Steps per gait diagram of Figure 6."""
 
-WINDOW_STARTS = (0, 1000, 2000, KAFKA_STEPS - WINDOW)
+WINDOW_STARTS = (0, 1000, 2000, STEPS - WINDOW)
 """Where the four windows of Figure 6 begin."""
 
 PAPER_REACH = 0.984
@@ -24,17 +24,6 @@ PAPER_REACH = 0.984
 
 PAPER_SPEED = 6.0
 """The paper's Figure 5: the learned speed, "around 6 click/time-step" (the tripod's)."""
-
-__all__ = [
-    "EFFORTS",
-    "KAFKA_STEPS",
-    "PAPER_REACH",
-    "PAPER_SPEED",
-    "START",
-    "WINDOW",
-    "WINDOW_STARTS",
-    "Effort",
-]
 
 
 @dataclass(frozen=True)
@@ -78,11 +67,11 @@ class Effort:
 
 
 EFFORTS = {
-    "full": Effort("full", generations=300, sweeps=20, steps=KAFKA_STEPS, seeds=20, dqn_seeds=10,
-                   dqn_steps=KAFKA_STEPS, long_run_steps=1000, sensitivity_seeds=100,
+    "full": Effort("full", generations=300, sweeps=20, steps=STEPS, seeds=20, dqn_seeds=10,
+                   dqn_steps=STEPS, long_run_steps=1000, sensitivity_seeds=100,
                    damage_seeds=10, damage_generations=120, body_steps=100,
                    physics_seeds=5, transfer_seeds=20, agreement_pairs=2000, gif_steps=8),
-    "quick": Effort("quick", generations=20, sweeps=2, steps=KAFKA_STEPS, seeds=5, dqn_seeds=1,
+    "quick": Effort("quick", generations=20, sweeps=2, steps=STEPS, seeds=5, dqn_seeds=1,
                     dqn_steps=500, long_run_steps=300, sensitivity_seeds=20, damage_seeds=1,
                     damage_generations=5, body_steps=100, physics_seeds=0,
                     transfer_seeds=0, agreement_pairs=0, gif_steps=0),
