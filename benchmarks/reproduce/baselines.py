@@ -55,7 +55,15 @@ gradient step of 256 transitions per step of 2 robots (1500 steps in a run of 30
 at a learning rate of 3e-3; the others are agents.dqn's defaults. The README says why."""
 RANDOM = "random tables"
 OPTIMUM = "DP optimum"
-METRICS = ("return_ratio", "speed", "fall_rate", "standstill")
+METRIC_COLUMNS = {
+    "return_ratio": ("greedy 10-step return / optimum", 3),
+    "speed": ("long-run speed (clicks/step)", 2),
+    "fall_rate": ("falls per step", 3),
+    "standstill": ("long run standing still", 2),
+}
+"""The metrics summarised over seeds, in the tables' order: each column's header and digits."""
+METRICS = tuple(METRIC_COLUMNS)
+METRIC_HEADERS = [header for header, _ in METRIC_COLUMNS.values()]
 CONFIDENCE = 0.95
 SEPARATE_CHUNK = 5
 """Tabular runs that cannot learn batched over seeds go to the pool this many at a time."""
@@ -225,30 +233,20 @@ def cell(value: tuple[float, float, float], digits: int) -> str:
     return f"{mean:.{digits}f} [{low:.{digits}f}, {high:.{digits}f}]"
 
 
+def metric_cells(row: Row) -> list[str]:
+    """The row's :data:`METRICS` as the cells under :data:`METRIC_HEADERS`."""
+    return [cell(row.summary[metric], digits) for metric, (_, digits) in METRIC_COLUMNS.items()]
+
+
 def markdown(rows: Sequence[Row], budget_name: str = "training steps") -> str:
-    header = [
-        "learner",
-        "seeds",
-        budget_name,
-        "greedy 10-step return / optimum",
-        "seeds at the optimum",
-        "long-run speed (clicks/step)",
-        "falls per step",
-        "long run standing still",
-    ]
-    cells = [
-        [
-            row.learner,
-            row.seeds or "-",
-            "-" if row.steps is None else row.steps,
-            cell(row.summary["return_ratio"], 3),
-            "-" if row.optimal is None else f"{row.optimal}/{row.seeds}",
-            cell(row.summary["speed"], 2),
-            cell(row.summary["fall_rate"], 3),
-            cell(row.summary["standstill"], 2),
-        ]
-        for row in rows
-    ]
+    ratio, *others = METRIC_HEADERS
+    header = ["learner", "seeds", budget_name, ratio, "seeds at the optimum", *others]
+    cells = []
+    for row in rows:
+        ratio, *others = metric_cells(row)
+        optimal = "-" if row.optimal is None else f"{row.optimal}/{row.seeds}"
+        steps = "-" if row.steps is None else row.steps
+        cells.append([row.learner, row.seeds or "-", steps, ratio, optimal, *others])
     return table(header, cells, align="lrrlrlll")
 
 

@@ -88,15 +88,7 @@ def optimum_cells(rows: Sequence[dict]) -> dict[str, tuple[float, float]]:
 
 
 def markdown(tables: dict[str, list[baselines.Row]], optima: dict[str, tuple]) -> str:
-    header = [
-        "variant",
-        "learner",
-        "seeds",
-        "greedy 10-step return / optimum",
-        "long-run speed (clicks/step)",
-        "falls per step",
-        "long run standing still",
-    ]
+    header = ["variant", "learner", "seeds", *baselines.METRIC_HEADERS]
     cells = []
     for variant, rows in tables.items():
         best_return, gain = optima[variant]
@@ -109,10 +101,7 @@ def markdown(tables: dict[str, list[baselines.Row]], optima: dict[str, tuple]) -
                     variant,
                     plots.learner_name(learner),
                     row.seeds or "-",
-                    baselines.cell(row.summary["return_ratio"], 3),
-                    baselines.cell(row.summary["speed"], 2),
-                    baselines.cell(row.summary["fall_rate"], 3),
-                    baselines.cell(row.summary["standstill"], 2),
+                    *baselines.metric_cells(row),
                 ]
             )
     return table(header, cells, align="llrllll")
