@@ -382,10 +382,9 @@ def section_sensitivity(rows: Sequence[dict]) -> str:
             f"{r['initial_value']:g}",
             f"{r['p0']:g}",
             f"{r['fall_penalty']:g}",
-            f"{r['return_ratio_mean']:.3f} [{r['return_ratio_low']:.3f}, "
-            f"{r['return_ratio_high']:.3f}]",
+            baselines.cell(_interval(r, "return_ratio"), 3),
             f"{r['good_return_fraction']:.2f}",
-            f"{r['speed_mean']:.2f} [{r['speed_low']:.2f}, {r['speed_high']:.2f}]",
+            baselines.cell(_interval(r, "speed"), 2),
             f"{r['good_speed_fraction']:.2f}",
             f"{r['optimal_gain']:g}",
         ]
@@ -438,6 +437,11 @@ The setting closest to the paper's "around 6 clicks/step" is {which}, at {near["
 
 def _setting(row: dict) -> dict:
     return {k: row[k] for k in ("gamma", "initial_value", "p0", "fall_penalty")}
+
+
+def _interval(row: dict, metric: str) -> tuple[float, float, float]:
+    """A sensitivity row's mean of ``metric`` and its interval: ``(mean, low, high)``."""
+    return row[f"{metric}_mean"], row[f"{metric}_low"], row[f"{metric}_high"]
 
 
 def divergence(tables: dict[str, list[Row]], optima: dict[str, tuple]) -> str:
