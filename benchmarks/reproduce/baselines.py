@@ -167,21 +167,29 @@ def label(chunk: Sequence[RunSpec]) -> str:
     )
 
 
+def random_specs(
+    seed: int, seeds: int, long_run_steps: int, env_options: dict | None = None
+) -> list[RunSpec]:
+    """The runs of random lookup tables, one per seed from ``seed``: the paper's run with
+    :data:`RANDOM` for the learner (the seed draws the tables: :func:`random_controller`)."""
+    return [
+        kafka_spec(RANDOM, LEARNER_OPTIONS, s, STEPS, long_run_steps, env_options)
+        for s in range(seed, seed + seeds)
+    ]
+
+
 def random_rows(
     seed: int, seeds: int, long_run_steps: int, env_options: dict | None = None
 ) -> list[dict[str, Any]]:
-    """Rows for uniformly random lookup tables (one per leg role), one per seed."""
-    runs = [
-        kafka_spec("cooperative_q", LEARNER_OPTIONS, s, STEPS, long_run_steps, env_options)
-        for s in range(seed, seed + seeds)
-    ]
+    """Rows for uniformly random lookup tables (one per leg role), one per seed
+    (:func:`random_specs`)."""
+    runs = random_specs(seed, seeds, long_run_steps, env_options)
     env = make_env(runs[0].env, runs[0].env_options)
     controllers = [random_controller(run.seed, env) for run in runs]
     metrics = scoring.score(env.model, controllers, int(env.max_cycles), long_run_steps)
-    empty = {"x_label": "episode", "y_label": "return", "x": [], "y": []}
+    empty = runner.episode_curve(None, [], 0)
     return [
-        make_row(run.key, {**run.to_dict(), "algo": RANDOM}, m, empty, {})
-        for run, m in zip(runs, metrics, strict=True)
+        make_row(run.key, run.to_dict(), m, empty, {}) for run, m in zip(runs, metrics, strict=True)
     ]
 
 

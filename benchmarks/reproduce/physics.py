@@ -183,10 +183,10 @@ def learned_on_model(
         trained, _ = runner.train_batch(specs)
         controllers = [learner.greedy_controller() for learner, _ in trained]
         rows += _rows(specs, controllers, [curve for _, curve in trained], model, body_steps)
-    specs = [dataclasses.replace(spec, algo=baselines.RANDOM) for spec in specs]
-    controllers = [random_controller(spec.seed) for spec in specs]
-    empty = {"x_label": "episode", "y_label": "return", "x": [], "y": []}
-    return {"rows": rows + _rows(specs, controllers, [empty] * n, model, body_steps)}
+    randoms = baselines.random_specs(seed, n, long_run_steps)
+    controllers = [random_controller(spec.seed) for spec in randoms]
+    empty = runner.episode_curve(None, [], 0)
+    return {"rows": rows + _rows(randoms, controllers, [empty] * n, model, body_steps)}
 
 
 def agreement(zones: int, pairs: int, seed: int) -> dict[str, Any]:
