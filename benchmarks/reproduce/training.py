@@ -16,7 +16,7 @@ from typing import Any
 from benchmarks.reproduce import scoring
 from benchmarks.sweep import runner
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import hexapod_model_or_none, make_env
+from benchmarks.sweep.plugins import env_id, hexapod_model_or_none, make_env
 from benchmarks.sweep.results import make_row
 
 
@@ -31,8 +31,6 @@ def kafka_spec(
 ) -> RunSpec:
     """The sweep run of ``algo`` in the paper's Kafka experiment (on the variant
     ``env_options``): ``steps`` training steps, or ``generations`` for the GA."""
-    from benchmarks.sweep.plugins import env_id
-
     budget = {"steps": steps} if generations is None else {"generations": generations}
     return RunSpec(
         algo=algo,
