@@ -15,10 +15,9 @@ import numpy as np
 import pytest
 
 from agents.batched import learn_seeds
-from agents.registry import LEARNERS
+from agents.registry import LEARNERS, TABULAR_LEARNERS
 from benchmarks.cli import main
 from benchmarks.reproduce import baselines, body, physics, scoring
-from benchmarks.reproduce.damage import TABULAR
 from benchmarks.reproduce.effort import EFFORTS
 from benchmarks.reproduce.gait_png import parse_gait
 from benchmarks.reproduce.kafka import STEPS, random_controller
@@ -251,7 +250,7 @@ def test_physics_section(runs, results):
         assert a["fall_agreement"] == pytest.approx(1 - a["missed_falls"] - a["extra_falls"])
     seeds = {(line["learner"], line["learned_on"]): line["seeds"] for line in found["lines"]}
     assert seeds == {("random tables", "-"): 2} | {
-        (name, where): 2 for name in TABULAR for where in ("the model", "the body")
+        (name, where): 2 for name in TABULAR_LEARNERS for where in ("the model", "the body")
     }
     # the tables walked on the body are the baselines' own: the same scores on the model
     kinematic = {(r["learner"], r["seed"]): r for r in read_csv(out / "baselines_runs.csv")}
@@ -266,7 +265,7 @@ def test_physics_section(runs, results):
         ("the model", "the body"),
         ("the body", "the body"),
     ]
-    assert all(sorted(r["order"]) == sorted(TABULAR) for r in found["rankings"])
+    assert all(sorted(r["order"]) == sorted(TABULAR_LEARNERS) for r in found["rankings"])
 
 
 def test_body_scores_are_the_physics_envs_episodes(controllers):

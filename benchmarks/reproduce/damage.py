@@ -14,6 +14,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import baselines
 from benchmarks.reproduce.files import write_text
 from benchmarks.reproduce.jobs import Job
@@ -32,7 +33,6 @@ VARIANTS = {
 }
 """The variants, by name (a stuck leg keeps its zone from BCBCBC: L1 and L3 in B, L2 in C)."""
 GA_OPTIONS = {"fitness": "speed", "share": "roles"}
-TABULAR = ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q")
 
 
 def specs(effort, seed: int) -> list:
@@ -41,7 +41,7 @@ def specs(effort, seed: int) -> list:
     runs = []
     ga_seeds = max(1, effort.damage_seeds // 5)
     for options in VARIANTS.values():
-        for name in TABULAR:
+        for name in TABULAR_LEARNERS:
             runs += [
                 kafka_spec(name, LEARNER_OPTIONS, s, effort.steps, effort.long_run_steps, options)
                 for s in range(seed, seed + effort.damage_seeds)

@@ -26,8 +26,8 @@ from typing import Any
 
 import numpy as np
 
+from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import baselines, body, figure3, scoring
-from benchmarks.reproduce.damage import TABULAR
 from benchmarks.reproduce.files import write_csv, write_text
 from benchmarks.reproduce.gait_png import GaitPanel, gait_figure
 from benchmarks.reproduce.jobs import Job
@@ -90,7 +90,7 @@ def jobs(effort, seed: int, seeds: int, out: Path) -> list[Job]:
     jobs = []
     steps, long_run, walk = effort.steps, effort.long_run_steps, effort.body_steps
     n = effort.physics_seeds
-    for name in TABULAR if n else ():
+    for name in TABULAR_LEARNERS if n else ():
         cost = IMPORT_COST + LEARNER_COST * steps / STEPS + n * (steps + walk) * BODY_STEP_COST
         last = "" if n == 1 else f"-{seed + n - 1}"
         label = f"{plots.learner_name(name)} learned on the body, seed {seed}{last}"
@@ -106,9 +106,9 @@ def jobs(effort, seed: int, seeds: int, out: Path) -> list[Job]:
     if m:
         learning = sum(
             baselines.cost(kafka_spec(name, LEARNER_OPTIONS, seed, steps, long_run), m) * m
-            for name in TABULAR
+            for name in TABULAR_LEARNERS
         )
-        cost = IMPORT_COST + learning + (len(TABULAR) + 1) * m * walk * BODY_STEP_COST
+        cost = IMPORT_COST + learning + (len(TABULAR_LEARNERS) + 1) * m * walk * BODY_STEP_COST
         label = f"the baselines' tables on the body, seed {seed}-{seed + m - 1}"
         jobs.append(
             Job(label, f"{__name__}:learned_on_model", (seed, m, steps, long_run, walk), cost)
@@ -175,7 +175,7 @@ def learned_on_model(
     (:func:`_rows`)."""
     model = kafka_v0.parallel_env().model
     rows = []
-    for name in TABULAR:
+    for name in TABULAR_LEARNERS:
         specs = [
             kafka_spec(name, LEARNER_OPTIONS, s, steps, long_run_steps)
             for s in range(seed, seed + n)
@@ -298,11 +298,11 @@ def learned_on(row: dict) -> str:
 
 def summarise(rows: Sequence[dict], seed: int) -> list[dict[str, Any]]:
     """A line per learner and where it learned (random tables first, then the learners in
-    :data:`TABULAR` order, on the model before on the body): seeds, and per metric of
+    :data:`TABULAR_LEARNERS` order, on the model before on the body): seeds, and per metric of
     :data:`SCORED` its mean and bootstrap interval over seeds on the model and on the body."""
     rng = np.random.default_rng(seed)
     groups: dict[tuple[str, str], list[dict]] = {}
-    order = [baselines.RANDOM, *TABULAR]
+    order = [baselines.RANDOM, *TABULAR_LEARNERS]
     for row in sorted(rows, key=lambda r: (order.index(r["spec"]["algo"]), learned_on(r) == BODY)):
         where = "-" if row["spec"]["algo"] == baselines.RANDOM else learned_on(row)
         groups.setdefault((row["spec"]["algo"], where), []).append(row)

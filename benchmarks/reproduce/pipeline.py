@@ -14,6 +14,7 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
+from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import baselines, damage, physics, report, sensitivity
 from benchmarks.reproduce.effort import Effort
 from benchmarks.reproduce.jobs import Job, Seconds, Timer, progress_bar, run_jobs, weight
@@ -54,7 +55,8 @@ def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
 
     def finish_damage(results: list, finished: dict) -> dict:
         rows = [row for result in results for row in result]
-        clean = [r for r in finished["baselines"]["runs"] if r["spec"]["algo"] in damage.TABULAR]
+        runs = finished["baselines"]["runs"]
+        clean = [r for r in runs if r["spec"]["algo"] in TABULAR_LEARNERS]
         return damage.write(rows, clean, seed, out)
 
     def finish_sensitivity(results: list, _) -> dict:
