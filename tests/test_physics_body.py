@@ -2,6 +2,7 @@
 parameters, divergence and rendering."""
 
 import math
+import os
 from dataclasses import fields
 
 import mujoco
@@ -20,6 +21,7 @@ from hexapod_envs.physics import (
     measure_agreement,
     zone_postures,
 )
+from hexapod_envs.physics.engine import default_threads
 from hexapod_envs.physics.mjcf import standing_height
 from hexapod_envs.physics.postures import Postures, swing_front
 from hexapod_envs.physics.walking import tripod_policy, walk
@@ -180,6 +182,18 @@ def test_same_seed_same_trajectory_on_any_thread_count_and_another_seed_another(
     other = trajectory(8, n_threads=2)
     assert not np.array_equal(states, other[0])
     assert not np.array_equal(rewards, other[1])
+
+
+def test_robots_step_on_a_thread_per_core_unless_omp_num_threads_caps_them(monkeypatch):
+    cores = os.cpu_count() or 1
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    assert default_threads(64) == cores and default_threads(1) == 1
+    for value, expected in (("1", 1), ("1,4", 1), ("64", cores), ("0", cores), ("x", cores)):
+        monkeypatch.setenv("OMP_NUM_THREADS", value)
+        assert default_threads(64) == expected, value
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    robots = PhysicsRobotBatch(HexapodModel(HexapodConfig()), 3)
+    assert robots.simulation.batch.nthread == 1
 
 
 def test_a_batch_of_one_is_a_robot_of_a_larger_batch():

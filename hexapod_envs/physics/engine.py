@@ -5,6 +5,11 @@ MuJoCo's own C threads, bit-identical to one ``MjData`` per robot at any thread 
 three ways ``benchmarks/physics_engines.py`` times (this, one ``MjData`` per robot on a Python
 thread pool, and ``mujoco.rollout``), it used the least CPU per robot step (4-8% less than the
 other two), with no Python loop over robots; it needs mujoco >= 4.1.
+
+Unless told how many, robots step on :func:`default_threads`: one thread per core, at most one per
+robot, and at most ``OMP_NUM_THREADS`` where that is set, the usual per-process cap on a library's
+threads. A process pool's workers set it to 1 (``benchmarks/sweep/executors.py``), so that physics
+jobs in every worker at once ask for no more threads than there are cores.
 """
 
 from __future__ import annotations
@@ -26,6 +31,17 @@ WARNING_COUNT = 1
 """Column of ``Batch.warning`` that counts a warning's occurrences (column 0 is its last info)."""
 
 
+def default_threads(n: int) -> int:
+    """The threads ``n`` robots step on when none are asked for: ``min(n, cores,
+    OMP_NUM_THREADS)``, the last where it is set to a positive integer (the first of a
+    comma-separated list: OpenMP's threads of the outermost level)."""
+    cores = os.cpu_count() or 1
+    cap = os.environ.get("OMP_NUM_THREADS", "").split(",")[0].strip()
+    if cap.isdigit() and int(cap) > 0:
+        cores = min(cores, int(cap))
+    return min(n, cores)
+
+
 class PhysicsDivergence(RuntimeError):
     """The simulation left the physical: NaN, absurd positions or speeds, or a MuJoCo warning."""
 
@@ -38,6 +54,8 @@ class Simulation:
         layout: where the robot's quantities sit in its state.
         qpos, qvel, ctrl, act: live ``[n, ...]`` views of every robot's state; a write is the
             robot's state at its next step.
+
+    The robots step on ``n_threads`` threads (:func:`default_threads` if None).
     """
 
     def __init__(
@@ -47,7 +65,7 @@ class Simulation:
         self.n = n
         self.mj_model = mujoco.MjModel.from_xml_string(build_mjcf(morphology, params))
         self.layout = BodyLayout(self.mj_model, morphology, params)
-        threads = min(n, os.cpu_count() or 1) if n_threads is None else n_threads
+        threads = default_threads(n) if n_threads is None else n_threads
         self.batch = mujoco.batch.Batch(self.mj_model, n, nthread=threads)
         self.qpos = self.batch.bind("qpos")
         self.qvel = self.batch.bind("qvel")

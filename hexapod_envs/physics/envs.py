@@ -188,9 +188,11 @@ class PhysicsVectorEnv(HexapodVectorEnv):
     """``num_envs`` centralized hexapods on the MuJoCo body as one Gymnasium ``VectorEnv``: the
     :class:`~hexapod_envs.vector.HexapodVectorEnv` (spaces, seeding, next-step autoreset) over
     simulated robots, stepped together on MuJoCo's own threads (one per core, at most
-    ``num_envs``; bit for bit the robots stepped alone). The keyword arguments are
-    :class:`PhysicsCentralEnv`'s, robot and body options alike. A diverging simulation raises
-    :class:`~hexapod_envs.physics.PhysicsDivergence` naming the robot and its step."""
+    ``num_envs`` and at most ``OMP_NUM_THREADS`` where that is set:
+    :func:`~hexapod_envs.physics.engine.default_threads`; bit for bit the robots stepped alone).
+    The keyword arguments are :class:`PhysicsCentralEnv`'s, robot and body options alike. A
+    diverging simulation raises :class:`~hexapod_envs.physics.PhysicsDivergence` naming the robot
+    and its step."""
 
     backend: ClassVar[Backend] = PHYSICS
 
