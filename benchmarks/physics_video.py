@@ -16,11 +16,10 @@ def write_walk_gif(
     """Write a GIF of one robot of ``model``'s variant on the MuJoCo body (its default physical
     parameters) walking the joint ``policy`` for ``steps`` decision steps from ``init``, every
     draw (``p_fail``) from ``seed``; returns a line naming the file and what the body walked
-    (its speed and falls, the same simulation's)."""
-    from hexapod_envs.physics import walk, walk_gif
+    (its speed and falls in the simulation the GIF shows)."""
+    from hexapod_envs.physics import walk_gif
 
-    written = walk_gif(path, model, policy, init=init, steps=steps, seed=seed)
-    walked = walk(model, policy, steps, init=init, seed=seed)
+    written, walked = walk_gif(path, model, policy, init=init, steps=steps, seed=seed)
     return (
         f"physics: {walked.speed[0]:.2f} clicks/step, {int(walked.falls[0])} falls in {steps} "
         f"steps on the MuJoCo body; the GIF is {written}"

@@ -325,21 +325,25 @@ def test_frames_and_a_gif_render_headless(tmp_path):
         from PIL import Image
         from hexapod_envs import HexapodConfig, HexapodModel
         from hexapod_envs.analysis import solve_average_reward
-        from hexapod_envs.physics import PhysicsRobotBatch
+        from hexapod_envs.physics import PhysicsRobotBatch, walk
         from hexapod_envs.physics.render import PhysicsRenderer, walk_gif
-        model = HexapodModel(HexapodConfig(init="BCBCBC"))
+        model = HexapodModel(HexapodConfig(init="BCBCBC", p_fail=0.2))
         robots = PhysicsRobotBatch(model, 2)
         robots.reset(np.random.default_rng(0))
         frame = PhysicsRenderer(robots, 64, 48).frame(1)
         assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8 and frame.std() > 0
-        walk_gif({str(gif)!r}, model, solve_average_reward(model).policy, steps=2,
-                 frames_per_step=2, width=64, height=48)
+        policy = solve_average_reward(model).policy
+        _, walked = walk_gif({str(gif)!r}, model, policy, steps=2, seed=3,
+                             frames_per_step=2, width=64, height=48)
         print(Image.open({str(gif)!r}).n_frames)
+        alone = walk(model, policy, 2, seed=3)  # not rendered: the same walk
+        print(all(np.array_equal(getattr(walked, f), getattr(alone, f))
+                  for f in ("reward", "clicks", "fallen", "states")))
         """,
         MUJOCO_GL="egl",
     )
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["5"]  # the start, then 2 frames per step
+    assert done.stdout.split() == ["5", "True"]  # the start, then 2 frames per step
 
 
 def test_no_gl_context_is_an_error_that_names_mujoco_gl():

@@ -20,7 +20,6 @@ so the model's optimum is the reference on the body too (docs/design.md §8).
 from __future__ import annotations
 
 import dataclasses
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -30,7 +29,7 @@ from benchmarks.reproduce import scoring
 from hexapod_envs.analysis import successors, trajectory
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
-from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch
+from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, Walk, walk
 from hexapod_envs.physics.backend import PHYSICS, split_options
 from hexapod_envs.physics.envs import PhysicsParallelEnv
 from hexapod_envs.presets import PRESETS
@@ -62,23 +61,6 @@ def kafka_env() -> OneThreadPhysicsEnv:
     return OneThreadPhysicsEnv(**preset.kwargs, max_cycles=preset.max_cycles)
 
 
-@dataclass(frozen=True)
-class Walked:
-    """What ``n`` robots did, step by step (on the body, or on the model for comparison).
-
-    Attributes:
-        reward: ``[T, n]`` the reward of each step (fall penalties included).
-        clicks: ``[T, n]`` the clicks walked in each step (distance only).
-        fallen: ``[T, n]`` the step fell.
-        states: ``[T + 1, n]`` the measured joint states, from the start.
-    """
-
-    reward: np.ndarray
-    clicks: np.ndarray
-    fallen: np.ndarray
-    states: np.ndarray
-
-
 def walk_policies(
     model: HexapodModel,
     policies: np.ndarray,
@@ -87,26 +69,14 @@ def walk_policies(
     init=None,
     seed: int = 0,
     params: PhysicsParams | None = None,
-) -> Walked:
+) -> Walk:
     """Robot ``i`` walks the joint policy ``policies[i]`` (``[n, n_states]`` joint actions) on the
-    body for ``steps`` steps from ``init`` (the model's start by default), on one thread, every
-    draw from ``seed``."""
-    robots = PhysicsRobotBatch(model, len(policies), params, n_threads=1)
-    rng = np.random.default_rng(seed)
-    robots.reset(rng, init)
-    rows = np.arange(robots.n)
-    states = [robots.state.copy()]
-    reward, clicks, fallen = [], [], []
-    for _ in range(steps):
-        outcome = robots.step_joint(policies[rows, robots.state], rng)
-        reward.append(outcome.reward)
-        clicks.append(outcome.clicks)
-        fallen.append(outcome.fallen)
-        states.append(robots.state.copy())
-    return Walked(np.array(reward), np.array(clicks), np.array(fallen), np.array(states))
+    body for ``steps`` steps from ``init`` (the model's start by default), every draw from
+    ``seed``."""
+    return walk(model, policies, steps, params=params, init=init, robots=len(policies), seed=seed)
 
 
-def model_walk(model: HexapodModel, policies: np.ndarray, steps: int, init=None) -> Walked:
+def model_walk(model: HexapodModel, policies: np.ndarray, steps: int, init=None) -> Walk:
     """:func:`walk_policies` on the kinematic model (no action failures): the same record, exact."""
     start = model.init if init is None else model.parse_init(init)
     first = np.full(len(policies), model.encode_state(start))
@@ -114,7 +84,7 @@ def model_walk(model: HexapodModel, policies: np.ndarray, steps: int, init=None)
     before, actions = states[:-1], policies[np.arange(len(policies)), states[:-1]]
     clicks = model.tables.clicks[before, actions].astype(np.float64)
     fallen = model.tables.fallen[before, actions]
-    return Walked(clicks - model.fall_clicks * fallen, clicks, fallen, states)
+    return Walk(clicks - model.fall_clicks * fallen, clicks, fallen, states)
 
 
 def draws_random(model: HexapodModel, params: PhysicsParams | None = None) -> bool:
@@ -144,7 +114,7 @@ def score(
 def measured(
     model: HexapodModel,
     policies: np.ndarray,
-    walked: Walked,
+    walked: Walk,
     horizon: int,
     steps: int,
     rollouts: int = 1,

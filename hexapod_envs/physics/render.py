@@ -21,6 +21,7 @@ from hexapod_envs.model import HexapodModel
 from hexapod_envs.physics.mjcf import MAX_FRAME
 from hexapod_envs.physics.params import PhysicsParams
 from hexapod_envs.physics.robots import PhysicsRobotBatch
+from hexapod_envs.physics.walking import Walk, walk_robots
 
 
 class PhysicsRenderer:
@@ -87,12 +88,12 @@ def walk_gif(
     frames_per_step: int = 5,
     width: int = 480,
     height: int = 360,
-) -> Path:
+) -> tuple[Path, Walk]:
     """Write a GIF of one robot walking under the joint ``policy`` (``[n_states]`` joint action
     per joint state, e.g. ``solve_average_reward(model).policy``) for ``steps`` decision steps
-    from ``init`` (the model's by default), in real time, ``frames_per_step`` frames a step."""
-    policy = check.index_array("policy", policy, (model.n_states,), model.n_joint_actions)
-    check.integer("steps", steps, 1)
+    from ``init`` (the model's by default), every draw from ``seed``, in real time,
+    ``frames_per_step`` frames a step: ``(the GIF's path, what the robot walked)`` (the
+    :class:`Walk` of :func:`walk` with the same arguments: rendering changes nothing)."""
     check.integer("frames_per_step", frames_per_step, 1)
     robots = PhysicsRobotBatch(model, 1, params)
     rng = np.random.default_rng(check.seed("seed", seed))
@@ -100,13 +101,15 @@ def walk_gif(
     renderer = PhysicsRenderer(robots, width, height)
     try:
         frames = [renderer.frame()]
-        for _ in range(steps):
-            robots.step_joint(
-                policy[robots.state],
-                rng,
-                on_frame=lambda: frames.append(renderer.frame()),
-                frames=frames_per_step,
-            )
+        walked = walk_robots(
+            robots,
+            policy,
+            steps,
+            rng,
+            on_frame=lambda: frames.append(renderer.frame()),
+            frames=frames_per_step,
+        )
     finally:
         renderer.close()
-    return write_gif(path, frames, fps=frames_per_step / robots.params.decision_period)
+    fps = frames_per_step / robots.params.decision_period
+    return write_gif(path, frames, fps=fps), walked

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -15,19 +16,31 @@ from hexapod_envs.physics.robots import PhysicsRobotBatch
 
 @dataclass(frozen=True)
 class Walk:
-    """What ``robots`` robots did in ``steps`` decision steps.
+    """What ``n`` robots did in ``T`` decision steps, step by step (on the body; or on the
+    kinematic model, for comparison, the same record).
 
     Attributes:
-        speed: ``[robots]`` clicks walked per step (distance only).
-        reward: ``[robots]`` reward per step (fall penalties included).
-        falls: ``[robots]`` steps that fell.
-        states: ``[steps + 1, robots]`` the measured joint states, from the start.
+        reward: ``[T, n]`` the reward of each step (fall penalties included).
+        clicks: ``[T, n]`` the clicks walked in each step (distance only).
+        fallen: ``[T, n]`` the step fell.
+        states: ``[T + 1, n]`` the measured joint states, from the start.
     """
 
-    speed: np.ndarray
     reward: np.ndarray
-    falls: np.ndarray
+    clicks: np.ndarray
+    fallen: np.ndarray
     states: np.ndarray
+
+    @property
+    def speed(self) -> np.ndarray:
+        """``[n]`` clicks walked per step (distance only), summed in order as the odometer
+        sums them."""
+        return np.cumsum(self.clicks, axis=0)[-1] / len(self.clicks)
+
+    @property
+    def falls(self) -> np.ndarray:
+        """``[n]`` steps that fell."""
+        return self.fallen.sum(axis=0)
 
 
 def tripod_policy(model: HexapodModel) -> np.ndarray:
@@ -52,17 +65,39 @@ def walk(
     seed: int = 0,
 ) -> Walk:
     """Walk ``robots`` robots from ``init`` (the model's by default) under the joint ``policy``
-    (``[n_states]`` joint actions) for ``steps`` steps, every draw from ``seed``."""
-    policy = check.index_array("policy", policy, (model.n_states,), model.n_joint_actions)
-    check.integer("steps", steps, 1)
+    for ``steps`` steps (:func:`walk_robots`), every draw from ``seed``."""
     batch = PhysicsRobotBatch(model, robots, params)
     rng = np.random.default_rng(check.seed("seed", seed))
     batch.reset(rng, init)
-    states = [batch.state.copy()]
-    reward, falls = np.zeros(robots), np.zeros(robots, dtype=np.int64)
+    return walk_robots(batch, policy, steps, rng)
+
+
+def walk_robots(
+    robots: PhysicsRobotBatch,
+    policy: np.ndarray,
+    steps: int,
+    rng: np.random.Generator,
+    *,
+    on_frame: Callable[[], None] | None = None,
+    frames: int = 1,
+) -> Walk:
+    """Step ``robots`` from where they are for ``steps`` steps, every robot under the joint
+    ``policy`` (``[n_states]`` joint actions) or robot ``i`` under ``policy[i]`` (``[robots.n,
+    n_states]``), every draw from ``rng``; ``on_frame`` and ``frames`` as in
+    :meth:`PhysicsRobotBatch.step` (rendering changes nothing in the physics)."""
+    model = robots.model
+    shape = (model.n_states,) if np.ndim(policy) == 1 else (robots.n, model.n_states)
+    policy = check.index_array("policy", policy, shape, model.n_joint_actions)
+    check.integer("steps", steps, 1)
+    policies, rows = np.broadcast_to(policy, (robots.n, model.n_states)), np.arange(robots.n)
+    states = [robots.state.copy()]
+    reward, clicks, fallen = [], [], []
     for _ in range(steps):
-        outcome = batch.step_joint(policy[batch.state], rng)
-        reward += outcome.reward
-        falls += outcome.fallen
-        states.append(batch.state.copy())
-    return Walk(batch.odometer / steps, reward / steps, falls, np.array(states))
+        outcome = robots.step_joint(
+            policies[rows, robots.state], rng, on_frame=on_frame, frames=frames
+        )
+        reward.append(outcome.reward)
+        clicks.append(outcome.clicks)
+        fallen.append(outcome.fallen)
+        states.append(robots.state.copy())
+    return Walk(np.array(reward), np.array(clicks), np.array(fallen), np.array(states))
