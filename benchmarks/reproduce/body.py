@@ -1,11 +1,10 @@
-"""The MuJoCo body as the reproduction uses it: physics envs on one thread, and lookup-table
-controllers walked on the body, many at once, scored as :mod:`benchmarks.reproduce.scoring` scores
-them on the kinematic model.
+"""The MuJoCo body as the reproduction uses it: lookup-table controllers walked on the body, many
+at once, scored as :mod:`benchmarks.reproduce.scoring` scores them on the kinematic model.
 
-The reproduction's jobs run on a pool of one process per core. A physics env steps its robots on
-MuJoCo's own threads, one per core by default, so physics jobs in every worker at once would ask
-for twice the cores there are; here every robot steps on its worker's one thread (MuJoCo's batch
-is bit for bit the same at any thread count, so no result changes).
+The reproduction's jobs run on a pool of one process per core, whose workers set
+``OMP_NUM_THREADS=1``: the body's robots then step on their worker's one thread
+(:func:`hexapod_envs.physics.engine.default_threads`; MuJoCo's batch is bit for bit the same at any
+thread count, so no result depends on it).
 
 Scores on the body have the names and meanings of :data:`scoring.METRICS`, measured by rollouts:
 every controller walks a long run of ``steps`` steps from the variant's start, and its greedy
@@ -19,46 +18,13 @@ so the model's optimum is the reference on the body too (docs/design.md §8).
 
 from __future__ import annotations
 
-import dataclasses
-from typing import Any
-
 import numpy as np
 
 from agents.controller import LookupTableController
 from benchmarks.reproduce import scoring
 from hexapod_envs.analysis import successors, trajectory
-from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, Walk, walk
-from hexapod_envs.physics.backend import PHYSICS, split_options
-from hexapod_envs.physics.envs import PhysicsParallelEnv
-from hexapod_envs.presets import PRESETS
-
-
-def one_thread_robots(options: dict[str, Any], n: int) -> PhysicsRobotBatch:
-    """``n`` robots for a physics env's options (as the package's physics backend makes them,
-    validated the same way), stepped on one thread."""
-    robot, body = split_options(options)
-    model = HexapodModel(HexapodConfig(**robot))
-    return PhysicsRobotBatch(model, n, PhysicsParams(**body), n_threads=1)
-
-
-ONE_THREAD = dataclasses.replace(PHYSICS, make_robots=one_thread_robots)
-"""The physics backend, its robots on one thread."""
-
-
-class OneThreadPhysicsEnv(PhysicsParallelEnv):
-    """:class:`~hexapod_envs.physics.envs.PhysicsParallelEnv` whose robots (its own, and those it
-    makes for :func:`agents.batched.learn_seeds`) step on one thread."""
-
-    backend = ONE_THREAD
-
-
-def kafka_env() -> OneThreadPhysicsEnv:
-    """``KafkaPhysics`` (the Kafka preset on the body: 3 zones, full coupling, 10-step episodes
-    from BCBCBC, the body's default parameters) on one thread."""
-    preset = PRESETS["Kafka"]
-    return OneThreadPhysicsEnv(**preset.kwargs, max_cycles=preset.max_cycles)
 
 
 def walk_policies(
@@ -89,7 +55,7 @@ def model_walk(model: HexapodModel, policies: np.ndarray, steps: int, init=None)
 
 def draws_random(model: HexapodModel, params: PhysicsParams | None = None) -> bool:
     """Whether the body of ``model`` draws random numbers (then one rollout is not a score)."""
-    return PhysicsRobotBatch(model, 1, params, n_threads=1).draws_random()
+    return PhysicsRobotBatch(model, 1, params).draws_random()
 
 
 def score(

@@ -153,23 +153,12 @@ def learned_on_body(
 ) -> dict[str, Any]:
     """The paper's experiment for tabular learner ``name`` on the body, seeds ``seed ..
     seed + n - 1``, learned in one batch: ``{"rows": a row per seed}`` (:func:`_rows`)."""
-    from agents.batched import learn_seeds_with_returns
-
     specs = [body_spec(name, s, steps, long_run_steps) for s in range(seed, seed + n)]
-    env = body.kafka_env()
-    learners, returns = learn_seeds_with_returns(
-        name,
-        env,
-        [runner.run_seeds(spec.seed)[0] for spec in specs],
-        **specs[0].budget,
-        **specs[0].learner_options,
-    )
-    curves = [
-        runner.episode_curve(learner, episode_returns, spec.curve_points)
-        for spec, learner, episode_returns in zip(specs, learners, returns, strict=True)
-    ]
-    controllers = [learner.greedy_controller() for learner in learners]
-    return {"rows": _rows(specs, controllers, curves, env.model, body_steps)}
+    trained, _ = runner.train_batch(specs)
+    controllers = [learner.greedy_controller() for learner, _ in trained]
+    curves = [curve for _, curve in trained]
+    model = kafka_v0.parallel_env().model  # KafkaPhysics is the Kafka preset on the body
+    return {"rows": _rows(specs, controllers, curves, model, body_steps)}
 
 
 def learned_on_model(
