@@ -27,32 +27,32 @@ import time
 import mujoco
 import numpy as np
 
-from benchmarks.throughput import BANK, Row, best_times, table, write_json
+from benchmarks.throughput import BANK, Row, best_times, parallel_steps, table, write_json
 from hexapod_envs import HexapodConfig, HexapodModel, kafka_physics_v0
 from hexapod_envs.analysis import solve_average_reward, tripod_cycle
 from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, measure_agreement
 from hexapod_envs.physics.walking import tripod_policy, walk
 
 
-def _gaits() -> dict[str, tuple[HexapodModel, np.ndarray, np.ndarray]]:
+def gait_rows(steps: int = 100) -> list[Row]:
     kafka = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
     cruse = HexapodModel(HexapodConfig(zones=4))
-    start = cruse.decode_state(tripod_cycle(cruse)[0])
-    return {
+    gaits = {
         "3 zones, kinematic optimum from BCBCBC": (
             kafka,
             solve_average_reward(kafka).policy,
             kafka.init,
         ),
-        "4 zones, ABDDCC tripod": (cruse, tripod_policy(cruse), start),
+        "4 zones, ABDDCC tripod": (
+            cruse,
+            tripod_policy(cruse),
+            cruse.decode_state(tripod_cycle(cruse)[0]),
+        ),
     }
-
-
-def gait_rows(steps: int = 100) -> list[Row]:
     rows = []
     for rig in ("treadmill", "ground"):
         params = PhysicsParams(rig=rig)
-        for (label, (model, policy, init)), ideal in zip(_gaits().items(), (6.0, 4.0), strict=True):
+        for (label, (model, policy, init)), ideal in zip(gaits.items(), (6.0, 4.0), strict=True):
             walked = walk(model, policy, steps, params=params, init=init)
             speed, falls = float(walked.speed[0]), int(walked.falls[0])
             target = f">= {2 * ideal / 3:.2f} clicks/step, no fall"
@@ -71,20 +71,20 @@ def gait_rows(steps: int = 100) -> list[Row]:
                 )
             )
             rows.append(Row(f"{rig}: {label}, falls", falls, "falls", None, None, target, passed))
-    kafka = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
-    stay = walk(kafka, np.zeros(kafka.n_states, dtype=np.int64), 20)
+    stay = np.zeros(kafka.n_states, dtype=np.int64)
+    stayed = walk(kafka, stay, 20)
     rows.append(
         Row(
             "treadmill: every leg staying, 20 steps",
-            float(stay.speed[0]),
+            float(stayed.speed[0]),
             "clicks/step",
             None,
             None,
             "|speed| < 0.1, no fall",
-            abs(stay.speed[0]) < 0.1 and stay.falls[0] == 0,
+            bool(abs(stayed.speed[0]) < 0.1 and stayed.falls[0] == 0),
         )
     )
-    lifted = walk(kafka, np.zeros(kafka.n_states, dtype=np.int64), 5, init="AAAAAA")
+    lifted = walk(kafka, stay, 5, init="AAAAAA")
     rows.append(
         Row(
             "treadmill: every leg lifted, 5 steps",
@@ -93,7 +93,7 @@ def gait_rows(steps: int = 100) -> list[Row]:
             None,
             None,
             "5 falls",
-            lifted.falls[0] == 5,
+            bool(lifted.falls[0] == 5),
         )
     )
     return rows
@@ -105,20 +105,14 @@ def env_rows(steps: int, repeats: int, seed: int = 0) -> list[Row]:
     without the env."""
     env = kafka_physics_v0.parallel_env()
     model = env.model
-    robot = PhysicsRobotBatch(model, 1, env.robots.params, n_threads=1)
+    robot = env.make_robots(1)  # one robot: one thread
     rng = np.random.default_rng(seed)
     joint = rng.integers(0, model.n_joint_actions, size=BANK)
     bank = [
         dict(zip(env.possible_agents, model.decode_action(a).tolist(), strict=True)) for a in joint
     ]
-    env.reset(seed=seed)
+    run_env = parallel_steps(env, bank, seed)
     robot.reset(rng)
-
-    def run_env(n: int) -> None:
-        for t in range(n):
-            if not env.agents:
-                env.reset()
-            env.step(bank[t % BANK])
 
     def run_robot(n: int) -> None:
         for t in range(n):
@@ -296,10 +290,7 @@ def main() -> None:
     parser.add_argument("--quick", action="store_true")
     parser.add_argument("--out", default="physics.json")
     args = parser.parse_args()
-    rows = [
-        Row(r.figure, float(r.value), r.unit, r.floor, r.ratio, r.target, bool(r.passed))
-        for r in measure(args.quick)
-    ]
+    rows = measure(args.quick)
     print(table(rows))
     write_json(rows, args.out)
 

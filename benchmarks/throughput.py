@@ -117,18 +117,25 @@ class DictFloorEnv(ParallelEnv):
         return observations, rewards, terminations, truncations, infos
 
 
-def _parallel_steps(env: ParallelEnv, seed: int) -> Callable[[int], None]:
-    rng = np.random.default_rng(seed)
-    bank = [{a: int(rng.integers(2)) for a in env.possible_agents} for _ in range(BANK)]
+def parallel_steps(env: ParallelEnv, bank: list[dict], seed: int) -> Callable[[int], None]:
+    """``run(steps)``: ``env`` (reset with ``seed`` now) takes ``steps`` steps of the action dicts
+    of ``bank`` in turn, reset when its episode ends."""
     env.reset(seed=seed)
 
     def run(steps: int) -> None:
         for t in range(steps):
             if not env.agents:
                 env.reset()
-            env.step(bank[t % BANK])
+            env.step(bank[t % len(bank)])
 
     return run
+
+
+def _parallel_steps(env: ParallelEnv, seed: int) -> Callable[[int], None]:
+    """:func:`parallel_steps` of :data:`BANK` random actions drawn from ``seed``."""
+    rng = np.random.default_rng(seed)
+    bank = [{a: int(rng.integers(2)) for a in env.possible_agents} for _ in range(BANK)]
+    return parallel_steps(env, bank, seed)
 
 
 def parallel_env_rows(steps: int, repeats: int, seed: int) -> list[Row]:
