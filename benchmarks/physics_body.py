@@ -222,8 +222,7 @@ def agreement_rows(pairs: int) -> list[Row]:
     rows = []
     for zones in (3, 4):
         a = measure_agreement(HexapodModel(HexapodConfig(zones=zones)), pairs=pairs)
-        k, p = a.kinematic_falls, a.physics_falls
-        chance = k * p + (1 - k) * (1 - p)
+        chance = a.chance
         rows.append(
             Row(
                 f"agreement, {zones} zones, {pairs} pairs: fall_agreement",

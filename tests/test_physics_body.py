@@ -313,7 +313,8 @@ def test_agreement_is_measured():
         1 - agreement.fall_agreement
     )
     assert -1.0 <= agreement.reward_correlation <= 1.0
-    assert "fall_agreement" in agreement.table()
+    k, p = agreement.kinematic_falls, agreement.physics_falls
+    assert agreement.chance == pytest.approx(k * p + (1 - k) * (1 - p))
 
 
 # -- rendering ---------------------------------------------------------------------------------

@@ -193,8 +193,7 @@ def agreement(zones: int, pairs: int, seed: int) -> dict[str, Any]:
     measured = measure_agreement(
         HexapodModel(HexapodConfig(zones=zones)), pairs=pairs, seed=seed, batch=1
     )
-    k, p = measured.kinematic_falls, measured.physics_falls
-    figures = {**dataclasses.asdict(measured), "chance": k * p + (1 - k) * (1 - p)}
+    figures = {**dataclasses.asdict(measured), "chance": measured.chance}
     return {"agreement": {f"{zones} zones": figures}}
 
 

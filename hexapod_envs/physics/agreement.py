@@ -2,8 +2,8 @@
 
 Over random (joint state, joint action) pairs: each robot is reset to the joint state, settles,
 and takes the joint action for one decision step; the kinematic model's compiled tables say what
-the same pair does there. Reported: how often the two agree on falling, the correlation of their
-rewards, and how often the measured next joint state is the kinematic one.
+the same pair does there. Reported: how often the two agree on falling (against chance), the
+correlation of their rewards, and how often the measured next joint state is the kinematic one.
 """
 
 from __future__ import annotations
@@ -45,16 +45,12 @@ class Agreement:
     clicks_correlation: float
     next_state_agreement: float
 
-    def table(self) -> str:
-        """The figures as a plain two-column table."""
-        rows = [(name, getattr(self, name)) for name in self.__dataclass_fields__]
-        width = max(len(name) for name, _ in rows)
-        return "\n".join(
-            f"{name:<{width}}  {value:.4f}"
-            if isinstance(value, float)
-            else f"{name:<{width}}  {value}"
-            for name, value in rows
-        )
+    @property
+    def chance(self) -> float:
+        """The fall agreement of independent falls at the same two rates: the figure
+        ``fall_agreement`` is worth something only above it."""
+        k, p = self.kinematic_falls, self.physics_falls
+        return k * p + (1 - k) * (1 - p)
 
 
 def _correlation(a: np.ndarray, b: np.ndarray) -> float:
