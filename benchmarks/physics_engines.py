@@ -11,7 +11,7 @@ robot's ``qpos`` read after each run, as the backend reads it. The ways:
 - ``mujoco.rollout``: :func:`mujoco.rollout.rollout` of the robots' states with per-substep
   controls, its thread pool persistent, the last state carried to the next call.
 
-    python -m benchmarks.physics_engines [--robots 10] [--decisions 300] [--threads 2]
+    python -m benchmarks.physics_engines [--robots 10] [--decisions 100] [--threads 2]
 """
 
 from __future__ import annotations

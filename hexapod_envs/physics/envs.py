@@ -118,27 +118,20 @@ class PhysicsParallelEnv(HexapodParallelEnv):
         "legs share one reward: how far the odometer advanced (PettingZoo ``ParallelEnv``; its "
         "AEC twin is ``parallel_to_aec`` of it, the versioned modules' ``env``).",
         action_space="""\
-``Discrete(M)`` per leg, as in the kinematic env: ``basis="cyclic"`` (M = 2): 0 stays, 1 moves to
-the next zone of the cycle; ``basis="goto"`` (M = zones): action ``k`` moves to zone ``k``; a
-:class:`~hexapod_envs.basis.Basis` defines others. An action is a Python or numpy integer. An
-action that would change a leg's zone fails (the leg stays) with probability ``p_fail``, on top of
-the body's own failures; a leg with a fault accepts its actions and ignores them.""",
+As in :class:`~hexapod_envs.parallel.HexapodParallelEnv`: ``Discrete(M)`` per leg, the basis
+behaviours. An action that would change a leg's zone fails (the leg stays) with probability
+``p_fail``, on top of the body's own failures: a leg that is blocked or dragged is measured where
+it is.""",
         observation_space="""\
-As in the kinematic env, of the measured zones: each leg observes the zones of the legs it is
-coupled to, in egocentric order (self, contralateral partner, ipsilateral others front to rear,
-contralateral others front to rear); ``obs_type="multidiscrete"`` (zone indices), ``"index"``
-(one mixed-radix index, self most significant) or ``"onehot"``. Observation arrays are read-only.
-``state()`` is the joint zones in agent order (in ``state_space``); ``roles`` and
-``mirror_pairs`` are the kinematic env's.""",
+As in :class:`~hexapod_envs.parallel.HexapodParallelEnv` (every ``obs_type``, ``state()``,
+``roles``, ``mirror_pairs``), of the measured zones.""",
         episode_end="""\
-- Termination: the robot falls and ``terminate_on_fall=True``.
-- Truncation: ``max_cycles`` steps.
-
-After either, ``agents`` is empty and ``step`` raises until ``reset``.""",
+As in :class:`~hexapod_envs.parallel.HexapodParallelEnv` (termination on a fall with
+``terminate_on_fall=True``, truncation after ``max_cycles`` steps), a fall being the body's own
+(see the Description).""",
         information="""\
-Per leg, a fresh dict: ``odometer`` (clicks walked since reset, distance only), ``displacement``
-(clicks walked this step), ``fallen`` (this step fell) and ``zones`` (the measured joint zones as
-a string).""",
+As in :class:`~hexapod_envs.parallel.HexapodParallelEnv`, ``zones`` being the measured joint
+zones.""",
         episode="and ``max_cycles=100`` (steps per episode)",
     )
 
@@ -158,19 +151,18 @@ class PhysicsCentralEnv(HexapodCentralEnv):
         "A centralized controller walks the hexapod as a MuJoCo body on a simulated treadmill "
         "(Gymnasium ``Env``; the multi-agent view is :class:`PhysicsParallelEnv`).",
         action_space="""\
-``Discrete(M ** n_legs)``: the joint action, in mixed radix with ``L1`` most significant
-(``HexapodModel.decode_action``), an integer; ``M`` as in the kinematic env (2 for
-``basis="cyclic"``: stay or advance). A leg's action fails (it stays) with probability ``p_fail``,
-on top of the body's own failures.""",
+As in :class:`~hexapod_envs.central.HexapodCentralEnv`: ``Discrete(M ** n_legs)``, the joint
+action. A leg's action fails (it stays) with probability ``p_fail``, on top of the body's own
+failures: a leg that is blocked or dragged is measured where it is.""",
         observation_space="""\
-``MultiDiscrete([n_zones] * n_legs)``: every leg's measured zone index in agent order
-``L1..Ln, R1..Rn`` (zone indices follow the cycle: for 4 zones ``A=0, B=1, D=2, C=3``).""",
+As in :class:`~hexapod_envs.central.HexapodCentralEnv` (``MultiDiscrete([n_zones] * n_legs)``,
+every leg's zone in agent order), of the measured zones.""",
         episode_end="""\
-Termination: the robot falls and ``terminate_on_fall=True``. Truncation: after
-``max_episode_steps`` steps (the registered ids set it). ``step`` after a termination raises
-``ResetNeeded``.""",
+As in :class:`~hexapod_envs.central.HexapodCentralEnv` (termination on a fall with
+``terminate_on_fall=True``, truncation after ``max_episode_steps``), a fall being the body's own
+(see the Description).""",
         information="""\
-``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this step, before any
+As in :class:`~hexapod_envs.central.HexapodCentralEnv`: ``odometer``, ``displacement`` (before any
 fall penalty) and ``fallen``.""",
         episode="and ``max_episode_steps`` (of ``gymnasium.make``). ``coupling`` and ``obs_type`` "
         "shape the per-leg views only; they are accepted so that one set of options makes every "
