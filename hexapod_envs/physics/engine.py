@@ -71,7 +71,7 @@ class Simulation:
         self.qvel = self.batch.bind("qvel")
         self.ctrl = self.batch.bind("ctrl")
         self.act = self.batch.bind("act")
-        self.kinematics = Kinematics(*(self.batch.bind(name) for name in Kinematics.FIELDS))
+        self.kinematics = Kinematics.of(self.batch.bind)
         self._settle_steps = round(params.settle_time / params.timestep)
         self._first_steps = round(params.phase_delay * params.frame_skip)
         filtered = self.layout.servo_act >= 0  # the servos with a target filter

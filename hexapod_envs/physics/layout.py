@@ -9,8 +9,8 @@ the kinematics MuJoCo computed from them (``xpos``, ``xmat``, ``geom_xpos``, ``g
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass
-from typing import ClassVar
+from collections.abc import Callable
+from dataclasses import dataclass, fields
 
 import mujoco
 import numpy as np
@@ -46,11 +46,14 @@ class Kinematics:
     geom_xpos: np.ndarray
     geom_xmat: np.ndarray
 
-    FIELDS: ClassVar[tuple[str, ...]] = ("xpos", "xmat", "geom_xpos", "geom_xmat")
+    @classmethod
+    def of(cls, view: Callable[[str], np.ndarray]) -> Kinematics:
+        """The kinematics whose every field is ``view(its name)``."""
+        return cls(*(view(field.name) for field in fields(cls)))
 
     def rows(self, rows) -> Kinematics:
         """The kinematics of the robots ``rows`` (an index array or a slice)."""
-        return Kinematics(*(getattr(self, name)[rows] for name in self.FIELDS))
+        return Kinematics.of(lambda name: getattr(self, name)[rows])
 
 
 class BodyLayout:

@@ -3,11 +3,13 @@
 from __future__ import annotations
 
 import ast
+import functools
 import inspect
 import itertools
 from dataclasses import dataclass, fields
 
 from hexapod_envs import validation as check
+from hexapod_envs.morphology import STROKE
 
 RIGS = ("treadmill", "ground")
 
@@ -153,11 +155,11 @@ class PhysicsParams:
         check.number("phase_delay", self.phase_delay, 0.0, 1.0, high_open=True)
         check.number("fall_height", self.fall_height, 0.0, 1.0, high_open=True)
         check.number("fall_tilt", self.fall_tilt, 0.0, 1.5, low_open=True)
-        stroke_half = 0.4 * self.body_unit
+        stroke_half = STROKE / 2 * self.body_unit
         if stroke_half >= self.leg_reach:
             raise ValueError(
-                f"leg_reach: expected more than half a stroke (0.4 * body_unit = {stroke_half}), "
-                f"got {self.leg_reach!r}"
+                f"leg_reach: expected more than half a stroke ({STROKE / 2} * body_unit = "
+                f"{stroke_half}), got {self.leg_reach!r}"
             )
         if self.torso_thickness / 2 >= self.leg_drop:
             raise ValueError(
@@ -171,10 +173,11 @@ class PhysicsParams:
         return self.frame_skip * self.timestep
 
 
+@functools.cache
 def parameter_docs() -> dict[str, str]:
     """Every field of :class:`PhysicsParams` -> its docstring (the string under it in the class's
     source), whitespace collapsed, in field order: the one text of each parameter, which the
-    envs' docstrings list."""
+    envs' docstrings list (read from the source once; the dict is shared: do not change it)."""
     body = ast.parse(inspect.getsource(PhysicsParams)).body[0].body
     docs = {
         field.target.id: " ".join(doc.value.value.split())

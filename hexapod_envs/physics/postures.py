@@ -36,10 +36,10 @@ def zone_postures(discretization: Discretization, params: PhysicsParams) -> np.n
     foot = discretization.foot_code
     ground_swing = np.where(foot == FOOT_FRONT, front, np.where(foot == FOOT_BACK, -front, 0.0))
     n = discretization.n_zones
-    ground = np.flatnonzero(foot != 0)
+    ground = np.flatnonzero(discretization.ground)
     postures = np.zeros((n, 2))
     postures[:, SWING] = ground_swing
-    for z in np.flatnonzero(foot == 0):
+    for z in np.flatnonzero(~discretization.ground):
         postures[z, LIFT] = params.lift_angle
         if ground.size == 0:
             continue  # no ground zone: every airborne zone at mid swing
