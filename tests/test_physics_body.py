@@ -2,6 +2,7 @@
 parameters, divergence and rendering."""
 
 import math
+import os
 from dataclasses import fields
 
 import mujoco
@@ -20,6 +21,7 @@ from hexapod_envs.physics import (
     measure_agreement,
     zone_postures,
 )
+from hexapod_envs.physics.engine import default_threads
 from hexapod_envs.physics.mjcf import standing_height
 from hexapod_envs.physics.postures import Postures, swing_front
 from hexapod_envs.physics.walking import tripod_policy, walk
@@ -182,6 +184,18 @@ def test_same_seed_same_trajectory_on_any_thread_count_and_another_seed_another(
     assert not np.array_equal(rewards, other[1])
 
 
+def test_robots_step_on_a_thread_per_core_unless_omp_num_threads_caps_them(monkeypatch):
+    cores = os.cpu_count() or 1
+    monkeypatch.delenv("OMP_NUM_THREADS", raising=False)
+    assert default_threads(64) == cores and default_threads(1) == 1
+    for value, expected in (("1", 1), ("1,4", 1), ("64", cores), ("0", cores), ("x", cores)):
+        monkeypatch.setenv("OMP_NUM_THREADS", value)
+        assert default_threads(64) == expected, value
+    monkeypatch.setenv("OMP_NUM_THREADS", "1")
+    robots = PhysicsRobotBatch(HexapodModel(HexapodConfig()), 3)
+    assert robots.simulation.batch.nthread == 1
+
+
 def test_a_batch_of_one_is_a_robot_of_a_larger_batch():
     """Without random draws, each robot's physics is its own: robot 0 of 3 is a robot alone."""
     model = HexapodModel(HexapodConfig(init="BCBCBC"))
@@ -299,7 +313,8 @@ def test_agreement_is_measured():
         1 - agreement.fall_agreement
     )
     assert -1.0 <= agreement.reward_correlation <= 1.0
-    assert "fall_agreement" in agreement.table()
+    k, p = agreement.kinematic_falls, agreement.physics_falls
+    assert agreement.chance == pytest.approx(k * p + (1 - k) * (1 - p))
 
 
 # -- rendering ---------------------------------------------------------------------------------
@@ -311,21 +326,25 @@ def test_frames_and_a_gif_render_headless(tmp_path):
         from PIL import Image
         from hexapod_envs import HexapodConfig, HexapodModel
         from hexapod_envs.analysis import solve_average_reward
-        from hexapod_envs.physics import PhysicsRobotBatch
+        from hexapod_envs.physics import PhysicsRobotBatch, walk
         from hexapod_envs.physics.render import PhysicsRenderer, walk_gif
-        model = HexapodModel(HexapodConfig(init="BCBCBC"))
+        model = HexapodModel(HexapodConfig(init="BCBCBC", p_fail=0.2))
         robots = PhysicsRobotBatch(model, 2)
         robots.reset(np.random.default_rng(0))
         frame = PhysicsRenderer(robots, 64, 48).frame(1)
         assert frame.shape == (48, 64, 3) and frame.dtype == np.uint8 and frame.std() > 0
-        walk_gif({str(gif)!r}, model, solve_average_reward(model).policy, steps=2,
-                 frames_per_step=2, width=64, height=48)
+        policy = solve_average_reward(model).policy
+        _, walked = walk_gif({str(gif)!r}, model, policy, steps=2, seed=3,
+                             frames_per_step=2, width=64, height=48)
         print(Image.open({str(gif)!r}).n_frames)
+        alone = walk(model, policy, 2, seed=3)  # not rendered: the same walk
+        print(all(np.array_equal(getattr(walked, f), getattr(alone, f))
+                  for f in ("reward", "clicks", "fallen", "states")))
         """,
         MUJOCO_GL="egl",
     )
     assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["5"]  # the start, then 2 frames per step
+    assert done.stdout.split() == ["5", "True"]  # the start, then 2 frames per step
 
 
 def test_no_gl_context_is_an_error_that_names_mujoco_gl():
