@@ -31,6 +31,7 @@ from benchmarks.throughput import BANK, Row, best_times, parallel_steps, table, 
 from hexapod_envs import HexapodConfig, HexapodModel, kafka_physics_v0
 from hexapod_envs.analysis import solve_average_reward, tripod_cycle
 from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, measure_agreement
+from hexapod_envs.physics.engine import default_threads
 from hexapod_envs.physics.walking import tripod_policy, walk
 
 
@@ -265,9 +266,11 @@ def learn_seeds_row(seeds: int, steps: int) -> Row:
     start = time.perf_counter()
     learn_seeds("cooperative_q", env, range(seeds), steps=steps, share="roles")
     taken = (time.perf_counter() - start) * 3000 / steps
-    label = f"cooperative_q, paper's experiment on the body, {seeds} seeds batched" + (
-        "" if steps == 3000 else f" (from {steps} steps)"
-    )
+    threads = default_threads(seeds)
+    label = (
+        f"cooperative_q, paper's experiment on the body ({threads} "
+        f"thread{'s' if threads > 1 else ''}), {seeds} seeds batched"
+    ) + ("" if steps == 3000 else f" (from {steps} steps)")
     return Row(label, taken, "s", None, None, "<= 60 s", taken <= 60)
 
 
