@@ -29,7 +29,7 @@ import itertools
 import json
 import time
 from collections.abc import Iterable, Iterator, Sequence
-from functools import lru_cache
+from functools import cache, lru_cache
 from typing import Any
 
 import numpy as np
@@ -198,9 +198,16 @@ def seedless(spec: RunSpec) -> str:
 def can_batch(spec: RunSpec) -> bool:
     """Whether the spec's learner learns batched over seeds on its env variant
     (:func:`agents.batched.batchable`)."""
+    return _batchable(spec.algo, spec.env, json.dumps(spec.env_options, sort_keys=True))
+
+
+@cache
+def _batchable(algo: str, env: str, options_json: str) -> bool:
+    """:func:`can_batch` of a (learner, variant); cached, since making the env costs far more
+    than planning its runs, and every block of a streamed sweep asks again."""
     from agents.batched import batchable
 
-    return batchable(resolve_learner(spec.algo), make_env(spec.env, spec.env_options))
+    return batchable(resolve_learner(algo), make_env(env, json.loads(options_json)))
 
 
 def plan(
