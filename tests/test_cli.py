@@ -488,6 +488,30 @@ def test_every_output_path_is_checked_before_the_work_starts(
     assert message in capsys.readouterr().err
 
 
+@pytest.mark.parametrize(
+    ("physics", "message"),
+    [
+        ("afile/walk.gif", "--physics afile/walk.gif: afile is not a directory"),
+        ("adir", "--physics adir: is a directory, expected a file"),
+    ],
+)
+def test_show_checks_its_physics_gif_before_the_work_starts(
+    trained, tmp_path, monkeypatch, capsys, physics, message
+):
+    from benchmarks.commands import show
+
+    def started(*args, **kwargs):
+        raise AssertionError("show's work ran before --physics was checked")
+
+    for name in ("cycle_summary", "write_walk_gif"):
+        monkeypatch.setattr(show, name, started)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("")
+    (tmp_path / "adir").mkdir()
+    assert main(["show", str(trained / "controller.json"), "--physics", physics]) == 2
+    assert message in capsys.readouterr().err
+
+
 def closed_stdout_run(*args: str, cwd: Path) -> subprocess.CompletedProcess:
     """Run ``hexapod ARGS`` with its standard output a pipe already closed for reading (as
     ``| head -1`` leaves it once head has its line)."""

@@ -16,6 +16,7 @@ from benchmarks.commands.common import (
     add_gait_steps,
     add_seed,
     initial_zones,
+    output_file,
     saved_controller,
 )
 from benchmarks.display import attractor_summary, cycle_summary
@@ -46,16 +47,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     controller, model, description = saved_controller(args, "show")
+    gif = None if args.physics is None else output_file(args.physics, "--physics")
     policy = controller.joint_policy(model)
     start = initial_zones(model, args.init, args.seed)
     print(description)
     print(cycle_summary(model, policy, start))
     print(policy_gait(model, policy, start, args.gait_steps))
     print(attractor_summary(model, policy))
-    if args.physics is not None:
-        print(
-            write_walk_gif(
-                args.physics, model, policy, start, steps=args.gait_steps, seed=args.seed
-            )
-        )
+    if gif is not None:
+        print(write_walk_gif(gif, model, policy, start, steps=args.gait_steps, seed=args.seed))
     return 0
