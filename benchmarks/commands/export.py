@@ -46,10 +46,7 @@ def run(args: argparse.Namespace) -> int:
         "c": (c_export.FILES, c_export.export_c),
         "json": ((export.JSON_FILE,), export.export_json),
     }[args.format]
-    out = output_directory(args.out or Path(args.controller).parent)
-    for name in files:
-        if (out / name).is_dir():
-            raise IsADirectoryError(f"--out {out}: {out / name} is a directory")
+    out = output_directory(args.out or Path(args.controller).parent, "--out", files)
     controller, model, description = saved_controller(args, "export")
     for path in write(controller, model, out, description):
         print(f"wrote {path}")
