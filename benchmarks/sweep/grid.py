@@ -201,9 +201,7 @@ def sweep_from(toml: dict[str, Any] | None = None, flags: dict[str, Any] | None 
     names = [f.name for f in fields(Sweep)]
     toml, flags = toml or {}, flags or {}
     for source, table in (("TOML", toml), ("flags", flags)):
-        unknown = sorted(set(check.mapping(source, table)) - set(names))
-        if unknown:
-            raise ValueError(f"{source}: unknown key(s) {unknown}; the keys are {names}")
+        check.keys(source, check.mapping(source, table), names)
     merged = {k: v for source in (toml, flags) for k, v in source.items() if k not in _TABLES}
     merged["vary"] = {**_table(toml, "vary"), **_table(flags, "vary")}
     merged["zipped"] = [*_list(toml, "zipped"), *_list(flags, "zipped")]
