@@ -4,7 +4,6 @@ evaluation, seeds, the gait diagram, and the checks of the files and folders the
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import textwrap
 from collections.abc import Sequence
@@ -22,6 +21,7 @@ from benchmarks.sweep.plugins import (
     shares_no_tables_by_default,
 )
 from benchmarks.sweep.results import check_row
+from hexapod_envs.files import read_json
 
 DOCS = field_docs(Sweep)
 DEFAULTS = Sweep()
@@ -348,10 +348,9 @@ def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
     run_file = path.parent / "run.json"
     if not run_file.is_file():
         raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
+    row = read_json(run_file, "a run.json written by train")
     try:
-        spec = check_row(json.loads(run_file.read_bytes()))["spec"]
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        raise ValueError(f"{run_file}: not a run.json written by train (not JSON)") from None
+        spec = check_row(row)["spec"]
     except ValueError as error:
         raise ValueError(f"{run_file}: not a run.json written by train: {error}") from None
     return env_id(spec["env"], imports=False), spec["env_options"]
