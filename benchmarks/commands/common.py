@@ -273,14 +273,6 @@ def output_file(path: str | Path, what: str) -> Path:
     return path
 
 
-def write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (:func:`hexapod_envs.files.write_atomically`)."""
-    from hexapod_envs.files import write_atomically
-
-    data = text.encode()
-    write_atomically(path, lambda file: file.write(data))
-
-
 def _can_be_made(path: Path, what: str) -> None:
     """Raise unless the nearest existing directory above ``path`` is a writable directory."""
     for parent in path.parents:

@@ -25,7 +25,8 @@ import argparse
 import sys
 from pathlib import Path
 
-from benchmarks.commands.common import add_seed, output_directory, write_text
+from benchmarks.commands.common import add_seed, output_directory
+from benchmarks.files import write_text
 from benchmarks.sweep import aggregate, plots
 from benchmarks.sweep.results import BadRow, read_results
 from hexapod_envs import validation as check

@@ -17,8 +17,6 @@ learn() takes (listed below). Every input and --out are checked before training 
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import json
 import sys
 from pathlib import Path
@@ -38,8 +36,8 @@ from benchmarks.commands.common import (
     learners_help,
     output_directory,
     share_note,
-    write_text,
 )
+from benchmarks.files import write_csv, write_text
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.grid import RunSpec
 from benchmarks.sweep.plugins import (
@@ -112,14 +110,6 @@ def walked_gait(spec: RunSpec, controller, init: str, steps: int) -> str:
     return diagram
 
 
-def curve_csv(curve: dict) -> str:
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow([curve["x_label"], curve["y_label"]])
-    writer.writerows(zip(curve["x"], curve["y"], strict=True))
-    return out.getvalue()
-
-
 def run(args: argparse.Namespace) -> int:
     fixed, _ = learner_option_tables(args.learner_option, [args.algo])
     spec = RunSpec(
@@ -152,7 +142,11 @@ def run(args: argparse.Namespace) -> int:
 
     controller.save(out / "controller.json")
     write_text(out / "run.json", json.dumps(row, indent=1))
-    write_text(out / "curve.csv", curve_csv(curve))
+    write_csv(
+        out / "curve.csv",
+        [curve["x_label"], curve["y_label"]],
+        zip(curve["x"], curve["y"], strict=True),
+    )
     optimum = metrics["optimal_return"] if curve["y_label"] == "return" else None
     figure = plots.training_curve(curve, plots.run_title(spec.to_dict()), optimum)
     plots.save_png(figure, out / "curve.png")

@@ -21,8 +21,8 @@ import numpy as np
 
 from agents.batched import batchable
 from agents.registry import LEARNERS
+from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import scoring
-from benchmarks.reproduce.files import write_csv, write_text
 from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.kafka import STEPS, random_controller
 from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS

@@ -18,7 +18,7 @@ import numpy as np
 from agents.controller import LookupTableController
 from agents.ga import GeneticAlgorithm
 from benchmarks.display import attractor_summary, cycle_summary
-from benchmarks.reproduce.files import write_text
+from benchmarks.files import write_text
 from benchmarks.reproduce.gait_png import GaitPanel, gait_figure
 from benchmarks.sweep.plots import save_png
 from hexapod_envs import analysis, cruse_v0

@@ -14,8 +14,8 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from benchmarks.files import write_text
 from benchmarks.reproduce import baselines
-from benchmarks.reproduce.files import write_text
 from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS
 from benchmarks.reproduce.markdown import table

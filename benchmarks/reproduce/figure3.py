@@ -19,8 +19,8 @@ from agents.controller import LookupTableController
 from agents.ga import GenerationCallback, GeneticAlgorithm
 from benchmarks.commands.common import initial_zones
 from benchmarks.display import attractor_summary, cycle_summary
+from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import beyond
-from benchmarks.reproduce.files import write_csv, write_text
 from benchmarks.reproduce.gait_png import GaitPanel, gait_figure
 from benchmarks.sweep import plots
 from benchmarks.sweep.plots import save_png

@@ -13,8 +13,8 @@ from pathlib import Path
 
 import numpy as np
 
+from benchmarks.files import write_text
 from benchmarks.reproduce.effort import WINDOW, WINDOW_STARTS
-from benchmarks.reproduce.files import write_text
 from benchmarks.reproduce.gait_png import GaitPanel, gait_figure
 from benchmarks.reproduce.kafka_run import KafkaRun
 from benchmarks.sweep.plots import save_png

@@ -26,9 +26,9 @@ from typing import Any
 
 import numpy as np
 
+from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import baselines, body, figure3, scoring
 from benchmarks.reproduce.damage import TABULAR
-from benchmarks.reproduce.files import write_csv, write_text
 from benchmarks.reproduce.gait_png import GaitPanel, gait_figure
 from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.kafka import HORIZON, START, STEPS, random_controller

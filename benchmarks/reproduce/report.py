@@ -12,10 +12,10 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
+from benchmarks.files import write_json, write_text
 from benchmarks.reproduce import baselines, physics_report, sensitivity
 from benchmarks.reproduce.baselines import OPTIMUM, RANDOM, Row
 from benchmarks.reproduce.effort import PAPER_REACH, PAPER_SPEED, WINDOW, Effort
-from benchmarks.reproduce.files import write_json, write_text
 from benchmarks.reproduce.kafka_run import LEARNER
 from benchmarks.reproduce.markdown import block, percent, table
 from benchmarks.sweep.plots import learner_name

@@ -19,9 +19,9 @@ from pathlib import Path
 import numpy as np
 
 from agents.batched import learn_seeds
+from benchmarks.files import write_csv
 from benchmarks.reproduce import scoring
 from benchmarks.reproduce.effort import PAPER_SPEED
-from benchmarks.reproduce.files import write_csv
 from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.kafka import GAMMA, STEPS, hyperparameters
 from benchmarks.sweep import plots

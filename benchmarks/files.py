@@ -1,4 +1,5 @@
-"""Writing the reproduction's files, each atomically (a temporary file, then ``os.replace``)."""
+"""Writing the benchmarks' text files (the reproduction's, train's, report's), each atomically (a
+temporary file, then ``os.replace``: :func:`hexapod_envs.files.write_atomically`)."""
 
 from __future__ import annotations
 
