@@ -13,13 +13,28 @@ from hexapod_envs import analysis
 from hexapod_envs.model import HexapodModel
 
 
-def cycle_summary(model: HexapodModel, policy: np.ndarray, start: str) -> str:
-    """One line on the limit cycle ``policy`` runs into from ``start``."""
+def entered_cycle(
+    model: HexapodModel, policy: np.ndarray, start: str
+) -> tuple[np.ndarray, np.ndarray, int]:
+    """``(path, cycle, transient)`` of ``policy`` from the zones ``start``: the joint states it
+    visits (:func:`~hexapod_envs.analysis.trajectory`), the limit cycle it runs into, and the
+    steps before it enters that cycle."""
     s0 = int(model.encode_state(model.parse_init(start)))
     successors = analysis.successors(model, policy)
     cycle = analysis.cycle_from(successors, s0)
     path = analysis.trajectory(successors, s0, model.n_states)
-    transient = int(np.argmax(np.isin(path, cycle)))
+    return path, cycle, int(np.argmax(np.isin(path, cycle)))
+
+
+def cycle_summary(
+    model: HexapodModel,
+    policy: np.ndarray,
+    start: str,
+    entered: tuple[np.ndarray, np.ndarray, int] | None = None,
+) -> str:
+    """One line on the limit cycle ``policy`` runs into from ``start`` (``entered``: its
+    :func:`entered_cycle`, where the caller has it already)."""
+    _, cycle, transient = entered or entered_cycle(model, policy, start)
     gait = analysis.classify_cycle(model, cycle)
     kind = "a tripod" if gait.is_tripod else "not a tripod"
     states = " -> ".join(model.discretization.format(z) for z in gait.zones)

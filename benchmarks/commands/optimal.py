@@ -26,7 +26,7 @@ from benchmarks.commands.common import (
     initial_zones,
     make_hexapod_env,
 )
-from benchmarks.display import cycle_summary
+from benchmarks.display import cycle_summary, entered_cycle
 
 HELP = "the DP optimum of an env variant and the gait of the optimal policy"
 
@@ -62,8 +62,9 @@ def run(args: argparse.Namespace) -> int:
     horizon = env.max_cycles
     best = analysis.best_return(model, None, horizon, progress_bar=slow)
     print(f"best return of an episode ({horizon} steps): {best:.4f}")
-    print(cycle_summary(model, solution.policy, start))
-    transient, falls, best_start = _transient(model, solution, start)
+    entered = entered_cycle(model, solution.policy, start)
+    print(cycle_summary(model, solution.policy, start, entered))
+    transient, falls, best_start = _transient(model, solution, entered)
     if transient:
         print(
             f"the optimal policy from {start}: its first {transient} step(s), before its cycle, "
@@ -80,16 +81,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _transient(model, solution, start: str) -> tuple[int, int, str]:
+def _transient(model, solution, entered) -> tuple[int, int, str]:
     """``(steps before the cycle, falls in them, the cycle's state of highest bias)`` of the
-    optimal policy from ``start``."""
-    from hexapod_envs import analysis
-
-    s0 = int(model.encode_state(model.parse_init(start)))
-    successors = analysis.successors(model, solution.policy)
-    cycle = analysis.cycle_from(successors, s0)
-    path = analysis.trajectory(successors, s0, model.n_states)
-    transient = int(np.argmax(np.isin(path, cycle)))
+    optimal policy, from its :func:`~benchmarks.display.entered_cycle`."""
+    path, cycle, transient = entered
     zones = model.decode_state(path[: transient + 1])
     _, _, fallen = model.step(zones[:-1], model.decode_action(solution.policy[path[:transient]]))
     best = cycle[np.argmax(solution.bias[cycle])]
