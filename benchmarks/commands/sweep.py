@@ -46,7 +46,6 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Iterator
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -66,9 +65,9 @@ from benchmarks.commands.common import (
 )
 from benchmarks.sweep.executors import EXECUTORS, RunFailed, make_executor
 from benchmarks.sweep.grid import Runs, RunSpec, expand, parse_value, read_toml, sweep_from
-from benchmarks.sweep.plugins import make_env
+from benchmarks.sweep.plugins import make_env, make_learner
 from benchmarks.sweep.results import BadRow, ResultsWriter, read_rows
-from benchmarks.sweep.runner import build, plan_stream, run_task
+from benchmarks.sweep.runner import plan_stream, run_seeds, run_task
 
 HELP = "run a grid of learner settings x env variants x seeds (resumable)"
 
@@ -181,18 +180,19 @@ def _flags(args: argparse.Namespace) -> dict[str, Any]:
     return flags
 
 
-def check(runs: Runs) -> None:
-    """Make every env variant and every learner setting once, so that a bad option fails now,
-    naming itself, rather than in a worker; print a note for a learner left to keep a table per
-    leg (:func:`~benchmarks.commands.common.share_note`)."""
-    for options in runs.variants:
+def check_options(runs: Runs) -> None:
+    """Make every env variant and every learner setting once (the learners on the first
+    variant), so that a bad option fails now, naming itself, rather than in a worker; print a
+    note for a learner left to keep a table per leg
+    (:func:`~benchmarks.commands.common.share_note`)."""
+    variants = iter(runs.variants)
+    env = make_env(runs.env, next(variants))
+    for options in variants:
         make_env(runs.env, options)
-    first = next(iter(runs))
+    learner_seed, _ = run_seeds(runs.sweep.seed)
     noted = set()
     for algo, options in runs.learner_settings():
-        env, _ = build(
-            replace(first, algo=algo, learner_options=options, budget=runs.budgets[algo])
-        )
+        make_learner(algo, env, learner_seed, options)
         flag = "share" if len(runs.settings) == 1 else f"{algo}.share"
         note = share_note(algo, options, env, flag)
         if note and algo not in noted:
@@ -226,7 +226,7 @@ def run(args: argparse.Namespace) -> int:
     runs = expand(sweep_from(toml, _flags(args)))
     results = output_file(args.results, "--results")
     executor = make_executor(args.executor, args.workers, args.address)
-    check(runs)
+    check_options(runs)
     try:
         if args.dry_run:
             return _dry_run(runs, results, args.skip_bad_rows)
