@@ -68,18 +68,25 @@ def add_env(parser: argparse.ArgumentParser, required: bool = True) -> None:
     )
 
 
-def pairs_to_dict(pairs: Sequence[Sequence[str]], what: str) -> dict[str, Any]:
-    """``[(name, value text), ...]`` as a dict of parsed values; a name given twice is an error."""
-    options: dict[str, Any] = {}
-    for name, text in pairs:
-        if name in options:
-            raise ValueError(f"{what}: {name!r} given twice")
-        options[name] = parse_value(text)
-    return options
+def option_values(items: Sequence[Sequence[str]], flag: str) -> dict[str, list[Any]]:
+    """The ``NAME VALUE [VALUE ...]`` items of a repeatable ``flag`` as NAME -> its values, each
+    parsed (:func:`~benchmarks.sweep.grid.parse_value`); a NAME without a value or given twice is
+    a ``ValueError`` naming the flag and the NAME."""
+    table: dict[str, list[Any]] = {}
+    for name, *texts in items:
+        if not texts:
+            raise ValueError(f"{flag} {name}: give at least one value")
+        if name in table:
+            raise ValueError(f"{flag} {name}: given twice")
+        table[name] = [parse_value(text) for text in texts]
+    return table
 
 
 def env_options(args: argparse.Namespace) -> dict[str, Any]:
-    return dict(sorted(pairs_to_dict(args.option, "--option").items()))
+    """The ``--option NAME VALUE`` items as option -> value, sorted by name."""
+    return {
+        name: value for name, (value,) in sorted(option_values(args.option, "--option").items())
+    }
 
 
 def add_field(parser: argparse.ArgumentParser, name: str, *flags: str, **kwargs: Any) -> None:
@@ -137,19 +144,16 @@ def learner_option_tables(
     outside ``algos`` (when given) or an option given twice is a ``ValueError``."""
     fixed: dict[str, dict[str, Any]] = {}
     swept: dict[str, dict[str, list[Any]]] = {}
-    for name, *texts in items:
+    for name, values in option_values(items, "--learner-option").items():
         algo, _, option = name.rpartition(".")
         if not option.isidentifier():
             raise ValueError(f"--learner-option {name}: expected NAME or ALGO.NAME")
-        if not texts:
-            raise ValueError(f"--learner-option {name}: give a value")
         if not algo:
             algo = algos[0] if algos is not None and len(algos) == 1 else EVERY_LEARNER
         if algos is not None and algo not in (*algos, EVERY_LEARNER):
             raise ValueError(f"--learner-option {name}: {algo!r} is not the learner {algos}")
         if option in fixed.get(algo, {}) or option in swept.get(algo, {}):
             raise ValueError(f"--learner-option {name}: given twice")
-        values = [parse_value(text) for text in texts]
         if len(values) == 1:
             fixed.setdefault(algo, {})[option] = values[0]
         else:

@@ -59,12 +59,13 @@ from benchmarks.commands.common import (
     given,
     learner_option_tables,
     learners_help,
+    option_values,
     output_file,
     seed,
     share_note,
 )
 from benchmarks.sweep.executors import EXECUTORS, RunFailed, make_executor
-from benchmarks.sweep.grid import Runs, RunSpec, expand, parse_value, read_toml, sweep_from
+from benchmarks.sweep.grid import Runs, RunSpec, expand, read_toml, sweep_from
 from benchmarks.sweep.plugins import make_env, make_learner
 from benchmarks.sweep.results import BadRow, ResultsWriter, read_rows
 from benchmarks.sweep.runner import plan_stream, run_seeds, run_task
@@ -151,25 +152,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _option_values(items: list[list[str]], flag: str) -> dict[str, list[Any]]:
-    """``OPTION VALUE [VALUE ...]`` items as option -> parsed values."""
-    table: dict[str, list[Any]] = {}
-    for option, *texts in items:
-        if not texts:
-            raise ValueError(f"{flag} {option}: give at least one value")
-        if option in table:
-            raise ValueError(f"{flag} {option}: given twice")
-        table[option] = [parse_value(text) for text in texts]
-    return table
-
-
 def _flags(args: argparse.Namespace) -> dict[str, Any]:
     """The sweep keys given as flags."""
     flags = given(args, SWEEP_FLAGS)
-    vary = _option_values(args.vary, "--vary")
+    vary = option_values(args.vary, "--vary")
     if vary:
         flags["vary"] = vary
-    zipped = _option_values(args.zipped, "--zipped")
+    zipped = option_values(args.zipped, "--zipped")
     if zipped:
         flags["zipped"] = [zipped]
     fixed, swept = learner_option_tables(args.learner_option)
