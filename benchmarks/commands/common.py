@@ -211,8 +211,15 @@ def make_hexapod_env(env: str, options: dict[str, Any], command: str):
     return made, model
 
 
-def add_gait_steps(parser: argparse.ArgumentParser) -> None:
-    """``--gait-steps N``: the columns of a gait diagram."""
+def add_gait(parser: argparse.ArgumentParser) -> None:
+    """``--init ZONES`` and ``--gait-steps N``: the start (:func:`initial_zones`) and the columns
+    of a gait diagram."""
+    parser.add_argument(
+        "--init",
+        metavar="ZONES",
+        help="the gait diagram's initial zones (default: the env's init; for a random init, a "
+        "state drawn with --seed)",
+    )
     parser.add_argument(
         "--gait-steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
     )

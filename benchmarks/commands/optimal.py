@@ -20,7 +20,7 @@ import numpy as np
 
 from benchmarks.commands.common import (
     add_env,
-    add_gait_steps,
+    add_gait,
     add_seed,
     env_options,
     initial_zones,
@@ -33,13 +33,7 @@ HELP = "the DP optimum of an env variant and the gait of the optimal policy"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_env(parser)
-    parser.add_argument(
-        "--init",
-        metavar="ZONES",
-        help="the initial zones of the gait shown (default: the env's init; for a random init, a "
-        "state drawn with --seed)",
-    )
-    add_gait_steps(parser)
+    add_gait(parser)
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
 
 

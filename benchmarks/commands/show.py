@@ -13,7 +13,7 @@ from pathlib import Path
 
 from benchmarks.commands.common import (
     add_controller,
-    add_gait_steps,
+    add_gait,
     add_seed,
     initial_zones,
     output_file,
@@ -28,13 +28,7 @@ HELP = "the gait of a saved controller, in the terminal"
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_controller(parser)
-    parser.add_argument(
-        "--init",
-        metavar="ZONES",
-        help="the initial zones (default: the env's init; for a random init, a state drawn "
-        "with --seed)",
-    )
-    add_gait_steps(parser)
+    add_gait(parser)
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
     parser.add_argument(
         "--physics",

@@ -26,7 +26,7 @@ from benchmarks.commands.common import (
     add_budget,
     add_env,
     add_evaluation,
-    add_gait_steps,
+    add_gait,
     add_learner_options,
     add_seed,
     env_options,
@@ -75,13 +75,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", metavar="DIR", help="output directory (default: runs/ENV__ALGO__SEED)"
     )
-    add_gait_steps(parser)
-    parser.add_argument(
-        "--init",
-        metavar="ZONES",
-        help="the gait diagram's initial zones (default: the env's init; for a random init, a "
-        "state drawn with --seed)",
-    )
+    add_gait(parser)
 
 
 def _budget(algo: str, args: argparse.Namespace) -> dict[str, int]:
