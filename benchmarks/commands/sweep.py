@@ -67,7 +67,7 @@ from benchmarks.commands.common import (
 from benchmarks.sweep.executors import EXECUTORS, RunFailed, make_executor
 from benchmarks.sweep.grid import Runs, RunSpec, expand, read_toml, sweep_from
 from benchmarks.sweep.plugins import make_env, make_learner
-from benchmarks.sweep.results import BadRow, ResultsWriter, read_rows
+from benchmarks.sweep.results import BadRow, ResultsWriter, held_specs
 from benchmarks.sweep.runner import plan_stream, run_seeds, run_task
 
 HELP = "run a grid of learner settings x env variants x seeds (resumable)"
@@ -227,9 +227,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _dry_run(runs: Runs, results: Path, skip_bad: bool) -> int:
     bad: list[str] = []
-    rows = read_rows(results, skip_bad, bad) if results.exists() else []
+    specs = held_specs(results, skip_bad, bad) if results.exists() else {}
     _report_skipped(results, bad)
-    specs = {row["key"]: RunSpec.from_dict(row["spec"]) for row in rows}
     _summary(runs, _done(runs, specs), results)
     for spec in runs:
         print(f"{'done' if spec.key in specs else 'todo'}  {spec.key}  {spec.name}")

@@ -18,7 +18,7 @@ from __future__ import annotations
 import fcntl
 import json
 import os
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -53,11 +53,17 @@ def make_row(
 def check_row(row: Any) -> dict[str, Any]:
     """``row`` if it is a results row of this format and version whose every part has its type
     (what the report and a resumed sweep read); else a ``ValueError`` saying what is wrong."""
+    _checked_spec(row)
+    return row
+
+
+def _checked_spec(row: Any) -> RunSpec:
+    """:func:`check_row`'s checks; the row's spec."""
     header = (row.get("format"), row.get("version")) if isinstance(row, dict) else None
     if header != (ROW_FORMAT, ROW_VERSION):
         raise ValueError(f"not of format {ROW_FORMAT!r} version {ROW_VERSION}")
     check.text("key", row.get("key"))
-    RunSpec.from_dict(row.get("spec"))
+    spec = RunSpec.from_dict(row.get("spec"))
     for name, value in check.mapping("metrics", row.get("metrics")).items():
         if value is not None:
             check.number(f"metrics.{name}", value)
@@ -74,18 +80,18 @@ def check_row(row: Any) -> dict[str, Any]:
         raise ValueError(f"curve: {len(points[0])} x values but {len(points[1])} y values")
     for name, value in check.mapping("timing", row.get("timing")).items():
         check.number(f"timing.{name}", value, 0.0)
-    return row
+    return spec
 
 
-def _parse(line: bytes) -> dict[str, Any]:
-    """The row of one line; ``ValueError`` saying what is wrong."""
+def _parse(line: bytes) -> tuple[dict[str, Any], RunSpec]:
+    """The row of one line and its spec; ``ValueError`` saying what is wrong."""
     if not line.strip():
         raise ValueError("a blank line")
     try:
         row = json.loads(line)
     except (json.JSONDecodeError, UnicodeDecodeError):
         raise ValueError("not JSON") from None
-    return check_row(row)
+    return row, _checked_spec(row)
 
 
 def read_rows(
@@ -98,17 +104,44 @@ def read_rows(
     complete line that is not a results row; with ``skip_bad`` such a line is left out and where
     and why is appended to ``bad``.
     """
+    return [row for row, _ in _checked_rows(Path(path), _read_bytes(path), skip_bad, bad)]
+
+
+def held_specs(
+    path: str | Path,
+    skip_bad: bool = False,
+    bad: list[str] | None = None,
+    data: bytes | None = None,
+) -> dict[str, RunSpec]:
+    """Key -> spec of the runs a results file holds (of each key, its first row): which runs a
+    resumed sweep skips. ``data``: the file's bytes, where the caller has read them; as
+    :func:`read_rows` for a missing file and bad rows."""
+    if data is None:
+        data = _read_bytes(path)
+    specs: dict[str, RunSpec] = {}
+    for row, spec in _checked_rows(Path(path), data, skip_bad, bad):
+        specs.setdefault(row["key"], spec)
+    return specs
+
+
+def _read_bytes(path: str | Path) -> bytes:
     path = Path(path)
     try:
-        data = path.read_bytes()
+        return path.read_bytes()
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: no such results file") from None
     except IsADirectoryError:
         raise IsADirectoryError(f"{path}: is a directory, expected a results file") from None
-    rows = []
+
+
+def _checked_rows(
+    path: Path, data: bytes, skip_bad: bool, bad: list[str] | None
+) -> Iterator[tuple[dict[str, Any], RunSpec]]:
+    """``(row, spec)`` of every complete line of the results file ``path`` (its bytes ``data``);
+    as :func:`read_rows` for bad rows."""
     for number, line in enumerate(data.split(b"\n")[:-1], start=1):
         try:
-            rows.append(_parse(line))
+            yield _parse(line)
         except ValueError as error:
             if not skip_bad:
                 raise BadRow(
@@ -116,7 +149,6 @@ def read_rows(
                 ) from None
             if bad is not None:
                 bad.append(f"{path}:{number} ({error})")
-    return rows
 
 
 @dataclass
@@ -189,7 +221,7 @@ class ResultsWriter:
     """Appends rows to a results file (created if missing); use as a context manager.
 
     On entry it takes an exclusive lock (a second sweep on the same file is a ``RuntimeError``),
-    cuts off a torn last line and reads the rows already present (:func:`read_rows`, with
+    cuts off a torn last line and reads the runs already present (:func:`held_specs`, with
     ``skip_bad``: a bad row is no run done). ``specs`` maps each key held to its run's spec.
     """
 
@@ -215,19 +247,15 @@ class ResultsWriter:
             raise RuntimeError(f"{self.path}: another sweep is writing to this file") from None
         self._fd = fd
         try:
-            self._cut_torn_line()
-            for row in read_rows(self.path, self.skip_bad, self.bad):
-                self.specs.setdefault(row["key"], RunSpec.from_dict(row["spec"]))
+            data = self.path.read_bytes()
+            if data and not data.endswith(b"\n"):  # a torn last line: cut it off
+                os.ftruncate(self._fd, data.rfind(b"\n") + 1)
+                os.fsync(self._fd)
+            self.specs = held_specs(self.path, self.skip_bad, self.bad, data)
         except BaseException:
             self.close()
             raise
         return self
-
-    def _cut_torn_line(self) -> None:
-        data = self.path.read_bytes()
-        if data and not data.endswith(b"\n"):
-            os.ftruncate(self._fd, data.rfind(b"\n") + 1)
-            os.fsync(self._fd)
 
     def append(self, row: dict[str, Any]) -> bool:
         """Write ``row`` durably; False (and nothing written) when its key is already there."""
