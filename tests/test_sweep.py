@@ -11,7 +11,7 @@ import os
 import subprocess
 import sys
 import tracemalloc
-from dataclasses import replace
+from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
@@ -80,6 +80,9 @@ def test_run_keys_hash_the_whole_spec_and_are_stable_across_processes():
     ):
         assert spec(**change).key != base.key, change
     assert RunSpec.from_dict(base.to_dict()) == base
+    fresh = RunSpec.from_dict(base.to_dict())
+    assert base == fresh and base.key == fresh.key  # base's key cached, fresh's not yet
+    assert "key" not in base.to_dict() and asdict(base) == asdict(fresh)
     # keys as earlier versions wrote them: old results files resume
     assert base.key == "ee47a4b08ac29221adee"
     toml = {

@@ -18,7 +18,7 @@ import json
 import textwrap
 from collections.abc import Iterator
 from dataclasses import dataclass, field, fields
-from functools import cache
+from functools import cache, cached_property
 from math import prod
 from pathlib import Path
 from typing import Any
@@ -305,9 +305,10 @@ class RunSpec:
         except ValueError as error:
             raise ValueError(f"spec.{error}") from None
 
-    @property
+    @cached_property
     def key(self) -> str:
-        """The run's key: a hash of its whole spec (canonical JSON)."""
+        """The run's key: a hash of its whole spec (canonical JSON); computed once (a spec's fields
+        are not changed after it is made)."""
         return hashlib.sha256(_canonical(self.to_dict()).encode()).hexdigest()[:20]
 
     @property
