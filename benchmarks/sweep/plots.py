@@ -61,11 +61,9 @@ def env_name(env: str) -> str:
     return name[: -len("-v0")] if name.endswith("-v0") else name
 
 
-def variant_name(env: str, options: dict[str, Any] | str) -> str:
+def variant_name(env: str, options: dict[str, Any]) -> str:
     """The env and its options in words: ``"Kafka"``, ``"Kafka, p_fail 0.1"``,
     ``"Kafka, L2 stuck"``."""
-    if isinstance(options, str):  # a variant label of benchmarks.sweep.aggregate
-        return env_name(env) + ("" if options == "default" else f", {options}")
     words = []
     for option, value in sorted(options.items()):
         if option == "faults" and isinstance(value, dict):
@@ -142,15 +140,14 @@ def _panels(runs: Sequence[Run]) -> dict[tuple[str, str], dict[str, list[Run]]]:
 
 def _options(run: Run) -> list[tuple[str, str]]:
     """The run's learner options as ``(name, value text)`` pairs."""
-    options = run.row.get("spec", {}).get("learner_options", {})
+    options = run.row["spec"]["learner_options"]
     return [(k, v if isinstance(v, str) else repr(v)) for k, v in options.items()]
 
 
-def _title(members: dict[str, list[Run]], env: str, variant: str) -> str:
-    """The panel's env variant in words (from a run's options, else the variant's label)."""
+def _title(members: dict[str, list[Run]], env: str) -> str:
+    """The panel's env variant in words (from a run's options)."""
     run = next(iter(members.values()))[0]
-    options = run.row.get("spec", {}).get("env_options")
-    return variant_name(env, variant if options is None else options)
+    return variant_name(env, run.row["spec"]["env_options"])
 
 
 def _optimum(members: Sequence[Run], metric: str | None) -> float | None:
@@ -167,8 +164,8 @@ def learning_curves(runs: Sequence[Run], seed: int, confidence: float = 0.95):
     Panels of one kind share their y scale."""
     rng = np.random.default_rng(seed)
     panels: dict[tuple, list[tuple[str, dict[str, Any], list[Run]]]] = {}
-    for (env, variant), learners in _panels(runs).items():
-        title = _title(learners, env, variant)
+    for (env, _), learners in _panels(runs).items():
+        title = _title(learners, env)
         for label, members in learners.items():
             curve = mean_curve(members, rng, confidence)
             if curve is not None:
@@ -209,9 +206,9 @@ def final_speeds(runs: Sequence[Run], metrics: Sequence[str] = ("speed",)):
     width = 1.2 + 0.55 * max((len(learners) for learners in panels.values()), default=1)
     figure, rows = _grid(len(metrics), max(1, len(panels)), width=max(3.2, width), height=3.8)
     for metric, row in zip(metrics, rows, strict=True):
-        for ax, ((env, variant), learners) in zip(row, panels.items(), strict=False):
+        for ax, ((env, _), learners) in zip(row, panels.items(), strict=False):
             _scores_panel(ax, learners, metric)
-            ax.set_title(_title(learners, env, variant), fontsize=10)
+            ax.set_title(_title(learners, env), fontsize=10)
         share_y(list(row))
         row[0].set_ylabel(METRIC_LABELS.get(metric, f"final {metric}"))
     return figure
