@@ -140,12 +140,12 @@ def _canonical(value: Any, name: str = "value") -> str:
         ) from None
 
 
-def _distinct_values(name: str, values: Any) -> list[str]:
-    """The canonical JSON of a non-empty list of distinct values."""
+def _distinct_values(name: str, values: Any) -> None:
+    """Raise ``ValueError`` naming ``name`` unless ``values`` is a non-empty list of distinct
+    values that JSON holds."""
     canon = [_canonical(v, name) for v in check.nonempty_list(name, values)]
     if len(set(canon)) != len(canon):
         raise ValueError(f"{name}: a value is listed twice in {values!r}")
-    return canon
 
 
 def _zipped_rows(name: str, table: Any) -> None:
@@ -410,9 +410,8 @@ class Runs:
     def __iter__(self) -> Iterator[RunSpec]:
         for seed in self.sweep.seeds:
             for env_options in self.variants:
-                for algo, settings in self.settings.items():
-                    for learner_options in settings:
-                        yield self._spec(algo, env_options, learner_options, seed)
+                for algo, learner_options in self.learner_settings():
+                    yield self._spec(algo, env_options, learner_options, seed)
 
     def learner_settings(self) -> Iterator[tuple[str, dict[str, Any]]]:
         """Every (learner, learner options) of the sweep, once."""
