@@ -48,7 +48,6 @@ from benchmarks.sweep.plugins import (
     make_env,
     resolve_learner,
 )
-from benchmarks.sweep.results import make_row
 
 HELP = "train one learner on one env; save its controller, learning curve and gait"
 
@@ -131,8 +130,8 @@ def run(args: argparse.Namespace) -> int:
         print(f"hexapod train: {note}", file=sys.stderr)
     learner, curve, train_s = runner.learn(spec, env, learner, progress_bar=True)
     controller = learner.greedy_controller()
-    metrics = runner.evaluate(spec, controller, runner.run_seeds(spec.seed)[1])
-    row = make_row(spec.key, spec.to_dict(), metrics, curve, {"train_s": train_s})
+    row = runner.results_row(spec, controller, curve, train_s)
+    metrics = row["metrics"]
 
     controller.save(out / "controller.json")
     write_text(out / "run.json", json.dumps(row, indent=1))

@@ -174,13 +174,16 @@ def run(spec: RunSpec | dict[str, Any]) -> dict[str, Any]:
     """Run one spec (a :class:`RunSpec` or its dict) and return its results row."""
     if isinstance(spec, dict):
         spec = RunSpec.from_dict(spec)
-    return _row(spec, *train(spec))
+    learner, curve, train_s = train(spec)
+    return results_row(spec, learner.greedy_controller(), curve, train_s)
 
 
-def _row(spec: RunSpec, learner, curve: dict[str, Any], train_s: float) -> dict[str, Any]:
-    """The results row of a trained learner: evaluate its greedy controller."""
+def results_row(spec: RunSpec, controller, curve: dict[str, Any], train_s: float) -> dict[str, Any]:
+    """The results row of a run whose learner, trained in ``train_s`` seconds with the learning
+    curve ``curve``, has the greedy ``controller``: evaluate it (``timing``: ``train_s`` and the
+    evaluation's ``eval_s``)."""
     start = time.perf_counter()
-    metrics = evaluate(spec, learner.greedy_controller(), run_seeds(spec.seed)[1])
+    metrics = evaluate(spec, controller, run_seeds(spec.seed)[1])
     timing = {"train_s": train_s, "eval_s": time.perf_counter() - start}
     return make_row(spec.key, spec.to_dict(), metrics, curve, timing)
 
@@ -297,7 +300,7 @@ def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]
     specs = [RunSpec.from_dict(s) if isinstance(s, dict) else s for s in specs]
     trained, seconds = train_batch(specs)
     return [
-        _row(spec, learner, curve, seconds / len(specs))
+        results_row(spec, learner.greedy_controller(), curve, seconds / len(specs))
         for spec, (learner, curve) in zip(specs, trained, strict=True)
     ]
 
