@@ -460,8 +460,12 @@ def test_a_relative_module_name_is_a_clear_error(argv, capsys):
             "is a directory, not a file",
             "runner.build",
         ),
-        (["sweep", "--results", "afile/r.jsonl"], "afile is not a directory", "sweep.check"),
-        (["sweep", "--results", "adir"], "--results adir: is a directory", "sweep.check"),
+        (
+            ["sweep", "--results", "afile/r.jsonl"],
+            "afile is not a directory",
+            "sweep.check_options",
+        ),
+        (["sweep", "--results", "adir"], "--results adir: is a directory", "sweep.check_options"),
         (["report", "r.jsonl", "--out", "afile"], "--out afile: exists", "report.read_results"),
         (["throughput", "--out", "adir"], "--out adir: is a directory", "throughput.measure"),
     ],
@@ -485,6 +489,30 @@ def test_every_output_path_is_checked_before_the_work_starts(
     budget = {"train": ["--algo", "ga", "--env", "Kafka", "--generations", "1"]}
     budget["sweep"] = ["--episodes", "1"]
     assert main([argv[0], *budget.get(argv[0], []), *argv[1:]]) == 2
+    assert message in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("physics", "message"),
+    [
+        ("afile/walk.gif", "--physics afile/walk.gif: afile is not a directory"),
+        ("adir", "--physics adir: is a directory, expected a file"),
+    ],
+)
+def test_show_checks_its_physics_gif_before_the_work_starts(
+    trained, tmp_path, monkeypatch, capsys, physics, message
+):
+    from benchmarks.commands import show
+
+    def started(*args, **kwargs):
+        raise AssertionError("show's work ran before --physics was checked")
+
+    for name in ("cycle_summary", "write_walk_gif"):
+        monkeypatch.setattr(show, name, started)
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "afile").write_text("")
+    (tmp_path / "adir").mkdir()
+    assert main(["show", str(trained / "controller.json"), "--physics", physics]) == 2
     assert message in capsys.readouterr().err
 
 

@@ -4,7 +4,6 @@ evaluation, seeds, the gait diagram, and the checks of the files and folders the
 from __future__ import annotations
 
 import argparse
-import json
 import os
 import textwrap
 from collections.abc import Sequence
@@ -22,6 +21,7 @@ from benchmarks.sweep.plugins import (
     shares_no_tables_by_default,
 )
 from benchmarks.sweep.results import check_row
+from hexapod_envs.files import read_json
 
 DOCS = field_docs(Sweep)
 DEFAULTS = Sweep()
@@ -68,18 +68,25 @@ def add_env(parser: argparse.ArgumentParser, required: bool = True) -> None:
     )
 
 
-def pairs_to_dict(pairs: Sequence[Sequence[str]], what: str) -> dict[str, Any]:
-    """``[(name, value text), ...]`` as a dict of parsed values; a name given twice is an error."""
-    options: dict[str, Any] = {}
-    for name, text in pairs:
-        if name in options:
-            raise ValueError(f"{what}: {name!r} given twice")
-        options[name] = parse_value(text)
-    return options
+def option_values(items: Sequence[Sequence[str]], flag: str) -> dict[str, list[Any]]:
+    """The ``NAME VALUE [VALUE ...]`` items of a repeatable ``flag`` as NAME -> its values, each
+    parsed (:func:`~benchmarks.sweep.grid.parse_value`); a NAME without a value or given twice is
+    a ``ValueError`` naming the flag and the NAME."""
+    table: dict[str, list[Any]] = {}
+    for name, *texts in items:
+        if not texts:
+            raise ValueError(f"{flag} {name}: give at least one value")
+        if name in table:
+            raise ValueError(f"{flag} {name}: given twice")
+        table[name] = [parse_value(text) for text in texts]
+    return table
 
 
 def env_options(args: argparse.Namespace) -> dict[str, Any]:
-    return dict(sorted(pairs_to_dict(args.option, "--option").items()))
+    """The ``--option NAME VALUE`` items as option -> value, sorted by name."""
+    return {
+        name: value for name, (value,) in sorted(option_values(args.option, "--option").items())
+    }
 
 
 def add_field(parser: argparse.ArgumentParser, name: str, *flags: str, **kwargs: Any) -> None:
@@ -137,19 +144,16 @@ def learner_option_tables(
     outside ``algos`` (when given) or an option given twice is a ``ValueError``."""
     fixed: dict[str, dict[str, Any]] = {}
     swept: dict[str, dict[str, list[Any]]] = {}
-    for name, *texts in items:
+    for name, values in option_values(items, "--learner-option").items():
         algo, _, option = name.rpartition(".")
         if not option.isidentifier():
             raise ValueError(f"--learner-option {name}: expected NAME or ALGO.NAME")
-        if not texts:
-            raise ValueError(f"--learner-option {name}: give a value")
         if not algo:
             algo = algos[0] if algos is not None and len(algos) == 1 else EVERY_LEARNER
         if algos is not None and algo not in (*algos, EVERY_LEARNER):
             raise ValueError(f"--learner-option {name}: {algo!r} is not the learner {algos}")
         if option in fixed.get(algo, {}) or option in swept.get(algo, {}):
             raise ValueError(f"--learner-option {name}: given twice")
-        values = [parse_value(text) for text in texts]
         if len(values) == 1:
             fixed.setdefault(algo, {})[option] = values[0]
         else:
@@ -207,8 +211,15 @@ def make_hexapod_env(env: str, options: dict[str, Any], command: str):
     return made, model
 
 
-def add_gait_steps(parser: argparse.ArgumentParser) -> None:
-    """``--gait-steps N``: the columns of a gait diagram."""
+def add_gait(parser: argparse.ArgumentParser) -> None:
+    """``--init ZONES`` and ``--gait-steps N``: the start (:func:`initial_zones`) and the columns
+    of a gait diagram."""
+    parser.add_argument(
+        "--init",
+        metavar="ZONES",
+        help="the gait diagram's initial zones (default: the env's init; for a random init, a "
+        "state drawn with --seed)",
+    )
     parser.add_argument(
         "--gait-steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
     )
@@ -271,14 +282,6 @@ def output_file(path: str | Path, what: str) -> Path:
     else:
         _can_be_made(path, what)
     return path
-
-
-def write_text(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` atomically (:func:`hexapod_envs.files.write_atomically`)."""
-    from hexapod_envs.files import write_atomically
-
-    data = text.encode()
-    write_atomically(path, lambda file: file.write(data))
 
 
 def _can_be_made(path: Path, what: str) -> None:
@@ -348,10 +351,9 @@ def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
     run_file = path.parent / "run.json"
     if not run_file.is_file():
         raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
+    row = read_json(run_file, "a run.json written by train")
     try:
-        spec = check_row(json.loads(run_file.read_bytes()))["spec"]
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        raise ValueError(f"{run_file}: not a run.json written by train (not JSON)") from None
+        spec = check_row(row)["spec"]
     except ValueError as error:
         raise ValueError(f"{run_file}: not a run.json written by train: {error}") from None
     return env_id(spec["env"], imports=False), spec["env_options"]

@@ -20,26 +20,20 @@ import numpy as np
 
 from benchmarks.commands.common import (
     add_env,
-    add_gait_steps,
+    add_gait,
     add_seed,
     env_options,
     initial_zones,
     make_hexapod_env,
 )
-from benchmarks.display import cycle_summary
+from benchmarks.display import cycle_summary, entered_cycle
 
 HELP = "the DP optimum of an env variant and the gait of the optimal policy"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_env(parser)
-    parser.add_argument(
-        "--init",
-        metavar="ZONES",
-        help="the initial zones of the gait shown (default: the env's init; for a random init, a "
-        "state drawn with --seed)",
-    )
-    add_gait_steps(parser)
+    add_gait(parser)
     add_seed(parser, "seed of the initial state drawn for an env with a random init")
 
 
@@ -62,8 +56,9 @@ def run(args: argparse.Namespace) -> int:
     horizon = env.max_cycles
     best = analysis.best_return(model, None, horizon, progress_bar=slow)
     print(f"best return of an episode ({horizon} steps): {best:.4f}")
-    print(cycle_summary(model, solution.policy, start))
-    transient, falls, best_start = _transient(model, solution, start)
+    entered = entered_cycle(model, solution.policy, start)
+    print(cycle_summary(model, solution.policy, start, entered))
+    transient, falls, best_start = _transient(model, solution, entered)
     if transient:
         print(
             f"the optimal policy from {start}: its first {transient} step(s), before its cycle, "
@@ -80,16 +75,10 @@ def run(args: argparse.Namespace) -> int:
     return 0
 
 
-def _transient(model, solution, start: str) -> tuple[int, int, str]:
+def _transient(model, solution, entered) -> tuple[int, int, str]:
     """``(steps before the cycle, falls in them, the cycle's state of highest bias)`` of the
-    optimal policy from ``start``."""
-    from hexapod_envs import analysis
-
-    s0 = int(model.encode_state(model.parse_init(start)))
-    successors = analysis.successors(model, solution.policy)
-    cycle = analysis.cycle_from(successors, s0)
-    path = analysis.trajectory(successors, s0, model.n_states)
-    transient = int(np.argmax(np.isin(path, cycle)))
+    optimal policy, from its :func:`~benchmarks.display.entered_cycle`."""
+    path, cycle, transient = entered
     zones = model.decode_state(path[: transient + 1])
     _, _, fallen = model.step(zones[:-1], model.decode_action(solution.policy[path[:transient]]))
     best = cycle[np.argmax(solution.bias[cycle])]

@@ -46,7 +46,6 @@ from __future__ import annotations
 import argparse
 import sys
 from collections.abc import Iterator
-from dataclasses import replace
 from pathlib import Path
 from typing import Any
 
@@ -60,15 +59,16 @@ from benchmarks.commands.common import (
     given,
     learner_option_tables,
     learners_help,
+    option_values,
     output_file,
     seed,
     share_note,
 )
 from benchmarks.sweep.executors import EXECUTORS, RunFailed, make_executor
-from benchmarks.sweep.grid import Runs, RunSpec, expand, parse_value, read_toml, sweep_from
-from benchmarks.sweep.plugins import make_env
-from benchmarks.sweep.results import BadRow, ResultsWriter, read_rows
-from benchmarks.sweep.runner import build, plan_stream, run_task
+from benchmarks.sweep.grid import Runs, RunSpec, expand, read_toml, sweep_from
+from benchmarks.sweep.plugins import make_env, make_learner
+from benchmarks.sweep.results import BadRow, ResultsWriter, held_specs
+from benchmarks.sweep.runner import plan_stream, run_seeds, run_task
 
 HELP = "run a grid of learner settings x env variants x seeds (resumable)"
 
@@ -152,25 +152,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _option_values(items: list[list[str]], flag: str) -> dict[str, list[Any]]:
-    """``OPTION VALUE [VALUE ...]`` items as option -> parsed values."""
-    table: dict[str, list[Any]] = {}
-    for option, *texts in items:
-        if not texts:
-            raise ValueError(f"{flag} {option}: give at least one value")
-        if option in table:
-            raise ValueError(f"{flag} {option}: given twice")
-        table[option] = [parse_value(text) for text in texts]
-    return table
-
-
 def _flags(args: argparse.Namespace) -> dict[str, Any]:
     """The sweep keys given as flags."""
     flags = given(args, SWEEP_FLAGS)
-    vary = _option_values(args.vary, "--vary")
+    vary = option_values(args.vary, "--vary")
     if vary:
         flags["vary"] = vary
-    zipped = _option_values(args.zipped, "--zipped")
+    zipped = option_values(args.zipped, "--zipped")
     if zipped:
         flags["zipped"] = [zipped]
     fixed, swept = learner_option_tables(args.learner_option)
@@ -181,18 +169,19 @@ def _flags(args: argparse.Namespace) -> dict[str, Any]:
     return flags
 
 
-def check(runs: Runs) -> None:
-    """Make every env variant and every learner setting once, so that a bad option fails now,
-    naming itself, rather than in a worker; print a note for a learner left to keep a table per
-    leg (:func:`~benchmarks.commands.common.share_note`)."""
-    for options in runs.variants:
+def check_options(runs: Runs) -> None:
+    """Make every env variant and every learner setting once (the learners on the first
+    variant), so that a bad option fails now, naming itself, rather than in a worker; print a
+    note for a learner left to keep a table per leg
+    (:func:`~benchmarks.commands.common.share_note`)."""
+    variants = iter(runs.variants)
+    env = make_env(runs.env, next(variants))
+    for options in variants:
         make_env(runs.env, options)
-    first = next(iter(runs))
+    learner_seed, _ = run_seeds(runs.sweep.seed)
     noted = set()
     for algo, options in runs.learner_settings():
-        env, _ = build(
-            replace(first, algo=algo, learner_options=options, budget=runs.budgets[algo])
-        )
+        make_learner(algo, env, learner_seed, options)
         flag = "share" if len(runs.settings) == 1 else f"{algo}.share"
         note = share_note(algo, options, env, flag)
         if note and algo not in noted:
@@ -226,7 +215,7 @@ def run(args: argparse.Namespace) -> int:
     runs = expand(sweep_from(toml, _flags(args)))
     results = output_file(args.results, "--results")
     executor = make_executor(args.executor, args.workers, args.address)
-    check(runs)
+    check_options(runs)
     try:
         if args.dry_run:
             return _dry_run(runs, results, args.skip_bad_rows)
@@ -238,9 +227,8 @@ def run(args: argparse.Namespace) -> int:
 
 def _dry_run(runs: Runs, results: Path, skip_bad: bool) -> int:
     bad: list[str] = []
-    rows = read_rows(results, skip_bad, bad) if results.exists() else []
+    specs = held_specs(results, skip_bad, bad) if results.exists() else {}
     _report_skipped(results, bad)
-    specs = {row["key"]: RunSpec.from_dict(row["spec"]) for row in rows}
     _summary(runs, _done(runs, specs), results)
     for spec in runs:
         print(f"{'done' if spec.key in specs else 'todo'}  {spec.key}  {spec.name}")

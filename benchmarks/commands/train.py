@@ -17,8 +17,6 @@ learn() takes (listed below). Every input and --out are checked before training 
 from __future__ import annotations
 
 import argparse
-import csv
-import io
 import json
 import sys
 from pathlib import Path
@@ -28,7 +26,7 @@ from benchmarks.commands.common import (
     add_budget,
     add_env,
     add_evaluation,
-    add_gait_steps,
+    add_gait,
     add_learner_options,
     add_seed,
     env_options,
@@ -38,8 +36,8 @@ from benchmarks.commands.common import (
     learners_help,
     output_directory,
     share_note,
-    write_text,
 )
+from benchmarks.files import write_csv, write_text
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.grid import RunSpec
 from benchmarks.sweep.plugins import (
@@ -50,7 +48,6 @@ from benchmarks.sweep.plugins import (
     make_env,
     resolve_learner,
 )
-from benchmarks.sweep.results import make_row
 
 HELP = "train one learner on one env; save its controller, learning curve and gait"
 
@@ -77,13 +74,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", metavar="DIR", help="output directory (default: runs/ENV__ALGO__SEED)"
     )
-    add_gait_steps(parser)
-    parser.add_argument(
-        "--init",
-        metavar="ZONES",
-        help="the gait diagram's initial zones (default: the env's init; for a random init, a "
-        "state drawn with --seed)",
-    )
+    add_gait(parser)
 
 
 def _budget(algo: str, args: argparse.Namespace) -> dict[str, int]:
@@ -110,14 +101,6 @@ def walked_gait(spec: RunSpec, controller, init: str, steps: int) -> str:
     diagram = env.render()
     env.close()
     return diagram
-
-
-def curve_csv(curve: dict) -> str:
-    out = io.StringIO()
-    writer = csv.writer(out, lineterminator="\n")
-    writer.writerow([curve["x_label"], curve["y_label"]])
-    writer.writerows(zip(curve["x"], curve["y"], strict=True))
-    return out.getvalue()
 
 
 def run(args: argparse.Namespace) -> int:
@@ -147,12 +130,16 @@ def run(args: argparse.Namespace) -> int:
         print(f"hexapod train: {note}", file=sys.stderr)
     learner, curve, train_s = runner.learn(spec, env, learner, progress_bar=True)
     controller = learner.greedy_controller()
-    metrics = runner.evaluate(spec, controller, runner.run_seeds(spec.seed)[1])
-    row = make_row(spec.key, spec.to_dict(), metrics, curve, {"train_s": train_s})
+    row = runner.results_row(spec, controller, curve, train_s)
+    metrics = row["metrics"]
 
     controller.save(out / "controller.json")
     write_text(out / "run.json", json.dumps(row, indent=1))
-    write_text(out / "curve.csv", curve_csv(curve))
+    write_csv(
+        out / "curve.csv",
+        [curve["x_label"], curve["y_label"]],
+        zip(curve["x"], curve["y"], strict=True),
+    )
     optimum = metrics["optimal_return"] if curve["y_label"] == "return" else None
     figure = plots.training_curve(curve, plots.run_title(spec.to_dict()), optimum)
     plots.save_png(figure, out / "curve.png")

@@ -15,8 +15,8 @@ from pathlib import Path
 from typing import Any
 
 from agents.registry import TABULAR_LEARNERS
+from benchmarks.files import write_text
 from benchmarks.reproduce import baselines
-from benchmarks.reproduce.files import write_text
 from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS
 from benchmarks.reproduce.markdown import table

@@ -18,7 +18,7 @@ import json
 import textwrap
 from collections.abc import Iterator
 from dataclasses import dataclass, field, fields
-from functools import cache
+from functools import cache, cached_property
 from math import prod
 from pathlib import Path
 from typing import Any
@@ -140,12 +140,12 @@ def _canonical(value: Any, name: str = "value") -> str:
         ) from None
 
 
-def _distinct_values(name: str, values: Any) -> list[str]:
-    """The canonical JSON of a non-empty list of distinct values."""
+def _distinct_values(name: str, values: Any) -> None:
+    """Raise ``ValueError`` naming ``name`` unless ``values`` is a non-empty list of distinct
+    values that JSON holds."""
     canon = [_canonical(v, name) for v in check.nonempty_list(name, values)]
     if len(set(canon)) != len(canon):
         raise ValueError(f"{name}: a value is listed twice in {values!r}")
-    return canon
 
 
 def _zipped_rows(name: str, table: Any) -> None:
@@ -201,9 +201,7 @@ def sweep_from(toml: dict[str, Any] | None = None, flags: dict[str, Any] | None 
     names = [f.name for f in fields(Sweep)]
     toml, flags = toml or {}, flags or {}
     for source, table in (("TOML", toml), ("flags", flags)):
-        unknown = sorted(set(check.mapping(source, table)) - set(names))
-        if unknown:
-            raise ValueError(f"{source}: unknown key(s) {unknown}; the keys are {names}")
+        check.keys(source, check.mapping(source, table), names)
     merged = {k: v for source in (toml, flags) for k, v in source.items() if k not in _TABLES}
     merged["vary"] = {**_table(toml, "vary"), **_table(flags, "vary")}
     merged["zipped"] = [*_list(toml, "zipped"), *_list(flags, "zipped")]
@@ -307,9 +305,10 @@ class RunSpec:
         except ValueError as error:
             raise ValueError(f"spec.{error}") from None
 
-    @property
+    @cached_property
     def key(self) -> str:
-        """The run's key: a hash of its whole spec (canonical JSON)."""
+        """The run's key: a hash of its whole spec (canonical JSON); computed once (a spec's fields
+        are not changed after it is made)."""
         return hashlib.sha256(_canonical(self.to_dict()).encode()).hexdigest()[:20]
 
     @property
@@ -411,9 +410,8 @@ class Runs:
     def __iter__(self) -> Iterator[RunSpec]:
         for seed in self.sweep.seeds:
             for env_options in self.variants:
-                for algo, settings in self.settings.items():
-                    for learner_options in settings:
-                        yield self._spec(algo, env_options, learner_options, seed)
+                for algo, learner_options in self.learner_settings():
+                    yield self._spec(algo, env_options, learner_options, seed)
 
     def learner_settings(self) -> Iterator[tuple[str, dict[str, Any]]]:
         """Every (learner, learner options) of the sweep, once."""
