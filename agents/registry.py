@@ -113,6 +113,11 @@ class LearnerRegistry(MutableMapping):
         self._discover()
         return self._entries.get(name)
 
+    def registered(self, name: str) -> type | str | None:
+        """What ``name`` is registered with so far, without reading the installed
+        distributions' entry points (so that a name registered before they are read wins)."""
+        return self._entries.get(name)
+
     def __getitem__(self, name: str) -> type:
         self._discover()
         entry = self._entries[name]
@@ -163,7 +168,7 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
         check_surface(cls)
     else:
         raise ValueError(f"cls: expected a class or 'module:Class', got {cls!r}")
-    existing = LEARNERS.entry(name)
+    existing = LEARNERS.registered(name)
     if existing is not None and existing != cls and not replace:
         registered = existing if isinstance(existing, str) else existing.__name__
         raise ValueError(
@@ -173,11 +178,13 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
     return cls
 
 
-for _cls in (CooperativeQ, IndependentQ, DistributedQ, HystereticQ):
-    register_learner(_cls.name, _cls)
+_TABULAR = (CooperativeQ, IndependentQ, DistributedQ, HystereticQ)
 
-TABULAR_LEARNERS = tuple(LEARNERS)
+TABULAR_LEARNERS = tuple(cls.name for cls in _TABULAR)
 """The names of the tabular Q-learners of this package."""
+
+for _cls in _TABULAR:
+    register_learner(_cls.name, _cls)
 
 register_learner(GeneticAlgorithm.name, GeneticAlgorithm)
 register_learner("central_dqn", "agents.dqn:CentralDQN")

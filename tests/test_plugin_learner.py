@@ -164,3 +164,28 @@ def test_the_commands_take_it_by_name(plugin, tmp_path):
     assert result.returncode == 0, result.stderr
     assert (out / "controller.json").exists()
     assert np.isfinite(float(result.stdout.split("greedy_return:")[1].split()[0]))
+
+
+def test_a_plugin_named_like_a_built_in_neither_breaks_import_nor_replaces_it(tmp_path):
+    info = tmp_path / "clash-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text("Metadata-Version: 2.1\nName: clash\nVersion: 0.1\n")
+    (info / "entry_points.txt").write_text(
+        f"[{ENTRY_POINT_GROUP}]\ncooperative_q = clash:FMQ\nclash_q = clash:FMQ\n"
+    )
+    root = Path(__file__).resolve().parents[1]
+    path = os.pathsep.join([str(tmp_path), str(root)])
+    script = (
+        "from agents.registry import LEARNERS, TABULAR_LEARNERS\n"
+        "from agents.q_learning import CooperativeQ\n"
+        "print(TABULAR_LEARNERS)\n"
+        "print(LEARNERS.entry('cooperative_q') is CooperativeQ, LEARNERS.entry('clash_q'))\n"
+    )
+    result = subprocess.run(
+        [sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path,
+        env={**os.environ, "PYTHONPATH": path},
+    )  # fmt: skip
+    assert result.returncode == 0, result.stderr
+    tabular, found = result.stdout.splitlines()
+    assert tabular == str(("cooperative_q", "independent_q", "distributed_q", "hysteretic_q"))
+    assert found == "True clash:FMQ"  # the plugin's other name joins; the built-in stays
