@@ -159,6 +159,17 @@ class GeneticAlgorithm:
     name = "ga"
 
     def __init__(self, env, share="roles", target=None, **options) -> None:
+        self._build(env, share, target, options)
+        shape = (self.options.population_size, self.n_genes)
+        self.population = self.rng.integers(0, self.gene_high, size=shape)
+        self._score()
+        self.generation = 0
+        self.budget = Budget("generations", self.options.generations)
+        self.history: list[dict] = []
+        self._record(0.0)
+
+    def _build(self, env, share, target, options: dict) -> None:
+        """Everything but the population: options, layout, model, fitness, genome and generator."""
         known = list(GAOptions.__dataclass_fields__)
         unknown = sorted(set(options) - set(known))
         if unknown:
@@ -170,6 +181,7 @@ class GeneticAlgorithm:
         self.layout = TableLayout.from_env(env, share)
         self.model = self._model_of(env)
         self.walks = self._walks(env)
+        self._scored_on = env  # the env whose robots measure the population's scores
         self.target = self._target(target)
         rows = [self.layout.table_shape(key)[0] for key in self.layout.tables]
         actions = [self.layout.table_shape(key)[1] for key in self.layout.tables]
@@ -181,13 +193,6 @@ class GeneticAlgorithm:
             for key, n, end in zip(self.layout.tables, rows, ends, strict=True)
         }
         self.rng = np.random.default_rng(self.options.seed)
-        shape = (self.options.population_size, self.n_genes)
-        self.population = self.rng.integers(0, self.gene_high, size=shape)
-        self._score()
-        self.generation = 0
-        self.budget = Budget("generations", self.options.generations)
-        self.history: list[dict] = []
-        self._record(0.0)
 
     @property
     def n_genes(self) -> int:
@@ -367,8 +372,9 @@ class GeneticAlgorithm:
     ) -> GeneticAlgorithm:
         """Run ``generations`` generations (the option by default) on ``env``'s model.
 
-        The current population is rescored on ``env``'s model first, so that a run can go on with
-        another variant of the same robot (a fault, say). Callbacks get ``init_callback``,
+        On an env other than the one it was scored on, the current population is rescored on
+        ``env``'s robots first, so that a run can go on with another variant of the same robot (a
+        fault, say). Callbacks get ``init_callback``,
         ``on_training_start`` and ``on_training_end``; a :class:`GenerationCallback` also
         ``on_generation`` after each generation, and stops the run by returning False.
         """
@@ -381,11 +387,13 @@ class GeneticAlgorithm:
             callbacks = [callbacks]
         callback = CallbackList([*callbacks, *([GenerationProgressBar()] if progress_bar else [])])
         per_generation = [c for c in callback.callbacks if isinstance(c, GenerationCallback)]
-        self.model = self._model_of(env)
-        self.walks = self._walks(env)
-        if self.target is not None:
-            self.target = self._target(self.target)
-        self._score()
+        if env is not self._scored_on:
+            self.model = self._model_of(env)
+            self.walks = self._walks(env)
+            self._scored_on = env
+            if self.target is not None:
+                self.target = self._target(self.target)
+            self._score()
         self.budget = Budget("generations", generations)
         callback.init_callback(self)
         callback.on_training_start()
@@ -450,15 +458,17 @@ class GeneticAlgorithm:
     @classmethod
     def _from_saved(cls, meta: dict, arrays: dict[str, np.ndarray], env) -> GeneticAlgorithm:
         options = check.mapping("options", meta["options"])
-        ga = cls(env, share=meta["groups"], target=meta["target"], **options)
+        ga = cls.__new__(cls)
+        ga._build(env, meta["groups"], meta["target"], options)
+        shape = (ga.options.population_size, ga.n_genes)
         population = arrays["population"]
         if (
-            population.shape != ga.population.shape
+            population.shape != shape
             or not np.issubdtype(population.dtype, np.integer)
             or np.any((population < 0) | (population >= ga.gene_high))
         ):
             raise ValueError(
-                f"expected a population of {ga.population.shape} genes within the env's action "
+                f"expected a population of {shape} genes within the env's action "
                 f"spaces, got {population.dtype} of shape {population.shape}"
             )
         history = meta["history"]
@@ -467,6 +477,7 @@ class GeneticAlgorithm:
         ga.population = population.astype(np.int64)
         ga._score()
         ga.generation = check.integer("generation", meta["generation"], 0)
+        ga.budget = Budget("generations", ga.options.generations)
         ga.history = history
         check.restore_state(ga.rng, meta["rng"])
         return ga
