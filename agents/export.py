@@ -25,7 +25,7 @@ from agents.controller import LookupTableController
 from hexapod_envs import basis as bases
 from hexapod_envs import validation as check
 from hexapod_envs.config import FAULTS, MAX_LEG_PAIRS
-from hexapod_envs.files import naming_the_file, write_atomically
+from hexapod_envs.files import naming_the_file, read_json, write_atomically
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.morphology import Morphology
 from hexapod_envs.zones import Discretization
@@ -279,15 +279,15 @@ class ExportedController:
             raise ValueError(f"agents: expected {list(agents)}, got {data['agents']!r}")
         n_actions = len(variant.actions)
         tables = {}
-        for key, entries in data["tables"].items():
-            entries = np.array(entries)
-            tables[key] = check.index_array(f"tables[{key!r}]", entries, (entries.size,), n_actions)
+        for key, entries in data["tables"].items():  # the JSON lists, so that booleans are refused
+            shape = (np.size(entries),)
+            tables[key] = check.index_array(f"tables[{key!r}]", entries, shape, n_actions)
         if len(data["legs"]) != len(agents):
             raise ValueError(f"legs: expected {len(agents)} legs, got {len(data['legs'])}")
         legs = []
         for i, (agent, leg) in enumerate(zip(agents, data["legs"], strict=True)):
-            reads = np.array(leg["reads"])
-            reads = check.index_array(f"legs[{i}].reads", reads, (reads.size,), len(agents))
+            shape = (np.size(leg["reads"]),)
+            reads = check.index_array(f"legs[{i}].reads", leg["reads"], shape, len(agents))
             k = len(reads)
             radix = variant.n_zones ** np.arange(k - 1, -1, -1)
             if leg["agent"] != agent or k == 0 or reads[0] != i or len(set(reads)) != k:
@@ -316,11 +316,7 @@ class ExportedController:
     @classmethod
     def load(cls, path: str | Path) -> ExportedController:
         """Read a file written by :func:`export_json`."""
-        try:
-            data = json.loads(Path(path).read_text())
-        except (json.JSONDecodeError, UnicodeDecodeError):
-            raise ValueError(f"{path}: not a {FORMAT} file (not JSON)") from None
-        return cls.from_dict(data, path)
+        return cls.from_dict(read_json(path, "an exported controller"), path)
 
 
 def json_text(value: Any, indent: str = "") -> str:

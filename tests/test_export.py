@@ -194,6 +194,8 @@ BROKEN = {
     "format": (lambda d: d.update(format="other"), "not an exported controller"),
     "missing": (lambda d: d.pop("legs"), "missing 'legs'"),
     "action": (lambda d: d["tables"]["front"].__setitem__(0, 2), "tables['front']"),
+    "a boolean action": (lambda d: d["tables"]["front"].__setitem__(0, True), "tables['front']"),
+    "a boolean read": (lambda d: d["legs"][1]["reads"].__setitem__(2, False), "legs[1].reads"),
     "radix": (lambda d: d["legs"][0].__setitem__("radix", [1, 4, 16]), "legs[0].radix"),
     "reads": (lambda d: d["legs"][1].__setitem__("reads", [0, 4, 1, 2]), "legs[1]"),
     "table": (lambda d: d["legs"][1].__setitem__("table", "front"), "legs[1].table"),
