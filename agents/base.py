@@ -55,7 +55,7 @@ import numpy as np
 
 from agents.callbacks import Callback
 from agents.controller import LookupTableController
-from agents.episodes import EnvEpisodes, Episode, Transition, run_episode
+from agents.episodes import EnvEpisodes, Episode, Transition, run_episode, transition_arrays
 from agents.layout import TableLayout
 from agents.schedules import LinearSchedule, Schedule, schedule_from_dict
 from agents.training import Budget, Runs, callback_of, learn_runs
@@ -341,21 +341,12 @@ class TabularLearner:
         """Learn from one joint transition (of the agents that acted in it)."""
         layout = self.layout
         agents, index = layout.agents_in(transition.actions, "actions")
-        for what, values in zip(Transition._fields, transition, strict=True):
-            if not values.keys() >= set(agents):
-                missing = [agent for agent in agents if agent not in values]
-                raise ValueError(f"transition.{what}: missing agents {missing}")
+        next_flat, reward, terminal = transition_arrays(layout, agents, transition)
         observed = {a: transition.observations[a] for a in agents}
         start = layout.agent_start[index]
         rows = start + layout.flat(agents, observed, "transition.observations", "observations")
         actions = layout.flat(agents, transition.actions, "transition.actions", "actions")
-        next_rows = start + layout.flat(
-            agents, transition.next_observations, "transition.next_observations", "observations"
-        )
-        reward = np.array([transition.rewards[a] for a in agents], dtype=np.float64)
-        if not np.isfinite(reward).all():
-            raise ValueError(f"transition.rewards: expected finite rewards, got {reward}")
-        terminal = np.array([bool(transition.terminations[a]) for a in agents])
+        next_rows = start + next_flat
         runs = Runs([self])
         self.update_stacked(
             runs.arrays,

@@ -83,6 +83,26 @@ def run_episode(
     return Episode(returns, length, infos, finished=not env.agents)
 
 
+def transition_arrays(
+    layout: TableLayout, agents: list[str], transition: Transition
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``[len(agents)]`` arrays of the acting ``agents`` in ``transition``: their flat next
+    observations (int64), rewards (float64) and terminations (bool). A field that lacks one of
+    them, a bad next observation or a reward that is not finite is a ValueError naming it."""
+    for what, values in zip(Transition._fields, transition, strict=True):
+        if not values.keys() >= set(agents):
+            missing = [agent for agent in agents if agent not in values]
+            raise ValueError(f"transition.{what}: missing agents {missing}")
+    next_flat = layout.flat(
+        agents, transition.next_observations, "transition.next_observations", "observations"
+    )
+    reward = np.array([transition.rewards[a] for a in agents], dtype=np.float64)
+    if not np.isfinite(reward).all():
+        raise ValueError(f"transition.rewards: expected finite rewards, got {reward}")
+    terminal = np.array([bool(transition.terminations[a]) for a in agents])
+    return next_flat, reward, terminal
+
+
 @dataclass(frozen=True)
 class Step:
     """What an episode source returns for one step of every run.
@@ -144,17 +164,7 @@ class EnvEpisodes:
         transition = Transition(
             observations, action_dict, rewards, next_observations, terminations, truncations
         )
-        for what, values in zip(Transition._fields, transition, strict=True):
-            if not values.keys() >= set(agents):
-                missing = [agent for agent in agents if agent not in values]
-                raise ValueError(f"transition.{what}: missing agents {missing}")
-        next_flat = self.layout.flat(
-            agents, next_observations, "transition.next_observations", "observations"
-        )
-        reward = np.array([rewards[a] for a in agents], dtype=np.float64)
-        if not np.isfinite(reward).all():
-            raise ValueError(f"transition.rewards: expected finite rewards, got {reward}")
-        terminal = np.array([bool(terminations[a]) for a in agents])
+        next_flat, reward, terminal = transition_arrays(self.layout, agents, transition)
         for agent, value in rewards.items():
             self._returns[agent] = self._returns.get(agent, 0.0) + float(value)
         self._length += 1
