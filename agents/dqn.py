@@ -356,17 +356,11 @@ class DQNBaseline:
                 f"env: its agents or spaces differ from those the learner was made for "
                 f"(agents {env.possible_agents} vs {list(self.layout.agents)})"
             )
-        if (episodes is None) == (steps is None):
-            raise ValueError(
-                f"learn: give exactly one of episodes or steps, got episodes={episodes!r}, "
-                f"steps={steps!r}"
-            )
-        unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
-        total = check.integer(unit, total, 1)
-        robot_steps = total if unit == "steps" else total * env.max_cycles
+        budget = Budget.of(episodes, steps)
+        robot_steps = budget.total * (1 if budget.unit == "steps" else env.max_cycles)
         callback = callback_of(callbacks, progress_bar)
         venv = self._vec_env(env, reset_options)
-        self.budget = Budget(unit, total)
+        self.budget = budget
         callback.init_callback(self)
         callback.on_training_start()
         with torch_threads(self.hyperparameters.torch_threads):

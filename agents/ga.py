@@ -30,7 +30,7 @@ from pathlib import Path
 import numpy as np
 
 from agents.base import Budget
-from agents.callbacks import Callback, CallbackList, ProgressBarCallback
+from agents.callbacks import Callback, ProgressBarCallback
 from agents.controller import (
     LookupTableController,
     hexapod_model,
@@ -38,6 +38,7 @@ from agents.controller import (
     write_atomically,
 )
 from agents.layout import TableLayout
+from agents.training import callback_of
 from agents.walking import Walks
 from hexapod_envs import analysis
 from hexapod_envs import validation as check
@@ -380,12 +381,7 @@ class GeneticAlgorithm:
         """
         generations = self.options.generations if generations is None else generations
         check.integer("generations", generations, 0)
-        check.flag("progress_bar", progress_bar)
-        if callbacks is None:
-            callbacks = []
-        elif isinstance(callbacks, Callback):
-            callbacks = [callbacks]
-        callback = CallbackList([*callbacks, *([GenerationProgressBar()] if progress_bar else [])])
+        callback = callback_of(callbacks, progress_bar, GenerationProgressBar)
         per_generation = [c for c in callback.callbacks if isinstance(c, GenerationCallback)]
         if env is not self._scored_on:
             self.model = self._model_of(env)

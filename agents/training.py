@@ -100,14 +100,19 @@ class Budget:
         return [length] * full + ([rest] if rest else [])
 
 
-def callback_of(callbacks: Callback | Sequence[Callback] | None, progress_bar: bool) -> Callback:
-    """One callback of ``callbacks`` (one, a list or None) and a progress bar if asked for."""
+def callback_of(
+    callbacks: Callback | Sequence[Callback] | None,
+    progress_bar: bool,
+    bar: type[ProgressBarCallback] = ProgressBarCallback,
+) -> CallbackList:
+    """One callback of ``callbacks`` (one, a list or None) and a progress bar (a ``bar``) if
+    asked for."""
     if callbacks is None:
         callbacks = []
     elif isinstance(callbacks, Callback):
         callbacks = [callbacks]
     check.flag("progress_bar", progress_bar)
-    return CallbackList([*callbacks, *([ProgressBarCallback()] if progress_bar else [])])
+    return CallbackList([*callbacks, *([bar()] if progress_bar else [])])
 
 
 class EpisodeSource(Protocol):
