@@ -295,19 +295,10 @@ class DQNBaseline:
 
     def _agent_indices(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
         """The observed agents in agent order and their flat observation indices (the ``index``
-        observation, self most significant)."""
-        unknown = [agent for agent in observations if agent not in self.layout.groups]
-        if unknown:
-            raise ValueError(
-                f"observations: unknown agents {unknown}; agents are {self.layout.agents}"
-            )
-        agents = [agent for agent in self.layout.agents if agent in observations]
-        spaces = self.layout.observations
-        index = np.array([spaces[a].index(observations[a]) for a in agents], dtype=np.int64)
-        sizes = np.array([spaces[a].size for a in agents], dtype=np.int64)
-        if index.shape != (len(agents),) or np.any((index < 0) | (index >= sizes)):
-            raise ValueError(f"observations: values outside the agents' spaces: {observations}")
-        return agents, index
+        observation, self most significant); a ValueError for an unknown agent or a value
+        outside its space."""
+        agents, _ = self.layout.agents_in(observations, "observations")
+        return agents, self.layout.flat(agents, observations, "observations", "observations")
 
     # -- learning --------------------------------------------------------------------------------
     def _draw_seed(self) -> int:
