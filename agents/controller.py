@@ -54,7 +54,10 @@ class LookupTableController:
                     f"array of shape {table.shape}"
                 )
             if table.size and (table.min() < 0 or table.max() >= n_act):
-                raise ValueError(f"tables[{key!r}]: actions must lie in [0, {n_act})")
+                raise ValueError(
+                    f"tables[{key!r}]: actions must lie in [0, {n_act}), got values from "
+                    f"{table.min()} to {table.max()}"
+                )
             checked[key] = table.astype(np.int64)
         self.layout = layout
         self.tables = checked
@@ -224,13 +227,6 @@ class LookupTableController:
     def _for_env(cls, data: dict, env) -> LookupTableController:
         agents, groups, tables = data["agents"], data["groups"], data["tables"]
         layout = TableLayout.from_env(env, share=groups)
-        for key, table in tables.items():
-            n_actions = layout.table_shape(key)[1] if key in layout.tables else None
-            if n_actions is not None and table and max(table) >= n_actions:
-                raise ValueError(
-                    f"tables[{key!r}]: actions must lie in [0, {n_actions}), got values from "
-                    f"{min(table)} to {max(table)}"
-                )
         if list(layout.agents) != agents:
             raise ValueError(f"saved for agents {agents}, the env has {list(layout.agents)}")
         saved = data.get("variant")
