@@ -133,7 +133,6 @@ class EnvEpisodes:
     wrong); agents that leave the episode early stop acting, as ``env.agents`` says.
     """
 
-    n_runs = 1
     episode_length = None  # the env decides when an episode ends
 
     def __init__(self, env, layout: TableLayout, reset_options: Mapping | None) -> None:
@@ -146,7 +145,7 @@ class EnvEpisodes:
         self._length = 0
         if not self.env.agents:
             raise ValueError("env: reset() left no live agents, so there is nothing to learn")
-        self._observe(observations, "observations")
+        self._observe(observations)
 
     @property
     def live(self) -> np.ndarray:
@@ -170,19 +169,19 @@ class EnvEpisodes:
         self._length += 1
         finished = not self.env.agents
         if not finished:
-            self._observe(next_observations, "observations")
+            self._observe(next_observations)
         episode = Episode(self._returns, self._length, infos, True) if finished else None
         return Step(
             reward[:, None], next_flat[:, None], terminal[:, None], finished, transition, infos,
             episode,
         )  # fmt: skip
 
-    def _observe(self, observations: Mapping, what: str) -> None:
+    def _observe(self, observations: Mapping) -> None:
         """Take the live agents' observations for the next step."""
         live = {agent: observations[agent] for agent in self.env.agents}
-        self._agents, self._live = self.layout.agents_in(live, what)
+        self._agents, self._live = self.layout.agents_in(live, "observations")
         self._observed = {agent: live[agent] for agent in self._agents}
-        self._flat = self.layout.flat(self._agents, self._observed, what, "observations")
+        self._flat = self.layout.flat(self._agents, self._observed, "observations", "observations")
 
     @property
     def observations(self) -> np.ndarray:
@@ -231,7 +230,7 @@ class RobotEpisodes:
     def step(self, actions: np.ndarray) -> Step:
         """Step every robot with its legs' ``actions [n_legs, n_runs]``."""
         if self.n_runs == 1:  # one robot: the scalar step, without array overhead
-            joint = int(actions[:, 0] @ self.model.action_radix)  # encode_action, of one
+            joint = int(self.model.encode_action(actions[:, 0]))
             reward = np.array([self.robots.step_one(joint, self._generators)[0]])
         else:
             reward = self.robots.step(actions.T, self._generators).reward

@@ -82,12 +82,12 @@ class Budget:
         return [self.unit, self.total, self.elapsed]
 
     @classmethod
-    def from_saved(cls, saved: Any, units: tuple[str, ...] = ("steps", "episodes")) -> Budget:
+    def from_saved(cls, saved: Any) -> Budget:
         """The budget of :meth:`to_saved`'s list, checked (a ValueError says what is wrong)."""
         if not isinstance(saved, list) or len(saved) != 3:
             raise ValueError(f"budget: expected [unit, total, elapsed], got {saved!r:.80}")
         unit, total, elapsed = saved
-        check.choice("budget unit", unit, units)
+        check.choice("budget unit", unit, ("steps", "episodes"))
         total = check.integer("budget total", total, 1)
         return cls(unit, total, check.integer("budget elapsed", elapsed, 0, total))
 
@@ -118,7 +118,6 @@ def callback_of(
 class EpisodeSource(Protocol):
     """Episodes for :func:`learn_runs` (see :mod:`agents.episodes`)."""
 
-    n_runs: int
     episode_length: int | None
     """Every episode's length when it is fixed (then draws are read ahead), else None."""
     live: np.ndarray
