@@ -109,9 +109,7 @@ class StopTrainingOnReturn(Callback):
     """Stop once the mean team return of the last ``window`` episodes reaches ``threshold``."""
 
     def __init__(self, threshold: float, window: int = 1) -> None:
-        if not np.isfinite(threshold):
-            raise ValueError(f"threshold: expected a finite number, got {threshold!r}")
-        self.threshold = float(threshold)
+        self.threshold = check.number("threshold", threshold)
         self.window = check.integer("window", window, 1)
         self.returns: list[float] = []
 

@@ -306,13 +306,7 @@ class DQNBaseline:
 
     def _vec_env(self, env: HexapodParallelEnv, reset_options: dict | None) -> HexapodVecEnv:
         options = env.options
-        if reset_options is not None:
-            if not isinstance(reset_options, Mapping) or set(reset_options) - {"init"}:
-                raise ValueError(
-                    f"reset_options: expected None or a dict with the key 'init', got "
-                    f"{reset_options!r}"
-                )
-            options.update(reset_options)
+        options.update(check.keys("reset_options", reset_options, ("init",)))
         return self.vec_env_class(
             self.hyperparameters.n_envs,
             env.max_cycles,

@@ -39,6 +39,7 @@ from typing import Any, Protocol, runtime_checkable
 from agents.controller import LookupTableController
 from agents.ga import GeneticAlgorithm
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
+from hexapod_envs import validation as check
 
 ENTRY_POINT_GROUP = "hexapod_gaits.learners"
 """The entry-point group an installed distribution declares its learners in::
@@ -159,8 +160,7 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
     ``cls`` is a class, or a ``"module:Class"`` entry point whose module is imported (and whose
     class is checked) the first time the name is looked up.
     """
-    if not isinstance(name, str) or not name:
-        raise ValueError(f"name: expected a non-empty string, got {name!r}")
+    check.text("name", name)
     if isinstance(cls, str):
         if cls.count(":") != 1 or not all(cls.split(":")) or cls.startswith("."):
             raise ValueError(f"cls: expected a class or 'module:Class', got {cls!r}")
