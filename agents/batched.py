@@ -9,7 +9,7 @@ arrays, counters and generator states are bit for bit those of N separate runs::
 
 It is the same learning loop as ``learn()`` (:func:`agents.training.learn_runs`), over the runs'
 arrays stacked together and the envs' robots stepped as one batch, each drawing its random numbers
-from its own episode's generator (:class:`agents.episodes.RobotEpisodes`): any subclass of
+from its own episode's generator (:class:`agents.episodes.RobotRuns`): any subclass of
 :class:`~agents.base.TabularLearner` whose ``update_batch`` keeps to its contract batches, on the
 kinematic robots or any other backend's (the MuJoCo body).
 :func:`learn_seeds_with_returns` also gives each run's per-episode team returns (what its
@@ -27,7 +27,7 @@ from typing import Any
 import numpy as np
 
 from agents.base import TabularLearner
-from agents.episodes import RobotEpisodes
+from agents.episodes import RobotRuns
 from agents.training import Budget, Runs, callback_of, learn_runs
 from hexapod_envs import validation as check
 from hexapod_envs.config import HexapodConfig
@@ -117,7 +117,7 @@ def _learn(
     reset_options: Any,
     progress_bar: bool,
     hyperparameters: dict[str, Any],
-) -> tuple[list[TabularLearner], RobotEpisodes]:
+) -> tuple[list[TabularLearner], RobotRuns]:
     """Check every argument, then learn: the learners and the episodes they learned on."""
     cls = _learner_class(learner)
     budget = Budget.of(episodes, steps, "learn_seeds")
@@ -132,7 +132,7 @@ def _learn(
     init = _init(parallel.model, reset_options)
     first = cls(parallel, seed=seeds[0], **hyperparameters)
     learners = [first] + [first.reseeded(seed) for seed in seeds[1:]]
-    source = RobotEpisodes(parallel.make_robots(len(learners)), parallel.max_cycles, init)
+    source = RobotRuns(parallel.make_robots(len(learners)), parallel.max_cycles, init)
     learn_runs(Runs(learners), source, budget, callback)
     source.check_idle()
     return learners, source

@@ -2,7 +2,7 @@
 
 The loop of :mod:`agents.training` runs ``n_runs`` episodes in lockstep through an *episode
 source*: :class:`EnvEpisodes` adapts any PettingZoo ``ParallelEnv`` (one run, the dicts of its
-API), :class:`RobotEpisodes` steps the kinematic hexapod of ``n_runs`` separate envs as one batch
+API), :class:`RobotRuns` steps the kinematic hexapod of ``n_runs`` separate envs as one batch
 (:func:`agents.batched.learn_seeds`). Both give, at every step, each live agent's flat observation
 index per run (``[n_live, n_runs]``, agent-major) and take the actions in the same layout.
 
@@ -189,7 +189,7 @@ class EnvEpisodes:
         return self._flat[:, None]
 
 
-class RobotEpisodes:
+class RobotRuns:
     """The episodes of ``n_runs`` separate hexapod envs, their robots stepped as one batch.
 
     Run ``i`` is what the env gives when it is reset with run ``i``'s episode seeds: every
