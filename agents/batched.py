@@ -1,8 +1,9 @@
 """Tabular learners batched over seeds: N ``learn()`` runs in lockstep on N robots at once.
 
 :func:`learn_seeds` learns N learners of one class and one set of hyperparameters, seeded
-``seeds``, on N kinematic hexapods stepped as one batch, and returns N ordinary learners whose
-arrays, counters and generator states are bit for bit those of N separate runs::
+``seeds``, on N hexapod robots (the env's backend's) stepped as one batch, and returns N
+ordinary learners whose arrays, counters and generator states are bit for bit those of N
+separate runs::
 
     env = HexapodParallelEnv(**env_kwargs)
     [learner_cls(env, seed=s, **hyperparameters).learn(env, steps=...) for s in seeds]
@@ -105,7 +106,7 @@ def batchable(learner: Any, env: Any) -> bool:
         return False
     if not isinstance(env, (str, Mapping)) and not _steps_as_the_package_does(env):
         return False
-    return _nondeterminism(_parallel_env(env).config) is None
+    return _unequal_episode_lengths(_parallel_env(env).config) is None
 
 
 def _learn(
@@ -125,7 +126,7 @@ def _learn(
     if "seed" in hyperparameters:
         raise ValueError("seed: give the seeds as `seeds`, not as a hyperparameter")
     parallel = _parallel_env(env)
-    problem = _nondeterminism(parallel.config)
+    problem = _unequal_episode_lengths(parallel.config)
     if problem is not None:
         raise ValueError(problem)
     callback = callback_of(None, progress_bar)
@@ -189,9 +190,9 @@ def _steps_as_the_package_does(env: Any) -> bool:
     )
 
 
-def _nondeterminism(config: HexapodConfig) -> str | None:
-    """Why batched runs would differ from separate ones under ``config`` (a ValueError's message),
-    or None."""
+def _unequal_episode_lengths(config: HexapodConfig) -> str | None:
+    """Why episodes would last unequal numbers of steps under ``config`` (``terminate_on_fall``),
+    which batched runs cannot follow (a ValueError's message), or None."""
     if config.terminate_on_fall:
         return (
             "terminate_on_fall: learn_seeds needs terminate_on_fall=False (episodes would end at "

@@ -2,9 +2,10 @@
 
 The loop of :mod:`agents.training` runs ``n_runs`` episodes in lockstep through an *episode
 source*: :class:`EnvEpisodes` adapts any PettingZoo ``ParallelEnv`` (one run, the dicts of its
-API), :class:`RobotRuns` steps the kinematic hexapod of ``n_runs`` separate envs as one batch
-(:func:`agents.batched.learn_seeds`). Both give, at every step, each live agent's flat observation
-index per run (``[n_live, n_runs]``, agent-major) and take the actions in the same layout.
+API), :class:`RobotRuns` steps the robots of ``n_runs`` separate hexapod envs (whatever their
+backend) as one batch (:func:`agents.batched.learn_seeds`). Both give, at every step, each
+live agent's flat observation index per run (``[n_live, n_runs]``, agent-major) and take the
+actions in the same layout.
 
 :func:`run_episode` runs one episode of a ParallelEnv with any policy (evaluation, tests).
 """

@@ -78,9 +78,9 @@ class GAOptions:
     elitism: int = 2
     """The best controllers copied unchanged into the next generation (best fitness never drops)."""
     shaping: bool = True
-    """With the reach fitness, rank controllers of equal fitness by two tie-breaks: how many legs
-    make their step of the target cycle (over the cycle's states), then the fraction of starts
-    that end on a target state.
+    """With the exact reach fitness (the kinematic model's; a walked fitness ignores it), rank
+    controllers of equal fitness by two tie-breaks: how many legs make their step of the target
+    cycle (over the cycle's states), then the fraction of starts that end on a target state.
 
     Fitness is 0 for a controller that misses even one step of one leg on the target cycle, which
     is almost every random controller (all 18 table entries the tripod visits must be right, one
@@ -137,8 +137,9 @@ class GenerationProgressBar(ProgressBarCallback, GenerationCallback):
 class GeneticAlgorithm:
     """Evolves CA lookup tables on a hexapod env towards a target gait.
 
-    The GA scores whole controllers exactly (over every joint state), so it does not learn from
-    single transitions and has no ``update``; otherwise it offers the learners' surface: ``learn``,
+    The GA scores whole controllers (exactly over every joint state on the kinematic model, by
+    walks from sampled starts on a physics env's robots), so it does not learn from single
+    transitions and has no ``update``; otherwise it offers the learners' surface: ``learn``,
     ``act``, ``greedy_controller``, ``save`` / ``load`` and a fitness ``history``.
 
     Args:
