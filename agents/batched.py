@@ -1,15 +1,16 @@
 """Tabular learners batched over seeds: N ``learn()`` runs in lockstep on N robots at once.
 
 :func:`learn_seeds` learns N learners of one class and one set of hyperparameters, seeded
-``seeds``, on N kinematic hexapods stepped as one batch, and returns N ordinary learners whose
-arrays, counters and generator states are bit for bit those of N separate runs::
+``seeds``, on N hexapod robots (the env's backend's) stepped as one batch, and returns N
+ordinary learners whose arrays, counters and generator states are bit for bit those of N
+separate runs::
 
     env = HexapodParallelEnv(**env_kwargs)
     [learner_cls(env, seed=s, **hyperparameters).learn(env, steps=...) for s in seeds]
 
 It is the same learning loop as ``learn()`` (:func:`agents.training.learn_runs`), over the runs'
 arrays stacked together and the envs' robots stepped as one batch, each drawing its random numbers
-from its own episode's generator (:class:`agents.episodes.RobotEpisodes`): any subclass of
+from its own episode's generator (:class:`agents.episodes.RobotRuns`): any subclass of
 :class:`~agents.base.TabularLearner` whose ``update_batch`` keeps to its contract batches, on the
 kinematic robots or any other backend's (the MuJoCo body).
 :func:`learn_seeds_with_returns` also gives each run's per-episode team returns (what its
@@ -27,7 +28,7 @@ from typing import Any
 import numpy as np
 
 from agents.base import TabularLearner
-from agents.episodes import RobotEpisodes
+from agents.episodes import RobotRuns
 from agents.training import Budget, Runs, callback_of, learn_runs
 from hexapod_envs import validation as check
 from hexapod_envs.config import HexapodConfig
@@ -105,7 +106,7 @@ def batchable(learner: Any, env: Any) -> bool:
         return False
     if not isinstance(env, (str, Mapping)) and not _steps_as_the_package_does(env):
         return False
-    return _nondeterminism(_parallel_env(env).config) is None
+    return _unequal_episode_lengths(_parallel_env(env).config) is None
 
 
 def _learn(
@@ -117,7 +118,7 @@ def _learn(
     reset_options: Any,
     progress_bar: bool,
     hyperparameters: dict[str, Any],
-) -> tuple[list[TabularLearner], RobotEpisodes]:
+) -> tuple[list[TabularLearner], RobotRuns]:
     """Check every argument, then learn: the learners and the episodes they learned on."""
     cls = _learner_class(learner)
     budget = Budget.of(episodes, steps, "learn_seeds")
@@ -125,14 +126,14 @@ def _learn(
     if "seed" in hyperparameters:
         raise ValueError("seed: give the seeds as `seeds`, not as a hyperparameter")
     parallel = _parallel_env(env)
-    problem = _nondeterminism(parallel.config)
+    problem = _unequal_episode_lengths(parallel.config)
     if problem is not None:
         raise ValueError(problem)
     callback = callback_of(None, progress_bar)
     init = _init(parallel.model, reset_options)
     first = cls(parallel, seed=seeds[0], **hyperparameters)
     learners = [first] + [first.reseeded(seed) for seed in seeds[1:]]
-    source = RobotEpisodes(parallel.make_robots(len(learners)), parallel.max_cycles, init)
+    source = RobotRuns(parallel.make_robots(len(learners)), parallel.max_cycles, init)
     learn_runs(Runs(learners), source, budget, callback)
     source.check_idle()
     return learners, source
@@ -189,9 +190,9 @@ def _steps_as_the_package_does(env: Any) -> bool:
     )
 
 
-def _nondeterminism(config: HexapodConfig) -> str | None:
-    """Why batched runs would differ from separate ones under ``config`` (a ValueError's message),
-    or None."""
+def _unequal_episode_lengths(config: HexapodConfig) -> str | None:
+    """Why episodes would last unequal numbers of steps under ``config`` (``terminate_on_fall``),
+    which batched runs cannot follow (a ValueError's message), or None."""
     if config.terminate_on_fall:
         return (
             "terminate_on_fall: learn_seeds needs terminate_on_fall=False (episodes would end at "

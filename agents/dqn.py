@@ -295,19 +295,10 @@ class DQNBaseline:
 
     def _agent_indices(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
         """The observed agents in agent order and their flat observation indices (the ``index``
-        observation, self most significant)."""
-        unknown = [agent for agent in observations if agent not in self.layout.groups]
-        if unknown:
-            raise ValueError(
-                f"observations: unknown agents {unknown}; agents are {self.layout.agents}"
-            )
-        agents = [agent for agent in self.layout.agents if agent in observations]
-        spaces = self.layout.observations
-        index = np.array([spaces[a].index(observations[a]) for a in agents], dtype=np.int64)
-        sizes = np.array([spaces[a].size for a in agents], dtype=np.int64)
-        if index.shape != (len(agents),) or np.any((index < 0) | (index >= sizes)):
-            raise ValueError(f"observations: values outside the agents' spaces: {observations}")
-        return agents, index
+        observation, self most significant); a ValueError for an unknown agent or a value
+        outside its space."""
+        agents, _ = self.layout.agents_in(observations, "observations")
+        return agents, self.layout.flat(agents, observations, "observations", "observations")
 
     # -- learning --------------------------------------------------------------------------------
     def _draw_seed(self) -> int:
@@ -315,13 +306,7 @@ class DQNBaseline:
 
     def _vec_env(self, env: HexapodParallelEnv, reset_options: dict | None) -> HexapodVecEnv:
         options = env.options
-        if reset_options is not None:
-            if not isinstance(reset_options, Mapping) or set(reset_options) - {"init"}:
-                raise ValueError(
-                    f"reset_options: expected None or a dict with the key 'init', got "
-                    f"{reset_options!r}"
-                )
-            options.update(reset_options)
+        options.update(check.keys("reset_options", reset_options, ("init",)))
         return self.vec_env_class(
             self.hyperparameters.n_envs,
             env.max_cycles,
@@ -356,17 +341,11 @@ class DQNBaseline:
                 f"env: its agents or spaces differ from those the learner was made for "
                 f"(agents {env.possible_agents} vs {list(self.layout.agents)})"
             )
-        if (episodes is None) == (steps is None):
-            raise ValueError(
-                f"learn: give exactly one of episodes or steps, got episodes={episodes!r}, "
-                f"steps={steps!r}"
-            )
-        unit, total = ("episodes", episodes) if steps is None else ("steps", steps)
-        total = check.integer(unit, total, 1)
-        robot_steps = total if unit == "steps" else total * env.max_cycles
+        budget = Budget.of(episodes, steps)
+        robot_steps = budget.total * (1 if budget.unit == "steps" else env.max_cycles)
         callback = callback_of(callbacks, progress_bar)
         venv = self._vec_env(env, reset_options)
-        self.budget = Budget(unit, total)
+        self.budget = budget
         callback.init_callback(self)
         callback.on_training_start()
         with torch_threads(self.hyperparameters.torch_threads):

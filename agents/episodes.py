@@ -2,9 +2,10 @@
 
 The loop of :mod:`agents.training` runs ``n_runs`` episodes in lockstep through an *episode
 source*: :class:`EnvEpisodes` adapts any PettingZoo ``ParallelEnv`` (one run, the dicts of its
-API), :class:`RobotEpisodes` steps the kinematic hexapod of ``n_runs`` separate envs as one batch
-(:func:`agents.batched.learn_seeds`). Both give, at every step, each live agent's flat observation
-index per run (``[n_live, n_runs]``, agent-major) and take the actions in the same layout.
+API), :class:`RobotRuns` steps the robots of ``n_runs`` separate hexapod envs (whatever their
+backend) as one batch (:func:`agents.batched.learn_seeds`). Both give, at every step, each
+live agent's flat observation index per run (``[n_live, n_runs]``, agent-major) and take the
+actions in the same layout.
 
 :func:`run_episode` runs one episode of a ParallelEnv with any policy (evaluation, tests).
 """
@@ -83,6 +84,26 @@ def run_episode(
     return Episode(returns, length, infos, finished=not env.agents)
 
 
+def transition_arrays(
+    layout: TableLayout, agents: list[str], transition: Transition
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """``[len(agents)]`` arrays of the acting ``agents`` in ``transition``: their flat next
+    observations (int64), rewards (float64) and terminations (bool). A field that lacks one of
+    them, a bad next observation or a reward that is not finite is a ValueError naming it."""
+    for what, values in zip(Transition._fields, transition, strict=True):
+        if not values.keys() >= set(agents):
+            missing = [agent for agent in agents if agent not in values]
+            raise ValueError(f"transition.{what}: missing agents {missing}")
+    next_flat = layout.flat(
+        agents, transition.next_observations, "transition.next_observations", "observations"
+    )
+    reward = np.array([transition.rewards[a] for a in agents], dtype=np.float64)
+    if not np.isfinite(reward).all():
+        raise ValueError(f"transition.rewards: expected finite rewards, got {reward}")
+    terminal = np.array([bool(transition.terminations[a]) for a in agents])
+    return next_flat, reward, terminal
+
+
 @dataclass(frozen=True)
 class Step:
     """What an episode source returns for one step of every run.
@@ -113,7 +134,6 @@ class EnvEpisodes:
     wrong); agents that leave the episode early stop acting, as ``env.agents`` says.
     """
 
-    n_runs = 1
     episode_length = None  # the env decides when an episode ends
 
     def __init__(self, env, layout: TableLayout, reset_options: Mapping | None) -> None:
@@ -126,7 +146,7 @@ class EnvEpisodes:
         self._length = 0
         if not self.env.agents:
             raise ValueError("env: reset() left no live agents, so there is nothing to learn")
-        self._observe(observations, "observations")
+        self._observe(observations)
 
     @property
     def live(self) -> np.ndarray:
@@ -144,35 +164,25 @@ class EnvEpisodes:
         transition = Transition(
             observations, action_dict, rewards, next_observations, terminations, truncations
         )
-        for what, values in zip(Transition._fields, transition, strict=True):
-            if not values.keys() >= set(agents):
-                missing = [agent for agent in agents if agent not in values]
-                raise ValueError(f"transition.{what}: missing agents {missing}")
-        next_flat = self.layout.flat(
-            agents, next_observations, "transition.next_observations", "observations"
-        )
-        reward = np.array([rewards[a] for a in agents], dtype=np.float64)
-        if not np.isfinite(reward).all():
-            raise ValueError(f"transition.rewards: expected finite rewards, got {reward}")
-        terminal = np.array([bool(terminations[a]) for a in agents])
+        next_flat, reward, terminal = transition_arrays(self.layout, agents, transition)
         for agent, value in rewards.items():
             self._returns[agent] = self._returns.get(agent, 0.0) + float(value)
         self._length += 1
         finished = not self.env.agents
         if not finished:
-            self._observe(next_observations, "observations")
+            self._observe(next_observations)
         episode = Episode(self._returns, self._length, infos, True) if finished else None
         return Step(
             reward[:, None], next_flat[:, None], terminal[:, None], finished, transition, infos,
             episode,
         )  # fmt: skip
 
-    def _observe(self, observations: Mapping, what: str) -> None:
+    def _observe(self, observations: Mapping) -> None:
         """Take the live agents' observations for the next step."""
         live = {agent: observations[agent] for agent in self.env.agents}
-        self._agents, self._live = self.layout.agents_in(live, what)
+        self._agents, self._live = self.layout.agents_in(live, "observations")
         self._observed = {agent: live[agent] for agent in self._agents}
-        self._flat = self.layout.flat(self._agents, self._observed, what, "observations")
+        self._flat = self.layout.flat(self._agents, self._observed, "observations", "observations")
 
     @property
     def observations(self) -> np.ndarray:
@@ -180,7 +190,7 @@ class EnvEpisodes:
         return self._flat[:, None]
 
 
-class RobotEpisodes:
+class RobotRuns:
     """The episodes of ``n_runs`` separate hexapod envs, their robots stepped as one batch.
 
     Run ``i`` is what the env gives when it is reset with run ``i``'s episode seeds: every
@@ -221,7 +231,7 @@ class RobotEpisodes:
     def step(self, actions: np.ndarray) -> Step:
         """Step every robot with its legs' ``actions [n_legs, n_runs]``."""
         if self.n_runs == 1:  # one robot: the scalar step, without array overhead
-            joint = int(actions[:, 0] @ self.model.action_radix)  # encode_action, of one
+            joint = int(self.model.encode_action(actions[:, 0]))
             reward = np.array([self.robots.step_one(joint, self._generators)[0]])
         else:
             reward = self.robots.step(actions.T, self._generators).reward
