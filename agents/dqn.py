@@ -32,7 +32,7 @@ and a fresh seed for SB3 at every ``learn`` (SB3 seeds Python's, numpy's and tor
 generators and the batch, whose one generator takes that seed itself, not ``seed + i``), and
 drives ``act(explore=True)``. So a run is determined by ``seed``.
 
-Saving never unpickles: SB3's own ``.zip`` stores its hyperparameters and spaces with cloudpickle,
+Loading never unpickles: SB3's own ``.zip`` stores its hyperparameters and spaces with cloudpickle,
 and ``DQN.load`` unpickles them (``save_util.json_to_data`` calls ``cloudpickle.loads``). A saved
 learner is one ``torch.save`` file holding only the policy's state dict (the online and target
 Q-networks) and a JSON string of metadata; :meth:`DQNBaseline.load` reads it with
