@@ -131,6 +131,7 @@ class HexapodModel:
             else:
                 leg_next[leg] = self.discretization.first_airborne
         self.leg_next = leg_next
+        self._legs = np.arange(self.n_legs)
         self.lifted = np.array(
             [self.faults.get(j) == "lifted" for j in range(self.n_legs)], dtype=bool
         )
@@ -191,10 +192,7 @@ class HexapodModel:
             ``next_zones [N, n_legs]``, ``strokes [N]``: the body's displacement in strokes
             (``STROKE`` body units each; 0 when the robot falls), and ``fallen [N]``.
         """
-        if fail is not None:
-            actions = np.where(fail, self.stay_action[zones], actions)
-        legs = np.arange(self.n_legs)
-        next_zones = self.leg_next[legs, zones, actions]
+        next_zones = self.next_zones(zones, actions, fail)
         stance = self.ground[zones] & self.ground[next_zones]
         start, end = self.foot_code[zones] * stance, self.foot_code[next_zones] * stance
         stable = self.support.holds(start) & self.support.holds(end)
@@ -202,6 +200,23 @@ class HexapodModel:
         strokes = np.where(stance, self.foot_front[zones] - self.foot_front[next_zones], 0)
         n_stance = np.maximum(stance.sum(axis=1), 1)
         return next_zones, np.where(stable, strokes.sum(axis=1) / n_stance, 0.0), ~stable
+
+    def failed_actions(
+        self, zones: np.ndarray, actions: np.ndarray, fail: np.ndarray
+    ) -> np.ndarray:
+        """``actions [N, n_legs]`` with the legs whose action fails (``fail [N, n_legs]`` bool)
+        taking their zone's (``zones [N, n_legs]``) stay action instead."""
+        return np.where(fail, self.stay_action[zones], actions)
+
+    def next_zones(
+        self, zones: np.ndarray, actions: np.ndarray, fail: np.ndarray | None = None
+    ) -> np.ndarray:
+        """``[N, n_legs]``: the zones the basis behaviours ``actions`` move the legs to from
+        ``zones`` (the faults included), a leg whose action fails (``fail``, as in
+        :meth:`failed_actions`; None: none fails) staying."""
+        if fail is not None:
+            actions = self.failed_actions(zones, actions, fail)
+        return self.leg_next[self._legs, zones, actions]
 
     def basis_actions(
         self, zones: np.ndarray, after: np.ndarray, legs: np.ndarray | None = None, option="zones"

@@ -238,8 +238,8 @@ class RobotBatch:
         if self._failing_clears_bits:
             return joint & ~masks
         model = self.model
-        actions = np.where(
-            self.failures.bits(masks), model.stay_action[self.zones], model.decode_action(joint)
+        actions = model.failed_actions(
+            self.zones, model.decode_action(joint), self.failures.bits(masks)
         )
         return model.encode_action(actions)
 

@@ -86,7 +86,6 @@ class PhysicsRobotBatch:
         p_fail = model.config.p_fail
         self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
         self.clicks_per_metre = model.config.clicks_per_stroke / self.postures.stroke_metres
-        self._legs = np.arange(model.n_legs)
 
     @property
     def zones(self) -> np.ndarray:
@@ -176,10 +175,10 @@ class PhysicsRobotBatch:
     def _advance(self, actions, rng, on_frame, frames) -> StepOutcome:
         model, config, sim = self.model, self.model.config, self.simulation
         zones = self._zones
-        if self.failures is not None:
-            fail = self.failures.bits(self.failures.draw(rng, self.n))
-            actions = np.where(fail, model.stay_action[zones], actions)
-        target = model.leg_next[self._legs, zones, actions]  # the basis behaviours
+        fail = (
+            None if self.failures is None else self.failures.bits(self.failures.draw(rng, self.n))
+        )
+        target = model.next_zones(zones, actions, fail)  # the basis behaviours
         before = self.layout.position(sim.qpos)
         fallen = sim.decide(self.postures.targets(zones, target), self.steps, on_frame, frames)
         clicks = (self.layout.position(sim.qpos) - before) * self.clicks_per_metre
