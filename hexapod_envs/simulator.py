@@ -107,6 +107,19 @@ def slip_draws(rng: Generators, n: int) -> np.ndarray:
     return draw_each(rng, n, lambda g, k: g.standard_normal(k))
 
 
+def odometer_reward(
+    model: HexapodModel, odometer: np.ndarray, clicks: np.ndarray, fallen: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The odometers ``[n]`` after walking ``clicks [n]``, and the step's reward: the clicks
+    (with ``odometer="integer"``, the whole clicks the odometer passed instead) less
+    ``fall_clicks`` on a fall (``fallen [n]``). Every backend's reward is this."""
+    after = odometer + clicks
+    walked = clicks
+    if model.config.odometer == "integer":
+        walked = np.floor(after) - np.floor(odometer)
+    return after, walked - model.fall_clicks * fallen
+
+
 @dataclass
 class StepOutcome:
     """What one step of a batch returns, each an array over the robots."""
@@ -206,7 +219,10 @@ class RobotBatch:
 
     def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
         """Step a batch of one robot with a valid joint action: ``(reward, clicks, fallen)`` as
-        Python scalars, with the same draws and the same results as :meth:`step_joint`."""
+        Python scalars, with the same draws and the same results as :meth:`step_joint`.
+
+        The scalar fast path of a single env over the tables: it repeats, on Python scalars,
+        :meth:`_failed`'s cleared bits and :func:`odometer_reward` (tested equal to them)."""
         if self.n != 1 or self._scalar is None:
             outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
             return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
@@ -263,12 +279,6 @@ class RobotBatch:
             clicks = model.clicks(strokes)
         if config.slip_std > 0:
             clicks = clicks * (1.0 + config.slip_std * slip_draws(rng, self.n))
-        before = self.odometer
-        self.odometer = before + clicks
-        if config.odometer == "integer":
-            reward = np.floor(self.odometer) - np.floor(before)
-        else:
-            reward = clicks.copy()
-        reward -= model.fall_clicks * fallen
+        self.odometer, reward = odometer_reward(model, self.odometer, clicks, fallen)
         self.steps += 1
         return StepOutcome(reward=reward, clicks=clicks, fallen=fallen)

@@ -24,6 +24,7 @@ from hexapod_envs.simulator import (
     Generators,
     StepOutcome,
     draw_each,
+    odometer_reward,
 )
 
 SLIP_REFUSED = (
@@ -173,7 +174,7 @@ class PhysicsRobotBatch:
         return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
 
     def _advance(self, actions, rng, on_frame, frames) -> StepOutcome:
-        model, config, sim = self.model, self.model.config, self.simulation
+        model, sim = self.model, self.simulation
         zones = self._zones
         fail = (
             None if self.failures is None else self.failures.bits(self.failures.draw(rng, self.n))
@@ -185,9 +186,6 @@ class PhysicsRobotBatch:
         sim.recentre_belt()
         self._zones = self.postures.measure(self.layout.leg_angles(sim.qpos), target)
         self.state = model.encode_state(self._zones)
-        previous, self.odometer = self.odometer, self.odometer + clicks
-        walked = clicks
-        if config.odometer == "integer":
-            walked = np.floor(self.odometer) - np.floor(previous)
+        self.odometer, reward = odometer_reward(model, self.odometer, clicks, fallen)
         self.steps += 1
-        return StepOutcome(reward=walked - model.fall_clicks * fallen, clicks=clicks, fallen=fallen)
+        return StepOutcome(reward=reward, clicks=clicks, fallen=fallen)
