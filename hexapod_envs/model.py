@@ -171,6 +171,11 @@ class HexapodModel:
                 ) from None
         return self.hold_lifted(zones.copy())
 
+    def start(self, init=None) -> np.ndarray | None:
+        """The start of ``init`` (anything :meth:`parse_init` takes; the configured one if None):
+        None for a random start, else the ``[n_legs]`` initial zones."""
+        return self.init if init is None else self.parse_init(init)
+
     def hold_lifted(self, zones: np.ndarray) -> np.ndarray:
         """Put every leg with a ``"lifted"`` fault in the first airborne zone (in place)."""
         if self.lifted.any():

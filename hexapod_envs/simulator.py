@@ -102,6 +102,23 @@ class FailureSampler:
         return ((masks[:, None] >> self.shifts) & 1).astype(bool)
 
 
+def random_zones(model: HexapodModel, rng: Generators, n: int) -> np.ndarray:
+    """``[n, n_legs]`` random starts: each leg's zone uniform, so that joint states are uniform
+    (lifted legs then held up; see :data:`Generators`)."""
+    drawn = draw_each(rng, n, lambda g, k: g.integers(0, model.n_zones, size=(k, model.n_legs)))
+    return model.hold_lifted(drawn)
+
+
+def observe_states(model: HexapodModel, state: np.ndarray) -> np.ndarray:
+    """``[n, n_legs]``: each leg's observation, as one mixed-radix index (self first), of the
+    joint states ``state [n]`` (through :attr:`HexapodModel.observation_table` where there is
+    one)."""
+    table = model.observation_table
+    if table is None:
+        return model.observe_index(model.decode_state(state))
+    return table.take(state, axis=0)
+
+
 def slip_draws(rng: Generators, n: int) -> np.ndarray:
     """``[n]`` standard normal draws for the slip of ``n`` robots (see :data:`Generators`)."""
     return draw_each(rng, n, lambda g, k: g.standard_normal(k))
@@ -169,9 +186,8 @@ class RobotBatch:
     def draws_random(self, init=None) -> bool:
         """Whether :meth:`reset` with ``init`` or a step draws random numbers (a random start,
         action failures, slip)."""
-        start = self.model.init if init is None else self.model.parse_init(init)
         config = self.model.config
-        return start is None or self.failures is not None or config.slip_std > 0
+        return self.model.start(init) is None or self.failures is not None or config.slip_std > 0
 
     @property
     def zones(self) -> np.ndarray:
@@ -180,10 +196,7 @@ class RobotBatch:
 
     def observe_index(self) -> np.ndarray:
         """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
-        table = self.model.observation_table
-        if table is None:
-            return self.model.observe_index(self.zones)
-        return table.take(self.state, axis=0)
+        return observe_states(self.model, self.state)
 
     def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default).
@@ -193,14 +206,11 @@ class RobotBatch:
         ``rng`` is a sequence).
         """
         model = self.model
-        start = model.init if init is None else model.parse_init(init)
+        start = model.start(init)
         idx = slice(None) if mask is None else np.flatnonzero(mask)
         if start is None:
             n = self.n if mask is None else idx.size
-            drawn = draw_each(
-                rng, n, lambda g, k: g.integers(0, model.n_zones, size=(k, model.n_legs))
-            )
-            self.state[idx] = model.encode_state(model.hold_lifted(drawn))
+            self.state[idx] = model.encode_state(random_zones(model, rng, n))
         else:
             self.state[idx] = self._init_state if init is None else self.model.encode_state(start)
         self.odometer[idx] = 0.0

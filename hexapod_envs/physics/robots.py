@@ -24,7 +24,9 @@ from hexapod_envs.simulator import (
     Generators,
     StepOutcome,
     draw_each,
+    observe_states,
     odometer_reward,
+    random_zones,
 )
 
 SLIP_REFUSED = (
@@ -80,7 +82,6 @@ class PhysicsRobotBatch:
         self.postures = Postures(model.discretization, self.params)
         self.simulation = Simulation(model.morphology, self.params, self.n, n_threads)
         self.layout = self.simulation.layout
-        self._zones = np.zeros((self.n, model.n_legs), dtype=np.int64)
         self.state = np.zeros(self.n, dtype=np.int64)
         self.odometer = np.zeros(self.n)
         self.steps = np.zeros(self.n, dtype=np.int64)
@@ -90,20 +91,19 @@ class PhysicsRobotBatch:
 
     @property
     def zones(self) -> np.ndarray:
-        """``[n, n_legs]`` the zones measured after the last reset or step (a fresh array)."""
-        return self._zones.copy()
+        """``[n, n_legs]`` the zones measured after the last reset or step (decoded from the
+        joint states: a fresh array)."""
+        return self.model.decode_state(self.state)
 
     def draws_random(self, init=None) -> bool:
         """Whether :meth:`reset` with ``init`` or a step draws random numbers (a random start,
         reset noise, action failures)."""
-        start = self.model.init if init is None else self.model.parse_init(init)
         noisy = self.params.reset_noise_scale > 0
-        return start is None or noisy or self.failures is not None
+        return self.model.start(init) is None or noisy or self.failures is not None
 
     def observe_index(self) -> np.ndarray:
         """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
-        table = self.model.observation_table
-        return self.model.observe_index(self._zones) if table is None else table[self.state]
+        return observe_states(self.model, self.state)
 
     def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default; as
@@ -113,20 +113,12 @@ class PhysicsRobotBatch:
         model = self.model
         ids = np.arange(self.n) if mask is None else np.flatnonzero(mask)
         if isinstance(init, np.ndarray) and init.ndim == 2:
-            if not check.is_index_array(init, model.n_zones, (ids.size, model.n_legs)):
-                raise ValueError(
-                    f"init: expected zone indices in [0, {model.n_zones}) of shape "
-                    f"{(ids.size, model.n_legs)}, got {init.dtype} of shape {init.shape}"
-                )
-            start = model.hold_lifted(init.astype(np.int64))
+            starts = check.index_array("init", init, (ids.size, model.n_legs), model.n_zones)
+            start = model.hold_lifted(starts.copy())
         else:
-            start = model.init if init is None else model.parse_init(init)
+            start = model.start(init)
         if start is None:
-            zones = model.hold_lifted(
-                draw_each(
-                    rng, ids.size, lambda g, k: g.integers(0, model.n_zones, (k, model.n_legs))
-                )
-            )
+            zones = random_zones(model, rng, ids.size)
         else:
             zones = np.broadcast_to(start, (ids.size, model.n_legs))
         angles = self.postures.table[zones]
@@ -137,8 +129,9 @@ class PhysicsRobotBatch:
             )
         self.simulation.reset(ids, angles)
         qpos = self.simulation.qpos[ids]
-        self._zones[ids] = self.postures.measure(self.layout.leg_angles(qpos), zones)
-        self.state[ids] = model.encode_state(self._zones[ids])
+        self.state[ids] = model.encode_state(
+            self.postures.measure(self.layout.leg_angles(qpos), zones)
+        )
         self.odometer[ids] = 0.0
         self.steps[ids] = 0
 
@@ -175,7 +168,7 @@ class PhysicsRobotBatch:
 
     def _advance(self, actions, rng, on_frame, frames) -> StepOutcome:
         model, sim = self.model, self.simulation
-        zones = self._zones
+        zones = self.zones
         fail = (
             None if self.failures is None else self.failures.bits(self.failures.draw(rng, self.n))
         )
@@ -184,8 +177,9 @@ class PhysicsRobotBatch:
         fallen = sim.decide(self.postures.targets(zones, target), self.steps, on_frame, frames)
         clicks = (self.layout.position(sim.qpos) - before) * self.clicks_per_metre
         sim.recentre_belt()
-        self._zones = self.postures.measure(self.layout.leg_angles(sim.qpos), target)
-        self.state = model.encode_state(self._zones)
+        self.state = model.encode_state(
+            self.postures.measure(self.layout.leg_angles(sim.qpos), target)
+        )
         self.odometer, reward = odometer_reward(model, self.odometer, clicks, fallen)
         self.steps += 1
         return StepOutcome(reward=reward, clicks=clicks, fallen=fallen)
