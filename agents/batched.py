@@ -30,6 +30,7 @@ from agents.base import TabularLearner
 from agents.episodes import RobotEpisodes
 from agents.training import Budget, Runs, callback_of, learn_runs
 from hexapod_envs import validation as check
+from hexapod_envs.backend import reset_init
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.parallel import HexapodParallelEnv
@@ -203,8 +204,4 @@ def _nondeterminism(config: HexapodConfig) -> str | None:
 def _init(model: HexapodModel, reset_options: Any) -> Any:
     """What every episode's reset passes the robots, as the env resets with ``reset_options``:
     None (the configured start), ``"random"`` or the initial zones."""
-    options = check.keys("reset_options", reset_options, ("init",))
-    if "init" not in options:
-        return None
-    start = model.parse_init(options["init"], "reset_options['init']")
-    return "random" if start is None else start
+    return reset_init(reset_options, model, "reset_options")

@@ -114,10 +114,17 @@ class Backend:
         return self.make_robots(dict(options), n)
 
 
-def reset_init(options: Any) -> Any:
-    """The ``init`` of ``reset(options=...)`` (None: the configured start); any other key is a
-    ValueError naming it. The one check of reset options of every env."""
-    return check.keys("options", options, RESET_OPTIONS).get("init")
+def reset_init(options: Any, model: HexapodModel, name: str = "options") -> Any:
+    """What :meth:`Robots.reset` takes for ``reset(options=...)`` (``name``: the argument's name,
+    for messages): None (no ``init``: the configured start), ``"random"`` or the initial zones.
+    Any other key, or a bad ``init`` (named ``options['init']``, with ``name`` for
+    ``options``), is a ValueError. The one check
+    of reset options of every env, made before the env seeds anything."""
+    options = check.keys(name, options, RESET_OPTIONS)
+    if "init" not in options:
+        return None
+    start = model.parse_init(options["init"], f"{name}['init']")
+    return "random" if start is None else start
 
 
 def _kinematic_robots(options: dict[str, Any], n: int) -> RobotBatch:

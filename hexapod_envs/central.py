@@ -123,7 +123,7 @@ class HexapodCentralEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         seed = check.seed("seed", seed)
-        init = reset_init(options)
+        init = reset_init(options, self.model)
         super().reset(seed=seed)
         self.robots.reset(self.np_random, init)
         self._outcome, self._done = idle_outcome(1), False

@@ -203,10 +203,7 @@ class HexapodParallelEnv(ParallelEnv):
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
         seed = check.seed("seed", seed)
-        init = reset_init(options)
-        if init is not None:
-            start = self.model.parse_init(init, "options['init']")
-            init = "random" if start is None else start
+        init = reset_init(options, self.model)
         if seed is not None:
             self.np_random = np.random.default_rng(seed)
         elif self.np_random is None:

@@ -52,7 +52,11 @@ class RobotEpisodes:
 
     def reset(self, rng: np.random.Generator, options: Mapping[str, Any] | None) -> None:
         """Reset every robot (``options``: ``reset(options=...)``'s, checked here)."""
-        self.robots.reset(rng, reset_init(options))
+        self.reset_to(rng, reset_init(options, self.model))
+
+    def reset_to(self, rng: np.random.Generator, init: Any) -> None:
+        """Reset every robot to ``init`` (what :func:`~hexapod_envs.backend.reset_init` gives)."""
+        self.robots.reset(rng, init)
         self.autoreset = np.zeros(self.num_envs, dtype=bool)
         self.outcome = idle_outcome(self.num_envs)
 
@@ -138,8 +142,10 @@ class RobotVectorEnv(VectorEnv):
     def reset(
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
-        super().reset(seed=check.seed("seed", seed))
-        self._episodes.reset(self.np_random, options)
+        seed = check.seed("seed", seed)
+        init = reset_init(options, self.model)
+        super().reset(seed=seed)
+        self._episodes.reset_to(self.np_random, init)
         return self._observe(), self._infos()
 
     def step(

@@ -5,6 +5,7 @@ runs; the command's --help."""
 from __future__ import annotations
 
 import os
+import re
 import subprocess
 import sys
 import tracemalloc
@@ -63,6 +64,19 @@ def test_unknown_reset_options_raise_naming_them(make, options):
     with pytest.raises(ValueError, match=rf"^options: unknown key\(s\) \['{unknown}'\]"):
         env.reset(seed=0, options=options)
     env.reset(seed=0, options={"init": "BCBCBC"})  # the known one is taken
+
+
+@every_env
+@pytest.mark.parametrize("init", ["BCBX", [0, 1], "random!", [0, 1, 2, 0, 1, 5]])
+def test_a_bad_reset_init_raises_naming_it_before_anything_is_seeded(make, init):
+    env, twin = make(), make()
+    env.reset(seed=0)
+    with pytest.raises(ValueError, match=re.escape("options['init']")):
+        env.reset(seed=7, options={"init": init})
+    env.reset(options={"init": "random"})  # the generator seeded with 0 goes on
+    twin.reset(seed=0)
+    twin.reset(options={"init": "random"})
+    assert zones_of(env) == zones_of(twin)
 
 
 @every_env
