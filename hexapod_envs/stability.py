@@ -40,7 +40,7 @@ class SupportPolygon:
         n_legs = len(mounts)
         masks = _foot_masks(mounts)  # [L, 3]
         groups = np.array_split(np.arange(n_legs), -(-n_legs // group_legs))
-        weights = np.zeros((n_legs, len(groups)), dtype=np.float32)  # float32: exact below 2**24
+        weights = np.zeros((n_legs, len(groups)), dtype=np.int64)
         for g, legs in enumerate(groups):
             weights[legs, g] = 3 ** np.arange(len(legs))
         self._weights = weights
@@ -49,7 +49,7 @@ class SupportPolygon:
 
     def holds(self, codes: np.ndarray) -> np.ndarray:
         """``[...]`` bool: does each support of foot codes ``codes [..., n_legs]`` hold?"""
-        index = (np.asarray(codes).astype(np.float32) @ self._weights).astype(np.intp)
+        index = np.asarray(codes) @ self._weights
         if self.table is not None:
             return self.table[index[..., 0]]
         mask = self._tables[0][index[..., 0]]
