@@ -22,7 +22,9 @@ from hexapod_envs.morphology import STROKE
 from hexapod_envs.zones import FOOT_BACK, FOOT_FRONT
 
 GROUP_LEGS = 12
-"""Legs per tabulated group: a group's table has ``3 ** legs`` entries (0.5 MB of bool for 12)."""
+"""Legs per tabulated group: a group's table has ``3 ** legs`` entries, built as uint64 masks
+(4.25 MB for 12 legs); a robot of one group keeps only its bool table (0.5 MB for 12), a robot of
+several groups keeps every group's masks."""
 ON_THE_LINE = 1e-9
 """Feet within this distance (body units) of a witness line count as on it (not inside)."""
 
@@ -32,8 +34,9 @@ class SupportPolygon:
 
     ``holds(codes)`` tests a batch of supports. With one group (``n_legs <= group_legs``) it is one
     gather from ``table``, the ``[3 ** n_legs]`` bool table of every support (entry
-    ``sum(code[j] * 3 ** j)``); with more legs ``table`` is None and the groups' masks are ANDed
-    per call, in memory that grows as ``3 ** group_legs`` rather than ``3 ** n_legs``.
+    ``sum(code[j] * 3 ** j)``), and only that table is kept; with more legs ``table`` is None and
+    the groups' masks are ANDed per call, in memory that grows as ``3 ** group_legs`` rather than
+    ``3 ** n_legs``.
     """
 
     def __init__(self, mounts: np.ndarray, group_legs: int = GROUP_LEGS) -> None:
@@ -44,8 +47,9 @@ class SupportPolygon:
         for g, legs in enumerate(groups):
             weights[legs, g] = 3 ** np.arange(len(legs))
         self._weights = weights
-        self._tables = [_group_table(masks[legs]) for legs in groups]  # [3 ** k] each
-        self.table = self._tables[0] == 0 if len(groups) == 1 else None
+        tables = [_group_table(masks[legs]) for legs in groups]  # [3 ** k] uint64 each
+        self.table = tables[0] == 0 if len(groups) == 1 else None
+        self._tables = [] if len(groups) == 1 else tables  # the masks, where holds ANDs them
 
     def holds(self, codes: np.ndarray) -> np.ndarray:
         """``[...]`` bool: does each support of foot codes ``codes [..., n_legs]`` hold?"""
@@ -59,7 +63,9 @@ class SupportPolygon:
 
     @property
     def nbytes(self) -> int:
-        """Bytes of the tabulated masks."""
+        """Bytes of the tables kept: ``table``, or the groups' masks."""
+        if self.table is not None:
+            return self.table.nbytes
         return sum(t.nbytes for t in self._tables)
 
 

@@ -291,6 +291,11 @@ def test_per_step_stability_equals_the_table(n_pairs):
         np.testing.assert_array_equal(per_step.holds(codes[:7].reshape(7, 1, -1)), table[:7, None])
 
 
+def test_a_robot_of_one_group_keeps_only_its_bool_table():
+    support = SupportPolygon(Morphology(6).mounts)
+    assert support.table.dtype == bool and support.nbytes == 3**12  # a byte per support
+
+
 def test_big_robots_keep_no_whole_support_table():
     for n_pairs in (7, 8):
         support = SupportPolygon(Morphology(n_pairs).mounts)
