@@ -112,10 +112,7 @@ def effective_actions(model: HexapodModel, policy: np.ndarray) -> np.ndarray:
     """``[N, S, A]``: the probability that the joint action ``policy [N, S]`` taken in each joint
     state becomes each effective joint action when every leg's action fails (the leg takes its
     zone's stay action) independently with probability ``p_fail``."""
-    p = model.config.p_fail
-    m = model.n_actions
-    stay = np.eye(m)[model.stay_action]  # [Z, M]
-    per_zone = (1 - p) * np.eye(m)[None] + p * stay[:, None, :]  # [Z, a, b]
+    per_zone = analysis.failure_kernel(model, model.config.p_fail)  # [Z, a, b]
     zones = model.decode_state(np.arange(model.n_states))  # [S, L]
     wanted = model.decode_action(policy)  # [N, S, L]
     effective = model.decode_action(np.arange(model.n_joint_actions))  # [A, L]

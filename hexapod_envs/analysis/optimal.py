@@ -108,6 +108,14 @@ def _p_fail(model: HexapodModel, p_fail: float | None) -> float:
     return check.number("p_fail", p, 0.0, 1.0)
 
 
+def failure_kernel(model: HexapodModel, p_fail: float) -> np.ndarray:
+    """``[Z, a, b]``: the probability that a leg in zone ``z`` given the action ``a`` takes the
+    action ``b``, when its action fails (the leg takes its zone's stay action) with probability
+    ``p_fail``. A joint action's is the product of its legs'."""
+    eye = np.eye(model.n_actions)
+    return (1 - p_fail) * eye[None] + p_fail * eye[model.stay_action][:, None, :]
+
+
 class _FailureKernel:
     """``E[X[s, b]]`` over the action failures, ``b ~ k(s, a)``, for a block of states.
 
@@ -120,13 +128,14 @@ class _FailureKernel:
 
     def __init__(self, model: HexapodModel, p_fail: float) -> None:
         self.p = p_fail
-        self.n_actions, self.n_legs = m, n_legs = model.n_actions, model.n_legs
+        self.n_actions = model.n_actions
+        self.n_legs = n_legs = model.n_legs
         stay = model.stay_action
         self.factors = self.stay = None
         if p_fail == 0:
             return
         if np.all(stay == stay[0]):
-            leg = (1 - p_fail) * np.eye(m) + p_fail * np.eye(m)[stay[:1]]  # [a, b]: P(b | a)
+            leg = failure_kernel(model, p_fail)[0]  # [a, b]: P(b | a), in every zone
             front = n_legs // 2
             self.factors = (
                 reduce(np.kron, [leg] * front, np.eye(1)),
