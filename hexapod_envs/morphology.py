@@ -39,6 +39,11 @@ class Morphology:
         return np.tile(np.arange(self.n_pairs), 2)
 
     @cached_property
+    def alternating_groups(self) -> np.ndarray:
+        """``[n_legs]`` 0 or 1: the two alternating leg groups (``{L1, R2, L3}`` is group 0)."""
+        return (self.rank + self.side) % 2
+
+    @cached_property
     def mounts(self) -> np.ndarray:
         """``[n_legs, 2]`` mount points ``(x, y)``: x front-positive, y +1 left, -1 right."""
         x = (self.n_pairs + 1) / 2 - (self.rank + 1)

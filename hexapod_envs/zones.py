@@ -11,6 +11,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexapod_envs.morphology import Morphology
+
 FOOT_AIRBORNE, FOOT_FRONT, FOOT_BACK = 0, 1, 2
 """Foot codes: where a zone puts the foot (used by the stability table)."""
 
@@ -98,8 +100,8 @@ class AlternatingStart(str):
     second: str
 
     def __new__(cls, first: str, second: str, n_pairs: int = 3) -> AlternatingStart:
-        legs = [(side + rank) % 2 for side in (0, 1) for rank in range(n_pairs)]
-        start = super().__new__(cls, "".join((first, second)[leg] for leg in legs))
+        groups = Morphology(n_pairs).alternating_groups
+        start = super().__new__(cls, "".join((first, second)[group] for group in groups))
         start.first, start.second = first, second
         return start
 

@@ -45,11 +45,6 @@ class GaitReport:
     reward_per_step: float
 
 
-def alternating_groups(model: HexapodModel) -> np.ndarray:
-    """``[n_legs]`` 0 or 1: the two alternating leg groups (``{L1, R2, L3}`` is group 0)."""
-    return (model.morphology.rank + model.morphology.side) % 2
-
-
 def classify_cycle(model: HexapodModel, cycle_states) -> GaitReport:
     """Classify an ordered cycle of joint states (e.g. one of :func:`limit_cycles`).
 
@@ -72,7 +67,7 @@ def classify_cycle(model: HexapodModel, cycle_states) -> GaitReport:
     onset = np.where(onsets.any(axis=0), onsets.argmax(axis=0), np.nan)
     phase = ((onset - onset[0]) % period) / period
 
-    groups = alternating_groups(model)
+    groups = model.morphology.alternating_groups
     lead = zones[:, np.argmax(groups == 0)]
     expected = np.where(groups == 0, lead[:, None], np.roll(lead, -(period // 2))[:, None])
     is_tripod = bool(
@@ -109,5 +104,5 @@ def tripod_cycle(model: HexapodModel) -> np.ndarray:
     sequences = np.array(
         [[names.index(c) for c in seq] for seq in TRIPOD_SEQUENCES[names]]
     )  # [2, T]
-    zones = sequences[alternating_groups(model)].T  # [T, L]
+    zones = sequences[model.morphology.alternating_groups].T  # [T, L]
     return model.encode_state(zones)
