@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 from dataclasses import dataclass, field, fields
+from functools import cached_property
 from typing import Any
 
 import numpy as np
 
 from hexapod_envs import basis as bases
 from hexapod_envs import validation as check
-from hexapod_envs.basis import BASES, Basis  # noqa: F401 (BASES: the names basis takes, here too)
+from hexapod_envs.basis import Basis
 from hexapod_envs.coupling import COUPLINGS
 from hexapod_envs.zones import DISCRETIZATIONS, AlternatingStart, Discretization
 
@@ -47,9 +48,7 @@ class HexapodConfig:
         if isinstance(self.init, AlternatingStart) and len(self.init) != 2 * self.n_pairs:
             object.__setattr__(self, "init", self.init.for_pairs(self.n_pairs))
         if not isinstance(self.zones, Discretization) and (
-            isinstance(self.zones, bool)
-            or not isinstance(self.zones, (int, np.integer))
-            or self.zones not in DISCRETIZATIONS
+            not check.is_integer(self.zones) or self.zones not in DISCRETIZATIONS
         ):
             raise ValueError(f"zones: expected 3, 4 or a Discretization, got {self.zones!r}")
         bases.resolve(self.basis, self.discretization)
@@ -107,7 +106,8 @@ class HexapodConfig:
         """The zones, as a :class:`Discretization`."""
         return self.zones if isinstance(self.zones, Discretization) else DISCRETIZATIONS[self.zones]
 
-    @property
+    @cached_property
     def behaviours(self) -> Basis:
-        """The basis behaviours, as a :class:`Basis` over :attr:`discretization`."""
+        """The basis behaviours, as a :class:`Basis` over :attr:`discretization` (resolved once;
+        the cache is no field, so equality and pickling are the fields')."""
         return bases.resolve(self.basis, self.discretization)
