@@ -115,9 +115,7 @@ def flag(option: str, value: Any) -> bool:
 
 def seed(option: str, value: Any) -> int | None:
     """None (fresh entropy) or an integer seed ``>= 0`` (numpy's ``SeedSequence`` takes any)."""
-    if value is not None and (not is_integer(value) or value < 0):
-        raise ValueError(f"{option}: expected None or an integer >= 0, got {value!r}")
-    return None if value is None else int(value)
+    return optional_integer(option, value, 0)
 
 
 def seeds(option: str, value: Any) -> list[int]:
