@@ -121,22 +121,22 @@ class EpisodeRenderer:
     Args:
         model: the robot's model (names the legs and zones).
         render_mode: None, ``"ansi"``, ``"human"`` or ``"rgb_array"``.
-        picture: makes the ``rgb_array`` drawing function at the first such render; None for
-            the :class:`TopView` of ``model``.
+        picture: makes the ``rgb_array`` drawing function at the first such render (the
+            backend's: :class:`TopView` for the kinematic robots).
     """
 
     def __init__(
         self,
         model: HexapodModel,
         render_mode: str | None,
-        picture: Callable[[], Callable[[np.ndarray, float, bool], np.ndarray]] | None = None,
+        picture: Callable[[], Callable[[np.ndarray, float, bool], np.ndarray]],
     ) -> None:
         self.model = model
         self.render_mode = render_mode
         self._history: deque[np.ndarray] = deque(maxlen=DIAGRAM_COLUMNS)  # joint zones
         self._falls: deque[bool] = deque(maxlen=DIAGRAM_COLUMNS)
         self._terminal = LiveTerminal() if render_mode == "human" else None
-        self._make_picture = picture or (lambda: TopView(model).draw)
+        self._make_picture = picture
         self._picture: Callable[[np.ndarray, float, bool], np.ndarray] | None = None
 
     def record(self, zones: np.ndarray, fallen: bool, reset: bool = False) -> None:
