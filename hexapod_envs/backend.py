@@ -36,7 +36,8 @@ last step fell. A picture with a ``close()`` method is closed when its env is.""
 
 class Robots(Protocol):
     """``n`` robots stepped together: what an env needs of a backend (:class:`RobotBatch`'s
-    interface). Arrays are over the robots and updated in place by ``reset`` and the steps; all
+    interface). Arrays are over the robots: ``reset`` writes into them, a step may replace them by
+    new arrays (read them from the robots after each call rather than keep them); all
     randomness comes from the generators passed in: one for the batch, or one per robot
     (:data:`~hexapod_envs.simulator.Generators`), each robot then drawing what a batch of one would
     from its own."""

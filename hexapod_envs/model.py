@@ -96,7 +96,8 @@ class JointTables:
 
     @property
     def nbytes(self) -> int:
-        """Bytes of the compiled storage (the ``clicks`` / ``fallen`` views are derived)."""
+        """Bytes of the compiled storage: ``clicks`` and ``fallen``, materialised from it on first
+        use and cached, are not counted."""
         return (
             self.next_state.nbytes
             + self.outcome.nbytes

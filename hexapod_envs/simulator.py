@@ -149,7 +149,8 @@ class StepOutcome:
 class RobotBatch:
     """The joint states and odometers of ``n`` robots sharing one model: the kinematic backend.
 
-    Attributes (arrays over the robots, updated in place by :meth:`reset` and the steps):
+    Attributes (arrays over the robots; :meth:`reset` writes into them, a step may replace them
+    by new arrays, so read them from the batch after each call rather than keep them):
     ``state [n]`` joint state indices (mixed radix, ``L1`` most significant), ``odometer [n]``
     clicks walked since the robot's reset (distance only), ``steps [n]`` steps since its reset.
 
@@ -217,7 +218,8 @@ class RobotBatch:
         self.steps[idx] = 0
 
     def step(self, actions: np.ndarray, rng: Generators) -> StepOutcome:
-        """Step every robot with per-leg ``actions [n, n_legs]``; the state is updated in place.
+        """Step every robot with per-leg ``actions [n, n_legs]``; ``state`` and ``odometer``
+        become new arrays.
 
         The actions must be valid (integers in ``[0, n_actions)``): the environments check what
         their users give them once, so that this hot path does not check it again."""

@@ -143,9 +143,9 @@ class PhysicsRobotBatch:
         on_frame: Callable[[], None] | None = None,
         frames: int = 1,
     ) -> StepOutcome:
-        """Step every robot with valid per-leg ``actions [n, n_legs]``; the state is updated in
-        place. ``on_frame()``, if given, is called ``frames`` times during the step, at equal
-        intervals of simulated time (the last at its end), to render it."""
+        """Step every robot with valid per-leg ``actions [n, n_legs]``; ``state`` and ``odometer``
+        become new arrays. ``on_frame()``, if given, is called ``frames`` times during the step,
+        at equal intervals of simulated time (the last at its end), to render it."""
         return self._advance(actions, rng, on_frame, frames)
 
     def step_joint(
