@@ -102,9 +102,39 @@ class FailureSampler:
         return ((masks[:, None] >> self.shifts) & 1).astype(bool)
 
 
+def random_zones(model: HexapodModel, rng: Generators, n: int) -> np.ndarray:
+    """``[n, n_legs]`` random starts: each leg's zone uniform, so that joint states are uniform
+    (lifted legs then held up; see :data:`Generators`)."""
+    drawn = draw_each(rng, n, lambda g, k: g.integers(0, model.n_zones, size=(k, model.n_legs)))
+    return model.hold_lifted(drawn)
+
+
+def observe_states(model: HexapodModel, state: np.ndarray) -> np.ndarray:
+    """``[n, n_legs]``: each leg's observation, as one mixed-radix index (self first), of the
+    joint states ``state [n]`` (through :attr:`HexapodModel.observation_table` where there is
+    one)."""
+    table = model.observation_table
+    if table is None:
+        return model.observe_index(model.decode_state(state))
+    return table.take(state, axis=0)
+
+
 def slip_draws(rng: Generators, n: int) -> np.ndarray:
     """``[n]`` standard normal draws for the slip of ``n`` robots (see :data:`Generators`)."""
     return draw_each(rng, n, lambda g, k: g.standard_normal(k))
+
+
+def odometer_reward(
+    model: HexapodModel, odometer: np.ndarray, clicks: np.ndarray, fallen: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """The odometers ``[n]`` after walking ``clicks [n]``, and the step's reward: the clicks
+    (with ``odometer="integer"``, the whole clicks the odometer passed instead) less
+    ``fall_clicks`` on a fall (``fallen [n]``). Every backend's reward is this."""
+    after = odometer + clicks
+    walked = clicks
+    if model.config.odometer == "integer":
+        walked = np.floor(after) - np.floor(odometer)
+    return after, walked - model.fall_clicks * fallen
 
 
 @dataclass
@@ -119,7 +149,8 @@ class StepOutcome:
 class RobotBatch:
     """The joint states and odometers of ``n`` robots sharing one model: the kinematic backend.
 
-    Attributes (arrays over the robots, updated in place by :meth:`reset` and the steps):
+    Attributes (arrays over the robots; :meth:`reset` writes into them, a step may replace them
+    by new arrays, so read them from the batch after each call rather than keep them):
     ``state [n]`` joint state indices (mixed radix, ``L1`` most significant), ``odometer [n]``
     clicks walked since the robot's reset (distance only), ``steps [n]`` steps since its reset.
 
@@ -156,9 +187,8 @@ class RobotBatch:
     def draws_random(self, init=None) -> bool:
         """Whether :meth:`reset` with ``init`` or a step draws random numbers (a random start,
         action failures, slip)."""
-        start = self.model.init if init is None else self.model.parse_init(init)
         config = self.model.config
-        return start is None or self.failures is not None or config.slip_std > 0
+        return self.model.start(init) is None or self.failures is not None or config.slip_std > 0
 
     @property
     def zones(self) -> np.ndarray:
@@ -167,10 +197,7 @@ class RobotBatch:
 
     def observe_index(self) -> np.ndarray:
         """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
-        table = self.model.observation_table
-        if table is None:
-            return self.model.observe_index(self.zones)
-        return table.take(self.state, axis=0)
+        return observe_states(self.model, self.state)
 
     def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default).
@@ -180,21 +207,19 @@ class RobotBatch:
         ``rng`` is a sequence).
         """
         model = self.model
-        start = model.init if init is None else model.parse_init(init)
+        start = model.start(init)
         idx = slice(None) if mask is None else np.flatnonzero(mask)
         if start is None:
             n = self.n if mask is None else idx.size
-            drawn = draw_each(
-                rng, n, lambda g, k: g.integers(0, model.n_zones, size=(k, model.n_legs))
-            )
-            self.state[idx] = model.encode_state(model.hold_lifted(drawn))
+            self.state[idx] = model.encode_state(random_zones(model, rng, n))
         else:
             self.state[idx] = self._init_state if init is None else self.model.encode_state(start)
         self.odometer[idx] = 0.0
         self.steps[idx] = 0
 
     def step(self, actions: np.ndarray, rng: Generators) -> StepOutcome:
-        """Step every robot with per-leg ``actions [n, n_legs]``; the state is updated in place.
+        """Step every robot with per-leg ``actions [n, n_legs]``; ``state`` and ``odometer``
+        become new arrays.
 
         The actions must be valid (integers in ``[0, n_actions)``): the environments check what
         their users give them once, so that this hot path does not check it again."""
@@ -206,7 +231,10 @@ class RobotBatch:
 
     def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
         """Step a batch of one robot with a valid joint action: ``(reward, clicks, fallen)`` as
-        Python scalars, with the same draws and the same results as :meth:`step_joint`."""
+        Python scalars, with the same draws and the same results as :meth:`step_joint`.
+
+        The scalar fast path of a single env over the tables: it repeats, on Python scalars,
+        :meth:`_failed`'s cleared bits and :func:`odometer_reward` (tested equal to them)."""
         if self.n != 1 or self._scalar is None:
             outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
             return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
@@ -238,8 +266,8 @@ class RobotBatch:
         if self._failing_clears_bits:
             return joint & ~masks
         model = self.model
-        actions = np.where(
-            self.failures.bits(masks), model.stay_action[self.zones], model.decode_action(joint)
+        actions = model.failed_actions(
+            self.zones, model.decode_action(joint), self.failures.bits(masks)
         )
         return model.encode_action(actions)
 
@@ -263,12 +291,6 @@ class RobotBatch:
             clicks = model.clicks(strokes)
         if config.slip_std > 0:
             clicks = clicks * (1.0 + config.slip_std * slip_draws(rng, self.n))
-        before = self.odometer
-        self.odometer = before + clicks
-        if config.odometer == "integer":
-            reward = np.floor(self.odometer) - np.floor(before)
-        else:
-            reward = clicks.copy()
-        reward -= model.fall_clicks * fallen
+        self.odometer, reward = odometer_reward(model, self.odometer, clicks, fallen)
         self.steps += 1
         return StepOutcome(reward=reward, clicks=clicks, fallen=fallen)

@@ -24,6 +24,9 @@ from hexapod_envs.simulator import (
     Generators,
     StepOutcome,
     draw_each,
+    observe_states,
+    odometer_reward,
+    random_zones,
 )
 
 SLIP_REFUSED = (
@@ -79,31 +82,28 @@ class PhysicsRobotBatch:
         self.postures = Postures(model.discretization, self.params)
         self.simulation = Simulation(model.morphology, self.params, self.n, n_threads)
         self.layout = self.simulation.layout
-        self._zones = np.zeros((self.n, model.n_legs), dtype=np.int64)
         self.state = np.zeros(self.n, dtype=np.int64)
         self.odometer = np.zeros(self.n)
         self.steps = np.zeros(self.n, dtype=np.int64)
         p_fail = model.config.p_fail
         self.failures = FailureSampler(model.n_legs, p_fail) if p_fail > 0 else None
         self.clicks_per_metre = model.config.clicks_per_stroke / self.postures.stroke_metres
-        self._legs = np.arange(model.n_legs)
 
     @property
     def zones(self) -> np.ndarray:
-        """``[n, n_legs]`` the zones measured after the last reset or step (a fresh array)."""
-        return self._zones.copy()
+        """``[n, n_legs]`` the zones measured after the last reset or step (decoded from the
+        joint states: a fresh array)."""
+        return self.model.decode_state(self.state)
 
     def draws_random(self, init=None) -> bool:
         """Whether :meth:`reset` with ``init`` or a step draws random numbers (a random start,
         reset noise, action failures)."""
-        start = self.model.init if init is None else self.model.parse_init(init)
         noisy = self.params.reset_noise_scale > 0
-        return start is None or noisy or self.failures is not None
+        return self.model.start(init) is None or noisy or self.failures is not None
 
     def observe_index(self) -> np.ndarray:
         """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
-        table = self.model.observation_table
-        return self.model.observe_index(self._zones) if table is None else table[self.state]
+        return observe_states(self.model, self.state)
 
     def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default; as
@@ -113,20 +113,12 @@ class PhysicsRobotBatch:
         model = self.model
         ids = np.arange(self.n) if mask is None else np.flatnonzero(mask)
         if isinstance(init, np.ndarray) and init.ndim == 2:
-            if not check.is_index_array(init, model.n_zones, (ids.size, model.n_legs)):
-                raise ValueError(
-                    f"init: expected zone indices in [0, {model.n_zones}) of shape "
-                    f"{(ids.size, model.n_legs)}, got {init.dtype} of shape {init.shape}"
-                )
-            start = model.hold_lifted(init.astype(np.int64))
+            starts = check.index_array("init", init, (ids.size, model.n_legs), model.n_zones)
+            start = model.hold_lifted(starts.copy())
         else:
-            start = model.init if init is None else model.parse_init(init)
+            start = model.start(init)
         if start is None:
-            zones = model.hold_lifted(
-                draw_each(
-                    rng, ids.size, lambda g, k: g.integers(0, model.n_zones, (k, model.n_legs))
-                )
-            )
+            zones = random_zones(model, rng, ids.size)
         else:
             zones = np.broadcast_to(start, (ids.size, model.n_legs))
         angles = self.postures.table[zones]
@@ -137,8 +129,9 @@ class PhysicsRobotBatch:
             )
         self.simulation.reset(ids, angles)
         qpos = self.simulation.qpos[ids]
-        self._zones[ids] = self.postures.measure(self.layout.leg_angles(qpos), zones)
-        self.state[ids] = model.encode_state(self._zones[ids])
+        self.state[ids] = model.encode_state(
+            self.postures.measure(self.layout.leg_angles(qpos), zones)
+        )
         self.odometer[ids] = 0.0
         self.steps[ids] = 0
 
@@ -150,9 +143,9 @@ class PhysicsRobotBatch:
         on_frame: Callable[[], None] | None = None,
         frames: int = 1,
     ) -> StepOutcome:
-        """Step every robot with valid per-leg ``actions [n, n_legs]``; the state is updated in
-        place. ``on_frame()``, if given, is called ``frames`` times during the step, at equal
-        intervals of simulated time (the last at its end), to render it."""
+        """Step every robot with valid per-leg ``actions [n, n_legs]``; ``state`` and ``odometer``
+        become new arrays. ``on_frame()``, if given, is called ``frames`` times during the step,
+        at equal intervals of simulated time (the last at its end), to render it."""
         return self._advance(actions, rng, on_frame, frames)
 
     def step_joint(
@@ -174,21 +167,19 @@ class PhysicsRobotBatch:
         return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
 
     def _advance(self, actions, rng, on_frame, frames) -> StepOutcome:
-        model, config, sim = self.model, self.model.config, self.simulation
-        zones = self._zones
-        if self.failures is not None:
-            fail = self.failures.bits(self.failures.draw(rng, self.n))
-            actions = np.where(fail, model.stay_action[zones], actions)
-        target = model.leg_next[self._legs, zones, actions]  # the basis behaviours
+        model, sim = self.model, self.simulation
+        zones = self.zones
+        fail = (
+            None if self.failures is None else self.failures.bits(self.failures.draw(rng, self.n))
+        )
+        target = model.next_zones(zones, actions, fail)  # the basis behaviours
         before = self.layout.position(sim.qpos)
         fallen = sim.decide(self.postures.targets(zones, target), self.steps, on_frame, frames)
         clicks = (self.layout.position(sim.qpos) - before) * self.clicks_per_metre
         sim.recentre_belt()
-        self._zones = self.postures.measure(self.layout.leg_angles(sim.qpos), target)
-        self.state = model.encode_state(self._zones)
-        previous, self.odometer = self.odometer, self.odometer + clicks
-        walked = clicks
-        if config.odometer == "integer":
-            walked = np.floor(self.odometer) - np.floor(previous)
+        self.state = model.encode_state(
+            self.postures.measure(self.layout.leg_angles(sim.qpos), target)
+        )
+        self.odometer, reward = odometer_reward(model, self.odometer, clicks, fallen)
         self.steps += 1
-        return StepOutcome(reward=walked - model.fall_clicks * fallen, clicks=clicks, fallen=fallen)
+        return StepOutcome(reward=reward, clicks=clicks, fallen=fallen)
