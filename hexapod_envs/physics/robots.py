@@ -56,7 +56,9 @@ class PhysicsRobotBatch:
             morphology.
         n: robots.
         params: the physical parameters (the defaults of :class:`PhysicsParams` if None).
-        n_threads: threads the robots are stepped on; None: one per core, at most ``n``.
+        n_threads: threads the robots are stepped on; None:
+            :func:`~hexapod_envs.physics.engine.default_threads` (one per core, at most ``n`` and
+            ``OMP_NUM_THREADS``).
 
     Raises:
         PhysicsDivergence: when a simulation diverges (NaN, absurd positions or speeds, a MuJoCo
