@@ -14,6 +14,7 @@ or a learner moves between backends unchanged.
 
 from __future__ import annotations
 
+import warnings
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -115,12 +116,32 @@ class Backend:
         return self.make_robots(dict(options), n)
 
 
-def reset_init(options: Any, model: HexapodModel, name: str = "options") -> Any:
+def reset_init(
+    options: Any, model: HexapodModel, name: str = "options", warned: set[str] | None = None
+) -> Any:
     """What :meth:`Robots.reset` takes for ``reset(options=...)`` (``name``: the argument's name,
     for messages): None (no ``init``: the configured start), ``"random"`` or the initial zones.
-    Any other key, or a bad ``init`` (named ``options['init']``, with ``name`` for
-    ``options``), is a ValueError. The one check
-    of reset options of every env, made before the env seeds anything."""
+    The one check of reset options of every env, made before the env seeds anything.
+
+    Args:
+        warned: an env's record of the unknown keys it has warned about. With it, an unknown key
+            is a ``UserWarning`` naming it and the known keys, once per key for that record (the
+            checkers probe ``reset(options={"options": 1})``: docs/design.md §4); without it, a
+            ValueError.
+
+    Raises:
+        ValueError: options that are not a dict, or a bad ``init`` (named ``options['init']``,
+            with ``name`` for ``options``).
+    """
+    if warned is not None and isinstance(options, Mapping):
+        unknown = sorted(set(options) - set(RESET_OPTIONS) - warned, key=str)
+        if unknown:
+            warnings.warn(
+                f"{name}: unknown key(s) {unknown} ignored; the keys are {list(RESET_OPTIONS)}",
+                stacklevel=3,
+            )
+            warned.update(unknown)
+        options = {key: value for key, value in options.items() if key in RESET_OPTIONS}
     options = check.keys(name, options, RESET_OPTIONS)
     if "init" not in options:
         return None

@@ -72,7 +72,7 @@ class HexapodCentralEnv(gym.Env):
     ``ResetNeeded``.
 
     ``reset(seed=..., options={"init": ...})`` starts from ``init`` for one episode (any other
-    reset option is a ValueError). ``info`` holds
+    reset option is ignored with a warning naming it, once per env). ``info`` holds
     ``odometer`` (clicks walked this episode), ``displacement`` (clicks walked this step, before any
     fall penalty) and ``fallen``.
 
@@ -109,6 +109,7 @@ class HexapodCentralEnv(gym.Env):
         modes = self.metadata["render_modes"]
         self.render_mode = check.optional_choice("render_mode", render_mode, modes)
         self.robots = self.backend.robots(options, 1)
+        self._warned_reset_keys: set[str] = set()
         """The robot this env steps (a batch of one of the backend's robots)."""
         self.model = self.robots.model
         self.config = self.model.config
@@ -123,7 +124,7 @@ class HexapodCentralEnv(gym.Env):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, Any]]:
         seed = check.seed("seed", seed)
-        init = reset_init(options, self.model)
+        init = reset_init(options, self.model, warned=self._warned_reset_keys)
         super().reset(seed=seed)
         self.robots.reset(self.np_random, init)
         self._outcome, self._done = idle_outcome(1), False

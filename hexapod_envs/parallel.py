@@ -74,7 +74,7 @@ class HexapodParallelEnv(ParallelEnv):
     ## Starting State
     ``init``: a zone string in agent order (``"BCBCBC"``), ``"random"`` (uniform over joint states)
     or an array of zone indices; ``reset(options={"init": ...})`` overrides it for one episode (any
-    other reset option is a ValueError).
+    other reset option is ignored with a warning naming it, once per env).
 
     ## Rewards
     Every leg gets the same reward: the odometer's advance in clicks, ``clicks_per_stroke`` for one
@@ -135,6 +135,7 @@ class HexapodParallelEnv(ParallelEnv):
         modes = self.metadata["render_modes"]
         self.render_mode = check.optional_choice("render_mode", render_mode, modes)
         self._options = dict(options)
+        self._warned_reset_keys: set[str] = set()
         self.robots = self.make_robots(1)
         """The robot this env steps (a batch of one of the backend's robots)."""
         self.model = model = self.robots.model
@@ -203,7 +204,7 @@ class HexapodParallelEnv(ParallelEnv):
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
         seed = check.seed("seed", seed)
-        init = reset_init(options, self.model)
+        init = reset_init(options, self.model, warned=self._warned_reset_keys)
         if seed is not None:
             self.np_random = np.random.default_rng(seed)
         elif self.np_random is None:

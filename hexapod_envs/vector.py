@@ -121,6 +121,7 @@ class RobotVectorEnv(VectorEnv):
     ) -> None:
         self._episodes = RobotEpisodes(options, num_envs, max_episode_steps, self.backend)
         self.robots = self._episodes.robots
+        self._warned_reset_keys: set[str] = set()
         """The ``num_envs`` robots this env steps (the backend's)."""
         self.model = self._episodes.model
         self.config = self.model.config
@@ -143,7 +144,7 @@ class RobotVectorEnv(VectorEnv):
         self, *, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[np.ndarray, dict[str, np.ndarray]]:
         seed = check.seed("seed", seed)
-        init = reset_init(options, self.model)
+        init = reset_init(options, self.model, warned=self._warned_reset_keys)
         super().reset(seed=seed)
         self._episodes.reset_to(self.np_random, init)
         return self._observe(), self._infos()

@@ -1,5 +1,5 @@
-"""PettingZoo's checkers as the env tests run them: the advice they give that the design answers,
-and their probe of reset's keywords."""
+"""PettingZoo's checkers, called as PettingZoo's docs call them, and the advice they give that the
+design answers (any other warning fails the test)."""
 
 import warnings
 
@@ -9,40 +9,29 @@ NAMING_ADVICE = (
     'We recommend agents to be named in the format <descriptor>_<number>, like "player_0"'
 )
 """The agents keep the paper's leg names (see the README)."""
+PROBE_ADVICE = "options: unknown key(s) ['options'] ignored; the keys are ['init']"
+"""The envs' answer to the API tests' probe ``reset(seed=0, options={"options": 1})``: an unknown
+reset-option key is ignored with a warning (docs/design.md §4)."""
 DESIGNED_ADVICE = {
     NAMING_ADVICE,
+    PROBE_ADVICE,
     "Agents have different observation space sizes",  # sparse coupling: 3 legs seen, or 4
     "Observations are different shapes",
     "Observation numpy array is all zeros.",  # zone 0 everywhere is a joint state like any other
 }
-"""The checkers' advisory warnings that the design answers; any other warning fails the test."""
-CHECKERS_PROBE = {"options": 1}
-"""What PettingZoo's API tests first pass to reset, to see that it takes the keywords."""
+"""The checkers' advisory warnings that the design answers."""
 
 
-def answering_the_checkers_probe(env):
-    """``env``, whose reset answers the API tests' probe ``reset(seed=0, options={"options": 1})``
-    as a reset without options: the envs refuse unknown reset options
-    (``test_reset_refuses_unknown_options``); the checkers check everything else as it is."""
-    parallel = env.unwrapped
-    reset = parallel.reset
-
-    def reset_answering_the_probe(seed=None, options=None):
-        return reset(seed=seed, options=None if options == CHECKERS_PROBE else options)
-
-    parallel.reset = reset_answering_the_probe
-    return env
-
-
-def pettingzoo_checkers_advice(make_parallel, make_aec, cycles: int, render: bool) -> set[str]:
-    """Run ``parallel_api_test`` over ``cycles`` cycles, ``api_test`` and ``seed_test`` over half
-    as many (and ``render_test``, if ``render``) on the envs of ``make_parallel`` and
-    ``make_aec``, answering the probe; the advisory warnings they gave."""
+def pettingzoo_checkers_advice(make_parallel, make_aec, render: bool = True) -> set[str]:
+    """Run ``parallel_api_test``, ``parallel_seed_test``, ``api_test``, ``seed_test`` (and
+    ``render_test``, if ``render``) on the envs of ``make_parallel`` and ``make_aec``, with the
+    arguments of PettingZoo's docs; the warnings they gave."""
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        pzt.parallel_api_test(answering_the_checkers_probe(make_parallel()), num_cycles=cycles)
-        pzt.api_test(answering_the_checkers_probe(make_aec()), num_cycles=cycles // 2)
-        pzt.seed_test(make_aec, num_cycles=cycles // 2)
+        pzt.parallel_api_test(make_parallel(), num_cycles=1000)
+        pzt.parallel_seed_test(make_parallel, num_cycles=10)
+        pzt.api_test(make_aec(), num_cycles=1000, verbose_progress=False)
+        pzt.seed_test(make_aec, num_cycles=10)
         if render:
             pzt.render_test(make_aec)
     return {str(w.message) for w in caught}

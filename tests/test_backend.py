@@ -8,7 +8,7 @@ import warnings
 import numpy as np
 import pettingzoo.test as pzt
 import pytest
-from checkers import DESIGNED_ADVICE, answering_the_checkers_probe
+from checkers import DESIGNED_ADVICE
 from pettingzoo.utils import parallel_to_aec
 
 from hexapod_envs import HexapodConfig, HexapodModel
@@ -126,9 +126,8 @@ def test_a_backends_own_options_are_unknown_to_the_others(env_class):
 def test_another_backends_envs_pass_the_checkers_and_draw_its_pictures():
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always")
-        parallel = answering_the_checkers_probe(CountingParallelEnv(p_fail=0.1))
-        pzt.parallel_api_test(parallel, num_cycles=50)
-        pzt.api_test(answering_the_checkers_probe(parallel_to_aec(CountingParallelEnv())), 20)
+        pzt.parallel_api_test(CountingParallelEnv(p_fail=0.1), num_cycles=1000)
+        pzt.api_test(parallel_to_aec(CountingParallelEnv()), num_cycles=1000)
     assert {str(w.message) for w in caught} <= DESIGNED_ADVICE
     for env_class in (CountingParallelEnv, CountingCentralEnv):
         env = env_class(render_mode="rgb_array")

@@ -192,7 +192,7 @@ def test_numpy_integer_actions_are_accepted():
 
 
 @pytest.mark.parametrize(
-    "options", [{"init": "XYZXYZ"}, {"init": [0, 1]}, {"seed": 3}, "BCBCBC", {"reset_mask": 1}]
+    "options", [{"init": "XYZXYZ"}, {"init": [0, 1]}, "BCBCBC", {"init": "BCBCBC!"}]
 )
 def test_bad_reset_options_raise(options):
     env = HexapodCentralEnv()

@@ -10,7 +10,7 @@ import numpy as np
 import pettingzoo
 import pettingzoo.test as pzt
 import pytest
-from checkers import CHECKERS_PROBE, DESIGNED_ADVICE, NAMING_ADVICE, pettingzoo_checkers_advice
+from checkers import DESIGNED_ADVICE, NAMING_ADVICE, PROBE_ADVICE, pettingzoo_checkers_advice
 from gymnasium.utils.env_checker import data_equivalence
 
 from hexapod_envs import cruse_v0, hexapod_gait_v0, kafka_v0, parallel
@@ -66,14 +66,8 @@ def moves_to(env: HexapodParallelEnv, target: str) -> dict[str, int]:
 # -- the official checkers -------------------------------------------------------------------------
 @pytest.mark.parametrize(("make_parallel", "make_aec"), CASES)
 def test_pettingzoo_checkers(make_parallel, make_aec):
-    advice = pettingzoo_checkers_advice(make_parallel, make_aec, cycles=200, render=True)
-    assert NAMING_ADVICE in advice and advice <= DESIGNED_ADVICE
-
-
-def test_reset_refuses_unknown_options():
-    for env in (parallel.parallel_env(), parallel.env()):
-        with pytest.raises(ValueError, match=r"^options: unknown key\(s\) \['options'\]"):
-            env.reset(seed=0, options=CHECKERS_PROBE)
+    advice = pettingzoo_checkers_advice(make_parallel, make_aec)
+    assert {NAMING_ADVICE, PROBE_ADVICE} <= advice <= DESIGNED_ADVICE
 
 
 @pytest.mark.parametrize("module", [*MODULES, parallel], ids=lambda m: m.__name__)
@@ -242,8 +236,8 @@ def test_reset_init_option_is_for_one_episode():
     assert env.reset()[1]["R3"]["zones"] == "BCBCBC"
     with pytest.raises(ValueError, match="options"):
         env.reset(options=["init"])
-    with pytest.raises(ValueError, match="inti"):
-        env.reset(options={"inti": "CACACA"})
+    with pytest.warns(UserWarning, match="inti"):  # ignored: the configured start
+        assert env.reset(options={"inti": "CACACA"})[1]["R3"]["zones"] == "BCBCBC"
 
 
 def _started(**kwargs) -> HexapodParallelEnv:

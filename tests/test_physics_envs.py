@@ -116,7 +116,7 @@ CASES += [
 
 @pytest.mark.parametrize(("make_parallel", "make_aec"), CASES)
 def test_pettingzoo_checkers(make_parallel, make_aec):
-    advice = pettingzoo_checkers_advice(make_parallel, make_aec, cycles=30, render=False)
+    advice = pettingzoo_checkers_advice(make_parallel, make_aec, render=False)
     assert advice <= DESIGNED_ADVICE
 
 

@@ -9,6 +9,7 @@ import re
 import subprocess
 import sys
 import tracemalloc
+import warnings
 
 import numpy as np
 import pytest
@@ -57,13 +58,19 @@ def zones_of(env) -> list:
 
 # -- reset options and seeds -----------------------------------------------------------------------
 @every_env
-@pytest.mark.parametrize("options", [{"inti": "BCBCBC"}, {"init": "BCBCBC", "seed": 1}])
-def test_unknown_reset_options_raise_naming_them(make, options):
-    env = make()
-    unknown = "inti" if "inti" in options else "seed"
-    with pytest.raises(ValueError, match=rf"^options: unknown key\(s\) \['{unknown}'\]"):
-        env.reset(seed=0, options=options)
-    env.reset(seed=0, options={"init": "BCBCBC"})  # the known one is taken
+def test_unknown_reset_options_warn_naming_them_once_per_env_and_are_ignored(make):
+    env, twin = make(), make()
+    twin.reset(seed=0, options={"init": "CBCBCB"})
+    with pytest.warns(UserWarning, match=r"^options: unknown key\(s\) \[.inti.\] ignored"):
+        env.reset(seed=0, options={"inti": "BCBCBC"})
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        env.reset(seed=0, options={"inti": "BCBCBC", "init": "CBCBCB"})  # warned already
+    assert not caught and zones_of(env) == zones_of(twin)  # the known key is taken
+    with pytest.warns(UserWarning, match=r"\['seed'\] ignored; the keys are \['init'\]$"):
+        env.reset(seed=0, options={"seed": 1})
+    with pytest.warns(UserWarning, match="inti"):
+        make().reset(seed=0, options={"inti": "BCBCBC"})  # another env warns again
 
 
 @every_env
