@@ -72,6 +72,7 @@ __all__ = [
     "Transition",
     "TransitionBatch",
     "cells",
+    "check_env_fits",
     "row_argmax",
     "row_max",
     "run_episode",
@@ -142,6 +143,18 @@ class TransitionBatch:
         """The indices of the ``(row, action)`` cells in ``values.ravel()``, for a
         ``[rows, columns]`` array ``values``."""
         return cells(values, self.rows, self.actions)
+
+
+def check_env_fits(env, layout: TableLayout) -> None:
+    """Raise a ValueError unless ``env`` has the agents and spaces of ``layout`` (the learner's,
+    made for another env): what every learner's ``learn`` checks first."""
+    same_agents = tuple(env.possible_agents) == layout.agents
+    fits = TableLayout.from_env(env, layout.groups) if same_agents else None
+    if fits is None or any(fits.table_shape(key) != layout.table_shape(key) for key in fits.tables):
+        raise ValueError(
+            f"env: its agents or spaces differ from those the learner was made for "
+            f"(agents {list(env.possible_agents)} vs {list(layout.agents)})"
+        )
 
 
 class TabularLearner:
@@ -432,14 +445,7 @@ class TabularLearner:
         return self
 
     def _check_env(self, env) -> None:
-        layout = TableLayout.from_env(env, self.layout.groups)
-        if layout.agents != self.layout.agents or any(
-            layout.table_shape(key) != self.layout.table_shape(key) for key in layout.tables
-        ):
-            raise ValueError(
-                f"env: its agents or spaces differ from those the learner was made for "
-                f"(agents {layout.agents} vs {self.layout.agents})"
-            )
+        check_env_fits(env, self.layout)
 
     # -- save / load -----------------------------------------------------------------------------
     def _metadata(self) -> dict[str, Any]:

@@ -42,35 +42,20 @@ loaded learner acts exactly as the saved one, and further training starts a new 
 
 from __future__ import annotations
 
-import io
-import json
-import pickle
-from collections.abc import Iterator, Mapping
-from contextlib import contextmanager
+from collections.abc import Mapping
 from dataclasses import asdict, dataclass, fields
-from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any
 
 import numpy as np
 import torch
 from stable_baselines3 import DQN
-from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.base import Budget, Episode, Transition
-from agents.callbacks import Callback, CallbackList
-from agents.controller import LookupTableController
-from agents.layout import TableLayout
-from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
-from agents.training import callback_of
+from agents.deep import torch_threads
+from agents.sb3_adapter import HexapodVecEnv
+from agents.sb3_learner import CentralSB3Learner, SB3Learner, SharedSB3Learner
 from hexapod_envs import validation as check
-from hexapod_envs.files import naming_the_file, write_atomically
-from hexapod_envs.observations import observe
-from hexapod_envs.parallel import HexapodParallelEnv
 
 FORMAT = "hexapod-gaits/sb3-dqn"
-FORMAT_VERSION = 1
-MAX_GREEDY_STATES = 1 << 20
-"""``greedy_policy`` enumerates the joint states only up to this many."""
 
 
 @dataclass(frozen=True)
@@ -160,17 +145,6 @@ class DQNHyperparameters:
         return {**asdict(self), "net_arch": list(self.net_arch)}
 
 
-@contextmanager
-def torch_threads(n: int) -> Iterator[None]:
-    """Run with ``n`` torch threads, then restore the previous number."""
-    before = torch.get_num_threads()
-    torch.set_num_threads(n)
-    try:
-        yield
-    finally:
-        torch.set_num_threads(before)
-
-
 class IndependentExplorationDQN(DQN):
     """SB3's DQN, but epsilon-greedy per sub-env: while learning, each sub-env takes a uniformly
     random action with probability epsilon on its own draw (SB3's ``DQN.predict`` draws one for
@@ -190,33 +164,9 @@ class IndependentExplorationDQN(DQN):
         return actions, state
 
 
-def hexapod_parallel_env(env: Any) -> HexapodParallelEnv:
-    """``env`` as the hexapod's PettingZoo env, else a ValueError."""
-    base = getattr(env, "unwrapped", env)
-    if not isinstance(base, HexapodParallelEnv):
-        raise ValueError(
-            "env: the DQN baselines step the hexapod's batched model and need its PettingZoo env "
-            "(hexapod_envs.parallel_env(...) or pettingzoo.make('parallel', "
-            f"'hexapod_envs/Kafka-v0')), got {env!r}"
-        )
-    return base
-
-
-class _CallbackBridge(BaseCallback):
-    """Feeds each batch step that SB3 takes to the learner's callbacks (:mod:`agents.callbacks`)."""
-
-    def __init__(self, learner: DQNBaseline, callback: CallbackList, env: HexapodParallelEnv):
-        super().__init__()
-        self.learner, self.callback, self.env = learner, callback, env
-
-    def _on_step(self) -> bool:
-        return self.learner._after_batch_step(self.training_env.last_step, self.callback, self.env)
-
-
-class DQNBaseline:
-    """What both DQN baselines share: hyperparameters, seeding, ``learn``, callbacks, save / load.
-
-    A subclass gives its ``VecEnv`` view, how it reads observations, and its greedy policy.
+class DQNBaseline(SB3Learner):
+    """What both DQN baselines share: :class:`DQNHyperparameters`, epsilon-greedy acting on the
+    Q-network, and the exploration rate in their files; the rest is :class:`SB3Learner`'s.
 
     Args:
         env: the hexapod's PettingZoo env (only its agents, spaces and configuration are read).
@@ -226,398 +176,68 @@ class DQNBaseline:
         hyperparameters: :class:`DQNHyperparameters` fields.
     """
 
-    name: ClassVar[str]
-    vec_env_class: ClassVar[type[HexapodVecEnv]]
+    algorithm = DQN
+    file_format = FORMAT
+    file_description = "a DQN baseline file"
 
-    def __init__(
-        self,
-        env,
-        *,
-        share: str | Mapping[str, str] | None = None,
-        seed: int | None = None,
-        **hyperparameters: Any,
-    ) -> None:
-        env = hexapod_parallel_env(env)
-        self.hyperparameters = DQNHyperparameters.from_kwargs(hyperparameters)
-        self.seed = check.seed("seed", seed)
-        self.rng = np.random.default_rng(self.seed)
-        self.layout = TableLayout.from_env(env, self._check_share(share))
-        self.model = env.model
-        self.num_timesteps = 0
-        self.num_episodes = 0
-        self.budget = Budget("steps", 1)
+    def _hyperparameters(self, kwargs: Mapping[str, Any]) -> DQNHyperparameters:
+        return DQNHyperparameters.from_kwargs(kwargs)
+
+    def _build(self, venv: HexapodVecEnv, seed: int) -> None:
         h = self.hyperparameters
-        with torch_threads(h.torch_threads):
-            sb3_class = IndependentExplorationDQN if h.independent_exploration else DQN
-            self.dqn = sb3_class(
-                "MlpPolicy",
-                self._vec_env(env, None),
-                seed=self._draw_seed(),
-                device="cpu",
-                **h.sb3_kwargs(),
-            )
+        sb3_class = IndependentExplorationDQN if h.independent_exploration else DQN
+        self.sb3 = sb3_class("MlpPolicy", venv, seed=seed, device="cpu", **h.sb3_kwargs())
 
-    # -- what a subclass writes ------------------------------------------------------------------
-    def _check_share(self, share):
-        return share
+    @property
+    def dqn(self) -> DQN:
+        """The SB3 DQN (the learner's ``sb3``)."""
+        return self.sb3
 
-    def _vec_env_kwargs(self) -> dict[str, Any]:
-        return {}
-
-    def _q_inputs(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
-        """The agents observed and the Q-network inputs to compute their actions from."""
-        raise NotImplementedError
-
-    def _actions(self, agents: list[str], q: np.ndarray, explore: bool) -> dict:
-        raise NotImplementedError
-
-    def greedy_controller(self) -> LookupTableController:
-        raise NotImplementedError
-
-    # -- acting ----------------------------------------------------------------------------------
     @property
     def p_explore(self) -> float:
         """SB3's epsilon now (its schedule spans the current ``learn`` budget)."""
-        return float(self.dqn.exploration_rate)
+        return float(self.sb3.exploration_rate)
 
     def q_values(self, inputs: np.ndarray) -> np.ndarray:
         """The Q-network's values ``[B, n_actions]`` of a batch of its inputs."""
-        self.dqn.policy.set_training_mode(False)
+        self.sb3.policy.set_training_mode(False)
         with torch_threads(self.hyperparameters.torch_threads), torch.no_grad():
-            q = self.dqn.q_net(torch.as_tensor(inputs, device=self.dqn.device))
+            q = self.sb3.q_net(torch.as_tensor(inputs, device=self.sb3.device))
         return q.cpu().numpy()
 
-    def act(self, observations: Mapping, explore: bool = True) -> dict:
-        """Epsilon-greedy (``explore=True``, epsilon ``p_explore``) or greedy actions (ties: the
-        lowest action) for the agents in ``observations`` (the env's observations)."""
-        agents, inputs = self._q_inputs(observations)
-        return self._actions(agents, self.q_values(inputs), explore)
+    def _policy_actions(self, inputs: np.ndarray, explore: bool) -> np.ndarray:
+        """Epsilon-greedy (``explore``, epsilon ``p_explore``, drawn from the learner's generator)
+        or greedy actions (ties: the lowest action) of the Q-network."""
+        actions = np.argmax(self.q_values(inputs), axis=1)
+        if explore:
+            n = len(actions)
+            random = self.rng.integers(0, int(self.sb3.action_space.n), size=n)
+            actions = np.where(self.rng.random(n) < self.p_explore, random, actions)
+        return actions
 
-    def _agent_indices(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
-        """The observed agents in agent order and their flat observation indices (the ``index``
-        observation, self most significant); a ValueError for an unknown agent or a value
-        outside its space."""
-        agents, _ = self.layout.agents_in(observations, "observations")
-        return agents, self.layout.flat(agents, observations, "observations", "observations")
-
-    # -- learning --------------------------------------------------------------------------------
-    def _draw_seed(self) -> int:
-        return int(self.rng.integers(0, 2**31 - 1))
-
-    def _vec_env(self, env: HexapodParallelEnv, reset_options: dict | None) -> HexapodVecEnv:
-        options = env.options
-        options.update(check.keys("reset_options", reset_options, ("init",)))
-        return self.vec_env_class(
-            self.hyperparameters.n_envs,
-            env.max_cycles,
-            options,
-            backend=env.backend,
-            **self._vec_env_kwargs(),
-        )
-
-    def learn(
-        self,
-        env,
-        episodes: int | None = None,
-        steps: int | None = None,
-        callbacks: Callback | list[Callback] | None = None,
-        progress_bar: bool = False,
-        reset_options: dict | None = None,
-    ) -> DQNBaseline:
-        """Train on ``env``'s robot for ``episodes`` episodes or ``steps`` robot steps (give one).
-
-        Every episode starts from ``reset_options["init"]`` if given (else the env's ``init``).
-        The exploration schedule and SB3's ``learning_starts`` warm-up span this run; the replay
-        buffer and the networks carry over between runs. Training stops early when a callback
-        returns False.
-        """
-        env = hexapod_parallel_env(env)
-        same_agents = tuple(env.possible_agents) == self.layout.agents
-        layout = TableLayout.from_env(env, self.layout.groups) if same_agents else None
-        if layout is None or any(
-            layout.table_shape(key) != self.layout.table_shape(key) for key in layout.tables
-        ):
-            raise ValueError(
-                f"env: its agents or spaces differ from those the learner was made for "
-                f"(agents {env.possible_agents} vs {list(self.layout.agents)})"
-            )
-        budget = Budget.of(episodes, steps)
-        robot_steps = budget.total * (1 if budget.unit == "steps" else env.max_cycles)
-        callback = callback_of(callbacks, progress_bar)
-        venv = self._vec_env(env, reset_options)
-        self.budget = budget
-        callback.init_callback(self)
-        callback.on_training_start()
-        with torch_threads(self.hyperparameters.torch_threads):
-            self.dqn.set_env(venv)
-            self.dqn.set_random_seed(self._draw_seed())
-            self.dqn.learn(
-                robot_steps * venv.envs_per_robot,
-                callback=_CallbackBridge(self, callback, env),
-                reset_num_timesteps=True,
-            )
-        callback.on_training_end()
-        return self
-
-    def _after_batch_step(
-        self, step: RobotStep, callback: CallbackList, env: HexapodParallelEnv
-    ) -> bool:
-        """Count a batch step and tell the callbacks; False stops training."""
-        done = step.done
-        if not callback.callbacks:
-            self._count(steps=len(done), episodes=int(done.sum()))
-            running = True
-        else:
-            running = self._notify(step, callback, env)
-        return running and (self.budget.unit == "steps" or self.budget.elapsed < self.budget.total)
-
-    def _count(self, steps: int, episodes: int) -> None:
-        self.num_timesteps += steps
-        self.num_episodes += episodes
-        elapsed = self.budget.elapsed + (steps if self.budget.unit == "steps" else episodes)
-        self.budget = Budget(self.budget.unit, self.budget.total, elapsed)
-
-    def _notify(self, step: RobotStep, callback: CallbackList, env: HexapodParallelEnv) -> bool:
-        """Each robot's step as a PettingZoo transition, robot by robot (callbacks only)."""
-        agents = self.layout.agents
-        obs_type = env.config.obs_type
-
-        def per_robot(zones: np.ndarray) -> list[dict]:
-            legs = [observe(self.model, zones, j, obs_type) for j in range(len(agents))]
-            return [{a: legs[j][r] for j, a in enumerate(agents)} for r in range(len(zones))]
-
-        observations, next_observations = per_robot(step.zones), per_robot(step.next_zones)
-        zones = [self.model.discretization.format(z) for z in step.next_zones]
-        running = True
-        for r in range(len(step.rewards)):
-            info = {key: value[r].item() for key, value in step.infos.items()}
-            infos = {a: {**info, "zones": zones[r]} for a in agents}
-            transition = Transition(
-                observations[r],
-                {a: int(x) for a, x in zip(agents, step.actions[r], strict=True)},
-                dict.fromkeys(agents, float(step.rewards[r])),
-                next_observations[r],
-                dict.fromkeys(agents, bool(step.terminated[r])),
-                dict.fromkeys(agents, bool(step.truncated[r])),
-            )
-            running = callback.on_step(transition, infos) and running
-            self._count(steps=1, episodes=0)
-            if step.done[r]:
-                returns = dict.fromkeys(agents, float(step.returns[r]))
-                episode = Episode(returns, int(step.lengths[r]), infos, finished=True)
-                running = callback.on_episode_end(episode) and running
-                self._count(steps=0, episodes=1)
-        return running
-
-    # -- save / load -----------------------------------------------------------------------------
     def _metadata(self) -> dict[str, Any]:
-        return {
-            "format": FORMAT,
-            "version": FORMAT_VERSION,
-            "learner": self.name,
-            "hyperparameters": self.hyperparameters.to_dict(),
-            "share": self._saved_share(),
-            "seed": self.seed,
-            "agents": list(self.layout.agents),
-            "observation_space": repr(self.dqn.observation_space),
-            "action_space": repr(self.dqn.action_space),
-            "num_timesteps": self.num_timesteps,
-            "num_episodes": self.num_episodes,
-            "budget": self.budget.to_saved(),
-            "exploration_rate": self.p_explore,
-            "rng": self.rng.bit_generator.state,
-        }
+        return {**super()._metadata(), "exploration_rate": self.p_explore}
 
-    def _saved_share(self):
-        return dict(self.layout.groups)
-
-    def save(self, path: str | Path) -> None:
-        """Write the Q-networks and the metadata with ``torch.save`` (atomically; no pickled
-        objects, see the module docstring)."""
-        buffer = io.BytesIO()
-        policy = {key: value.cpu() for key, value in self.dqn.policy.state_dict().items()}
-        torch.save({"metadata": json.dumps(self._metadata()), "policy": policy}, buffer)
-        write_atomically(path, lambda file: file.write(buffer.getvalue()))
-
-    @classmethod
-    def load(cls, path: str | Path, env) -> DQNBaseline:
-        """Read a learner written by :meth:`save`, for ``env`` (whose spaces it must fit).
-
-        Called on :class:`DQNBaseline` itself, the class is the one the file names."""
-        path = Path(path)
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: no such file")
-        try:
-            data = torch.load(path, map_location="cpu", weights_only=True)
-        except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as error:
-            raise ValueError(f"{path}: not a DQN baseline file ({error})") from None
-        if not isinstance(data, dict) or not isinstance(data.get("metadata"), str):
-            raise ValueError(f"{path}: not a DQN baseline file (no metadata)")
-        try:
-            meta = json.loads(data["metadata"])
-        except json.JSONDecodeError as error:
-            raise ValueError(f"{path}: not a DQN baseline file (metadata: {error})") from None
-        check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a DQN baseline file")
-        with naming_the_file(path):
-            return cls._from_saved(meta, data, env)
-
-    @classmethod
-    def _from_saved(cls, meta: dict, data: dict, env) -> DQNBaseline:
-        learner_cls = BASELINES.get(meta["learner"]) if cls is DQNBaseline else cls
-        if learner_cls is None or meta["learner"] != learner_cls.name:
-            raise ValueError(
-                f"holds a {meta['learner']!r} learner, not a {getattr(cls, 'name', cls)!r}"
-            )
-        agents = hexapod_parallel_env(env).possible_agents
-        if list(agents) != meta["agents"]:
-            raise ValueError(f"saved for agents {meta['agents']}, the env has {agents}")
-        hyperparameters = check.mapping("hyperparameters", meta["hyperparameters"])
-        learner = learner_cls(env, share=meta["share"], seed=meta["seed"], **hyperparameters)
-        saved = [meta["observation_space"], meta["action_space"]]
-        spaces = [repr(learner.dqn.observation_space), repr(learner.dqn.action_space)]
-        if spaces != saved:
-            raise ValueError(f"saved for the spaces {saved}, the env gives {spaces}")
-        learner.dqn.policy.load_state_dict(data["policy"])
-        learner.num_timesteps = check.integer("num_timesteps", meta["num_timesteps"], 0)
-        learner.num_episodes = check.integer("num_episodes", meta["num_episodes"], 0)
-        learner.budget = Budget.from_saved(meta["budget"])
-        learner.dqn.exploration_rate = check.number(
-            "exploration_rate", meta["exploration_rate"], 0.0, 1.0
-        )
-        check.restore_state(learner.rng, meta["rng"])
-        return learner
+    def _restore(self, meta: dict) -> None:
+        super()._restore(meta)
+        rate = check.number("exploration_rate", meta["exploration_rate"], 0.0, 1.0)
+        self.sb3.exploration_rate = rate
 
 
-class CentralDQN(DQNBaseline):
-    """One SB3 DQN over the joint action: it sees the joint zones and picks every leg's action.
-
-    ``share`` must be None (one network acts for the whole robot). ``act`` needs every agent's
-    observation: it reads the joint zones from them (each leg observes itself first).
-
-    Its greedy policy is a function of the joint state, :meth:`greedy_policy`. It is a per-leg
-    cellular automaton only when every leg observes every leg (``coupling="full"``): then a leg's
-    observation determines the joint state and :meth:`greedy_controller` gives one table per leg.
-    Under sparse coupling a leg's action depends on legs it does not see, so there is no such
-    controller, and :meth:`greedy_controller` raises.
-    """
+class CentralDQN(CentralSB3Learner, DQNBaseline):
+    """One SB3 DQN over the joint action: it sees the joint zones and picks every leg's action
+    (:class:`~agents.sb3_learner.CentralSB3Learner`: ``share`` None, the greedy joint policy
+    and, under full coupling, per-leg tables)."""
 
     name = "central_dqn"
-    vec_env_class = CentralVecEnv
-
-    def _check_share(self, share):
-        if share is not None:
-            raise ValueError(
-                f"share: the central DQN is one network over the joint action; expected None, "
-                f"got {share!r}"
-            )
-        return None
-
-    def _saved_share(self):
-        return None
-
-    def _q_inputs(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
-        agents, index = self._agent_indices(observations)
-        if len(agents) != len(self.layout.agents):
-            missing = [a for a in self.layout.agents if a not in observations]
-            raise ValueError(f"observations: the central DQN needs every agent; missing {missing}")
-        self_radix = self.model.n_zones ** (self.model.obs_sizes - 1)
-        return agents, (index // self_radix)[None]
-
-    def _actions(self, agents: list[str], q: np.ndarray, explore: bool) -> dict:
-        joint = int(np.argmax(q[0]))
-        if explore and self.rng.random() < self.p_explore:
-            joint = int(self.rng.integers(0, self.model.n_joint_actions))
-        legs = self.model.decode_action(joint).tolist()
-        return dict(zip(agents, legs, strict=True))
-
-    def greedy_policy(self) -> np.ndarray:
-        """``[S]`` the greedy joint action of every joint state (mixed radix, L1 first)."""
-        n_states = self.model.n_states
-        if n_states > MAX_GREEDY_STATES:
-            raise ValueError(
-                f"greedy_policy: {n_states} joint states are more than the {MAX_GREEDY_STATES} "
-                "enumerated"
-            )
-        zones = self.model.decode_state(np.arange(n_states))
-        return np.argmax(self.q_values(zones), axis=1)
-
-    def greedy_controller(self) -> LookupTableController:
-        """One table per leg, indexed by the leg's observation (needs full coupling; see the
-        class docstring)."""
-        blind = [
-            a
-            for a, k in zip(self.layout.agents, self.model.obs_sizes, strict=True)
-            if k < self.model.n_legs
-        ]
-        if blind:
-            raise ValueError(
-                f"greedy_controller: legs {blind} do not observe every leg, so the central "
-                "DQN's joint policy is not a per-leg lookup table; use greedy_policy()"
-            )
-        policy = self.greedy_policy()
-        zones = self.model.decode_state(np.arange(self.model.n_states))
-        tables = np.empty((self.model.n_legs, self.model.n_states), dtype=np.int64)
-        legs = np.arange(self.model.n_legs)
-        tables[legs, self.model.observe_index(zones)] = self.model.decode_action(policy)
-        return LookupTableController(
-            self.layout, dict(zip(self.layout.agents, tables, strict=True))
-        )
 
 
-class SharedDQN(DQNBaseline):
-    """One SB3 DQN shared by every leg (parameter sharing); each leg acts on what it observes.
-
-    The network's input is the leg's observation one-hot plus a one-hot of its table group:
-    ``share="roles"`` (default: front / centre / rear, the paper's ``Q_f, Q_c, Q_r``, so mirrored
-    legs share a policy), None (each leg its own indicator) or a mapping agent -> group. Every leg
-    gets the robot's shared reward and learns as an independent learner.
-
-    Its greedy policy is a lookup table per group over the leg observation indices:
-    :meth:`greedy_controller`.
-    """
+class SharedDQN(SharedSB3Learner, DQNBaseline):
+    """One SB3 DQN shared by every leg (parameter sharing); each leg acts on what it observes
+    (:class:`~agents.sb3_learner.SharedSB3Learner`: the leg's observation one-hot and its group,
+    ``share="roles"`` by default, the paper's ``Q_f, Q_c, Q_r``; a greedy table per group)."""
 
     name = "shared_dqn"
-    vec_env_class = LegVecEnv
-
-    def __init__(
-        self,
-        env,
-        *,
-        share: str | Mapping[str, str] | None = "roles",
-        seed: int | None = None,
-        **hyperparameters: Any,
-    ) -> None:
-        super().__init__(env, share=share, seed=seed, **hyperparameters)
-
-    def _vec_env_kwargs(self) -> dict[str, Any]:
-        return {"groups": [self.layout.groups[a] for a in self.layout.agents]}
-
-    @property
-    def features(self):
-        """The :class:`~agents.sb3_adapter.LegFeatures` the network reads."""
-        return self.dqn.get_env().features
-
-    def _q_inputs(self, observations: Mapping) -> tuple[list[str], np.ndarray]:
-        agents, index = self._agent_indices(observations)
-        legs = np.array([self.layout.agents.index(a) for a in agents], dtype=np.int64)
-        return agents, self.features.of_index(index, legs)
-
-    def _actions(self, agents: list[str], q: np.ndarray, explore: bool) -> dict:
-        actions = np.argmax(q, axis=1)
-        if explore:
-            random = self.rng.integers(0, self.model.n_actions, size=len(agents))
-            actions = np.where(self.rng.random(len(agents)) < self.p_explore, random, actions)
-        return dict(zip(agents, actions.tolist(), strict=True))
-
-    def greedy_controller(self) -> LookupTableController:
-        """The greedy action of every observation index of every group, as lookup tables."""
-        tables = {}
-        for key in self.layout.tables:
-            leg = next(j for j, a in enumerate(self.layout.agents) if self.layout.groups[a] == key)
-            n_obs = self.layout.table_shape(key)[0]
-            inputs = self.features.of_index(np.arange(n_obs), np.full(n_obs, leg))
-            tables[key] = np.argmax(self.q_values(inputs), axis=1)
-        return LookupTableController(self.layout, tables)
 
 
 BASELINES: dict[str, type[DQNBaseline]] = {cls.name: cls for cls in (CentralDQN, SharedDQN)}

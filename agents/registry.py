@@ -189,3 +189,5 @@ for _cls in _TABULAR:
 register_learner(GeneticAlgorithm.name, GeneticAlgorithm)
 register_learner("central_dqn", "agents.dqn:CentralDQN")
 register_learner("shared_dqn", "agents.dqn:SharedDQN")
+register_learner("shared_ppo", "agents.ppo:SharedPPO")
+register_learner("central_ppo", "agents.ppo:CentralPPO")

@@ -72,10 +72,20 @@ SHORTEST_JOB = 4.0
 runs share a worker's start-up (torch and Stable-Baselines3 for the DQNs)."""
 
 
+DEEP_BUILT_INS = ("shared_ppo", "central_ppo")
+"""Built-in deep learners that are not the paper's baselines (``hexapod train`` takes them)."""
+
+
 def learners() -> list[str]:
     """The registered learners that learn per step, in registry order (the DQN baselines do,
-    known without importing torch, which this process does not need)."""
-    return [name for name in LEARNERS if is_dqn(name) or "steps" in budget_keywords(LEARNERS[name])]
+    known without importing torch, which this process does not need), but the deep built-ins
+    that are not baselines."""
+    return [
+        name
+        for name in LEARNERS
+        if is_dqn(name)
+        or (name not in DEEP_BUILT_INS and "steps" in budget_keywords(LEARNERS[name]))
+    ]
 
 
 def is_dqn(name: str) -> bool:
