@@ -17,7 +17,9 @@ drawn before timing. The rows:
   steps per second (3 pairs) against its robot alone, one robot against bare ``mj_step``, ten
   robots' physics on two threads, the paper's experiment learned on the body for 10 seeds, and
   how often the kinematic model's falls agree with the body's
-  (against chance) and how their rewards correlate.
+  (against chance) and how their rewards correlate;
+- with the ``[marl]`` extra, the batched TorchRL env (:mod:`benchmarks.torchrl_rows`) against the
+  package's batch env and against TorchRL's ``PettingZooWrapper``.
 
     python benchmarks/throughput.py [--quick] [--out throughput.json]   (or: hexapod throughput)
 """
@@ -25,6 +27,7 @@ drawn before timing. The rows:
 from __future__ import annotations
 
 import contextlib
+import importlib.util
 import io
 import json
 import re
@@ -311,6 +314,10 @@ def measure(
         from benchmarks.physics_body import throughput_rows
 
         rows += throughput_rows(quick, seed)
+    if importlib.util.find_spec("torchrl") is not None:  # the [marl] extra
+        from benchmarks.torchrl_rows import throughput_rows as torchrl_rows
+
+        rows += torchrl_rows(quick, seed)
     return rows
 
 

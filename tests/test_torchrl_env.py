@@ -1,0 +1,101 @@
+"""The batched TorchRL env: its specs, partial resets by mask, every preset on both bodies, bad
+input, and steps bit for bit those of TorchRL's PettingZooWrapper over the PettingZoo env."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+import torch
+from torchrl.envs import PettingZooWrapper
+from torchrl.envs.utils import check_env_specs
+
+from benchmarks import torchrl_rows
+from hexapod_envs import parallel
+from hexapod_envs.observations import observe
+from hexapod_envs.torchrl import NumericInfos, make_env
+
+OPTIONS = {"p_fail": 0.2, "slip_std": 0.1, "init": "BCBCBC", "max_cycles": 7}
+
+
+@pytest.mark.parametrize("env", ["Kafka", "Cruse", "hexapod_envs/HexapodGait-v0", "KafkaPhysics"])
+def test_specs_pass_torchrls_check_on_every_body(env):
+    torchrl_env = make_env(env, num_envs=3, max_cycles=4)
+    check_env_specs(torchrl_env)
+    spec = torchrl_env.observation_spec
+    assert spec["legs", "observation"].dtype == spec["state"].dtype == torch.float32
+    assert torchrl_env.action_spec["legs", "action"].shape == (3, 6)
+
+
+def test_a_group_map_splits_the_legs_and_a_bad_one_is_named():
+    env = make_env("Kafka", 2, group_map={"left": ["L1", "L2", "L3"], "right": ["R1", "R2", "R3"]})
+    check_env_specs(env)
+    td = env.rollout(3)
+    assert td["next", "left", "reward"].shape == (2, 3, 3, 1)
+    for bad in ({"left": ["L1"]}, {"a": ["L1", "L2", "L3", "R1", "R2", "R3", "L1"]}, ["L1"]):
+        with pytest.raises(ValueError, match="group_map"):
+            make_env("Kafka", 2, group_map=bad)
+    with pytest.raises(ValueError, match=r"env: expected a preset of \['Kafka'"):
+        make_env("Kafkaa")
+    with pytest.raises(ValueError, match="num_envs"):
+        make_env("Kafka", 0)
+    with pytest.raises(ValueError, match="p_fail"):
+        make_env("Kafka", 2, p_fail=2.0)
+
+
+def test_partial_resets_reset_only_the_masked_robots():
+    env = make_env("Cruse", num_envs=4, max_cycles=50)
+    env.set_seed(1)
+    td = env.reset()
+    for _ in range(5):
+        td = env.step_mdp(env.rand_step(td))
+    before = env.robots.zones.copy()
+    steps = env.robots.steps.copy()
+    mask = torch.tensor([True, False, True, False])
+    out = env.reset(td.set("_reset", mask[:, None]))
+    assert env.robots.steps.tolist() == [0, steps[1], 0, steps[3]]
+    np.testing.assert_array_equal(env.robots.zones[[1, 3]], before[[1, 3]])
+    padded = np.stack([observe(env.model, env.robots.zones, j, "padded") for j in range(6)], 1)
+    np.testing.assert_array_equal(out["legs", "observation"].numpy(), padded)
+
+
+def test_episodes_end_on_time_and_are_reset_by_rollout():
+    env = make_env("Kafka", num_envs=2, max_cycles=3)
+    env.set_seed(0)
+    td = env.rollout(7, break_when_any_done=False)
+    done = td["next", "done"][..., 0]
+    assert done[:, [2, 5]].all() and done.sum() == 4
+    assert (td["next", "legs", "done"][..., 0] == done[..., None]).all()
+    assert td["next", "info", "odometer"].dtype == torch.float32
+
+
+@pytest.mark.parametrize("seed", [0, 5])
+def test_steps_are_bit_identical_to_the_pettingzoo_wrapper(seed):
+    """The same seed and actions: identical rewards, observations and dones, with failures and
+    slip drawn, over more than one episode (a batch of one draws what the PettingZoo env draws)."""
+    actions = torch.from_numpy(np.random.default_rng(seed).integers(0, 2, (20, 6)))
+    ours = make_env("Kafka", num_envs=1, **OPTIONS)
+    pz = parallel.parallel_env(**{**ours_options(), "obs_type": "padded"})
+    wrapped = PettingZooWrapper(NumericInfos(pz), group_map={"legs": pz.possible_agents})
+    traces = []
+    for env in (ours, wrapped):
+        env.set_seed(seed)
+        td = env.reset()
+        rewards, observations = [], [td["legs", "observation"].reshape(-1, 21).clone()]
+        for action in actions:
+            td.set(("legs", "action"), action.reshape(env.action_spec["legs", "action"].shape))
+            out, td = env.step_and_maybe_reset(td)
+            rewards.append(out["next", "legs", "reward"].reshape(-1))
+            observations.append(out["next", "legs", "observation"].reshape(-1, 21))
+        traces.append((torch.stack(rewards), torch.stack(observations)))
+    assert torch.equal(traces[0][0], traces[1][0]) and torch.equal(traces[0][1], traces[1][1])
+    assert len(torch.unique(traces[0][0])) > 2  # failures and slip were drawn
+
+
+def ours_options() -> dict:
+    return {**OPTIONS, "zones": 3, "coupling": "full", "basis": "cyclic"}
+
+
+def test_throughput_rows_on_tiny_budgets():
+    rows = torchrl_rows.throughput_rows(quick=True)
+    assert [r.unit for r in rows] == ["robot-steps/s"] * 2
+    assert all(r.value > 0 and r.ratio == r.value / r.floor for r in rows)
