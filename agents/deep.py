@@ -105,6 +105,15 @@ def hexapod_parallel_env(env: Any) -> HexapodParallelEnv:
     return base
 
 
+def net_arch(value: Any) -> tuple[int, ...]:
+    """``value`` as the hidden layer widths of an MLP: a sequence of positive integers."""
+    if not isinstance(value, (tuple, list)) or not all(
+        check.is_integer(w) and w >= 1 for w in value
+    ):
+        raise ValueError(f"net_arch: expected a sequence of positive integers, got {value!r}")
+    return tuple(int(w) for w in value)
+
+
 @dataclass(frozen=True)
 class DeepHyperparameters:
     """The settings every deep learner takes, validated on construction."""
@@ -120,12 +129,7 @@ class DeepHyperparameters:
     def __post_init__(self) -> None:
         check.integer("n_envs", self.n_envs, 1)
         check.integer("torch_threads", self.torch_threads, 1)
-        arch = self.net_arch
-        if not isinstance(arch, (tuple, list)) or not all(
-            check.is_integer(w) and w >= 1 for w in arch
-        ):
-            raise ValueError(f"net_arch: expected a sequence of positive integers, got {arch!r}")
-        object.__setattr__(self, "net_arch", tuple(int(w) for w in arch))
+        object.__setattr__(self, "net_arch", net_arch(self.net_arch))
 
     @classmethod
     def from_kwargs(cls, kwargs: Mapping[str, Any]) -> DeepHyperparameters:

@@ -50,7 +50,7 @@ import numpy as np
 import torch
 from stable_baselines3 import DQN
 
-from agents.deep import torch_threads
+from agents.deep import net_arch, torch_threads
 from agents.sb3_adapter import HexapodVecEnv
 from agents.sb3_learner import CentralSB3Learner, SB3Learner, SharedSB3Learner
 from hexapod_envs import validation as check
@@ -118,12 +118,7 @@ class DQNHyperparameters:
         for name in ("exploration_fraction", "exploration_initial_eps", "exploration_final_eps"):
             check.number(name, getattr(self, name), 0.0, 1.0)
         check.flag("independent_exploration", self.independent_exploration)
-        arch = self.net_arch
-        if not isinstance(arch, (tuple, list)) or not all(
-            check.is_integer(w) and w >= 1 for w in arch
-        ):
-            raise ValueError(f"net_arch: expected a sequence of positive integers, got {arch!r}")
-        object.__setattr__(self, "net_arch", tuple(int(w) for w in arch))
+        object.__setattr__(self, "net_arch", net_arch(self.net_arch))
 
     @classmethod
     def from_kwargs(cls, kwargs: Mapping[str, Any]) -> DQNHyperparameters:

@@ -24,7 +24,13 @@ def torchrl_steps(num_envs: int, seed: int):
     through :func:`~hexapod_envs.torchrl.make_env`, actions pre-drawn."""
     env = make_env("Kafka", num_envs=num_envs)
     env.set_seed(seed)
-    bank = torch.from_numpy(np.random.default_rng(seed).integers(0, 2, (BANK, num_envs, 6)))
+    return stepping(env, (num_envs, 6), seed)
+
+
+def stepping(env, shape: tuple[int, ...], seed: int):
+    """``run(n)``: ``n`` steps of the TorchRL ``env`` (with its resets), the legs' actions of
+    ``shape`` pre-drawn."""
+    bank = torch.from_numpy(np.random.default_rng(seed).integers(0, 2, (BANK, *shape)))
     state = {"td": env.reset()}
 
     def run(n: int) -> None:
@@ -57,17 +63,7 @@ def wrapper_steps(seed: int):
     parallel = NumericInfos(kafka_v0.parallel_env())
     env = PettingZooWrapper(parallel, group_map={"legs": parallel.possible_agents})
     env.set_seed(seed)
-    bank = torch.from_numpy(np.random.default_rng(seed).integers(0, 2, (BANK, 6)))
-    state = {"td": env.reset()}
-
-    def run(n: int) -> None:
-        td = state["td"]
-        for t in range(n):
-            td.set(("legs", "action"), bank[t % BANK])
-            _, td = env.step_and_maybe_reset(td)
-        state["td"] = td
-
-    return run
+    return stepping(env, (6,), seed)
 
 
 def throughput_rows(quick: bool = False, seed: int = 0) -> list[Row]:
