@@ -17,13 +17,13 @@ lookup table read back by enumerating the observations, and ``save`` / ``load``.
 Stable-Baselines3 algorithms are learners through :mod:`agents.sb3_learner`. A plain-torch learner
 subclasses :class:`TorchLearner` and writes ``policy`` and ``learn``::
 
-    class Reinforce(TorchLearner):
-        name = "reinforce"
+    class NeuralQ(TorchLearner):                  # tests/test_deep_learners.py has it in full
+        name = "neural_q"
 
         def policy(self, inputs):                 # [B, features] -> [B, n_actions] scores
             return self.network(inputs)
 
-        def learn(self, env, steps=None, episodes=None, callbacks=None, progress_bar=False,
+        def learn(self, env, episodes=None, steps=None, callbacks=None, progress_bar=False,
                   reset_options=None):
             with self.training(env, episodes, steps, callbacks, progress_bar,
                                reset_options) as run:

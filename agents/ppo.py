@@ -19,7 +19,7 @@ from agents.sb3_learner import CentralSB3Learner, SharedSB3Learner
 PPO_DEFAULTS: dict[str, Any] = {
     "learning_rate": 1e-3,
     "n_steps": 16,
-    "batch_size": 64,
+    "batch_size": 128,
     "n_epochs": 4,
     "gamma": 0.9,
     "ent_coef": 0.01,
@@ -40,4 +40,4 @@ class CentralPPO(CentralSB3Learner):
 
     name = "central_ppo"
     algorithm = PPO
-    defaults: ClassVar[dict[str, Any]] = {**PPO_DEFAULTS, "n_steps": 64}
+    defaults: ClassVar[dict[str, Any]] = {**PPO_DEFAULTS, "batch_size": 64, "n_steps": 64}
