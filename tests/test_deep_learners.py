@@ -134,7 +134,8 @@ def test_every_deep_learner_learns_records_curves_and_reads_back_its_greedy_tabl
     assert len(curves.arrays()["episode_return"]) == 20  # Kafka: 10 steps an episode
     greedy_agrees_with_act(learner, env)
     learner.save(tmp_path / "learner.pt")
-    loaded = DeepLearner.load(tmp_path / "learner.pt", env)
+    loader = DeepLearner if name in BUILT_INS else type(learner)  # a built-in: by its name
+    loaded = loader.load(tmp_path / "learner.pt", env)
     assert type(loaded) is type(learner)
     for key, table in learner.greedy_controller().tables.items():
         np.testing.assert_array_equal(loaded.greedy_controller().tables[key], table)

@@ -166,7 +166,7 @@ def test_figure6_windows(runs, results):
 
 def test_baselines_cover_every_per_step_learner(runs, results):
     out, config, table = runs[0], results["config"], results["baselines"]
-    per_step = [name for name in LEARNERS if name != "ga"]
+    per_step = [n for n in LEARNERS if n != "ga" and n not in baselines.DEEP_BUILT_INS]
     assert list(table) == ["DP optimum", "random tables", *per_step]
     assert table["DP optimum"]["return_ratio"]["mean"] == 1.0
     assert table["DP optimum"]["speed"]["mean"] == 6.0

@@ -343,7 +343,9 @@ def test_step_before_reset_and_bad_reset_options_raise(env_class):
     actions = np.zeros((2,) if env_class is HexapodVectorEnv else (2, 6), dtype=np.int64)
     with pytest.raises(ResetNeeded):
         env.step(actions)
-    with pytest.raises(ValueError, match="options"):
+    with pytest.warns(UserWarning, match=r"\['reset_mask'\] ignored"):
         env.reset(seed=0, options={"reset_mask": np.ones(2, dtype=bool)})
+    with pytest.raises(ValueError, match="options"):
+        env.reset(seed=0, options=["init"])
     with pytest.raises(ValueError, match="init"):
         env.reset(seed=0, options={"init": "BCB"})
