@@ -243,6 +243,7 @@ class HexapodTorchEnv(EnvBase):
         actions = np.empty((self.batch_size[0], self.model.n_legs), dtype=np.int64)
         for group, legs in self._legs.items():
             actions[:, legs] = tensordict.get((group, "action")).cpu().numpy()
+        actions = check.index_array("action", actions, actions.shape, self.model.n_actions)
         outcome = self.robots.step(actions, self.rng)
         terminated = (
             outcome.fallen.copy()

@@ -40,6 +40,11 @@ def test_a_group_map_splits_the_legs_and_a_bad_one_is_named():
         make_env("Kafka", 0)
     with pytest.raises(ValueError, match="p_fail"):
         make_env("Kafka", 2, p_fail=2.0)
+    td = env.reset()
+    td["left", "action"] = torch.full((2, 3), 2)  # the cyclic basis has actions 0 and 1
+    td["right", "action"] = torch.zeros((2, 3), dtype=torch.int64)
+    with pytest.raises(ValueError, match=r"^action: expected integers in \[0, 2\), got values"):
+        env.step(td)
 
 
 def test_partial_resets_reset_only_the_masked_robots():
