@@ -473,8 +473,8 @@ def test_a_relative_module_name_is_a_clear_error(argv, capsys):
 def test_every_output_path_is_checked_before_the_work_starts(
     tmp_path, monkeypatch, capsys, argv, message, work
 ):
-    from benchmarks import throughput
     from benchmarks.commands import report, sweep
+    from benchmarks.throughput import report as throughput
 
     owners = {"runner": runner, "sweep": sweep, "report": report, "throughput": throughput}
     owner, _, name = work.partition(".")

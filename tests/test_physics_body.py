@@ -11,7 +11,7 @@ import pytest
 from fresh_python import run_python
 
 from hexapod_envs import FOUR_ZONES, THREE_ZONES, Discretization, HexapodConfig, HexapodModel
-from hexapod_envs.analysis import solve_average_reward, tripod_cycle
+from hexapod_envs.analysis import solve_average_reward, tripod_cycle, tripod_policy
 from hexapod_envs.morphology import STROKE, Morphology
 from hexapod_envs.physics import (
     PhysicsDivergence,
@@ -24,7 +24,7 @@ from hexapod_envs.physics import (
 from hexapod_envs.physics.engine import default_threads
 from hexapod_envs.physics.mjcf import standing_height
 from hexapod_envs.physics.postures import Postures, swing_front
-from hexapod_envs.physics.walking import tripod_policy, walk
+from hexapod_envs.physics.walking import walk_body
 
 PARAMS = PhysicsParams()
 
@@ -99,7 +99,7 @@ def test_phased_targets():
 # -- walking -----------------------------------------------------------------------------------
 def test_the_kinematic_optimum_walks_the_belt_in_3_zones():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
-    walked = walk(model, solve_average_reward(model).policy, 40)
+    walked = walk_body(model, solve_average_reward(model).policy, 40)
     assert walked.speed[0] >= 4.0
     assert walked.falls[0] == 0
     assert set(walked.states[:, 0]) == set(tripod_cycle(model).tolist())  # the tripod, measured
@@ -108,7 +108,7 @@ def test_the_kinematic_optimum_walks_the_belt_in_3_zones():
 def test_the_abddcc_tripod_walks_the_belt_in_4_zones():
     model = HexapodModel(HexapodConfig(zones=4))
     cycle = tripod_cycle(model)
-    walked = walk(model, tripod_policy(model), 36, init=model.decode_state(cycle[0]))
+    walked = walk_body(model, tripod_policy(model), 36, init=model.decode_state(cycle[0]))
     assert walked.speed[0] >= 2.67
     assert walked.falls[0] == 0
     np.testing.assert_array_equal(walked.states[:, 0], np.resize(cycle, 37))
@@ -116,7 +116,7 @@ def test_the_abddcc_tripod_walks_the_belt_in_4_zones():
 
 def test_staying_walks_nowhere_and_lifting_every_leg_falls():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
-    walked = walk(model, np.zeros(model.n_states, dtype=np.int64), 10)
+    walked = walk_body(model, np.zeros(model.n_states, dtype=np.int64), 10)
     assert abs(walked.speed[0]) < 0.05
     assert walked.falls[0] == 0
     robot = PhysicsRobotBatch(model, 1)
@@ -130,7 +130,7 @@ def test_staying_walks_nowhere_and_lifting_every_leg_falls():
 def test_the_ground_rig_walks_forward():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
     policy = solve_average_reward(model).policy
-    walked = walk(model, policy, 16, params=PhysicsParams(rig="ground"))
+    walked = walk_body(model, policy, 16, params=PhysicsParams(rig="ground"))
     assert walked.speed[0] > 2.0
     assert walked.falls[0] == 0
 
@@ -326,7 +326,7 @@ def test_frames_and_a_gif_render_headless(tmp_path):
         from PIL import Image
         from hexapod_envs import HexapodConfig, HexapodModel
         from hexapod_envs.analysis import solve_average_reward
-        from hexapod_envs.physics import PhysicsRobotBatch, walk
+        from hexapod_envs.physics import PhysicsRobotBatch, walk_body
         from hexapod_envs.physics.render import PhysicsRenderer, walk_gif
         model = HexapodModel(HexapodConfig(init="BCBCBC", p_fail=0.2))
         robots = PhysicsRobotBatch(model, 2)
@@ -337,7 +337,7 @@ def test_frames_and_a_gif_render_headless(tmp_path):
         _, walked = walk_gif({str(gif)!r}, model, policy, steps=2, seed=3,
                              frames_per_step=2, width=64, height=48)
         print(Image.open({str(gif)!r}).n_frames)
-        alone = walk(model, policy, 2, seed=3)  # not rendered: the same walk
+        alone = walk_body(model, policy, 2, seed=3)  # not rendered: the same walk
         print(all(np.array_equal(getattr(walked, f), getattr(alone, f))
                   for f in ("reward", "clicks", "fallen", "states")))
         """,

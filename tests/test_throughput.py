@@ -5,21 +5,21 @@ import json
 
 import pettingzoo.test as pzt
 
-from benchmarks import physics_body, throughput
+from benchmarks.throughput import body, kinematic, report
 from hexapod_envs import kafka_v0
 
 
 def test_dict_floor_env_is_a_valid_parallel_env():
-    floor = throughput.DictFloorEnv(kafka_v0.parallel_env(), max_cycles=10)
+    floor = kinematic.DictFloorEnv(kafka_v0.parallel_env(), max_cycles=10)
     pzt.parallel_api_test(floor, num_cycles=20)
 
 
 def test_rows_table_and_json(tmp_path):
     rows = [
-        *throughput.parallel_env_rows(steps=50, repeats=1, seed=0),
-        *throughput.batch_env_rows(num_envs=16, steps=3, repeats=1, seed=0),
-        throughput.ga_fitness_row(population=2, repeats=1, seed=0),
-        *throughput.memory_rows(),
+        *kinematic.parallel_env_rows(steps=50, repeats=1, seed=0),
+        *kinematic.batch_env_rows(num_envs=16, steps=3, repeats=1, seed=0),
+        kinematic.ga_fitness_row(population=2, repeats=1, seed=0),
+        *kinematic.memory_rows(),
     ]
     for row in rows:
         assert row.value > 0
@@ -27,16 +27,16 @@ def test_rows_table_and_json(tmp_path):
             assert row.ratio == row.value / row.floor
     memory = [r for r in rows if r.figure.startswith("compiled tables")]
     assert len(memory) == 2 and all(r.passed for r in memory)  # the tables fit in cache
-    text = throughput.table(rows)
+    text = report.table(rows)
     assert text.count("\n") == len(rows) + 1 and "dict-API floor" in text
-    throughput.write_json(rows, tmp_path / "t.json")
+    report.write_json(rows, tmp_path / "t.json")
     saved = json.loads((tmp_path / "t.json").read_text())["rows"]
     assert [r["figure"] for r in saved] == [r.figure for r in rows]
 
 
 def test_physics_rows_on_tiny_budgets():
-    rows = [*physics_body.env_rows(steps=12, repeats=1), *physics_body.agreement_rows(pairs=6)]
-    learned = physics_body.learn_seeds_row(seeds=2, steps=10)
+    rows = [*body.env_rows(steps=12, repeats=1), *body.agreement_rows(pairs=6)]
+    learned = body.learn_seeds_row(seeds=2, steps=10)
     assert learned.value > 0 and learned.figure.endswith("2 seeds batched (from 10 steps)")
     assert [r.figure for r in rows[:2]] == [
         "physics env, KafkaPhysics (3 pairs), random actions, one thread",

@@ -11,6 +11,8 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
+import numpy as np
+
 from benchmarks.commands.common import (
     add_controller,
     add_gait,
@@ -20,7 +22,7 @@ from benchmarks.commands.common import (
     saved_controller,
 )
 from benchmarks.display import attractor_summary, cycle_summary
-from benchmarks.physics_video import write_walk_gif
+from hexapod_envs.model import HexapodModel
 from hexapod_envs.rendering import policy_gait
 
 HELP = "the gait of a saved controller, in the terminal"
@@ -49,5 +51,26 @@ def run(args: argparse.Namespace) -> int:
     print(policy_gait(model, policy, start, args.gait_steps))
     print(attractor_summary(model, policy))
     if gif is not None:
-        print(write_walk_gif(gif, model, policy, start, steps=args.gait_steps, seed=args.seed))
+        print(physics_gif(gif, model, policy, start, steps=args.gait_steps, seed=args.seed))
     return 0
+
+
+def physics_gif(
+    path: Path, model: HexapodModel, policy: np.ndarray, init, *, steps: int, seed: int
+) -> str:
+    """Write a GIF of one robot of ``model``'s variant walking ``policy`` on the MuJoCo body.
+
+    The body has its default physical parameters and walks ``steps`` decision steps from
+    ``init``, every draw (``p_fail``) from ``seed``; ``mujoco`` is imported only here.
+
+    Returns:
+        A line naming the file and what the body walked (its speed and falls in the simulation
+        the GIF shows).
+    """
+    from hexapod_envs.physics import walk_gif
+
+    written, walked = walk_gif(path, model, policy, init=init, steps=steps, seed=seed)
+    return (
+        f"physics: {walked.speed[0]:.2f} clicks/step, {int(walked.falls[0])} falls in {steps} "
+        f"steps on the MuJoCo body; the GIF is {written}"
+    )

@@ -41,13 +41,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from benchmarks import throughput
+    from benchmarks.throughput import report
 
     out = output_file(args.out, "--out")
-    rows = throughput.measure(
+    rows = report.measure(
         args.quick, args.seed, not args.skip_pettingzoo_benchmark, not args.skip_physics
     )
-    print(throughput.table(rows))
-    throughput.write_json(rows, out)
+    print(report.table(rows))
+    report.write_json(rows, out)
     print(f"written to {out}")
     return 0

@@ -22,9 +22,10 @@ import numpy as np
 
 from agents.controller import LookupTableController
 from benchmarks.reproduce import scoring
-from hexapod_envs.analysis import successors, trajectory
 from hexapod_envs.model import HexapodModel
-from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, Walk, walk
+from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, walk_body
+from hexapod_envs.simulator import RobotBatch
+from hexapod_envs.walking import Walk, walk
 
 
 def walk_policies(
@@ -39,18 +40,16 @@ def walk_policies(
     """Robot ``i`` walks the joint policy ``policies[i]`` (``[n, n_states]`` joint actions) on the
     body for ``steps`` steps from ``init`` (the model's start by default), every draw from
     ``seed``."""
-    return walk(model, policies, steps, params=params, init=init, robots=len(policies), seed=seed)
+    return walk_body(
+        model, policies, steps, params=params, init=init, robots=len(policies), seed=seed
+    )
 
 
 def model_walk(model: HexapodModel, policies: np.ndarray, steps: int, init=None) -> Walk:
     """:func:`walk_policies` on the kinematic model (no action failures): the same record, exact."""
-    start = model.init if init is None else model.parse_init(init)
-    first = np.full(len(policies), model.encode_state(start))
-    states = trajectory(successors(model, policies), first, steps).T  # [T + 1, n]
-    before, actions = states[:-1], policies[np.arange(len(policies)), states[:-1]]
-    clicks = model.tables.clicks[before, actions].astype(np.float64)
-    fallen = model.tables.fallen[before, actions]
-    return Walk(clicks - model.fall_clicks * fallen, clicks, fallen, states)
+    robots, rng = RobotBatch(model, len(policies)), np.random.default_rng(0)
+    robots.reset(rng, init)
+    return walk(robots, policies, steps, rng)
 
 
 def draws_random(model: HexapodModel, params: PhysicsParams | None = None) -> bool:

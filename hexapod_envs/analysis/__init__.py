@@ -14,7 +14,7 @@ from hexapod_envs.analysis.attractors import (
     successors,
     trajectory,
 )
-from hexapod_envs.analysis.gaits import GaitReport, classify_cycle, tripod_cycle
+from hexapod_envs.analysis.gaits import GaitReport, classify_cycle, tripod_cycle, tripod_policy
 from hexapod_envs.analysis.optimal import (
     OptimalSolution,
     best_return,
@@ -62,5 +62,6 @@ __all__ = [
     "symmetry_bound",
     "trajectory",
     "tripod_cycle",
+    "tripod_policy",
     "unsolvable_reason",
 ]

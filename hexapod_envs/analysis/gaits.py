@@ -6,6 +6,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from hexapod_envs.analysis.optimal import solve_average_reward
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.validation import is_index_array
 
@@ -106,3 +107,13 @@ def tripod_cycle(model: HexapodModel) -> np.ndarray:
     )  # [2, T]
     zones = sequences[model.morphology.alternating_groups].T  # [T, L]
     return model.encode_state(zones)
+
+
+def tripod_policy(model: HexapodModel) -> np.ndarray:
+    """Return ``[n_states]`` the joint policy that steps through :func:`tripod_cycle` on its states
+    and is the kinematic optimum's policy elsewhere (``ABDDCC`` with 4 zones)."""
+    cycle = tripod_cycle(model)
+    zones = model.decode_state(cycle)
+    policy = solve_average_reward(model).policy.copy()
+    policy[cycle] = model.encode_action(model.basis_actions(zones, np.roll(zones, -1, axis=0)))
+    return policy

@@ -18,7 +18,7 @@ zones are measured from the joint angles afterwards.
   ``hexapod_gait_physics_v0`` are its presets;
 - :mod:`~hexapod_envs.physics.render`: frames and GIFs (set ``MUJOCO_GL=egl`` before importing
   this package on a machine without a display);
-- :mod:`~hexapod_envs.physics.walking`: joint policies walked in physics, step by step;
+- :mod:`~hexapod_envs.physics.walking`: joint policies walked on new physics robots, from a seed;
 - :mod:`~hexapod_envs.physics.agreement`: how often the kinematic model and the body agree.
 
 How the defaults were tuned (the tripods' speeds are the measure, as the servo gains, damping and
@@ -53,7 +53,8 @@ from hexapod_envs.physics.params import RIGS, PhysicsParams
 from hexapod_envs.physics.postures import Postures, zone_postures
 from hexapod_envs.physics.render import PhysicsRenderer, walk_gif, write_gif
 from hexapod_envs.physics.robots import PhysicsRobotBatch
-from hexapod_envs.physics.walking import Walk, tripod_policy, walk, walk_robots
+from hexapod_envs.physics.walking import walk_body
+from hexapod_envs.walking import Walk
 
 __all__ = [
     "RIGS",
@@ -66,10 +67,8 @@ __all__ = [
     "Walk",
     "build_mjcf",
     "measure_agreement",
-    "tripod_policy",
-    "walk",
+    "walk_body",
     "walk_gif",
-    "walk_robots",
     "write_gif",
     "zone_postures",
 ]

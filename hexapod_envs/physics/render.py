@@ -21,7 +21,7 @@ from hexapod_envs.model import HexapodModel
 from hexapod_envs.physics.mjcf import MAX_FRAME
 from hexapod_envs.physics.params import PhysicsParams
 from hexapod_envs.physics.robots import PhysicsRobotBatch
-from hexapod_envs.physics.walking import Walk, walk_robots
+from hexapod_envs.walking import Walk, walk
 
 
 class PhysicsRenderer:
@@ -93,7 +93,8 @@ def walk_gif(
     per joint state, e.g. ``solve_average_reward(model).policy``) for ``steps`` decision steps
     from ``init`` (the model's by default), every draw from ``seed``, in real time,
     ``frames_per_step`` frames a step: ``(the GIF's path, what the robot walked)`` (the
-    :class:`Walk` of :func:`walk` with the same arguments: rendering changes nothing)."""
+    :class:`~hexapod_envs.walking.Walk` of :func:`~hexapod_envs.physics.walking.walk_body` with the
+    same arguments: rendering changes nothing)."""
     check.integer("frames_per_step", frames_per_step, 1)
     robots = PhysicsRobotBatch(model, 1, params)
     rng = np.random.default_rng(check.seed("seed", seed))
@@ -101,7 +102,7 @@ def walk_gif(
     renderer = PhysicsRenderer(robots, width, height)
     try:
         frames = [renderer.frame()]
-        walked = walk_robots(
+        walked = walk(
             robots,
             policy,
             steps,

@@ -1,7 +1,5 @@
-"""How fast the package is, each figure against a floor measured in the same run.
-
-Every measurement is warmed up, repeated, and reported as its best time; actions are valid and
-drawn before timing. The rows:
+"""Throughput rows of the kinematic package: the envs, the batched learners, the GA and the
+compiled tables, each against a floor measured in the same run where one exists.
 
 - the PettingZoo parallel env (Kafka, random valid actions, infos on) against a do-nothing
   ``ParallelEnv`` with the same agents and spaces that returns fresh dicts of the same shape (the
@@ -12,67 +10,22 @@ drawn before timing. The rows:
 - tabular learners batched across seeds: the paper's experiment (300 episodes x 10 steps on Kafka)
   for 1000 seeds of ``cooperative_q`` in one call, and one seed alone;
 - the GA's fitness of a whole population over all 4096 initial states, per controller;
-- the compiled tables' memory, and which variants are too large to compile;
-- the MuJoCo body (:func:`benchmarks.physics_body.throughput_rows`): one physics env's decision
-  steps per second (3 pairs) against its robot alone, one robot against bare ``mj_step``, ten
-  robots' physics on two threads, the paper's experiment learned on the body for 10 seeds, and
-  how often the kinematic model's falls agree with the body's
-  (against chance) and how their rewards correlate.
-
-    python benchmarks/throughput.py [--quick] [--out throughput.json]   (or: hexapod throughput)
+- the compiled tables' memory, and which variants are too large to compile.
 """
 
 from __future__ import annotations
 
 import contextlib
 import io
-import json
 import re
-import time
 from collections.abc import Callable
-from dataclasses import asdict, dataclass
 
 import numpy as np
 from pettingzoo import ParallelEnv
 
+from benchmarks.throughput.timing import BANK, Row, best_time, best_times, parallel_steps
 from hexapod_envs import HexapodConfig, HexapodModel, cruse_v0, kafka_v0
-from hexapod_envs.files import write_atomically
 from hexapod_envs.vector import HexapodBatchEnv
-
-BANK = 64
-"""Distinct pre-drawn action sets cycled through while timing."""
-
-
-@dataclass(frozen=True)
-class Row:
-    """One figure: ``value`` (in ``unit``) against ``floor``; ``passed``: it meets ``target``."""
-
-    figure: str
-    value: float
-    unit: str
-    floor: float | None
-    ratio: float | None
-    target: str
-    passed: bool
-
-
-def best_time(run: Callable[[int], object], n: int, repeats: int) -> float:
-    """The best wall time of ``run(n)`` over ``repeats`` timings, after one warm-up run."""
-    return best_times([run], n, repeats)[0]
-
-
-def best_times(runs: list[Callable[[int], object]], n: int, repeats: int) -> list[float]:
-    """:func:`best_time` of each of ``runs``, timed in turn within every repeat, so that a figure
-    and its floor see the same spells of a machine whose speed drifts."""
-    for run in runs:
-        run(max(1, n // 5))
-    times = [[] for _ in runs]
-    for _ in range(repeats):
-        for run, taken in zip(runs, times, strict=True):
-            start = time.perf_counter()
-            run(n)
-            taken.append(time.perf_counter() - start)
-    return [min(taken) for taken in times]
 
 
 class DictFloorEnv(ParallelEnv):
@@ -115,20 +68,6 @@ class DictFloorEnv(ParallelEnv):
         if done:
             self.agents = []
         return observations, rewards, terminations, truncations, infos
-
-
-def parallel_steps(env: ParallelEnv, bank: list[dict], seed: int) -> Callable[[int], None]:
-    """``run(steps)``: ``env`` (reset with ``seed`` now) takes ``steps`` steps of the action dicts
-    of ``bank`` in turn, reset when its episode ends."""
-    env.reset(seed=seed)
-
-    def run(steps: int) -> None:
-        for t in range(steps):
-            if not env.agents:
-                env.reset()
-            env.step(bank[t % len(bank)])
-
-    return run
 
 
 def _parallel_steps(env: ParallelEnv, seed: int) -> Callable[[int], None]:
@@ -292,56 +231,3 @@ def memory_rows() -> list[Row]:
             )
         )
     return rows
-
-
-def measure(
-    quick: bool = False, seed: int = 0, pettingzoo_benchmark: bool = True, physics: bool = True
-) -> list[Row]:
-    """Every row (the MuJoCo body's too, unless ``physics`` is false); ``quick`` shortens the
-    timings (the figures are then rougher)."""
-    repeats = 2 if quick else 5
-    rows = parallel_env_rows(5_000 if quick else 30_000, repeats, seed)
-    if pettingzoo_benchmark:
-        rows.append(performance_benchmark_row())
-    rows += batch_env_rows(4096, 50 if quick else 100, 3 * repeats, seed)  # short, many: robust
-    rows += batched_learner_rows(1000, 1 if quick else 3)
-    rows.append(ga_fitness_row(100, repeats, seed))
-    rows += memory_rows()
-    if physics:
-        from benchmarks.physics_body import throughput_rows
-
-        rows += throughput_rows(quick, seed)
-    return rows
-
-
-def table(rows: list[Row]) -> str:
-    """The rows as a Markdown table."""
-    lines = [
-        "| figure | value | floor | ratio | target | pass |",
-        "|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        floor = "" if r.floor is None else f"{r.floor:,.4g}"
-        ratio = "" if r.ratio is None else f"{r.ratio:.3f}"
-        lines.append(
-            f"| {r.figure} | {r.value:,.4g} {r.unit} | {floor} | {ratio} | {r.target} | "
-            f"{'pass' if r.passed else 'FAIL'} |"
-        )
-    return "\n".join(lines)
-
-
-def write_json(rows: list[Row], path) -> None:
-    text = json.dumps({"rows": [asdict(r) for r in rows]}, indent=1).encode()
-    write_atomically(path, lambda file: file.write(text))
-
-
-def main(argv: list[str] | None = None) -> int:
-    from benchmarks.cli import main as cli
-
-    return cli(["throughput", *(argv or [])])
-
-
-if __name__ == "__main__":
-    import sys
-
-    raise SystemExit(main(sys.argv[1:]))

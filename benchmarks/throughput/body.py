@@ -1,5 +1,5 @@
-"""What the MuJoCo body shows, measured: the tripods' speeds and falls, the speed of one robot and
-of a batch, and the agreement with the kinematic model (rows as :mod:`benchmarks.throughput`'s).
+"""Throughput rows of the MuJoCo body: the tripods' speeds and falls, the speed of one robot and
+of a batch, and the agreement with the kinematic model.
 
 - gaits: the kinematic optimum (3 zones, from ``BCBCBC``) and the ``ABDDCC`` tripod (4 zones) over
   100 steps against two thirds of their kinematic speeds, no fall; every leg staying (about 0
@@ -14,25 +14,22 @@ of a batch, and the agreement with the kinematic model (rows as :mod:`benchmarks
 - agreement: :func:`hexapod_envs.physics.measure_agreement` for 3 and 4 zones, the fall agreement
   against the agreement of independent falls at the same two rates (chance).
 
-:func:`throughput_rows` are the rows ``hexapod throughput`` shows (all but the gaits).
-
-    python -m benchmarks.physics_body [--quick] [--out physics.json]
+:func:`rows` are every one of them, as ``hexapod throughput`` shows them.
 """
 
 from __future__ import annotations
 
-import argparse
 import time
 
 import mujoco
 import numpy as np
 
-from benchmarks.throughput import BANK, Row, best_times, parallel_steps, table, write_json
+from benchmarks.throughput.timing import BANK, Row, best_times, parallel_steps
 from hexapod_envs import HexapodConfig, HexapodModel, kafka_physics_v0
-from hexapod_envs.analysis import solve_average_reward, tripod_cycle
-from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, measure_agreement
+from hexapod_envs.analysis import solve_average_reward, tripod_cycle, tripod_policy
+from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch, measure_agreement, walk_body
 from hexapod_envs.physics.engine import default_threads
-from hexapod_envs.physics.walking import tripod_policy, walk
+from hexapod_envs.walking import walk
 
 
 def gait_rows(steps: int = 100) -> list[Row]:
@@ -54,7 +51,7 @@ def gait_rows(steps: int = 100) -> list[Row]:
     for rig in ("treadmill", "ground"):
         params = PhysicsParams(rig=rig)
         for (label, (model, policy, init)), ideal in zip(gaits.items(), (6.0, 4.0), strict=True):
-            walked = walk(model, policy, steps, params=params, init=init)
+            walked = walk_body(model, policy, steps, params=params, init=init)
             speed, falls = float(walked.speed[0]), int(walked.falls[0])
             target = f">= {2 * ideal / 3:.2f} clicks/step, no fall"
             passed = speed >= 2 * ideal / 3 - 5e-3 and falls == 0
@@ -73,7 +70,7 @@ def gait_rows(steps: int = 100) -> list[Row]:
             )
             rows.append(Row(f"{rig}: {label}, falls", falls, "falls", None, None, target, passed))
     stay = np.zeros(kafka.n_states, dtype=np.int64)
-    stayed = walk(kafka, stay, 20)
+    stayed = walk_body(kafka, stay, 20)
     rows.append(
         Row(
             "treadmill: every leg staying, 20 steps",
@@ -85,7 +82,7 @@ def gait_rows(steps: int = 100) -> list[Row]:
             bool(abs(stayed.speed[0]) < 0.1 and stayed.falls[0] == 0),
         )
     )
-    lifted = walk(kafka, stay, 5, init="AAAAAA")
+    lifted = walk_body(kafka, stay, 5, init="AAAAAA")
     rows.append(
         Row(
             "treadmill: every leg lifted, 5 steps",
@@ -150,8 +147,7 @@ def speed_rows(seeds: int, steps: int, repeats: int) -> list[Row]:
     n = 300
 
     def robot(k: int) -> None:
-        for _ in range(k):
-            one.step_joint(policy[one.state], rng)
+        walk(one, policy, k, rng)
 
     def bare(k: int) -> None:
         for _ in range(k):
@@ -196,8 +192,7 @@ def speed_rows(seeds: int, steps: int, repeats: int) -> list[Row]:
     batch = PhysicsRobotBatch(model, seeds, params, n_threads=2)
     batch.reset(rng)
     start, cpu = time.perf_counter(), time.process_time()
-    for _ in range(steps):
-        batch.step_joint(policy[batch.state], rng)
+    walk(batch, policy, steps, rng)
     scale = 3000 / steps
     taken = (time.perf_counter() - start) * scale
     cpu_per_core = (time.process_time() - cpu) * scale / 2
@@ -274,28 +269,12 @@ def learn_seeds_row(seeds: int, steps: int) -> Row:
     return Row(label, taken, "s", None, None, "<= 60 s", taken <= 60)
 
 
-def throughput_rows(quick: bool = False, seed: int = 0) -> list[Row]:
-    """The speed and agreement rows (``quick``: shorter timings, fewer pairs)."""
+def rows(quick: bool = False, seed: int = 0) -> list[Row]:
+    """Measure every row of the body: the gaits, the speeds and the agreement (``quick``: shorter
+    timings, fewer agreement pairs)."""
     repeats = 2 if quick else 5
-    rows = env_rows(200 if quick else 600, repeats, seed)
-    rows += speed_rows(10, 300 if quick else 3000, repeats)
-    rows.append(learn_seeds_row(10, 300 if quick else 3000))
-    return rows + agreement_rows(300 if quick else 2000)
-
-
-def measure(quick: bool = False) -> list[Row]:
-    return gait_rows() + throughput_rows(quick)
-
-
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--quick", action="store_true")
-    parser.add_argument("--out", default="physics.json")
-    args = parser.parse_args()
-    rows = measure(args.quick)
-    print(table(rows))
-    write_json(rows, args.out)
-
-
-if __name__ == "__main__":
-    main()
+    measured = gait_rows()
+    measured += env_rows(200 if quick else 600, repeats, seed)
+    measured += speed_rows(10, 300 if quick else 3000, repeats)
+    measured.append(learn_seeds_row(10, 300 if quick else 3000))
+    return measured + agreement_rows(300 if quick else 2000)

@@ -1,0 +1,63 @@
+"""Every throughput row, as ``hexapod throughput`` prints them (a Markdown table) and writes them
+(JSON)."""
+
+from __future__ import annotations
+
+import json
+from dataclasses import asdict
+from pathlib import Path
+
+from benchmarks.throughput import kinematic
+from benchmarks.throughput.timing import Row
+from hexapod_envs.files import write_atomically
+
+
+def measure(
+    quick: bool = False, seed: int = 0, pettingzoo_benchmark: bool = True, physics: bool = True
+) -> list[Row]:
+    """Measure every row (the MuJoCo body's too, unless ``physics`` is false).
+
+    Args:
+        quick: shorter timings and fewer agreement pairs (rougher figures).
+        seed: the seed of the actions and genomes timed.
+        pettingzoo_benchmark: run ``pettingzoo.test.performance_benchmark`` (5 s).
+        physics: measure the MuJoCo body's rows (imports ``mujoco``).
+
+    Returns:
+        The rows, kinematic first.
+    """
+    repeats = 2 if quick else 5
+    rows = kinematic.parallel_env_rows(5_000 if quick else 30_000, repeats, seed)
+    if pettingzoo_benchmark:
+        rows.append(kinematic.performance_benchmark_row())
+    rows += kinematic.batch_env_rows(4096, 50 if quick else 100, 3 * repeats, seed)  # short, many
+    rows += kinematic.batched_learner_rows(1000, 1 if quick else 3)
+    rows.append(kinematic.ga_fitness_row(100, repeats, seed))
+    rows += kinematic.memory_rows()
+    if physics:
+        from benchmarks.throughput import body
+
+        rows += body.rows(quick, seed)
+    return rows
+
+
+def table(rows: list[Row]) -> str:
+    """Return the rows as a Markdown table."""
+    lines = [
+        "| figure | value | floor | ratio | target | pass |",
+        "|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        floor = "" if r.floor is None else f"{r.floor:,.4g}"
+        ratio = "" if r.ratio is None else f"{r.ratio:.3f}"
+        lines.append(
+            f"| {r.figure} | {r.value:,.4g} {r.unit} | {floor} | {ratio} | {r.target} | "
+            f"{'pass' if r.passed else 'FAIL'} |"
+        )
+    return "\n".join(lines)
+
+
+def write_json(rows: list[Row], path: str | Path) -> None:
+    """Write ``rows`` as JSON (``{"rows": [...]}``) to ``path``, atomically."""
+    text = json.dumps({"rows": [asdict(r) for r in rows]}, indent=1).encode()
+    write_atomically(path, lambda file: file.write(text))
