@@ -35,7 +35,7 @@ The semantics every learner shares:
 - An update never bootstraps through a real termination and always bootstraps through a
   truncation (a time limit is not the end of the task).
 - Agents that share a table are updated one after the other, in agent order: each update reads
-  the table as the previous agent left it (:meth:`update_stacked` runs the rounds).
+  the table as the previous agent left it (:func:`agents.training.update_step` runs the rounds).
 - ``learn()`` resets the env with a seed drawn from the learner's generator for every episode
   (:mod:`agents.training`), so a run is determined by the learner's seed, and a saved learner
   continues exactly as the original.
@@ -46,8 +46,8 @@ from __future__ import annotations
 import copy
 import io
 import json
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -55,10 +55,19 @@ import numpy as np
 
 from agents.callbacks import Callback
 from agents.controller import LookupTableController
-from agents.episodes import EnvEpisodes, Episode, Transition, run_episode, transition_arrays
-from agents.layout import TableLayout
+from agents.episodes import Episode, Transition, run_episode, transition_arrays
+from agents.layout import TableLayout, check_env_matches
 from agents.schedules import LinearSchedule, Schedule, schedule_from_dict
-from agents.training import Budget, Runs, callback_of, learn_runs
+from agents.training import (
+    Budget,
+    EnvEpisodes,
+    Runs,
+    TransitionBatch,
+    callback_of,
+    cells,
+    learn_runs,
+    update_step,
+)
 from hexapod_envs import validation as check
 from hexapod_envs.files import naming_the_file, read_npz, write_atomically
 
@@ -103,48 +112,7 @@ def row_argmax(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
     return (~np.isnan(a) & ((b > a) | np.isnan(b))).astype(np.int64)
 
 
-def cells(values: np.ndarray, rows: np.ndarray, actions: np.ndarray) -> np.ndarray:
-    """The indices of ``values[rows, actions]`` in ``values.ravel()``: one gather from the flat
-    view is several times faster than numpy's two-dimensional fancy indexing."""
-    return rows * values.shape[1] + actions
-
-
-@dataclass(frozen=True)
-class TransitionBatch:
-    """A batch of transitions for :meth:`TabularLearner.update_batch`, each an array ``[B]``.
-
-    Each transition is one agent's step in one run; the transitions of a batch lie in distinct
-    tables or distinct runs, so no transition writes a row another one reads or writes: an
-    update may treat them all at once, elementwise.
-    """
-
-    rows: np.ndarray
-    """int64: the stacked row of the agent's observation (its table's start plus the
-    observation's flat index; with ``n_runs`` runs, row ``r`` of run ``i`` is
-    ``r * n_runs + i``)."""
-    actions: np.ndarray
-    """int64: the flat action taken."""
-    rewards: np.ndarray
-    """float64: the reward received (finite)."""
-    next_rows: np.ndarray
-    """int64: the stacked row of the agent's next observation."""
-    terminal: np.ndarray
-    """bool: the episode terminated there (do not bootstrap); a truncation is not terminal."""
-    n_runs: int = 1
-    """Runs whose arrays are stacked (``learn``: 1; ``learn_seeds``: one per seed)."""
-
-    @property
-    def runs(self) -> np.ndarray:
-        """int64: the run of each transition (to index the ``[n_runs]`` scalar arrays)."""
-        return self.rows % self.n_runs
-
-    def cells(self, values: np.ndarray) -> np.ndarray:
-        """The indices of the ``(row, action)`` cells in ``values.ravel()``, for a
-        ``[rows, columns]`` array ``values``."""
-        return cells(values, self.rows, self.actions)
-
-
-class TabularLearner:
+class TabularLearner(ABC):
     """Base of the tabular learners (see the module docstring for what a subclass writes and the
     semantics it gets).
 
@@ -213,16 +181,17 @@ class TabularLearner:
         return learner
 
     # -- what a subclass writes ------------------------------------------------------------------
+    @abstractmethod
     def initial_arrays(self) -> dict[str, np.ndarray]:
         """The learned arrays before any update, by name: ``[n_rows, n_columns]`` tables (see
         :meth:`value_array`) or ``[n_rows]`` per-observation arrays. ``"q"`` is the one
         :meth:`greedy_actions` reads by default."""
-        raise NotImplementedError
 
     def initial_scalars(self) -> dict[str, float]:
         """Learned numbers that are not tables, by name (none by default)."""
         return {}
 
+    @abstractmethod
     def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
         """Apply the update rule to a batch of transitions, in place.
 
@@ -236,7 +205,6 @@ class TabularLearner:
         Read hyperparameters from ``self``; keep every learned quantity in ``arrays``, so that
         one learner object updates the arrays of many runs.
         """
-        raise NotImplementedError
 
     def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
         """The greedy action of each stacked row (any shape): the first maximum of ``q``."""
@@ -348,7 +316,8 @@ class TabularLearner:
         actions = layout.flat(agents, transition.actions, "transition.actions", "actions")
         next_rows = start + next_flat
         runs = Runs([self])
-        self.update_stacked(
+        update_step(
+            self,
             runs.arrays,
             index,
             rows[:, None],
@@ -358,57 +327,6 @@ class TabularLearner:
             terminal[:, None],
         )
         runs.sync_scalars()
-
-    def update_stacked(
-        self,
-        arrays: dict[str, np.ndarray],
-        agents: np.ndarray,
-        rows: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_rows: np.ndarray,
-        terminal: np.ndarray,
-    ) -> None:
-        """Learn from one step of every run: :meth:`update_batch` round after round.
-
-        ``agents`` are the indices of the agents that acted (in agent order); the other arguments
-        are ``[len(agents), n_runs]``, as :class:`TransitionBatch` describes each entry. Agents in
-        one round lie in distinct tables; when no agent of a single run reads or writes a row that
-        another one writes, all agents form one round (the same result, in fewer operations).
-        """
-        n_runs = rows.shape[1]
-        for at in self._rounds(agents, rows, next_rows):
-            self.update_batch(
-                arrays,
-                TransitionBatch(
-                    rows[at].ravel(),
-                    actions[at].ravel(),
-                    rewards[at].ravel(),
-                    next_rows[at].ravel(),
-                    terminal[at].ravel(),
-                    n_runs,
-                ),
-            )
-
-    def _rounds(
-        self, agents: np.ndarray, rows: np.ndarray, next_rows: np.ndarray
-    ) -> Sequence[np.ndarray | slice]:
-        """Which of ``agents`` (positions) update together, round after round."""
-        rounds = self.layout.rounds
-        if len(rounds) == 1:
-            return [slice(None)]
-        if rows.shape[1] == 1:
-            written = rows.ravel().tolist()
-            if len(set(written)) == len(written) and set(next_rows.ravel().tolist()).isdisjoint(
-                written
-            ):
-                return [slice(None)]
-        if agents.size == len(self.layout.agents):
-            return self.layout.round_slices
-        position = np.full(len(self.layout.agents), -1)
-        position[agents] = np.arange(agents.size)
-        located = [position[members] for members in rounds]
-        return [at[at >= 0] for at in located if (at >= 0).any()]
 
     def learn(
         self,
@@ -425,21 +343,11 @@ class TabularLearner:
         ``reset_options``), acts epsilon-greedily, and updates after every step. Training stops
         early when a callback returns False. The exploration schedule spans this budget.
         """
-        self._check_env(env)
+        check_env_matches(self.layout, env)
         budget = Budget.of(episodes, steps)
         callback = callback_of(callbacks, progress_bar)
         learn_runs(Runs([self]), EnvEpisodes(env, self.layout, reset_options), budget, callback)
         return self
-
-    def _check_env(self, env) -> None:
-        layout = TableLayout.from_env(env, self.layout.groups)
-        if layout.agents != self.layout.agents or any(
-            layout.table_shape(key) != self.layout.table_shape(key) for key in layout.tables
-        ):
-            raise ValueError(
-                f"env: its agents or spaces differ from those the learner was made for "
-                f"(agents {layout.agents} vs {self.layout.agents})"
-            )
 
     # -- save / load -----------------------------------------------------------------------------
     def _metadata(self) -> dict[str, Any]:

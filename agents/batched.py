@@ -10,7 +10,7 @@ separate runs::
 
 It is the same learning loop as ``learn()`` (:func:`agents.training.learn_runs`), over the runs'
 arrays stacked together and the envs' robots stepped as one batch, each drawing its random numbers
-from its own episode's generator (:class:`agents.episodes.RobotRuns`): any subclass of
+from its own episode's generator (:class:`agents.training.RobotRuns`): any subclass of
 :class:`~agents.base.TabularLearner` whose ``update_batch`` keeps to its contract batches, on the
 kinematic robots or any other backend's (the MuJoCo body).
 :func:`learn_seeds_with_returns` also gives each run's per-episode team returns (what its
@@ -28,8 +28,7 @@ from typing import Any
 import numpy as np
 
 from agents.base import TabularLearner
-from agents.episodes import RobotRuns
-from agents.training import Budget, Runs, callback_of, learn_runs
+from agents.training import Budget, RobotRuns, Runs, callback_of, learn_runs
 from hexapod_envs import validation as check
 from hexapod_envs.backend import reset_init
 from hexapod_envs.config import HexapodConfig

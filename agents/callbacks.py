@@ -20,22 +20,21 @@ just taken: they advance after the callbacks ran. Likewise ``num_episodes`` in `
 from __future__ import annotations
 
 from collections.abc import Iterable
-from typing import TYPE_CHECKING
+from typing import Any
 
 import numpy as np
 
+from agents.episodes import Episode, Transition
 from hexapod_envs import validation as check
-
-if TYPE_CHECKING:
-    from agents.base import Episode, TabularLearner, Transition
 
 
 class Callback:
     """Does nothing; override the hooks you need."""
 
-    learner: TabularLearner
+    learner: Any
+    """The learner learning (what a callback may read of it: see the module docstring)."""
 
-    def init_callback(self, learner: TabularLearner) -> None:
+    def init_callback(self, learner: Any) -> None:
         self.learner = learner
 
     def on_training_start(self) -> None:
@@ -60,7 +59,7 @@ class CallbackList(Callback):
             if not isinstance(callback, Callback):
                 raise ValueError(f"callbacks: expected Callback instances, got {callback!r}")
 
-    def init_callback(self, learner: TabularLearner) -> None:
+    def init_callback(self, learner: Any) -> None:
         super().init_callback(learner)
         for callback in self.callbacks:
             callback.init_callback(learner)

@@ -56,12 +56,12 @@ import torch
 from stable_baselines3 import DQN
 from stable_baselines3.common.callbacks import BaseCallback
 
-from agents.base import Budget, Episode, Transition
 from agents.callbacks import Callback, CallbackList
 from agents.controller import LookupTableController
-from agents.layout import TableLayout
+from agents.episodes import Episode, Transition
+from agents.layout import TableLayout, check_env_matches
 from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
-from agents.training import callback_of
+from agents.training import Budget, callback_of
 from hexapod_envs import validation as check
 from hexapod_envs.files import naming_the_file, write_atomically
 from hexapod_envs.observations import observe
@@ -332,15 +332,7 @@ class DQNBaseline:
         returns False.
         """
         env = hexapod_parallel_env(env)
-        same_agents = tuple(env.possible_agents) == self.layout.agents
-        layout = TableLayout.from_env(env, self.layout.groups) if same_agents else None
-        if layout is None or any(
-            layout.table_shape(key) != self.layout.table_shape(key) for key in layout.tables
-        ):
-            raise ValueError(
-                f"env: its agents or spaces differ from those the learner was made for "
-                f"(agents {env.possible_agents} vs {list(self.layout.agents)})"
-            )
+        check_env_matches(self.layout, env)
         budget = Budget.of(episodes, steps)
         robot_steps = budget.total * (1 if budget.unit == "steps" else env.max_cycles)
         callback = callback_of(callbacks, progress_bar)

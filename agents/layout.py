@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
 from functools import cached_property
+from typing import Any
 
 import numpy as np
 from gymnasium import spaces
@@ -273,3 +274,27 @@ class TableLayout:
                 for agents in groups.values()
             ]
         return result
+
+
+def check_env_matches(layout: TableLayout, env: Any) -> None:
+    """Check that ``env`` has the agents and spaces ``layout`` was laid out for.
+
+    Every learner that keeps tables or networks per agent runs this before it learns on an env
+    (the tabular learners, the DQN baselines).
+
+    Args:
+        layout: the learner's layout (its agents, table groups and table shapes).
+        env: a PettingZoo ``ParallelEnv``.
+
+    Raises:
+        ValueError: its ``possible_agents`` or a table's shape under ``layout``'s groups differ.
+    """
+    same_agents = tuple(env.possible_agents) == layout.agents
+    other = TableLayout.from_env(env, layout.groups) if same_agents else None
+    if other is None or any(
+        other.table_shape(key) != layout.table_shape(key) for key in other.tables
+    ):
+        raise ValueError(
+            "env: its agents or spaces differ from those the learner was made for "
+            f"(agents {list(env.possible_agents)} vs {list(layout.agents)})"
+        )

@@ -37,8 +37,6 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from agents.controller import LookupTableController
-from agents.ga import GeneticAlgorithm
-from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from hexapod_envs import validation as check
 
 ENTRY_POINT_GROUP = "hexapod_gaits.learners"
@@ -178,14 +176,21 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
     return cls
 
 
-_TABULAR = (CooperativeQ, IndependentQ, DistributedQ, HystereticQ)
+TABULAR_LEARNERS = ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q")
+"""The names of the tabular Q-learners of this package (:mod:`agents.q_learning`)."""
 
-TABULAR_LEARNERS = tuple(cls.name for cls in _TABULAR)
-"""The names of the tabular Q-learners of this package."""
+BUILT_IN = {
+    "cooperative_q": "agents.q_learning:CooperativeQ",
+    "independent_q": "agents.q_learning:IndependentQ",
+    "distributed_q": "agents.q_learning:DistributedQ",
+    "hysteretic_q": "agents.q_learning:HystereticQ",
+    "ga": "agents.ga:GeneticAlgorithm",
+    "central_dqn": "agents.dqn:CentralDQN",
+    "shared_dqn": "agents.dqn:SharedDQN",
+}
+"""The learners of this package, as entry points: the registry imports no learner module (so
+that the learners' base class may look a saved learner's class up here), each is imported the
+first time its name is looked up."""
 
-for _cls in _TABULAR:
-    register_learner(_cls.name, _cls)
-
-register_learner(GeneticAlgorithm.name, GeneticAlgorithm)
-register_learner("central_dqn", "agents.dqn:CentralDQN")
-register_learner("shared_dqn", "agents.dqn:SharedDQN")
+for _name, _entry in BUILT_IN.items():
+    register_learner(_name, _entry)

@@ -1,5 +1,11 @@
 """The one learning loop of the tabular learners: ``n`` runs of one learner class, in lockstep.
 
+Read top to bottom: :class:`Budget` (how long), :func:`learn_runs` (the loop), :func:`update_step`
+(one step's update, in rounds of :class:`TransitionBatch`), :class:`Runs` (the runs' arrays
+stacked), the draws (:class:`DirectDraws`, :class:`SeedStreams`) and the episode sources
+(:class:`EnvEpisodes` over any PettingZoo ``ParallelEnv``, :class:`RobotRuns` over a batch of
+hexapod robots of any backend).
+
 :func:`learn_runs` is what ``TabularLearner.learn`` runs (one run, on the env it is given) and
 what :func:`agents.batched.learn_seeds` runs (one run per seed, on robots stepped as one batch).
 Each run is exactly what its learner's own ``learn()`` would be:
@@ -8,7 +14,7 @@ Each run is exactly what its learner's own ``learn()`` would be:
   (:func:`episode_seed`); every step then draws ``random((2, n_live))`` from it (the
   epsilon-greedy numbers of the live agents); nothing else is drawn;
 - the acting, exploration and update are the learner class's own (``greedy_actions``,
-  ``explore``, ``update_stacked``), on the runs' arrays stacked together (:class:`Runs`);
+  ``explore``, ``update_batch``), on the runs' arrays stacked together (:class:`Runs`);
 - the budget (steps or episodes) and the exploration schedule span the whole call.
 
 Callbacks see the env's own transitions; where runs are batched over seeds there are none, and
@@ -17,18 +23,17 @@ only the progress bar is offered.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 from dataclasses import dataclass
-from typing import TYPE_CHECKING, Any, Protocol
+from typing import Any, Protocol
 
 import numpy as np
 
 from agents.callbacks import Callback, CallbackList, ProgressBarCallback
-from agents.episodes import Step
+from agents.episodes import Episode, Transition, transition_arrays
+from agents.layout import TableLayout
 from hexapod_envs import validation as check
-
-if TYPE_CHECKING:
-    from agents.base import TabularLearner
+from hexapod_envs.backend import Robots
 
 EPISODE_SEEDS = 2**31 - 1
 """Episode seeds are drawn from ``[0, EPISODE_SEEDS)``."""
@@ -37,11 +42,7 @@ BLOCK_DOUBLES = 1 << 20
 """At most this many exploration numbers are drawn ahead for a batch of runs (8 MiB)."""
 
 
-def episode_seed(uniform: float) -> int:
-    """The episode seed drawn as the double ``uniform`` in ``[0, 1)``."""
-    return int(uniform * EPISODE_SEEDS)
-
-
+# -- the budget and the callbacks --------------------------------------------------------------
 @dataclass(frozen=True)
 class Budget:
     """The budget of a ``learn()`` run: ``total`` steps or episodes (``unit``), ``elapsed`` of
@@ -115,21 +116,176 @@ def callback_of(
     return CallbackList([*callbacks, *([bar()] if progress_bar else [])])
 
 
-class EpisodeSource(Protocol):
-    """Episodes for :func:`learn_runs` (see :mod:`agents.episodes`)."""
+# -- the loop ---------------------------------------------------------------------------------
+class Learner(Protocol):
+    """What the loop needs of a learner (``TabularLearner`` has it): its tables' layout, its
+    generator and counters, and its rule's acting and update."""
 
-    episode_length: int | None
-    """Every episode's length when it is fixed (then draws are read ahead), else None."""
-    live: np.ndarray
-    """Indices of the agents acting at the next step."""
-    observations: np.ndarray
-    """``[n_live, n_runs]`` the live agents' flat observations for the next step."""
+    layout: TableLayout
+    arrays: dict[str, np.ndarray]
+    scalars: dict[str, float]
+    rng: np.random.Generator
+    budget: Budget
+    num_timesteps: int
+    num_episodes: int
 
-    def reset(self, seeds: list[int]) -> None: ...
+    def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray: ...
 
-    def step(self, actions: np.ndarray) -> Step: ...
+    def explore(
+        self,
+        greedy: np.ndarray,
+        explore_draw: np.ndarray,
+        action_draw: np.ndarray,
+        n_actions: np.ndarray | int,
+    ) -> np.ndarray: ...
+
+    def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None: ...
 
 
+def learn_runs(runs: Runs, source: EpisodeSource, budget: Budget, callback: Callback) -> None:
+    """Learn every run of ``runs`` on ``source`` for ``budget`` (see the module docstring).
+
+    Training stops early when a callback returns False. The first learner of ``runs`` acts and
+    updates for all of them (they share one class and hyperparameters) and keeps the counters
+    callbacks read; every learner ends with the same ``budget`` and its own arrays and counters.
+    """
+    learner = runs.learners[0]
+    n_actions = learner.layout.agent_n_actions[:, None]
+    learner.budget = budget
+    callback.init_callback(learner)
+    callback.on_training_start()
+    draws = draws_for(runs, source, budget)
+    sync, counts_steps = runs.n == 1 and bool(learner.scalars), budget.unit == "steps"
+    running = True
+    while running and not learner.budget.spent:
+        seeds = [episode_seed(u) for u in draws.take(1)[0].tolist()]
+        source.reset(seeds)
+        while True:
+            live = source.live
+            rows = runs.rows(source.observations, live)
+            draw = draws.take(2 * live.size).reshape(2, live.size, runs.n)
+            greedy = learner.greedy_actions(runs.arrays, rows)
+            actions = learner.explore(greedy, draw[0], draw[1], n_actions[live])
+            step = source.step(actions)
+            next_rows = runs.rows(step.next_observations, live)
+            update_step(
+                learner, runs.arrays, live, rows, actions, step.rewards, next_rows, step.terminal
+            )
+            if sync:
+                runs.sync_scalars()  # callbacks may read (or save) the learner
+            running = callback.on_step(step.transition, step.infos)
+            learner.num_timesteps += 1
+            if counts_steps:
+                learner.budget = learner.budget.advanced()
+            if step.finished:
+                if step.episode is not None:
+                    running = callback.on_episode_end(step.episode) and running
+                learner.num_episodes += 1
+                if not counts_steps:
+                    learner.budget = learner.budget.advanced()
+                break
+            if not running or learner.budget.spent:
+                break
+    runs.release()
+    callback.on_training_end()
+
+
+# -- one step's update -------------------------------------------------------------------------
+def cells(values: np.ndarray, rows: np.ndarray, actions: np.ndarray) -> np.ndarray:
+    """The indices of ``values[rows, actions]`` in ``values.ravel()``: one gather from the flat
+    view is several times faster than numpy's two-dimensional fancy indexing."""
+    return rows * values.shape[1] + actions
+
+
+@dataclass(frozen=True)
+class TransitionBatch:
+    """Hold a batch of transitions for ``TabularLearner.update_batch``, each an array ``[B]``.
+
+    Each transition is one agent's step in one run; the transitions of a batch lie in distinct
+    tables or distinct runs, so no transition writes a row another one reads or writes: an
+    update may treat them all at once, elementwise.
+    """
+
+    rows: np.ndarray
+    """int64: the stacked row of the agent's observation (its table's start plus the
+    observation's flat index; with ``n_runs`` runs, row ``r`` of run ``i`` is
+    ``r * n_runs + i``)."""
+    actions: np.ndarray
+    """int64: the flat action taken."""
+    rewards: np.ndarray
+    """float64: the reward received (finite)."""
+    next_rows: np.ndarray
+    """int64: the stacked row of the agent's next observation."""
+    terminal: np.ndarray
+    """bool: the episode terminated there (do not bootstrap); a truncation is not terminal."""
+    n_runs: int = 1
+    """Runs whose arrays are stacked (``learn``: 1; ``learn_seeds``: one per seed)."""
+
+    @property
+    def runs(self) -> np.ndarray:
+        """int64: the run of each transition (to index the ``[n_runs]`` scalar arrays)."""
+        return self.rows % self.n_runs
+
+    def cells(self, values: np.ndarray) -> np.ndarray:
+        """The indices of the ``(row, action)`` cells in ``values.ravel()``, for a
+        ``[rows, columns]`` array ``values``."""
+        return cells(values, self.rows, self.actions)
+
+
+def update_step(
+    learner: Learner,
+    arrays: dict[str, np.ndarray],
+    agents: np.ndarray,
+    rows: np.ndarray,
+    actions: np.ndarray,
+    rewards: np.ndarray,
+    next_rows: np.ndarray,
+    terminal: np.ndarray,
+) -> None:
+    """Learn from one step of every run: ``learner.update_batch`` round after round.
+
+    ``agents`` are the indices of the agents that acted (in agent order); the other arguments
+    are ``[len(agents), n_runs]``, as :class:`TransitionBatch` describes each entry. Agents in
+    one round lie in distinct tables; when no agent of a single run reads or writes a row that
+    another one writes, all agents form one round (the same result, in fewer operations).
+    """
+    n_runs = rows.shape[1]
+    for at in rounds(learner.layout, agents, rows, next_rows):
+        learner.update_batch(
+            arrays,
+            TransitionBatch(
+                rows[at].ravel(),
+                actions[at].ravel(),
+                rewards[at].ravel(),
+                next_rows[at].ravel(),
+                terminal[at].ravel(),
+                n_runs,
+            ),
+        )
+
+
+def rounds(
+    layout: TableLayout, agents: np.ndarray, rows: np.ndarray, next_rows: np.ndarray
+) -> Sequence[np.ndarray | slice]:
+    """Return which of ``agents`` (positions) update together, round after round."""
+    rounds = layout.rounds
+    if len(rounds) == 1:
+        return [slice(None)]
+    if rows.shape[1] == 1:
+        written = rows.ravel().tolist()
+        if len(set(written)) == len(written) and set(next_rows.ravel().tolist()).isdisjoint(
+            written
+        ):
+            return [slice(None)]
+    if agents.size == len(layout.agents):
+        return layout.round_slices
+    position = np.full(len(layout.agents), -1)
+    position[agents] = np.arange(agents.size)
+    located = [position[members] for members in rounds]
+    return [at[at >= 0] for at in located if (at >= 0).any()]
+
+
+# -- the runs' arrays --------------------------------------------------------------------------
 class Runs:
     """The learned arrays of ``n`` learners of one class, stacked for one update per round.
 
@@ -139,7 +295,7 @@ class Runs:
     own (updated in place). :meth:`release` hands every learner its arrays back.
     """
 
-    def __init__(self, learners: Sequence[TabularLearner]) -> None:
+    def __init__(self, learners: Sequence[Learner]) -> None:
         self.learners = list(learners)
         self.n = n = len(self.learners)
         first = self.learners[0]
@@ -180,6 +336,12 @@ class Runs:
                 learner.num_episodes = first.num_episodes
                 learner.budget = first.budget
         self.sync_scalars()
+
+
+# -- the draws --------------------------------------------------------------------------------
+def episode_seed(uniform: float) -> int:
+    """The episode seed drawn as the double ``uniform`` in ``[0, 1)``."""
+    return int(uniform * EPISODE_SEEDS)
 
 
 class DirectDraws:
@@ -234,7 +396,7 @@ class SeedStreams:
         return taken
 
 
-def _draws(runs: Runs, source: EpisodeSource, budget: Budget) -> DirectDraws | SeedStreams:
+def draws_for(runs: Runs, source: EpisodeSource, budget: Budget) -> DirectDraws | SeedStreams:
     if source.episode_length is None:
         if runs.n != 1:
             raise ValueError("runs: episodes of unknown length are learned one run at a time")
@@ -244,49 +406,178 @@ def _draws(runs: Runs, source: EpisodeSource, budget: Budget) -> DirectDraws | S
     return SeedStreams(runs.generators, len(lengths) + per_step * sum(lengths), per_step)
 
 
-def learn_runs(runs: Runs, source: EpisodeSource, budget: Budget, callback: Callback) -> None:
-    """Learn every run of ``runs`` on ``source`` for ``budget`` (see the module docstring).
+# -- the episode sources ----------------------------------------------------------------------
+class EpisodeSource(Protocol):
+    """Episodes for :func:`learn_runs` (see :mod:`agents.episodes`)."""
 
-    Training stops early when a callback returns False. The first learner of ``runs`` acts and
-    updates for all of them (they share one class and hyperparameters) and keeps the counters
-    callbacks read; every learner ends with the same ``budget`` and its own arrays and counters.
+    episode_length: int | None
+    """Every episode's length when it is fixed (then draws are read ahead), else None."""
+    live: np.ndarray
+    """Indices of the agents acting at the next step."""
+    observations: np.ndarray
+    """``[n_live, n_runs]`` the live agents' flat observations for the next step."""
+
+    def reset(self, seeds: list[int]) -> None: ...
+
+    def step(self, actions: np.ndarray) -> Step: ...
+
+
+@dataclass(frozen=True)
+class Step:
+    """What an episode source returns for one step of every run.
+
+    ``[n_acting, n_runs]`` arrays are over the agents that acted (``live`` before the step).
     """
-    learner = runs.learners[0]
-    n_actions = learner.layout.agent_n_actions[:, None]
-    learner.budget = budget
-    callback.init_callback(learner)
-    callback.on_training_start()
-    draws = _draws(runs, source, budget)
-    sync, counts_steps = runs.n == 1 and bool(learner.scalars), budget.unit == "steps"
-    running = True
-    while running and not learner.budget.spent:
-        seeds = [episode_seed(u) for u in draws.take(1)[0].tolist()]
-        source.reset(seeds)
-        while True:
-            live = source.live
-            rows = runs.rows(source.observations, live)
-            draw = draws.take(2 * live.size).reshape(2, live.size, runs.n)
-            greedy = learner.greedy_actions(runs.arrays, rows)
-            actions = learner.explore(greedy, draw[0], draw[1], n_actions[live])
-            step = source.step(actions)
-            next_rows = runs.rows(step.next_observations, live)
-            learner.update_stacked(
-                runs.arrays, live, rows, actions, step.rewards, next_rows, step.terminal
-            )
-            if sync:
-                runs.sync_scalars()  # callbacks may read (or save) the learner
-            running = callback.on_step(step.transition, step.infos)
-            learner.num_timesteps += 1
-            if counts_steps:
-                learner.budget = learner.budget.advanced()
-            if step.finished:
-                if step.episode is not None:
-                    running = callback.on_episode_end(step.episode) and running
-                learner.num_episodes += 1
-                if not counts_steps:
-                    learner.budget = learner.budget.advanced()
-                break
-            if not running or learner.budget.spent:
-                break
-    runs.release()
-    callback.on_training_end()
+
+    rewards: np.ndarray
+    """``[n_acting, n_runs]`` float64 (a view may broadcast one reward per run)."""
+    next_observations: np.ndarray
+    """``[n_acting, n_runs]`` flat observation indices after the step."""
+    terminal: np.ndarray
+    """``[n_acting, n_runs]`` bool: the agent's episode terminated (no bootstrap)."""
+    finished: bool
+    """Every run's episode has ended."""
+    transition: Transition | None = None
+    """The step in the env's dicts, for callbacks (one run only)."""
+    infos: dict | None = None
+    """The env's infos of the step (one run only)."""
+    episode: Episode | None = None
+    """The episode just finished (one run only)."""
+
+
+class EnvEpisodes:
+    """Episodes of one PettingZoo ``ParallelEnv`` with discrete spaces, for one run.
+
+    Every observation the env gives and every reward is checked (a ValueError names what is
+    wrong); agents that leave the episode early stop acting, as ``env.agents`` says.
+    """
+
+    episode_length = None  # the env decides when an episode ends
+
+    def __init__(self, env, layout: TableLayout, reset_options: Mapping | None) -> None:
+        self.env, self.layout, self.reset_options = env, layout, reset_options
+
+    def reset(self, seeds: list[int]) -> None:
+        """Reset the env with ``seeds[0]``."""
+        observations, self._infos = self.env.reset(seed=seeds[0], options=self.reset_options)
+        self._returns = dict.fromkeys(self.env.agents, 0.0)
+        self._length = 0
+        if not self.env.agents:
+            raise ValueError("env: reset() left no live agents, so there is nothing to learn")
+        self._observe(observations)
+
+    @property
+    def live(self) -> np.ndarray:
+        """Indices (in the layout's agent order) of the agents acting at the next step."""
+        return self._live
+
+    def step(self, actions: np.ndarray) -> Step:
+        """Step the env with ``actions [n_live, 1]`` (flat action indices of the live agents)."""
+        spaces = self.layout.actions
+        agents, observations = self._agents, self._observed
+        action_dict = {
+            a: spaces[a].value(x) for a, x in zip(agents, actions[:, 0].tolist(), strict=True)
+        }
+        next_observations, rewards, terminations, truncations, infos = self.env.step(action_dict)
+        transition = Transition(
+            observations, action_dict, rewards, next_observations, terminations, truncations
+        )
+        next_flat, reward, terminal = transition_arrays(self.layout, agents, transition)
+        for agent, value in rewards.items():
+            self._returns[agent] = self._returns.get(agent, 0.0) + float(value)
+        self._length += 1
+        finished = not self.env.agents
+        if not finished:
+            self._observe(next_observations)
+        episode = Episode(self._returns, self._length, infos, True) if finished else None
+        return Step(
+            reward[:, None], next_flat[:, None], terminal[:, None], finished, transition, infos,
+            episode,
+        )  # fmt: skip
+
+    def _observe(self, observations: Mapping) -> None:
+        """Take the live agents' observations for the next step."""
+        live = {agent: observations[agent] for agent in self.env.agents}
+        self._agents, self._live = self.layout.agents_in(live, "observations")
+        self._observed = {agent: live[agent] for agent in self._agents}
+        self._flat = self.layout.flat(self._agents, self._observed, "observations", "observations")
+
+    @property
+    def observations(self) -> np.ndarray:
+        """The live agents' flat observations for the next step, ``[n_live, 1]``."""
+        return self._flat[:, None]
+
+
+class RobotRuns:
+    """The episodes of ``n_runs`` separate hexapod envs, their robots stepped as one batch.
+
+    Run ``i`` is what the env gives when it is reset with run ``i``'s episode seeds: every
+    episode starts the robots with ``init`` (what the env's reset passes its robots: None for the
+    configured start) and lasts ``max_cycles`` steps; every agent gets its robot's reward. Each
+    robot draws its random numbers (a random start, action failures, slip, physical noise) from
+    a generator seeded with its episode seed, as its env would from its own.
+
+    ``returns`` collects every finished episode's return per run.
+    """
+
+    def __init__(self, robots: Robots, max_cycles: int, init: Any) -> None:
+        self.robots, self.init, self.n_runs = robots, init, robots.n
+        self.model = robots.model
+        self.episode_length = max_cycles
+        self.live = np.arange(self.model.n_legs)
+        self._draws = robots.draws_random(init)
+        self._idle = np.random.default_rng(0)  # for robots that draw nothing: never drawn from
+        self._idle_state = self._idle.bit_generator.state
+        self._terminal = np.zeros((self.model.n_legs, self.n_runs), dtype=bool)
+        self._return = np.zeros(self.n_runs)
+        self.returns: list[np.ndarray] = []
+
+    def reset(self, seeds: list[int]) -> None:
+        """Start every run's next episode, with the episode seeds ``seeds``."""
+        if not self._draws:
+            generators = self._idle
+        elif self.n_runs == 1:
+            generators = np.random.default_rng(seeds[0])
+        else:
+            generators = [np.random.default_rng(seed) for seed in seeds]
+        self._generators = generators
+        self.robots.reset(generators, self.init)
+        self._return[:] = 0.0
+        self._steps = 0
+        self._observe()
+
+    def step(self, actions: np.ndarray) -> Step:
+        """Step every robot with its legs' ``actions [n_legs, n_runs]``."""
+        if self.n_runs == 1:  # one robot: the scalar step, without array overhead
+            joint = int(self.model.encode_action(actions[:, 0]))
+            reward = np.array([self.robots.step_one(joint, self._generators)[0]])
+        else:
+            reward = self.robots.step(actions.T, self._generators).reward
+        self._return += reward
+        self._steps += 1
+        finished = self._steps == self.episode_length
+        if finished:
+            self.returns.append(self._return.copy())
+        observations = self._observe()
+        rewards = np.broadcast_to(reward, observations.shape)
+        return Step(rewards, observations, self._terminal, finished)
+
+    def _observe(self) -> np.ndarray:
+        """``[n_legs, n_runs]``: every leg's observation index (agent-major, C order)."""
+        self.observations = self.robots.observe_index().T.copy()
+        return self.observations
+
+    def check_idle(self) -> None:
+        """Raise if the robots drew random numbers though they said they would not (batched
+        runs would then differ from separate ones)."""
+        if self._idle.bit_generator.state != self._idle_state:
+            raise RuntimeError("the robots drew random numbers: batched runs would differ")
+
+    def team_returns(self, n_agents: int) -> np.ndarray:
+        """``[n_runs, finished episodes]``: each run's ``Episode.team_return`` of every finished
+        episode, rounded as a separate run's (numpy's mean of the list of the ``n_agents`` equal
+        returns, whose rounding a mean over an array axis need not share)."""
+        returns = np.stack(self.returns, 1) if self.returns else np.empty((self.n_runs, 0))
+        values, inverse = np.unique(returns, return_inverse=True)
+        means = np.array([np.mean([value] * n_agents) for value in values.tolist()])
+        return means[inverse].reshape(returns.shape)

@@ -15,7 +15,7 @@ from matrix_games import MatrixGameEnv, climbing_game, penalty, penalty_game
 
 from agents.base import TabularLearner, Transition, run_episode
 from agents.callbacks import Callback, CurveRecorder, StopTrainingOnReturn
-from agents.layout import FlatSpace
+from agents.layout import FlatSpace, check_env_matches
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from agents.registry import LEARNERS, TABULAR_LEARNERS, register_learner
 from agents.schedules import (
@@ -479,6 +479,26 @@ def test_unsupported_spaces_and_bad_share():
         CooperativeQ(MatrixGameEnv(np.zeros((2, 3))), share=dict.fromkeys(AGENTS, "t"))
     with pytest.raises(ValueError, match="share: expected"):
         CooperativeQ(climbing_game(), share="all")
+
+
+def test_a_rule_without_its_arrays_or_update_cannot_be_made():
+    assert TabularLearner.__abstractmethods__ == {"initial_arrays", "update_batch"}
+
+    class NoUpdate(TabularLearner):
+        def initial_arrays(self):
+            return {"q": self.value_array(0.0)}
+
+    with pytest.raises(TypeError, match="update_batch"):
+        NoUpdate(climbing_game())
+
+
+def test_an_env_of_other_agents_or_spaces_is_refused_naming_both():
+    """check_env_matches: the one check of the tabular learners and the DQN baselines."""
+    learner = CooperativeQ(climbing_game())
+    check_env_matches(learner.layout, climbing_game())
+    for other in (MatrixGameEnv(np.zeros((2, 3))), kafka_v0.parallel_env()):
+        with pytest.raises(ValueError, match=r"env: its agents or spaces differ .*\(agents \["):
+            check_env_matches(learner.layout, other)
 
 
 def test_bad_learn_calls():

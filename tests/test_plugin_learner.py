@@ -179,7 +179,7 @@ def test_a_plugin_named_like_a_built_in_neither_breaks_import_nor_replaces_it(tm
         "from agents.registry import LEARNERS, TABULAR_LEARNERS\n"
         "from agents.q_learning import CooperativeQ\n"
         "print(TABULAR_LEARNERS)\n"
-        "print(LEARNERS.entry('cooperative_q') is CooperativeQ, LEARNERS.entry('clash_q'))\n"
+        "print(LEARNERS['cooperative_q'] is CooperativeQ, LEARNERS.entry('clash_q'))\n"
     )
     result = subprocess.run(
         [sys.executable, "-c", script], capture_output=True, text=True, cwd=tmp_path,
