@@ -1,6 +1,25 @@
 """``Kafka``: the paper's Q-learning setting (3 zones, full coupling, cyclic basis,
 ``init="BCBCBC"``, 10 steps per episode)."""
 
-from hexapod_envs.parallel import preset_factories
+from __future__ import annotations
 
-parallel_env, env = preset_factories("Kafka", __name__)
+from typing import Any
+
+from pettingzoo import AECEnv
+from pettingzoo.utils import parallel_to_aec
+
+from hexapod_envs.parallel import HexapodParallelEnv, make_preset
+
+
+def parallel_env(**kwargs: Any) -> HexapodParallelEnv:
+    """Make the ``Kafka`` preset as a PettingZoo parallel env.
+
+    Keyword arguments (:class:`~hexapod_envs.parallel.HexapodParallelEnv`'s)
+    override the preset's options.
+    """
+    return make_preset("Kafka", __name__, **kwargs)
+
+
+def env(**kwargs: Any) -> AECEnv:
+    """Make the AEC twin of :func:`parallel_env` (through ``parallel_to_aec``)."""
+    return parallel_to_aec(parallel_env(**kwargs))

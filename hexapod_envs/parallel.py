@@ -4,7 +4,7 @@ factories of the versioned preset modules."""
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Mapping
 from typing import Any, ClassVar
 
 import numpy as np
@@ -318,44 +318,36 @@ class HexapodParallelEnv(ParallelEnv):
 
 
 def parallel_env(**kwargs: Any) -> HexapodParallelEnv:
-    """The PettingZoo parallel environment; ``kwargs`` as :class:`HexapodParallelEnv`."""
+    """Make the PettingZoo parallel environment; ``kwargs`` as :class:`HexapodParallelEnv`'s."""
     return HexapodParallelEnv(**kwargs)
 
 
 def env(**kwargs: Any) -> AECEnv:
-    """The AEC twin of :func:`parallel_env` (through ``parallel_to_aec``, order enforcing)."""
+    """Make the AEC twin of :func:`parallel_env` (through ``parallel_to_aec``, order enforcing)."""
     return parallel_to_aec(parallel_env(**kwargs))
 
 
-def preset_factories(
-    preset: str, module: str, env_class: type[HexapodParallelEnv] = HexapodParallelEnv
-) -> tuple[Callable[..., HexapodParallelEnv], Callable[..., AECEnv]]:
-    """The ``parallel_env`` and ``env`` functions of the versioned module ``module`` for ``preset``
-    (``env_class`` instances: another backend's env class makes its presets the same way).
+def make_preset(
+    preset: str,
+    module: str,
+    env_class: type[HexapodParallelEnv] = HexapodParallelEnv,
+    **kwargs: Any,
+) -> HexapodParallelEnv:
+    """Make the env of ``preset`` for its versioned module ``module``.
 
-    The preset's options and ``max_cycles`` are the defaults; the caller's keyword arguments win.
-    The functions are named as attributes of ``module``, so that they pickle by reference.
+    Args:
+        preset: a name of :data:`~hexapod_envs.presets.PRESETS`, whose options and
+            ``max_cycles`` are the defaults.
+        module: the versioned module's ``__name__``; its last part is the env's
+            ``metadata["name"]``.
+        env_class: the env class (another backend's makes its presets the same way).
+        kwargs: keyword arguments of ``env_class``; they override the preset's (a preset's
+            start follows ``n_pairs`` unless ``init`` is given).
+
+    Returns:
+        The ``env_class`` instance.
     """
     spec = PRESETS[preset]
-    name = module.rsplit(".", 1)[-1]
-
-    def make_parallel(**kwargs: Any) -> HexapodParallelEnv:
-        created = env_class(**{**spec.kwargs, "max_cycles": spec.max_cycles, **kwargs})
-        created.metadata = {**created.metadata, "name": name}
-        return created
-
-    def make_aec(**kwargs: Any) -> AECEnv:
-        return parallel_to_aec(make_parallel(**kwargs))
-
-    options = ", ".join(f"{k}={v!r}" for k, v in spec.kwargs.items()) or "the defaults"
-    for function, attr, kind in (
-        (make_parallel, "parallel_env", "parallel"),
-        (make_aec, "env", "AEC"),
-    ):
-        function.__module__, function.__name__, function.__qualname__ = module, attr, attr
-        function.__doc__ = (
-            f"The {preset} preset as a PettingZoo {kind} environment: {options}, "
-            f"max_cycles={spec.max_cycles}; keyword arguments as {env_class.__name__} override "
-            "them (a preset's start follows n_pairs unless init is given)."
-        )
-    return make_parallel, make_aec
+    created = env_class(**{**spec.kwargs, "max_cycles": spec.max_cycles, **kwargs})
+    created.metadata = {**created.metadata, "name": module.rsplit(".", 1)[-1]}
+    return created

@@ -5,6 +5,8 @@ rendering. Physics steps take ~2 ms: episodes here are short."""
 
 from __future__ import annotations
 
+import inspect
+import re
 import warnings
 from dataclasses import fields
 
@@ -30,6 +32,7 @@ from hexapod_envs import (
     kafka_physics_v0,
     kafka_v0,
 )
+from hexapod_envs.field_docs import field_docs
 from hexapod_envs.physics import PhysicsDivergence, PhysicsParams
 from hexapod_envs.physics.backend import BODY_OPTIONS, REFUSED, ROBOT_OPTIONS
 from hexapod_envs.physics.envs import (
@@ -207,17 +210,25 @@ def test_every_face_refuses_slip_and_unknown_options_and_checks_physical_ones(ma
 
 
 @pytest.mark.parametrize("env_class", [PhysicsParallelEnv, PhysicsCentralEnv])
-def test_docstrings_have_gymnasiums_sections_and_every_parameter_with_its_default(env_class):
-    doc = env_class.__doc__
-    sections = ["Description", "Action Space", "Observation Space", "Rewards", "Episode End"]
-    for section in [*sections, "Arguments"]:
+def test_docstrings_have_gymnasiums_sections(env_class):
+    doc = inspect.cleandoc(env_class.__doc__)
+    sections = ["Description", "Action Space", "Observation Space", "Starting State", "Rewards"]
+    for section in [*sections, "Episode End", "Information", "Arguments"]:
         assert f"\n## {section}\n" in doc
-    params = PhysicsParams()
-    for name in BODY_OPTIONS:
-        assert f"``{name}={getattr(params, name)!r}``: " in doc
-    for name in ROBOT_OPTIONS:
-        assert f"``{name}=" in doc
-    assert "``slip_std`` is refused" in doc
+
+
+def test_the_arguments_name_every_option_and_parameter_with_its_default():
+    """The static docstring stays true: every physical parameter (each documented on its field)
+    and every robot option, with today's defaults, and no name that is not one."""
+    arguments = inspect.cleandoc(PhysicsParallelEnv.__doc__).split("\n## Arguments\n")[1]
+    params, config = PhysicsParams(), HexapodConfig()
+    named = re.findall(r"``([a-z_]+)=([^`]*)``", arguments)
+    expected = [(name, repr(getattr(config, name))) for name in ROBOT_OPTIONS]
+    expected += [("max_cycles", "100"), ("render_mode", "None")]
+    expected += [(name, repr(getattr(params, name))) for name in BODY_OPTIONS]
+    assert sorted(named) == sorted(expected)
+    assert set(field_docs(PhysicsParams)) == set(BODY_OPTIONS)
+    assert "``slip_std`` is refused" in arguments
 
 
 # -- divergence ------------------------------------------------------------------------------------

@@ -18,11 +18,12 @@ import pytest
 
 from agents.controller import tripod_controller
 from benchmarks.cli import main
-from benchmarks.sweep import aggregate, grid, runner
+from benchmarks.sweep import aggregate, runner
 from benchmarks.sweep.executors import AHEAD, LocalExecutor, RunFailed, make_executor
 from benchmarks.sweep.grid import RunSpec, Sweep, expand, parse_value, read_toml, sweep_from
 from benchmarks.sweep.plugins import env_id, make_env, resolve_learner
 from benchmarks.sweep.results import BadRow, ResultsWriter, make_row, read_results, read_rows
+from hexapod_envs.field_docs import field_docs
 
 TINY = {"eval_steps": 40, "eval_rollouts": 2, "curve_points": 10}
 
@@ -242,7 +243,7 @@ def test_values_parse_as_json_or_stay_strings():
 
 
 def test_field_docs_cover_every_sweep_field():
-    docs = grid.field_docs(Sweep)
+    docs = field_docs(Sweep)
     assert set(docs) == set(Sweep.__dataclass_fields__)
     assert all(len(doc) > 10 for doc in docs.values())
 

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from benchmarks.sweep.grid import EVERY_LEARNER, Sweep, field_docs, parse_value
+from benchmarks.sweep.grid import EVERY_LEARNER, Sweep, parse_value
 from benchmarks.sweep.plugins import (
     BUDGET_KEYWORDS,
     env_id,
@@ -21,6 +21,7 @@ from benchmarks.sweep.plugins import (
     shares_no_tables_by_default,
 )
 from benchmarks.sweep.results import check_row
+from hexapod_envs.field_docs import field_docs
 from hexapod_envs.files import read_json
 
 DOCS = field_docs(Sweep)

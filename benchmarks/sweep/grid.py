@@ -10,15 +10,12 @@ whole spec, so that a results file knows which runs it already holds.
 
 from __future__ import annotations
 
-import ast
 import hashlib
-import inspect
 import itertools
 import json
-import textwrap
 from collections.abc import Iterator
 from dataclasses import dataclass, field, fields
-from functools import cache, cached_property
+from functools import cached_property
 from math import prod
 from pathlib import Path
 from typing import Any
@@ -170,23 +167,6 @@ def _one_factor_each(vary: dict[str, list], zipped: list[dict[str, list]]) -> No
             if option in seen:
                 raise ValueError(f"zipped[{i}].{option}: also in {seen[option]}: give it once")
             seen[option] = f"zipped[{i}]"
-
-
-@cache
-def field_docs(cls: type = Sweep) -> dict[str, str]:
-    """The docstring under each field of a dataclass, as one line (the flags' help)."""
-    tree = ast.parse(textwrap.dedent(inspect.getsource(cls)))
-    body = tree.body[0].body
-    docs = {}
-    for node, after in itertools.pairwise(body):
-        if (
-            isinstance(node, ast.AnnAssign)
-            and isinstance(after, ast.Expr)
-            and isinstance(after.value, ast.Constant)
-            and isinstance(after.value.value, str)
-        ):
-            docs[node.target.id] = " ".join(after.value.value.split())
-    return docs
 
 
 def sweep_from(toml: dict[str, Any] | None = None, flags: dict[str, Any] | None = None) -> Sweep:

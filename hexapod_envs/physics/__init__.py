@@ -18,32 +18,11 @@ zones are measured from the joint angles afterwards.
   ``hexapod_gait_physics_v0`` are its presets;
 - :mod:`~hexapod_envs.physics.render`: frames and GIFs (set ``MUJOCO_GL=egl`` before importing
   this package on a machine without a display);
-- :mod:`~hexapod_envs.physics.walking`: joint policies walked on new physics robots, from a seed;
+- :mod:`~hexapod_envs.physics.walking`: joint policies walked on new physics robots, from a seed
+  (:func:`hexapod_envs.walking.walk` on them);
 - :mod:`~hexapod_envs.physics.agreement`: how often the kinematic model and the body agree.
 
-How the defaults were tuned (the tripods' speeds are the measure, as the servo gains, damping and
-decision period only matter together):
-
-- Servos straight to their targets drag the lifting legs along the belt; the phased basis
-  behaviour (``phase_delay=0.4``: a leg leaving the ground lifts first, a landing leg swings
-  first) removes that.
-- A step-like stroke from a stiff servo throws the light legs and the belt: the foot slips, the
-  push on the belt pitches the torso (held at its centre) nose up and unloads the front feet,
-  and on the stroke's end a coasting belt pitches it nose down. The swing servo's target is
-  therefore filtered (``swing_timeconst=0.05`` s) and the servo is soft and well damped
-  (``swing_kp=5``, ``swing_damping=0.4``); the lift servo is stiff and unfiltered
-  (``lift_kp=20``) so that a foot clears the belt before its swing. The belt is light
-  (``belt_mass=0.1`` kg, ``belt_damping=1`` N s/m): with a 0.5 kg belt the 3-zone tripod loses
-  a third of its speed.
-- ``timestep=0.004`` with MuJoCo's ``implicitfast`` integrator gives the figures of 2 ms (within
-  0.15 click/step) at half the cost; ``frame_skip=75`` keeps the 0.3 s decision period.
-- Falls: the torso sagging below 85% of its standing height, touching the surface, leaning on a
-  foot that its servo holds lifted, or tilting past 0.35 rad. Walking tripods stay well inside
-  these; kinematically unstable steps mostly cross them (see :func:`measure_agreement`).
-
-Any one of the masses, servo gains, damping, swing filter, friction, belt parameters, phase delay,
-lift angle and armature may change by -30% or +40% alone and both tripods still walk above two
-thirds of their kinematic speed (the slowest: 4.3 and 3.5 clicks/step), without a fall.
+How the defaults were chosen, and what the body was measured to do: docs/design.md §8.
 """
 
 from hexapod_envs.physics.agreement import Agreement, measure_agreement

@@ -1,10 +1,8 @@
 """Many copies of the compiled robot, stepped together on threads: the physics of a decision step.
 
 The simulations are :class:`mujoco.batch.Batch` rows (one state vector per robot, stepped by
-MuJoCo's own C threads, bit-identical to one ``MjData`` per robot at any thread count). Of the
-three ways ``benchmarks/physics_engines.py`` times (this, one ``MjData`` per robot on a Python
-thread pool, and ``mujoco.rollout``), it used the least CPU per robot step (4-8% less than the
-other two), with no Python loop over robots; it needs mujoco >= 4.1.
+MuJoCo's own C threads, bit-identical to one ``MjData`` per robot at any thread count), with no
+Python loop over robots; it needs mujoco >= 4.1 (why this engine: docs/design.md §8).
 
 Unless told how many, robots step on :func:`default_threads`: one thread per core, at most one per
 robot, and at most ``OMP_NUM_THREADS`` where that is set, the usual per-process cap on a library's

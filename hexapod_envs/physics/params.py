@@ -2,11 +2,7 @@
 
 from __future__ import annotations
 
-import ast
-import functools
-import inspect
-import itertools
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from hexapod_envs import validation as check
 from hexapod_envs.morphology import STROKE
@@ -171,17 +167,3 @@ class PhysicsParams:
     def decision_period(self) -> float:
         """Simulated seconds per decision step."""
         return self.frame_skip * self.timestep
-
-
-@functools.cache
-def parameter_docs() -> dict[str, str]:
-    """Every field of :class:`PhysicsParams` -> its docstring (the string under it in the class's
-    source), whitespace collapsed, in field order: the one text of each parameter, which the
-    envs' docstrings list (read from the source once; the dict is shared: do not change it)."""
-    body = ast.parse(inspect.getsource(PhysicsParams)).body[0].body
-    docs = {
-        field.target.id: " ".join(doc.value.value.split())
-        for field, doc in itertools.pairwise(body)
-        if isinstance(field, ast.AnnAssign) and isinstance(doc, ast.Expr)
-    }
-    return {f.name: docs[f.name] for f in fields(PhysicsParams)}
