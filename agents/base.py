@@ -113,8 +113,9 @@ def row_argmax(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
 
 
 class TabularLearner(ABC):
-    """Base of the tabular learners (see the module docstring for what a subclass writes and the
-    semantics it gets).
+    """Learn lookup tables by the update rule a subclass writes.
+
+    The module docstring says what a subclass writes and the semantics it gets.
 
     Args:
         env: a PettingZoo ParallelEnv with Discrete / MultiDiscrete spaces; only its agents and
@@ -173,7 +174,7 @@ class TabularLearner(ABC):
         self.budget = Budget("steps", 1)
 
     def reseeded(self, seed: int | None) -> TabularLearner:
-        """A new learner, as the constructor makes it with this one's env, ``share`` and
+        """Make a new learner, as the constructor makes it with this one's env, ``share`` and
         hyperparameters, seeded ``seed`` (nothing learned), without laying out its tables again
         (the two share their layout, which is never changed)."""
         learner = copy.copy(self)
@@ -183,12 +184,12 @@ class TabularLearner(ABC):
     # -- what a subclass writes ------------------------------------------------------------------
     @abstractmethod
     def initial_arrays(self) -> dict[str, np.ndarray]:
-        """The learned arrays before any update, by name: ``[n_rows, n_columns]`` tables (see
+        """Return the learned arrays before any update, by name: ``[n_rows, n_columns]`` tables (see
         :meth:`value_array`) or ``[n_rows]`` per-observation arrays. ``"q"`` is the one
         :meth:`greedy_actions` reads by default."""
 
     def initial_scalars(self) -> dict[str, float]:
-        """Learned numbers that are not tables, by name (none by default)."""
+        """Return the learned numbers that are not tables, by name (none by default)."""
         return {}
 
     @abstractmethod
@@ -207,21 +208,23 @@ class TabularLearner(ABC):
         """
 
     def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
-        """The greedy action of each stacked row (any shape): the first maximum of ``q``."""
+        """Return the greedy action of each stacked row (any shape): the first maximum of ``q``."""
         return row_argmax(arrays["q"], rows)
 
     def hyperparameters(self) -> dict[str, Any]:
+        """Return the hyperparameters :meth:`save` records, by name."""
         return {name: getattr(self, name) for name in self.hyperparameter_names}
 
     # -- helpers for update rules ----------------------------------------------------------------
     def value_array(self, fill: float) -> np.ndarray:
-        """A ``[n_rows, n_columns]`` value array: ``fill`` on real actions, ``-inf`` on padding."""
+        """Make a ``[n_rows, n_columns]`` value array: ``fill`` on real actions, ``-inf`` on
+        padding."""
         return np.where(self.layout.valid, float(fill), -np.inf)
 
     def bootstrap(
         self, values: np.ndarray, batch: TransitionBatch, floor: float | np.ndarray = -np.inf
     ) -> np.ndarray:
-        """``[B]``: ``gamma * max(max_a' values[next_row, a'], floor)``, 0 where terminal.
+        """Return ``[B]`` ``gamma * max(max_a' values[next_row, a'], floor)``, 0 where terminal.
 
         ``floor``: a number, or one per transition.
         """
@@ -245,7 +248,11 @@ class TabularLearner(ABC):
 
     # -- tables ----------------------------------------------------------------------------------
     def tables(self, name: str = "q") -> dict[str, np.ndarray]:
-        """Views of one learned array per table key: ``[n_obs, n_actions]`` (or ``[n_obs]``)."""
+        """Return views of one learned array per table key: ``[n_obs, n_actions]`` (or ``[n_obs]``).
+
+        Raises:
+            ValueError: ``name`` is not a learned array.
+        """
         if name not in self.arrays:
             raise ValueError(f"name: expected one of {sorted(self.arrays)}, got {name!r}")
         array = self.arrays[name]
@@ -258,11 +265,11 @@ class TabularLearner(ABC):
 
     @property
     def q(self) -> dict[str, np.ndarray]:
-        """The Q tables, one ``[n_obs, n_actions]`` view per table key."""
+        """Return the Q tables, one ``[n_obs, n_actions]`` view per table key."""
         return self.tables("q")
 
     def greedy_controller(self) -> LookupTableController:
-        """The greedy policy as a lookup-table (cellular automaton) controller."""
+        """Return the greedy policy as a lookup-table (cellular automaton) controller."""
         layout = self.layout
         return LookupTableController(
             layout,
@@ -275,11 +282,12 @@ class TabularLearner(ABC):
     # -- acting ----------------------------------------------------------------------------------
     @property
     def p_explore(self) -> float:
-        """The exploration probability now (at the current point of the current budget)."""
+        """Return the exploration probability now (at the current point of the current budget)."""
         return self.exploration(self.budget.progress)
 
     def act(self, observations: Mapping, explore: bool = True) -> dict:
-        """Epsilon-greedy actions (``explore=True``) or greedy ones, for the agents observed."""
+        """Choose epsilon-greedy actions (``explore=True``) or greedy ones, for the agents
+        observed."""
         agents, index = self.layout.agents_in(observations, "observations")
         flat = self.layout.flat(agents, observations, "observations", "observations")
         actions = self.greedy_actions(self.arrays, self.layout.agent_start[index] + flat)
@@ -296,9 +304,9 @@ class TabularLearner(ABC):
         action_draw: np.ndarray,
         n_actions: np.ndarray | int,
     ) -> np.ndarray:
-        """Epsilon-greedy: each ``greedy`` action is replaced by a random one where its uniform
-        ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform in ``[0, 1)``)
-        scaled to its ``n_actions``. All four broadcast together."""
+        """Explore epsilon-greedily: replace each ``greedy`` action by a random one where its
+        uniform ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform in
+        ``[0, 1)``) scaled to its ``n_actions``. All four broadcast together."""
         explore = explore_draw < self.p_explore
         random = (action_draw * n_actions).astype(np.int64)
         # np.where(explore, random, greedy), as arithmetic: several times faster on many actions

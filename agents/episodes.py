@@ -16,7 +16,7 @@ from agents.layout import TableLayout
 
 
 class Transition(NamedTuple):
-    """One joint step, as PettingZoo's ``ParallelEnv.step`` gives it (dicts keyed by agent)."""
+    """Hold one joint step, as PettingZoo's ``ParallelEnv.step`` gives it (dicts keyed by agent)."""
 
     observations: dict
     actions: dict
@@ -28,7 +28,7 @@ class Transition(NamedTuple):
 
 @dataclass(frozen=True)
 class Episode:
-    """What :func:`run_episode` returns, and what ``on_episode_end`` callbacks receive."""
+    """Hold what :func:`run_episode` returns, and what ``on_episode_end`` callbacks receive."""
 
     returns: dict[str, float]
     """Agent -> its undiscounted return."""
@@ -41,7 +41,7 @@ class Episode:
 
     @property
     def team_return(self) -> float:
-        """The mean return over the agents (with a shared reward, the return itself)."""
+        """Return the mean return over the agents (with a shared reward, the return itself)."""
         return float(np.mean(list(self.returns.values())))
 
 
@@ -80,9 +80,13 @@ def run_episode(
 def transition_arrays(
     layout: TableLayout, agents: list[str], transition: Transition
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """``[len(agents)]`` arrays of the acting ``agents`` in ``transition``: their flat next
-    observations (int64), rewards (float64) and terminations (bool). A field that lacks one of
-    them, a bad next observation or a reward that is not finite is a ValueError naming it."""
+    """Return ``[len(agents)]`` arrays of the acting ``agents`` in ``transition``: their flat
+    next observations (int64), rewards (float64) and terminations (bool).
+
+    Raises:
+        ValueError: a field that lacks one of them, a bad next observation or a reward that is
+            not finite (named).
+    """
     for what, values in zip(Transition._fields, transition, strict=True):
         if not values.keys() >= set(agents):
             missing = [agent for agent in agents if agent not in values]

@@ -45,9 +45,12 @@ BLOCK_DOUBLES = 1 << 20
 # -- the budget and the callbacks --------------------------------------------------------------
 @dataclass(frozen=True)
 class Budget:
-    """The budget of a ``learn()`` run: ``total`` steps or episodes (``unit``), ``elapsed`` of
-    them so far. A learner's ``budget`` is the one of its current (or last) ``learn()`` call;
-    its exploration schedule reads ``progress``."""
+    """Count a ``learn()`` run's budget: ``total`` steps or episodes (``unit``), ``elapsed`` of
+    them so far.
+
+    A learner's ``budget`` is the one of its current (or last) ``learn()`` call; its exploration
+    schedule reads ``progress``.
+    """
 
     unit: str
     """``"steps"`` or ``"episodes"`` (``"generations"`` for the GA)."""
@@ -56,20 +59,26 @@ class Budget:
 
     @property
     def progress(self) -> float:
-        """The elapsed fraction of the budget, in ``[0, 1]``."""
+        """Return the elapsed fraction of the budget, in ``[0, 1]``."""
         return self.elapsed / self.total
 
     @property
     def spent(self) -> bool:
+        """Return whether the whole budget has elapsed."""
         return self.elapsed >= self.total
 
     def advanced(self) -> Budget:
-        """The budget one unit later."""
+        """Return the budget one unit later."""
         return Budget(self.unit, self.total, self.elapsed + 1)
 
     @classmethod
     def of(cls, episodes: int | None, steps: int | None, caller: str = "learn") -> Budget:
-        """The budget of ``episodes`` episodes or ``steps`` steps (exactly one), validated."""
+        """Make the budget of ``episodes`` episodes or ``steps`` steps.
+
+        Raises:
+            ValueError: not exactly one of them given, or one that is not an integer >= 1
+                (``caller`` names the call in the message).
+        """
         if (episodes is None) == (steps is None):
             raise ValueError(
                 f"{caller}: give exactly one of episodes or steps, got episodes={episodes!r}, "
@@ -79,12 +88,16 @@ class Budget:
         return cls(unit, check.integer(unit, total, 1))
 
     def to_saved(self) -> list:
-        """The budget as JSON: ``[unit, total, elapsed]``."""
+        """Return the budget as JSON: ``[unit, total, elapsed]``."""
         return [self.unit, self.total, self.elapsed]
 
     @classmethod
     def from_saved(cls, saved: Any) -> Budget:
-        """The budget of :meth:`to_saved`'s list, checked (a ValueError says what is wrong)."""
+        """Read the budget of :meth:`to_saved`'s list.
+
+        Raises:
+            ValueError: the list is not a budget (the message says what is wrong).
+        """
         if not isinstance(saved, list) or len(saved) != 3:
             raise ValueError(f"budget: expected [unit, total, elapsed], got {saved!r:.80}")
         unit, total, elapsed = saved
@@ -93,8 +106,8 @@ class Budget:
         return cls(unit, total, check.integer("budget elapsed", elapsed, 0, total))
 
     def episode_lengths(self, length: int) -> list[int]:
-        """The length of every episode this budget runs when every episode lasts ``length``
-        steps (the last may be cut short by a step budget)."""
+        """Return the length of every episode this budget runs when every episode lasts
+        ``length`` steps (the last may be cut short by a step budget)."""
         if self.unit == "episodes":
             return [length] * self.total
         full, rest = divmod(self.total, length)
@@ -106,8 +119,12 @@ def callback_of(
     progress_bar: bool,
     bar: type[ProgressBarCallback] = ProgressBarCallback,
 ) -> CallbackList:
-    """One callback of ``callbacks`` (one, a list or None) and a progress bar (a ``bar``) if
-    asked for."""
+    """Combine ``callbacks`` (one, a list or None) and a progress bar (a ``bar``) if asked for.
+
+    Raises:
+        ValueError: an entry that is no :class:`~agents.callbacks.Callback`, or a
+            ``progress_bar`` that is not a bool.
+    """
     if callbacks is None:
         callbacks = []
     elif isinstance(callbacks, Callback):
@@ -118,8 +135,8 @@ def callback_of(
 
 # -- the loop ---------------------------------------------------------------------------------
 class Learner(Protocol):
-    """What the loop needs of a learner (``TabularLearner`` has it): its tables' layout, its
-    generator and counters, and its rule's acting and update."""
+    """Describe what the loop needs of a learner (``TabularLearner`` has it): its tables'
+    layout, its generator and counters, and its rule's acting and update."""
 
     layout: TableLayout
     arrays: dict[str, np.ndarray]
@@ -192,8 +209,8 @@ def learn_runs(runs: Runs, source: EpisodeSource, budget: Budget, callback: Call
 
 # -- one step's update -------------------------------------------------------------------------
 def cells(values: np.ndarray, rows: np.ndarray, actions: np.ndarray) -> np.ndarray:
-    """The indices of ``values[rows, actions]`` in ``values.ravel()``: one gather from the flat
-    view is several times faster than numpy's two-dimensional fancy indexing."""
+    """Return the indices of ``values[rows, actions]`` in ``values.ravel()`` (one gather from the
+    flat view is several times faster than numpy's two-dimensional fancy indexing)."""
     return rows * values.shape[1] + actions
 
 
@@ -227,7 +244,7 @@ class TransitionBatch:
         return self.rows % self.n_runs
 
     def cells(self, values: np.ndarray) -> np.ndarray:
-        """The indices of the ``(row, action)`` cells in ``values.ravel()``, for a
+        """Return the indices of the ``(row, action)`` cells in ``values.ravel()``, for a
         ``[rows, columns]`` array ``values``."""
         return cells(values, self.rows, self.actions)
 
@@ -287,7 +304,7 @@ def rounds(
 
 # -- the runs' arrays --------------------------------------------------------------------------
 class Runs:
-    """The learned arrays of ``n`` learners of one class, stacked for one update per round.
+    """Stack the learned arrays of ``n`` learners of one class, for one update per round.
 
     ``arrays`` holds every array of ``initial_arrays`` over the runs' rows interleaved (row ``r``
     of run ``i`` at ``r * n + i``, so that runs in the same state touch neighbouring memory) and
@@ -316,7 +333,8 @@ class Runs:
         self._run = np.arange(n)
 
     def rows(self, observations: np.ndarray, live: np.ndarray) -> np.ndarray:
-        """``[n_live, n]``: the stacked rows of the live agents' observations ``[n_live, n]``."""
+        """Return ``[n_live, n]`` the stacked rows of the live agents' observations
+        ``[n_live, n]``."""
         rows = self._agent_start[live] + observations
         return rows if self.n == 1 else rows * self.n + self._run
 
@@ -340,18 +358,18 @@ class Runs:
 
 # -- the draws --------------------------------------------------------------------------------
 def episode_seed(uniform: float) -> int:
-    """The episode seed drawn as the double ``uniform`` in ``[0, 1)``."""
+    """Return the episode seed drawn as the double ``uniform`` in ``[0, 1)``."""
     return int(uniform * EPISODE_SEEDS)
 
 
 class DirectDraws:
-    """One run's draws, taken from its generator as they are needed."""
+    """Take one run's draws from its generator as they are needed."""
 
     def __init__(self, generator: np.random.Generator) -> None:
         self.generator = generator
 
     def take(self, k: int) -> np.ndarray:
-        """``[k, 1]``: the generator's next ``k`` doubles."""
+        """Return ``[k, 1]`` the generator's next ``k`` doubles."""
         return self.generator.random((k, 1))
 
 
@@ -363,7 +381,7 @@ def draw_block(rng: np.random.Generator, out: np.ndarray) -> np.ndarray:
 
 
 class SeedStreams:
-    """The doubles every run's generator gives, in order, read ahead in blocks for all runs.
+    """Read the doubles every run's generator gives, in order, ahead in blocks for all runs.
 
     ``total`` is how many doubles each generator gives in all: no more are drawn, so every
     generator ends in its separate run's state. About ``BLOCK_DOUBLES`` are drawn at a time (at
@@ -380,7 +398,8 @@ class SeedStreams:
         self.start = 0
 
     def take(self, k: int) -> np.ndarray:
-        """``[k, n_runs]``: each run's next ``k`` doubles (a view, valid until the next take)."""
+        """Return ``[k, n_runs]`` each run's next ``k`` doubles (a view, valid until the next
+        take)."""
         if self.ahead.shape[0] - self.start < k:
             kept = self.ahead[self.start :]
             count = min(self.drawn.shape[1] - kept.shape[0], self.remaining)
@@ -397,6 +416,8 @@ class SeedStreams:
 
 
 def draws_for(runs: Runs, source: EpisodeSource, budget: Budget) -> DirectDraws | SeedStreams:
+    """Return the draws of ``runs``: read ahead when every episode's length is known, else taken
+    as needed (then one run only: a ValueError otherwise)."""
     if source.episode_length is None:
         if runs.n != 1:
             raise ValueError("runs: episodes of unknown length are learned one run at a time")
@@ -408,7 +429,8 @@ def draws_for(runs: Runs, source: EpisodeSource, budget: Budget) -> DirectDraws 
 
 # -- the episode sources ----------------------------------------------------------------------
 class EpisodeSource(Protocol):
-    """Episodes for :func:`learn_runs` (see :mod:`agents.episodes`)."""
+    """Give :func:`learn_runs` its episodes: each live agent's flat observation index per run
+    (``[n_live, n_runs]``, agent-major) in, the actions in the same layout out."""
 
     episode_length: int | None
     """Every episode's length when it is fixed (then draws are read ahead), else None."""
@@ -417,14 +439,18 @@ class EpisodeSource(Protocol):
     observations: np.ndarray
     """``[n_live, n_runs]`` the live agents' flat observations for the next step."""
 
-    def reset(self, seeds: list[int]) -> None: ...
+    def reset(self, seeds: list[int]) -> None:
+        """Start every run's next episode, run ``i`` with the episode seed ``seeds[i]``."""
+        ...
 
-    def step(self, actions: np.ndarray) -> Step: ...
+    def step(self, actions: np.ndarray) -> Step:
+        """Step every run with the live agents' flat ``actions [n_live, n_runs]``."""
+        ...
 
 
 @dataclass(frozen=True)
 class Step:
-    """What an episode source returns for one step of every run.
+    """Hold what an episode source returns for one step of every run.
 
     ``[n_acting, n_runs]`` arrays are over the agents that acted (``live`` before the step).
     """
@@ -446,7 +472,7 @@ class Step:
 
 
 class EnvEpisodes:
-    """Episodes of one PettingZoo ``ParallelEnv`` with discrete spaces, for one run.
+    """Run the episodes of one PettingZoo ``ParallelEnv`` with discrete spaces, for one run.
 
     Every observation the env gives and every reward is checked (a ValueError names what is
     wrong); agents that leave the episode early stop acting, as ``env.agents`` says.
@@ -468,7 +494,8 @@ class EnvEpisodes:
 
     @property
     def live(self) -> np.ndarray:
-        """Indices (in the layout's agent order) of the agents acting at the next step."""
+        """Return the indices (in the layout's agent order) of the agents acting at the next
+        step."""
         return self._live
 
     def step(self, actions: np.ndarray) -> Step:
@@ -504,12 +531,12 @@ class EnvEpisodes:
 
     @property
     def observations(self) -> np.ndarray:
-        """The live agents' flat observations for the next step, ``[n_live, 1]``."""
+        """Return the live agents' flat observations for the next step, ``[n_live, 1]``."""
         return self._flat[:, None]
 
 
 class RobotRuns:
-    """The episodes of ``n_runs`` separate hexapod envs, their robots stepped as one batch.
+    """Run the episodes of ``n_runs`` separate hexapod envs, their robots stepped as one batch.
 
     Run ``i`` is what the env gives when it is reset with run ``i``'s episode seeds: every
     episode starts the robots with ``init`` (what the env's reset passes its robots: None for the
@@ -563,7 +590,7 @@ class RobotRuns:
         return Step(rewards, observations, self._terminal, finished)
 
     def _observe(self) -> np.ndarray:
-        """``[n_legs, n_runs]``: every leg's observation index (agent-major, C order)."""
+        """Read ``[n_legs, n_runs]`` every leg's observation index (agent-major, C order)."""
         self.observations = self.robots.observe_index().T.copy()
         return self.observations
 
@@ -574,9 +601,9 @@ class RobotRuns:
             raise RuntimeError("the robots drew random numbers: batched runs would differ")
 
     def team_returns(self, n_agents: int) -> np.ndarray:
-        """``[n_runs, finished episodes]``: each run's ``Episode.team_return`` of every finished
-        episode, rounded as a separate run's (numpy's mean of the list of the ``n_agents`` equal
-        returns, whose rounding a mean over an array axis need not share)."""
+        """Return ``[n_runs, finished episodes]`` each run's ``Episode.team_return`` of every
+        finished episode, rounded as a separate run's (numpy's mean of the list of the
+        ``n_agents`` equal returns, whose rounding a mean over an array axis need not share)."""
         returns = np.stack(self.returns, 1) if self.returns else np.empty((self.n_runs, 0))
         values, inverse = np.unique(returns, return_inverse=True)
         means = np.array([np.mean([value] * n_agents) for value in values.tolist()])
