@@ -49,7 +49,7 @@ ENTRY_POINT_GROUP = "hexapod_gaits.learners"
 
 @runtime_checkable
 class Learner(Protocol):
-    """What a learner is: the surface every benchmark uses (see the module docstring)."""
+    """Describe what a learner is: the surface every benchmark uses (see the module docstring)."""
 
     def act(self, observations: dict, explore: bool = True) -> dict: ...
 
@@ -68,7 +68,11 @@ SURFACE = ("act", "learn", "greedy_controller", "save", "load")
 
 
 def load_entry_point(entry: str) -> type:
-    """The class that an entry point ``"module:Class"`` names, its module imported."""
+    """Import the module of an entry point ``"module:Class"`` and return the class it names.
+
+    Raises:
+        ValueError: a relative module name, or a module without that class.
+    """
     module, _, attr = entry.partition(":")
     if module.startswith("."):
         raise ValueError(f"module {module!r}: a relative module name; give the absolute one")
@@ -79,7 +83,11 @@ def load_entry_point(entry: str) -> type:
 
 
 def check_surface(cls: type) -> type:
-    """``cls`` if it has every method of :class:`Learner`, else a ValueError."""
+    """Return ``cls`` if it has every method of :class:`Learner`.
+
+    Raises:
+        ValueError: naming the methods it lacks.
+    """
     missing = [method for method in SURFACE if not callable(getattr(cls, method, None))]
     if missing:
         raise ValueError(f"cls: {cls.__name__} lacks the learner methods {missing}")
@@ -87,8 +95,9 @@ def check_surface(cls: type) -> type:
 
 
 class LearnerRegistry(MutableMapping):
-    """Learner name -> class, where a class may also be registered as a ``"module:Class"`` entry
-    point (as Gymnasium's ``register`` takes one), imported the first time it is looked up.
+    """Map learner names to classes, where a class may also be registered as a
+    ``"module:Class"`` entry point (as Gymnasium's ``register`` takes one), imported the first
+    time it is looked up.
 
     The learners that installed distributions declare in the :data:`ENTRY_POINT_GROUP` entry
     points join the registry the first time it is read (names registered here first win), and
@@ -108,12 +117,13 @@ class LearnerRegistry(MutableMapping):
                 self._entries.setdefault(point.name, point.value)
 
     def entry(self, name: str) -> type | str | None:
-        """What ``name`` was registered with (a class or an entry point), without importing."""
+        """Return what ``name`` was registered with (a class or an entry point), without
+        importing."""
         self._discover()
         return self._entries.get(name)
 
     def registered(self, name: str) -> type | str | None:
-        """What ``name`` is registered with so far, without reading the installed
+        """Return what ``name`` is registered with so far, without reading the installed
         distributions' entry points (so that a name registered before they are read wins)."""
         return self._entries.get(name)
 
@@ -139,7 +149,7 @@ class LearnerRegistry(MutableMapping):
         return len(self._entries)
 
     def snapshot(self) -> dict[str, type | str]:
-        """Every entry (name -> class or entry point), to restore with :meth:`restore`."""
+        """Return every entry (name -> class or entry point), to restore with :meth:`restore`."""
         self._discover()
         return dict(self._entries)
 

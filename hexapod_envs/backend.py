@@ -35,8 +35,10 @@ last step fell. A picture with a ``close()`` method is closed when its env is.""
 
 
 class Robots(Protocol):
-    """``n`` robots stepped together: what an env needs of a backend (:class:`RobotBatch`'s
-    interface). Arrays are over the robots: ``reset`` writes into them, a step may replace them by
+    """Step ``n`` robots together: what an env needs of a backend (:class:`RobotBatch`'s
+    interface).
+
+    Arrays are over the robots: ``reset`` writes into them, a step may replace them by
     new arrays (read them from the robots after each call rather than keep them); all
     randomness comes from the generators passed in: one for the batch, or one per robot
     (:data:`~hexapod_envs.simulator.Generators`), each robot then drawing what a batch of one would
@@ -54,11 +56,11 @@ class Robots(Protocol):
 
     @property
     def zones(self) -> np.ndarray:
-        """``[n, n_legs]``: the zone of every leg."""
+        """Return ``[n, n_legs]`` the zone of every leg."""
         ...
 
     def draws_random(self, init=None) -> bool:
-        """Whether ``reset(rng, init)`` or a step draws random numbers."""
+        """Return whether ``reset(rng, init)`` or a step draws random numbers."""
         ...
 
     def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
@@ -75,19 +77,19 @@ class Robots(Protocol):
         ...
 
     def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
-        """Step a batch of one with a joint action: ``(reward, clicks, fallen)``, as
+        """Step a batch of one with a joint action; return ``(reward, clicks, fallen)``, as
         ``step_joint`` would give them."""
         ...
 
     def observe_index(self) -> np.ndarray:
-        """``[n, n_legs]``: every leg's observation as one index (``HexapodModel.observe_index``
-        of the zones)."""
+        """Return ``[n, n_legs]`` every leg's observation as one index
+        (``HexapodModel.observe_index`` of the zones)."""
         ...
 
 
 @dataclass(frozen=True)
 class Backend:
-    """How an env makes and draws its robots.
+    """Tell an env how to make and draw its robots.
 
     Args:
         name: the backend's name, for messages.
@@ -105,7 +107,12 @@ class Backend:
     refused: Mapping[str, str] = field(default_factory=dict)
 
     def robots(self, options: Mapping[str, Any], n: int) -> Robots:
-        """``n`` robots for ``options``, after refusing the options that mean nothing here."""
+        """Make ``n`` robots for ``options``.
+
+        Raises:
+            ValueError: an option that means nothing for this backend (saying why), or one that
+                ``make_robots`` refuses.
+        """
         for option in options:
             if option in self.refused:
                 raise ValueError(
@@ -116,11 +123,21 @@ class Backend:
 
 
 def reset_init(options: Any, model: HexapodModel, name: str = "options") -> Any:
-    """What :meth:`Robots.reset` takes for ``reset(options=...)`` (``name``: the argument's name,
-    for messages): None (no ``init``: the configured start), ``"random"`` or the initial zones.
-    Any other key, or a bad ``init`` (named ``options['init']``, with ``name`` for
-    ``options``), is a ValueError. The one check
-    of reset options of every env, made before the env seeds anything."""
+    """Return what :meth:`Robots.reset` takes for ``reset(options=...)``: the one check of reset
+    options of every env, made before the env seeds anything.
+
+    Args:
+        options: the reset options (None or a dict).
+        model: the env's model, which parses ``init``.
+        name: the argument's name, for messages.
+
+    Returns:
+        None (no ``init``: the configured start), ``"random"`` or the initial zones.
+
+    Raises:
+        ValueError: any other key, or a bad ``init`` (named ``options['init']``, with ``name``
+            for ``options``).
+    """
     options = check.keys(name, options, RESET_OPTIONS)
     if "init" not in options:
         return None
