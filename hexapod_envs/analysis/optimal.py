@@ -11,21 +11,8 @@ states, 5 beyond) and sweeps them ``SOLVE_CHUNK`` entries at a time, so that its
 tables' plus a bool per entry (the policy's ties). It takes variants of up to
 ``MAX_SOLVER_ENTRIES`` entries (:func:`solvable`): every variant of up to 4 pairs with the cyclic
 basis, 4 pairs with 3 zones and the goto basis, and, the largest, 5 pairs with 3 zones (59049
-states x 1024 joint actions); larger ones get a ``ValueError`` that says so. Measured on 2 shared
-cores (CPU time to compile and solve at ``p_fail = 0``; peak memory traced by tracemalloc):
-
-==============================  ==========  ======  =======
-variant                         entries     time    memory
-==============================  ==========  ======  =======
-3 pairs, 3 zones (Kafka)        0.05 M      0.1 s   3 MB
-3 pairs, 4 zones (Cruse)        0.26 M      0.8 s   4 MB
-4 pairs, 3 zones                1.7 M       4 s     9 MB
-4 pairs, 4 zones                16.8 M      23 s    68 MB
-4 pairs, 3 zones, goto          43.0 M      46 s    166 MB
-5 pairs, 3 zones                60.5 M      63 s    235 MB
-==============================  ==========  ======  =======
-
-With ``p_fail > 0`` a sweep takes about 3 times as long (4 pairs, 3 zones: 9 s in all).
+states x 1024 joint actions); larger ones get a ``ValueError`` that says so (its time and
+memory, measured: docs/design.md §3).
 
 Average reward is solved by relative value iteration on the aperiodicity transform
 ``P~ = tau P + (1 - tau) I`` (Puterman 8.5.4): ``V_n - V_{n-1}`` converges to ``tau`` times the
