@@ -507,7 +507,7 @@ def test_show_checks_its_physics_gif_before_the_work_starts(
     def started(*args, **kwargs):
         raise AssertionError("show's work ran before --physics was checked")
 
-    for name in ("cycle_summary", "write_walk_gif"):
+    for name in ("cycle_summary", "physics_gif"):
         monkeypatch.setattr(show, name, started)
     monkeypatch.chdir(tmp_path)
     (tmp_path / "afile").write_text("")
