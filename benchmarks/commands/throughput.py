@@ -1,5 +1,5 @@
 """How fast the envs, the batched learners and the GA are, each against a floor measured in the
-same run, and the MuJoCo body's speed and agreement with the kinematic model (see
+same run, and the MuJoCo body's gaits, speed and agreement with the kinematic model (see
 :mod:`benchmarks.throughput`). Prints one table and writes it as JSON.
 
 None of this is a unit test: timings depend on the machine. Run it on an idle one, with numpy's
