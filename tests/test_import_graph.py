@@ -56,7 +56,8 @@ def import_graph() -> nx.DiGraph:
 def test_the_graph_sees_imports_at_every_level():
     graph = import_graph()
     assert {"agents.registry", "agents.episodes"} <= set(graph.successors("agents.base"))
-    assert "benchmarks.throughput.body" in set(graph.successors("benchmarks.throughput.report"))
+    report = set(graph.successors("benchmarks.throughput.report"))
+    assert {"benchmarks.throughput.body_rows", "benchmarks.throughput.kinematic_rows"} <= report
     assert len(graph) > 100
 
 

@@ -5,21 +5,21 @@ import json
 
 import pettingzoo.test as pzt
 
-from benchmarks.throughput import body, kinematic, report
+from benchmarks.throughput import body_rows, kinematic_rows, report
 from hexapod_envs import kafka_v0
 
 
 def test_dict_floor_env_is_a_valid_parallel_env():
-    floor = kinematic.DictFloorEnv(kafka_v0.parallel_env(), max_cycles=10)
+    floor = kinematic_rows.DictFloorEnv(kafka_v0.parallel_env(), max_cycles=10)
     pzt.parallel_api_test(floor, num_cycles=20)
 
 
 def test_rows_table_and_json(tmp_path):
     rows = [
-        *kinematic.parallel_env_rows(steps=50, repeats=1, seed=0),
-        *kinematic.batch_env_rows(num_envs=16, steps=3, repeats=1, seed=0),
-        kinematic.ga_fitness_row(population=2, repeats=1, seed=0),
-        *kinematic.memory_rows(),
+        *kinematic_rows.parallel_env_rows(steps=50, repeats=1, seed=0),
+        *kinematic_rows.batch_env_rows(num_envs=16, steps=3, repeats=1, seed=0),
+        kinematic_rows.ga_fitness_row(population=2, repeats=1, seed=0),
+        *kinematic_rows.memory_rows(),
     ]
     for row in rows:
         assert row.value > 0
@@ -35,8 +35,8 @@ def test_rows_table_and_json(tmp_path):
 
 
 def test_physics_rows_on_tiny_budgets():
-    rows = [*body.env_rows(steps=12, repeats=1), *body.agreement_rows(pairs=6)]
-    learned = body.learn_seeds_row(seeds=2, steps=10)
+    rows = [*body_rows.env_rows(steps=12, repeats=1), *body_rows.agreement_rows(pairs=6)]
+    learned = body_rows.learn_seeds_row(seeds=2, steps=10)
     assert learned.value > 0 and learned.figure.endswith("2 seeds batched (from 10 steps)")
     assert [r.figure for r in rows[:2]] == [
         "physics env, KafkaPhysics (3 pairs), random actions, one thread",

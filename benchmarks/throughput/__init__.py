@@ -4,11 +4,11 @@ Every measurement is warmed up, repeated, and reported as its best time; actions
 drawn before timing. The modules:
 
 - :mod:`~benchmarks.throughput.timing`: a row, how it is timed, and the table and JSON of rows;
-- :mod:`~benchmarks.throughput.kinematic`: the envs, the batched learners, the GA's fitness and
-  the compiled tables;
-- :mod:`~benchmarks.throughput.body`: the MuJoCo body: the tripods walked, one physics env's and
-  one robot's speed against their floors, a batch on two threads, the paper's experiment learned
-  on the body, and the agreement with the kinematic model;
+- :mod:`~benchmarks.throughput.kinematic_rows`: the envs, the batched learners, the GA's fitness
+  and the compiled tables;
+- :mod:`~benchmarks.throughput.body_rows`: the MuJoCo body: the tripods walked, one physics env's
+  and one robot's speed against their floors, a batch on two threads, the paper's experiment
+  learned on the body, and the agreement with the kinematic model;
 - :mod:`~benchmarks.throughput.report`: every row, as ``hexapod throughput`` prints and writes
   them.
 

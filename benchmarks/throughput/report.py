@@ -7,7 +7,7 @@ import json
 from dataclasses import asdict
 from pathlib import Path
 
-from benchmarks.throughput import kinematic
+from benchmarks.throughput import kinematic_rows
 from benchmarks.throughput.timing import Row
 from hexapod_envs.files import write_atomically
 
@@ -27,17 +27,18 @@ def measure(
         The rows, kinematic first.
     """
     repeats = 2 if quick else 5
-    rows = kinematic.parallel_env_rows(5_000 if quick else 30_000, repeats, seed)
+    rows = kinematic_rows.parallel_env_rows(5_000 if quick else 30_000, repeats, seed)
     if pettingzoo_benchmark:
-        rows.append(kinematic.performance_benchmark_row())
-    rows += kinematic.batch_env_rows(4096, 50 if quick else 100, 3 * repeats, seed)  # short, many
-    rows += kinematic.batched_learner_rows(1000, 1 if quick else 3)
-    rows.append(kinematic.ga_fitness_row(100, repeats, seed))
-    rows += kinematic.memory_rows()
+        rows.append(kinematic_rows.performance_benchmark_row())
+    steps = 50 if quick else 100  # short timings, many repeats: robust
+    rows += kinematic_rows.batch_env_rows(4096, steps, 3 * repeats, seed)
+    rows += kinematic_rows.batched_learner_rows(1000, 1 if quick else 3)
+    rows.append(kinematic_rows.ga_fitness_row(100, repeats, seed))
+    rows += kinematic_rows.memory_rows()
     if physics:
-        from benchmarks.throughput import body
+        from benchmarks.throughput import body_rows
 
-        rows += body.rows(quick, seed)
+        rows += body_rows.rows(quick, seed)
     return rows
 
 
