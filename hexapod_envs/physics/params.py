@@ -15,7 +15,7 @@ class PhysicsParams:
     """The body, its servos, its rig and how a decision step is simulated.
 
     Lengths are in metres, masses in kilograms, angles in radians, times in seconds. The defaults
-    are tuned so that the kinematic model's optimal tripods walk (how: :mod:`hexapod_envs.physics`);
+    are tuned so that the kinematic model's optimal tripods walk (how: docs/design.md §8.1);
     the morphology (leg names, mount points, stroke) and the zones come from the model's
     configuration.
     """
