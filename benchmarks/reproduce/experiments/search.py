@@ -33,7 +33,7 @@ from benchmarks.reproduce.experiment import Claim, Context, Section
 from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.kafka import GAMMA, STEPS
 from benchmarks.reproduce.markdown import table
-from benchmarks.reproduce.sensitivity import GOOD, LEARNER, OPTIMISTIC, PESSIMISTIC, PAPER
+from benchmarks.reproduce.sensitivity import GOOD, LEARNER, OPTIMISTIC, PAPER, PESSIMISTIC
 from benchmarks.sweep import plots
 from benchmarks.sweep.aggregate import mean_interval
 from benchmarks.sweep.runner import run_seeds
@@ -130,10 +130,16 @@ def score_trial(
     return scoring.score(env.model, controllers, int(env.max_cycles), long_run_steps)
 
 
-def run_search(seed: int, budget: dict[str, int]) -> list[dict[str, Any]]:
+def run_search(seed: int, budget: dict[str, int]) -> dict[str, Any]:
     """The TPE search (a :class:`Budget` as a dict), its sampler seeded ``seed``, the learners
-    seeded ``seed, seed + 1, ...``: per trial, in order, its parameters and every seed's speed,
-    10-step return ratio and fall rate."""
+    seeded ``seed, seed + 1, ...``.
+
+    Returns:
+        ``trials``: per trial, in order, its parameters and every seed's speed, 10-step return
+        ratio and fall rate; ``held_out``: the best trial's setting (highest mean speed) learned
+        again on as many fresh seeds (the next ones), every seed's speed: its speed without the
+        luck of being the best of many trials on the same seeds.
+    """
     import optuna
 
     budget = Budget(**budget)
@@ -159,7 +165,13 @@ def run_search(seed: int, budget: dict[str, int]) -> list[dict[str, Any]]:
                 "optimal_gain": metrics[0]["optimal_gain"],
             }
         )
-    return trials
+    best = max(trials, key=lambda trial: np.mean(trial["speed"]))["params"]
+    fresh = [s + budget.seeds for s in seeds]
+    held_out = score_trial(best, fresh, budget.steps, budget.long_run_steps)
+    return {
+        "trials": trials,
+        "held_out": {"params": best, "seeds": fresh, "speed": [m["speed"] for m in held_out]},
+    }
 
 
 def jobs(context: Context) -> list[Job]:
@@ -293,7 +305,8 @@ def describe(best: dict[str, Any]) -> str:
 
 def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
     """The table (CSV and Markdown), the figure and the section, from the search's trials."""
-    rows = summarise(results[0], context.seed)
+    search = results[0]
+    rows = summarise(search["trials"], context.seed)
     out = context.out
     header = list(rows[0])
     write_csv(out / FILES["table"], header, [[row[h] for h in header] for row in rows])
@@ -301,6 +314,9 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
     write_text(out / FILES["markdown"], text)
     plots.save_png(figure(rows), out / FILES["figure"])
     best, paper = best_row(rows), rows[0]
+    held_out = np.array(search["held_out"]["speed"])
+    rng = np.random.default_rng(context.seed)
+    fresh_mean, fresh_low, fresh_high = (float(x) for x in mean_interval(held_out, rng, CONFIDENCE))
     reaches = best["speed_mean"] >= GOOD * PAPER_SPEED - 1e-9
     good_trials = sum(row["good_speed_fraction"] > 0 for row in rows)
     verdict = (
@@ -325,7 +341,9 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
         f"`{FILES['markdown']}` have every trial.)\n\n"
         f"The best trial (trial {best['trial']}) walks {best['speed_mean']:.2f} "
         f"[{best['speed_low']:.2f}, {best['speed_high']:.2f}] clicks/step with "
-        f"{describe(best)}; the paper's setting walks {paper['speed_mean']:.2f} "
+        f"{describe(best)}; learned again on {held_out.size} fresh seeds (the best of many "
+        f"trials on the same seeds is partly luck) it walks {fresh_mean:.2f} "
+        f"[{fresh_low:.2f}, {fresh_high:.2f}]. The paper's setting walks {paper['speed_mean']:.2f} "
         f"[{paper['speed_low']:.2f}, {paper['speed_high']:.2f}]. {good_trials} of "
         f"{len(rows)} trials let at least one seed walk at 0.9 of the tripod's speed. "
         f"{verdict}\n\n"
@@ -334,7 +352,8 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
     claim = Claim(
         "learned speed, the best of a TPE search over what the paper leaves open",
         f"around {PAPER_SPEED:g} clicks/step",
-        f"{best['speed_mean']:.2f} clicks/step (trial {best['trial']} of {len(rows)})",
+        f"{best['speed_mean']:.2f} clicks/step (trial {best['trial']} of {len(rows)}; "
+        f"{fresh_mean:.2f} on fresh seeds)",
     )
     return Section(
         ID,
@@ -345,6 +364,12 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
             "seeds": best["seeds"],
             "best": best,
             "paper_setting": paper,
+            "best_held_out": {
+                "seeds": int(held_out.size),
+                "speed_mean": fresh_mean,
+                "speed_low": fresh_low,
+                "speed_high": fresh_high,
+            },
             "reaches_paper_speed": bool(reaches),
         },
         list(FILES.values()),
