@@ -90,7 +90,7 @@ def test_the_best_setting_is_learned_again_on_fresh_seeds(searched):
 
 
 def test_the_same_seed_proposes_the_same_trials_another_seed_others(searched, tmp_path):
-    ctx, results, _ = searched
+    _, results, _ = searched
     assert run(context(tmp_path)) == results
     other = run(context(tmp_path, seed=SEED + 1))[0]["trials"]
     assert other[0]["params"] == search.PAPER_TRIAL  # the enqueued first trial
