@@ -290,7 +290,7 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
     text = markdown_table(rows)
     write_text(out / FILES["markdown"], text)
     plots.save_png(figure(results, rows), out / FILES["figure"])
-    today, proposed = rows[0], rows[-1]
+    today, starts_only, long_only, proposed = rows
     holds = proposed["ratio_mean"] >= TARGET - 1e-9
     markdown = (
         f"Kafka with every action failing with probability {P_FAIL} (the leg stays), hysteretic "
@@ -321,9 +321,14 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
             else f"**No protocol here holds {TARGET:g} of the optimum**: the best mean is "
             f"{max(row['ratio_mean'] for row in rows):.3f}."
         )
-        + " Random starts alone visit every part of the table but leave too few updates per "
-        "row in the paper's budget; the long budget alone still stands still where its "
-        "episodes never went.\n\n"
+        + f" Each change alone is not enough: random starts in the paper's budget act in "
+        f"{starts_only['visited_states_mean']:.0f} joint states, but "
+        f"{starts_only['steps'] / starts_only['visited_states_mean']:.1f} steps in each leave "
+        f"{starts_only['traps_mean']:.1f} traps per controller (standing still "
+        f"{100 * starts_only['standstill_mean']:.0f}% of the long run); the long budget from "
+        f"{START} leaves {long_only['traps_mean']:.1f} (standing still "
+        f"{100 * long_only['standstill_mean']:.0f}% of the long run); both leave "
+        f"{proposed['traps_mean']:.1f}.\n\n"
         f"![training protocols under action failures]({FILES['figure']})\n"
     )
     claim = Claim(

@@ -221,9 +221,10 @@ def best_row(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
     return max(rows, key=lambda row: row["speed_mean"])
 
 
-def figure(rows: Sequence[dict[str, Any]]):
-    """Top: every trial's mean speed (with its interval) in order, the running best, the
-    paper's 6 clicks/step. Bottom: speed against each parameter, the best trial marked."""
+def figure(rows: Sequence[dict[str, Any]], held_out: tuple[float, float, float]):
+    """Top: every trial's mean speed (with its interval) in order, the running best, the best
+    setting on fresh seeds (``held_out``: mean, low, high), the paper's 6 clicks/step. Bottom:
+    speed against each parameter, the best trial marked."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(14.0, 7.0), layout="constrained")
@@ -240,6 +241,10 @@ def figure(rows: Sequence[dict[str, Any]]):
              label="best so far")  # fmt: skip
     top.plot([0], [rows[0]["speed_mean"]], "s", color="black", label="the paper's setting")
     top.plot([best["trial"]], [best["speed_mean"]], "*", ms=14, color="tab:orange", label="best")
+    fresh, fresh_low, fresh_high = held_out
+    top.errorbar([best["trial"] + 0.5], [fresh], yerr=[[fresh - fresh_low], [fresh_high - fresh]],
+                 fmt="D", ms=6, color="tab:purple", capsize=3,
+                 label="best setting, fresh seeds")  # fmt: skip
     top.axhline(PAPER_SPEED, color="tab:red", linestyle=":", label="paper: about 6")
     top.set_xlabel("trial (TPE, in order)")
     top.set_ylabel("long-run speed (clicks/step)")
@@ -312,11 +317,11 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
     write_csv(out / FILES["table"], header, [[row[h] for h in header] for row in rows])
     text = markdown_table(rows)
     write_text(out / FILES["markdown"], text)
-    plots.save_png(figure(rows), out / FILES["figure"])
     best, paper = best_row(rows), rows[0]
     held_out = np.array(search["held_out"]["speed"])
     rng = np.random.default_rng(context.seed)
     fresh_mean, fresh_low, fresh_high = (float(x) for x in mean_interval(held_out, rng, CONFIDENCE))
+    plots.save_png(figure(rows, (fresh_mean, fresh_low, fresh_high)), out / FILES["figure"])
     reaches = best["speed_mean"] >= GOOD * PAPER_SPEED - 1e-9
     good_trials = sum(row["good_speed_fraction"] > 0 for row in rows)
     verdict = (
