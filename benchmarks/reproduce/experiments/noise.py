@@ -71,7 +71,7 @@ class Budget:
 
 BUDGETS = {
     "full": Budget(seeds=10, paper_steps=STEPS, long_steps=100_000, long_run_steps=1000),
-    "quick": Budget(seeds=3, paper_steps=STEPS, long_steps=100_000, long_run_steps=300),
+    "quick": Budget(seeds=2, paper_steps=STEPS, long_steps=100_000, long_run_steps=300),
     "smoke": Budget(seeds=2, paper_steps=200, long_steps=400, long_run_steps=50),
 }
 
