@@ -217,7 +217,10 @@ def summarise(results: Sequence[list[dict]], seed: int) -> list[dict[str, Any]]:
             row["unvisited_trap_fraction"] = float(
                 sum(run["unvisited_traps"] for run in runs) / traps_total
             )
-            row["visits_per_trap"] = float(sum(run["trap_visits"] for run in runs) / traps_total)
+            visited_traps = traps_total - sum(run["unvisited_traps"] for run in runs)
+            row["visits_per_visited_trap"] = float(
+                sum(run["trap_visits"] for run in runs) / max(1, visited_traps)
+            )
         rows.append(row)
     return rows
 
@@ -306,8 +309,8 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
         f"greedy controller keeps every leg where it is in {today['traps_mean']:.1f} joint states "
         "(traps: a leg that stays cannot fail, so the robot stays there for good); "
         f"{100 * today['unvisited_trap_fraction']:.0f}% of the traps were never visited in "
-        f"training, the others {today['visits_per_trap']:.1f} steps each on average. A failed "
-        "step takes the robot off the trajectories from BCBCBC into them: the long run stands "
+        f"training, the others {today['visits_per_visited_trap']:.1f} steps each on average. "
+        "A failed step takes the robot off the trajectories from BCBCBC into them: the long run stands "
         f"still {100 * today['standstill_mean']:.0f}% of the time, while the 10-step return from "
         f"BCBCBC keeps {today['return_ratio_mean']:.2f} of the optimum's.\n\n"
         + text
@@ -316,7 +319,8 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
             f"**Random starts with the long budget hold {proposed['ratio_mean']:.3f} of the "
             f"optimum** (worst seed {proposed['ratio_min']:.3f}, "
             f"{proposed['seeds_at_target']}/{proposed['seeds']} seeds at {TARGET:g} or more), "
-            f"against {today['ratio_mean']:.3f} for the paper's protocol."
+            f"against {today['ratio_mean']:.3f} for the paper's protocol "
+            f"({proposed['speed_mean']:.2f} against {today['speed_mean']:.2f} clicks/step)."
             if holds
             else f"**No protocol here holds {TARGET:g} of the optimum**: the best mean is "
             f"{max(row['ratio_mean'] for row in rows):.3f}."
