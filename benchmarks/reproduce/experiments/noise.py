@@ -311,8 +311,8 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
         f"{100 * today['unvisited_trap_fraction']:.0f}% of the traps were never visited in "
         f"training, the others {today['visits_per_visited_trap']:.1f} steps each on average. "
         "A failed step takes the robot off the trajectories from BCBCBC into them: the long "
-        f"run stands still {100 * today['standstill_mean']:.0f}% of the time, while the 10-step return from "
-        f"BCBCBC keeps {today['return_ratio_mean']:.2f} of the optimum's.\n\n"
+        f"run stands still {100 * today['standstill_mean']:.0f}% of the time, while the "
+        f"10-step return from BCBCBC keeps {today['return_ratio_mean']:.2f} of the optimum's.\n\n"
         + text
         + "\n"
         + (
