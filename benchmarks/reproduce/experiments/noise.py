@@ -64,14 +64,15 @@ class Budget:
     paper_steps: int
     """Training steps of the paper's protocol (its 3000 but in smoke tests)."""
     long_steps: int
-    """Training steps of the long protocols (the new protocol's budget)."""
+    """Training steps of the long protocols (the new protocol's budget; the quick budget's is
+    too short for it to hold, and only shows the way)."""
     long_run_steps: int
     """Steps over which a controller's long-run speed is measured."""
 
 
 BUDGETS = {
     "full": Budget(seeds=10, paper_steps=STEPS, long_steps=100_000, long_run_steps=1000),
-    "quick": Budget(seeds=2, paper_steps=STEPS, long_steps=100_000, long_run_steps=300),
+    "quick": Budget(seeds=2, paper_steps=STEPS, long_steps=30_000, long_run_steps=300),
     "smoke": Budget(seeds=2, paper_steps=200, long_steps=400, long_run_steps=50),
 }
 
@@ -169,9 +170,17 @@ def train(
     return out
 
 
+def cost(protocol: Protocol, budget: Budget) -> float:
+    """A protocol's seconds on one core, as measured: a batched step costs about 6e-5 s and
+    1.5e-6 s more per seed, a step learned one seed at a time with a recorder 8e-5 s."""
+    steps = protocol.steps(budget)
+    if protocol.long:
+        return steps * (6e-5 + 1.5e-6 * budget.seeds) + 0.2
+    return steps * budget.seeds * 8e-5 + 0.2
+
+
 def jobs(context: Context) -> list[Job]:
-    """A job per protocol, over the same seeds (costs as measured: about 1e-5 s per seed and step
-    batched, 8e-5 s learned one seed at a time with a recorder)."""
+    """A job per protocol, over the same seeds."""
     budget = context.budget
     seeds = list(range(context.seed, context.seed + budget.seeds))
     return [
@@ -179,7 +188,7 @@ def jobs(context: Context) -> list[Job]:
             f"hysteretic Q under p_fail {P_FAIL}: {protocol.name}",
             "benchmarks.reproduce.experiments.noise:train",
             (vars(protocol), vars(budget), seeds),
-            budget.seeds * protocol.steps(budget) * (1e-5 if protocol.long else 8e-5) + 0.2,
+            cost(protocol, budget),
         )
         for protocol in PROTOCOLS
     ]
