@@ -45,6 +45,8 @@ NEEDS: tuple[str, ...] = ()
 OPT_IN = False
 FILES = {"table": "search.csv", "markdown": "search.md", "figure": "search.png"}
 CONFIDENCE = 0.95
+SHOWN = 5
+"""The section shows the paper's setting and this many of the fastest trials (the files all)."""
 
 
 @dataclass(frozen=True)
@@ -351,8 +353,9 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
         f"[{fresh_low:.2f}, {fresh_high:.2f}]. The paper's setting walks {paper['speed_mean']:.2f} "
         f"[{paper['speed_low']:.2f}, {paper['speed_high']:.2f}]. {good_trials} of "
         f"{len(rows)} trials let at least one seed walk at 0.9 of the tripod's speed. "
-        f"{verdict}\n\n"
-        f"![TPE search of cooperative Q-learning]({FILES['figure']})\n"
+        f"{verdict}\n\nThe paper's setting and the {SHOWN} fastest other trials:\n\n"
+        + markdown_table([paper, *sorted(rows[1:], key=lambda r: -r["speed_mean"])[:SHOWN]])
+        + f"\n![TPE search of cooperative Q-learning]({FILES['figure']})\n"
     )
     claim = Claim(
         "learned speed, the best of a TPE search over what the paper leaves open",
