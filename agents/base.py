@@ -60,7 +60,7 @@ from agents.layout import TableLayout
 from agents.schedules import LinearSchedule, Schedule, schedule_from_dict
 from agents.training import Budget, Runs, callback_of, learn_runs
 from hexapod_envs import validation as check
-from hexapod_envs.files import naming_the_file, read_npz, write_atomically
+from hexapod_envs.files import NpzEntries, naming_the_file, read_npz, write_atomically
 
 FORMAT = "hexapod-gaits/tabular-learner"
 FORMAT_VERSION = 1
@@ -474,13 +474,13 @@ class TabularLearner:
         :data:`agents.registry.LEARNERS` by the saved name. Whatever is wrong with the file is a
         ValueError naming it.
         """
-        meta, arrays = read_npz(path, "metadata", "a tabular learner file")
-        check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a tabular learner file")
-        with naming_the_file(path):
-            return cls._from_saved(meta, arrays, env)
+        with read_npz(path, "metadata", "a tabular learner file") as (meta, entries):
+            check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a tabular learner file")
+            with naming_the_file(path):
+                return cls._from_saved(meta, entries, env)
 
     @classmethod
-    def _from_saved(cls, meta: dict, arrays: dict[str, np.ndarray], env) -> TabularLearner:
+    def _from_saved(cls, meta: dict, entries: NpzEntries, env) -> TabularLearner:
         learner_cls = cls
         if cls is TabularLearner:
             from agents.registry import LEARNERS
@@ -508,14 +508,23 @@ class TabularLearner:
                 f"saved for agents {meta['agents']} with tables {saved}; the env gives "
                 f"{list(layout.agents)} with {shapes}"
             )
-        for key, initial in learner.arrays.items():
-            array = arrays.get(key)
-            if array is None or array.shape != initial.shape or array.dtype != initial.dtype:
-                raise ValueError(f"array {key!r} is missing or has the wrong shape / dtype")
+        arrays = {
+            key: entries.read(key, initial.shape, initial.dtype)
+            for key, initial in learner.arrays.items()
+        }
+        for key, array in arrays.items():
+            initial = learner.arrays[key]
+            if array.dtype.kind == "f" and not np.all(
+                np.isfinite(array) | (np.isneginf(array) & np.isneginf(initial))
+            ):
+                raise ValueError(
+                    f"entry {key!r}: holds NaN or infinite values (-inf only where the learner "
+                    "starts with it: no estimate yet)"
+                )
         scalars = meta["scalars"]
         if not isinstance(scalars, dict) or set(scalars) != set(learner.scalars):
             raise ValueError(f"scalars {scalars!r} do not fit the learner")
-        learner.arrays = {key: arrays[key].copy() for key in learner.arrays}
+        learner.arrays = arrays
         learner.scalars = {
             key: check.number(f"scalars.{key}", value, infinite=True)
             for key, value in scalars.items()

@@ -43,7 +43,7 @@ from agents.walking import Walks
 from hexapod_envs import analysis
 from hexapod_envs import validation as check
 from hexapod_envs.backend import KINEMATIC
-from hexapod_envs.files import naming_the_file, read_npz
+from hexapod_envs.files import NpzEntries, naming_the_file, read_npz
 
 FITNESSES = ("reach", "speed")
 SELECTIONS = ("tournament", "truncation")
@@ -447,23 +447,19 @@ class GeneticAlgorithm:
     def load(cls, path: str | Path, env) -> GeneticAlgorithm:
         """Read a GA saved by :meth:`save`, for ``env``; learning continues where it stopped.
         Whatever is wrong with the file is a ValueError naming it."""
-        meta, arrays = read_npz(path, "meta", "a genetic algorithm file")
-        check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a genetic algorithm file")
-        with naming_the_file(path):
-            return cls._from_saved(meta, arrays, env)
+        with read_npz(path, "meta", "a genetic algorithm file") as (meta, entries):
+            check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a genetic algorithm file")
+            with naming_the_file(path):
+                return cls._from_saved(meta, entries, env)
 
     @classmethod
-    def _from_saved(cls, meta: dict, arrays: dict[str, np.ndarray], env) -> GeneticAlgorithm:
+    def _from_saved(cls, meta: dict, entries: NpzEntries, env) -> GeneticAlgorithm:
         options = check.mapping("options", meta["options"])
         ga = cls.__new__(cls)
         ga._build(env, meta["groups"], meta["target"], options)
         shape = (ga.options.population_size, ga.n_genes)
-        population = arrays["population"]
-        if (
-            population.shape != shape
-            or not np.issubdtype(population.dtype, np.integer)
-            or np.any((population < 0) | (population >= ga.gene_high))
-        ):
+        population = entries.read("population", shape, "iu")
+        if np.any((population < 0) | (population >= ga.gene_high)):
             raise ValueError(
                 f"expected a population of {shape} genes within the env's action "
                 f"spaces, got {population.dtype} of shape {population.shape}"
