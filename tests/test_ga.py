@@ -3,10 +3,13 @@
 from __future__ import annotations
 
 import json
+import tracemalloc
+import zipfile
 
 import numpy as np
 import pytest
 from matrix_games import CLIMBING, MatrixGameEnv
+from test_files import npy_claiming, npz_with
 
 from agents.controller import LookupTableController, tripod_controller
 from agents.ga import GenerationCallback, GeneticAlgorithm
@@ -340,3 +343,18 @@ def test_on_a_physics_env_the_fitness_is_walked_on_the_body():
     walks.starts[:] = kafka.model.encode_state(kafka.model.parse_init("BCBCBC"))
     speed, _ = walks.walk(policy[None])
     assert speed[0] >= 4.0  # two thirds of the kinematic 6.0, as the body's own tests hold
+
+
+def test_a_ga_file_declaring_a_huge_population_is_refused_before_it_is_read(cruse, tmp_path):
+    path = tmp_path / "ga.npz"
+    GeneticAlgorithm(cruse, population_size=4, elitism=1, seed=0).save(path)
+    with zipfile.ZipFile(path) as archive:
+        meta = archive.read("meta.npy")
+    npz_with(path, {"meta": meta, "population": npy_claiming((2**24, 384), np.int64)})  # 48 GiB
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match=r"ga\.npz: .*entry 'population': expected shape"):
+            GeneticAlgorithm.load(path, cruse)
+        assert tracemalloc.get_traced_memory()[1] < 2**22
+    finally:
+        tracemalloc.stop()

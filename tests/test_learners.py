@@ -7,6 +7,7 @@ import json
 import math
 import subprocess
 import sys
+import tracemalloc
 
 import numpy as np
 import pytest
@@ -733,3 +734,41 @@ def test_a_learner_file_never_unpickles(tmp_path):
     )
     with pytest.raises(ValueError, match=r"pickled\.npz: not a tabular learner file"):
         TabularLearner.load(path, env)
+
+
+@pytest.mark.parametrize(
+    ("fill", "entry"), [(np.nan, "q"), (np.inf, "q"), (-np.inf, "q"), (np.nan, "r_max")]
+)
+def test_a_learner_file_of_non_finite_values_is_refused_naming_the_entry(tmp_path, fill, entry):
+    meta, arrays, env = saved_learner(tmp_path)
+    arrays[entry] = np.full_like(arrays[entry], fill)
+    path = tmp_path / "bad.npz"
+    np.savez(path, metadata=np.array(json.dumps(meta)), **arrays)
+    with pytest.raises(ValueError, match=rf"bad\.npz: entry '{entry}': holds NaN or infinite"):
+        TabularLearner.load(path, env)
+
+
+def test_minus_infinity_loads_where_the_learner_starts_with_it(tmp_path):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "q.npz"
+    learner = DistributedQ(env, share="roles", seed=1)
+    assert np.isneginf(learner.arrays["q"]).all()
+    learner.learn(env, episodes=2).save(path)
+    loaded = TabularLearner.load(path, env)
+    assert np.isneginf(loaded.arrays["q"]).any()
+    assert all(np.array_equal(loaded.arrays[k], learner.arrays[k]) for k in learner.arrays)
+
+
+def test_a_learner_file_reads_only_its_tables(tmp_path):
+    meta, arrays, env = saved_learner(tmp_path)
+    path = tmp_path / "extra.npz"
+    junk = np.zeros(2**24, np.uint8)  # 16 MiB, deflated to 16 KiB
+    np.savez_compressed(path, metadata=np.array(json.dumps(meta)), junk=junk, **arrays)
+    tracemalloc.start()
+    try:
+        loaded = TabularLearner.load(path, env)
+        peak = tracemalloc.get_traced_memory()[1]
+    finally:
+        tracemalloc.stop()
+    assert np.array_equal(loaded.arrays["q"], arrays["q"])
+    assert peak < 2**22  # the tables and the learner, not the junk
