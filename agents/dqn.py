@@ -43,8 +43,10 @@ loaded learner acts exactly as the saved one, and further training starts a new 
 from __future__ import annotations
 
 import io
+import itertools
 import json
 import pickle
+import zipfile
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
 from dataclasses import asdict, dataclass, fields
@@ -63,7 +65,7 @@ from agents.layout import TableLayout
 from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegVecEnv, RobotStep
 from agents.training import callback_of
 from hexapod_envs import validation as check
-from hexapod_envs.files import naming_the_file, write_atomically
+from hexapod_envs.files import naming_the_file, parse_json, regular_file, write_atomically
 from hexapod_envs.observations import observe
 from hexapod_envs.parallel import HexapodParallelEnv
 
@@ -71,6 +73,68 @@ FORMAT = "hexapod-gaits/sb3-dqn"
 FORMAT_VERSION = 1
 MAX_GREEDY_STATES = 1 << 20
 """``greedy_policy`` enumerates the joint states only up to this many."""
+MAX_FILE_BYTES = 2**30
+"""The largest saved learner read (1 GiB): the networks' float32 weights, twice (online and
+target), stored uncompressed."""
+MAX_METADATA_BYTES = 16 * 2**20
+"""The largest pickled part of a saved learner (its metadata string and the state dict's keys)."""
+
+
+def _check_archive(path: Path) -> None:
+    """Refuse a file that is not the zip ``torch.save`` writes: its members stored (never
+    compressed, so no tensor holds more bytes than the file) and its pickle within
+    :data:`MAX_METADATA_BYTES`; the tensors are then mapped, not read, and only those that fit
+    the model are copied."""
+    try:
+        with zipfile.ZipFile(path) as archive:
+            members = archive.infolist()
+    except (zipfile.BadZipFile, OSError, EOFError) as error:
+        raise ValueError(
+            f"{path}: not a DQN baseline file (not a torch zip file: {error})"
+        ) from None
+    for member in members:
+        if member.compress_type != zipfile.ZIP_STORED:
+            raise ValueError(
+                f"{path}: not a DQN baseline file (its member {member.filename} is compressed; "
+                "torch.save stores them)"
+            )
+        if member.filename.endswith("data.pkl") and member.file_size > MAX_METADATA_BYTES:
+            raise ValueError(
+                f"{path}: not a DQN baseline file (its {member.filename} has {member.file_size} "
+                f"bytes, more than {MAX_METADATA_BYTES})"
+            )
+
+
+def _check_weights(saved: Any, model: Mapping[str, torch.Tensor]) -> None:
+    """Refuse saved weights (mapped, not yet read) that are not the model's: other names, shapes or
+    dtypes."""
+    if not isinstance(saved, dict) or set(saved) != set(model):
+        names = sorted(saved) if isinstance(saved, dict) else saved
+        raise ValueError(f"policy: expected the tensors {sorted(model)}, got {names!r:.200}")
+    for name, tensor in model.items():
+        found = saved[name]
+        if not isinstance(found, torch.Tensor) or (found.shape, found.dtype) != (
+            tensor.shape,
+            tensor.dtype,
+        ):
+            shape = tuple(found.shape) if isinstance(found, torch.Tensor) else type(found).__name__
+            raise ValueError(
+                f"policy: {name} has shape {shape}, the model has {tuple(tensor.shape)} of "
+                f"{tensor.dtype}"
+            )
+
+
+def _check_declared_size(hyperparameters: DQNHyperparameters, file_bytes: int) -> None:
+    """Refuse networks (``net_arch``) whose weights the file is too small to hold, before they are
+    built: each of the two Q-networks has at least ``sum(w_i * w_(i+1)) + 2 * sum(w_i)`` float32
+    weights (one input and one output at least)."""
+    arch = hyperparameters.net_arch
+    weights = sum(a * b for a, b in itertools.pairwise(arch)) + 2 * sum(arch)
+    if 2 * 4 * weights > file_bytes:
+        raise ValueError(
+            f"hyperparameters: net_arch {list(arch)} needs at least {8 * weights} bytes of "
+            f"weights, the file has {file_bytes}"
+        )
 
 
 @dataclass(frozen=True)
@@ -444,21 +508,23 @@ class DQNBaseline:
         """Read a learner written by :meth:`save`, for ``env`` (whose spaces it must fit).
 
         Called on :class:`DQNBaseline` itself, the class is the one the file names."""
-        path = Path(path)
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: no such file")
+        path = regular_file(path, "a DQN baseline file", MAX_FILE_BYTES)
+        _check_archive(path)
         try:
-            data = torch.load(path, map_location="cpu", weights_only=True)
+            data = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
         except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as error:
-            raise ValueError(f"{path}: not a DQN baseline file ({error})") from None
+            why = str(error) or type(error).__name__
+            raise ValueError(f"{path}: not a DQN baseline file ({why})") from None
         if not isinstance(data, dict) or not isinstance(data.get("metadata"), str):
             raise ValueError(f"{path}: not a DQN baseline file (no metadata)")
         try:
-            meta = json.loads(data["metadata"])
-        except json.JSONDecodeError as error:
+            meta = parse_json(data["metadata"])
+        except ValueError as error:
             raise ValueError(f"{path}: not a DQN baseline file (metadata: {error})") from None
         check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a DQN baseline file")
         with naming_the_file(path):
+            hyperparameters = check.mapping("hyperparameters", meta["hyperparameters"])
+            _check_declared_size(DQNHyperparameters(**hyperparameters), path.stat().st_size)
             return cls._from_saved(meta, data, env)
 
     @classmethod
@@ -477,6 +543,7 @@ class DQNBaseline:
         spaces = [repr(learner.dqn.observation_space), repr(learner.dqn.action_space)]
         if spaces != saved:
             raise ValueError(f"saved for the spaces {saved}, the env gives {spaces}")
+        _check_weights(data["policy"], learner.dqn.policy.state_dict())
         learner.dqn.policy.load_state_dict(data["policy"])
         learner.num_timesteps = check.integer("num_timesteps", meta["num_timesteps"], 0)
         learner.num_episodes = check.integer("num_episodes", meta["num_episodes"], 0)

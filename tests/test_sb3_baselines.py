@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import functools
 import json
+import tracemalloc
+import zipfile
 
 import numpy as np
 import pytest
@@ -301,6 +303,67 @@ def test_load_rejects_other_files_and_envs(trained, tmp_path):
     (tmp_path / "junk.pt").write_bytes(b"not a torch file")
     with pytest.raises(ValueError, match="not a DQN baseline"):
         DQNBaseline.load(tmp_path / "junk.pt", kafka_v0.parallel_env())
+
+
+def rezipped(path, change) -> None:
+    """Rewrite the zip ``path`` with ``change(name, data) -> (data, compression)`` per member."""
+    with zipfile.ZipFile(path) as archive:
+        members = {name: archive.read(name) for name in archive.namelist()}
+    with zipfile.ZipFile(path, "w") as archive:
+        for name, data in members.items():
+            data, compression = change(name, data)
+            archive.writestr(name, data, compress_type=compression)
+
+
+def test_a_dqn_file_that_could_hold_more_than_its_size_is_refused(tmp_path):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "learner.pt"
+    learner = CentralDQN(env, seed=0)
+    learner.save(path)
+    data = torch.load(path, weights_only=True)
+    data["policy"]["q_net.q_net.0.weight"] = torch.zeros(2**24)  # 64 MiB
+    torch.save(data, path)
+    rezipped(path, lambda name, data: (data, zipfile.ZIP_DEFLATED))  # some 100 KiB
+    assert path.stat().st_size < 2**20
+    tracemalloc.start()
+    try:
+        with pytest.raises(ValueError, match=r"learner\.pt: not a DQN baseline file \(its member "):
+            DQNBaseline.load(path, env)
+        assert tracemalloc.get_traced_memory()[1] < 2**22
+    finally:
+        tracemalloc.stop()
+    torch.save(data, path)  # stored: the tensor is mapped, and refused for its shape
+    with pytest.raises(
+        ValueError, match=r"learner\.pt: policy: q_net.q_net.0.weight has shape \(16777216,\), the "
+    ):
+        DQNBaseline.load(path, env)
+
+
+def test_a_dqn_file_declaring_networks_larger_than_it_is_refused_before_building_them(tmp_path):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "learner.pt"
+    CentralDQN(env, seed=0).save(path)
+    data = torch.load(path, weights_only=True)
+    meta = json.loads(data["metadata"])
+    meta["hyperparameters"]["net_arch"] = [2**16, 2**16]  # 32 GiB of float32 weights
+    torch.save({**data, "metadata": json.dumps(meta)}, path)
+    with pytest.raises(
+        ValueError, match=r"learner\.pt: hyperparameters: net_arch \[65536, 65536\] "
+    ):
+        DQNBaseline.load(path, env)
+
+
+def test_a_truncated_dqn_file_says_why(tmp_path):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "learner.pt"
+    CentralDQN(env, seed=0).save(path)
+    data = path.read_bytes()
+    for cut in (0, 10, len(data) // 2, len(data) - 1):
+        path.write_bytes(data[:cut])
+        with pytest.raises(
+            ValueError, match=r"learner\.pt: not a DQN baseline file \(not a torch "
+        ):
+            DQNBaseline.load(path, env)
 
 
 def test_every_leg_explores_on_its_own_draw():
