@@ -207,6 +207,15 @@ def read_npz(
         raise ValueError(f"{path}: not {what} ({message})") from None
 
 
+def gif_file(path: str | Path) -> Path:
+    """``path`` as a Path if its name ends in ``.gif`` (what is written there is a GIF); else a
+    ValueError naming it."""
+    path = Path(path)
+    if path.suffix.lower() != ".gif":
+        raise ValueError(f"{path}: expected a file name ending in .gif (a GIF is written there)")
+    return path
+
+
 @contextmanager
 def naming_the_file(path: str | Path) -> Iterator[None]:
     """Whatever building an object from ``path``'s contents raises (a missing key, a value of the

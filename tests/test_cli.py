@@ -497,6 +497,7 @@ def test_every_output_path_is_checked_before_the_work_starts(
     [
         ("afile/walk.gif", "--physics afile/walk.gif: afile is not a directory"),
         ("adir", "--physics adir: is a directory, expected a file"),
+        ("walk.png", "--physics walk.png: expected a file name ending in .gif"),
     ],
 )
 def test_show_checks_its_physics_gif_before_the_work_starts(

@@ -347,6 +347,50 @@ def test_frames_and_a_gif_render_headless(tmp_path):
     assert done.stdout.split() == ["5", "True"]  # the start, then 2 frames per step
 
 
+def test_a_gif_is_streamed_its_memory_does_not_grow_with_its_length(tmp_path):
+    done = run_python(
+        f"""
+        import tracemalloc
+        from hexapod_envs import HexapodConfig, HexapodModel
+        from hexapod_envs.analysis import solve_average_reward
+        from hexapod_envs.physics.render import walk_gif
+        model = HexapodModel(HexapodConfig(init="BCBCBC"))
+        policy = solve_average_reward(model).policy
+        for steps in (2, 2, 14):  # the first warms the renderer up
+            tracemalloc.start()
+            walk_gif({str(tmp_path / "walk.gif")!r}, model, policy, steps=steps, seed=3)
+            print(tracemalloc.get_traced_memory()[1])
+            tracemalloc.stop()
+        """,
+        MUJOCO_GL="egl",
+    )
+    assert done.returncode == 0, done.stderr
+    _, short, long = map(int, done.stdout.split())
+    assert long - short < 2**20  # 60 more frames of 480 x 360 x 3 bytes: 31 MB if kept
+
+
+@pytest.mark.parametrize("gl", [{}, {"MUJOCO_GL": "glfw"}], ids=["unset", "glfw"])
+def test_a_second_render_after_a_failed_gl_context_raises_the_same_error(gl):
+    done = run_python(
+        """
+        from hexapod_envs import HexapodConfig, HexapodModel
+        from hexapod_envs.physics import PhysicsRobotBatch
+        from hexapod_envs.physics.render import PhysicsRenderer
+        robots = PhysicsRobotBatch(HexapodModel(HexapodConfig()), 1)
+        for attempt in range(3):
+            try:
+                PhysicsRenderer(robots)
+            except RuntimeError as error:
+                print(str(error).split(" (")[0])
+        """,
+        **gl,
+    )
+    assert done.returncode == 0, done.stderr  # not 134: the second attempt did not abort
+    lines = done.stdout.splitlines()
+    assert len(lines) == 3 and len(set(lines)) == 1
+    assert lines[0].startswith("MuJoCo could not create an OpenGL context to render")
+
+
 def test_no_gl_context_is_an_error_that_names_mujoco_gl():
     done = run_python(
         """

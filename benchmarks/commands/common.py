@@ -343,14 +343,20 @@ def check_controller_file(path: Path) -> None:
 
 
 def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
-    """The controller's env and options: the flags', else the run.json's beside it."""
+    """The controller's env and options: the flags', else the run.json's beside it (beside the
+    link, else beside the file a link to a controller points to)."""
     if args.env is not None:
         return args.env, env_options(args)
     if args.option:
         raise ValueError("--option: give --env too")
-    run_file = path.parent / "run.json"
-    if not run_file.is_file():
-        raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
+    places = dict.fromkeys([path.parent / "run.json", path.resolve().parent / "run.json"])
+    run_file = next((place for place in places if place.is_file()), None)
+    if run_file is None:
+        looked = " nor ".join(map(str, places))
+        raise FileNotFoundError(
+            f"CONTROLLER {path}: no run.json beside it ({looked}: no such file); give the "
+            "controller's env with --env"
+        )
     row = read_json(run_file, "a run.json written by train")
     try:
         spec = check_row(row)["spec"]

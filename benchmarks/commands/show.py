@@ -21,6 +21,7 @@ from benchmarks.commands.common import (
 )
 from benchmarks.display import attractor_summary, cycle_summary
 from benchmarks.physics_video import write_walk_gif
+from hexapod_envs.files import gif_file
 from hexapod_envs.rendering import policy_gait
 
 HELP = "the gait of a saved controller, in the terminal"
@@ -42,6 +43,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     controller, model, description = saved_controller(args, "show")
     gif = None if args.physics is None else output_file(args.physics, "--physics")
+    if gif is not None:
+        try:
+            gif_file(gif)
+        except ValueError as error:
+            raise ValueError(f"--physics {error}") from None
     policy = controller.joint_policy(model)
     start = initial_zones(model, args.init, args.seed)
     print(description)
