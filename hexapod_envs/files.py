@@ -41,8 +41,8 @@ def write_atomically(path: str | Path, write: Callable[[BinaryIO], object]) -> P
 
 
 MAX_JSON_BYTES = 64 * 2**20
-"""The largest JSON file read (controller files, exported controllers, run.json): 64 MiB, some
-hundred times the largest controller of the largest robot."""
+"""The largest JSON file read (controller files, exported controllers, run.json): 64 MiB, some 20
+million table entries of a controller file (a digit, a comma and a space each)."""
 
 MAX_JSON_DEPTH = 64
 """The deepest nesting of arrays and objects a JSON file or line may have (the package's own nest

@@ -395,6 +395,12 @@ def _controller_cases(trained: Path) -> dict[str, tuple[str | None, str | None, 
         "tables null": ('{"tables": null}', None, "not a controller file of format version 2"),
         "a huge entry": (json.dumps(huge), None, "tables['front']: expected actions from 0"),
         "truncated": (json.dumps(controller)[:50], None, "not a controller file (not JSON"),
+        "5000 digits": (
+            json.dumps(controller).replace("[", "[" + "9" * 5000 + ", ", 1),
+            None,
+            "not a controller file (not JSON: Exceeds the limit (4300 digits)",
+        ),
+        "nested": ("[" * 10**5, None, "not a controller file (not JSON: nested more than 64"),
         "env 5": (
             json.dumps(controller),
             json.dumps({**run, "spec": {**run["spec"], "env": 5}}),
@@ -404,7 +410,17 @@ def _controller_cases(trained: Path) -> dict[str, tuple[str | None, str | None, 
 
 
 @pytest.mark.parametrize(
-    "case", ["a list", "null", "tables null", "a huge entry", "truncated", "env 5"]
+    "case",
+    [
+        "a list",
+        "null",
+        "tables null",
+        "a huge entry",
+        "truncated",
+        "5000 digits",
+        "nested",
+        "env 5",
+    ],
 )
 def test_show_names_the_file_and_its_problem_for_a_malformed_controller(
     trained, tmp_path, capsys, case
@@ -418,6 +434,29 @@ def test_show_names_the_file_and_its_problem_for_a_malformed_controller(
     assert err.startswith("hexapod show: error: ") and message in err, err
     if run is None:  # the controller's own problem, although no run.json is beside it
         assert "CONTROLLER " in err and str(tmp_path / "controller.json") in err
+
+
+def test_a_linked_controller_finds_the_run_json_beside_its_target(trained, tmp_path, capsys):
+    (tmp_path / "link.json").symlink_to(trained / "controller.json")
+    assert main(["show", str(tmp_path / "link.json")]) == 0
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    (alone / "controller.json").write_text((trained / "controller.json").read_text())
+    (tmp_path / "lonely.json").symlink_to(alone / "controller.json")
+    capsys.readouterr()
+    assert main(["show", str(tmp_path / "lonely.json")]) == 2
+    err = capsys.readouterr().err
+    assert f"no run.json beside it ({tmp_path}/run.json nor {alone}/run.json: no such file)" in err
+    assert "give the controller's env with --env" in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize("command", ["show", "export"])
+def test_a_controller_that_is_no_regular_file_is_refused_naming_it(command, tmp_path, capsys):
+    argv = [command, "/dev/zero", "--env", "Kafka"]
+    assert main([*argv, "--out", str(tmp_path)] if command == "export" else argv) == 2
+    err = capsys.readouterr().err
+    assert "/dev/zero: not a regular file, expected a controller file" in err, err
+    assert len(err.splitlines()) == 1
 
 
 def test_a_data_file_never_causes_an_import(trained, tmp_path, monkeypatch, capsys):
