@@ -708,7 +708,7 @@ BAD_TOML = {
             "zipped[0]: the value lists differ in length",
         ),
         (["report", "missing.jsonl"], "missing.jsonl: no such file"),
-        (["report", "bad.toml"], "bad.toml:1: not a results row (not JSON)"),
+        (["report", "bad.toml"], "bad.toml:1: not a results row (not JSON: "),
         (["train", "--algo", "nope", "--env", "Kafka", "--episodes", "5"], "learner 'nope'"),
         (["train", "--algo", "cooperative_q", "--env", "Kafka"], "budget: give exactly one"),
         (

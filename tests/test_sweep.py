@@ -308,6 +308,8 @@ def test_a_torn_last_line_is_ignored_then_cut_off(tmp_path):
     ("line", "reason"),
     [
         (b"not json", "not JSON"),
+        (b"[" * 100_000 + b"]" * 100_000, "not JSON: nested more than 64 deep"),
+        (b'{"key": ' + b"7" * 5000 + b"}", "not JSON: Exceeds the limit"),
         (b"", "a blank line"),
         (b'{"some": "json"}', "not of format 'hexapod-gaits/sweep-result' version 1"),
         (json.dumps({**row("x"), "spec": None}).encode(), "spec: expected a table"),

@@ -25,6 +25,7 @@ from typing import Any
 
 from benchmarks.sweep.grid import RunSpec
 from hexapod_envs import validation as check
+from hexapod_envs.files import parse_json
 
 ROW_FORMAT = "hexapod-gaits/sweep-result"
 ROW_VERSION = 1
@@ -88,9 +89,9 @@ def _parse(line: bytes) -> tuple[dict[str, Any], RunSpec]:
     if not line.strip():
         raise ValueError("a blank line")
     try:
-        row = json.loads(line)
-    except (json.JSONDecodeError, UnicodeDecodeError):
-        raise ValueError("not JSON") from None
+        row = parse_json(line)
+    except ValueError as error:  # not UTF-8 JSON, nested too deep, a number of too many digits
+        raise ValueError(f"not JSON: {error}") from None
     return row, _checked_spec(row)
 
 
@@ -203,8 +204,8 @@ def _rows_of(path: Path, skip_bad: bool, bad: list[str]) -> list[dict[str, Any]]
     of a results file; as :func:`read_rows` for bad rows."""
     if path.suffix != ".jsonl":
         try:
-            document = json.loads(path.read_bytes())
-        except (json.JSONDecodeError, UnicodeDecodeError):
+            document = parse_json(path.read_bytes())
+        except ValueError:
             document = None
         if isinstance(document, dict):
             try:
