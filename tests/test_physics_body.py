@@ -257,7 +257,7 @@ BAD = {
     **dict.fromkeys(["armature", "friction", "belt_damping", "settle_time"], NON_NEGATIVE),
     **dict.fromkeys(["touch_margin", "reset_noise_scale"], NON_NEGATIVE),
     "lift_angle": [0.0, 1.6, float("nan")],
-    "frame_skip": [0, 2.5, True, "75"],
+    "frame_skip": [0, 2.5, True, "75", 10**7],
     "phase_delay": [1.0, -0.1, float("nan")],
     "fall_height": [1.0, -0.1],
     "fall_tilt": [0.0, 1.6],
@@ -270,6 +270,71 @@ def test_every_parameter_has_its_bad_values_refused_by_name():
         for value in values:
             with pytest.raises(ValueError, match=f"^{name}: "):
                 PhysicsParams(**{name: value})
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"foot_radius": 1e-9}, r"^foot_radius: expected a finite number in \[0.001, 10.0\]"),
+        ({"body_unit": 1e-6}, r"^body_unit: expected a finite number in \[0.01, 10.0\]"),
+        ({"foot_mass": 1e-9}, r"^foot_mass: expected a finite number in \[0.0001, 1000.0\]"),
+        ({"timestep": 1e-9}, r"^timestep: expected a finite number in \[1e-06, 0.1\]"),
+        ({"frame_skip": 10**7}, r"^frame_skip: expected an integer from 1 to 10000, got 10000000"),
+        (
+            {"settle_time": 1e6},
+            r"^settle_time: expected at most 100000 substeps of timestep 0.004 \(400 s\), got "
+            r"1000000.0 \(250000000 substeps\)",
+        ),
+        ({"timestep": 1e-6}, r"^settle_time: .* got 0.5 \(500000 substeps\)"),
+    ],
+)
+def test_parameters_are_bounded_by_what_the_model_can_simulate(changes, message):
+    with pytest.raises(ValueError, match=message):
+        PhysicsParams(**changes)
+    PhysicsParams(timestep=1e-5, frame_skip=10_000, foot_radius=1e-3, body_unit=0.01)  # the ends
+
+
+def test_a_long_simulation_stops_at_ctrl_c():
+    done = run_python(
+        """
+        import os, signal, threading, time
+        import numpy as np
+        from hexapod_envs import HexapodConfig, HexapodModel
+        from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # a test runner may ignore it
+        params = PhysicsParams(settle_time=100.0, timestep=0.001)  # 1e5 substeps a reset
+        robots = PhysicsRobotBatch(HexapodModel(HexapodConfig()), 16, params, n_threads=1)
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+        start = time.monotonic()
+        try:
+            robots.reset(np.random.default_rng(0))  # some 25 s of simulation
+        except KeyboardInterrupt:
+            print(time.monotonic() - start < 3)
+        """
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["True"]
+
+
+def test_mujocos_own_warning_is_held_where_the_package_raises_its_own(tmp_path):
+    done = run_python(
+        f"""
+        import os
+        os.chdir({str(tmp_path)!r})
+        import numpy as np
+        from hexapod_envs import HexapodConfig, HexapodModel
+        from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch
+        stiff = PhysicsParams(swing_kp=1e4, swing_damping=0.0, armature=0.0, swing_timeconst=0.0)
+        robots = PhysicsRobotBatch(HexapodModel(HexapodConfig()), 2, stiff)
+        try:
+            robots.reset(np.random.default_rng(0))
+        except RuntimeError as error:
+            print(type(error).__name__, "BADQACC" in str(error))
+        """,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["PhysicsDivergence", "True"]
+    assert "QACC" not in done.stderr and not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
 def test_inconsistent_and_unknown_parameters():

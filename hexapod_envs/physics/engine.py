@@ -15,7 +15,9 @@ jobs in every worker at once ask for no more threads than there are cores.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import mujoco
 import mujoco.batch
@@ -29,6 +31,21 @@ from hexapod_envs.physics.postures import LIFT
 
 WARNING_COUNT = 1
 """Column of ``Batch.warning`` that counts a warning's occurrences (column 0 is its last info)."""
+CHUNK = 1000
+"""Substeps stepped in one call to MuJoCo (some 15 ms a robot): Ctrl-C is handled between them."""
+
+
+@contextmanager
+def _mujoco_warnings() -> Iterator[list[str]]:
+    """Hold MuJoCo's own warnings (which it prints and appends to ``MUJOCO_LOG.TXT``) in the
+    list yielded, while the block runs: the simulation reports them itself."""
+    held: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(held.append)
+    try:
+        yield held
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 def default_threads(n: int) -> int:
@@ -72,7 +89,7 @@ class Simulation:
         self.ctrl = self.batch.bind("ctrl")
         self.act = self.batch.bind("act")
         self.kinematics = Kinematics.of(self.batch.bind)
-        self._settle_steps = round(params.settle_time / params.timestep)
+        self._settle_steps = params.settle_substeps
         self._first_steps = round(params.phase_delay * params.frame_skip)
         filtered = self.layout.servo_act >= 0  # the servos with a target filter
         self._filtered = filtered
@@ -134,7 +151,20 @@ class Simulation:
             belt -= np.trunc(belt)
 
     def _step(self, ids, nstep: int, what: str, when: np.ndarray | None = None) -> None:
-        self.batch.step(ids, nstep=nstep, stage=mujoco.mjtStage.mjSTAGE_POS)
+        """Step robots ``ids`` (None: all) ``nstep`` substeps, :data:`CHUNK` at a time (so that
+        Ctrl-C stops a long simulation: Python handles signals between chunks); MuJoCo's own
+        warnings are held, and raised as a :class:`PhysicsDivergence` naming them or, where
+        they are not divergence, issued as Python warnings."""
+        with _mujoco_warnings() as held:
+            for done in range(0, nstep, CHUNK):
+                self.batch.step(
+                    ids, nstep=min(CHUNK, nstep - done), stage=mujoco.mjtStage.mjSTAGE_POS
+                )
+                self._check(ids, what, when)
+        for message in dict.fromkeys(held):
+            warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=3)
+
+    def _check(self, ids, what: str, when: np.ndarray | None) -> None:
         rows = slice(None) if ids is None else ids
         counts = self.batch.warning[rows][:, DIVERGENCE_WARNINGS, WARNING_COUNT]
         kin = self.kinematics.rows(rows)

@@ -13,6 +13,24 @@ from hexapod_envs.morphology import STROKE
 
 RIGS = ("treadmill", "ground")
 
+MAX_DECISION_SUBSTEPS = 10_000
+"""The most substeps of a decision step (``frame_skip``): a robot's substep costs some 15 us here,
+so a decision step costs at most some 0.15 s a robot."""
+MAX_SETTLE_SUBSTEPS = 100_000
+"""The most substeps of the settling after a reset (``settle_time / timestep``): at most some
+1.5 s a robot reset."""
+TIMESTEP_BOUNDS = (1e-6, 0.1)
+"""Seconds: below a microsecond, even the most substeps a decision step may have cover 10 ms."""
+BODY_UNIT_BOUNDS = (0.01, 10.0)
+"""Metres: rewards are belt travel in body units, so they grow as the unit shrinks (the default
+body at 1 cm earns down to -120 clicks a step, at 1 um about -1e6)."""
+LENGTH_BOUNDS = (1e-3, 10.0)
+"""Metres, of the body's other lengths (a foot of radius 1e-9 has no inertia MuJoCo can take)."""
+MASS_BOUNDS = (1e-4, 1e3)
+"""Kilograms, of every mass."""
+LENGTHS = ("torso_thickness", "leg_reach", "leg_drop", "foot_radius")
+MASSES = ("torso_mass", "hip_mass", "leg_mass", "foot_mass", "belt_mass")
+
 
 @dataclass(frozen=True)
 class PhysicsParams:
@@ -121,21 +139,13 @@ class PhysicsParams:
 
     def __post_init__(self) -> None:
         check.choice("rig", self.rig, RIGS)
-        for name in (
-            "body_unit",
-            "torso_mass",
-            "torso_thickness",
-            "hip_mass",
-            "leg_mass",
-            "foot_mass",
-            "leg_reach",
-            "leg_drop",
-            "foot_radius",
-            "swing_kp",
-            "lift_kp",
-            "timestep",
-            "belt_mass",
-        ):
+        check.number("body_unit", self.body_unit, *BODY_UNIT_BOUNDS)
+        check.number("timestep", self.timestep, *TIMESTEP_BOUNDS)
+        for name in LENGTHS:
+            check.number(name, getattr(self, name), *LENGTH_BOUNDS)
+        for name in MASSES:
+            check.number(name, getattr(self, name), *MASS_BOUNDS)
+        for name in ("swing_kp", "lift_kp"):
             check.number(name, getattr(self, name), 0.0, low_open=True)
         for name in (
             "swing_damping",
@@ -151,7 +161,13 @@ class PhysicsParams:
         ):
             check.number(name, getattr(self, name), 0.0)
         check.number("lift_angle", self.lift_angle, 0.0, 1.5, low_open=True)
-        check.integer("frame_skip", self.frame_skip, 1)
+        check.integer("frame_skip", self.frame_skip, 1, MAX_DECISION_SUBSTEPS)
+        if self.settle_substeps > MAX_SETTLE_SUBSTEPS:
+            raise ValueError(
+                f"settle_time: expected at most {MAX_SETTLE_SUBSTEPS} substeps of timestep "
+                f"{self.timestep} ({MAX_SETTLE_SUBSTEPS * self.timestep:g} s), got "
+                f"{self.settle_time!r} ({self.settle_substeps} substeps)"
+            )
         check.number("phase_delay", self.phase_delay, 0.0, 1.0, high_open=True)
         check.number("fall_height", self.fall_height, 0.0, 1.0, high_open=True)
         check.number("fall_tilt", self.fall_tilt, 0.0, 1.5, low_open=True)
@@ -166,6 +182,11 @@ class PhysicsParams:
                 f"torso_thickness: expected less than 2 * leg_drop = {2 * self.leg_drop} "
                 f"(the torso must clear the surface), got {self.torso_thickness!r}"
             )
+
+    @property
+    def settle_substeps(self) -> int:
+        """Substeps of the settling after a reset."""
+        return round(self.settle_time / self.timestep)
 
     @property
     def decision_period(self) -> float:
