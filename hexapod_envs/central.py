@@ -3,6 +3,7 @@ picks the joint action of all legs."""
 
 from __future__ import annotations
 
+import functools
 from typing import Any, ClassVar
 
 import gymnasium as gym
@@ -116,7 +117,7 @@ class HexapodCentralEnv(gym.Env):
         self._outcome: StepOutcome | None = None  # None until reset
         self._done = False
         self._renderer = EpisodeRenderer(
-            self.model, self.render_mode, lambda: self.backend.picture(self.robots)
+            self.model, self.render_mode, functools.partial(self.backend.picture, self.robots)
         )
 
     def reset(

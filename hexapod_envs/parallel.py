@@ -3,6 +3,7 @@ factories of the versioned preset modules."""
 
 from __future__ import annotations
 
+import functools
 import warnings
 from collections.abc import Callable, Mapping
 from typing import Any, ClassVar
@@ -166,7 +167,7 @@ class HexapodParallelEnv(ParallelEnv):
         self._started = False
         self._fallen = False
         self._renderer = EpisodeRenderer(
-            model, self.render_mode, lambda: self.backend.picture(self.robots)
+            model, self.render_mode, functools.partial(self.backend.picture, self.robots)
         )
 
     @property

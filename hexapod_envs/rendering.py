@@ -139,6 +139,11 @@ class EpisodeRenderer:
         self._make_picture = picture
         self._picture: Callable[[np.ndarray, float, bool], np.ndarray] | None = None
 
+    def __getstate__(self) -> dict:
+        """What a copy (``copy.deepcopy``, ``pickle``) keeps: all but the picture made, which
+        may hold a GL context (the copy makes its own at its first ``rgb_array`` render)."""
+        return {**self.__dict__, "_picture": None}
+
     def record(self, zones: np.ndarray, fallen: bool, reset: bool = False) -> None:
         """Note the robot's joint zones after a reset (``reset=True``) or a step."""
         if self.render_mode not in ("ansi", "human"):

@@ -4,7 +4,9 @@ runs; the command's --help."""
 
 from __future__ import annotations
 
+import copy
 import os
+import pickle
 import re
 import subprocess
 import sys
@@ -13,10 +15,11 @@ import tracemalloc
 import numpy as np
 import pytest
 
-from hexapod_envs import parallel, rendering
+from hexapod_envs import kafka_physics_v0, parallel, rendering
 from hexapod_envs.central import HexapodCentralEnv
 from hexapod_envs.config import MAX_CLICKS_PER_STROKE, MAX_FALL_PENALTY, MAX_SLIP_STD
 from hexapod_envs.parallel import CACHED, remember
+from hexapod_envs.physics.envs import PhysicsBatchEnv, PhysicsCentralEnv, PhysicsVectorEnv
 from hexapod_envs.rendering import DIAGRAM_COLUMNS
 from hexapod_envs.vector import HexapodBatchEnv, HexapodVectorEnv
 
@@ -28,6 +31,13 @@ ENVS = {
     "batch": lambda **options: HexapodBatchEnv(num_envs=2, **options),
 }
 every_env = pytest.mark.parametrize("make", ENVS.values(), ids=ENVS.keys())
+PHYSICS_ENVS = {
+    "physics parallel": kafka_physics_v0.parallel_env,
+    "physics aec": kafka_physics_v0.env,
+    "physics central": PhysicsCentralEnv,
+    "physics vector": lambda **options: PhysicsVectorEnv(num_envs=2, **options),
+    "physics batch": lambda **options: PhysicsBatchEnv(num_envs=2, **options),
+}
 
 
 def step(env, action):
@@ -95,6 +105,37 @@ def test_numpy_and_huge_seeds_are_seeds(make):
         env.reset(seed=seed)
         assert zones_of(env) == first
     env.reset(seed=2**80)
+
+
+# -- copies ----------------------------------------------------------------------------------------
+def walked(env, steps: int) -> list:
+    """The zones and rewards of ``steps`` steps of ``env``, legs alternating their actions."""
+    trail = []
+    for t in range(steps):
+        result = step(env, t % 2)
+        reward = env.rewards if result is None else result[1]
+        trail.append((zones_of(env), repr(reward)))
+    return trail
+
+
+def round_trips(env):
+    yield copy.deepcopy(env)
+    yield pickle.loads(pickle.dumps(env))
+
+
+@pytest.mark.parametrize(
+    ("make", "steps"),
+    [*((make, 12) for make in ENVS.values()), *((make, 3) for make in PHYSICS_ENVS.values())],
+    ids=[*ENVS, *PHYSICS_ENVS],
+)
+def test_a_copied_or_pickled_env_continues_the_same_trajectory(make, steps):
+    env = make(p_fail=0.3)  # every step draws: the copy must carry the generator too
+    env.reset(seed=4)
+    walked(env, 2)
+    copies = list(round_trips(env))
+    expected = walked(env, steps)
+    for twin in copies:
+        assert walked(twin, steps) == expected
 
 
 # -- actions ---------------------------------------------------------------------------------------

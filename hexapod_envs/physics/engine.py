@@ -78,6 +78,7 @@ class Simulation:
     def __init__(
         self, morphology: Morphology, params: PhysicsParams, n: int, n_threads: int | None = None
     ):
+        self.morphology = morphology
         self.params = params
         self.n = n
         self.mj_model = mujoco.MjModel.from_xml_string(build_mjcf(morphology, params))
@@ -94,6 +95,25 @@ class Simulation:
         filtered = self.layout.servo_act >= 0  # the servos with a target filter
         self._filtered = filtered
         self._filter_act = self.layout.servo_act[filtered]
+
+    def __getstate__(self) -> dict:
+        """What a copy (``copy.deepcopy``, ``pickle``) keeps: what the simulation is made of and
+        every robot's state (MuJoCo's own objects are made anew from them)."""
+        return {
+            "morphology": self.morphology,
+            "params": self.params,
+            "n": self.n,
+            "n_threads": self.batch.nthread,
+            "state": self.batch.state.copy(),
+            "warning": self.batch.warning.copy(),
+        }
+
+    def __setstate__(self, saved: dict) -> None:
+        """Rebuild the simulation :meth:`__getstate__` describes, its robots where they were."""
+        self.__init__(saved["morphology"], saved["params"], saved["n"], saved["n_threads"])
+        self.batch.state[...] = saved["state"]
+        self.batch.warning[...] = saved["warning"]
+        self.batch.forward(None, stage=mujoco.mjtStage.mjSTAGE_POS)
 
     def reset(self, ids: np.ndarray, leg_angles: np.ndarray) -> None:
         """Reset robots ``ids`` to their rig's rest state with legs at ``leg_angles [k, n_legs,
