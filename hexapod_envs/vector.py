@@ -117,8 +117,18 @@ class RobotVectorEnv(VectorEnv):
     """Where the robots come from (:mod:`hexapod_envs.backend`); the options go to it."""
 
     def __init__(
-        self, num_envs: int = 1, max_episode_steps: int | None = None, **options: Any
+        self,
+        num_envs: int = 1,
+        max_episode_steps: int | None = None,
+        render_mode: str | None = None,
+        **options: Any,
     ) -> None:
+        if render_mode is not None:  # gymnasium.make_vec passes the one given to it
+            raise ValueError(
+                f"render_mode: the vector envs render nothing (their render_modes are []); "
+                f"expected None, got {render_mode!r}: render one robot with gymnasium.make"
+            )
+        self.render_mode = None
         self._episodes = RobotEpisodes(options, num_envs, max_episode_steps, self.backend)
         self.robots = self._episodes.robots
         """The ``num_envs`` robots this env steps (the backend's)."""

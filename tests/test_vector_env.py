@@ -286,7 +286,7 @@ def test_batch_env_returns_fresh_arrays():
         ({"max_episode_steps": 0}, "max_episode_steps"),
         ({"max_episode_steps": 1.5}, "max_episode_steps"),
         ({"p_fail": -0.1}, "p_fail"),
-        ({"render_mode": "ansi"}, "unknown option"),
+        ({"render_mode": "ansi"}, r"^render_mode: the vector envs render nothing .* got 'ansi'"),
     ],
 )
 def test_bad_options_raise_value_errors(env_class, kwargs, match):
@@ -347,3 +347,16 @@ def test_step_before_reset_and_bad_reset_options_raise(env_class):
         env.reset(seed=0, options={"reset_mask": np.ones(2, dtype=bool)})
     with pytest.raises(ValueError, match="init"):
         env.reset(seed=0, options={"init": "BCB"})
+
+
+@pytest.mark.parametrize(
+    "env_id", ["hexapod_envs/KafkaCentral-v0", "hexapod_envs/KafkaPhysicsCentral-v0"]
+)
+def test_make_vec_says_what_a_vector_env_renders(env_id):
+    assert gym.make_vec(env_id, num_envs=2, render_mode=None).render_mode is None
+    with pytest.raises(
+        ValueError,
+        match=r"^render_mode: the vector envs render nothing \(their "
+        r"render_modes are \[\]\); expected None, got 'rgb_array': render one ",
+    ):
+        gym.make_vec(env_id, num_envs=2, render_mode="rgb_array")
