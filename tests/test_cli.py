@@ -7,9 +7,11 @@ import csv
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -336,10 +338,23 @@ def test_an_interrupted_then_killed_sweep_resumes_with_no_run_lost_or_duplicated
 
 @pytest.fixture(scope="module")
 def ray_address():
+    """A Ray instance of this test run's own: ``address="local"`` starts one even where another
+    process runs a cluster on the machine (which ``ray.init()`` would join), in a temporary
+    directory of its own (short: Ray's socket paths must fit in 107 bytes)."""
     ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    yield ray.get_runtime_context().gcs_address
-    ray.shutdown()
+    temp_dir = tempfile.mkdtemp(prefix="ray-")
+    try:
+        ray.init(
+            address="local",
+            num_cpus=2,
+            include_dashboard=False,
+            log_to_driver=False,
+            _temp_dir=temp_dir,
+        )
+        yield ray.get_runtime_context().gcs_address
+    finally:
+        ray.shutdown()
+        shutil.rmtree(temp_dir, ignore_errors=True)
 
 
 def test_local_and_ray_executors_write_identical_results(swept, ray_address):
