@@ -108,9 +108,11 @@ def _check_archive(path: Path) -> None:
 def _check_weights(saved: Any, model: Mapping[str, torch.Tensor]) -> None:
     """Refuse saved weights (mapped, not yet read) that are not the model's: other names, shapes or
     dtypes."""
-    if not isinstance(saved, dict) or set(saved) != set(model):
-        names = sorted(saved) if isinstance(saved, dict) else saved
-        raise ValueError(f"policy: expected the tensors {sorted(model)}, got {names!r:.200}")
+    if not isinstance(saved, dict):
+        raise ValueError(f"policy: expected a table of tensors, got {saved!r:.80}")
+    if set(saved) != set(model):
+        missing, unknown = sorted(set(model) - set(saved)), sorted(set(saved) - set(model), key=str)
+        raise ValueError(f"policy: tensors missing {missing}, unknown {unknown!r:.200}")
     for name, tensor in model.items():
         found = saved[name]
         if not isinstance(found, torch.Tensor) or (found.shape, found.dtype) != (

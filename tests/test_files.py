@@ -4,11 +4,11 @@ bounded reads: no file makes its reader allocate more than its format allows."""
 import io
 import json
 import os
-import tracemalloc
 import zipfile
 
 import numpy as np
 import pytest
+from memory import peak_memory
 
 from hexapod_envs.files import MAX_JSON_DEPTH, read_json, read_npz, regular_file, write_atomically
 
@@ -36,16 +36,6 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
         write_atomically(path, fail)
     assert path.read_bytes() == b"old"
     assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
-
-
-def traced_peak(run) -> int:
-    """The most bytes Python and numpy held at once while ``run()`` ran."""
-    tracemalloc.start()
-    try:
-        run()
-        return tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
 
 
 def npz_with(path, members: dict[str, bytes], compression=zipfile.ZIP_DEFLATED) -> None:
@@ -88,7 +78,9 @@ def test_an_entry_the_format_does_not_define_is_never_inflated(tmp_path):
     extra = npy(np.zeros(2**23))  # 64 MiB, deflated to some 64 KiB
     npz_with(path, {"meta": HEADER, "q": npy(np.ones((3, 2))), "junk": extra})
     assert path.stat().st_size < 2**20
-    assert traced_peak(lambda: read_q(path)) < 2**20
+    with peak_memory() as peak:
+        read_q(path)
+    assert peak.bytes < 2**20
 
 
 @pytest.mark.parametrize(
@@ -104,13 +96,9 @@ def test_an_entry_is_checked_before_it_is_inflated(tmp_path, member, found):
     path = tmp_path / "x.npz"
     npz_with(path, {"meta": HEADER, "q": member})
     message = rf"x\.npz: not an x file \(entry 'q': expected shape \(3, 2\) of float64, got {found}"
-    tracemalloc.start()
-    try:
-        with pytest.raises(ValueError, match=message):
-            read_q(path)
-        assert tracemalloc.get_traced_memory()[1] < 2**20
-    finally:
-        tracemalloc.stop()
+    with peak_memory() as peak, pytest.raises(ValueError, match=message):
+        read_q(path)
+    assert peak.bytes < 2**20
 
 
 def test_a_truncated_entry_and_a_huge_header_name_the_file(tmp_path):

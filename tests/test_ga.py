@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import json
-import tracemalloc
 import zipfile
 
 import numpy as np
 import pytest
 from matrix_games import CLIMBING, MatrixGameEnv
+from memory import peak_memory
 from test_files import npy_claiming, npz_with
 
 from agents.controller import LookupTableController, tripod_controller
@@ -351,10 +351,7 @@ def test_a_ga_file_declaring_a_huge_population_is_refused_before_it_is_read(crus
     with zipfile.ZipFile(path) as archive:
         meta = archive.read("meta.npy")
     npz_with(path, {"meta": meta, "population": npy_claiming((2**24, 384), np.int64)})  # 48 GiB
-    tracemalloc.start()
-    try:
-        with pytest.raises(ValueError, match=r"ga\.npz: .*entry 'population': expected shape"):
-            GeneticAlgorithm.load(path, cruse)
-        assert tracemalloc.get_traced_memory()[1] < 2**22
-    finally:
-        tracemalloc.stop()
+    message = r"ga\.npz: .*entry 'population': expected shape"
+    with peak_memory() as peak, pytest.raises(ValueError, match=message):
+        GeneticAlgorithm.load(path, cruse)
+    assert peak.bytes < 2**22

@@ -7,12 +7,12 @@ import json
 import math
 import subprocess
 import sys
-import tracemalloc
 
 import numpy as np
 import pytest
 from gymnasium import spaces
 from matrix_games import MatrixGameEnv, climbing_game, penalty, penalty_game
+from memory import peak_memory
 
 from agents.base import TabularLearner, Transition, run_episode
 from agents.callbacks import Callback, CurveRecorder, StopTrainingOnReturn
@@ -764,11 +764,7 @@ def test_a_learner_file_reads_only_its_tables(tmp_path):
     path = tmp_path / "extra.npz"
     junk = np.zeros(2**24, np.uint8)  # 16 MiB, deflated to 16 KiB
     np.savez_compressed(path, metadata=np.array(json.dumps(meta)), junk=junk, **arrays)
-    tracemalloc.start()
-    try:
+    with peak_memory() as peak:
         loaded = TabularLearner.load(path, env)
-        peak = tracemalloc.get_traced_memory()[1]
-    finally:
-        tracemalloc.stop()
     assert np.array_equal(loaded.arrays["q"], arrays["q"])
-    assert peak < 2**22  # the tables and the learner, not the junk
+    assert peak.bytes < 2**22  # the tables and the learner, not the junk

@@ -4,13 +4,13 @@ from __future__ import annotations
 
 import functools
 import json
-import tracemalloc
 import zipfile
 
 import numpy as np
 import pytest
 import torch
 from gymnasium.wrappers import TimeLimit
+from memory import peak_memory
 from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan
 
 from agents.base import run_episode
@@ -315,48 +315,43 @@ def rezipped(path, change) -> None:
             archive.writestr(name, data, compress_type=compression)
 
 
-def test_a_dqn_file_that_could_hold_more_than_its_size_is_refused(tmp_path):
+@pytest.fixture
+def saved_dqn(tmp_path) -> tuple:
+    """``(env, path, data)``: a central DQN saved at ``path`` and what ``torch.load`` reads."""
     env = kafka_v0.parallel_env()
     path = tmp_path / "learner.pt"
-    learner = CentralDQN(env, seed=0)
-    learner.save(path)
-    data = torch.load(path, weights_only=True)
+    CentralDQN(env, seed=0).save(path)
+    return env, path, torch.load(path, weights_only=True)
+
+
+def test_a_dqn_file_that_could_hold_more_than_its_size_is_refused(saved_dqn):
+    env, path, data = saved_dqn
     data["policy"]["q_net.q_net.0.weight"] = torch.zeros(2**24)  # 64 MiB
     torch.save(data, path)
     rezipped(path, lambda name, data: (data, zipfile.ZIP_DEFLATED))  # some 100 KiB
     assert path.stat().st_size < 2**20
-    tracemalloc.start()
-    try:
-        with pytest.raises(ValueError, match=r"learner\.pt: not a DQN baseline file \(its member "):
-            DQNBaseline.load(path, env)
-        assert tracemalloc.get_traced_memory()[1] < 2**22
-    finally:
-        tracemalloc.stop()
+    message = r"learner\.pt: not a DQN baseline file \(its member .* is compressed"
+    with peak_memory() as peak, pytest.raises(ValueError, match=message):
+        DQNBaseline.load(path, env)
+    assert peak.bytes < 2**22
     torch.save(data, path)  # stored: the tensor is mapped, and refused for its shape
-    with pytest.raises(
-        ValueError, match=r"learner\.pt: policy: q_net.q_net.0.weight has shape \(16777216,\), the "
-    ):
+    message = r"learner\.pt: policy: q_net.q_net.0.weight has shape \(16777216,\), the model has"
+    with pytest.raises(ValueError, match=message):
         DQNBaseline.load(path, env)
 
 
-def test_a_dqn_file_declaring_networks_larger_than_it_is_refused_before_building_them(tmp_path):
-    env = kafka_v0.parallel_env()
-    path = tmp_path / "learner.pt"
-    CentralDQN(env, seed=0).save(path)
-    data = torch.load(path, weights_only=True)
+def test_a_dqn_file_declaring_networks_larger_than_it_is_refused_before_building_them(saved_dqn):
+    env, path, data = saved_dqn
     meta = json.loads(data["metadata"])
     meta["hyperparameters"]["net_arch"] = [2**16, 2**16]  # 32 GiB of float32 weights
     torch.save({**data, "metadata": json.dumps(meta)}, path)
-    with pytest.raises(
-        ValueError, match=r"learner\.pt: hyperparameters: net_arch \[65536, 65536\] "
-    ):
+    message = r"learner\.pt: hyperparameters: net_arch \[65536, 65536\] needs at least"
+    with pytest.raises(ValueError, match=message):
         DQNBaseline.load(path, env)
 
 
-def test_a_truncated_dqn_file_says_why(tmp_path):
-    env = kafka_v0.parallel_env()
-    path = tmp_path / "learner.pt"
-    CentralDQN(env, seed=0).save(path)
+def test_a_truncated_dqn_file_says_why(saved_dqn):
+    env, path, _ = saved_dqn
     data = path.read_bytes()
     for cut in (0, 10, len(data) // 2, len(data) - 1):
         path.write_bytes(data[:cut])
@@ -491,7 +486,11 @@ def test_bad_arguments_raise():
         (lambda d, m: m.update(hyperparameters=3), "hyperparameters: expected a table"),
         (lambda d, m: m.pop("share"), "missing 'share'"),
         (lambda d, m: m.update(rng=None), "rng: expected a saved PCG64 state"),
-        (lambda d, m: d["policy"].clear(), r"Error\(s\) in loading state_dict"),
+        (lambda d, m: d["policy"].clear(), r"net_arch \[64, 64\] needs at least 34816 bytes"),
+        (
+            lambda d, m: d["policy"].update(x=d["policy"].pop("q_net.q_net.0.weight")),
+            r"policy: tensors missing \['q_net.q_net.0.weight'\], unknown \['x'\]",
+        ),
         (lambda d, m: m.update(version=9), "not a DQN baseline file of format version 1"),
     ],
 )
