@@ -23,21 +23,30 @@ from hexapod_envs.physics.envs import PhysicsBatchEnv, PhysicsCentralEnv, Physic
 from hexapod_envs.rendering import DIAGRAM_COLUMNS
 from hexapod_envs.vector import HexapodBatchEnv, HexapodVectorEnv
 
-ENVS = {
-    "parallel": parallel.parallel_env,
-    "aec": parallel.env,
-    "central": HexapodCentralEnv,
-    "vector": lambda **options: HexapodVectorEnv(num_envs=2, **options),
-    "batch": lambda **options: HexapodBatchEnv(num_envs=2, **options),
-}
+
+def faces(body: str, parallel_env, aec_env, central, vector, batch) -> dict:
+    """Name -> maker of each face of one body (vector and batch envs of two robots)."""
+    return {
+        f"{body}parallel": parallel_env,
+        f"{body}aec": aec_env,
+        f"{body}central": central,
+        f"{body}vector": lambda **options: vector(num_envs=2, **options),
+        f"{body}batch": lambda **options: batch(num_envs=2, **options),
+    }
+
+
+ENVS = faces(
+    "", parallel.parallel_env, parallel.env, HexapodCentralEnv, HexapodVectorEnv, HexapodBatchEnv
+)
 every_env = pytest.mark.parametrize("make", ENVS.values(), ids=ENVS.keys())
-PHYSICS_ENVS = {
-    "physics parallel": kafka_physics_v0.parallel_env,
-    "physics aec": kafka_physics_v0.env,
-    "physics central": PhysicsCentralEnv,
-    "physics vector": lambda **options: PhysicsVectorEnv(num_envs=2, **options),
-    "physics batch": lambda **options: PhysicsBatchEnv(num_envs=2, **options),
-}
+PHYSICS_ENVS = faces(
+    "physics ",
+    kafka_physics_v0.parallel_env,
+    kafka_physics_v0.env,
+    PhysicsCentralEnv,
+    PhysicsVectorEnv,
+    PhysicsBatchEnv,
+)
 
 
 def step(env, action):
