@@ -46,7 +46,7 @@ million table entries of a controller file (a digit, a comma and a space each)."
 
 MAX_JSON_DEPTH = 64
 """The deepest nesting of arrays and objects a JSON file or line may have (the package's own nest
-at most 6 deep)."""
+at most 7 deep)."""
 
 MAX_NPZ_BYTES = 2**31
 """The largest ``.npz`` file read (2 GiB): its entries are further bounded, each by the shape its
@@ -55,7 +55,13 @@ format gives it, before one is inflated."""
 MAX_NPZ_HEADER_BYTES = 16 * 2**20
 """The largest JSON header of an ``.npz`` file (16 MiB)."""
 
-_JSON_STRING = re.compile(rb'"(?:[^"\\]|\\.)*"')
+_JSON_STRING = re.compile(rb'"(?:[^"\\]+|\\.?)*"?', re.DOTALL)
+"""A JSON string, or an unterminated one to the end: every quote starts a match that succeeds, so
+removing the strings takes one pass, whatever the text."""
+_NESTING = np.zeros(256, dtype=np.int8)
+_NESTING[[ord("["), ord("{")]] = 1
+_NESTING[[ord("]"), ord("}")]] = -1
+_DEPTH_CHUNK = 1 << 20
 
 
 def regular_file(path: str | Path, what: str, max_bytes: int) -> Path:
@@ -87,14 +93,20 @@ def parse_json(data: str | bytes, max_depth: int = MAX_JSON_DEPTH) -> Any:
     """The JSON value of ``data``; a ValueError if it is not JSON (nor UTF-8), or if its arrays
     and objects nest deeper than ``max_depth`` (checked before parsing, so no recursion error)."""
     raw = data.encode() if isinstance(data, str) else data
-    structure = np.frombuffer(_JSON_STRING.sub(b'""', raw), dtype=np.uint8)
-    depth = np.cumsum(
-        np.isin(structure, (ord("["), ord("{"))).astype(np.int64)
-        - np.isin(structure, (ord("]"), ord("}")))
-    )
-    if depth.size and depth.max() > max_depth:
+    if _deepest(raw) > max_depth:
         raise ValueError(f"nested more than {max_depth} deep")
     return json.loads(raw)  # a UnicodeDecodeError or JSONDecodeError is a ValueError too
+
+
+def _deepest(raw: bytes) -> int:
+    """How deep the brackets outside the strings of ``raw`` nest (a megabyte at a time)."""
+    structure = _JSON_STRING.sub(b"", raw)
+    deepest = depth = 0
+    for start in range(0, len(structure), _DEPTH_CHUNK):
+        chunk = np.frombuffer(structure[start : start + _DEPTH_CHUNK], dtype=np.uint8)
+        levels = depth + np.cumsum(_NESTING[chunk], dtype=np.int64)
+        deepest, depth = max(deepest, int(levels.max())), int(levels[-1])
+    return deepest
 
 
 def read_json(path: str | Path, what: str, max_bytes: int = MAX_JSON_BYTES) -> Any:
