@@ -36,8 +36,11 @@ Loading never unpickles: SB3's own ``.zip`` stores its hyperparameters and space
 and ``DQN.load`` unpickles them (``save_util.json_to_data`` calls ``cloudpickle.loads``). A saved
 learner is one ``torch.save`` file holding only the policy's state dict (the online and target
 Q-networks) and a JSON string of metadata; :meth:`DQNBaseline.load` reads it with
-``torch.load(weights_only=True)``. The replay buffer and the optimiser's state are not saved: a
-loaded learner acts exactly as the saved one, and further training starts a new buffer.
+``torch.load(weights_only=True, mmap=True)``, after checking that it is the stored zip
+``torch.save`` writes (so no tensor holds more than the file) and that the networks it declares
+fit in it; each tensor is checked against the networks before it is copied. The replay buffer
+and the optimiser's state are not saved: a loaded learner acts exactly as the saved one, and
+further training starts a new buffer.
 """
 
 from __future__ import annotations
@@ -119,10 +122,13 @@ def _check_weights(saved: Any, model: Mapping[str, torch.Tensor]) -> None:
             tensor.shape,
             tensor.dtype,
         ):
-            shape = tuple(found.shape) if isinstance(found, torch.Tensor) else type(found).__name__
+            what = (
+                f"shape {tuple(found.shape)} of {found.dtype}"
+                if isinstance(found, torch.Tensor)
+                else f"a {type(found).__name__}"
+            )
             raise ValueError(
-                f"policy: {name} has shape {shape}, the model has {tuple(tensor.shape)} of "
-                f"{tensor.dtype}"
+                f"policy: {name} has {what}, the model has {tuple(tensor.shape)} of {tensor.dtype}"
             )
 
 

@@ -335,7 +335,7 @@ def test_a_dqn_file_that_could_hold_more_than_its_size_is_refused(saved_dqn):
         DQNBaseline.load(path, env)
     assert peak.bytes < 2**22
     torch.save(data, path)  # stored: the tensor is mapped, and refused for its shape
-    message = r"learner\.pt: policy: q_net.q_net.0.weight has shape \(16777216,\), the model has"
+    message = r"learner\.pt: policy: q_net.q_net.0.weight has shape \(16777216,\) of torch.float32"
     with pytest.raises(ValueError, match=message):
         DQNBaseline.load(path, env)
 
