@@ -147,6 +147,17 @@ def test_a_copied_or_pickled_env_continues_the_same_trajectory(make, steps):
         assert walked(twin, steps) == expected
 
 
+@pytest.mark.parametrize(
+    "make", [parallel.parallel_env, HexapodCentralEnv], ids=["parallel", "central"]
+)
+def test_an_env_that_has_drawn_a_picture_copies_and_the_copy_draws_its_own(make):
+    env = make(render_mode="rgb_array")
+    env.reset(seed=0)
+    picture = env.render()
+    for twin in round_trips(env):
+        assert np.array_equal(twin.render(), picture)
+
+
 # -- actions ---------------------------------------------------------------------------------------
 @every_env
 @pytest.mark.parametrize("action", [True, False, np.bool_(True), np.array(True)])
