@@ -7,9 +7,11 @@ import csv
 import json
 import math
 import os
+import shutil
 import signal
 import subprocess
 import sys
+import tempfile
 import time
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -336,10 +338,23 @@ def test_an_interrupted_then_killed_sweep_resumes_with_no_run_lost_or_duplicated
 
 @pytest.fixture(scope="module")
 def ray_address():
+    """A Ray instance of this test run's own: ``address="local"`` starts one even where another
+    process runs a cluster on the machine (which ``ray.init()`` would join), in a temporary
+    directory of its own (short: Ray's socket paths must fit in 107 bytes)."""
     ray = pytest.importorskip("ray")
-    ray.init(num_cpus=2, include_dashboard=False, log_to_driver=False)
-    yield ray.get_runtime_context().gcs_address
-    ray.shutdown()
+    temp_dir = tempfile.mkdtemp(prefix="ray-")
+    try:
+        ray.init(
+            address="local",
+            num_cpus=2,
+            include_dashboard=False,
+            log_to_driver=False,
+            _temp_dir=temp_dir,
+        )
+        yield ray.get_runtime_context().gcs_address
+    finally:
+        ray.shutdown()
+        shutil.rmtree(temp_dir, ignore_errors=True)
 
 
 def test_local_and_ray_executors_write_identical_results(swept, ray_address):
@@ -395,6 +410,12 @@ def _controller_cases(trained: Path) -> dict[str, tuple[str | None, str | None, 
         "tables null": ('{"tables": null}', None, "not a controller file of format version 2"),
         "a huge entry": (json.dumps(huge), None, "tables['front']: expected actions from 0"),
         "truncated": (json.dumps(controller)[:50], None, "not a controller file (not JSON"),
+        "5000 digits": (
+            json.dumps(controller).replace("[", "[" + "9" * 5000 + ", ", 1),
+            None,
+            "not a controller file (not JSON: Exceeds the limit (4300 digits)",
+        ),
+        "nested": ("[" * 10**5, None, "not a controller file (not JSON: nested more than 64"),
         "env 5": (
             json.dumps(controller),
             json.dumps({**run, "spec": {**run["spec"], "env": 5}}),
@@ -404,7 +425,17 @@ def _controller_cases(trained: Path) -> dict[str, tuple[str | None, str | None, 
 
 
 @pytest.mark.parametrize(
-    "case", ["a list", "null", "tables null", "a huge entry", "truncated", "env 5"]
+    "case",
+    [
+        "a list",
+        "null",
+        "tables null",
+        "a huge entry",
+        "truncated",
+        "5000 digits",
+        "nested",
+        "env 5",
+    ],
 )
 def test_show_names_the_file_and_its_problem_for_a_malformed_controller(
     trained, tmp_path, capsys, case
@@ -418,6 +449,29 @@ def test_show_names_the_file_and_its_problem_for_a_malformed_controller(
     assert err.startswith("hexapod show: error: ") and message in err, err
     if run is None:  # the controller's own problem, although no run.json is beside it
         assert "CONTROLLER " in err and str(tmp_path / "controller.json") in err
+
+
+def test_a_linked_controller_finds_the_run_json_beside_its_target(trained, tmp_path, capsys):
+    (tmp_path / "link.json").symlink_to(trained / "controller.json")
+    assert main(["show", str(tmp_path / "link.json")]) == 0
+    alone = tmp_path / "alone"
+    alone.mkdir()
+    (alone / "controller.json").write_text((trained / "controller.json").read_text())
+    (tmp_path / "lonely.json").symlink_to(alone / "controller.json")
+    capsys.readouterr()
+    assert main(["show", str(tmp_path / "lonely.json")]) == 2
+    err = capsys.readouterr().err
+    assert f"no run.json beside it ({tmp_path}/run.json nor {alone}/run.json: no such file)" in err
+    assert "give the controller's env with --env" in err and len(err.splitlines()) == 1
+
+
+@pytest.mark.parametrize("command", ["show", "export"])
+def test_a_controller_that_is_no_regular_file_is_refused_naming_it(command, tmp_path, capsys):
+    argv = [command, "/dev/zero", "--env", "Kafka"]
+    assert main([*argv, "--out", str(tmp_path)] if command == "export" else argv) == 2
+    err = capsys.readouterr().err
+    assert "/dev/zero: not a regular file, expected a controller file" in err, err
+    assert len(err.splitlines()) == 1
 
 
 def test_a_data_file_never_causes_an_import(trained, tmp_path, monkeypatch, capsys):
@@ -497,6 +551,7 @@ def test_every_output_path_is_checked_before_the_work_starts(
     [
         ("afile/walk.gif", "--physics afile/walk.gif: afile is not a directory"),
         ("adir", "--physics adir: is a directory, expected a file"),
+        ("walk.png", "--physics walk.png: expected a file name ending in .gif"),
     ],
 )
 def test_show_checks_its_physics_gif_before_the_work_starts(
@@ -668,7 +723,7 @@ BAD_TOML = {
             "zipped[0]: the value lists differ in length",
         ),
         (["report", "missing.jsonl"], "missing.jsonl: no such file"),
-        (["report", "bad.toml"], "bad.toml:1: not a results row (not JSON)"),
+        (["report", "bad.toml"], "bad.toml:1: not a results row (not JSON: "),
         (["train", "--algo", "nope", "--env", "Kafka", "--episodes", "5"], "learner 'nope'"),
         (["train", "--algo", "cooperative_q", "--env", "Kafka"], "budget: give exactly one"),
         (
