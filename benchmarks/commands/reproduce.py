@@ -24,9 +24,9 @@ the report. Writes, to --out:
                           and on the body, scores, learning curves on the body, the tripods' gait
                           diagrams as the body measures them, a GIF of the DP tripod
 
-The same --seed gives the same files, whatever --workers. The full run takes about 135 seconds on
-an idle 2-core machine; --quick (of the physics, only the tripods walked on the body) about 17
-seconds. The run ends with the CPU and wall seconds of each stage.
+Each experiment is a module of benchmarks.reproduce.experiments; the opt-in ones run when named
+with --with. The same --seed gives the same files, whatever --workers. The run ends with the CPU
+and wall seconds of each experiment.
 """
 
 from __future__ import annotations
@@ -68,6 +68,15 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "most 10, 1 with --quick; at most 20 of them are walked on the MuJoCo body)",
     )
     parser.add_argument(
+        "--with",
+        dest="with_ids",
+        nargs="+",
+        default=[],
+        metavar="ID",
+        help="opt-in experiments to run too, by id (an unknown id is an error listing the known "
+        "ones)",
+    )
+    parser.add_argument(
         "--workers",
         type=count,
         metavar="N",
@@ -76,17 +85,18 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from benchmarks.reproduce.effort import EFFORTS
+    from benchmarks.reproduce.experiments import select
     from benchmarks.reproduce.pipeline import reproduce
 
+    experiments = select(args.with_ids)
     out = output_directory(args.out)
-    effort = EFFORTS["quick" if args.quick else "smoke" if args.smoke else "full"]
-    seeds = args.seeds or effort.seeds
+    effort = "quick" if args.quick else "smoke" if args.smoke else "full"
+    workers = args.workers or os.cpu_count() or 1
     start = time.perf_counter()
-    data, times = reproduce(out, effort, args.seed, seeds, args.workers or os.cpu_count() or 1)
+    data, times = reproduce(experiments, out, effort, args.seed, args.seeds, workers)
     elapsed = time.perf_counter() - start
-    fig3, fig5, beyond = data["figure3"], data["figure5"], data["beyond"]
-    coop = data["baselines"]["cooperative_q"]["return_ratio"]
+    fig3, fig5 = data["figure3"], data["figure5"]
+    beyond, coop = fig3["beyond"], data["baselines"]["cooperative_q"]
     print(
         f"Figure 3: phi_tripod reaches the tripod from {fig3['reach_states']}/"
         f"{fig3['joint_states']} initial conditions ({100 * fig3['reach_fraction']:.2f}%; paper "
@@ -98,9 +108,10 @@ def run(args: argparse.Namespace) -> int:
         f"slope), greedy {fig5['greedy_speed']:.2f}; tripod {fig5['tripod_speed']:g} (paper: "
         "around 6)"
     )
+    ratio = coop["return_ratio"]
     print(
-        f"Baselines: cooperative Q-learning's greedy return is {coop['mean']:.3f} "
-        f"[{coop['low']:.3f}, {coop['high']:.3f}] of the optimum over {seeds} seeds"
+        f"Baselines: cooperative Q-learning's greedy return is {ratio['mean']:.3f} "
+        f"[{ratio['low']:.3f}, {ratio['high']:.3f}] of the optimum over {coop['seeds']} seeds"
     )
     print(times_table(times), file=sys.stderr)
     written = f"wrote {out}/report.md and {len(data['files']) - 1} other files"
@@ -109,15 +120,16 @@ def run(args: argparse.Namespace) -> int:
 
 
 def times_table(times: dict) -> str:
-    """Seconds per stage: CPU (its jobs' and its tables' and figures'), wall (the same as they
-    ran: more than CPU when the machine was busy) and when it was done (wall, from the start)."""
-    width = max(len(stage) for stage in times)
-    lines = [f"{'stage':<{width}}  CPU s  wall s  done at s"]
+    """Seconds per experiment: CPU (its jobs' and its tables' and figures'), wall (the same as
+    they ran: more than CPU when the machine was busy) and when it was done (wall, from the
+    start)."""
+    width = max(len(stage) for stage in [*times, "experiment"])
+    lines = [f"{'experiment':<{width}}  CPU s  wall s  done at s"]
     lines += [
         f"{stage:<{width}}  {t.cpu:5.1f}  {t.wall:6.1f}  {t.done:9.1f}"
         for stage, t in times.items()
     ]
     total_cpu = sum(t.cpu for t in times.values())
     total_wall = sum(t.wall for t in times.values())
-    lines.append(f"{'all stages':<{width}}  {total_cpu:5.1f}  {total_wall:6.1f}")
+    lines.append(f"{'all':<{width}}  {total_cpu:5.1f}  {total_wall:6.1f}")
     return "\n".join(lines)

@@ -23,8 +23,7 @@ from agents.registry import LEARNERS
 from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import scoring
 from benchmarks.reproduce.jobs import Job
-from benchmarks.reproduce.kafka import STEPS, random_controller
-from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS
+from benchmarks.reproduce.kafka import LEARNER_OPTIONS, STEPS, random_controller
 from benchmarks.reproduce.markdown import table
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
@@ -84,17 +83,18 @@ def is_dqn(name: str) -> bool:
     return (entry.partition(":")[0] if isinstance(entry, str) else entry.__module__) == "agents.dqn"
 
 
-def specs(effort, seed: int, seeds: int, env_options: dict | None = None) -> list[RunSpec]:
-    """Every run: ``seeds`` seeds from ``seed`` per learner (at most the effort's ``dqn_seeds``
-    for the DQNs), on the Kafka variant ``env_options``."""
+def specs(budget, seed: int, seeds: int, env_options: dict | None = None) -> list[RunSpec]:
+    """Every run: ``seeds`` seeds from ``seed`` per learner (at most the budget's ``dqn_seeds``
+    for the DQNs, of ``dqn_steps``; ``steps`` for the others; long runs of ``long_run_steps``), on
+    the Kafka variant ``env_options``."""
     runs = []
     for name in learners():
         dqn = is_dqn(name)
         options = DQN_OPTIONS if dqn else LEARNER_OPTIONS
-        n = min(seeds, effort.dqn_seeds) if dqn else seeds
-        steps = effort.dqn_steps if dqn else effort.steps
+        n = min(seeds, budget.dqn_seeds) if dqn else seeds
+        steps = budget.dqn_steps if dqn else budget.steps
         runs += [
-            kafka_spec(name, options, s, steps, effort.long_run_steps, env_options)
+            kafka_spec(name, options, s, steps, budget.long_run_steps, env_options)
             for s in range(seed, seed + n)
         ]
     return runs

@@ -18,7 +18,7 @@ from agents.registry import TABULAR_LEARNERS
 from benchmarks.files import write_text
 from benchmarks.reproduce import baselines
 from benchmarks.reproduce.jobs import Job
-from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS
+from benchmarks.reproduce.kafka import LEARNER_OPTIONS
 from benchmarks.reproduce.markdown import table
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots
@@ -35,16 +35,17 @@ VARIANTS = {
 GA_OPTIONS = {"fitness": "speed", "share": "roles"}
 
 
-def specs(effort, seed: int) -> list:
-    """Every run of every variant: the tabular learners over ``damage_seeds`` seeds, the GA over a
-    fifth of them (at least one)."""
+def specs(budget, seed: int) -> list:
+    """Every run of every variant on ``budget`` (its ``steps``, ``long_run_steps``, ``seeds`` and
+    ``generations``): the tabular learners over ``seeds`` seeds, the GA over a fifth of them (at
+    least one) for ``generations``."""
     runs = []
-    ga_seeds = max(1, effort.damage_seeds // 5)
+    ga_seeds = max(1, budget.seeds // 5)
     for options in VARIANTS.values():
         for name in TABULAR_LEARNERS:
             runs += [
-                kafka_spec(name, LEARNER_OPTIONS, s, effort.steps, effort.long_run_steps, options)
-                for s in range(seed, seed + effort.damage_seeds)
+                kafka_spec(name, LEARNER_OPTIONS, s, budget.steps, budget.long_run_steps, options)
+                for s in range(seed, seed + budget.seeds)
             ]
         runs += [
             kafka_spec(
@@ -52,17 +53,18 @@ def specs(effort, seed: int) -> list:
                 GA_OPTIONS,
                 s,
                 None,
-                effort.long_run_steps,
+                budget.long_run_steps,
                 options,
-                generations=effort.damage_generations,
+                generations=budget.generations,
             )
             for s in range(seed, seed + ga_seeds)
         ]
     return runs
 
 
-def jobs(effort, seed: int) -> list[Job]:
-    return baselines.jobs(specs(effort, seed))
+def jobs(budget, seed: int) -> list[Job]:
+    """The jobs of :func:`specs`."""
+    return baselines.jobs(specs(budget, seed))
 
 
 def variant_of(row: dict) -> str:

@@ -12,7 +12,11 @@ An experiment is a module of :mod:`benchmarks.reproduce.experiments` that define
 - ``jobs(context) -> list[Job]``: its units of work, each a top-level function on plain
   arguments (:class:`benchmarks.reproduce.jobs.Job`), run on the reproduction's pool;
 - ``finish(results, context, finished) -> Section``: its tables, figures and report section from
-  its jobs' results (in the jobs' order) and the sections of the experiments it needs.
+  its jobs' results (in the jobs' order) and ``finished``, the :class:`Section` s of the
+  experiments it needs, by id.
+
+Its section's ``markdown`` may hold further ``##`` sections of its own after its body (Figure 3
+goes on past the paper's bound). The report's config records every experiment's budget as run.
 
 Adding an experiment is writing that module and adding it to the list of experiments
 (:data:`benchmarks.reproduce.experiments.EXPERIMENTS`).
@@ -65,6 +69,8 @@ class Section:
             results.json holds them under ``id``; the experiments that need it read them here.
         files: the files it wrote, relative to ``context.out``.
         claims: its rows of the claims table, in order.
+        data: what the experiments that need it read besides ``results`` (rows, texts, tables);
+            plain data, not written to results.json.
     """
 
     id: str
@@ -73,3 +79,19 @@ class Section:
     results: dict[str, Any]
     files: list[str] = field(default_factory=list)
     claims: list[Claim] = field(default_factory=list)
+    data: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def text(self) -> str:
+        """The section as the report prints it: its heading, then its body."""
+        return f"## {self.title}\n\n{self.markdown}"
+
+
+def without(value: Any, keys: tuple[str, ...]) -> Any:
+    """``value`` with the dict entries named ``keys`` left out, at every depth (the texts of a
+    job's result that belong in the report, not in results.json)."""
+    if isinstance(value, dict):
+        return {k: without(v, keys) for k, v in value.items() if k not in keys}
+    if isinstance(value, list):
+        return [without(v, keys) for v in value]
+    return value

@@ -27,6 +27,8 @@ from benchmarks.sweep.plots import save_png
 from hexapod_envs import analysis, cruse_v0
 from hexapod_envs.model import HexapodModel
 
+PAPER_REACH = 0.984
+"""The paper's Figure 3: phi_tripod reaches the tripod from 98.4% of the initial conditions."""
 GAIT_STEPS = 24
 """Columns of the gait diagram after the initial condition."""
 
@@ -104,8 +106,6 @@ def evolve(seed: int, generations: int) -> Figure3:
 def fitness_figure(figure3: Figure3):
     """Best and mean fitness per generation, against the symmetry bound and the paper's 98.4%."""
     from matplotlib.figure import Figure
-
-    from benchmarks.reproduce.effort import PAPER_REACH
 
     history = figure3.ga.history
     generation = [h["generation"] for h in history]

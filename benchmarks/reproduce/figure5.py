@@ -17,8 +17,7 @@ from numpy.polynomial import Polynomial
 from benchmarks.display import cycle_summary
 from benchmarks.files import write_csv
 from benchmarks.reproduce import figure6
-from benchmarks.reproduce.effort import PAPER_SPEED
-from benchmarks.reproduce.kafka import START
+from benchmarks.reproduce.kafka import PAPER_SPEED, START
 from benchmarks.reproduce.kafka_run import KafkaRun, run_kafka
 from benchmarks.sweep.plots import save_png
 from hexapod_envs import analysis

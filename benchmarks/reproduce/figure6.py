@@ -14,13 +14,17 @@ from pathlib import Path
 import numpy as np
 
 from benchmarks.files import write_text
-from benchmarks.reproduce.effort import WINDOW, WINDOW_STARTS
 from benchmarks.reproduce.gait_png import GaitPanel, gait_figure
+from benchmarks.reproduce.kafka import STEPS
 from benchmarks.reproduce.kafka_run import KafkaRun
 from benchmarks.sweep.plots import save_png
 from hexapod_envs.rendering import gait_diagram
 
 FILES = {"figure": "figure6.png", "text": "figure6_gaits.txt"}
+WINDOW = 100
+"""Steps per gait diagram of Figure 6."""
+WINDOW_STARTS = (0, 1000, 2000, STEPS - WINDOW)
+"""Where the four windows of Figure 6 begin."""
 
 
 @dataclass(frozen=True)

@@ -10,15 +10,11 @@ clicks).
 
 from __future__ import annotations
 
-from collections.abc import Sequence
-
 import numpy as np
 
 from agents.base import run_episode
-from agents.batched import learn_seeds
 from agents.controller import LookupTableController
 from agents.layout import TableLayout
-from agents.registry import LEARNERS
 from agents.schedules import LinearSchedule
 from hexapod_envs import kafka_v0
 
@@ -29,12 +25,18 @@ STEPS = EPISODES * HORIZON
 """The paper's run: 300 episodes of 10 steps from BCBCBC, 3000 time steps."""
 GAMMA = 0.9
 """The discount of every learner here (the paper leaves it open; agents.q_learning's default)."""
+LEARNER_OPTIONS = {"share": "roles"}
+"""The paper's learner options as a sweep run gives them: mirrored legs share a table (``Q_f, Q_c,
+Q_r``); :data:`GAMMA` and the linear ``p_explore`` from 1 to 0 over the run are the learners'
+defaults."""
+PAPER_SPEED = 6.0
+"""The paper's Figure 5: the learned speed, "around 6 click/time-step" (the tripod's)."""
 
 
 def hyperparameters(p0: float = 1.0, gamma: float = GAMMA, **others) -> dict:
-    """The paper's learner arguments: one table per leg role, linear ``p_explore`` from ``p0`` to
-    0 over the run, and any ``others`` (``initial_value``, ...)."""
-    return {"share": "roles", "gamma": gamma, "exploration": LinearSchedule(p0, 0.0), **others}
+    """The paper's learner arguments (:data:`LEARNER_OPTIONS`) with ``gamma``, a linear
+    ``p_explore`` from ``p0`` to 0 over the run, and any ``others`` (``initial_value``, ...)."""
+    return {**LEARNER_OPTIONS, "gamma": gamma, "exploration": LinearSchedule(p0, 0.0), **others}
 
 
 def greedy_return(controller: LookupTableController) -> float:
@@ -51,17 +53,3 @@ def random_controller(seed: int, env=None) -> LookupTableController:
         n_obs, n_actions = layout.table_shape(key)
         tables[key] = rng.integers(0, n_actions, size=n_obs)
     return LookupTableController(layout, tables)
-
-
-def train(name: str, seed: int, p0: float = 1.0, gamma: float = GAMMA, callbacks=None):
-    """The paper's experiment for one learner and seed; returns the trained learner."""
-    env = kafka_v0.parallel_env()
-    learner = LEARNERS[name](env, seed=seed, **hyperparameters(p0, gamma))
-    return learner.learn(env, steps=STEPS, callbacks=callbacks)
-
-
-def train_seeds(name: str, seeds: Sequence[int], p0: float = 1.0, gamma: float = GAMMA) -> list:
-    """:func:`train` for every seed, learned in lockstep: the same learners as separate runs
-    (:mod:`agents.batched`), in a fraction of the time."""
-    env = kafka_v0.parallel_env()
-    return learn_seeds(name, env, seeds, steps=STEPS, **hyperparameters(p0, gamma))

@@ -15,7 +15,7 @@ import numpy as np
 from agents.callbacks import Callback, CurveRecorder
 from agents.controller import LookupTableController
 from benchmarks.reproduce import scoring
-from benchmarks.reproduce.kafka import STEPS
+from benchmarks.reproduce.kafka import LEARNER_OPTIONS, STEPS
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import runner
 from benchmarks.sweep.grid import RunSpec
@@ -23,8 +23,6 @@ from benchmarks.sweep.plugins import hexapod_model_or_none
 from hexapod_envs.model import HexapodModel
 
 LEARNER = "cooperative_q"
-LEARNER_OPTIONS = {"share": "roles"}
-"""The paper's: mirrored legs share a table; gamma and the linear p_explore are the defaults."""
 
 
 class ZoneRecorder(Callback):

@@ -1,13 +1,13 @@
 """The report's physics section: the MuJoCo body beside the kinematic model, in numbers, and in
 words where the two disagree (every sentence is made from the stage's figures,
-:mod:`benchmarks.reproduce.physics`)."""
+:mod:`benchmarks.reproduce.physics_files`)."""
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 
 from benchmarks.reproduce.markdown import percent, table
-from benchmarks.reproduce.physics import BODY, FILES, MODEL
+from benchmarks.reproduce.physics import BODY, FILES, MODEL, PLACES
 from benchmarks.sweep.plots import learner_name
 
 
@@ -30,8 +30,8 @@ def _step(value: int | None) -> str:
 def _settles(walk: dict, where: str) -> str:
     step = walk[where]["tripod_from"]
     if step is None:
-        return f"it is not on the tripod at the end of {walk['steps']} steps on {where}"
-    return f"it walks the tripod from step {step} on {where}"
+        return f"it is not on the tripod at the end of {walk['steps']} steps on {PLACES[where]}"
+    return f"it walks the tripod from step {step} on {PLACES[where]}"
 
 
 def _settling(walk: dict) -> str:
@@ -45,7 +45,7 @@ def _settling(walk: dict) -> str:
 
 def _ranking(ranking: dict) -> str:
     return (
-        f"learned on {ranking['learned_on']} and scored on {ranking['scored_on']}: "
+        f"learned on {PLACES[ranking['learned_on']]} and scored on {PLACES[ranking['scored_on']]}: "
         f"{_order(ranking['order'])}"
     )
 
@@ -192,6 +192,8 @@ def disagreements(data: dict) -> list[str]:
 
 
 def section(data: dict) -> str:
+    """The section's body (below its heading): the tripods, the learners, the agreement, and
+    where the two disagree."""
     rollouts = (
         "With the defaults (Kafka: no action failures, the start BCBCBC; the body: no reset "
         "noise, `reset_noise_scale=0`) the body draws no random number, so the physics is "
@@ -201,8 +203,7 @@ def section(data: dict) -> str:
         f"{data['rollouts']} seeded walks."
     )
     parts = [
-        f"""## On the MuJoCo body: what survives mass, servos, friction and contact
-
+        f"""\
 Every number above is the kinematic model's. Here the same controllers and learners run on the
 MuJoCo body (the README's "Physics", docs/design.md §8): a box torso on twelve servoed hinges
 above an unmotorised belt, each zone a posture, a decision step 75 physics substeps, each leg's

@@ -1,143 +1,95 @@
-"""The reproduction's stages as jobs on a pool of processes, with one honest progress bar.
+"""The reproduction's experiments as jobs on a pool of processes, with one honest progress bar.
 
-Every stage is a list of :class:`~benchmarks.reproduce.jobs.Job` s; all jobs of all stages go to
-one pool, the dearest first, and a stage's tables and figures are written as soon as its last job
-is done and the stages it reads have finished (while the pool works on). The progress bar advances
-by each job's estimated cost, so its time left is the work left at the rate measured so far.
+Every experiment (:mod:`benchmarks.reproduce.experiments`) gives a list of
+:class:`~benchmarks.reproduce.jobs.Job` s; all jobs of all experiments go to one pool, the dearest
+first, and an experiment's tables, figures and section are made as soon as its last job is done
+and the experiments it needs have finished (while the pool works on). The progress bar advances by
+each job's estimated cost, so its time left is the work left at the rate measured so far.
 """
 
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from types import ModuleType
 from typing import Any
 
-from agents.registry import TABULAR_LEARNERS
-from benchmarks.reproduce import baselines, damage, physics, report, sensitivity
-from benchmarks.reproduce.effort import Effort
-from benchmarks.reproduce.jobs import Job, Seconds, Timer, progress_bar, run_jobs, weight
+from benchmarks.reproduce import report
+from benchmarks.reproduce.experiment import Context, Section
+from benchmarks.reproduce.jobs import Seconds, Timer, progress_bar, run_jobs, weight
 
-
-@dataclass
-class Stage:
-    """Jobs, and what to make of their results (in the jobs' order) once all are done and the
-    stages named in ``needs`` have finished: ``finish(results, finished)``, with ``finished`` what
-    the finished stages made, by name."""
-
-    name: str
-    jobs: list[Job]
-    finish: Callable[[list[Any], dict[str, Any]], Any]
-    needs: tuple[str, ...] = ()
+EFFORTS = ("full", "quick", "smoke")
+"""``full`` (the default), ``--quick`` (every experiment on few seeds; of the physics, only the
+tripods walking on the body) and ``--smoke`` (for tests: the real code path on budgets too small
+to mean anything): the keys of every experiment's ``BUDGETS``."""
 
 
 @dataclass
 class StageTime(Seconds):
-    """A stage's :class:`Seconds` (its jobs' and its tables' and figures'), and ``done``: the wall
+    """An experiment's :class:`Seconds` (its jobs' and its finish's), and ``done``: the wall
     seconds from the start of the run to the end of its finish."""
 
     done: float = 0.0
 
 
-def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
-    """The stages of a reproduction. Everything random derives from ``seed``: the GA's seed and
-    the random initial condition of its gait diagram, the Kafka run (the sweep run of
-    ``cooperative_q`` with that seed), and every other experiment's seeds ``seed, seed + 1, ...``.
-    """
-    where = str(out)
-    baseline_runs = baselines.specs(effort, seed, seeds)
-
-    def finish_baselines(results: list, _) -> dict:
-        rows = [row for result in results for row in result]
-        random = baselines.random_rows(seed, seeds, effort.long_run_steps)
-        return {**baselines.write(rows, random, seed, out), "runs": rows}
-
-    def finish_damage(results: list, finished: dict) -> dict:
-        rows = [row for result in results for row in result]
-        runs = finished["baselines"]["runs"]
-        clean = [r for r in runs if r["spec"]["algo"] in TABULAR_LEARNERS]
-        return damage.write(rows, clean, seed, out)
-
-    def finish_sensitivity(results: list, _) -> dict:
-        rows = sensitivity.summarise(results, seed)
-        return {"rows": rows, "files": sensitivity.write(rows, out)}
-
-    def finish_physics(results: list, finished: dict) -> dict:
-        return physics.write(results, finished["Figure 3"]["figure3"], effort, seed, out)
-
-    # estimated CPU seconds (the GA stops at the symmetry bound after about 70 generations)
-    costs = {"figure3": 0.1 * min(effort.generations, 70) + 0.6 * effort.sweeps + 2.0, "kafka": 2.3}
-    return [
-        Stage(
-            "Figure 3",
-            [
-                Job(
-                    "the GA on Cruse, then unshared tables",
-                    "benchmarks.reproduce.figure3:job",
-                    (seed, effort.generations, effort.sweeps, where),
-                    costs["figure3"],
-                )
-            ],
-            lambda results, _: results[0],
-        ),
-        Stage(
-            "Figures 5 and 6",
-            [
-                Job(
-                    "cooperative Q-learning on Kafka",
-                    "benchmarks.reproduce.figure5:job",
-                    (seed, effort.long_run_steps, where),
-                    costs["kafka"],
-                )
-            ],
-            lambda results, _: results[0],
-        ),
-        Stage("baselines", baselines.jobs(baseline_runs), finish_baselines),
-        Stage(
-            "sensitivity",
-            sensitivity.jobs(seed, effort.sensitivity_seeds, effort.steps, effort.long_run_steps),
-            finish_sensitivity,
-        ),
-        Stage("noise and damage", damage.jobs(effort, seed), finish_damage, ("baselines",)),
-        Stage("physics", physics.jobs(effort, seed, seeds, out), finish_physics, ("Figure 3",)),
-    ]
+def contexts(
+    experiments: Sequence[ModuleType], out: Path, effort: str, seed: int, seeds: int | None
+) -> list[Context]:
+    """Each experiment's :class:`Context`: its budget at ``effort``."""
+    if effort not in EFFORTS:
+        raise ValueError(f"effort: expected one of {', '.join(EFFORTS)}, got {effort!r}")
+    return [Context(out, seed, seeds, effort, module.BUDGETS[effort]) for module in experiments]
 
 
 def reproduce(
-    out: Path, effort: Effort, seed: int, seeds: int, workers: int
+    experiments: Sequence[ModuleType],
+    out: Path,
+    effort: str,
+    seed: int,
+    seeds: int | None,
+    workers: int,
 ) -> tuple[dict[str, Any], dict[str, StageTime]]:
-    """Run every stage into ``out``; returns the headline results (results.json) and the time
-    of each stage. ``workers`` only sets how many processes run the jobs; it changes no result."""
+    """Run ``experiments`` (in order; each one's ``NEEDS`` among them) into ``out`` at ``effort``
+    and write the report; returns the results (results.json) and the time of each experiment, by
+    id. Everything random derives from ``seed``; ``seeds`` is ``--n-seeds`` (None: the budgets').
+    ``workers`` only sets how many processes run the jobs; it changes no result."""
     out.mkdir(parents=True, exist_ok=True)
-    plan = stages(out, effort, seed, seeds)
-    jobs = [job for stage in plan for job in stage.jobs]
-    owner = [i for i, stage in enumerate(plan) for _ in stage.jobs]
-    results: list[list] = [[None] * len(stage.jobs) for stage in plan]
-    position = [sum(len(s.jobs) for s in plan[:i]) for i in range(len(plan))]
-    left = [len(stage.jobs) for stage in plan]
-    finished: dict[str, Any] = {}
-    times = {stage.name: StageTime() for stage in plan}
+    given = contexts(experiments, out, effort, seed, seeds)
+    plan = [module.jobs(context) for module, context in zip(experiments, given, strict=True)]
+    jobs = [job for stage in plan for job in stage]
+    owner = [i for i, stage in enumerate(plan) for _ in stage]
+    results: list[list] = [[None] * len(stage) for stage in plan]
+    position = [sum(len(s) for s in plan[:i]) for i in range(len(plan))]
+    left = [len(stage) for stage in plan]
+    finished: dict[str, Section] = {}
+    times = {module.ID: StageTime() for module in experiments}
 
     def finish_ready() -> None:
-        """Finish every stage whose jobs are done and whose needs have finished, in order."""
-        for i, s in enumerate(plan):
-            if left[i] == 0 and s.name not in finished and set(s.needs) <= set(finished):
+        """Finish every experiment whose jobs are done and whose needs have finished, in order."""
+        for i, module in enumerate(experiments):
+            needs = getattr(module, "NEEDS", ())
+            if left[i] == 0 and module.ID not in finished and set(needs) <= set(finished):
                 with Timer() as timer:
-                    finished[s.name] = s.finish(results[i], finished)
-                times[s.name] += timer.seconds
-                times[s.name].done = time.perf_counter() - start
+                    section = module.finish(
+                        results[i], given[i], {need: finished[need] for need in needs}
+                    )
+                finished[module.ID] = section
+                times[module.ID] += timer.seconds
+                times[module.ID].done = time.perf_counter() - start
 
     start = time.perf_counter()
     with progress_bar(jobs) as bar:
-        finish_ready()  # stages without jobs
+        finish_ready()  # experiments without jobs
         for index, (taken, result) in run_jobs(jobs, workers):
             stage = owner[index]
             results[stage][index - position[stage]] = result
-            times[plan[stage].name] += taken
+            times[experiments[stage].ID] += taken
             left[stage] -= 1
-            bar.set_postfix_str(f"{plan[stage].name}: {jobs[index].label}", refresh=False)
+            bar.set_postfix_str(f"{experiments[stage].ID}: {jobs[index].label}", refresh=False)
             bar.update(weight(jobs[index]))
             finish_ready()
         bar.set_postfix_str("report", refresh=True)
-        return report.write(out, effort, seed, seeds, finished), times
+        sections = [finished[module.ID] for module in experiments]
+        return report.write(experiments, given, sections), times

@@ -21,9 +21,8 @@ import numpy as np
 from agents.batched import learn_seeds
 from benchmarks.files import write_csv
 from benchmarks.reproduce import scoring
-from benchmarks.reproduce.effort import PAPER_SPEED
 from benchmarks.reproduce.jobs import Job
-from benchmarks.reproduce.kafka import GAMMA, STEPS, hyperparameters
+from benchmarks.reproduce.kafka import GAMMA, PAPER_SPEED, STEPS, hyperparameters
 from benchmarks.sweep import plots
 from benchmarks.sweep.aggregate import mean_interval
 from benchmarks.sweep.runner import run_seeds

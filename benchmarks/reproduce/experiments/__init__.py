@@ -1,0 +1,51 @@
+"""The experiments of ``hexapod reproduce``, one module each (the contract:
+:mod:`benchmarks.reproduce.experiment`), in the report's order.
+
+:data:`EXPERIMENTS` lists them; the opt-in ones (``OPT_IN = True``) run only when named with
+``hexapod reproduce --with ID``. :func:`select` picks a reproduction's experiments.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from types import ModuleType
+
+from benchmarks.reproduce.experiments import (
+    baselines,
+    damage,
+    figure3,
+    figure5,
+    physics,
+    sensitivity,
+)
+
+EXPERIMENTS: list[ModuleType] = [figure3, figure5, baselines, sensitivity, damage, physics]
+"""Every experiment, in the order of the report's sections (and of results.json)."""
+
+
+def select(chosen: Sequence[str] = (), experiments: Sequence[ModuleType] | None = None) -> list:
+    """The experiments of a reproduction: every one not opt-in, and the opt-in ones in
+    ``chosen`` (ids), in :data:`EXPERIMENTS` order (``experiments``: another list).
+
+    Raises:
+        ValueError: an id in ``chosen`` is no experiment's (the message lists the known ids), or
+            an experiment needs one that does not run.
+    """
+    every = list(EXPERIMENTS if experiments is None else experiments)
+    known = [module.ID for module in every]
+    unknown = [name for name in chosen if name not in known]
+    if unknown:
+        raise ValueError(
+            f"--with: unknown experiment {', '.join(map(repr, unknown))}; the experiments are "
+            f"{', '.join(known)}"
+        )
+    picked = [m for m in every if not getattr(m, "OPT_IN", False) or m.ID in chosen]
+    ids = {m.ID for m in picked}
+    for module in picked:
+        missing = [need for need in getattr(module, "NEEDS", ()) if need not in ids]
+        if missing:
+            raise ValueError(
+                f"--with: experiment {module.ID!r} needs {', '.join(map(repr, missing))}, which "
+                f"does not run (add it to --with)"
+            )
+    return picked
