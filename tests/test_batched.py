@@ -18,7 +18,7 @@ from agents.registry import LEARNERS as REGISTRY
 from agents.registry import TABULAR_LEARNERS
 from agents.schedules import ConstantSchedule, ExponentialSchedule, LinearSchedule
 from agents.training import draw_block
-from benchmarks.reproduce.kafka import EPISODES, HORIZON, greedy_return, train
+from benchmarks.reproduce.kafka import EPISODES, HORIZON, greedy_return, hyperparameters
 from hexapod_envs.parallel import HexapodParallelEnv
 from hexapod_envs.presets import PRESETS
 
@@ -143,7 +143,8 @@ def test_the_papers_experiment_equals_the_projects_runs():
         exploration=LinearSchedule(1.0, 0.0),
     )
     for seed, learner in zip(seeds, got, strict=True):
-        want = train("cooperative_q", seed)
+        budget = {"steps": EPISODES * HORIZON}
+        want = separate("cooperative_q", "Kafka", seed, budget, **hyperparameters())
         assert_identical(learner, want)
         assert (learner.num_episodes, learner.num_timesteps) == (EPISODES, EPISODES * HORIZON)
         assert greedy_return(learner.greedy_controller()) == greedy_return(want.greedy_controller())

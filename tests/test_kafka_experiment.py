@@ -17,12 +17,14 @@ from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce.kafka import (
     EPISODES,
     HORIZON,
+    LEARNER_OPTIONS,
     START,
+    STEPS,
     greedy_return,
     random_controller,
-    train,
-    train_seeds,
 )
+from benchmarks.reproduce.training import kafka_spec
+from benchmarks.sweep import runner
 from hexapod_envs import kafka_v0
 from hexapod_envs.analysis.optimal import best_return
 
@@ -40,14 +42,18 @@ def fractions(name: str) -> np.ndarray:
     if name == "random":
         controllers = [random_controller(seed) for seed in range(10)]
     else:
-        controllers = [learner.greedy_controller() for learner in train_seeds(name, SEEDS[name])]
+        specs = [kafka_spec(name, LEARNER_OPTIONS, s, STEPS, 300) for s in SEEDS[name]]
+        trained, _ = runner.train_batch(specs)  # as the reproduction's baselines learn them
+        controllers = [learner.greedy_controller() for learner, _ in trained]
     return np.array([greedy_return(c) for c in controllers]) / optimum()
 
 
 def test_the_experiment_is_the_papers():
     assert optimum() == pytest.approx(60.0)
     recorder = CurveRecorder()
-    learner = train("cooperative_q", seed=0, callbacks=recorder)
+    spec = kafka_spec("cooperative_q", LEARNER_OPTIONS, 0, STEPS, 300)  # Figure 5's run
+    env, learner = runner.build(spec)
+    learner.learn(env, **spec.budget, callbacks=[recorder])
     assert (learner.num_episodes, learner.num_timesteps) == (EPISODES, EPISODES * HORIZON)
     curves = recorder.arrays()
     assert (curves["episode_length"] == HORIZON).all()

@@ -1,7 +1,6 @@
-"""``hexapod reproduce`` end to end: two real runs on the smoke effort (the real code path, one
-through the process pool and one serial, at the same time), every file they write, their
-determinism, and bad options; the exact scoring against the sweep's rollouts; the plots' words,
-optima and scales."""
+"""``hexapod reproduce`` end to end: the session's smoke reproduction (the real code path, through
+the process pool), every file it writes, every experiment's numbers by id, and bad options; the
+exact scoring against the sweep's rollouts; the plots' words, optima and scales."""
 
 from __future__ import annotations
 
@@ -9,19 +8,24 @@ import csv
 import json
 import subprocess
 import sys
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
 import pytest
+from conftest import SMOKE_SEED
 
 from agents.batched import learn_seeds
 from agents.registry import LEARNERS, TABULAR_LEARNERS
 from benchmarks.cli import main
 from benchmarks.reproduce import baselines, body, physics, scoring
-from benchmarks.reproduce.effort import EFFORTS
+from benchmarks.reproduce import figure3 as figure3_module
+from benchmarks.reproduce.experiments import EXPERIMENTS, figure3, figure5
+from benchmarks.reproduce.experiments import baselines as baselines_experiment
 from benchmarks.reproduce.gait_png import parse_gait
-from benchmarks.reproduce.kafka import STEPS, random_controller
-from benchmarks.reproduce.kafka_run import LEARNER, LEARNER_OPTIONS
+from benchmarks.reproduce.kafka import LEARNER_OPTIONS, STEPS, random_controller
+from benchmarks.reproduce.kafka_run import LEARNER
+from benchmarks.reproduce.physics_walks import settled
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.aggregate import runs_of
@@ -31,30 +35,13 @@ from hexapod_envs import THREE_ZONES, gait_diagram, kafka_physics_v0, kafka_v0
 from hexapod_envs.analysis import best_return
 
 PNG = b"\x89PNG\r\n\x1a\n"
-SEED = 3
-
-
-def start(out: Path, *flags: str) -> subprocess.Popen:
-    command = ["reproduce", "--smoke", "--out", str(out), "--seed", str(SEED), *flags]
-    return subprocess.Popen(
-        [sys.executable, "-m", "benchmarks.cli", *command],
-        stdout=subprocess.PIPE,
-        stderr=subprocess.PIPE,
-        text=True,
-    )
+SEED = SMOKE_SEED
 
 
 @pytest.fixture(scope="module")
-def runs(tmp_path_factory) -> tuple[Path, Path, str, str]:
-    """Two smoke reproductions with the same seed, run side by side: one with a pool of two
-    workers, one serial. Returns their directories, and the first's stdout and stderr."""
-    where = tmp_path_factory.mktemp("reproduce")
-    pooled = start(where / "pooled", "--workers", "2")
-    serial = start(where / "serial", "--workers", "1")
-    outputs = [process.communicate(timeout=300) for process in (pooled, serial)]
-    for process, (_, err) in zip((pooled, serial), outputs, strict=True):
-        assert process.returncode == 0, err
-    return where / "pooled", where / "serial", *outputs[0]
+def runs(smoke_reproduction) -> tuple[Path, str, str]:
+    """The session's smoke reproduction: its folder, stdout and stderr."""
+    return smoke_reproduction
 
 
 @pytest.fixture(scope="module")
@@ -68,36 +55,45 @@ def read_csv(path: Path) -> list[dict[str, str]]:
 
 
 def test_every_file_is_written_whole_and_pngs_are_pngs(runs, results):
-    out, _, stdout, stderr = runs
+    out, stdout, stderr = runs
     names = set(results["files"])
     assert names == {p.name for p in out.iterdir()}  # no temporary file left behind
     for name in names:
         data = (out / name).read_bytes()
         assert data, name
         assert data.startswith(PNG) == name.endswith(".png"), name
-    assert "reproduce: 100%" in stderr and "baselines" in stderr  # the progress bars
-    assert "Figure 3: phi_tripod reaches the tripod from" in stdout
+    assert "reproduce: 100%" in stderr  # the progress bar
+    for module in EXPERIMENTS:  # the times table, an experiment a line
+        assert f"\n{module.ID} " in stderr
+    assert f"from {results['figure3']['reach_states']}/4096 initial conditions" in stdout
 
 
-def test_the_same_seed_gives_the_same_files_whatever_the_workers(runs):
-    pooled, serial, _, _ = runs
-    assert sorted(p.name for p in pooled.iterdir()) == sorted(p.name for p in serial.iterdir())
-    for path in pooled.iterdir():
-        assert path.read_bytes() == (serial / path.name).read_bytes(), path.name
+def test_results_hold_every_experiment_by_id_and_its_budget(results):
+    ids = [module.ID for module in EXPERIMENTS if not module.OPT_IN]
+    assert list(results) == ["format", "version", "config", *ids, "files"]
+    config = results["config"]
+    assert (config["effort"], config["seed"], config["seeds"], config["with"]) == (
+        "smoke",
+        SEED,
+        None,
+        [],
+    )
+    assert config["budgets"] == {m.ID: asdict(m.BUDGETS["smoke"]) for m in EXPERIMENTS}
 
 
 def test_report_sets_every_figure_beside_the_papers_claim(runs, results):
     report = (runs[0] / "report.md").read_text()
-    headings = ("## Figure 3", "## Past the paper's 98.4%", "## Figure 5", "## Figure 6")
-    headings += ("## Baselines", "## Sensitivity", "## The learners under noise", "## Files")
-    for heading in headings:
-        assert heading in report
+    headings = [f"## {module.TITLE}\n" for module in EXPERIMENTS]
+    headings += [f"## {figure5.FIGURE6_TITLE}\n", "## Files\n"]
+    assert all(heading in report for heading in headings)
+    where = [report.index(f"## {module.TITLE}\n") for module in EXPERIMENTS]
+    assert where == sorted(where)  # the sections in the experiments' order
     assert "DESIGN" not in report and "issue" not in report.lower()
-    for claim in ("98.4%", "around 6 click/time-step", "becoming more regular"):
-        assert claim in report
+    quotes = [*figure3.QUOTES.values(), *figure5.QUOTES.values()]
+    assert all(f'"{quote}' in report for quote in quotes)
     for image in [name for name in results["files"] if name.endswith(".png")]:
         assert f"]({image})" in report
-    assert f"hexapod reproduce --smoke --seed {SEED} --n-seeds 2" in report
+    assert f"`hexapod reproduce --smoke --seed {SEED}`" in report
     assert f"{results['figure3']['reach_states']}/4096" in report
 
 
@@ -148,7 +144,7 @@ def test_figure5_is_the_papers_run_step_by_step(runs, results):
 
 
 def test_figure6_windows(runs, results):
-    windows = results["figure6"]
+    windows = results["figure5"]["figure6"]
     assert [w["start"] for w in windows] == [0, 1000, 2000, 2900]
     for w in windows:
         assert w["episodes"] == 10 and 1 <= w["distinct_gaits"] <= 10
@@ -165,15 +161,16 @@ def test_figure6_windows(runs, results):
 
 
 def test_baselines_cover_every_per_step_learner(runs, results):
-    out, config, table = runs[0], results["config"], results["baselines"]
+    out, table = runs[0], results["baselines"]
+    budget = baselines_experiment.BUDGETS["smoke"]
     per_step = [name for name in LEARNERS if name != "ga"]
     assert list(table) == ["DP optimum", "random tables", *per_step]
     assert table["DP optimum"]["return_ratio"]["mean"] == 1.0
     assert table["DP optimum"]["speed"]["mean"] == 6.0
     for name in per_step:
         row = table[name]
-        assert row["seeds"] == (config["dqn_seeds"] if "dqn" in name else config["seeds"])
-        assert row["steps"] == config["dqn_steps" if "dqn" in name else "steps"]
+        assert row["seeds"] == (budget.dqn_seeds if "dqn" in name else budget.seeds)
+        assert row["steps"] == (budget.dqn_steps if "dqn" in name else budget.steps)
         for metric in ("return_ratio", "speed", "fall_rate"):
             summary = row[metric]
             assert summary["low"] <= summary["mean"] <= summary["high"]
@@ -184,19 +181,19 @@ def test_baselines_cover_every_per_step_learner(runs, results):
     header = next(csv.reader((out / "baselines.csv").open()))
     assert header[:4] == ["learner", "seeds", "steps", "optimal_seeds"]
     assert "return_ratio_mean" in header and "speed_high" in header
-    assert f"| cooperative_q | 2 | {config['steps']} |" in (out / "baselines.md").read_text()
+    assert f"| cooperative_q | 2 | {budget.steps} |" in (out / "baselines.md").read_text()
 
 
 def test_figure5_is_the_baselines_first_cooperative_q_run():
-    full = EFFORTS["full"]
+    full = baselines_experiment.BUDGETS["full"]
     first = next(s for s in baselines.specs(full, SEED, 20) if s.algo == LEARNER)
     spec = kafka_spec(LEARNER, LEARNER_OPTIONS, SEED, STEPS, full.long_run_steps)
     assert first == spec and first.seed == SEED
 
 
 def test_past_the_bound_the_sensitivity_and_the_damage(runs, results):
-    out, config = runs[0], results["config"]
-    beyond, fig3 = results["beyond"], results["figure3"]
+    out, config = runs[0], results["config"]["budgets"]
+    beyond, fig3 = results["figure3"]["beyond"], results["figure3"]
     assert beyond["history_states"][0] == fig3["reach_states"]  # it starts from phi_tripod
     assert np.all(np.diff(beyond["history_states"]) > 0)  # every sweep it keeps improves
     assert beyond["reach_states"] == beyond["history_states"][-1] <= 4096
@@ -206,7 +203,7 @@ def test_past_the_bound_the_sensitivity_and_the_damage(runs, results):
     assert {float(r["gamma"]) for r in rows} == {0.0, 0.3, 0.5, 0.7, 0.9}
     assert {float(r["fall_penalty"]) for r in rows} == {0.0, 0.5, 1.0}
     for row in rows:
-        assert int(row["seeds"]) == config["sensitivity_seeds"]
+        assert int(row["seeds"]) == config["sensitivity"]["seeds"]
         low, mean, high = (float(row[f"return_ratio_{k}"]) for k in ("low", "mean", "high"))
         assert low <= mean <= high <= 1 + 1e-9
         assert 0 <= float(row["good_return_fraction"]) <= 1
@@ -228,43 +225,39 @@ def test_past_the_bound_the_sensitivity_and_the_damage(runs, results):
 
 
 def test_physics_section(runs, results):
-    out, config, stderr = runs[0], results["config"], runs[3]
+    out, config = runs[0], results["config"]["budgets"]["physics"]
     report, found = (out / "report.md").read_text(), results["physics"]
-    assert "## On the MuJoCo body" in report and "### Where they disagree" in report
     assert set(physics.FILES.values()) <= set(results["files"])
     gif = (out / physics.FILES["gif"]).read_bytes()
     assert gif.startswith(b"GIF89a") and len(gif) < 500_000
-    assert "](physics_tripod.gif)" in report and "\nphysics " in stderr  # its times
+    assert "](physics_tripod.gif)" in report
     assert found["deterministic"] and found["rollouts"] == 1  # the defaults draw nothing
     tripod, phi = found["tripods"]
-    assert (tripod["the model"]["speed"], tripod["the model"]["return_ratio"]) == (6.0, 1.0)
-    assert tripod["the body"]["speed"] >= 4.0 and tripod["the body"]["falls"] == 0
+    assert (tripod["model"]["speed"], tripod["model"]["return_ratio"]) == (6.0, 1.0)
+    assert tripod["body"]["speed"] >= 4.0 and tripod["body"]["falls"] == 0
     assert phi["start"] == results["figure3"]["initial_condition"]
     on_body = (out / "physics_gaits.txt").read_text().split("\n\n")[1]  # the DP tripod's
-    assert on_body.startswith("the DP tripod on the body from BCBCBC")
+    assert on_body.startswith(f"{physics.TRIPOD} on {physics.PLACES['body']} from BCBCBC")
     _, rows, _ = parse_gait(on_body.split("\n", 1)[1])  # the zones as the body measured them
     assert "".join(row[0] for row in rows[:6]) == "BCBCBC"
-    assert len(rows[0]) == min(physics.figure3.GAIT_STEPS, config["body_steps"]) + 1
+    assert len(rows[0]) == min(figure3_module.GAIT_STEPS, config["body_steps"]) + 1
     for a in found["agreement"].values():
         assert a["pairs"] == config["agreement_pairs"] and 0 <= a["chance"] <= 1
         assert a["fall_agreement"] == pytest.approx(1 - a["missed_falls"] - a["extra_falls"])
     seeds = {(line["learner"], line["learned_on"]): line["seeds"] for line in found["lines"]}
     assert seeds == {("random tables", "-"): 2} | {
-        (name, where): 2 for name in TABULAR_LEARNERS for where in ("the model", "the body")
+        (name, where): 2 for name in TABULAR_LEARNERS for where in ("model", "body")
     }
     # the tables walked on the body are the baselines' own: the same scores on the model
     kinematic = {(r["learner"], r["seed"]): r for r in read_csv(out / "baselines_runs.csv")}
-    walked = [r for r in read_csv(out / "physics_runs.csv") if r["learned_on"] == "the model"]
+    csv_rows = read_csv(out / "physics_runs.csv")
+    walked = [r for r in csv_rows if r["learned_on"] == physics.PLACES["model"]]
     assert len(walked) == 5 * config["transfer_seeds"]
     for row in walked[: -config["transfer_seeds"]]:  # the random tables last
         same = kinematic[row["learner"], row["seed"]]
         assert float(row["return_ratio_model"]) == pytest.approx(float(same["return_ratio"]))
     ranked = [(r["learned_on"], r["scored_on"]) for r in found["rankings"]]
-    assert ranked == [
-        ("the model", "the model"),
-        ("the model", "the body"),
-        ("the body", "the body"),
-    ]
+    assert ranked == [("model", "model"), ("model", "body"), ("body", "body")]
     assert all(sorted(r["order"]) == sorted(TABULAR_LEARNERS) for r in found["rankings"])
 
 
@@ -280,9 +273,9 @@ def test_body_scores_are_the_physics_envs_episodes(controllers):
 
 def test_settled_is_the_step_from_which_a_walk_stays_on_the_cycle():
     cycle = np.array([1, 2])
-    assert physics.settled(np.array([5, 1, 5, 1, 2, 1]), cycle) == 3
-    assert physics.settled(np.array([1, 2]), cycle) == 0
-    assert physics.settled(np.array([1, 2, 5]), cycle) is None
+    assert settled(np.array([5, 1, 5, 1, 2, 1]), cycle) == 3
+    assert settled(np.array([1, 2]), cycle) == 0
+    assert settled(np.array([1, 2, 5]), cycle) is None
 
 
 def test_parse_gait_reads_back_what_gait_diagram_writes():

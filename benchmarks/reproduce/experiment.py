@@ -65,8 +65,9 @@ class Section:
         id: the experiment's ``ID``.
         title: the section's heading.
         markdown: the section's body in the report (without its heading).
-        results: its headline numbers, JSON-safe (finite floats, ints, strings, lists, dicts):
-            results.json holds them under ``id``; the experiments that need it read them here.
+        results: its headline numbers, JSON-safe (finite floats, ints, strings, lists, dicts; a
+            dict, or a list of rows): results.json holds them under ``id``; the experiments that
+            need it read them here.
         files: the files it wrote, relative to ``context.out``.
         claims: its rows of the claims table, in order.
         data: what the experiments that need it read besides ``results`` (rows, texts, tables);
@@ -76,7 +77,7 @@ class Section:
     id: str
     title: str
     markdown: str
-    results: dict[str, Any]
+    results: Any
     files: list[str] = field(default_factory=list)
     claims: list[Claim] = field(default_factory=list)
     data: dict[str, Any] = field(default_factory=dict)

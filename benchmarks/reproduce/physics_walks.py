@@ -18,7 +18,8 @@ from hexapod_envs import cruse_v0
 
 def walks(figure3_data: dict, steps: int, out: Path) -> list[dict[str, Any]]:
     """The DP tripod and φ_tripod, each walked ``steps`` steps on the model and on the body: their
-    numbers and gait diagrams under ``"model"`` and ``"body"``, and the model they walk (``"robot"``)."""
+    numbers and gait diagrams under ``"model"`` and ``"body"``, and the model they walk
+    (``"robot"``)."""
     from agents.controller import LookupTableController
     from hexapod_envs.analysis import optimal_gain
 

@@ -91,5 +91,8 @@ def reproduce(
             bar.update(weight(jobs[index]))
             finish_ready()
         bar.set_postfix_str("report", refresh=True)
+        waiting = [module.ID for module in experiments if module.ID not in finished]
+        if waiting:
+            raise ValueError(f"experiments {', '.join(waiting)}: their NEEDS form a cycle")
         sections = [finished[module.ID] for module in experiments]
         return report.write(experiments, given, sections), times
