@@ -181,14 +181,19 @@ def disagreements(data: dict) -> list[str]:
             f"tables learned on the body score {back}."
         )
     if len(data["rankings"]) > 1:
-        first, *others = data["rankings"]
-        text = f"Ranked by greedy return, {_ranking(first)}."
-        for ranking in others:
-            change = "; ".join(_swap(swap) for swap in ranking["swaps"]) or "the same order"
-            words = _ranking(ranking)
-            text += f" {words[0].upper()}{words[1:]} ({change})."
-        out.append(text)
+        out.append(ranking_sentence(data))
     return out
+
+
+def ranking_sentence(data: dict) -> str:
+    """The rankings by greedy return, the first in full, the others by their swaps."""
+    first, *others = data["rankings"]
+    text = f"Ranked by greedy return, {_ranking(first)}."
+    for ranking in others:
+        change = "; ".join(_swap(swap) for swap in ranking["swaps"]) or "the same order"
+        words = _ranking(ranking)
+        text += f" {words[0].upper()}{words[1:]} ({change})."
+    return text
 
 
 def section(data: dict) -> str:
