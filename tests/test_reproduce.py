@@ -164,9 +164,9 @@ def test_baselines_cover_every_per_step_learner(runs, results):
     out, table = runs[0], results["baselines"]
     budget = baselines_experiment.BUDGETS["smoke"]
     per_step = [name for name in LEARNERS if name != "ga"]
-    assert list(table) == ["DP optimum", "random tables", *per_step]
-    assert table["DP optimum"]["return_ratio"]["mean"] == 1.0
-    assert table["DP optimum"]["speed"]["mean"] == 6.0
+    assert list(table) == ["dp_optimum", "random_tables", *per_step]
+    assert table["dp_optimum"]["return_ratio"]["mean"] == 1.0
+    assert table["dp_optimum"]["speed"]["mean"] == 6.0
     for name in per_step:
         row = table[name]
         assert row["seeds"] == (budget.dqn_seeds if "dqn" in name else budget.seeds)
@@ -209,18 +209,18 @@ def test_past_the_bound_the_sensitivity_and_the_damage(runs, results):
         assert 0 <= float(row["good_return_fraction"]) <= 1
     assert float(rows[-2]["optimal_gain"]) == 8.0  # no fall penalty: the falling gait's 8
     damage = results["damage"]
-    assert list(damage) == ["no damage", "p_fail 0.1", "front leg stuck", "centre leg stuck",
-                            "rear leg stuck"]  # fmt: skip
+    assert list(damage) == ["no_damage", "p_fail_0.1", "front_leg_stuck", "centre_leg_stuck",
+                            "rear_leg_stuck"]  # fmt: skip
     for variant, table in damage.items():
         best_return, gain = table["optimum"]
-        if variant == "no damage":
+        if variant == "no_damage":
             assert (best_return, gain) == (60.0, 6.0)
         else:  # noise and damage cost speed, even at the optimum
             assert best_return < 60.0 and gain < 6.0
-        assert set(table) >= {"DP optimum", "cooperative_q", "hysteretic_q"}
-        assert ("ga" in table) == (variant != "no damage")
+        assert set(table) >= {"dp_optimum", "cooperative_q", "hysteretic_q"}
+        assert ("ga" in table) == (variant != "no_damage")
         for name, row in table.items():
-            if name not in ("optimum", "DP optimum"):
+            if name not in ("optimum", "dp_optimum"):
                 assert row["return_ratio"]["high"] <= 1 + 1e-9
 
 

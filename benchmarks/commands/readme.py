@@ -19,13 +19,11 @@ HELP = "the README's tables of a reproduction, from its results.json (or --check
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    parser.add_argument(
-        "--results",
-        default="docs/results.json",
-        metavar="FILE",
-        help="a reproduction's results.json",
-    )
-    parser.add_argument("--readme", default="README.md", metavar="FILE", help="the README")
+    for flag, default, what in (
+        ("--results", "docs/results.json", "a reproduction's results.json"),
+        ("--readme", "README.md", "the README"),
+    ):
+        parser.add_argument(flag, default=default, metavar="FILE", help=what)
     parser.add_argument(
         "--check",
         action="store_true",

@@ -47,10 +47,10 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     effort.add_argument(
         "--quick",
         action="store_true",
-        help="a smaller effort, about 20 seconds: the GA capped at 20 generations, 5 seeds per "
-        "tabular learner, one DQN run of 500 steps each, 20 seeds per sensitivity setting, one "
-        "under noise and damage; on the MuJoCo body only the two tripods walking (nothing "
-        "learned there, no GIF, no agreement)",
+        help="a smaller effort, a fraction of the full run's time: the GA capped at 20 "
+        "generations, 5 seeds per tabular learner, one DQN run of 500 steps each, 20 seeds per "
+        "sensitivity setting, one under noise and damage; on the MuJoCo body only the two "
+        "tripods walking (nothing learned there, no GIF, no agreement)",
     )
     effort.add_argument(
         "--smoke",

@@ -54,6 +54,8 @@ gradient step of 256 transitions per step of 2 robots (1500 steps in a run of 30
 at a learning rate of 3e-3; the others are agents.dqn's defaults. The README says why."""
 RANDOM = "random tables"
 OPTIMUM = "DP optimum"
+IDS = {OPTIMUM: "dp_optimum", RANDOM: "random_tables"}
+"""The keys in results.json of the rows that are no learner (a learner's is its registry name)."""
 METRIC_COLUMNS = {
     "return_ratio": ("greedy 10-step return / optimum", 3),
     "speed": ("long-run speed (clicks/step)", 2),
@@ -315,8 +317,9 @@ def write(rows: Sequence[dict], random: Sequence[dict], seed: int, out: Path) ->
 
 
 def headline(rows: Sequence[Row]) -> dict:
+    """The rows for results.json, by learner (:data:`IDS` for the optimum and random tables)."""
     return {
-        row.learner: {
+        IDS.get(row.learner, row.learner): {
             "seeds": row.seeds,
             "steps": row.steps,
             "optimal_seeds": row.optimal,

@@ -67,6 +67,11 @@ def jobs(budget, seed: int) -> list[Job]:
     return baselines.jobs(specs(budget, seed))
 
 
+def variant_id(name: str) -> str:
+    """A variant's key in results.json: its name in snake case (``"p_fail_0.1"``)."""
+    return name.replace(" ", "_")
+
+
 def variant_of(row: dict) -> str:
     options = row["spec"]["env_options"]
     return next((name for name, o in VARIANTS.items() if o == options), "no damage")

@@ -14,7 +14,7 @@ from collections.abc import Callable, Sequence
 
 from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import physics_report, sensitivity
-from benchmarks.reproduce.baselines import OPTIMUM
+from benchmarks.reproduce.baselines import IDS, OPTIMUM
 from benchmarks.reproduce.kafka import PAPER_SPEED
 from benchmarks.reproduce.markdown import percent
 from benchmarks.reproduce.physics import BODY, MODEL
@@ -26,8 +26,9 @@ MARKER = re.compile(
     re.DOTALL,
 )
 """A generated block of the README: its opening marker, its text, its closing marker."""
-NOISY, STUCK = "p_fail 0.1", ("front leg stuck", "centre leg stuck", "rear leg stuck")
+NOISY, STUCK = "p_fail_0.1", ("front_leg_stuck", "centre_leg_stuck", "rear_leg_stuck")
 """The damage experiment's variants the model table quotes."""
+OPTIMUM_ID = IDS[OPTIMUM]
 
 
 def rows(header: str, cells: Sequence[Sequence[str]]) -> str:
@@ -144,7 +145,7 @@ def damage_rows(damage: dict) -> list[list[str]]:
                 "-",
                 f"the 10-step return holds up ({learner_name(best).split(' ')[0]} "
                 f"{_ratio(noisy, best):.2f} of the optimum), the long run collapses (at most "
-                f"{speed:.2f} of the optimum's {noisy[OPTIMUM]['speed']['mean']:.2f} "
+                f"{speed:.2f} of the optimum's {noisy[OPTIMUM_ID]['speed']['mean']:.2f} "
                 f"clicks/step): {100 * min(still):.0f}-{100 * max(still):.0f}% of it standing "
                 "still",
             ]
@@ -155,7 +156,7 @@ def damage_rows(damage: dict) -> list[list[str]]:
         names = _learners(stuck[0])
         fastest = max(names, key=lambda n: sum(t[n]["speed"]["mean"] for t in stuck))
         speeds = [t[fastest]["speed"]["mean"] for t in stuck]
-        gain = max(t[OPTIMUM]["speed"]["mean"] for t in stuck)
+        gain = max(t[OPTIMUM_ID]["speed"]["mean"] for t in stuck)
         out.append(
             [
                 "one leg stuck (front, centre or rear)",

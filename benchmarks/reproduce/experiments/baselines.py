@@ -3,8 +3,8 @@
 Measures every per-step learner (the tabular Q-learners and the DQN baselines,
 :mod:`benchmarks.reproduce.baselines`) over many seeds, scored exactly: the greedy 10-step return
 from BCBCBC over the DP optimum and the long-run speed, beside random lookup tables and the
-optimum. Writes ``baselines*``; results: per learner (and ``"DP optimum"``, ``"random tables"``)
-its seeds, steps, seeds at the optimum and each metric's mean and interval. Figure 5's section
+optimum. Writes ``baselines*``; results: per learner (and ``dp_optimum``, ``random_tables``) its
+seeds, steps, seeds at the optimum and each metric's mean and interval. Figure 5's section
 and the damage experiment read its rows (``data["rows"]``) and runs (``data["runs"]``).
 """
 

@@ -3,8 +3,9 @@
 Measures every tabular learner and the GA (speed fitness) with every action failing with
 probability 0.1, and with one leg stuck for each leg role (:mod:`benchmarks.reproduce.damage`),
 each scored exactly against the variant's own DP optimum, beside the baselines' undamaged runs.
-Writes ``damage.md`` and ``damage.png``; results: per variant its optimum and each learner's
-scores. Needs the baselines (their tabular runs are the undamaged robot).
+Writes ``damage.md`` and ``damage.png``; results: per variant (``no_damage``, ``p_fail_0.1``,
+``front_leg_stuck``...) its optimum and each learner's scores. Needs the baselines (their
+tabular runs are the undamaged robot).
 """
 
 from __future__ import annotations
@@ -75,7 +76,7 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
             )
         )
     results_json = {
-        variant: {"optimum": list(optima[variant]), **headline(members)}
+        damage.variant_id(variant): {"optimum": list(optima[variant]), **headline(members)}
         for variant, members in tables.items()
     }
     return Section(ID, TITLE, markdown(written), results_json, written["files"], claims)
