@@ -23,8 +23,7 @@ from agents.registry import LEARNERS
 from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import scoring
 from benchmarks.reproduce.jobs import Job
-from benchmarks.reproduce.kafka import STEPS, random_controller
-from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS
+from benchmarks.reproduce.kafka import LEARNER_OPTIONS, STEPS, random_controller
 from benchmarks.reproduce.markdown import table
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
@@ -55,6 +54,8 @@ gradient step of 256 transitions per step of 2 robots (1500 steps in a run of 30
 at a learning rate of 3e-3; the others are agents.dqn's defaults. The README says why."""
 RANDOM = "random tables"
 OPTIMUM = "DP optimum"
+IDS = {OPTIMUM: "dp_optimum", RANDOM: "random_tables"}
+"""The keys in results.json of the rows that are no learner (a learner's is its registry name)."""
 METRIC_COLUMNS = {
     "return_ratio": ("greedy 10-step return / optimum", 3),
     "speed": ("long-run speed (clicks/step)", 2),
@@ -84,17 +85,18 @@ def is_dqn(name: str) -> bool:
     return (entry.partition(":")[0] if isinstance(entry, str) else entry.__module__) == "agents.dqn"
 
 
-def specs(effort, seed: int, seeds: int, env_options: dict | None = None) -> list[RunSpec]:
-    """Every run: ``seeds`` seeds from ``seed`` per learner (at most the effort's ``dqn_seeds``
-    for the DQNs), on the Kafka variant ``env_options``."""
+def specs(budget, seed: int, seeds: int, env_options: dict | None = None) -> list[RunSpec]:
+    """Every run: ``seeds`` seeds from ``seed`` per learner (at most the budget's ``dqn_seeds``
+    for the DQNs, of ``dqn_steps``; ``steps`` for the others; long runs of ``long_run_steps``), on
+    the Kafka variant ``env_options``."""
     runs = []
     for name in learners():
         dqn = is_dqn(name)
         options = DQN_OPTIONS if dqn else LEARNER_OPTIONS
-        n = min(seeds, effort.dqn_seeds) if dqn else seeds
-        steps = effort.dqn_steps if dqn else effort.steps
+        n = min(seeds, budget.dqn_seeds) if dqn else seeds
+        steps = budget.dqn_steps if dqn else budget.steps
         runs += [
-            kafka_spec(name, options, s, steps, effort.long_run_steps, env_options)
+            kafka_spec(name, options, s, steps, budget.long_run_steps, env_options)
             for s in range(seed, seed + n)
         ]
     return runs
@@ -315,8 +317,9 @@ def write(rows: Sequence[dict], random: Sequence[dict], seed: int, out: Path) ->
 
 
 def headline(rows: Sequence[Row]) -> dict:
+    """The rows for results.json, by learner (:data:`IDS` for the optimum and random tables)."""
     return {
-        row.learner: {
+        IDS.get(row.learner, row.learner): {
             "seeds": row.seeds,
             "steps": row.steps,
             "optimal_seeds": row.optimal,
