@@ -15,8 +15,8 @@ from agents.layout import TableLayout
 from agents.registry import LEARNERS
 from benchmarks.reproduce.experiment import Context
 from benchmarks.reproduce.experiments import noise
-from benchmarks.reproduce.kafka import START
-from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS, ZoneRecorder
+from benchmarks.reproduce.kafka import LEARNER_OPTIONS, START
+from benchmarks.reproduce.kafka_run import ZoneRecorder
 from hexapod_envs import analysis
 
 PNG = b"\x89PNG\r\n\x1a\n"

@@ -15,11 +15,22 @@ from benchmarks.reproduce.experiments import (
     damage,
     figure3,
     figure5,
+    noise,
     physics,
+    search,
     sensitivity,
 )
 
-EXPERIMENTS: list[ModuleType] = [figure3, figure5, baselines, sensitivity, damage, physics]
+EXPERIMENTS: list[ModuleType] = [
+    figure3,
+    figure5,
+    baselines,
+    sensitivity,
+    search,
+    damage,
+    noise,
+    physics,
+]
 """Every experiment, in the order of the report's sections (and of results.json)."""
 
 

@@ -32,8 +32,8 @@ from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import scoring
 from benchmarks.reproduce.experiment import Claim, Context, Section
 from benchmarks.reproduce.jobs import Job
-from benchmarks.reproduce.kafka import START, STEPS
-from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS, ZoneRecorder
+from benchmarks.reproduce.kafka import LEARNER_OPTIONS, START, STEPS
+from benchmarks.reproduce.kafka_run import ZoneRecorder
 from benchmarks.reproduce.markdown import table
 from benchmarks.sweep import plots
 from benchmarks.sweep.aggregate import mean_interval

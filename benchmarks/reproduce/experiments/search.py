@@ -28,10 +28,9 @@ from agents.batched import learn_seeds
 from agents.schedules import LinearSchedule
 from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import scoring
-from benchmarks.reproduce.effort import PAPER_SPEED
 from benchmarks.reproduce.experiment import Claim, Context, Section
 from benchmarks.reproduce.jobs import Job
-from benchmarks.reproduce.kafka import GAMMA, STEPS
+from benchmarks.reproduce.kafka import GAMMA, PAPER_SPEED, STEPS
 from benchmarks.reproduce.markdown import table
 from benchmarks.reproduce.sensitivity import GOOD, LEARNER, OPTIMISTIC, PAPER, PESSIMISTIC
 from benchmarks.sweep import plots
