@@ -37,7 +37,9 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from agents.controller import LookupTableController
+from agents.fmq import FMQ
 from agents.ga import GeneticAlgorithm
+from agents.lenient_q import LenientQ
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from hexapod_envs import validation as check
 
@@ -178,10 +180,10 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
     return cls
 
 
-_TABULAR = (CooperativeQ, IndependentQ, DistributedQ, HystereticQ)
+_TABULAR = (CooperativeQ, IndependentQ, DistributedQ, HystereticQ, FMQ, LenientQ)
 
 TABULAR_LEARNERS = tuple(cls.name for cls in _TABULAR)
-"""The names of the tabular Q-learners of this package."""
+"""The names of the tabular Q-learners of this package (the paper's first)."""
 
 for _cls in _TABULAR:
     register_learner(_cls.name, _cls)
