@@ -22,6 +22,8 @@ LEARNER_NAMES = {
     "independent_q": "independent Q",
     "distributed_q": "distributed Q",
     "hysteretic_q": "hysteretic Q",
+    "fmq": "FMQ",
+    "lenient_q": "lenient Q",
     "central_dqn": "central DQN (SB3)",
     "shared_dqn": "leg-shared DQN (SB3)",
     "ga": "genetic algorithm",
