@@ -65,9 +65,7 @@ class FMQ(TabularLearner):
         return np.argmax(q + self.weight * heuristic, axis=-1)
 
     def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
-        q, r_max, plays, at_max = (
-            arrays[key].ravel() for key in ("q", "r_max", "plays", "at_max")
-        )
+        q, r_max, plays, at_max = (arrays[key].ravel() for key in ("q", "r_max", "plays", "at_max"))
         at, reward = batch.cells(arrays["q"]), batch.rewards
         best = r_max[at]
         at_max[at] = np.where(reward > best, 1.0, at_max[at] + (reward == best))

@@ -15,7 +15,9 @@ from matrix_games import MatrixGameEnv, climbing_game, penalty, penalty_game
 
 from agents.base import TabularLearner, Transition, run_episode
 from agents.callbacks import Callback, CurveRecorder, StopTrainingOnReturn
+from agents.fmq import FMQ
 from agents.layout import FlatSpace
+from agents.lenient_q import LenientQ
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from agents.registry import LEARNERS, TABULAR_LEARNERS, register_learner
 from agents.schedules import (
@@ -27,7 +29,7 @@ from agents.schedules import (
 )
 from hexapod_envs import kafka_v0
 
-CLASSES = [CooperativeQ, IndependentQ, DistributedQ, HystereticQ]
+CLASSES = [CooperativeQ, IndependentQ, DistributedQ, HystereticQ, FMQ, LenientQ]
 AGENTS = ("agent_0", "agent_1")
 
 
@@ -196,7 +198,7 @@ def test_greedy_acting_is_the_greedy_controller_and_ties_go_to_the_lowest_action
     for transition in kafka_transitions(200, seed=4):
         obs = transition.observations
         assert learner.act(obs, explore=False) == controller.act(obs)
-    if cls is not DistributedQ:
+    if cls not in (DistributedQ, FMQ):  # they act on a policy table and on Q + heuristic
         for key, table in controller.tables.items():
             np.testing.assert_array_equal(table, np.argmax(learner.q[key], axis=1))
 
@@ -439,6 +441,15 @@ BAD_HYPERPARAMETERS = [
     (DistributedQ, "reward_min", math.inf),
     (DistributedQ, "reward_min", math.nan),
     (DistributedQ, "reward_min", "low"),
+    (FMQ, "alpha", 0.0),
+    (FMQ, "weight", -1.0),
+    (FMQ, "weight", math.inf),
+    (LenientQ, "alpha", 1.5),
+    (LenientQ, "max_temperature", 0.0),
+    (LenientQ, "decay", 0.0),
+    (LenientQ, "decay", 1.01),
+    (LenientQ, "lenience", -1.0),
+    (LenientQ, "initial_value", math.nan),
 ]
 
 

@@ -7,9 +7,11 @@ the partially stochastic climbing game, where hysteretic learners cope better. T
 cooperative Q-learning is measured here too: on one-step games it behaves like the optimistic
 learners (its ``r_max`` is their optimism, and there is no next state to bootstrap on).
 
-Every learner: 200 one-step episodes, ``p_explore`` linear from 1 to 0 over the first 80% (so every
-joint action is tried early and the last episodes are greedy); the outcome of a seed is the greedy
-joint action at the end.
+Every learner: 200 one-step episodes (FMQ and lenient Q, whose papers play games for thousands of
+rounds: 1000), ``p_explore`` linear from 1 to 0 over the first 80% (so every joint action is
+tried early and the last episodes are greedy); the outcome of a seed is the greedy joint action at
+the end. FMQ (Kapetanakis & Kudenko 2002) and lenient Q-learning (Wei & Luke 2016) find the
+climbing game's optimum in nearly every seed, the partially stochastic one's in most.
 """
 
 from __future__ import annotations
@@ -26,6 +28,8 @@ from agents.schedules import LinearSchedule
 
 SEEDS = range(50)
 EPISODES = 200
+LONGER = {"fmq": 1000, "lenient_q": 1000}
+"""Episodes of the learners whose papers' games last longer."""
 GAMES = {
     "climbing": climbing_game,
     "stochastic climbing": stochastic_climbing_game,
@@ -46,7 +50,7 @@ def outcomes(learner: str, game: str) -> Counter:
             exploration=LinearSchedule(1.0, 0.0, fraction=0.8),
             **OPTIONS.get(learner, {}),
         )
-        agent.learn(env, episodes=EPISODES)
+        agent.learn(env, episodes=LONGER.get(learner, EPISODES))
         actions = agent.greedy_controller().act({"agent_0": 0, "agent_1": 0})
         counts["abc"[actions["agent_0"]] + "abc"[actions["agent_1"]]] += 1
     return counts
@@ -106,3 +110,12 @@ def test_how_the_optimists_coordinate_between_the_two_penalty_optima():
     assert outcomes("distributed_q", "penalty")["aa"] >= 3
     assert outcomes("distributed_q", "penalty")["cc"] >= 3
     assert share("cooperative_q", "penalty", "aa") == 1.0
+
+
+@pytest.mark.parametrize("learner", ["fmq", "lenient_q"])
+def test_fmq_and_lenient_q_climb_to_the_optimum_stochastic_or_not(learner):
+    assert share(learner, "climbing", "aa") >= 0.9
+    assert share(learner, "stochastic climbing", "aa") > 0.5
+    assert share(learner, "stochastic climbing", "aa") > share(
+        "distributed_q", "stochastic climbing", "aa"
+    )

@@ -1,5 +1,6 @@
 """A third-party tabular learner, written as a user would from the docs: FMQ (Kapetanakis &
-Kudenko 2002) in a few lines of its own module, subclassing TabularLearner and writing only its
+Kudenko 2002; the package's own is agents.fmq, so this one is named ``plugin_fmq``) in a few lines
+of its own module, subclassing TabularLearner and writing only its
 update. It gets learn, exploration, callbacks, save / load, greedy controllers and learn_seeds
 (bit for bit its separate runs), and becomes a learner name everywhere through an entry point of
 an installed distribution, the commands included."""
@@ -37,7 +38,7 @@ FMQ_SOURCE = textwrap.dedent(
         """Frequency maximum Q: Q-learning that acts greedily on EV = Q + weight * f * r_max,
         f being how often the best reward seen for (s, a) came back."""
 
-        name = "fmq"
+        name = "plugin_fmq"
         hyperparameter_names = ("gamma", "alpha", "weight")
 
         def __init__(self, env, *, alpha=0.1, weight=10.0, **kwargs):
@@ -68,13 +69,13 @@ FMQ_SOURCE = textwrap.dedent(
 @pytest.fixture(scope="module")
 def plugin(tmp_path_factory) -> Path:
     """A folder holding the user's module ``fmq_plugin`` and an installed distribution's
-    metadata that declares it as the learner ``fmq``."""
+    metadata that declares it as the learner ``plugin_fmq``."""
     root = tmp_path_factory.mktemp("plugin")
     (root / "fmq_plugin.py").write_text(FMQ_SOURCE)
     info = root / "fmq_plugin-0.1.dist-info"
     info.mkdir()
     (info / "METADATA").write_text("Metadata-Version: 2.1\nName: fmq-plugin\nVersion: 0.1\n")
-    (info / "entry_points.txt").write_text(f"[{ENTRY_POINT_GROUP}]\nfmq = fmq_plugin:FMQ\n")
+    (info / "entry_points.txt").write_text(f"[{ENTRY_POINT_GROUP}]\nplugin_fmq = fmq_plugin:FMQ\n")
     return root
 
 
@@ -131,7 +132,7 @@ def test_learn_seeds_batches_it_bit_for_bit(FMQ):
 
 
 def test_save_load_and_the_greedy_controller_come_for_free(FMQ, registry, tmp_path):
-    register_learner("fmq", FMQ)
+    register_learner("plugin_fmq", FMQ)
     env = kafka_v0.parallel_env()
     learner = FMQ(env, share="roles", seed=4, alpha=0.5).learn(env, episodes=30)
     learner.save(tmp_path / "fmq.npz")
@@ -149,15 +150,15 @@ def test_save_load_and_the_greedy_controller_come_for_free(FMQ, registry, tmp_pa
 def test_an_installed_distribution_declares_it_by_entry_point(plugin, monkeypatch):
     monkeypatch.syspath_prepend(str(plugin))
     registry = LearnerRegistry()
-    assert registry.entry("fmq") == "fmq_plugin:FMQ"  # found, not imported
-    assert "fmq" in registry and registry["fmq"].name == "fmq"
+    assert registry.entry("plugin_fmq") == "fmq_plugin:FMQ"  # found, not imported
+    assert "plugin_fmq" in registry and registry["plugin_fmq"].name == "plugin_fmq"
 
 
 def test_the_commands_take_it_by_name(plugin, tmp_path):
     path = os.pathsep.join([str(plugin), *filter(None, [os.environ.get("PYTHONPATH")])])
     out = tmp_path / "run"
     result = subprocess.run(
-        [sys.executable, "-m", "benchmarks.cli", "train", "--algo", "fmq", "--env", "Kafka",
+        [sys.executable, "-m", "benchmarks.cli", "train", "--algo", "plugin_fmq", "--env", "Kafka",
          "--steps", "200", "--learner-option", "share", "roles", "--out", str(out)],
         capture_output=True, text=True, cwd=tmp_path, env={**os.environ, "PYTHONPATH": path},
     )  # fmt: skip
@@ -187,5 +188,7 @@ def test_a_plugin_named_like_a_built_in_neither_breaks_import_nor_replaces_it(tm
     )  # fmt: skip
     assert result.returncode == 0, result.stderr
     tabular, found = result.stdout.splitlines()
-    assert tabular == str(("cooperative_q", "independent_q", "distributed_q", "hysteretic_q"))
+    assert tabular == str(
+        ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q", "fmq", "lenient_q")
+    )
     assert found == "True clash:FMQ"  # the plugin's other name joins; the built-in stays

@@ -203,7 +203,9 @@ def figure(rows: list[dict[str, Any]], tripod: float):
     fig, ax = plt.subplots(figsize=(7, 4))
     y = np.arange(len(rows))
     mean = np.array([r["body_ratio"] for r in rows])
-    error = np.array([[m - r["body_low"], r["body_high"] - m] for m, r in zip(mean, rows)])
+    error = np.array(
+        [[r["body_ratio"] - r["body_low"], r["body_high"] - r["body_ratio"]] for r in rows]
+    )
     ax.barh(y, mean, xerr=error.T, color="tab:green", capsize=3)
     ax.axvline(tripod, color="k", linestyle="--", label="the DP tripod's policy")
     ax.set_yticks(y, [plots.learner_name(r["learner"]) for r in rows])

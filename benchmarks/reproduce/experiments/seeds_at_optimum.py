@@ -87,7 +87,11 @@ TOLERANCE = 1e-9
 """A return ratio of at least ``1 - TOLERANCE`` is the optimum."""
 WILSON_Z = 1.959964
 """The normal quantile of a 95% interval."""
-FILES = {"table": "seeds_at_optimum.md", "csv": "seeds_at_optimum.csv", "figure": "seeds_at_optimum.png"}
+FILES = {
+    "table": "seeds_at_optimum.md",
+    "csv": "seeds_at_optimum.csv",
+    "figure": "seeds_at_optimum.png",
+}
 LEARN_COST = 2e-6
 """Estimated CPU seconds of one run's step in a batch (the learner and the kinematic robots)."""
 
@@ -279,7 +283,9 @@ def figure(rows: list[dict[str, Any]]):
         mine = [r for r in rows if r["variant"] == variant]
         y = np.arange(len(mine))
         share = np.array([r["share"] for r in mine])
-        error = np.array([[s - r["share_low"], r["share_high"] - s] for s, r in zip(share, mine)])
+        error = np.array(
+            [[r["share"] - r["share_low"], r["share_high"] - r["share"]] for r in mine]
+        )
         ax.barh(y, share, xerr=error.T, color="tab:blue", capsize=3, label="at the optimum")
         ax.plot([r["tried_share"] for r in mine], y, "k|", markersize=14, label="tried the tripod")
         ax.axvline(0.95, color="tab:red", linestyle=":", label="95% of seeds")
