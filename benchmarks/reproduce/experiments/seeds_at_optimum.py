@@ -103,7 +103,8 @@ def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
     p = successes / n
     centre = (p + z * z / (2 * n)) / (1 + z * z / n)
     half = z / (1 + z * z / n) * np.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return float(max(0.0, centre - half)), float(min(1.0, centre + half))
+    # clipped to [0, 1] and around p (at p = 0 or 1 one end is p, up to rounding)
+    return float(min(p, max(0.0, centre - half))), float(max(p, min(1.0, centre + half)))
 
 
 @functools.cache
