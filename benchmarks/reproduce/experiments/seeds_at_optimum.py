@@ -92,8 +92,9 @@ FILES = {
     "csv": "seeds_at_optimum.csv",
     "figure": "seeds_at_optimum.png",
 }
-LEARN_COST = 2e-6
-"""Estimated CPU seconds of one run's step in a batch (the learner and the kinematic robots)."""
+COST_PER_SEED = {"Kafka": 3.5e-3, "Cruse": 1e-2}
+"""Measured CPU seconds per seed of a job at the paper's 3000 steps (on Cruse most of it is
+scoring every one of its 4096 starts)."""
 
 
 def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
@@ -188,7 +189,7 @@ def jobs(context: Context) -> list[Job]:
             f"{label(name, options)} on {variant}, {n} seeds",
             f"{__name__}:measure",
             (variant, name, options, context.seed, n, budget.steps),
-            0.3 + LEARN_COST * n * budget.steps,
+            0.3 + COST_PER_SEED[variant] * n * budget.steps / kafka.STEPS,
         )
         for variant in VARIANTS
         for name, options in settings(variant)
@@ -291,10 +292,11 @@ def figure(rows: list[dict[str, Any]]):
         ax.plot([r["tried_share"] for r in mine], y, "k|", markersize=14, label="tried the tripod")
         ax.axvline(0.95, color="tab:red", linestyle=":", label="95% of seeds")
         ax.set_yticks(y, [r["label"] for r in mine])
-        ax.set_xlim(0, 1)
+        ax.set_xlim(0, 1.02)
         ax.set_xlabel("share of seeds")
         ax.set_title(f"{variant}: {mine[0]['seeds']} seeds")
         ax.invert_yaxis()
-    axes[0][0].legend(loc="lower right", fontsize=8)
-    fig.tight_layout()
+    handles, labels = axes[0][0].get_legend_handles_labels()
+    fig.legend(handles, labels, loc="lower center", ncol=3, fontsize=8)
+    fig.tight_layout(rect=(0, 0.06, 1, 1))
     return fig
