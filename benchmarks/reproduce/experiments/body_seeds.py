@@ -38,7 +38,7 @@ OPT_IN = False
 
 @dataclasses.dataclass(frozen=True)
 class Budget:
-    """What the experiment spends."""
+    """What learning on the body for every tabular learner spends."""
 
     seeds: int
     """Seeds per learner, all learned in one batch on the body."""

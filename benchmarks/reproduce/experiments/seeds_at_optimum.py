@@ -53,7 +53,7 @@ OPT_IN = False
 
 @dataclasses.dataclass(frozen=True)
 class Budget:
-    """What the experiment spends."""
+    """What learning every learner and setting on both variants spends."""
 
     seeds: int
     """Seeds per learner, setting and variant."""
