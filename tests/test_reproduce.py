@@ -255,7 +255,7 @@ def test_physics_section(runs, results):
     # the tables walked on the body are the baselines' own: the same scores on the model
     kinematic = {(r["learner"], r["seed"]): r for r in read_csv(out / "baselines_runs.csv")}
     walked = [r for r in read_csv(out / "physics_runs.csv") if r["learned_on"] == "the model"]
-    assert len(walked) == 5 * config["transfer_seeds"]
+    assert len(walked) == (len(TABULAR_LEARNERS) + 1) * config["transfer_seeds"]  # and random
     for row in walked[: -config["transfer_seeds"]]:  # the random tables last
         same = kinematic[row["learner"], row["seed"]]
         assert float(row["return_ratio_model"]) == pytest.approx(float(same["return_ratio"]))
