@@ -186,14 +186,23 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
     return cls
 
 
-TABULAR_LEARNERS = ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q")
-"""The names of the tabular Q-learners of this package (:mod:`agents.q_learning`)."""
+TABULAR_LEARNERS = (
+    "cooperative_q",
+    "independent_q",
+    "distributed_q",
+    "hysteretic_q",
+    "fmq",
+    "lenient_q",
+)
+"""The names of the tabular Q-learners of this package (the paper's first)."""
 
 BUILT_IN = {
     "cooperative_q": "agents.q_learning:CooperativeQ",
     "independent_q": "agents.q_learning:IndependentQ",
     "distributed_q": "agents.q_learning:DistributedQ",
     "hysteretic_q": "agents.q_learning:HystereticQ",
+    "fmq": "agents.fmq:FMQ",
+    "lenient_q": "agents.lenient_q:LenientQ",
     "ga": "agents.ga:GeneticAlgorithm",
     "central_dqn": "agents.dqn:CentralDQN",
     "shared_dqn": "agents.dqn:SharedDQN",

@@ -252,7 +252,7 @@ def test_physics_section(runs, results):
     kinematic = {(r["learner"], r["seed"]): r for r in read_csv(out / "baselines_runs.csv")}
     csv_rows = read_csv(out / "physics_runs.csv")
     walked = [r for r in csv_rows if r["learned_on"] == physics.PLACES["model"]]
-    assert len(walked) == 5 * config["transfer_seeds"]
+    assert len(walked) == (len(TABULAR_LEARNERS) + 1) * config["transfer_seeds"]  # and random
     for row in walked[: -config["transfer_seeds"]]:  # the random tables last
         same = kinematic[row["learner"], row["seed"]]
         assert float(row["return_ratio_model"]) == pytest.approx(float(same["return_ratio"]))

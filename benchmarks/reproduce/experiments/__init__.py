@@ -12,12 +12,14 @@ from types import ModuleType
 
 from benchmarks.reproduce.experiments import (
     baselines,
+    body_seeds,
     damage,
     figure3,
     figure5,
     noise,
     physics,
     search,
+    seeds_at_optimum,
     sensitivity,
 )
 
@@ -25,11 +27,13 @@ EXPERIMENTS: list[ModuleType] = [
     figure3,
     figure5,
     baselines,
+    seeds_at_optimum,
     sensitivity,
     search,
     damage,
     noise,
     physics,
+    body_seeds,
 ]
 """Every experiment, in the order of the report's sections (and of results.json)."""
 
