@@ -35,7 +35,7 @@ The semantics every learner shares:
 - An update never bootstraps through a real termination and always bootstraps through a
   truncation (a time limit is not the end of the task).
 - Agents that share a table are updated one after the other, in agent order: each update reads
-  the table as the previous agent left it (:meth:`update_stacked` runs the rounds).
+  the table as the previous agent left it (:func:`agents.training.update_step` runs the rounds).
 - ``learn()`` resets the env with a seed drawn from the learner's generator for every episode
   (:mod:`agents.training`), so a run is determined by the learner's seed, and a saved learner
   continues exactly as the original.
@@ -46,8 +46,8 @@ from __future__ import annotations
 import copy
 import io
 import json
-from collections.abc import Mapping, Sequence
-from dataclasses import dataclass
+from abc import ABC, abstractmethod
+from collections.abc import Mapping
 from pathlib import Path
 from typing import Any, ClassVar
 
@@ -55,12 +55,21 @@ import numpy as np
 
 from agents.callbacks import Callback
 from agents.controller import LookupTableController
-from agents.episodes import EnvEpisodes, Episode, Transition, run_episode, transition_arrays
-from agents.layout import TableLayout
+from agents.episodes import Episode, Transition, run_episode, transition_arrays
+from agents.layout import TableLayout, check_env_matches
 from agents.schedules import LinearSchedule, Schedule, schedule_from_dict
-from agents.training import Budget, Runs, callback_of, learn_runs
+from agents.training import (
+    Budget,
+    EnvEpisodes,
+    Runs,
+    TransitionBatch,
+    callback_of,
+    cells,
+    learn_runs,
+    update_step,
+)
 from hexapod_envs import validation as check
-from hexapod_envs.files import naming_the_file, read_npz, write_atomically
+from hexapod_envs.files import NpzEntries, naming_the_file, read_npz, write_atomically
 
 FORMAT = "hexapod-gaits/tabular-learner"
 FORMAT_VERSION = 1
@@ -72,7 +81,6 @@ __all__ = [
     "Transition",
     "TransitionBatch",
     "cells",
-    "check_env_fits",
     "row_argmax",
     "row_max",
     "run_episode",
@@ -104,62 +112,10 @@ def row_argmax(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
     return (~np.isnan(a) & ((b > a) | np.isnan(b))).astype(np.int64)
 
 
-def cells(values: np.ndarray, rows: np.ndarray, actions: np.ndarray) -> np.ndarray:
-    """The indices of ``values[rows, actions]`` in ``values.ravel()``: one gather from the flat
-    view is several times faster than numpy's two-dimensional fancy indexing."""
-    return rows * values.shape[1] + actions
+class TabularLearner(ABC):
+    """Learn lookup tables by the update rule a subclass writes.
 
-
-@dataclass(frozen=True)
-class TransitionBatch:
-    """A batch of transitions for :meth:`TabularLearner.update_batch`, each an array ``[B]``.
-
-    Each transition is one agent's step in one run; the transitions of a batch lie in distinct
-    tables or distinct runs, so no transition writes a row another one reads or writes: an
-    update may treat them all at once, elementwise.
-    """
-
-    rows: np.ndarray
-    """int64: the stacked row of the agent's observation (its table's start plus the
-    observation's flat index; with ``n_runs`` runs, row ``r`` of run ``i`` is
-    ``r * n_runs + i``)."""
-    actions: np.ndarray
-    """int64: the flat action taken."""
-    rewards: np.ndarray
-    """float64: the reward received (finite)."""
-    next_rows: np.ndarray
-    """int64: the stacked row of the agent's next observation."""
-    terminal: np.ndarray
-    """bool: the episode terminated there (do not bootstrap); a truncation is not terminal."""
-    n_runs: int = 1
-    """Runs whose arrays are stacked (``learn``: 1; ``learn_seeds``: one per seed)."""
-
-    @property
-    def runs(self) -> np.ndarray:
-        """int64: the run of each transition (to index the ``[n_runs]`` scalar arrays)."""
-        return self.rows % self.n_runs
-
-    def cells(self, values: np.ndarray) -> np.ndarray:
-        """The indices of the ``(row, action)`` cells in ``values.ravel()``, for a
-        ``[rows, columns]`` array ``values``."""
-        return cells(values, self.rows, self.actions)
-
-
-def check_env_fits(env, layout: TableLayout) -> None:
-    """Raise a ValueError unless ``env`` has the agents and spaces of ``layout`` (the learner's,
-    made for another env): what every learner's ``learn`` checks first."""
-    same_agents = tuple(env.possible_agents) == layout.agents
-    fits = TableLayout.from_env(env, layout.groups) if same_agents else None
-    if fits is None or any(fits.table_shape(key) != layout.table_shape(key) for key in fits.tables):
-        raise ValueError(
-            f"env: its agents or spaces differ from those the learner was made for "
-            f"(agents {list(env.possible_agents)} vs {list(layout.agents)})"
-        )
-
-
-class TabularLearner:
-    """Base of the tabular learners (see the module docstring for what a subclass writes and the
-    semantics it gets).
+    The module docstring says what a subclass writes and the semantics it gets.
 
     Args:
         env: a PettingZoo ParallelEnv with Discrete / MultiDiscrete spaces; only its agents and
@@ -218,7 +174,7 @@ class TabularLearner:
         self.budget = Budget("steps", 1)
 
     def reseeded(self, seed: int | None) -> TabularLearner:
-        """A new learner, as the constructor makes it with this one's env, ``share`` and
+        """Make a new learner, as the constructor makes it with this one's env, ``share`` and
         hyperparameters, seeded ``seed`` (nothing learned), without laying out its tables again
         (the two share their layout, which is never changed)."""
         learner = copy.copy(self)
@@ -226,16 +182,17 @@ class TabularLearner:
         return learner
 
     # -- what a subclass writes ------------------------------------------------------------------
+    @abstractmethod
     def initial_arrays(self) -> dict[str, np.ndarray]:
-        """The learned arrays before any update, by name: ``[n_rows, n_columns]`` tables (see
+        """Return the learned arrays before any update, by name: ``[n_rows, n_columns]`` tables (see
         :meth:`value_array`) or ``[n_rows]`` per-observation arrays. ``"q"`` is the one
         :meth:`greedy_actions` reads by default."""
-        raise NotImplementedError
 
     def initial_scalars(self) -> dict[str, float]:
-        """Learned numbers that are not tables, by name (none by default)."""
+        """Return the learned numbers that are not tables, by name (none by default)."""
         return {}
 
+    @abstractmethod
     def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
         """Apply the update rule to a batch of transitions, in place.
 
@@ -249,24 +206,25 @@ class TabularLearner:
         Read hyperparameters from ``self``; keep every learned quantity in ``arrays``, so that
         one learner object updates the arrays of many runs.
         """
-        raise NotImplementedError
 
     def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
-        """The greedy action of each stacked row (any shape): the first maximum of ``q``."""
+        """Return the greedy action of each stacked row (any shape): the first maximum of ``q``."""
         return row_argmax(arrays["q"], rows)
 
     def hyperparameters(self) -> dict[str, Any]:
+        """Return the hyperparameters :meth:`save` records, by name."""
         return {name: getattr(self, name) for name in self.hyperparameter_names}
 
     # -- helpers for update rules ----------------------------------------------------------------
     def value_array(self, fill: float) -> np.ndarray:
-        """A ``[n_rows, n_columns]`` value array: ``fill`` on real actions, ``-inf`` on padding."""
+        """Make a ``[n_rows, n_columns]`` value array: ``fill`` on real actions, ``-inf`` on
+        padding."""
         return np.where(self.layout.valid, float(fill), -np.inf)
 
     def bootstrap(
         self, values: np.ndarray, batch: TransitionBatch, floor: float | np.ndarray = -np.inf
     ) -> np.ndarray:
-        """``[B]``: ``gamma * max(max_a' values[next_row, a'], floor)``, 0 where terminal.
+        """Return ``[B]`` ``gamma * max(max_a' values[next_row, a'], floor)``, 0 where terminal.
 
         ``floor``: a number, or one per transition.
         """
@@ -290,7 +248,11 @@ class TabularLearner:
 
     # -- tables ----------------------------------------------------------------------------------
     def tables(self, name: str = "q") -> dict[str, np.ndarray]:
-        """Views of one learned array per table key: ``[n_obs, n_actions]`` (or ``[n_obs]``)."""
+        """Return views of one learned array per table key: ``[n_obs, n_actions]`` (or ``[n_obs]``).
+
+        Raises:
+            ValueError: ``name`` is not a learned array.
+        """
         if name not in self.arrays:
             raise ValueError(f"name: expected one of {sorted(self.arrays)}, got {name!r}")
         array = self.arrays[name]
@@ -303,11 +265,11 @@ class TabularLearner:
 
     @property
     def q(self) -> dict[str, np.ndarray]:
-        """The Q tables, one ``[n_obs, n_actions]`` view per table key."""
+        """Return the Q tables, one ``[n_obs, n_actions]`` view per table key."""
         return self.tables("q")
 
     def greedy_controller(self) -> LookupTableController:
-        """The greedy policy as a lookup-table (cellular automaton) controller."""
+        """Return the greedy policy as a lookup-table (cellular automaton) controller."""
         layout = self.layout
         return LookupTableController(
             layout,
@@ -320,11 +282,12 @@ class TabularLearner:
     # -- acting ----------------------------------------------------------------------------------
     @property
     def p_explore(self) -> float:
-        """The exploration probability now (at the current point of the current budget)."""
+        """Return the exploration probability now (at the current point of the current budget)."""
         return self.exploration(self.budget.progress)
 
     def act(self, observations: Mapping, explore: bool = True) -> dict:
-        """Epsilon-greedy actions (``explore=True``) or greedy ones, for the agents observed."""
+        """Choose epsilon-greedy actions (``explore=True``) or greedy ones, for the agents
+        observed."""
         agents, index = self.layout.agents_in(observations, "observations")
         flat = self.layout.flat(agents, observations, "observations", "observations")
         actions = self.greedy_actions(self.arrays, self.layout.agent_start[index] + flat)
@@ -341,9 +304,9 @@ class TabularLearner:
         action_draw: np.ndarray,
         n_actions: np.ndarray | int,
     ) -> np.ndarray:
-        """Epsilon-greedy: each ``greedy`` action is replaced by a random one where its uniform
-        ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform in ``[0, 1)``)
-        scaled to its ``n_actions``. All four broadcast together."""
+        """Explore epsilon-greedily: replace each ``greedy`` action by a random one where its
+        uniform ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform in
+        ``[0, 1)``) scaled to its ``n_actions``. All four broadcast together."""
         explore = explore_draw < self.p_explore
         random = (action_draw * n_actions).astype(np.int64)
         # np.where(explore, random, greedy), as arithmetic: several times faster on many actions
@@ -361,7 +324,8 @@ class TabularLearner:
         actions = layout.flat(agents, transition.actions, "transition.actions", "actions")
         next_rows = start + next_flat
         runs = Runs([self])
-        self.update_stacked(
+        update_step(
+            self,
             runs.arrays,
             index,
             rows[:, None],
@@ -371,57 +335,6 @@ class TabularLearner:
             terminal[:, None],
         )
         runs.sync_scalars()
-
-    def update_stacked(
-        self,
-        arrays: dict[str, np.ndarray],
-        agents: np.ndarray,
-        rows: np.ndarray,
-        actions: np.ndarray,
-        rewards: np.ndarray,
-        next_rows: np.ndarray,
-        terminal: np.ndarray,
-    ) -> None:
-        """Learn from one step of every run: :meth:`update_batch` round after round.
-
-        ``agents`` are the indices of the agents that acted (in agent order); the other arguments
-        are ``[len(agents), n_runs]``, as :class:`TransitionBatch` describes each entry. Agents in
-        one round lie in distinct tables; when no agent of a single run reads or writes a row that
-        another one writes, all agents form one round (the same result, in fewer operations).
-        """
-        n_runs = rows.shape[1]
-        for at in self._rounds(agents, rows, next_rows):
-            self.update_batch(
-                arrays,
-                TransitionBatch(
-                    rows[at].ravel(),
-                    actions[at].ravel(),
-                    rewards[at].ravel(),
-                    next_rows[at].ravel(),
-                    terminal[at].ravel(),
-                    n_runs,
-                ),
-            )
-
-    def _rounds(
-        self, agents: np.ndarray, rows: np.ndarray, next_rows: np.ndarray
-    ) -> Sequence[np.ndarray | slice]:
-        """Which of ``agents`` (positions) update together, round after round."""
-        rounds = self.layout.rounds
-        if len(rounds) == 1:
-            return [slice(None)]
-        if rows.shape[1] == 1:
-            written = rows.ravel().tolist()
-            if len(set(written)) == len(written) and set(next_rows.ravel().tolist()).isdisjoint(
-                written
-            ):
-                return [slice(None)]
-        if agents.size == len(self.layout.agents):
-            return self.layout.round_slices
-        position = np.full(len(self.layout.agents), -1)
-        position[agents] = np.arange(agents.size)
-        located = [position[members] for members in rounds]
-        return [at[at >= 0] for at in located if (at >= 0).any()]
 
     def learn(
         self,
@@ -438,14 +351,11 @@ class TabularLearner:
         ``reset_options``), acts epsilon-greedily, and updates after every step. Training stops
         early when a callback returns False. The exploration schedule spans this budget.
         """
-        self._check_env(env)
+        check_env_matches(self.layout, env)
         budget = Budget.of(episodes, steps)
         callback = callback_of(callbacks, progress_bar)
         learn_runs(Runs([self]), EnvEpisodes(env, self.layout, reset_options), budget, callback)
         return self
-
-    def _check_env(self, env) -> None:
-        check_env_fits(env, self.layout)
 
     # -- save / load -----------------------------------------------------------------------------
     def _metadata(self) -> dict[str, Any]:
@@ -480,13 +390,13 @@ class TabularLearner:
         :data:`agents.registry.LEARNERS` by the saved name. Whatever is wrong with the file is a
         ValueError naming it.
         """
-        meta, arrays = read_npz(path, "metadata", "a tabular learner file")
-        check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a tabular learner file")
-        with naming_the_file(path):
-            return cls._from_saved(meta, arrays, env)
+        with read_npz(path, "metadata", "a tabular learner file") as (meta, entries):
+            check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a tabular learner file")
+            with naming_the_file(path):
+                return cls._from_saved(meta, entries, env)
 
     @classmethod
-    def _from_saved(cls, meta: dict, arrays: dict[str, np.ndarray], env) -> TabularLearner:
+    def _from_saved(cls, meta: dict, entries: NpzEntries, env) -> TabularLearner:
         learner_cls = cls
         if cls is TabularLearner:
             from agents.registry import LEARNERS
@@ -514,14 +424,23 @@ class TabularLearner:
                 f"saved for agents {meta['agents']} with tables {saved}; the env gives "
                 f"{list(layout.agents)} with {shapes}"
             )
-        for key, initial in learner.arrays.items():
-            array = arrays.get(key)
-            if array is None or array.shape != initial.shape or array.dtype != initial.dtype:
-                raise ValueError(f"array {key!r} is missing or has the wrong shape / dtype")
+        arrays = {
+            key: entries.read(key, initial.shape, initial.dtype)
+            for key, initial in learner.arrays.items()
+        }
+        for key, array in arrays.items():
+            initial = learner.arrays[key]
+            if array.dtype.kind == "f" and not np.all(
+                np.isfinite(array) | (np.isneginf(array) & np.isneginf(initial))
+            ):
+                raise ValueError(
+                    f"entry {key!r}: holds NaN or infinite values (-inf only where the learner "
+                    "starts with it: no estimate yet)"
+                )
         scalars = meta["scalars"]
         if not isinstance(scalars, dict) or set(scalars) != set(learner.scalars):
             raise ValueError(f"scalars {scalars!r} do not fit the learner")
-        learner.arrays = {key: arrays[key].copy() for key in learner.arrays}
+        learner.arrays = arrays
         learner.scalars = {
             key: check.number(f"scalars.{key}", value, infinite=True)
             for key, value in scalars.items()

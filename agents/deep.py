@@ -46,7 +46,9 @@ Seeds. The learner's generator (seeded by ``seed``) draws the seed of the networ
 construction and of the robots at every ``learn``. So a run is determined by ``seed``.
 
 Files. Loading never unpickles: a saved learner is one ``torch.save`` file of the network's state
-dict and a JSON string of metadata, read with ``torch.load(weights_only=True)``.
+dict and a JSON string of metadata, read with ``torch.load(weights_only=True, mmap=True)`` within
+the bounds of :mod:`agents.torch_files` (a stored zip of at most 1 GiB, networks no larger than
+the file could hold, each tensor checked against the network before it is copied).
 """
 
 from __future__ import annotations
@@ -65,15 +67,16 @@ import numpy as np
 import torch
 from gymnasium import spaces
 
-from agents.base import Budget, Episode, Transition, check_env_fits
 from agents.callbacks import Callback, CallbackList
 from agents.controller import LookupTableController
-from agents.layout import TableLayout
+from agents.episodes import Episode, Transition
+from agents.layout import TableLayout, check_env_matches
 from agents.sb3_adapter import CentralVecEnv, HexapodVecEnv, LegFeatures, LegVecEnv, RobotStep
-from agents.training import callback_of
+from agents.torch_files import MAX_FILE_BYTES, check_archive, check_declared_size, check_weights
+from agents.training import Budget, callback_of
 from hexapod_envs import validation as check
 from hexapod_envs.central import central_spaces
-from hexapod_envs.files import naming_the_file, write_atomically
+from hexapod_envs.files import naming_the_file, parse_json, regular_file, write_atomically
 from hexapod_envs.observations import observe
 from hexapod_envs.parallel import HexapodParallelEnv
 
@@ -220,6 +223,8 @@ class DeepLearner:
     vec_env_class: ClassVar[type[HexapodVecEnv]]
     file_format: ClassVar[str] = "hexapod-gaits/deep"
     file_description: ClassVar[str] = "a deep learner file"
+    saved_networks: ClassVar[int] = 1
+    """The MLPs of ``net_arch`` its file holds (at least), for the size bound of ``load``."""
 
     def __init__(
         self,
@@ -242,7 +247,9 @@ class DeepLearner:
             self._build(self._vec_env(env, None), self.draw_seed())
 
     # -- what a subclass writes ------------------------------------------------------------------
-    def _hyperparameters(self, kwargs: Mapping[str, Any]):
+    @classmethod
+    def _hyperparameters(cls, kwargs: Mapping[str, Any]):
+        """The learner's settings of ``kwargs`` (a ValueError naming a bad or unknown one)."""
         return DeepHyperparameters.from_kwargs(kwargs)
 
     def _build(self, venv: HexapodVecEnv, seed: int) -> None:
@@ -329,7 +336,7 @@ class DeepLearner:
                 reset option.
         """
         env = hexapod_parallel_env(env)
-        check_env_fits(env, self.layout)
+        check_env_matches(self.layout, env)
         budget = Budget.of(episodes, steps)
         callback = callback_of(callbacks, progress_bar)
         venv = self._vec_env(env, reset_options)
@@ -428,27 +435,37 @@ class DeepLearner:
 
     @classmethod
     def load(cls, path: str | Path, env) -> DeepLearner:
-        """Read a learner written by :meth:`save`, for ``env`` (whose spaces it must fit).
+        """Read a learner written by :meth:`save`, for ``env`` (whose spaces it must fit), within
+        the bounds of :mod:`agents.torch_files`.
 
-        Called on a base class, the class is the registered learner the file names."""
-        path = Path(path)
+        Called on a base class, the class is the registered learner the file names.
+
+        Raises:
+            FileNotFoundError: no such file.
+            ValueError: not such a file (naming it and what is wrong), too large a file, or one
+                saved for other agents or spaces.
+        """
         what = cls.file_description
-        if not path.is_file():
-            raise FileNotFoundError(f"{path}: no such file")
+        path = regular_file(path, what, MAX_FILE_BYTES)
+        check_archive(path, what)
         try:
-            data = torch.load(path, map_location="cpu", weights_only=True)
+            data = torch.load(path, map_location="cpu", weights_only=True, mmap=True)
         except (RuntimeError, pickle.UnpicklingError, EOFError, OSError, ValueError) as error:
-            raise ValueError(f"{path}: not {what} ({error})") from None
+            why = str(error) or type(error).__name__
+            raise ValueError(f"{path}: not {what} ({why})") from None
         if not isinstance(data, dict) or not isinstance(data.get("metadata"), str):
             raise ValueError(f"{path}: not {what} (no metadata)")
         try:
-            meta = json.loads(data["metadata"])
-        except json.JSONDecodeError as error:
+            meta = parse_json(data["metadata"])
+        except ValueError as error:
             raise ValueError(f"{path}: not {what} (metadata: {error})") from None
         named = meta.get("learner") if isinstance(meta, dict) else None
         kind = cls if hasattr(cls, "name") else cls._registered(named) or cls
         check.file_format(path, meta, kind.file_format, FORMAT_VERSION, what)
         with naming_the_file(path):
+            hyperparameters = check.mapping("hyperparameters", meta["hyperparameters"])
+            arch = kind._hyperparameters(hyperparameters).net_arch
+            check_declared_size(arch, kind.saved_networks, path.stat().st_size)
             return kind._from_saved(meta, data, env)
 
     @classmethod
@@ -466,7 +483,9 @@ class DeepLearner:
         spaces = [repr(space) for space in learner.spaces]
         if spaces != saved:
             raise ValueError(f"saved for the spaces {saved}, the env gives {spaces}")
-        learner._network().load_state_dict(data["policy"])
+        network = learner._network()
+        check_weights(data["policy"], network.state_dict())
+        network.load_state_dict(data["policy"])
         learner._restore(meta)
         return learner
 

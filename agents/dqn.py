@@ -36,8 +36,11 @@ Loading never unpickles: SB3's own ``.zip`` stores its hyperparameters and space
 and ``DQN.load`` unpickles them (``save_util.json_to_data`` calls ``cloudpickle.loads``). A saved
 learner is one ``torch.save`` file holding only the policy's state dict (the online and target
 Q-networks) and a JSON string of metadata; :meth:`DQNBaseline.load` reads it with
-``torch.load(weights_only=True)``. The replay buffer and the optimiser's state are not saved: a
-loaded learner acts exactly as the saved one, and further training starts a new buffer.
+``torch.load(weights_only=True, mmap=True)``, after checking that it is the stored zip
+``torch.save`` writes (so no tensor holds more than the file) and that the networks it declares
+fit in it; each tensor is checked against the networks before it is copied
+(:mod:`agents.torch_files`). The replay buffer and the optimiser's state are not saved: a loaded
+learner acts exactly as the saved one, and further training starts a new buffer.
 """
 
 from __future__ import annotations
@@ -174,8 +177,10 @@ class DQNBaseline(SB3Learner):
     algorithm = DQN
     file_format = FORMAT
     file_description = "a DQN baseline file"
+    saved_networks = 2  # the online and the target Q-networks
 
-    def _hyperparameters(self, kwargs: Mapping[str, Any]) -> DQNHyperparameters:
+    @classmethod
+    def _hyperparameters(cls, kwargs: Mapping[str, Any]) -> DQNHyperparameters:
         return DQNHyperparameters.from_kwargs(kwargs)
 
     def _build(self, venv: HexapodVecEnv, seed: int) -> None:

@@ -33,6 +33,7 @@ class SharedPPO(SharedSB3Learner):
     name = "shared_ppo"
     algorithm = PPO
     defaults: ClassVar[dict[str, Any]] = PPO_DEFAULTS
+    saved_networks = 2  # the policy's and the value function's MLPs
 
 
 class CentralPPO(CentralSB3Learner):
@@ -40,4 +41,5 @@ class CentralPPO(CentralSB3Learner):
 
     name = "central_ppo"
     algorithm = PPO
+    saved_networks = 2  # the policy's and the value function's MLPs
     defaults: ClassVar[dict[str, Any]] = {**PPO_DEFAULTS, "batch_size": 64, "n_steps": 64}

@@ -99,8 +99,9 @@ class SB3Learner(DeepLearner):
     file_format: ClassVar[str] = "hexapod-gaits/sb3"
     file_description: ClassVar[str] = "an SB3 learner file"
 
-    def _hyperparameters(self, kwargs: Mapping[str, Any]):
-        return SB3Hyperparameters.of(self.algorithm, {**self.defaults, **kwargs})
+    @classmethod
+    def _hyperparameters(cls, kwargs: Mapping[str, Any]):
+        return SB3Hyperparameters.of(cls.algorithm, {**cls.defaults, **kwargs})
 
     def _build(self, venv: HexapodVecEnv, seed: int) -> None:
         h = self.hyperparameters

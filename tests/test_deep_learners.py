@@ -7,14 +7,17 @@ from __future__ import annotations
 import csv
 import json
 import os
+import re
 import subprocess
 import sys
 import textwrap
+import zipfile
 from pathlib import Path
 
 import numpy as np
 import pytest
 import torch
+from zips import rezipped
 
 from agents.callbacks import CurveRecorder
 from agents.deep import DeepLearner
@@ -142,6 +145,33 @@ def test_every_deep_learner_learns_records_curves_and_reads_back_its_greedy_tabl
     again = registry[name](env, seed=3, n_envs=2).learn(env, steps=200)
     for key, table in learner.greedy_controller().tables.items():
         np.testing.assert_array_equal(again.greedy_controller().tables[key], table)
+
+
+@pytest.mark.parametrize("name", ["shared_ppo", "central_ppo", "neural_q"])
+def test_every_deep_learner_loads_within_the_file_bounds(name, registry, tmp_path):
+    env, path = kafka_v0.parallel_env(), tmp_path / "learner.pt"
+    learner = registry[name](env, seed=0, n_envs=1)
+    loader = DeepLearner if name in BUILT_INS else type(learner)
+    what = re.escape(loader.file_description)  # the base's until the file names its learner
+    learner.save(path)
+    data = torch.load(path, weights_only=True)
+    rezipped(path, lambda member, raw: (raw, zipfile.ZIP_DEFLATED))
+    with pytest.raises(ValueError, match=rf"learner\.pt: not {what} \(its member .* is compressed"):
+        loader.load(path, env)
+    first = next(iter(data["policy"]))
+    torch.save({**data, "policy": {**data["policy"], first: torch.zeros(3)}}, path)
+    with pytest.raises(
+        ValueError, match=rf"learner\.pt: policy: {re.escape(first)} has shape \(3,\)"
+    ):
+        loader.load(path, env)
+    meta = json.loads(data["metadata"])
+    meta["hyperparameters"]["net_arch"] = [2**15, 2**15]  # 4 GiB of float32 weights a network
+    torch.save({**data, "metadata": json.dumps(meta)}, path)
+    with pytest.raises(ValueError, match=r"hyperparameters: net_arch \[32768, 32768\] needs"):
+        loader.load(path, env)
+    path.write_bytes(path.read_bytes()[:100])
+    with pytest.raises(ValueError, match=rf"learner\.pt: not {what} \(not a torch zip file"):
+        loader.load(path, env)
 
 
 def test_bad_hyperparameters_and_shares_are_named(registry):

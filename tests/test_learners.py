@@ -12,10 +12,13 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 from matrix_games import MatrixGameEnv, climbing_game, penalty, penalty_game
+from memory import peak_memory
 
 from agents.base import TabularLearner, Transition, run_episode
 from agents.callbacks import Callback, CurveRecorder, StopTrainingOnReturn
-from agents.layout import FlatSpace
+from agents.fmq import FMQ
+from agents.layout import FlatSpace, check_env_matches
+from agents.lenient_q import LenientQ
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from agents.registry import LEARNERS, TABULAR_LEARNERS, register_learner
 from agents.schedules import (
@@ -27,7 +30,7 @@ from agents.schedules import (
 )
 from hexapod_envs import kafka_v0
 
-CLASSES = [CooperativeQ, IndependentQ, DistributedQ, HystereticQ]
+CLASSES = [CooperativeQ, IndependentQ, DistributedQ, HystereticQ, FMQ, LenientQ]
 AGENTS = ("agent_0", "agent_1")
 
 
@@ -196,7 +199,7 @@ def test_greedy_acting_is_the_greedy_controller_and_ties_go_to_the_lowest_action
     for transition in kafka_transitions(200, seed=4):
         obs = transition.observations
         assert learner.act(obs, explore=False) == controller.act(obs)
-    if cls is not DistributedQ:
+    if cls not in (DistributedQ, FMQ):  # they act on a policy table and on Q + heuristic
         for key, table in controller.tables.items():
             np.testing.assert_array_equal(table, np.argmax(learner.q[key], axis=1))
 
@@ -439,6 +442,15 @@ BAD_HYPERPARAMETERS = [
     (DistributedQ, "reward_min", math.inf),
     (DistributedQ, "reward_min", math.nan),
     (DistributedQ, "reward_min", "low"),
+    (FMQ, "alpha", 0.0),
+    (FMQ, "weight", -1.0),
+    (FMQ, "weight", math.inf),
+    (LenientQ, "alpha", 1.5),
+    (LenientQ, "max_temperature", 0.0),
+    (LenientQ, "decay", 0.0),
+    (LenientQ, "decay", 1.01),
+    (LenientQ, "lenience", -1.0),
+    (LenientQ, "initial_value", math.nan),
 ]
 
 
@@ -479,6 +491,26 @@ def test_unsupported_spaces_and_bad_share():
         CooperativeQ(MatrixGameEnv(np.zeros((2, 3))), share=dict.fromkeys(AGENTS, "t"))
     with pytest.raises(ValueError, match="share: expected"):
         CooperativeQ(climbing_game(), share="all")
+
+
+def test_a_rule_without_its_arrays_or_update_cannot_be_made():
+    assert TabularLearner.__abstractmethods__ == {"initial_arrays", "update_batch"}
+
+    class NoUpdate(TabularLearner):
+        def initial_arrays(self):
+            return {"q": self.value_array(0.0)}
+
+    with pytest.raises(TypeError, match="update_batch"):
+        NoUpdate(climbing_game())
+
+
+def test_an_env_of_other_agents_or_spaces_is_refused_naming_both():
+    """check_env_matches: the one check of the tabular learners and the DQN baselines."""
+    learner = CooperativeQ(climbing_game())
+    check_env_matches(learner.layout, climbing_game())
+    for other in (MatrixGameEnv(np.zeros((2, 3))), kafka_v0.parallel_env()):
+        with pytest.raises(ValueError, match=r"env: its agents or spaces differ .*\(agents \["):
+            check_env_matches(learner.layout, other)
 
 
 def test_bad_learn_calls():
@@ -733,3 +765,37 @@ def test_a_learner_file_never_unpickles(tmp_path):
     )
     with pytest.raises(ValueError, match=r"pickled\.npz: not a tabular learner file"):
         TabularLearner.load(path, env)
+
+
+@pytest.mark.parametrize(
+    ("fill", "entry"), [(np.nan, "q"), (np.inf, "q"), (-np.inf, "q"), (np.nan, "r_max")]
+)
+def test_a_learner_file_of_non_finite_values_is_refused_naming_the_entry(tmp_path, fill, entry):
+    meta, arrays, env = saved_learner(tmp_path)
+    arrays[entry] = np.full_like(arrays[entry], fill)
+    path = tmp_path / "bad.npz"
+    np.savez(path, metadata=np.array(json.dumps(meta)), **arrays)
+    with pytest.raises(ValueError, match=rf"bad\.npz: entry '{entry}': holds NaN or infinite"):
+        TabularLearner.load(path, env)
+
+
+def test_minus_infinity_loads_where_the_learner_starts_with_it(tmp_path):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "q.npz"
+    learner = DistributedQ(env, share="roles", seed=1)
+    assert np.isneginf(learner.arrays["q"]).all()
+    learner.learn(env, episodes=2).save(path)
+    loaded = TabularLearner.load(path, env)
+    assert np.isneginf(loaded.arrays["q"]).any()
+    assert all(np.array_equal(loaded.arrays[k], learner.arrays[k]) for k in learner.arrays)
+
+
+def test_a_learner_file_reads_only_its_tables(tmp_path):
+    meta, arrays, env = saved_learner(tmp_path)
+    path = tmp_path / "extra.npz"
+    junk = np.zeros(2**24, np.uint8)  # 16 MiB, deflated to 16 KiB
+    np.savez_compressed(path, metadata=np.array(json.dumps(meta)), junk=junk, **arrays)
+    with peak_memory() as peak:
+        loaded = TabularLearner.load(path, env)
+    assert np.array_equal(loaded.arrays["q"], arrays["q"])
+    assert peak.bytes < 2**22  # the tables and the learner, not the junk

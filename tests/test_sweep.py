@@ -18,11 +18,12 @@ import pytest
 
 from agents.controller import tripod_controller
 from benchmarks.cli import main
-from benchmarks.sweep import aggregate, grid, runner
+from benchmarks.sweep import aggregate, runner
 from benchmarks.sweep.executors import AHEAD, LocalExecutor, RunFailed, make_executor
 from benchmarks.sweep.grid import RunSpec, Sweep, expand, parse_value, read_toml, sweep_from
 from benchmarks.sweep.plugins import env_id, make_env, resolve_learner
 from benchmarks.sweep.results import BadRow, ResultsWriter, make_row, read_results, read_rows
+from hexapod_envs.field_docs import field_docs
 
 TINY = {"eval_steps": 40, "eval_rollouts": 2, "curve_points": 10}
 
@@ -242,7 +243,7 @@ def test_values_parse_as_json_or_stay_strings():
 
 
 def test_field_docs_cover_every_sweep_field():
-    docs = grid.field_docs(Sweep)
+    docs = field_docs(Sweep)
     assert set(docs) == set(Sweep.__dataclass_fields__)
     assert all(len(doc) > 10 for doc in docs.values())
 
@@ -308,6 +309,8 @@ def test_a_torn_last_line_is_ignored_then_cut_off(tmp_path):
     ("line", "reason"),
     [
         (b"not json", "not JSON"),
+        (b"[" * 100_000 + b"]" * 100_000, "not JSON: nested more than 64 deep"),
+        (b'{"key": ' + b"7" * 5000 + b"}", "not JSON: Exceeds the limit"),
         (b"", "a blank line"),
         (b'{"some": "json"}', "not of format 'hexapod-gaits/sweep-result' version 1"),
         (json.dumps({**row("x"), "spec": None}).encode(), "spec: expected a table"),

@@ -9,7 +9,7 @@ import torch
 from torchrl.envs import PettingZooWrapper
 from torchrl.envs.utils import check_env_specs
 
-from benchmarks import torchrl_rows
+from benchmarks.throughput import torchrl_rows
 from hexapod_envs import parallel
 from hexapod_envs.observations import observe
 from hexapod_envs.torchrl import NumericInfos, make_env
@@ -101,6 +101,6 @@ def ours_options() -> dict:
 
 
 def test_throughput_rows_on_tiny_budgets():
-    rows = torchrl_rows.throughput_rows(quick=True)
+    rows = torchrl_rows.rows(quick=True)
     assert [r.unit for r in rows] == ["robot-steps/s"] * 2
     assert all(r.value > 0 and r.ratio == r.value / r.floor for r in rows)

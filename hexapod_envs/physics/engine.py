@@ -1,10 +1,8 @@
 """Many copies of the compiled robot, stepped together on threads: the physics of a decision step.
 
 The simulations are :class:`mujoco.batch.Batch` rows (one state vector per robot, stepped by
-MuJoCo's own C threads, bit-identical to one ``MjData`` per robot at any thread count). Of the
-three ways ``benchmarks/physics_engines.py`` times (this, one ``MjData`` per robot on a Python
-thread pool, and ``mujoco.rollout``), it used the least CPU per robot step (4-8% less than the
-other two), with no Python loop over robots; it needs mujoco >= 4.1.
+MuJoCo's own C threads, bit-identical to one ``MjData`` per robot at any thread count), with no
+Python loop over robots; it needs mujoco >= 4.1 (why this engine: docs/design.md §8).
 
 Unless told how many, robots step on :func:`default_threads`: one thread per core, at most one per
 robot, and at most ``OMP_NUM_THREADS`` where that is set, the usual per-process cap on a library's
@@ -15,7 +13,9 @@ jobs in every worker at once ask for no more threads than there are cores.
 from __future__ import annotations
 
 import os
-from collections.abc import Callable
+import warnings
+from collections.abc import Callable, Iterator
+from contextlib import contextmanager
 
 import mujoco
 import mujoco.batch
@@ -29,6 +29,21 @@ from hexapod_envs.physics.postures import LIFT
 
 WARNING_COUNT = 1
 """Column of ``Batch.warning`` that counts a warning's occurrences (column 0 is its last info)."""
+CHUNK = 1000
+"""Substeps stepped in one call to MuJoCo (some 15 ms a robot): Ctrl-C is handled between them."""
+
+
+@contextmanager
+def _mujoco_warnings() -> Iterator[list[str]]:
+    """Hold MuJoCo's own warnings (which it prints and appends to ``MUJOCO_LOG.TXT``) in the
+    list yielded, while the block runs: the simulation reports them itself."""
+    held: list[str] = []
+    previous = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(held.append)
+    try:
+        yield held
+    finally:
+        mujoco.set_mju_user_warning(previous)
 
 
 def default_threads(n: int) -> int:
@@ -61,6 +76,7 @@ class Simulation:
     def __init__(
         self, morphology: Morphology, params: PhysicsParams, n: int, n_threads: int | None = None
     ):
+        self.morphology = morphology
         self.params = params
         self.n = n
         self.mj_model = mujoco.MjModel.from_xml_string(build_mjcf(morphology, params))
@@ -72,11 +88,30 @@ class Simulation:
         self.ctrl = self.batch.bind("ctrl")
         self.act = self.batch.bind("act")
         self.kinematics = Kinematics.of(self.batch.bind)
-        self._settle_steps = round(params.settle_time / params.timestep)
+        self._settle_steps = params.settle_substeps
         self._first_steps = round(params.phase_delay * params.frame_skip)
         filtered = self.layout.servo_act >= 0  # the servos with a target filter
         self._filtered = filtered
         self._filter_act = self.layout.servo_act[filtered]
+
+    def __getstate__(self) -> dict:
+        """What a copy (``copy.deepcopy``, ``pickle``) keeps: what the simulation is made of and
+        every robot's state (MuJoCo's own objects are made anew from them)."""
+        return {
+            "morphology": self.morphology,
+            "params": self.params,
+            "n": self.n,
+            "n_threads": self.batch.nthread,
+            "state": self.batch.state.copy(),
+            "warning": self.batch.warning.copy(),
+        }
+
+    def __setstate__(self, saved: dict) -> None:
+        """Rebuild the simulation :meth:`__getstate__` describes, its robots where they were."""
+        self.__init__(saved["morphology"], saved["params"], saved["n"], saved["n_threads"])
+        self.batch.state[...] = saved["state"]
+        self.batch.warning[...] = saved["warning"]
+        self.batch.forward(None, stage=mujoco.mjtStage.mjSTAGE_POS)
 
     def reset(self, ids: np.ndarray, leg_angles: np.ndarray) -> None:
         """Reset robots ``ids`` to their rig's rest state with legs at ``leg_angles [k, n_legs,
@@ -134,7 +169,20 @@ class Simulation:
             belt -= np.trunc(belt)
 
     def _step(self, ids, nstep: int, what: str, when: np.ndarray | None = None) -> None:
-        self.batch.step(ids, nstep=nstep, stage=mujoco.mjtStage.mjSTAGE_POS)
+        """Step robots ``ids`` (None: all) ``nstep`` substeps, :data:`CHUNK` at a time (so that
+        Ctrl-C stops a long simulation: Python handles signals between chunks); MuJoCo's own
+        warnings are held, and raised as a :class:`PhysicsDivergence` naming them or, where
+        they are not divergence, issued as Python warnings."""
+        with _mujoco_warnings() as held:
+            for done in range(0, nstep, CHUNK):
+                self.batch.step(
+                    ids, nstep=min(CHUNK, nstep - done), stage=mujoco.mjtStage.mjSTAGE_POS
+                )
+                self._check(ids, what, when)
+        for message in dict.fromkeys(held):
+            warnings.warn(f"MuJoCo: {message}", RuntimeWarning, stacklevel=3)
+
+    def _check(self, ids, what: str, when: np.ndarray | None) -> None:
         rows = slice(None) if ids is None else ids
         counts = self.batch.warning[rows][:, DIVERGENCE_WARNINGS, WARNING_COUNT]
         kin = self.kinematics.rows(rows)

@@ -12,7 +12,7 @@ from __future__ import annotations
 import numpy as np
 import torch
 
-from benchmarks.throughput import BANK, Row, best_times
+from benchmarks.throughput.timing import BANK, Row, best_times
 from hexapod_envs import kafka_v0
 from hexapod_envs.presets import PRESETS
 from hexapod_envs.torchrl import NumericInfos, make_env
@@ -20,16 +20,16 @@ from hexapod_envs.vector import HexapodBatchEnv
 
 
 def torchrl_steps(num_envs: int, seed: int):
-    """``run(n)``: ``n`` steps (with TorchRL's partial resets) of ``num_envs`` Kafka robots
-    through :func:`~hexapod_envs.torchrl.make_env`, actions pre-drawn."""
+    """Return ``run(n)``: ``n`` steps (with TorchRL's partial resets) of ``num_envs`` Kafka
+    robots through :func:`~hexapod_envs.torchrl.make_env`, actions pre-drawn."""
     env = make_env("Kafka", num_envs=num_envs)
     env.set_seed(seed)
     return stepping(env, (num_envs, 6), seed)
 
 
 def stepping(env, shape: tuple[int, ...], seed: int):
-    """``run(n)``: ``n`` steps of the TorchRL ``env`` (with its resets), the legs' actions of
-    ``shape`` pre-drawn."""
+    """Return ``run(n)``: ``n`` steps of the TorchRL ``env`` (with its resets), the legs' actions
+    of ``shape`` pre-drawn."""
     bank = torch.from_numpy(np.random.default_rng(seed).integers(0, 2, (BANK, *shape)))
     state = {"td": env.reset()}
 
@@ -44,7 +44,8 @@ def stepping(env, shape: tuple[int, ...], seed: int):
 
 
 def batch_env_steps(num_envs: int, seed: int):
-    """``run(n)``: ``n`` steps of ``num_envs`` Kafka robots through the package's batch env."""
+    """Return ``run(n)``: ``n`` steps of ``num_envs`` Kafka robots through the package's batch
+    env."""
     env = HexapodBatchEnv.from_preset("Kafka", num_envs)
     env.reset(seed=seed)
     bank = np.random.default_rng(seed).integers(0, 2, (BANK, num_envs, 6))
@@ -57,7 +58,7 @@ def batch_env_steps(num_envs: int, seed: int):
 
 
 def wrapper_steps(seed: int):
-    """``run(n)``: ``n`` steps of one Kafka robot through TorchRL's ``PettingZooWrapper``."""
+    """Return ``run(n)``: ``n`` steps of one Kafka robot through TorchRL's ``PettingZooWrapper``."""
     from torchrl.envs import PettingZooWrapper
 
     parallel = NumericInfos(kafka_v0.parallel_env())
@@ -66,8 +67,8 @@ def wrapper_steps(seed: int):
     return stepping(env, (6,), seed)
 
 
-def throughput_rows(quick: bool = False, seed: int = 0) -> list[Row]:
-    """The two rows (``quick``: shorter timings)."""
+def rows(quick: bool = False, seed: int = 0) -> list[Row]:
+    """Measure the two rows (``quick``: shorter timings)."""
     repeats, steps = (2, 100) if quick else (5, 400)
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
