@@ -4,7 +4,7 @@ factories of the versioned preset modules."""
 from __future__ import annotations
 
 import warnings
-from collections.abc import Callable, Mapping
+from collections.abc import Callable, Collection, Mapping
 from typing import Any, ClassVar
 
 import numpy as np
@@ -328,26 +328,31 @@ def env(**kwargs: Any) -> AECEnv:
 
 
 def preset_factories(
-    preset: str, module: str, env_class: type[HexapodParallelEnv] = HexapodParallelEnv
-) -> tuple[Callable[..., HexapodParallelEnv], Callable[..., AECEnv]]:
+    preset: str,
+    module: str,
+    env_class: type[ParallelEnv] = HexapodParallelEnv,
+    drop: Collection[str] = (),
+) -> tuple[Callable[..., ParallelEnv], Callable[..., AECEnv]]:
     """The ``parallel_env`` and ``env`` functions of the versioned module ``module`` for ``preset``
-    (``env_class`` instances: another backend's env class makes its presets the same way).
+    (``env_class`` instances: another backend's env class makes its presets the same way; the
+    preset's options named in ``drop``, which ``env_class`` does not take, are left out).
 
     The preset's options and ``max_cycles`` are the defaults; the caller's keyword arguments win.
     The functions are named as attributes of ``module``, so that they pickle by reference.
     """
     spec = PRESETS[preset]
     name = module.rsplit(".", 1)[-1]
+    preset_options = {key: value for key, value in spec.kwargs.items() if key not in drop}
 
-    def make_parallel(**kwargs: Any) -> HexapodParallelEnv:
-        created = env_class(**{**spec.kwargs, "max_cycles": spec.max_cycles, **kwargs})
+    def make_parallel(**kwargs: Any) -> ParallelEnv:
+        created = env_class(**{**preset_options, "max_cycles": spec.max_cycles, **kwargs})
         created.metadata = {**created.metadata, "name": name}
         return created
 
     def make_aec(**kwargs: Any) -> AECEnv:
         return parallel_to_aec(make_parallel(**kwargs))
 
-    options = ", ".join(f"{k}={v!r}" for k, v in spec.kwargs.items()) or "the defaults"
+    options = ", ".join(f"{k}={v!r}" for k, v in preset_options.items()) or "the defaults"
     for function, attr, kind in (
         (make_parallel, "parallel_env", "parallel"),
         (make_aec, "env", "AEC"),

@@ -32,3 +32,12 @@ PRESETS = {
     ),
     "HexapodGait": Preset("HexapodGait", {}, max_cycles=100),
 }
+
+DISCRETE_ONLY = {
+    "basis": "a leg's action is its joints' servo targets, not a basis behaviour",
+    "obs_type": "a leg observes joint angles and the torso, not zones",
+    "p_fail": "no basis behaviour is there to fail; the legs fail physically",
+    "faults": "a fault is a basis behaviour's, and no basis behaviour is there",
+}
+"""The options of the discrete faces only (what a leg's zone actions and observations mean) ->
+why the continuous face of the body refuses them; its presets leave them out."""

@@ -125,16 +125,21 @@ def slip_draws(rng: Generators, n: int) -> np.ndarray:
 
 
 def odometer_reward(
-    model: HexapodModel, odometer: np.ndarray, clicks: np.ndarray, fallen: np.ndarray
+    model: HexapodModel,
+    odometer: np.ndarray,
+    clicks: np.ndarray,
+    fallen: np.ndarray,
+    fall_share: float = 1.0,
 ) -> tuple[np.ndarray, np.ndarray]:
     """The odometers ``[n]`` after walking ``clicks [n]``, and the step's reward: the clicks
     (with ``odometer="integer"``, the whole clicks the odometer passed instead) less
-    ``fall_clicks`` on a fall (``fallen [n]``). Every backend's reward is this."""
+    ``fall_share * fall_clicks`` on a fall (``fallen [n]``; a step shorter than a decision step
+    is charged its share of the penalty). Every backend's reward is this."""
     after = odometer + clicks
     walked = clicks
     if model.config.odometer == "integer":
         walked = np.floor(after) - np.floor(odometer)
-    return after, walked - model.fall_clicks * fallen
+    return after, walked - fall_share * model.fall_clicks * fallen
 
 
 @dataclass

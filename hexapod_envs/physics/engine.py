@@ -115,8 +115,7 @@ class Simulation:
         fallen = np.zeros(self.n, dtype=bool)
         done = 0
         for stop in sorted(stops - {0}):
-            self.ctrl[:, self.layout.leg_actuators] = servo[:, :, int(done >= switch)]
-            self._step(None, stop - done, "step", when)
+            self.hold(servo[:, :, int(done >= switch)], stop - done, when)
             done = stop
             if stop in (switch, skip):
                 lifted = servo[:, :, int(stop > switch), LIFT] > 0  # airborne postures lift
@@ -124,6 +123,13 @@ class Simulation:
             if stop in frame_stops:
                 on_frame()
         return fallen
+
+    def hold(self, servo: np.ndarray, nstep: int, when: np.ndarray) -> None:
+        """Set every robot's servo targets to ``servo [n, n_legs, 2]`` and run ``nstep``
+        substeps: the one path by which both faces move the legs (a decision step's phases, a
+        continuous control period). ``when`` (``[n]``) names the step in a divergence error."""
+        self.ctrl[:, self.layout.leg_actuators] = servo
+        self._step(None, nstep, "step", when)
 
     def recentre_belt(self) -> None:
         """Move every belt back by whole metres to within a metre of its start: the belt is

@@ -67,16 +67,19 @@ beside the robot: it needs OpenGL, so on a machine without a display set ``MUJOC
 ``mujoco`` is imported, or the first render raises a RuntimeError that says so)."""
 
 
-def _arguments(episode: str) -> str:
-    """The Arguments section: the robot's options with their defaults, then every physical
-    parameter with its default and its documentation (from :class:`PhysicsParams`)."""
+def arguments_section(episode: str, refused: dict[str, str] = REFUSED) -> str:
+    """The Arguments section of a face of the body: the robot's options (less ``refused``, each
+    named with why) with their defaults, then ``episode`` (the face's own arguments), then every
+    physical parameter with its default and its documentation (from :class:`PhysicsParams`)."""
     config, params = HexapodConfig(), PhysicsParams()
-    robot = ", ".join(f"``{name}={getattr(config, name)!r}``" for name in ROBOT_OPTIONS)
-    refused = "; ".join(f"``{name}`` is refused: {why}" for name, why in REFUSED.items())
+    robot = ", ".join(
+        f"``{name}={getattr(config, name)!r}``" for name in ROBOT_OPTIONS if name not in refused
+    )
+    refusals = "; ".join(f"``{name}`` is refused: {why}" for name, why in refused.items())
     lines = [
         "The robot's options mean what they mean on the kinematic model (see "
         f"``HexapodParallelEnv``): {robot} {episode}. {' '.join(RENDER_MODES.split())} "
-        f"{refused}.",
+        f"{refusals}.",
         "",
         "The body's physical parameters (lengths in metres, masses in kilograms, angles in "
         "radians, times in seconds), each validated when the env is made (a ValueError naming "
@@ -90,30 +93,33 @@ def _arguments(episode: str) -> str:
     return "\n".join(textwrap.fill(line, 96) if line[:1] != "-" else line for line in lines)
 
 
-def _docstring(summary: str, **sections: str) -> str:
-    """A docstring in Gymnasium's sections, the body's shared ones filled in."""
+def body_docstring(summary: str, **sections: str) -> str:
+    """A docstring of a face of the body in Gymnasium's sections, the body's shared ones filled
+    in: ``action_space``, ``observation_space``, ``episode_end``, ``information`` and ``episode``
+    (the face's own arguments) are the face's; ``description``, ``starting_state``, ``rewards``
+    and ``arguments`` (the whole section) replace the discrete face's where given."""
     sections = {
-        "Description": DESCRIPTION,
+        "Description": sections.get("description", DESCRIPTION),
         "Action Space": sections["action_space"],
         "Observation Space": sections["observation_space"],
-        "Starting State": STARTING_STATE,
+        "Starting State": sections.get("starting_state", STARTING_STATE),
         "Rewards": sections.get("rewards", REWARDS),
         "Episode End": f"{sections['episode_end']}\n\n{DIVERGENCE}",
         "Information": sections["information"],
-        "Arguments": _arguments(sections["episode"]),
+        "Arguments": sections.get("arguments") or arguments_section(sections.get("episode", "")),
     }
     summary = textwrap.fill(summary, 96)
     return summary + "".join(f"\n\n## {title}\n{text}" for title, text in sections.items())
 
 
-def _with_decision_rate(metadata: dict[str, Any], robots) -> dict[str, Any]:
+def with_decision_rate(metadata: dict[str, Any], robots) -> dict[str, Any]:
     """``metadata`` with ``render_fps`` one frame per decision step of ``robots``' body (as
     Gymnasium's MuJoCo envs set it from their ``dt``)."""
     return {**metadata, "render_fps": 1.0 / robots.params.decision_period}
 
 
 class PhysicsParallelEnv(HexapodParallelEnv):
-    __doc__ = _docstring(
+    __doc__ = body_docstring(
         "The hexapod as a MuJoCo body walking a simulated treadmill; each leg is an agent, and all "
         "legs share one reward: how far the odometer advanced (PettingZoo ``ParallelEnv``; its "
         "AEC twin is ``parallel_to_aec`` of it, the versioned modules' ``env``).",
@@ -143,11 +149,11 @@ zones.""",
 
     def __init__(self, max_cycles: int = 100, render_mode: str | None = None, **options: Any):
         super().__init__(max_cycles, render_mode, **options)
-        self.metadata = _with_decision_rate(self.metadata, self.robots)
+        self.metadata = with_decision_rate(self.metadata, self.robots)
 
 
 class PhysicsCentralEnv(HexapodCentralEnv):
-    __doc__ = _docstring(
+    __doc__ = body_docstring(
         "A centralized controller walks the hexapod as a MuJoCo body on a simulated treadmill "
         "(Gymnasium ``Env``; the multi-agent view is :class:`PhysicsParallelEnv`).",
         action_space="""\
@@ -173,7 +179,7 @@ fall penalty) and ``fallen``.""",
 
     def __init__(self, render_mode: str | None = None, **options: Any) -> None:
         super().__init__(render_mode, **options)
-        self.metadata = _with_decision_rate(self.metadata, self.robots)
+        self.metadata = with_decision_rate(self.metadata, self.robots)
 
 
 class PhysicsVectorEnv(HexapodVectorEnv):

@@ -35,6 +35,28 @@ DIVERGENCE_WARNINGS = np.array(
 )
 """MuJoCo's warnings that mean a simulation can no longer be trusted (on a bad acceleration it
 even resets the simulation by itself): each counts as a divergence."""
+TORSO_READING = (
+    "height",
+    "up_x",
+    "up_y",
+    "up_z",
+    "velocity_x",
+    "velocity_y",
+    "velocity_z",
+    "spin_x",
+    "spin_y",
+    "spin_z",
+)
+"""What :meth:`BodyLayout.torso_reading` reads, in order: the torso centre's height above the
+surface; the world's up axis in the torso's frame (x forward, y left, z up: ``(0, 0, 1)``
+standing level); the torso's velocity relative to the surface (on the treadmill, ``velocity_x``
+is minus the belt's speed: the speed the robot walks at) and its angular velocity (about its
+own axes; on the treadmill, whose torso only heaves, pitches and rolls: the roll and pitch
+joints' rates, ``spin_z`` 0)."""
+TORSO_LATERAL = np.array(
+    [TORSO_READING.index(n) for n in ("up_y", "velocity_y", "spin_x", "spin_z")]
+)
+"""The readings that change sign when the robot is mirrored left-right (y to -y)."""
 
 
 @dataclass
@@ -78,7 +100,11 @@ class BodyLayout:
         self.leg_actuators = np.array(
             [[mj_model.actuator(f"{leg}_{h}").id for h in hinge] for leg in names]
         )
+        self.leg_dof = np.array(
+            [[mj_model.joint(f"{leg}_{h}").dofadr[0] for h in hinge] for leg in names]
+        )
         self.servo_act = mj_model.actuator_actadr[self.leg_actuators]
+        self.servo_range = mj_model.actuator_ctrlrange[self.leg_actuators[0]].copy()
         self.stand = standing_height(params)
         self.half_size = np.array(torso_half_size(morphology, params))
         self.torso = mj_model.body("torso").id
@@ -86,12 +112,31 @@ class BodyLayout:
         self.foot_half_length = FOOT_HALF_LENGTH * params.foot_radius
         if params.rig == "treadmill":
             self.odometer_qpos, self.odometer_sign = mj_model.joint("belt").qposadr[0], -1.0
+            dof = {
+                name: mj_model.joint(name).dofadr[0] for name in ("belt", "heave", "roll", "pitch")
+            }
+            # velocity x, y, z, spin x, y, z as signed dofs (a weight of 0: none)
+            self._torso_dof = np.array([dof["belt"], 0, dof["heave"], dof["roll"], dof["pitch"], 0])
+            self._torso_weight = np.array([-1.0, 0.0, 1.0, 1.0, 1.0, 0.0])
         else:
             self.odometer_qpos, self.odometer_sign = mj_model.joint("root").qposadr[0], 1.0
+            self._torso_dof = mj_model.joint("root").dofadr[0] + np.arange(6)
+            self._torso_weight = np.ones(6)
 
     def leg_angles(self, qpos: np.ndarray) -> np.ndarray:
         """``[n, n_legs, 2]`` each leg's (swing, lift) angles."""
         return qpos[:, self.leg_qpos]
+
+    def leg_velocities(self, qvel: np.ndarray) -> np.ndarray:
+        """``[n, n_legs, 2]`` each leg's (swing, lift) angular velocities."""
+        return qvel[:, self.leg_dof]
+
+    def torso_reading(self, qvel: np.ndarray, kin: Kinematics) -> np.ndarray:
+        """``[n, len(TORSO_READING)]`` the torso's height, attitude and velocities
+        (:data:`TORSO_READING`)."""
+        height = kin.xpos[:, self.torso, 2:3]
+        up = kin.xmat[:, self.torso, 6:9]  # the z components of the torso's axes
+        return np.concatenate([height, up, qvel[:, self._torso_dof] * self._torso_weight], axis=1)
 
     def position(self, qpos: np.ndarray) -> np.ndarray:
         """``[n]`` the odometer's position in metres (forward positive): minus the belt's, or the

@@ -18,7 +18,7 @@ from hexapod_envs import validation as check
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.physics.engine import Simulation
 from hexapod_envs.physics.params import PhysicsParams
-from hexapod_envs.physics.postures import Postures
+from hexapod_envs.physics.postures import LIFT, Postures
 from hexapod_envs.simulator import (
     FailureSampler,
     Generators,
@@ -167,6 +167,29 @@ class PhysicsRobotBatch:
         scalars (the same draws and physics as :meth:`step_joint`)."""
         outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
         return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
+
+    def hold_targets(self, targets: np.ndarray, nstep: int) -> StepOutcome:
+        """The continuous control path: hold every robot's servo targets ``targets [n, n_legs,
+        2]`` (radians, swing and lift; within the servos' ``ctrlrange``) for ``nstep`` substeps.
+
+        The reward is the odometer's advance in clicks, less the share ``nstep / frame_skip`` of
+        the fall penalty on a fall (:meth:`BodyLayout.fallen` at the end, a foot counting as held
+        lifted when its lift target is above half ``lift_angle``), so that walking and falling
+        cost the same per simulated second as on the discrete face. ``state`` becomes the zones
+        measured from the joint angles (the posture nearest each leg), for the gait diagram."""
+        sim, zones = self.simulation, self.zones
+        before = self.layout.position(sim.qpos)
+        sim.hold(targets, nstep, self.steps)
+        lifted = targets[..., LIFT] > self.params.lift_angle / 2
+        fallen = self.layout.fallen(sim.kinematics, lifted)
+        clicks = (self.layout.position(sim.qpos) - before) * self.clicks_per_metre
+        sim.recentre_belt()
+        measured = self.postures.measure(self.layout.leg_angles(sim.qpos), zones)
+        self.state = self.model.encode_state(measured)
+        share = nstep / self.params.frame_skip
+        self.odometer, reward = odometer_reward(self.model, self.odometer, clicks, fallen, share)
+        self.steps += 1
+        return StepOutcome(reward=reward, clicks=clicks, fallen=fallen)
 
     def _advance(self, actions, rng, on_frame, frames) -> StepOutcome:
         model, sim = self.model, self.simulation

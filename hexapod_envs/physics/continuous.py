@@ -1,0 +1,486 @@
+"""The continuous face of the MuJoCo body: each leg's action is its joints' servo targets.
+
+The robot, its MJCF, parameters, servos, rigs, falls and odometer are the discrete face's
+(:class:`~hexapod_envs.physics.robots.PhysicsRobotBatch`, stepped through its continuous control
+path :meth:`~hexapod_envs.physics.robots.PhysicsRobotBatch.hold_targets`); only what a leg does
+and sees differs. :class:`ContinuousBody` is that difference, shared by the PettingZoo face
+(:class:`PhysicsContinuousParallelEnv`, its AEC twin through ``parallel_to_aec``) and the
+centralized Gymnasium face (:class:`PhysicsContinuousCentralEnv`).
+"""
+
+from __future__ import annotations
+
+import math
+import warnings
+from collections.abc import Mapping
+from typing import Any, ClassVar
+
+import gymnasium as gym
+import numpy as np
+from gymnasium import spaces
+from gymnasium.error import ResetNeeded
+from pettingzoo import ParallelEnv
+
+from hexapod_envs import validation as check
+from hexapod_envs.backend import reset_init
+from hexapod_envs.central import idle_outcome, step_infos
+from hexapod_envs.physics.backend import REFUSED, BodyPicture, physics_robots
+from hexapod_envs.physics.envs import arguments_section, body_docstring
+from hexapod_envs.physics.layout import TORSO_LATERAL, TORSO_READING
+from hexapod_envs.physics.robots import PhysicsRobotBatch
+from hexapod_envs.presets import DISCRETE_ONLY
+from hexapod_envs.rendering import EpisodeRenderer
+from hexapod_envs.simulator import StepOutcome
+
+CONTINUOUS_REFUSED = {**REFUSED, **DISCRETE_ONLY}
+"""The options the continuous face refuses -> why."""
+OWN = 4
+"""A leg's observation starts with its own swing and lift angles, then their velocities."""
+TORSO = len(TORSO_READING)
+"""Then the torso's readings (:data:`~hexapod_envs.physics.layout.TORSO_READING`)."""
+
+
+def control_substeps(control_period: float | None, timestep: float, frame_skip: int) -> int:
+    """The physics substeps of one control period (None: the decision period, ``frame_skip``).
+
+    Raises:
+        ValueError: ``control_period`` is not a positive multiple of ``timestep``.
+    """
+    if control_period is None:
+        return frame_skip
+    check.number("control_period", control_period, 0.0, low_open=True)
+    substeps = round(control_period / timestep)
+    if substeps < 1 or not math.isclose(substeps * timestep, control_period, rel_tol=1e-9):
+        raise ValueError(
+            f"control_period: expected a positive multiple of timestep ({timestep!r} s), got "
+            f"{control_period!r}"
+        )
+    return substeps
+
+
+class ContinuousBody:
+    """One simulated robot driven by servo targets: the actions' mapping, the observations and
+    the state shared by both continuous faces.
+
+    A leg's action ``a`` in ``[-1, 1]`` per hinge (swing, lift) sets its servo's target
+    ``low + (a + 1) / 2 * (high - low)`` over the servo's range (:attr:`servo_range`); actions
+    outside ``[-1, 1]`` are clipped, NaN is a ValueError.
+
+    Args:
+        options: the env's keyword options, robot and body (the discrete face's, less
+            :data:`CONTINUOUS_REFUSED`).
+        control_period: seconds each action is held, a multiple of ``timestep``; None: the
+            decision period ``frame_skip * timestep``.
+
+    Attributes:
+        robots: the robot (a batch of one :class:`PhysicsRobotBatch`).
+        substeps: physics substeps per control period.
+        servo_range: ``[2, 2]``: the (low, high) target of the swing and the lift servos.
+        observation_indices: per leg, where its observation's entries come from in
+            :meth:`readings` (its own, the torso's, mirrored for a right leg, its coupled legs').
+    """
+
+    def __init__(self, options: Mapping[str, Any], control_period: float | None) -> None:
+        for option in options:
+            if option in CONTINUOUS_REFUSED:
+                raise ValueError(
+                    f"{option}: means nothing for the continuous face of the body "
+                    f"({CONTINUOUS_REFUSED[option]}); leave it out"
+                )
+        self.robots: PhysicsRobotBatch = physics_robots(dict(options), 1)
+        self.model = self.robots.model
+        params = self.robots.params
+        self.substeps = control_substeps(control_period, params.timestep, params.frame_skip)
+        self.control_period = self.substeps * params.timestep
+        self.servo_range = self.robots.layout.servo_range
+        morphology = self.model.morphology
+        n_legs = self.model.n_legs
+        torso = 4 * n_legs + np.arange(TORSO)
+        mirrored = torso.copy()
+        mirrored[TORSO_LATERAL] += TORSO  # the negated copy in the readings
+        self.observation_indices = [
+            np.concatenate(
+                [
+                    2 * i + np.arange(2),
+                    2 * n_legs + 2 * i + np.arange(2),
+                    mirrored if morphology.side[i] else torso,
+                    (2 * neighbours[1:, None] + np.arange(2)).ravel(),
+                ]
+            )
+            for i, neighbours in enumerate(self.model.neighbours)
+        ]
+        self.state_size = 4 * n_legs + TORSO
+
+    def observation_space(self, leg: int) -> spaces.Box:
+        """Leg ``leg``'s observation space (float32, unbounded)."""
+        size = self.observation_indices[leg].size
+        return spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
+
+    def state_space(self) -> spaces.Box:
+        """The space of :meth:`state` (float32, unbounded)."""
+        return spaces.Box(-np.inf, np.inf, shape=(self.state_size,), dtype=np.float32)
+
+    def targets(self, actions: np.ndarray) -> np.ndarray:
+        """``[..., n_legs, 2]`` servo targets (radians) of actions ``[..., n_legs, 2]`` (clipped
+        to ``[-1, 1]``)."""
+        low, high = self.servo_range[:, 0], self.servo_range[:, 1]
+        return low + (np.clip(actions, -1.0, 1.0) + 1.0) / 2.0 * (high - low)
+
+    def actions(self, targets: np.ndarray) -> np.ndarray:
+        """The actions ``[..., n_legs, 2]`` whose servo targets are ``targets`` (the inverse of
+        :meth:`targets` within the servos' range)."""
+        low, high = self.servo_range[:, 0], self.servo_range[:, 1]
+        return 2.0 * (targets - low) / (high - low) - 1.0
+
+    def step(self, actions: np.ndarray) -> StepOutcome:
+        """Hold the servo targets of actions ``[n_legs, 2]`` for a control period."""
+        if not np.isfinite(actions).all():
+            raise ValueError(f"actions: expected finite numbers in [-1, 1], got {actions!r}")
+        return self.robots.hold_targets(self.targets(actions)[None], self.substeps)
+
+    def readings(self) -> np.ndarray:
+        """float64 ``[4 * n_legs + 2 * TORSO]``: every leg's (swing, lift) angles, then their
+        velocities, then the torso's readings, then those readings mirrored (the lateral ones
+        negated)."""
+        sim, layout = self.robots.simulation, self.robots.layout
+        torso = layout.torso_reading(sim.qvel, sim.kinematics)[0]
+        mirrored = torso.copy()
+        mirrored[TORSO_LATERAL] *= -1.0
+        return np.concatenate(
+            [
+                layout.leg_angles(sim.qpos)[0].ravel(),
+                layout.leg_velocities(sim.qvel)[0].ravel(),
+                torso,
+                mirrored,
+            ]
+        )
+
+    def observations(self) -> list[np.ndarray]:
+        """Every leg's observation (fresh float32 arrays, agent order)."""
+        readings = self.readings()
+        return [readings[index].astype(np.float32) for index in self.observation_indices]
+
+    def state(self) -> np.ndarray:
+        """Every joint's angle, every joint's velocity and the torso's readings (float32)."""
+        return self.readings()[: self.state_size].astype(np.float32)
+
+    def picture(self) -> BodyPicture:
+        """MuJoCo's picture of the robot (for ``rgb_array``)."""
+        return BodyPicture(self.robots)
+
+
+def observation_layout(coupled: str) -> str:
+    """The documented layout of a leg's observation, ``coupled`` naming the legs it sees."""
+    torso = ", ".join(f"``{name}``" for name in TORSO_READING)
+    return f"""\
+float32 ``Box`` per leg, unbounded: ``[0:2]`` the leg's own swing and lift angles (radians,
+positive forward and up on both sides), ``[2:4]`` their angular velocities, ``[4:14]`` the
+torso's readings {torso} (its height above the surface in metres; the world's up axis in the
+torso's frame, ``(0, 0, 1)`` standing level; its velocity relative to the surface, forward
+positive, and its angular velocity), then the swing and lift angles of {coupled} in egocentric
+order (contralateral partner, ipsilateral others front to rear, contralateral others front to
+rear), two entries each. A right leg's torso readings are mirrored (``up_y``, ``velocity_y``,
+``spin_x`` and ``spin_z`` negated), so that mirroring the robot left-right maps each leg's
+observation to its partner's unchanged, and mirrored legs can share a policy."""
+
+
+DESCRIPTION = """\
+The MuJoCo body of :class:`~hexapod_envs.physics.envs.PhysicsParallelEnv` (the same MJCF,
+parameters, servos, rigs and fall rules), driven without zones: each leg's two servos follow
+targets set directly, held for ``control_period`` seconds. The zones are still measured (the
+posture nearest each leg's joint angles) for the gait diagram of ``render_mode="ansi"``. The
+reward is the discrete face's odometer, per control period, so that a gait earns the same clicks
+per simulated second on both faces."""
+
+STARTING_STATE = """\
+``init``: a zone string in agent order (``"BCBCBC"``), ``"random"`` or an array of zone indices,
+as on the discrete face; ``reset(options={"init": ...})`` overrides it for one episode (any other
+reset option is a ValueError). The legs start at those zones' postures (plus uniform noise of
+half-width ``reset_noise_scale``), the servos holding them while the body settles for
+``settle_time``. All randomness comes from ``reset(seed=...)``; the physics is deterministic."""
+
+REWARDS = """\
+The odometer's advance in clicks over the control period (``clicks_per_stroke`` clicks for a
+foot's stroke from its front zone posture to its back one, as on the discrete face); on a fall,
+minus ``fall_penalty * clicks_per_stroke`` times the control period's share of a decision period
+(``control_period / (frame_skip * timestep)``), so that walking and falling cost per simulated
+second what they cost on the discrete face. With ``odometer="integer"`` the reward is the change
+of the integer odometer reading."""
+
+FALLS = """\
+A fall is the discrete face's (the torso too low, touching the surface, tilted past
+``fall_tilt``, or leaning on a foot whose lift target is above half ``lift_angle``), checked at
+the end of every control period."""
+
+CONTROL_PERIOD = """\
+``control_period=None``: seconds each action is held, a positive multiple of ``timestep``
+(a ValueError otherwise); None: the discrete face's decision period ``frame_skip * timestep``
+(0.3 s by default)."""
+
+
+def _arguments(episode: str) -> str:
+    return arguments_section(f"{episode}. {' '.join(CONTROL_PERIOD.split())}", CONTINUOUS_REFUSED)
+
+
+def _leg_actions(body: ContinuousBody, agents: list[str], actions: Any) -> np.ndarray:
+    """The action dict as ``[n_legs, 2]`` float64; every mistake raises, naming the agent."""
+    if not isinstance(actions, Mapping):
+        raise ValueError(f"actions: expected a dict agent -> action, got {actions!r}")
+    missing = [agent for agent in agents if agent not in actions]
+    if missing:
+        raise ValueError(f"actions: no action for agent(s) {missing}")
+    extra = [agent for agent in actions if agent not in agents]
+    if extra:
+        raise ValueError(f"actions: unknown agent(s) {extra}; the agents are {agents}")
+    rows = []
+    for agent in agents:
+        row = np.asarray(actions[agent], dtype=np.float64)
+        if row.shape != (2,) or not np.isfinite(row).all():
+            raise ValueError(
+                f"actions[{agent!r}]: expected 2 finite numbers (swing, lift) in [-1, 1], got "
+                f"{actions[agent]!r}"
+            )
+        rows.append(row)
+    return np.stack(rows)
+
+
+class PhysicsContinuousParallelEnv(ParallelEnv):
+    __doc__ = body_docstring(
+        "The hexapod's MuJoCo body with each leg an agent that sets its own joints' servo "
+        "targets; all legs share one reward, how far the odometer advanced (PettingZoo "
+        "``ParallelEnv``; its AEC twin is ``parallel_to_aec`` of it, the versioned modules' "
+        "``env``).",
+        description=DESCRIPTION,
+        starting_state=STARTING_STATE,
+        rewards=REWARDS,
+        action_space="""\
+``Box(-1, 1, (2,), float32)`` per leg: the targets of its swing and lift servos, mapped linearly
+onto the servos' ranges (swing ``[-2, 2] * swing_front``, lift ``[-0.5, lift_angle + 0.5]``
+radians; :class:`ContinuousBody`), held for ``control_period``. Values outside ``[-1, 1]`` are
+clipped; NaN, a wrong shape or a missing agent is a ValueError.""",
+        observation_space=observation_layout("the legs it is coupled to (``coupling``)")
+        + """ ``state()``: every leg's angles (agent order, swing then lift), then their
+velocities, then the torso's readings unmirrored (``state_space``, float32), for central
+critics. ``roles`` and ``mirror_pairs`` are the discrete face's.""",
+        episode_end=f"""\
+- Termination: the robot falls and ``terminate_on_fall=True``. {FALLS}
+- Truncation: ``max_cycles`` control periods.
+
+After either, ``agents`` is empty and ``step`` raises until ``reset``.""",
+        information="""\
+Per leg, a fresh dict: ``odometer`` (clicks walked since reset), ``displacement`` (clicks walked
+this control period, before any fall penalty), ``fallen`` (this control period fell) and
+``zones`` (the measured joint zone string).""",
+        arguments=_arguments("and ``max_cycles=100`` (control periods per episode)"),
+    )
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "name": "hexapod_gait_physics_continuous_v0",
+        "render_modes": ["ansi", "human", "rgb_array"],
+        "is_parallelizable": True,
+        "render_fps": 1.0 / 0.3,
+    }
+
+    def __init__(
+        self,
+        max_cycles: int = 100,
+        render_mode: str | None = None,
+        control_period: float | None = None,
+        **options: Any,
+    ) -> None:
+        self.max_cycles = check.integer("max_cycles", max_cycles, 1)
+        modes = self.metadata["render_modes"]
+        self.render_mode = check.optional_choice("render_mode", render_mode, modes)
+        self.body = ContinuousBody(options, control_period)
+        self.robots = self.body.robots
+        self.model = self.robots.model
+        self.config = self.model.config
+        self.metadata = {**self.metadata, "render_fps": 1.0 / self.body.control_period}
+        morphology = self.model.morphology
+        self.possible_agents = list(morphology.names)
+        self.agents: list[str] = []
+        self.roles = dict(morphology.roles)
+        self.mirror_pairs = morphology.mirror_pairs
+        self._observation_spaces = {
+            name: self.body.observation_space(i) for i, name in enumerate(self.possible_agents)
+        }
+        box = spaces.Box(-1.0, 1.0, shape=(2,), dtype=np.float32)
+        self._action_spaces = {name: box for name in self.possible_agents}
+        self.state_space = self.body.state_space()
+        self.np_random: np.random.Generator | None = None
+        self._steps = 0
+        self._started = False
+        self._fallen = False
+        self._renderer = EpisodeRenderer(self.model, self.render_mode, self.body.picture)
+
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self._observation_spaces[self._known(agent)]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self._action_spaces[self._known(agent)]
+
+    def _known(self, agent: str) -> str:
+        if agent not in self._action_spaces:
+            raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
+        return agent
+
+    def reset(
+        self, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
+        seed = check.seed("seed", seed)
+        init = reset_init(options, self.model)
+        if seed is not None:
+            self.np_random = np.random.default_rng(seed)
+        elif self.np_random is None:
+            self.np_random = np.random.default_rng()
+        self.robots.reset(self.np_random, init)
+        self.agents = self.possible_agents[:]
+        self._started, self._fallen, self._steps = True, False, 0
+        self._renderer.record(self.robots.zones[0], fallen=False, reset=True)
+        if self.render_mode == "human":
+            self.render()
+        return self._observations_and_infos(0.0)
+
+    def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
+        if not self.agents:
+            when = "the episode has ended" if self._started else "the environment was not reset"
+            raise RuntimeError(f"step: {when}; call reset() first")
+        outcome = self.body.step(_leg_actions(self.body, self.agents, actions))
+        self._fallen = bool(outcome.fallen[0])
+        self._renderer.record(self.robots.zones[0], self._fallen)
+        terminated = self._fallen and bool(self.config.terminate_on_fall)
+        self._steps += 1
+        truncated = self._steps >= self.max_cycles
+        observations, infos = self._observations_and_infos(float(outcome.clicks[0]))
+        reward = float(outcome.reward[0])
+        rewards = dict.fromkeys(self.agents, reward)
+        terminations = dict.fromkeys(self.agents, terminated)
+        truncations = dict.fromkeys(self.agents, truncated)
+        if terminated or truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    def state(self) -> np.ndarray:
+        """Every joint's angle and velocity and the torso's readings (float32, ``state_space``)."""
+        return self.body.state()
+
+    def _observations_and_infos(self, displacement: float) -> tuple[dict, dict]:
+        observations = dict(zip(self.possible_agents, self.body.observations(), strict=True))
+        info = {
+            "odometer": float(self.robots.odometer[0]),
+            "displacement": displacement,
+            "fallen": self._fallen,
+            "zones": self.model.discretization.format(self.robots.zones[0]),
+        }
+        return observations, {name: info.copy() for name in self.possible_agents}
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode is None:
+            warnings.warn("render: the environment was made without a render_mode", stacklevel=2)
+            return None
+        if not self._started:
+            raise RuntimeError("render: call reset() first")
+        return self._renderer.render(
+            self.robots.zones[0], float(self.robots.odometer[0]), self._fallen
+        )
+
+    def close(self) -> None:
+        self._renderer.close()
+
+
+class PhysicsContinuousCentralEnv(gym.Env):
+    __doc__ = body_docstring(
+        "A centralized controller sets every joint's servo target of the hexapod's MuJoCo body "
+        "(Gymnasium ``Env``; the multi-agent view is :class:`PhysicsContinuousParallelEnv`).",
+        description=DESCRIPTION,
+        starting_state=STARTING_STATE,
+        rewards=REWARDS,
+        action_space="""\
+``Box(-1, 1, (2 * n_legs,), float32)``: every leg's (swing, lift) servo targets in agent order,
+each mapped as in :class:`PhysicsContinuousParallelEnv`; clipped to ``[-1, 1]``, NaN or a wrong
+shape is a ValueError.""",
+        observation_space="""\
+float32 ``Box``, unbounded: the multi-agent face's ``state()``: every leg's swing and lift angles
+(agent order, swing then lift), then their velocities, then the torso's readings
+(:data:`~hexapod_envs.physics.layout.TORSO_READING`).""",
+        episode_end=f"""\
+Termination on a fall with ``terminate_on_fall=True``; truncation after ``max_episode_steps``
+control periods (of ``gymnasium.make``; the preset's ``max_cycles``). {FALLS}""",
+        information="""\
+``odometer`` (clicks walked since reset), ``displacement`` (clicks walked this control period,
+before any fall penalty) and ``fallen``.""",
+        arguments=_arguments(
+            "and ``max_episode_steps`` (of ``gymnasium.make``); ``coupling`` shapes the per-leg "
+            "views only"
+        ),
+    )
+
+    metadata: ClassVar[dict[str, Any]] = {
+        "render_modes": ["ansi", "human", "rgb_array"],
+        "render_fps": 1.0 / 0.3,
+    }
+
+    def __init__(
+        self, render_mode: str | None = None, control_period: float | None = None, **options: Any
+    ) -> None:
+        modes = self.metadata["render_modes"]
+        self.render_mode = check.optional_choice("render_mode", render_mode, modes)
+        self.body = ContinuousBody(options, control_period)
+        self.robots = self.body.robots
+        self.model = self.robots.model
+        self.config = self.model.config
+        self.metadata = {**self.metadata, "render_fps": 1.0 / self.body.control_period}
+        self.observation_space = self.body.state_space()
+        n = 2 * self.model.n_legs
+        self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
+        self._outcome: StepOutcome | None = None
+        self._done = False
+        self._renderer = EpisodeRenderer(self.model, self.render_mode, self.body.picture)
+
+    def reset(
+        self, *, seed: int | None = None, options: dict[str, Any] | None = None
+    ) -> tuple[np.ndarray, dict[str, Any]]:
+        seed = check.seed("seed", seed)
+        init = reset_init(options, self.model)
+        super().reset(seed=seed)
+        self.robots.reset(self.np_random, init)
+        self._outcome, self._done = idle_outcome(1), False
+        self._renderer.record(self.robots.zones[0], fallen=False, reset=True)
+        return self._observe()
+
+    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
+        if self._outcome is None or self._done:
+            raise ResetNeeded("step: call reset() to start an episode (after a termination too)")
+        joint = np.asarray(action, dtype=np.float64)
+        if joint.shape != self.action_space.shape or not np.isfinite(joint).all():
+            raise ValueError(
+                f"action: expected {self.action_space.shape[0]} finite numbers in [-1, 1], got "
+                f"{action!r}"
+            )
+        self._outcome = self.body.step(joint.reshape(-1, 2))
+        fallen = bool(self._outcome.fallen[0])
+        self._done = fallen and bool(self.config.terminate_on_fall)
+        self._renderer.record(self.robots.zones[0], fallen)
+        if self.render_mode == "human":
+            self.render()
+        obs, info = self._observe()
+        return obs, float(self._outcome.reward[0]), self._done, False, info
+
+    def _observe(self) -> tuple[np.ndarray, dict[str, Any]]:
+        infos = step_infos(self.robots, self._outcome)
+        return self.body.state(), {key: value[0].item() for key, value in infos.items()}
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode is None:
+            gym.logger.warn("render: the environment was made without a render_mode")
+            return None
+        if self._outcome is None:
+            raise ResetNeeded("render: call reset() first")
+        return self._renderer.render(
+            self.robots.zones[0], float(self.robots.odometer[0]), bool(self._outcome.fallen[0])
+        )
+
+    def close(self) -> None:
+        self._renderer.close()
