@@ -17,7 +17,11 @@ drawn before timing. The rows:
   steps per second (3 pairs) against its robot alone, one robot against bare ``mj_step``, ten
   robots' physics on two threads, the paper's experiment learned on the body for 10 seeds, and
   how often the kinematic model's falls agree with the body's
-  (against chance) and how their rewards correlate.
+  (against chance) and how their rewards correlate;
+- the body's continuous face (:func:`benchmarks.physics_continuous.throughput_rows`): its
+  control steps per second against the discrete face's decisions at the same period, and its
+  simulated seconds per wall second beside Gymnasium's Ant-v5 and MaMuJoCo's Ant 2x4 (each
+  skipped with a line when its library is not installed).
 
     python benchmarks/throughput.py [--quick] [--out throughput.json]   (or: hexapod throughput)
 """
@@ -308,9 +312,10 @@ def measure(
     rows.append(ga_fitness_row(100, repeats, seed))
     rows += memory_rows()
     if physics:
-        from benchmarks.physics_body import throughput_rows
+        from benchmarks import physics_body, physics_continuous
 
-        rows += throughput_rows(quick, seed)
+        rows += physics_body.throughput_rows(quick, seed)
+        rows += physics_continuous.throughput_rows(quick, seed)
     return rows
 
 

@@ -5,7 +5,7 @@ import json
 
 import pettingzoo.test as pzt
 
-from benchmarks import physics_body, throughput
+from benchmarks import physics_body, physics_continuous, throughput
 from hexapod_envs import kafka_v0
 
 
@@ -46,3 +46,15 @@ def test_physics_rows_on_tiny_budgets():
     assert rows[1].value > 0 and rows[1].ratio == rows[1].value / rows[1].floor
     falls = [r for r in rows if r.figure.endswith("fall_agreement")]
     assert len(falls) == 2 and all(0 <= r.value <= 1 and 0 <= r.floor <= 1 for r in falls)
+
+
+def test_continuous_rows_on_tiny_budgets():
+    face = physics_continuous.face_ratio_row(steps=12, repeats=1)
+    assert face.value > 0 and face.ratio == face.value / face.floor
+    assert face.passed == (face.ratio >= 0.8)
+    skipped = []
+    rows = physics_continuous.simulated_time_rows(steps=12, repeats=1, say=skipped.append)
+    assert len(rows) + len(skipped) == 2
+    for row in rows:
+        assert row.unit == "simulated s/s" and row.value > 0 and row.floor > 0
+    assert all(line.startswith("skipped: the ") for line in skipped)
