@@ -16,6 +16,11 @@ zones are measured from the joint angles afterwards.
 - :mod:`~hexapod_envs.physics.envs`: every env face over it (parallel, AEC, central, vector,
   batch); the versioned modules ``hexapod_envs.kafka_physics_v0``, ``cruse_physics_v0`` and
   ``hexapod_gait_physics_v0`` are its presets;
+- :mod:`~hexapod_envs.physics.continuous`: the continuous face of the same body (each leg sets
+  its joints' servo targets; PettingZoo and Gymnasium), the versioned modules
+  ``hexapod_envs.kafka_physics_continuous_v0`` and ``cruse_physics_continuous_v0`` its presets;
+- :mod:`~hexapod_envs.physics.references`: its reference controllers (zone postures, a
+  sinusoidal tripod);
 - :mod:`~hexapod_envs.physics.render`: frames and GIFs (set ``MUJOCO_GL=egl`` before importing
   this package on a machine without a display);
 - :mod:`~hexapod_envs.physics.walking`: joint policies walked in physics, step by step;
