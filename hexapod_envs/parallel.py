@@ -32,7 +32,60 @@ def remember(cache: dict, key: Any, value: Any) -> Any:
     return value
 
 
-class HexapodParallelEnv(ParallelEnv):
+class LegAgentsEnv(ParallelEnv):
+    """What every PettingZoo face of the hexapod shares, whatever its legs do and see: the
+    agents' spaces by name, the episode's generator and the checks of a reset and a step, and the
+    episode's rendering.
+
+    A subclass sets ``possible_agents``, ``agents``, ``model``, ``robots`` (a batch of one),
+    ``render_mode``, ``np_random`` (None), ``_observation_spaces`` and ``_action_spaces`` (agent
+    -> space), ``_renderer`` (an :class:`EpisodeRenderer`), ``_started`` and ``_fallen``.
+    """
+
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self._observation_spaces[self._known(agent)]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self._action_spaces[self._known(agent)]
+
+    def _known(self, agent: str) -> str:
+        if agent not in self._action_spaces:
+            raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
+        return agent
+
+    def _start(self, seed: Any, options: Any) -> Any:
+        """Check a reset's ``seed`` and ``options``, then seed :attr:`np_random` (a fresh
+        generator on the first reset without a seed); returns the reset's ``init``
+        (:func:`reset_init`)."""
+        seed = check.seed("seed", seed)
+        init = reset_init(options, self.model)
+        if seed is not None:
+            self.np_random = np.random.default_rng(seed)
+        elif self.np_random is None:
+            self.np_random = np.random.default_rng()
+        return init
+
+    def _check_running(self) -> None:
+        """Raise the RuntimeError of a step outside an episode."""
+        if not self.agents:
+            when = "the episode has ended" if self._started else "the environment was not reset"
+            raise RuntimeError(f"step: {when}; call reset() first")
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode is None:
+            warnings.warn("render: the environment was made without a render_mode", stacklevel=2)
+            return None
+        if not self._started:
+            raise RuntimeError("render: call reset() first")
+        return self._renderer.render(
+            self.robots.zones[0], float(self.robots.odometer[0]), self._fallen
+        )
+
+    def close(self) -> None:
+        self._renderer.close()
+
+
+class HexapodParallelEnv(LegAgentsEnv):
     """
     A kinematic hexapod walks on a treadmill; each leg is an agent, and all legs share one reward:
     how far the treadmill's odometer advanced.
@@ -180,34 +233,17 @@ class HexapodParallelEnv(ParallelEnv):
         separate envs, to be stepped as one batch (each drawing from its own generator)."""
         return self.backend.robots(self._options, n)
 
-    # -- spaces ------------------------------------------------------------------------------------
-    def observation_space(self, agent: str) -> spaces.Space:
-        return self._observation_spaces[self._known(agent)]
-
-    def action_space(self, agent: str) -> spaces.Space:
-        return self._action_spaces[self._known(agent)]
-
     @property
     def variant(self) -> dict[str, Any]:
         """What the legs' observations and actions mean (``HexapodConfig.variant``): lookup-table
         controllers record it and load only into envs of the same variant."""
         return self.config.variant
 
-    def _known(self, agent: str) -> str:
-        if agent not in self._action_spaces:
-            raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
-        return agent
-
     # -- episodes ----------------------------------------------------------------------------------
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
-        seed = check.seed("seed", seed)
-        init = reset_init(options, self.model)
-        if seed is not None:
-            self.np_random = np.random.default_rng(seed)
-        elif self.np_random is None:
-            self.np_random = np.random.default_rng()
+        init = self._start(seed, options)
         self.robots.reset(self.np_random, init)
         self.agents = self.possible_agents[:]
         self._started = True
@@ -259,9 +295,7 @@ class HexapodParallelEnv(ParallelEnv):
         return remember(self._joint_actions, values, joint) if exact else joint
 
     def _checked_joint_action(self, actions: Mapping[str, Any]) -> int:
-        if not self.agents:
-            when = "the episode has ended" if self._started else "the environment was not reset"
-            raise RuntimeError(f"step: {when}; call reset() first")
+        self._check_running()
         if not isinstance(actions, Mapping):
             raise ValueError(f"actions: expected a dict agent -> action, got {actions!r}")
         if actions.keys() != self._agent_set:
@@ -301,20 +335,6 @@ class HexapodParallelEnv(ParallelEnv):
             "zones": zones,
         }
         return dict(observations), {name: info.copy() for name in self.possible_agents}
-
-    # -- rendering ---------------------------------------------------------------------------------
-    def render(self) -> str | np.ndarray | None:
-        if self.render_mode is None:
-            warnings.warn("render: the environment was made without a render_mode", stacklevel=2)
-            return None
-        if not self._started:
-            raise RuntimeError("render: call reset() first")
-        return self._renderer.render(
-            self.robots.zones[0], float(self.robots.odometer[0]), self._fallen
-        )
-
-    def close(self) -> None:
-        self._renderer.close()
 
 
 def parallel_env(**kwargs: Any) -> HexapodParallelEnv:

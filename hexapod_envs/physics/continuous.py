@@ -11,19 +11,17 @@ centralized Gymnasium face (:class:`PhysicsContinuousCentralEnv`).
 from __future__ import annotations
 
 import math
-import warnings
 from collections.abc import Mapping
 from typing import Any, ClassVar
 
-import gymnasium as gym
 import numpy as np
 from gymnasium import spaces
 from gymnasium.error import ResetNeeded
-from pettingzoo import ParallelEnv
 
 from hexapod_envs import validation as check
-from hexapod_envs.backend import reset_init
-from hexapod_envs.central import idle_outcome, step_infos
+from hexapod_envs.backend import Backend
+from hexapod_envs.central import HexapodCentralEnv, step_infos
+from hexapod_envs.parallel import LegAgentsEnv
 from hexapod_envs.physics.backend import REFUSED, BodyPicture, physics_robots
 from hexapod_envs.physics.envs import arguments_section, body_docstring
 from hexapod_envs.physics.layout import TORSO_LATERAL, TORSO_READING
@@ -34,6 +32,9 @@ from hexapod_envs.simulator import StepOutcome
 
 CONTINUOUS_REFUSED = {**REFUSED, **DISCRETE_ONLY}
 """The options the continuous face refuses -> why."""
+CONTINUOUS = Backend("continuous physics", physics_robots, BodyPicture, refused=CONTINUOUS_REFUSED)
+"""The body's robots as the continuous face makes them: :data:`~hexapod_envs.physics.backend.
+PHYSICS`'s, refusing the discrete faces' options too."""
 OWN = 4
 """A leg's observation starts with its own swing and lift angles, then their velocities."""
 TORSO = len(TORSO_READING)
@@ -67,27 +68,19 @@ class ContinuousBody:
     outside ``[-1, 1]`` are clipped, NaN is a ValueError.
 
     Args:
-        options: the env's keyword options, robot and body (the discrete face's, less
-            :data:`CONTINUOUS_REFUSED`).
+        robots: the robot (a batch of one, :data:`CONTINUOUS`'s).
         control_period: seconds each action is held, a multiple of ``timestep``; None: the
             decision period ``frame_skip * timestep``.
 
     Attributes:
-        robots: the robot (a batch of one :class:`PhysicsRobotBatch`).
         substeps: physics substeps per control period.
         servo_range: ``[2, 2]``: the (low, high) target of the swing and the lift servos.
         observation_indices: per leg, where its observation's entries come from in
             :meth:`readings` (its own, the torso's, mirrored for a right leg, its coupled legs').
     """
 
-    def __init__(self, options: Mapping[str, Any], control_period: float | None) -> None:
-        for option in options:
-            if option in CONTINUOUS_REFUSED:
-                raise ValueError(
-                    f"{option}: means nothing for the continuous face of the body "
-                    f"({CONTINUOUS_REFUSED[option]}); leave it out"
-                )
-        self.robots: PhysicsRobotBatch = physics_robots(dict(options), 1)
+    def __init__(self, robots: PhysicsRobotBatch, control_period: float | None) -> None:
+        self.robots = robots
         self.model = self.robots.model
         params = self.robots.params
         self.substeps = control_substeps(control_period, params.timestep, params.frame_skip)
@@ -164,10 +157,6 @@ class ContinuousBody:
         """Every joint's angle, every joint's velocity and the torso's readings (float32)."""
         return self.readings()[: self.state_size].astype(np.float32)
 
-    def picture(self) -> BodyPicture:
-        """MuJoCo's picture of the robot (for ``rgb_array``)."""
-        return BodyPicture(self.robots)
-
 
 def observation_layout(coupled: str) -> str:
     """The documented layout of a leg's observation, ``coupled`` naming the legs it sees."""
@@ -222,7 +211,7 @@ def _arguments(episode: str) -> str:
     return arguments_section(f"{episode}. {' '.join(CONTROL_PERIOD.split())}", CONTINUOUS_REFUSED)
 
 
-def _leg_actions(body: ContinuousBody, agents: list[str], actions: Any) -> np.ndarray:
+def _leg_actions(agents: list[str], actions: Any) -> np.ndarray:
     """The action dict as ``[n_legs, 2]`` float64; every mistake raises, naming the agent."""
     if not isinstance(actions, Mapping):
         raise ValueError(f"actions: expected a dict agent -> action, got {actions!r}")
@@ -244,7 +233,7 @@ def _leg_actions(body: ContinuousBody, agents: list[str], actions: Any) -> np.nd
     return np.stack(rows)
 
 
-class PhysicsContinuousParallelEnv(ParallelEnv):
+class PhysicsContinuousParallelEnv(LegAgentsEnv):
     __doc__ = body_docstring(
         "The hexapod's MuJoCo body with each leg an agent that sets its own joints' servo "
         "targets; all legs share one reward, how far the odometer advanced (PettingZoo "
@@ -291,8 +280,8 @@ this control period, before any fall penalty), ``fallen`` (this control period f
         self.max_cycles = check.integer("max_cycles", max_cycles, 1)
         modes = self.metadata["render_modes"]
         self.render_mode = check.optional_choice("render_mode", render_mode, modes)
-        self.body = ContinuousBody(options, control_period)
-        self.robots = self.body.robots
+        self.robots = CONTINUOUS.robots(options, 1)
+        self.body = ContinuousBody(self.robots, control_period)
         self.model = self.robots.model
         self.config = self.model.config
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.body.control_period}
@@ -311,28 +300,14 @@ this control period, before any fall penalty), ``fallen`` (this control period f
         self._steps = 0
         self._started = False
         self._fallen = False
-        self._renderer = EpisodeRenderer(self.model, self.render_mode, self.body.picture)
-
-    def observation_space(self, agent: str) -> spaces.Space:
-        return self._observation_spaces[self._known(agent)]
-
-    def action_space(self, agent: str) -> spaces.Space:
-        return self._action_spaces[self._known(agent)]
-
-    def _known(self, agent: str) -> str:
-        if agent not in self._action_spaces:
-            raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
-        return agent
+        self._renderer = EpisodeRenderer(
+            self.model, self.render_mode, lambda: CONTINUOUS.picture(self.robots)
+        )
 
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, np.ndarray], dict[str, dict[str, Any]]]:
-        seed = check.seed("seed", seed)
-        init = reset_init(options, self.model)
-        if seed is not None:
-            self.np_random = np.random.default_rng(seed)
-        elif self.np_random is None:
-            self.np_random = np.random.default_rng()
+        init = self._start(seed, options)
         self.robots.reset(self.np_random, init)
         self.agents = self.possible_agents[:]
         self._started, self._fallen, self._steps = True, False, 0
@@ -342,10 +317,8 @@ this control period, before any fall penalty), ``fallen`` (this control period f
         return self._observations_and_infos(0.0)
 
     def step(self, actions: dict[str, Any]) -> tuple[dict, dict, dict, dict, dict]:
-        if not self.agents:
-            when = "the episode has ended" if self._started else "the environment was not reset"
-            raise RuntimeError(f"step: {when}; call reset() first")
-        outcome = self.body.step(_leg_actions(self.body, self.agents, actions))
+        self._check_running()
+        outcome = self.body.step(_leg_actions(self.agents, actions))
         self._fallen = bool(outcome.fallen[0])
         self._renderer.record(self.robots.zones[0], self._fallen)
         terminated = self._fallen and bool(self.config.terminate_on_fall)
@@ -376,21 +349,8 @@ this control period, before any fall penalty), ``fallen`` (this control period f
         }
         return observations, {name: info.copy() for name in self.possible_agents}
 
-    def render(self) -> str | np.ndarray | None:
-        if self.render_mode is None:
-            warnings.warn("render: the environment was made without a render_mode", stacklevel=2)
-            return None
-        if not self._started:
-            raise RuntimeError("render: call reset() first")
-        return self._renderer.render(
-            self.robots.zones[0], float(self.robots.odometer[0]), self._fallen
-        )
 
-    def close(self) -> None:
-        self._renderer.close()
-
-
-class PhysicsContinuousCentralEnv(gym.Env):
+class PhysicsContinuousCentralEnv(HexapodCentralEnv):
     __doc__ = body_docstring(
         "A centralized controller sets every joint's servo target of the hexapod's MuJoCo body "
         "(Gymnasium ``Env``; the multi-agent view is :class:`PhysicsContinuousParallelEnv`).",
@@ -417,38 +377,17 @@ before any fall penalty) and ``fallen``.""",
         ),
     )
 
-    metadata: ClassVar[dict[str, Any]] = {
-        "render_modes": ["ansi", "human", "rgb_array"],
-        "render_fps": 1.0 / 0.3,
-    }
+    backend: ClassVar[Backend] = CONTINUOUS
 
     def __init__(
         self, render_mode: str | None = None, control_period: float | None = None, **options: Any
     ) -> None:
-        modes = self.metadata["render_modes"]
-        self.render_mode = check.optional_choice("render_mode", render_mode, modes)
-        self.body = ContinuousBody(options, control_period)
-        self.robots = self.body.robots
-        self.model = self.robots.model
-        self.config = self.model.config
+        super().__init__(render_mode, **options)
+        self.body = ContinuousBody(self.robots, control_period)
         self.metadata = {**self.metadata, "render_fps": 1.0 / self.body.control_period}
         self.observation_space = self.body.state_space()
         n = 2 * self.model.n_legs
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
-        self._outcome: StepOutcome | None = None
-        self._done = False
-        self._renderer = EpisodeRenderer(self.model, self.render_mode, self.body.picture)
-
-    def reset(
-        self, *, seed: int | None = None, options: dict[str, Any] | None = None
-    ) -> tuple[np.ndarray, dict[str, Any]]:
-        seed = check.seed("seed", seed)
-        init = reset_init(options, self.model)
-        super().reset(seed=seed)
-        self.robots.reset(self.np_random, init)
-        self._outcome, self._done = idle_outcome(1), False
-        self._renderer.record(self.robots.zones[0], fallen=False, reset=True)
-        return self._observe()
 
     def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._outcome is None or self._done:
@@ -471,16 +410,3 @@ before any fall penalty) and ``fallen``.""",
     def _observe(self) -> tuple[np.ndarray, dict[str, Any]]:
         infos = step_infos(self.robots, self._outcome)
         return self.body.state(), {key: value[0].item() for key, value in infos.items()}
-
-    def render(self) -> str | np.ndarray | None:
-        if self.render_mode is None:
-            gym.logger.warn("render: the environment was made without a render_mode")
-            return None
-        if self._outcome is None:
-            raise ResetNeeded("render: call reset() first")
-        return self._renderer.render(
-            self.robots.zones[0], float(self.robots.odometer[0]), bool(self._outcome.fallen[0])
-        )
-
-    def close(self) -> None:
-        self._renderer.close()

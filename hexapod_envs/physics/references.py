@@ -43,9 +43,7 @@ class ZonePostureController:
     def __init__(self, body: ContinuousBody, policy: np.ndarray) -> None:
         model, params = body.model, body.robots.params
         self.body, self.model = body, model
-        self.policy = check.index_array(
-            "policy", policy, (model.n_states,), model.n_joint_actions
-        )
+        self.policy = check.index_array("policy", policy, (model.n_states,), model.n_joint_actions)
         switch = round(params.phase_delay * params.frame_skip)
         if params.frame_skip % body.substeps or switch % body.substeps:
             raise ValueError(
