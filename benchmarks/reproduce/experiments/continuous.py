@@ -145,8 +145,8 @@ def jobs(context: Context) -> list[Job]:
     for name in DISCRETE:
         for k in range(context.seeds or budget.discrete_seeds):
             args = (name, context.seed + k, budget.discrete_steps, budget.eval_steps)
-            runs.append(Job(f"{name} seed {k}", f"{module}:learn_discrete", args, 0.003 * args[2]))
-    for name, steps, cost in (("ppo", budget.ppo_steps, 0.004), ("sac", budget.sac_steps, 0.03)):
+            runs.append(Job(f"{name} seed {k}", f"{module}:learn_discrete", args, 0.0013 * args[2]))
+    for name, steps, cost in (("ppo", budget.ppo_steps, 0.0018), ("sac", budget.sac_steps, 0.017)):
         for k in range(context.seeds or budget.continuous_seeds):
             args = (name, context.seed + k, steps, budget.eval_steps)
             runs.append(Job(f"{name} seed {k}", f"{module}:learn_continuous", args, cost * steps))
