@@ -37,8 +37,6 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from agents.controller import LookupTableController
-from agents.ga import GeneticAlgorithm
-from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from hexapod_envs import validation as check
 
 ENTRY_POINT_GROUP = "hexapod_gaits.learners"
@@ -51,7 +49,7 @@ ENTRY_POINT_GROUP = "hexapod_gaits.learners"
 
 @runtime_checkable
 class Learner(Protocol):
-    """What a learner is: the surface every benchmark uses (see the module docstring)."""
+    """Describe what a learner is: the surface every benchmark uses (see the module docstring)."""
 
     def act(self, observations: dict, explore: bool = True) -> dict: ...
 
@@ -70,7 +68,11 @@ SURFACE = ("act", "learn", "greedy_controller", "save", "load")
 
 
 def load_entry_point(entry: str) -> type:
-    """The class that an entry point ``"module:Class"`` names, its module imported."""
+    """Import the module of an entry point ``"module:Class"`` and return the class it names.
+
+    Raises:
+        ValueError: a relative module name, or a module without that class.
+    """
     module, _, attr = entry.partition(":")
     if module.startswith("."):
         raise ValueError(f"module {module!r}: a relative module name; give the absolute one")
@@ -81,7 +83,11 @@ def load_entry_point(entry: str) -> type:
 
 
 def check_surface(cls: type) -> type:
-    """``cls`` if it has every method of :class:`Learner`, else a ValueError."""
+    """Return ``cls`` if it has every method of :class:`Learner`.
+
+    Raises:
+        ValueError: naming the methods it lacks.
+    """
     missing = [method for method in SURFACE if not callable(getattr(cls, method, None))]
     if missing:
         raise ValueError(f"cls: {cls.__name__} lacks the learner methods {missing}")
@@ -89,8 +95,9 @@ def check_surface(cls: type) -> type:
 
 
 class LearnerRegistry(MutableMapping):
-    """Learner name -> class, where a class may also be registered as a ``"module:Class"`` entry
-    point (as Gymnasium's ``register`` takes one), imported the first time it is looked up.
+    """Map learner names to classes, where a class may also be registered as a
+    ``"module:Class"`` entry point (as Gymnasium's ``register`` takes one), imported the first
+    time it is looked up.
 
     The learners that installed distributions declare in the :data:`ENTRY_POINT_GROUP` entry
     points join the registry the first time it is read (names registered here first win), and
@@ -110,12 +117,13 @@ class LearnerRegistry(MutableMapping):
                 self._entries.setdefault(point.name, point.value)
 
     def entry(self, name: str) -> type | str | None:
-        """What ``name`` was registered with (a class or an entry point), without importing."""
+        """Return what ``name`` was registered with (a class or an entry point), without
+        importing."""
         self._discover()
         return self._entries.get(name)
 
     def registered(self, name: str) -> type | str | None:
-        """What ``name`` is registered with so far, without reading the installed
+        """Return what ``name`` is registered with so far, without reading the installed
         distributions' entry points (so that a name registered before they are read wins)."""
         return self._entries.get(name)
 
@@ -141,7 +149,7 @@ class LearnerRegistry(MutableMapping):
         return len(self._entries)
 
     def snapshot(self) -> dict[str, type | str]:
-        """Every entry (name -> class or entry point), to restore with :meth:`restore`."""
+        """Return every entry (name -> class or entry point), to restore with :meth:`restore`."""
         self._discover()
         return dict(self._entries)
 
@@ -178,14 +186,21 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
     return cls
 
 
-_TABULAR = (CooperativeQ, IndependentQ, DistributedQ, HystereticQ)
+TABULAR_LEARNERS = ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q")
+"""The names of the tabular Q-learners of this package (:mod:`agents.q_learning`)."""
 
-TABULAR_LEARNERS = tuple(cls.name for cls in _TABULAR)
-"""The names of the tabular Q-learners of this package."""
+BUILT_IN = {
+    "cooperative_q": "agents.q_learning:CooperativeQ",
+    "independent_q": "agents.q_learning:IndependentQ",
+    "distributed_q": "agents.q_learning:DistributedQ",
+    "hysteretic_q": "agents.q_learning:HystereticQ",
+    "ga": "agents.ga:GeneticAlgorithm",
+    "central_dqn": "agents.dqn:CentralDQN",
+    "shared_dqn": "agents.dqn:SharedDQN",
+}
+"""The learners of this package, as entry points: the registry imports no learner module (so
+that the learners' base class may look a saved learner's class up here), each is imported the
+first time its name is looked up."""
 
-for _cls in _TABULAR:
-    register_learner(_cls.name, _cls)
-
-register_learner(GeneticAlgorithm.name, GeneticAlgorithm)
-register_learner("central_dqn", "agents.dqn:CentralDQN")
-register_learner("shared_dqn", "agents.dqn:SharedDQN")
+for _name, _entry in BUILT_IN.items():
+    register_learner(_name, _entry)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from collections.abc import Collection
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -17,6 +18,11 @@ class Preset:
     kwargs: dict[str, Any] = field(default_factory=dict)
     max_cycles: int = 100
     """Episode length: ``max_cycles`` (PettingZoo) and ``max_episode_steps`` (Gymnasium)."""
+
+    def options(self, drop: Collection[str] = ()) -> dict[str, Any]:
+        """Return the preset's env options, less those named in ``drop`` (the options of the
+        discrete faces only, :data:`DISCRETE_ONLY`, on a face that refuses them)."""
+        return {name: value for name, value in self.kwargs.items() if name not in drop}
 
 
 PRESETS = {

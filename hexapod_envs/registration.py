@@ -101,5 +101,5 @@ def register_gymnasium_envs() -> None:
                 id=env_id,
                 entry_point=CONTINUOUS_CENTRAL,
                 max_episode_steps=spec.max_cycles,
-                kwargs={k: v for k, v in spec.kwargs.items() if k not in DISCRETE_ONLY},
+                kwargs=spec.options(DISCRETE_ONLY),
             )

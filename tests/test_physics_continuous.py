@@ -5,6 +5,8 @@ input."""
 
 from __future__ import annotations
 
+import inspect
+import re
 import warnings
 
 import gymnasium as gym
@@ -18,10 +20,11 @@ from gymnasium.utils.env_checker import check_env, data_equivalence
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
 from hexapod_envs import cruse_physics_continuous_v0, kafka_physics_continuous_v0
+from hexapod_envs.analysis import tripod_policy
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
-from hexapod_envs.physics import PhysicsDivergence, PhysicsParams, tripod_policy, walk
-from hexapod_envs.physics.backend import BODY_OPTIONS
+from hexapod_envs.physics import PhysicsDivergence, PhysicsParams, walk_body
+from hexapod_envs.physics.backend import BODY_OPTIONS, ROBOT_OPTIONS
 from hexapod_envs.physics.continuous import (
     CONTINUOUS_REFUSED,
     TORSO,
@@ -114,7 +117,7 @@ def test_gymnasium_and_sb3_checkers(render_mode):
 def test_the_dp_tripod_through_zone_postures_walks_as_on_the_discrete_face():
     """100 decisions from BCBCBC, 5 control periods each: within 5% of the discrete face (the
     servos see the same targets, so it is the same walk)."""
-    discrete = walk(KAFKA, tripod_policy(KAFKA), 100, init="BCBCBC")
+    discrete = walk_body(KAFKA, tripod_policy(KAFKA), 100, init="BCBCBC")
     env = kafka_physics_continuous_v0.parallel_env(control_period=0.06)
     controller = ZonePostureController(env.body, tripod_policy(KAFKA))
     walked = run_controller(env, controller, 500, init="BCBCBC")
@@ -284,18 +287,39 @@ def test_a_diverging_simulation_is_an_error_naming_the_step_never_a_reward(tmp_p
 
 # -- documentation and rendering -------------------------------------------------------------------
 @pytest.mark.parametrize("env_class", [PhysicsContinuousParallelEnv, PhysicsContinuousCentralEnv])
-def test_docstrings_have_the_sections_and_every_parameter_with_its_default(env_class):
-    doc = env_class.__doc__
-    for section in ["Description", "Action Space", "Observation Space", "Rewards", "Episode End"]:
-        assert f"\n## {section}\n" in doc
-    assert doc.count("\n## Arguments\n") == 1
-    params = PhysicsParams()
-    for name in BODY_OPTIONS:
-        assert f"``{name}={getattr(params, name)!r}``: " in doc
-    assert "``control_period=None``" in doc
-    words = " ".join(doc.split())
+def test_docstrings_have_gymnasiums_sections(env_class):
+    doc = inspect.cleandoc(env_class.__doc__)
+    sections = ["Description", "Action Space", "Observation Space", "Starting State", "Rewards"]
+    for section in [*sections, "Episode End", "Information", "Arguments"]:
+        assert doc.count(f"\n## {section}\n") == 1
+
+
+def arguments(env_class) -> str:
+    return inspect.cleandoc(env_class.__doc__).split("\n## Arguments\n")[1]
+
+
+def signature_defaults(env_class) -> list[tuple[str, str]]:
+    parameters = inspect.signature(env_class.__init__).parameters.values()
+    return [(p.name, repr(p.default)) for p in parameters if p.default is not p.empty]
+
+
+def test_the_arguments_name_every_option_and_parameter_with_its_default():
+    """The static docstrings stay true: the parallel env's names every robot option it takes,
+    every physical parameter and its own arguments, with today's defaults, and no name that is
+    not one, and names each refused option; the central env's names its own arguments."""
+    text = arguments(PhysicsContinuousParallelEnv)
+    params, config = PhysicsParams(), HexapodConfig()
+    named = re.findall(r"``([a-z_]+)=([^`]*)``", text)
+    taken = [name for name in ROBOT_OPTIONS if name not in CONTINUOUS_REFUSED]
+    expected = [(name, repr(getattr(config, name))) for name in taken]
+    expected += signature_defaults(PhysicsContinuousParallelEnv)
+    expected += [(name, repr(getattr(params, name))) for name in BODY_OPTIONS]
+    assert sorted(named) == sorted(expected)
+    words = " ".join(text.split())
     for name in CONTINUOUS_REFUSED:
-        assert f"``{name}`` is refused" in words
+        assert f"``{name}``" in words
+    central = re.findall(r"``([a-z_]+)=([^`]*)``", arguments(PhysicsContinuousCentralEnv))
+    assert sorted(central) == sorted(signature_defaults(PhysicsContinuousCentralEnv))
 
 
 def test_rgb_array_frames_come_from_mujoco_and_ansi_is_the_measured_gait():

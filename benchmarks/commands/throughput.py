@@ -1,5 +1,5 @@
 """How fast the envs, the batched learners and the GA are, each against a floor measured in the
-same run, and the MuJoCo body's speed and agreement with the kinematic model (see
+same run, and the MuJoCo body's gaits, speed and agreement with the kinematic model (see
 :mod:`benchmarks.throughput`). Prints one table and writes it as JSON.
 
 None of this is a unit test: timings depend on the machine. Run it on an idle one, with numpy's
@@ -41,13 +41,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from benchmarks import throughput
+    from benchmarks.throughput import report
 
     out = output_file(args.out, "--out")
-    rows = throughput.measure(
+    rows = report.measure(
         args.quick, args.seed, not args.skip_pettingzoo_benchmark, not args.skip_physics
     )
-    print(throughput.table(rows))
-    throughput.write_json(rows, out)
+    print(report.table(rows))
+    report.write_json(rows, out)
     print(f"written to {out}")
     return 0

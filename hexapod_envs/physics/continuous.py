@@ -23,7 +23,6 @@ from hexapod_envs.backend import Backend
 from hexapod_envs.central import HexapodCentralEnv, step_infos
 from hexapod_envs.parallel import LegAgentsEnv
 from hexapod_envs.physics.backend import REFUSED, BodyPicture, physics_robots
-from hexapod_envs.physics.envs import arguments_section, body_docstring
 from hexapod_envs.physics.layout import TORSO_LATERAL, TORSO_READING
 from hexapod_envs.physics.robots import PhysicsRobotBatch
 from hexapod_envs.presets import DISCRETE_ONLY
@@ -158,59 +157,6 @@ class ContinuousBody:
         return self.readings()[: self.state_size].astype(np.float32)
 
 
-def observation_layout(coupled: str) -> str:
-    """The documented layout of a leg's observation, ``coupled`` naming the legs it sees."""
-    torso = ", ".join(f"``{name}``" for name in TORSO_READING)
-    return f"""\
-float32 ``Box`` per leg, unbounded: ``[0:2]`` the leg's own swing and lift angles (radians,
-positive forward and up on both sides), ``[2:4]`` their angular velocities, ``[4:14]`` the
-torso's readings {torso} (its height above the surface in metres; the world's up axis in the
-torso's frame, ``(0, 0, 1)`` standing level; its velocity relative to the surface, forward
-positive, and its angular velocity), then the swing and lift angles of {coupled} in egocentric
-order (contralateral partner, ipsilateral others front to rear, contralateral others front to
-rear), two entries each. A right leg's torso readings are mirrored (``up_y``, ``velocity_y``,
-``spin_x`` and ``spin_z`` negated), so that mirroring the robot left-right maps each leg's
-observation to its partner's unchanged, and mirrored legs can share a policy."""
-
-
-DESCRIPTION = """\
-The MuJoCo body of :class:`~hexapod_envs.physics.envs.PhysicsParallelEnv` (the same MJCF,
-parameters, servos, rigs and fall rules), driven without zones: each leg's two servos follow
-targets set directly, held for ``control_period`` seconds. The zones are still measured (the
-posture nearest each leg's joint angles) for the gait diagram of ``render_mode="ansi"``. The
-reward is the discrete face's odometer, per control period, so that a gait earns the same clicks
-per simulated second on both faces."""
-
-STARTING_STATE = """\
-``init``: a zone string in agent order (``"BCBCBC"``), ``"random"`` or an array of zone indices,
-as on the discrete face; ``reset(options={"init": ...})`` overrides it for one episode (any other
-reset option is a ValueError). The legs start at those zones' postures (plus uniform noise of
-half-width ``reset_noise_scale``), the servos holding them while the body settles for
-``settle_time``. All randomness comes from ``reset(seed=...)``; the physics is deterministic."""
-
-REWARDS = """\
-The odometer's advance in clicks over the control period (``clicks_per_stroke`` clicks for a
-foot's stroke from its front zone posture to its back one, as on the discrete face); on a fall,
-minus ``fall_penalty * clicks_per_stroke`` times the control period's share of a decision period
-(``control_period / (frame_skip * timestep)``), so that walking and falling cost per simulated
-second what they cost on the discrete face. With ``odometer="integer"`` the reward is the change
-of the integer odometer reading."""
-
-FALLS = """\
-A fall is the discrete face's (the torso too low, touching the surface, tilted past
-``fall_tilt``, or leaning on a foot whose lift target is above half ``lift_angle``), checked at
-the end of every control period."""
-
-CONTROL_PERIOD = """\
-``control_period=None``: seconds each action is held, a positive multiple of ``timestep``
-(a ValueError otherwise); None: the discrete face's decision period ``frame_skip * timestep``
-(0.3 s by default)."""
-
-
-def _arguments(episode: str) -> str:
-    return arguments_section(f"{episode}. {' '.join(CONTROL_PERIOD.split())}", CONTINUOUS_REFUSED)
-
-
 def _leg_actions(agents: list[str], actions: Any) -> np.ndarray:
     """The action dict as ``[n_legs, 2]`` float64; every mistake raises, naming the agent."""
     if not isinstance(actions, Mapping):
@@ -234,34 +180,113 @@ def _leg_actions(agents: list[str], actions: Any) -> np.ndarray:
 
 
 class PhysicsContinuousParallelEnv(LegAgentsEnv):
-    __doc__ = body_docstring(
-        "The hexapod's MuJoCo body with each leg an agent that sets its own joints' servo "
-        "targets; all legs share one reward, how far the odometer advanced (PettingZoo "
-        "``ParallelEnv``; its AEC twin is ``parallel_to_aec`` of it, the versioned modules' "
-        "``env``).",
-        description=DESCRIPTION,
-        starting_state=STARTING_STATE,
-        rewards=REWARDS,
-        action_space="""\
-``Box(-1, 1, (2,), float32)`` per leg: the targets of its swing and lift servos, mapped linearly
-onto the servos' ranges (swing ``[-2, 2] * swing_front``, lift ``[-0.5, lift_angle + 0.5]``
-radians; :class:`ContinuousBody`), held for ``control_period``. Values outside ``[-1, 1]`` are
-clipped; NaN, a wrong shape or a missing agent is a ValueError.""",
-        observation_space=observation_layout("the legs it is coupled to (``coupling``)")
-        + """ ``state()``: every leg's angles (agent order, swing then lift), then their
-velocities, then the torso's readings unmirrored (``state_space``, float32), for central
-critics. ``roles`` and ``mirror_pairs`` are the discrete face's.""",
-        episode_end=f"""\
-- Termination: the robot falls and ``terminate_on_fall=True``. {FALLS}
-- Truncation: ``max_cycles`` control periods.
+    """Walk the hexapod's MuJoCo body with each leg an agent that sets its joints' servo targets.
 
-After either, ``agents`` is empty and ``step`` raises until ``reset``.""",
-        information="""\
-Per leg, a fresh dict: ``odometer`` (clicks walked since reset), ``displacement`` (clicks walked
-this control period, before any fall penalty), ``fallen`` (this control period fell) and
-``zones`` (the measured joint zone string).""",
-        arguments=_arguments("and ``max_cycles=100`` (control periods per episode)"),
-    )
+    All legs share one reward: how far the odometer advanced (a PettingZoo ``ParallelEnv``; its
+    AEC twin is ``parallel_to_aec`` of it, the versioned modules' ``env``).
+
+    ## Description
+    The MuJoCo body of :class:`~hexapod_envs.physics.envs.PhysicsParallelEnv` (the same MJCF,
+    parameters, servos, rigs and fall rules), driven without zones: each leg's two servos follow
+    targets set directly, held for ``control_period`` seconds. The zones are still measured (the
+    posture nearest each leg's joint angles) for the gait diagram of ``render_mode="ansi"``. The
+    reward is the discrete face's odometer, per control period, so that a gait earns the same
+    clicks per simulated second on both faces (docs/design.md §9).
+
+    ## Action Space
+    ``Box(-1, 1, (2,), float32)`` per leg: the targets of its swing and lift servos, mapped
+    linearly onto the servos' ranges (swing ``[-2, 2] * swing_front``, lift ``[-0.5, lift_angle +
+    0.5]`` radians; :class:`ContinuousBody`), held for ``control_period``. Values outside ``[-1,
+    1]`` are clipped; NaN, a wrong shape or a missing agent is a ValueError.
+
+    ## Observation Space
+    float32 ``Box`` per leg, unbounded: ``[0:2]`` the leg's own swing and lift angles (radians,
+    positive forward and up on both sides), ``[2:4]`` their angular velocities, ``[4:14]`` the
+    torso's readings (:data:`~hexapod_envs.physics.layout.TORSO_READING`: its height above the
+    surface in metres; the world's up axis in the torso's frame, ``(0, 0, 1)`` standing level; its
+    velocity relative to the surface, forward positive, and its angular velocity), then the swing
+    and lift angles of the legs it is coupled to (``coupling``) in egocentric order
+    (contralateral partner, ipsilateral others front to rear, contralateral others front to
+    rear), two entries each. A right leg's torso readings are mirrored (``up_y``, ``velocity_y``,
+    ``spin_x`` and ``spin_z`` negated), so that mirroring the robot left-right maps each leg's
+    observation to its partner's unchanged, and mirrored legs can share a policy. ``state()``:
+    every leg's angles (agent order, swing then lift), then their velocities, then the torso's
+    readings unmirrored (``state_space``, float32), for central critics. ``roles`` and
+    ``mirror_pairs`` are the discrete face's.
+
+    ## Starting State
+    ``init``: a zone string in agent order (``"BCBCBC"``), ``"random"`` or an array of zone
+    indices, as on the discrete face; ``reset(options={"init": ...})`` overrides it for one
+    episode (any other reset option is a ValueError). The legs start at those zones' postures
+    (plus uniform noise of half-width ``reset_noise_scale``), the servos holding them while the
+    body settles for ``settle_time``. All randomness comes from ``reset(seed=...)``; the physics
+    is deterministic.
+
+    ## Rewards
+    The odometer's advance in clicks over the control period (``clicks_per_stroke`` clicks for a
+    foot's stroke from its front zone posture to its back one, as on the discrete face); on a
+    fall, minus ``fall_penalty * clicks_per_stroke`` times the control period's share of a
+    decision period (``control_period / (frame_skip * timestep)``), so that walking and falling
+    cost per simulated second what they cost on the discrete face. With ``odometer="integer"``
+    the reward is the change of the integer odometer reading.
+
+    ## Episode End
+    - Termination: the robot falls and ``terminate_on_fall=True``. A fall is the discrete face's
+      (the torso too low, touching the surface, tilted past ``fall_tilt``, or leaning on a foot
+      whose lift target is above half ``lift_angle``), checked at the end of every control period.
+    - Truncation: ``max_cycles`` control periods.
+
+    After either, ``agents`` is empty and ``step`` raises until ``reset``. A simulation that
+    diverges (NaN, absurd positions or speeds, a MuJoCo warning) raises
+    :class:`~hexapod_envs.physics.PhysicsDivergence` naming the robot and its step, and so does
+    every step after it until ``reset``: it is never returned as a reward.
+
+    ## Information
+    Per leg, a fresh dict: ``odometer`` (clicks walked since reset), ``displacement`` (clicks
+    walked this control period, before any fall penalty), ``fallen`` (this control period fell)
+    and ``zones`` (the measured joint zone string).
+
+    ## Arguments
+    The robot's options mean what they mean on the kinematic model (see
+    :class:`~hexapod_envs.parallel.HexapodParallelEnv`): ``n_pairs=3``, ``zones=3``,
+    ``coupling='full'``, ``init='random'``, ``fall_penalty=1.0``, ``clicks_per_stroke=12.0``,
+    ``terminate_on_fall=False``, ``odometer='continuous'`` and ``max_cycles=100`` (control
+    periods per episode). The options of the discrete faces only are refused
+    (:data:`~hexapod_envs.presets.DISCRETE_ONLY`): ``basis`` (a leg's action is its joints' servo
+    targets, not a basis behaviour), ``obs_type`` (a leg observes joint angles and the torso, not
+    zones), ``p_fail`` (no basis behaviour is there to fail; the legs fail physically) and
+    ``faults`` (a fault is a basis behaviour's); so is ``slip_std``, as on the discrete face (the
+    feet slip on the belt by themselves).
+
+    ``control_period=None``: seconds each action is held, a positive multiple of ``timestep`` (a
+    ValueError otherwise); None: the discrete face's decision period ``frame_skip * timestep``
+    (0.3 s by default).
+
+    ``render_mode=None``: ``"ansi"`` (the gait diagram of the episode's latest 1024 steps),
+    ``"human"`` (the same, live in the terminal) or ``"rgb_array"`` (MuJoCo's 480 x 360 picture
+    from a camera beside the robot; it needs OpenGL: on a machine without a display set
+    ``MUJOCO_GL=egl`` before ``mujoco`` is imported, or the first render raises a RuntimeError
+    that says so).
+
+    The body's physical parameters, as on the discrete face, each a field of
+    :class:`~hexapod_envs.physics.params.PhysicsParams` (its meaning documented there; lengths in
+    metres, masses in kilograms, angles in radians, times in seconds), validated when the env is
+    made (a ValueError naming it; any other option name is a ValueError listing the options):
+
+    - rig and scale: ``rig='treadmill'``, ``body_unit=0.1``;
+    - masses and shapes: ``torso_mass=0.6``, ``torso_thickness=0.04``, ``hip_mass=0.01``,
+      ``leg_mass=0.02``, ``foot_mass=0.03``, ``leg_reach=0.1``, ``leg_drop=0.08``,
+      ``foot_radius=0.012``, ``lift_angle=0.45``;
+    - servos and hinges: ``swing_kp=5.0``, ``lift_kp=20.0``, ``swing_timeconst=0.05``,
+      ``lift_timeconst=0.0``, ``swing_damping=0.4``, ``lift_damping=0.2``, ``armature=0.0005``,
+      ``friction=1.0``;
+    - the substeps: ``timestep=0.004``, ``frame_skip=75`` (the decision period, the default
+      control period), ``phase_delay=0.4`` (the discrete face's phasing, replayed here only by
+      :class:`~hexapod_envs.physics.references.ZonePostureController`);
+    - the belt: ``belt_mass=0.1``, ``belt_damping=1.0``;
+    - resets and falls: ``settle_time=0.5``, ``fall_height=0.85``, ``fall_tilt=0.35``,
+      ``touch_margin=0.002``, ``reset_noise_scale=0.0``.
+    """
 
     metadata: ClassVar[dict[str, Any]] = {
         "name": "hexapod_gait_physics_continuous_v0",
@@ -351,31 +376,51 @@ this control period, before any fall penalty), ``fallen`` (this control period f
 
 
 class PhysicsContinuousCentralEnv(HexapodCentralEnv):
-    __doc__ = body_docstring(
-        "A centralized controller sets every joint's servo target of the hexapod's MuJoCo body "
-        "(Gymnasium ``Env``; the multi-agent view is :class:`PhysicsContinuousParallelEnv`).",
-        description=DESCRIPTION,
-        starting_state=STARTING_STATE,
-        rewards=REWARDS,
-        action_space="""\
-``Box(-1, 1, (2 * n_legs,), float32)``: every leg's (swing, lift) servo targets in agent order,
-each mapped as in :class:`PhysicsContinuousParallelEnv`; clipped to ``[-1, 1]``, NaN or a wrong
-shape is a ValueError.""",
-        observation_space="""\
-float32 ``Box``, unbounded: the multi-agent face's ``state()``: every leg's swing and lift angles
-(agent order, swing then lift), then their velocities, then the torso's readings
-(:data:`~hexapod_envs.physics.layout.TORSO_READING`).""",
-        episode_end=f"""\
-Termination on a fall with ``terminate_on_fall=True``; truncation after ``max_episode_steps``
-control periods (of ``gymnasium.make``; the preset's ``max_cycles``). {FALLS}""",
-        information="""\
-``odometer`` (clicks walked since reset), ``displacement`` (clicks walked this control period,
-before any fall penalty) and ``fallen``.""",
-        arguments=_arguments(
-            "and ``max_episode_steps`` (of ``gymnasium.make``); ``coupling`` shapes the per-leg "
-            "views only"
-        ),
-    )
+    """Walk the hexapod's MuJoCo body under one central controller that sets every joint's servo
+    target.
+
+    A Gymnasium ``Env``; the multi-agent view of the same body is
+    :class:`PhysicsContinuousParallelEnv`.
+
+    ## Description
+    The body of :class:`PhysicsContinuousParallelEnv` (its Description), driven by one action of
+    every joint.
+
+    ## Action Space
+    ``Box(-1, 1, (2 * n_legs,), float32)``: every leg's (swing, lift) servo targets in agent
+    order, each mapped as in :class:`PhysicsContinuousParallelEnv`; clipped to ``[-1, 1]``, NaN
+    or a wrong shape is a ValueError.
+
+    ## Observation Space
+    float32 ``Box``, unbounded: the multi-agent face's ``state()``: every leg's swing and lift
+    angles (agent order, swing then lift), then their velocities, then the torso's readings
+    (:data:`~hexapod_envs.physics.layout.TORSO_READING`).
+
+    ## Starting State
+    As in :class:`PhysicsContinuousParallelEnv`.
+
+    ## Rewards
+    As in :class:`PhysicsContinuousParallelEnv`: the odometer's advance in clicks over the
+    control period, less its share of ``fall_penalty * clicks_per_stroke`` on a fall.
+
+    ## Episode End
+    Termination on a fall with ``terminate_on_fall=True`` (a fall as in
+    :class:`PhysicsContinuousParallelEnv`, checked at the end of every control period);
+    truncation after ``max_episode_steps`` control periods (of ``gymnasium.make``; the preset's
+    ``max_cycles``). A diverging simulation raises
+    :class:`~hexapod_envs.physics.PhysicsDivergence`, as in :class:`PhysicsContinuousParallelEnv`.
+
+    ## Information
+    ``odometer`` (clicks walked since reset), ``displacement`` (clicks walked this control
+    period, before any fall penalty) and ``fallen``.
+
+    ## Arguments
+    ``render_mode=None`` and ``control_period=None`` as in
+    :class:`PhysicsContinuousParallelEnv`, and its options (the robot's, the refused ones
+    refused alike, and every physical parameter), with ``max_episode_steps`` (of
+    ``gymnasium.make``) for ``max_cycles``. ``coupling`` shapes the per-leg views only; it is
+    accepted so that one set of options makes both faces.
+    """
 
     backend: ClassVar[Backend] = CONTINUOUS
 

@@ -86,7 +86,7 @@ def learn_discrete(name: str, seed: int, steps: int, eval_steps: int) -> dict:
     from agents.callbacks import CurveRecorder
     from benchmarks.reproduce.kafka import hyperparameters
     from hexapod_envs import kafka_physics_v0
-    from hexapod_envs.physics import walk
+    from hexapod_envs.physics import walk_body
 
     env = kafka_physics_v0.parallel_env()
     learner = LEARNERS[name](env, seed=seed, **hyperparameters())
@@ -96,7 +96,7 @@ def learn_discrete(name: str, seed: int, steps: int, eval_steps: int) -> dict:
     reward = np.asarray(recorder.step_reward)
     fallen = (clicks - reward) > env.model.fall_clicks / 2  # the penalty: a fall
     policy = learner.greedy_controller().joint_policy(env.model)
-    walked = walk(env.model, policy, eval_steps, init=START)
+    walked = walk_body(env.model, policy, eval_steps, init=START)
     return _curve(reward, clicks, fallen, walked.speed[0])
 
 
@@ -156,10 +156,11 @@ def jobs(context: Context) -> list[Job]:
 def dp_tripod_speed() -> float:
     """The DP tripod's clicks per step on the body, 100 steps from ``BCBCBC``."""
     from hexapod_envs import kafka_physics_v0
-    from hexapod_envs.physics import tripod_policy, walk
+    from hexapod_envs.analysis import tripod_policy
+    from hexapod_envs.physics import walk_body
 
     model = kafka_physics_v0.parallel_env().model
-    return float(walk(model, tripod_policy(model), 100, init=START).speed[0])
+    return float(walk_body(model, tripod_policy(model), 100, init=START).speed[0])
 
 
 def minutes_to(reward: np.ndarray, window: int, target: float) -> float | None:

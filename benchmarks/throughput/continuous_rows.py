@@ -1,4 +1,4 @@
-"""How fast the continuous face of the MuJoCo body runs (rows as :mod:`benchmarks.throughput`'s).
+"""Throughput rows of the continuous face of the MuJoCo body.
 
 - the ``KafkaPhysicsContinuous`` parallel env taking random actions at the discrete face's
   control period (0.3 s), in control steps per second, against the discrete ``KafkaPhysics``
@@ -10,18 +10,17 @@
   A comparison whose library is not installed (``gymnasium[mujoco]``, ``gymnasium-robotics``)
   is skipped with a line saying so.
 
-    python -m benchmarks.physics_continuous [--quick]
+:func:`rows` are every one of them, as ``hexapod throughput`` shows them.
 """
 
 from __future__ import annotations
 
-import argparse
 from collections.abc import Callable
 
 import gymnasium as gym
 import numpy as np
 
-from benchmarks.throughput import BANK, Row, best_times, parallel_steps, table
+from benchmarks.throughput.timing import BANK, Row, best_times, parallel_steps
 from hexapod_envs import kafka_physics_continuous_v0, kafka_physics_v0
 from hexapod_envs.physics.continuous import PhysicsContinuousCentralEnv
 
@@ -30,21 +29,21 @@ ANT_PERIOD = 0.048
 
 
 def _box_bank(space: gym.spaces.Box, rng: np.random.Generator) -> list[np.ndarray]:
-    """:data:`BANK` uniform actions of ``space`` drawn from ``rng``."""
+    """Draw :data:`BANK` uniform actions of ``space`` from ``rng``."""
     low, high = space.low, space.high
     return [rng.uniform(low, high).astype(space.dtype) for _ in range(BANK)]
 
 
 def _parallel_bank(env, seed: int) -> list[dict]:
-    """:data:`BANK` dicts of uniform actions of every agent of a parallel env."""
+    """Draw :data:`BANK` dicts of uniform actions of every agent of a parallel env."""
     rng = np.random.default_rng(seed)
     banks = {agent: _box_bank(env.action_space(agent), rng) for agent in env.possible_agents}
     return [{agent: banks[agent][k] for agent in env.possible_agents} for k in range(BANK)]
 
 
 def gym_steps(env: gym.Env, seed: int) -> Callable[[int], None]:
-    """``run(steps)``: ``env`` (reset with ``seed`` now) takes ``steps`` uniform random actions,
-    reset when its episode ends."""
+    """Return ``run(steps)``: ``env`` (reset with ``seed`` now) takes ``steps`` uniform random
+    actions, reset when its episode ends."""
     bank = _box_bank(env.action_space, np.random.default_rng(seed))
     env.reset(seed=seed)
 
@@ -58,8 +57,8 @@ def gym_steps(env: gym.Env, seed: int) -> Callable[[int], None]:
 
 
 def mamujoco_steps(env, seed: int) -> Callable[[int], None]:
-    """``run(steps)`` of a MaMuJoCo parallel env: uniform actions, reset when its episode ends
-    (any agent terminated or truncated)."""
+    """Return ``run(steps)`` of a MaMuJoCo parallel env: uniform actions, reset when its episode
+    ends (any agent terminated or truncated)."""
     bank = _parallel_bank(env, seed)
     env.reset(seed=seed)
 
@@ -73,7 +72,7 @@ def mamujoco_steps(env, seed: int) -> Callable[[int], None]:
 
 
 def face_ratio_row(steps: int, repeats: int, seed: int = 0) -> Row:
-    """The continuous parallel env against the discrete one at the same control period."""
+    """Time the continuous parallel env against the discrete one at the same control period."""
     continuous = kafka_physics_continuous_v0.parallel_env()
     discrete = kafka_physics_v0.parallel_env()
     rng = np.random.default_rng(seed)
@@ -117,8 +116,9 @@ def _simulated_row(label: str, seconds: float, reference: str, reference_seconds
 def simulated_time_rows(
     steps: int, repeats: int, seed: int = 0, say: Callable[[str], None] = print
 ) -> list[Row]:
-    """Simulated seconds per wall second of the continuous faces beside Ant-v5 and MaMuJoCo's
-    Ant 2x4; ``say`` gets the line of each comparison skipped for want of its library."""
+    """Measure the simulated seconds per wall second of the continuous faces beside Ant-v5 and
+    MaMuJoCo's Ant 2x4; ``say`` gets the line of each comparison skipped for want of its
+    library."""
     rows = []
     try:
         ant = gym.make("Ant-v5")
@@ -162,18 +162,8 @@ def simulated_time_rows(
     return rows
 
 
-def throughput_rows(quick: bool = False, seed: int = 0) -> list[Row]:
-    """Every row (``quick``: shorter timings)."""
+def rows(quick: bool = False, seed: int = 0) -> list[Row]:
+    """Measure every row (``quick``: shorter timings, rougher figures)."""
     repeats = 2 if quick else 5
-    rows = [face_ratio_row(200 if quick else 600, repeats, seed)]
-    return rows + simulated_time_rows(300 if quick else 2000, repeats, seed)
-
-
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
-    parser.add_argument("--quick", action="store_true")
-    print(table(throughput_rows(parser.parse_args().quick)))
-
-
-if __name__ == "__main__":
-    main()
+    measured = [face_ratio_row(200 if quick else 600, repeats, seed)]
+    return measured + simulated_time_rows(300 if quick else 2000, repeats, seed)
