@@ -133,8 +133,7 @@ class HexapodCentralEnv(gym.Env):
     def step(self, action: int) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
         if self._outcome is None or self._done:
             raise ResetNeeded("step: call reset() to start an episode (after a termination too)")
-        joint = check.index("action", action, self.model.n_joint_actions)
-        self._outcome = self.robots.step_joint(np.array([joint], dtype=np.int64), self.np_random)
+        self._outcome = self._act(action)
         self._done = bool(self._outcome.fallen[0]) and self.config.terminate_on_fall
         self._renderer.record(self.robots.zones[0], bool(self._outcome.fallen[0]))
         if self.render_mode == "human":
@@ -142,9 +141,18 @@ class HexapodCentralEnv(gym.Env):
         obs, info = self._observe()
         return obs, float(self._outcome.reward[0]), self._done, False, info
 
+    def _act(self, action: Any) -> StepOutcome:
+        """Check ``action`` (a joint action) and step the robot under it."""
+        joint = check.index("action", action, self.model.n_joint_actions)
+        return self.robots.step_joint(np.array([joint], dtype=np.int64), self.np_random)
+
+    def _observation(self) -> np.ndarray:
+        """Return the robot's observation as it stands: its joint zones."""
+        return self.robots.zones[0]
+
     def _observe(self) -> tuple[np.ndarray, dict[str, Any]]:
         infos = step_infos(self.robots, self._outcome)
-        return self.robots.zones[0], {key: value[0].item() for key, value in infos.items()}
+        return self._observation(), {key: value[0].item() for key, value in infos.items()}
 
     def render(self) -> str | np.ndarray | None:
         if self.render_mode is None:

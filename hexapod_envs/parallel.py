@@ -33,13 +33,14 @@ def remember(cache: dict, key: Any, value: Any) -> Any:
 
 
 class LegAgentsEnv(ParallelEnv):
-    """What every PettingZoo face of the hexapod shares, whatever its legs do and see: the
-    agents' spaces by name, the episode's generator and the checks of a reset and a step, and the
-    episode's rendering.
+    """Give every PettingZoo face of the hexapod what it shares, whatever its legs do and see.
 
-    A subclass sets ``possible_agents``, ``agents``, ``model``, ``robots`` (a batch of one),
-    ``render_mode``, ``np_random`` (None), ``_observation_spaces`` and ``_action_spaces`` (agent
-    -> space), ``_renderer`` (an :class:`EpisodeRenderer`), ``_started`` and ``_fallen``.
+    That is: the agents' spaces by name, the episode's generator, the checks of a reset and a
+    step, the end of a step (the shared reward, termination and truncation), and the episode's
+    rendering. A subclass sets ``possible_agents``, ``agents``, ``model``, ``robots`` (a batch of
+    one), ``max_cycles``, ``render_mode``, ``np_random`` (None), ``_observation_spaces`` and
+    ``_action_spaces`` (agent -> space), ``_renderer`` (an :class:`EpisodeRenderer`),
+    ``_started``, ``_fallen`` and ``_steps`` (0 at a reset).
     """
 
     def observation_space(self, agent: str) -> spaces.Space:
@@ -70,6 +71,22 @@ class LegAgentsEnv(ParallelEnv):
         if not self.agents:
             when = "the episode has ended" if self._started else "the environment was not reset"
             raise RuntimeError(f"step: {when}; call reset() first")
+
+    def _end_step(
+        self, observations: dict, infos: dict, reward: float, terminated: bool
+    ) -> tuple[dict, dict, dict, dict, dict]:
+        """Count the step and return its five dicts, every live agent sharing ``reward``; the
+        episode ends (``agents`` empty) on ``terminated`` or after ``max_cycles`` steps."""
+        self._steps += 1
+        truncated = self._steps >= self.max_cycles
+        rewards = dict.fromkeys(self.agents, reward)
+        terminations = dict.fromkeys(self.agents, terminated)
+        truncations = dict.fromkeys(self.agents, truncated)
+        if terminated or truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
 
     def render(self) -> str | np.ndarray | None:
         if self.render_mode is None:
@@ -262,17 +279,7 @@ class HexapodParallelEnv(LegAgentsEnv):
         if self.render_mode is not None:
             self._renderer.record(self.robots.zones[0], self._fallen)
         terminated = self._fallen and self._terminate_on_fall
-        self._steps += 1
-        truncated = self._steps >= self.max_cycles
-        observations, infos = self._observations_and_infos(clicks)
-        rewards = dict.fromkeys(self.agents, reward)
-        terminations = dict.fromkeys(self.agents, terminated)
-        truncations = dict.fromkeys(self.agents, truncated)
-        if terminated or truncated:
-            self.agents = []
-        if self.render_mode == "human":
-            self.render()
-        return observations, rewards, terminations, truncations, infos
+        return self._end_step(*self._observations_and_infos(clicks), reward, terminated)
 
     def state(self) -> np.ndarray:
         """The joint zones ``[n_legs]`` in agent order (an element of ``state_space``)."""

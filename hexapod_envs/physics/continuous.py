@@ -16,11 +16,10 @@ from typing import Any, ClassVar
 
 import numpy as np
 from gymnasium import spaces
-from gymnasium.error import ResetNeeded
 
 from hexapod_envs import validation as check
 from hexapod_envs.backend import Backend
-from hexapod_envs.central import HexapodCentralEnv, step_infos
+from hexapod_envs.central import HexapodCentralEnv
 from hexapod_envs.parallel import LegAgentsEnv
 from hexapod_envs.physics.backend import REFUSED, BodyPicture, physics_robots
 from hexapod_envs.physics.layout import TORSO_LATERAL, TORSO_READING
@@ -347,18 +346,8 @@ class PhysicsContinuousParallelEnv(LegAgentsEnv):
         self._fallen = bool(outcome.fallen[0])
         self._renderer.record(self.robots.zones[0], self._fallen)
         terminated = self._fallen and bool(self.config.terminate_on_fall)
-        self._steps += 1
-        truncated = self._steps >= self.max_cycles
         observations, infos = self._observations_and_infos(float(outcome.clicks[0]))
-        reward = float(outcome.reward[0])
-        rewards = dict.fromkeys(self.agents, reward)
-        terminations = dict.fromkeys(self.agents, terminated)
-        truncations = dict.fromkeys(self.agents, truncated)
-        if terminated or truncated:
-            self.agents = []
-        if self.render_mode == "human":
-            self.render()
-        return observations, rewards, terminations, truncations, infos
+        return self._end_step(observations, infos, float(outcome.reward[0]), terminated)
 
     def state(self) -> np.ndarray:
         """Every joint's angle and velocity and the torso's readings (float32, ``state_space``)."""
@@ -434,24 +423,17 @@ class PhysicsContinuousCentralEnv(HexapodCentralEnv):
         n = 2 * self.model.n_legs
         self.action_space = spaces.Box(-1.0, 1.0, shape=(n,), dtype=np.float32)
 
-    def step(self, action: Any) -> tuple[np.ndarray, float, bool, bool, dict[str, Any]]:
-        if self._outcome is None or self._done:
-            raise ResetNeeded("step: call reset() to start an episode (after a termination too)")
+    def _act(self, action: Any) -> StepOutcome:
+        """Check ``action`` (every joint's, ``[2 * n_legs]``) and hold its servo targets for a
+        control period."""
         joint = np.asarray(action, dtype=np.float64)
         if joint.shape != self.action_space.shape or not np.isfinite(joint).all():
             raise ValueError(
                 f"action: expected {self.action_space.shape[0]} finite numbers in [-1, 1], got "
                 f"{action!r}"
             )
-        self._outcome = self.body.step(joint.reshape(-1, 2))
-        fallen = bool(self._outcome.fallen[0])
-        self._done = fallen and bool(self.config.terminate_on_fall)
-        self._renderer.record(self.robots.zones[0], fallen)
-        if self.render_mode == "human":
-            self.render()
-        obs, info = self._observe()
-        return obs, float(self._outcome.reward[0]), self._done, False, info
+        return self.body.step(joint.reshape(-1, 2))
 
-    def _observe(self) -> tuple[np.ndarray, dict[str, Any]]:
-        infos = step_infos(self.robots, self._outcome)
-        return self.body.state(), {key: value[0].item() for key, value in infos.items()}
+    def _observation(self) -> np.ndarray:
+        """Return every joint's angle and velocity and the torso's readings (float32)."""
+        return self.body.state()
