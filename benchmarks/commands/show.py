@@ -22,6 +22,7 @@ from benchmarks.commands.common import (
     saved_controller,
 )
 from benchmarks.display import attractor_summary, cycle_summary
+from hexapod_envs.files import gif_file
 from hexapod_envs.model import HexapodModel
 from hexapod_envs.rendering import policy_gait
 
@@ -44,6 +45,11 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 def run(args: argparse.Namespace) -> int:
     controller, model, description = saved_controller(args, "show")
     gif = None if args.physics is None else output_file(args.physics, "--physics")
+    if gif is not None:
+        try:
+            gif_file(gif)
+        except ValueError as error:
+            raise ValueError(f"--physics {error}") from None
     policy = controller.joint_policy(model)
     start = initial_zones(model, args.init, args.seed)
     print(description)
