@@ -5,7 +5,9 @@ input."""
 
 from __future__ import annotations
 
+import copy
 import inspect
+import pickle
 import re
 import warnings
 
@@ -171,6 +173,35 @@ def test_same_seed_same_trajectory_another_seed_another():
     assert not data_equivalence(first[0], other[0])
 
 
+@pytest.mark.parametrize("face", ["parallel", "central"])
+def test_a_copied_or_pickled_env_continues_the_same_trajectory(face):
+    env = (
+        kafka_physics_continuous_v0.parallel_env(control_period=0.06)
+        if face == "parallel"
+        else PhysicsContinuousCentralEnv(control_period=0.06)
+    )
+    actions = np.random.default_rng(3).uniform(-1, 1, size=(8, 12)).astype(np.float32)
+
+    def walked(env, rows) -> list:
+        trail = []
+        for row in rows:
+            if face == "parallel":
+                legs = dict(zip(env.possible_agents, row.reshape(-1, 2), strict=True))
+                observations, rewards, *_ = env.step(legs)
+                trail.append((repr(observations), repr(rewards)))
+            else:
+                observation, reward, *_ = env.step(row)
+                trail.append((repr(observation), repr(reward)))
+        return trail
+
+    env.reset(seed=4)
+    walked(env, actions[:2])
+    copies = [copy.deepcopy(env), pickle.loads(pickle.dumps(env))]
+    expected = walked(env, actions[2:])
+    for twin in copies:
+        assert walked(twin, actions[2:]) == expected
+
+
 # -- observations ----------------------------------------------------------------------------------
 def test_observations_follow_the_documented_layout_and_the_state_is_every_joint_and_the_torso():
     env = cruse_physics_continuous_v0.parallel_env(init="BCBCBC")
@@ -238,7 +269,7 @@ def test_actions_map_linearly_onto_the_servos_ranges_and_are_clipped():
 
 # -- bad input -------------------------------------------------------------------------------------
 def test_every_bad_input_is_a_clear_error():
-    for bad in (0.005, 0.0, -0.3, float("nan"), "0.3"):
+    for bad in (0.005, 0.0, -0.3, float("nan"), "0.3", 40.004):  # 40.004 s: 10001 substeps
         with pytest.raises(ValueError, match=r"^control_period: "):
             PhysicsContinuousParallelEnv(control_period=bad)
     for option in CONTINUOUS_REFUSED:

@@ -10,6 +10,7 @@ centralized Gymnasium face (:class:`PhysicsContinuousCentralEnv`).
 
 from __future__ import annotations
 
+import functools
 import math
 from collections.abc import Mapping
 from typing import Any, ClassVar
@@ -23,6 +24,7 @@ from hexapod_envs.central import HexapodCentralEnv
 from hexapod_envs.parallel import LegAgentsEnv
 from hexapod_envs.physics.backend import REFUSED, BodyPicture, physics_robots
 from hexapod_envs.physics.layout import TORSO_LATERAL, TORSO_READING
+from hexapod_envs.physics.params import MAX_DECISION_SUBSTEPS
 from hexapod_envs.physics.robots import PhysicsRobotBatch
 from hexapod_envs.presets import DISCRETE_ONLY
 from hexapod_envs.rendering import EpisodeRenderer
@@ -40,10 +42,13 @@ TORSO = len(TORSO_READING)
 
 
 def control_substeps(control_period: float | None, timestep: float, frame_skip: int) -> int:
-    """The physics substeps of one control period (None: the decision period, ``frame_skip``).
+    """Return the physics substeps of one control period (None: the decision period,
+    ``frame_skip``).
 
     Raises:
-        ValueError: ``control_period`` is not a positive multiple of ``timestep``.
+        ValueError: ``control_period`` is not a positive multiple of ``timestep``, or is longer
+            than a decision step may be (:data:`~hexapod_envs.physics.params.
+            MAX_DECISION_SUBSTEPS` substeps).
     """
     if control_period is None:
         return frame_skip
@@ -53,6 +58,12 @@ def control_substeps(control_period: float | None, timestep: float, frame_skip: 
         raise ValueError(
             f"control_period: expected a positive multiple of timestep ({timestep!r} s), got "
             f"{control_period!r}"
+        )
+    if substeps > MAX_DECISION_SUBSTEPS:
+        raise ValueError(
+            f"control_period: expected at most {MAX_DECISION_SUBSTEPS} substeps of timestep "
+            f"{timestep!r} ({MAX_DECISION_SUBSTEPS * timestep:g} s), got {control_period!r} "
+            f"({substeps} substeps)"
         )
     return substeps
 
@@ -257,9 +268,9 @@ class PhysicsContinuousParallelEnv(LegAgentsEnv):
     ``faults`` (a fault is a basis behaviour's); so is ``slip_std``, as on the discrete face (the
     feet slip on the belt by themselves).
 
-    ``control_period=None``: seconds each action is held, a positive multiple of ``timestep`` (a
-    ValueError otherwise); None: the discrete face's decision period ``frame_skip * timestep``
-    (0.3 s by default).
+    ``control_period=None``: seconds each action is held, a positive multiple of ``timestep`` of
+    at most as many substeps as a decision step may have (a ValueError otherwise); None: the
+    discrete face's decision period ``frame_skip * timestep`` (0.3 s by default).
 
     ``render_mode=None``: ``"ansi"`` (the gait diagram of the episode's latest 1024 steps),
     ``"human"`` (the same, live in the terminal) or ``"rgb_array"`` (MuJoCo's 480 x 360 picture
@@ -325,7 +336,7 @@ class PhysicsContinuousParallelEnv(LegAgentsEnv):
         self._started = False
         self._fallen = False
         self._renderer = EpisodeRenderer(
-            self.model, self.render_mode, lambda: CONTINUOUS.picture(self.robots)
+            self.model, self.render_mode, functools.partial(CONTINUOUS.picture, self.robots)
         )
 
     def reset(

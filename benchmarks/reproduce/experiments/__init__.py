@@ -12,6 +12,7 @@ from types import ModuleType
 
 from benchmarks.reproduce.experiments import (
     baselines,
+    continuous,
     damage,
     figure3,
     figure5,
@@ -30,6 +31,7 @@ EXPERIMENTS: list[ModuleType] = [
     damage,
     noise,
     physics,
+    continuous,
 ]
 """Every experiment, in the order of the report's sections (and of results.json)."""
 
