@@ -17,7 +17,6 @@ import pettingzoo
 import pettingzoo.test as pzt
 import pytest
 from checkers import DESIGNED_ADVICE, pettingzoo_checkers_advice
-from fresh_python import run_python
 from gymnasium.utils.env_checker import check_env, data_equivalence
 from stable_baselines3.common.env_checker import check_env as sb3_check_env
 
@@ -52,25 +51,7 @@ UNBOUNDED_ADVICE = {
 KAFKA = HexapodModel(HexapodConfig(zones=3, coupling="full", init="BCBCBC"))
 
 
-# -- registration and the checkers -----------------------------------------------------------------
-def test_import_registers_the_continuous_ids_without_importing_mujoco():
-    done = run_python(
-        """
-        import sys
-        import gymnasium, pettingzoo
-        import hexapod_envs
-        assert "mujoco" not in sys.modules and "hexapod_envs.physics" not in sys.modules
-        for preset in ("Kafka", "Cruse"):
-            assert f"hexapod_envs/{preset}PhysicsContinuous-v0" in pettingzoo.parallel_registry
-            assert f"hexapod_envs/{preset}PhysicsContinuous-v0" in pettingzoo.aec_registry
-            assert f"hexapod_envs/{preset}PhysicsContinuousCentral-v0" in gymnasium.registry
-        print("ok")
-        """
-    )
-    assert done.returncode == 0, done.stderr
-    assert done.stdout.split() == ["ok"]
-
-
+# -- registration (its ids without mujoco: test_physics_envs.py) and the checkers ---------------
 @pytest.mark.parametrize("preset", list(CONTINUOUS_MODULES))
 def test_registered_ids_make_the_presets_robots_on_the_continuous_face(preset):
     par = pettingzoo.make("parallel", pettingzoo_id(f"{preset}PhysicsContinuous"))

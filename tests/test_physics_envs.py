@@ -81,6 +81,10 @@ def test_import_registers_every_physics_id_without_importing_mujoco():
             assert f"hexapod_envs/{preset}Physics-v0" in pettingzoo.parallel_registry
             assert f"hexapod_envs/{preset}Physics-v0" in pettingzoo.aec_registry
             assert f"hexapod_envs/{preset}PhysicsCentral-v0" in gymnasium.registry
+        for preset in ("Kafka", "Cruse"):  # and the continuous face's
+            assert f"hexapod_envs/{preset}PhysicsContinuous-v0" in pettingzoo.parallel_registry
+            assert f"hexapod_envs/{preset}PhysicsContinuous-v0" in pettingzoo.aec_registry
+            assert f"hexapod_envs/{preset}PhysicsContinuousCentral-v0" in gymnasium.registry
         print("ok")
         """
     )
