@@ -1,8 +1,7 @@
-"""``CrusePhysicsContinuous``: the ``Cruse`` preset's robot (its zones, coupling, start and episode
-length) on the continuous face of the MuJoCo body
-(:class:`~hexapod_envs.physics.continuous.PhysicsContinuousParallelEnv`: each leg sets its joints'
-servo targets; the preset's discrete-only options, such as ``basis``, mean nothing there and are
-left out)."""
+"""``CrusePhysicsContinuous``: the ``Cruse`` preset's robot (4 zones, sparse coupling,
+``init="random"``) on the continuous face of the MuJoCo body
+(:class:`~hexapod_envs.physics.continuous.PhysicsContinuousParallelEnv`; the preset's ``basis``
+is left out, as there)."""
 
 from __future__ import annotations
 

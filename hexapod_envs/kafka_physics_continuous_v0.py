@@ -1,8 +1,7 @@
-"""``KafkaPhysicsContinuous``: the ``Kafka`` preset's robot (its zones, coupling, start and episode
-length) on the continuous face of the MuJoCo body
+"""``KafkaPhysicsContinuous``: the ``Kafka`` preset's robot (3 zones, full coupling,
+``init="BCBCBC"``, 10 steps per episode) on the continuous face of the MuJoCo body
 (:class:`~hexapod_envs.physics.continuous.PhysicsContinuousParallelEnv`: each leg sets its joints'
-servo targets; the preset's discrete-only options, such as ``basis``, mean nothing there and are
-left out)."""
+servo targets; the preset's ``basis`` means nothing there and is left out)."""
 
 from __future__ import annotations
 
