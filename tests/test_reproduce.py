@@ -20,8 +20,8 @@ from agents.registry import LEARNERS, TABULAR_LEARNERS
 from benchmarks.cli import main
 from benchmarks.reproduce import baselines, body, physics, scoring
 from benchmarks.reproduce import figure3 as figure3_module
-from benchmarks.reproduce.experiments import EXPERIMENTS, figure3, figure5
 from benchmarks.reproduce.experiments import baselines as baselines_experiment
+from benchmarks.reproduce.experiments import figure3, figure5, select
 from benchmarks.reproduce.gait_png import parse_gait
 from benchmarks.reproduce.kafka import LEARNER_OPTIONS, STEPS, random_controller
 from benchmarks.reproduce.kafka_run import LEARNER
@@ -36,6 +36,8 @@ from hexapod_envs.analysis import best_return
 
 PNG = b"\x89PNG\r\n\x1a\n"
 SEED = SMOKE_SEED
+RUN = select()
+"""The experiments a reproduction runs without ``--with``: every one not opt-in."""
 
 
 @pytest.fixture(scope="module")
@@ -63,13 +65,13 @@ def test_every_file_is_written_whole_and_pngs_are_pngs(runs, results):
         assert data, name
         assert data.startswith(PNG) == name.endswith(".png"), name
     assert "reproduce: 100%" in stderr  # the progress bar
-    for module in EXPERIMENTS:  # the times table, an experiment a line
+    for module in RUN:  # the times table, an experiment a line
         assert f"\n{module.ID} " in stderr
     assert f"from {results['figure3']['reach_states']}/4096 initial conditions" in stdout
 
 
 def test_results_hold_every_experiment_by_id_and_its_budget(results):
-    ids = [module.ID for module in EXPERIMENTS if not module.OPT_IN]
+    ids = [module.ID for module in RUN]
     assert list(results) == ["format", "version", "config", *ids, "files"]
     config = results["config"]
     assert (config["effort"], config["seed"], config["seeds"], config["with"]) == (
@@ -78,15 +80,15 @@ def test_results_hold_every_experiment_by_id_and_its_budget(results):
         None,
         [],
     )
-    assert config["budgets"] == {m.ID: asdict(m.BUDGETS["smoke"]) for m in EXPERIMENTS}
+    assert config["budgets"] == {m.ID: asdict(m.BUDGETS["smoke"]) for m in RUN}
 
 
 def test_report_sets_every_figure_beside_the_papers_claim(runs, results):
     report = (runs[0] / "report.md").read_text()
-    headings = [f"## {module.TITLE}\n" for module in EXPERIMENTS]
+    headings = [f"## {module.TITLE}\n" for module in RUN]
     headings += [f"## {figure5.FIGURE6_TITLE}\n", "## Files\n"]
     assert all(heading in report for heading in headings)
-    where = [report.index(f"## {module.TITLE}\n") for module in EXPERIMENTS]
+    where = [report.index(f"## {module.TITLE}\n") for module in RUN]
     assert where == sorted(where)  # the sections in the experiments' order
     assert "DESIGN" not in report and "issue" not in report.lower()
     quotes = [*figure3.QUOTES.values(), *figure5.QUOTES.values()]
