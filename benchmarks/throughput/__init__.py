@@ -9,6 +9,10 @@ drawn before timing. The modules:
 - :mod:`~benchmarks.throughput.body_rows`: the MuJoCo body: the tripods walked, one physics env's
   and one robot's speed against their floors, a batch on two threads, the paper's experiment
   learned on the body, and the agreement with the kinematic model;
+- :mod:`~benchmarks.throughput.continuous_rows`: the body's continuous face: its control steps
+  per second against the discrete face's decisions, and its simulated seconds per wall second
+  beside Gymnasium's Ant-v5 and MaMuJoCo's Ant 2x4 (each skipped with a line when its library is
+  not installed);
 - :mod:`~benchmarks.throughput.report`: every row, as ``hexapod throughput`` prints and writes
   them.
 

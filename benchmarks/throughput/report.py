@@ -21,7 +21,7 @@ def measure(
         quick: shorter timings and fewer agreement pairs (rougher figures).
         seed: the seed of the actions and genomes timed.
         pettingzoo_benchmark: run ``pettingzoo.test.performance_benchmark`` (5 s).
-        physics: measure the MuJoCo body's rows (imports ``mujoco``).
+        physics: measure the MuJoCo body's rows, both faces' (imports ``mujoco``).
 
     Returns:
         The rows, kinematic first.
@@ -36,9 +36,10 @@ def measure(
     rows.append(kinematic_rows.ga_fitness_row(100, repeats, seed))
     rows += kinematic_rows.memory_rows()
     if physics:
-        from benchmarks.throughput import body_rows
+        from benchmarks.throughput import body_rows, continuous_rows
 
         rows += body_rows.rows(quick, seed)
+        rows += continuous_rows.rows(quick, seed)
     return rows
 
 

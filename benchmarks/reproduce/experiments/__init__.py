@@ -13,6 +13,7 @@ from types import ModuleType
 from benchmarks.reproduce.experiments import (
     baselines,
     body_seeds,
+    continuous,
     damage,
     figure3,
     figure5,
@@ -34,6 +35,7 @@ EXPERIMENTS: list[ModuleType] = [
     noise,
     physics,
     body_seeds,
+    continuous,
 ]
 """Every experiment, in the order of the report's sections (and of results.json)."""
 
