@@ -31,6 +31,7 @@ NAME, reports) in one of three ways:
 from __future__ import annotations
 
 import importlib
+import warnings
 from collections.abc import Iterator, MutableMapping
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -69,12 +70,27 @@ SURFACE = ("act", "learn", "greedy_controller", "save", "load")
 """The methods of :class:`Learner`, which :func:`register_learner` checks a class for."""
 
 
+class PluginWarning(UserWarning):
+    """An installed learner plug-in that cannot be loaded, or that is named like a built-in."""
+
+
 def load_entry_point(entry: str) -> type:
-    """The class that an entry point ``"module:Class"`` names, its module imported."""
+    """The class that an entry point ``"module:Class"`` names, its module imported.
+
+    Raises:
+        ValueError: the module cannot be imported or raises when imported (the message names the
+            entry point and the error), or has no class of that name.
+    """
     module, _, attr = entry.partition(":")
     if module.startswith("."):
         raise ValueError(f"module {module!r}: a relative module name; give the absolute one")
-    cls = getattr(importlib.import_module(module), attr, None)
+    try:
+        imported = importlib.import_module(module)
+    except Exception as error:  # a plug-in's module may raise anything at import
+        raise ValueError(
+            f"{entry}: its module cannot be imported: {type(error).__name__}: {error}"
+        ) from None
+    cls = getattr(imported, attr, None)
     if not isinstance(cls, type):
         raise ValueError(f"module {module!r} has no class {attr!r}")
     return cls
@@ -104,10 +120,21 @@ class LearnerRegistry(MutableMapping):
         self._discovered = False
 
     def _discover(self) -> None:
+        """Add the installed distributions' entry points; one named like a learner registered
+        before is left out with a :class:`PluginWarning`."""
         if not self._discovered:
             self._discovered = True
             for point in entry_points(group=ENTRY_POINT_GROUP):
-                self._entries.setdefault(point.name, point.value)
+                if point.name in self._entries:
+                    if self._entries[point.name] != point.value:
+                        warnings.warn(
+                            f"learner plug-in {point.name!r} ({point.value}) is named like the "
+                            f"learner registered before it; {point.name!r} stays that one",
+                            PluginWarning,
+                            stacklevel=2,
+                        )
+                    continue
+                self._entries[point.name] = point.value
 
     def entry(self, name: str) -> type | str | None:
         """What ``name`` was registered with (a class or an entry point), without importing."""
@@ -120,10 +147,16 @@ class LearnerRegistry(MutableMapping):
         return self._entries.get(name)
 
     def __getitem__(self, name: str) -> type:
+        """The class of ``name``, imported if it is an entry point; a ``KeyError`` for a name not
+        registered, a ``ValueError`` naming the learner for one that cannot be loaded."""
         self._discover()
         entry = self._entries[name]
         if isinstance(entry, str):
-            entry = self._entries[name] = check_surface(load_entry_point(entry))
+            try:
+                entry = check_surface(load_entry_point(entry))
+            except ValueError as error:
+                raise ValueError(f"learner {name!r}: {error}") from None
+            self._entries[name] = entry
         return entry
 
     def __setitem__(self, name: str, cls: type | str) -> None:
@@ -189,3 +222,6 @@ for _cls in _TABULAR:
 register_learner(GeneticAlgorithm.name, GeneticAlgorithm)
 register_learner("central_dqn", "agents.dqn:CentralDQN")
 register_learner("shared_dqn", "agents.dqn:SharedDQN")
+
+BUILTIN_LEARNERS = (*TABULAR_LEARNERS, GeneticAlgorithm.name, "central_dqn", "shared_dqn")
+"""The learners of this package (what the reproduction runs unless told to run more)."""

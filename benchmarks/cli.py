@@ -20,6 +20,7 @@ import argparse
 import importlib
 import os
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 
 from benchmarks.commands import COMMANDS
@@ -92,9 +93,20 @@ def headless_rendering_default() -> None:
         os.environ.setdefault("MUJOCO_GL", "egl")
 
 
+def one_line_warnings() -> None:
+    """Show warnings as ``hexapod: warning: MESSAGE``, one line each (a broken learner plug-in's
+    warning is for the user, not a traceback)."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        print(f"hexapod: warning: {message}", file=file or sys.stderr)
+
+    warnings.showwarning = show
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` (the process's arguments by default), run the command, return its status."""
     headless_rendering_default()
+    one_line_warnings()
     try:
         parser = build_parser()
         args = parser.parse_args(argv)

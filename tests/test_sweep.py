@@ -83,14 +83,14 @@ def test_run_keys_hash_the_whole_spec_and_are_stable_across_processes():
     fresh = RunSpec.from_dict(base.to_dict())
     assert base == fresh and base.key == fresh.key  # base's key cached, fresh's not yet
     assert "key" not in base.to_dict() and asdict(base) == asdict(fresh)
-    # keys as earlier versions wrote them: old results files resume
-    assert base.key == "ee47a4b08ac29221adee"
+    # keys as this spec version writes them: its results files resume
+    assert base.key == "30bdc4503fa69165e6b6"
     toml = {
         "algos": ["ga"], "env": "Cruse", "seed": 7, "generations": 3,
         "vary": {"p_fail": [0.1], "coupling": ["sparse"]},
         "learner_options": {"ga": {"population_size": 10}},
     }  # fmt: skip
-    assert next(iter(expand(sweep_from(toml)))).key == "dcdb12dbf56945a1bc53"
+    assert next(iter(expand(sweep_from(toml)))).key == "b03fabed6220d8a464f3"
     code = (
         "from benchmarks.sweep.grid import RunSpec; import json, sys; "
         "print(RunSpec.from_dict(json.loads(sys.argv[1])).key)"
@@ -139,7 +139,8 @@ def test_a_learner_grid_gives_a_run_per_value_and_zipped_options_vary_together(t
         settings = [s.learner_options for s in specs if s.seed == seed and s.algo != "ga"]
         assert sorted(o["gamma"] for o in settings) == [0.3] * 4 + [0.9] * 4
         assert all(o["share"] == "roles" for o in settings)
-    assert all(s.learner_options == {} for s in specs if s.algo == "ga")
+    ga = {"share": "roles", "target": None}  # its defaults, resolved
+    assert all(s.learner_options == ga for s in specs if s.algo == "ga")
     assert all(s in runs for s in specs)
     first = specs[0]
     for other in (

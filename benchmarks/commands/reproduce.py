@@ -24,6 +24,11 @@ the report. Writes, to --out:
                           and on the body, scores, learning curves on the body, the tripods' gait
                           diagrams as the body measures them, a GIF of the DP tripod
 
+The baselines run the package's own learners only (whatever plug-ins are installed), and the
+learners --learners names besides. While a run writes into --out, the folder holds INCOMPLETE
+(written first, removed last): a folder with it is a run interrupted or failed, whose files may mix
+two runs. A re-run does not resume: it writes every file again.
+
 The same --seed gives the same files, whatever --workers. The full run takes about 135 seconds on
 an idle 2-core machine; --quick (of the physics, only the tripods walked on the body) about 17
 seconds. The run ends with the CPU and wall seconds of each stage.
@@ -35,6 +40,7 @@ import argparse
 import os
 import sys
 import time
+from pathlib import Path
 
 from benchmarks.commands.common import add_seed, count, output_directory
 
@@ -73,17 +79,46 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="processes for the experiments (default: one per CPU); changes no result",
     )
+    parser.add_argument(
+        "--learners",
+        nargs="+",
+        default=[],
+        metavar="NAME",
+        help="learners to add to the baselines besides the package's own (a registered name, a "
+        "plug-in's, or 'module:Class'); their learn() must take a budget of steps",
+    )
+
+
+INCOMPLETE = "INCOMPLETE"
+"""The file that marks an output folder whose run has not finished."""
+
+
+def mark_incomplete(out: Path) -> Path:
+    """Write ``out/INCOMPLETE`` (making ``out``), saying what it means; its path."""
+    from benchmarks.files import write_text
+
+    out.mkdir(parents=True, exist_ok=True)
+    return write_text(
+        out / INCOMPLETE,
+        "A reproduction is writing into this folder, or was interrupted or failed: its files may "
+        "mix two runs. The run removes this file once every file is written.\n",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
+    from benchmarks.reproduce import baselines
     from benchmarks.reproduce.effort import EFFORTS
     from benchmarks.reproduce.pipeline import reproduce
 
     out = output_directory(args.out)
     effort = EFFORTS["quick" if args.quick else "smoke" if args.smoke else "full"]
     seeds = args.seeds or effort.seeds
+    baselines.learners(args.learners)  # checked before any work
     start = time.perf_counter()
-    data, times = reproduce(out, effort, args.seed, seeds, args.workers or os.cpu_count() or 1)
+    marker = mark_incomplete(out)
+    workers = args.workers or os.cpu_count() or 1
+    data, times = reproduce(out, effort, args.seed, seeds, workers, args.learners)
+    marker.unlink()
     elapsed = time.perf_counter() - start
     fig3, fig5, beyond = data["figure3"], data["figure5"], data["beyond"]
     coop = data["baselines"]["cooperative_q"]["return_ratio"]

@@ -44,9 +44,11 @@ from benchmarks.sweep.plugins import (
     BUDGET_KEYWORDS,
     budget_keywords,
     env_id,
+    greedy_controller,
     hexapod_model_or_none,
     make_env,
     resolve_learner,
+    resolved_options,
 )
 
 HELP = "train one learner on one env; save its controller, learning curve and gait"
@@ -109,7 +111,7 @@ def run(args: argparse.Namespace) -> int:
         algo=args.algo,
         env=env_id(args.env),
         env_options=env_options(args),
-        learner_options=dict(sorted(fixed.get(args.algo, {}).items())),
+        learner_options=resolved_options(resolve_learner(args.algo), fixed.get(args.algo, {})),
         budget=_budget(args.algo, args),
         seed=args.seed,
         **{
@@ -129,7 +131,7 @@ def run(args: argparse.Namespace) -> int:
     if note:
         print(f"hexapod train: {note}", file=sys.stderr)
     learner, curve, train_s = runner.learn(spec, env, learner, progress_bar=True)
-    controller = learner.greedy_controller()
+    controller = greedy_controller(spec.algo, learner, env)
     row = runner.results_row(spec, controller, curve, train_s)
     metrics = row["metrics"]
 

@@ -19,7 +19,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.registry import LEARNERS
+from agents.registry import BUILTIN_LEARNERS, LEARNERS
 from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import scoring
 from benchmarks.reproduce.jobs import Job
@@ -30,7 +30,7 @@ from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.aggregate import mean_interval, runs_of
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import budget_keywords, make_env
+from benchmarks.sweep.plugins import budget_keywords, make_env, resolve_learner
 from benchmarks.sweep.results import make_row
 
 FILES = {
@@ -72,10 +72,26 @@ SHORTEST_JOB = 4.0
 runs share a worker's start-up (torch and Stable-Baselines3 for the DQNs)."""
 
 
-def learners() -> list[str]:
-    """The registered learners that learn per step, in registry order (the DQN baselines do,
-    known without importing torch, which this process does not need)."""
-    return [name for name in LEARNERS if is_dqn(name) or "steps" in budget_keywords(LEARNERS[name])]
+def learners(extra: Sequence[str] = ()) -> list[str]:
+    """The package's own learners that learn per step (the tabular ones and the DQN baselines,
+    these known without importing torch, which this process does not need), then the learners
+    ``extra`` the user names: the paper's table never depends on the plug-ins installed.
+
+    Raises:
+        ValueError: a name of ``extra`` is not a learner, cannot be loaded, is given twice or is
+            already run, or its ``learn`` takes no budget of steps.
+    """
+    names = [n for n in BUILTIN_LEARNERS if is_dqn(n) or "steps" in budget_keywords(LEARNERS[n])]
+    for name in extra:
+        if name in names:
+            raise ValueError(f"--learners {name}: named twice, or one of the package's {names}")
+        if "steps" not in budget_keywords(resolve_learner(name)):
+            raise ValueError(
+                f"--learners {name}: its learn() takes no budget of steps (the baselines give "
+                "every learner a budget of steps)"
+            )
+        names.append(name)
+    return names
 
 
 def is_dqn(name: str) -> bool:
@@ -84,11 +100,17 @@ def is_dqn(name: str) -> bool:
     return (entry.partition(":")[0] if isinstance(entry, str) else entry.__module__) == "agents.dqn"
 
 
-def specs(effort, seed: int, seeds: int, env_options: dict | None = None) -> list[RunSpec]:
-    """Every run: ``seeds`` seeds from ``seed`` per learner (at most the effort's ``dqn_seeds``
-    for the DQNs), on the Kafka variant ``env_options``."""
+def specs(
+    effort,
+    seed: int,
+    seeds: int,
+    env_options: dict | None = None,
+    extra: Sequence[str] = (),
+) -> list[RunSpec]:
+    """Every run: ``seeds`` seeds from ``seed`` per learner of :func:`learners` (at most the
+    effort's ``dqn_seeds`` for the DQNs), on the Kafka variant ``env_options``."""
     runs = []
-    for name in learners():
+    for name in learners(extra):
         dqn = is_dqn(name)
         options = DQN_OPTIONS if dqn else LEARNER_OPTIONS
         n = min(seeds, effort.dqn_seeds) if dqn else seeds

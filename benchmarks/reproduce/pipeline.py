@@ -9,7 +9,7 @@ by each job's estimated cost, so its time left is the work left at the rate meas
 from __future__ import annotations
 
 import time
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
@@ -40,13 +40,16 @@ class StageTime(Seconds):
     done: float = 0.0
 
 
-def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
+def stages(
+    out: Path, effort: Effort, seed: int, seeds: int, learners: Sequence[str] = ()
+) -> list[Stage]:
     """The stages of a reproduction. Everything random derives from ``seed``: the GA's seed and
     the random initial condition of its gait diagram, the Kafka run (the sweep run of
     ``cooperative_q`` with that seed), and every other experiment's seeds ``seed, seed + 1, ...``.
+    The baselines run the package's learners and ``learners`` (:func:`baselines.learners`).
     """
     where = str(out)
-    baseline_runs = baselines.specs(effort, seed, seeds)
+    baseline_runs = baselines.specs(effort, seed, seeds, extra=learners)
 
     def finish_baselines(results: list, _) -> dict:
         rows = [row for result in results for row in result]
@@ -105,12 +108,12 @@ def stages(out: Path, effort: Effort, seed: int, seeds: int) -> list[Stage]:
 
 
 def reproduce(
-    out: Path, effort: Effort, seed: int, seeds: int, workers: int
+    out: Path, effort: Effort, seed: int, seeds: int, workers: int, learners: Sequence[str] = ()
 ) -> tuple[dict[str, Any], dict[str, StageTime]]:
     """Run every stage into ``out``; returns the headline results (results.json) and the time
     of each stage. ``workers`` only sets how many processes run the jobs; it changes no result."""
     out.mkdir(parents=True, exist_ok=True)
-    plan = stages(out, effort, seed, seeds)
+    plan = stages(out, effort, seed, seeds, learners)
     jobs = [job for stage in plan for job in stage.jobs]
     owner = [i for i, stage in enumerate(plan) for _ in stage.jobs]
     results: list[list] = [[None] * len(stage.jobs) for stage in plan]

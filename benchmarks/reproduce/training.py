@@ -16,7 +16,14 @@ from typing import Any
 from benchmarks.reproduce import scoring
 from benchmarks.sweep import runner
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import env_id, hexapod_model_or_none, make_env
+from benchmarks.sweep.plugins import (
+    env_id,
+    greedy_controller,
+    hexapod_model_or_none,
+    make_env,
+    resolve_learner,
+    resolved_options,
+)
 from benchmarks.sweep.results import make_row
 
 
@@ -36,7 +43,7 @@ def kafka_spec(
         algo=algo,
         env=env_id("Kafka"),
         env_options=dict(sorted((env_options or {}).items())),
-        learner_options=dict(sorted(options.items())),
+        learner_options=resolved_options(resolve_learner(algo), options),
         budget=budget,
         seed=seed,
         eval_steps=long_run_steps,
@@ -69,7 +76,7 @@ def _group_rows(runs: list[RunSpec]) -> list[dict[str, Any]]:
     env = make_env(first.env, first.env_options)
     metrics = scoring.score(
         hexapod_model_or_none(env),
-        [learner.greedy_controller() for learner, _ in trained],
+        [greedy_controller(first.algo, learner, env) for learner, _ in trained],
         horizon=int(env.max_cycles),
         steps=first.eval_steps,
     )

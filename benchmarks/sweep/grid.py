@@ -5,7 +5,10 @@ which is also the ``--help`` of the ``hexapod sweep`` flag of that name). It is 
 defaults, then a TOML file, then the command-line flags, and validated as a whole.
 :func:`expand` gives its :class:`Runs`: the :class:`RunSpec` of every run, generated one at a time
 (a sweep of ten million seeds holds none of them all at once). A run's key is the hash of its
-whole spec, so that a results file knows which runs it already holds.
+whole spec, so that a results file knows which runs it already holds; a spec's learner options
+are the learner's resolved hyperparameters (:func:`~benchmarks.sweep.plugins.resolved_options`:
+defaults filled in, numbers of the parameter's type), so that one run has one key however its
+options were spelled.
 """
 
 from __future__ import annotations
@@ -28,11 +31,18 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from benchmarks.sweep.plugins import BUDGET_KEYWORDS, budget_keywords, env_id, resolve_learner
+from benchmarks.sweep.plugins import (
+    BUDGET_KEYWORDS,
+    budget_keywords,
+    env_id,
+    resolve_learner,
+    resolved_options,
+)
 from hexapod_envs import validation as check
 
-SPEC_VERSION = 1
-"""Bumped whenever what a run does for a given spec changes, so that old rows are not reused."""
+SPEC_VERSION = 2
+"""Bumped whenever what a run does for a given spec changes, so that old rows are not reused (2:
+learner options resolved, defaults filled in)."""
 
 EVERY_LEARNER = "*"
 """The learner key of options that flags give without naming a learner: they apply to every
@@ -294,9 +304,14 @@ class RunSpec:
 
     @classmethod
     def from_dict(cls, data: Any) -> RunSpec:
-        """The spec of :meth:`to_dict`'s dict (of any ``spec_version``); ``ValueError`` naming the
-        field (``spec.<field>``) that is missing or bad."""
+        """The spec of :meth:`to_dict`'s dict (of this :data:`SPEC_VERSION` only); ``ValueError``
+        naming the field (``spec.<field>``) that is missing or bad."""
         data = check.mapping("spec", data)
+        if data.get("spec_version") != SPEC_VERSION:
+            raise ValueError(
+                f"spec.spec_version: {data.get('spec_version')!r} is not this version's "
+                f"({SPEC_VERSION}): the row is of another hexapod-gaits, its run is not reused"
+            )
         missing = [f.name for f in fields(cls) if f.name not in data]
         if missing:
             raise ValueError(f"spec: missing field(s) {missing}")
@@ -384,8 +399,9 @@ class Runs:
         self.sweep = sweep.validate()
         self.env = env_id(sweep.env)
         self.budgets: dict[str, dict[str, int]] = {}
+        self._classes = {algo: resolve_learner(algo) for algo in sweep.algos}
         for algo in sweep.algos:
-            accepted = budget_keywords(resolve_learner(algo))
+            accepted = budget_keywords(self._classes[algo])
             self.budgets[algo] = {k: v for k, v in sweep.budget.items() if k in accepted}
             if len(self.budgets[algo]) != 1:
                 raise ValueError(
@@ -413,6 +429,10 @@ class Runs:
                 for algo, learner_options in self.learner_settings():
                     yield self._spec(algo, env_options, learner_options, seed)
 
+    def resolved(self, algo: str, options: dict[str, Any]) -> dict[str, Any]:
+        """A learner setting as its runs' specs hold it (:func:`resolved_options`)."""
+        return resolved_options(self._classes[algo], options)
+
     def learner_settings(self) -> Iterator[tuple[str, dict[str, Any]]]:
         """Every (learner, learner options) of the sweep, once."""
         for algo, settings in self.settings.items():
@@ -425,7 +445,7 @@ class Runs:
             algo=algo,
             env=self.env,
             env_options=env_options,
-            learner_options=learner_options,
+            learner_options=self.resolved(algo, learner_options),
             budget=self.budgets[algo],
             seed=seed,
             eval_steps=sweep.eval_steps,
@@ -443,7 +463,10 @@ class Runs:
             and (spec.eval_steps, spec.eval_rollouts, spec.curve_points)
             == (sweep.eval_steps, sweep.eval_rollouts, sweep.curve_points)
             and spec.env_options in self.variants
-            and spec.learner_options in self.settings[spec.algo]
+            and any(
+                _canonical(self.resolved(spec.algo, options)) == _canonical(spec.learner_options)
+                for options in self.settings[spec.algo]
+            )
         )
 
 

@@ -13,6 +13,7 @@ from __future__ import annotations
 import difflib
 import importlib
 import inspect
+import warnings
 from dataclasses import dataclass
 from typing import Any
 
@@ -37,8 +38,10 @@ def import_module(module: str, what: str):
         )
     try:
         return importlib.import_module(module)
-    except ImportError as error:
-        raise ValueError(f"{what}: cannot import module {module!r}: {error}") from None
+    except Exception as error:  # a user's module may raise anything at import
+        raise ValueError(
+            f"{what}: cannot import module {module!r}: {type(error).__name__}: {error}"
+        ) from None
 
 
 def resolve_learner(algo: str) -> type:
@@ -69,15 +72,17 @@ def budget_keywords(learner: type) -> set[str]:
 
 def learner_budgets() -> dict[str, list[str] | str]:
     """Every registered learner's name -> the budget keywords its ``learn`` takes, or why it
-    cannot be loaded (this imports every learner, the DQN baselines' torch too)."""
-    from agents.registry import LEARNERS
+    cannot be loaded (this imports every learner, the DQN baselines' torch too); a learner that
+    cannot be loaded is also a :class:`~agents.registry.PluginWarning` naming it."""
+    from agents.registry import LEARNERS, PluginWarning
 
     budgets: dict[str, list[str] | str] = {}
     for name in sorted(LEARNERS):
         try:
             budgets[name] = sorted(budget_keywords(LEARNERS[name]))
-        except (ImportError, ValueError) as error:
-            budgets[name] = f"cannot be loaded: {error}"
+        except ValueError as error:
+            budgets[name] = "cannot be loaded (see the warning)"
+            warnings.warn(f"{error}; the other learners work", PluginWarning, stacklevel=2)
     return budgets
 
 
@@ -111,6 +116,31 @@ def learner_keywords(learner: type) -> Keywords:
     return Keywords(defaults, complete=False)
 
 
+JSON_SCALARS = (type(None), bool, int, float, str)
+
+
+def resolved_options(learner: type, options: dict[str, Any]) -> dict[str, Any]:
+    """The hyperparameters a run of ``learner`` with ``options`` has, as its spec holds them:
+    ``options`` with every declared keyword's default filled in (those JSON holds: numbers,
+    strings, booleans, None; a default object such as a schedule is held only when given), and a
+    number of a parameter whose default is a float made a float (``1`` -> ``1.0``), of an int
+    parameter an integral float made an int (``2.0`` -> ``2``). Sorted by name."""
+    defaults = learner_keywords(learner).defaults
+    resolved = {
+        name: default
+        for name, default in defaults.items()
+        if default is not inspect.Parameter.empty and type(default) in JSON_SCALARS
+    }
+    for name, value in options.items():
+        default = defaults.get(name)
+        if type(default) is float and type(value) is int:
+            value = float(value)
+        elif type(default) is int and type(value) is float and value.is_integer():
+            value = int(value)
+        resolved[name] = value
+    return dict(sorted(resolved.items()))
+
+
 def make_learner(algo: str, env, seed: int, options: dict[str, Any]):
     """``resolve_learner(algo)(env, seed=seed, **options)``; an option the constructor refuses is
     a ``ValueError`` naming the learner, the option, the options it takes and the closest."""
@@ -137,6 +167,39 @@ def option_error(algo: str, cls: type, options: dict[str, Any], error: Exception
         close = difflib.get_close_matches(name, takes, n=1)
         parts.append(f"{name!r}" + (f" (did you mean {close[0]!r}?)" if close else ""))
     return f"learner {algo!r}: no option {', '.join(parts)}; its options are {takes}"
+
+
+def greedy_controller(algo: str, learner, env):
+    """``learner.greedy_controller()``, checked: a ``LookupTableController`` whose agents and
+    table sizes are ``env``'s (the layout the benchmarks walk it on).
+
+    Raises:
+        ValueError: naming the learner and what it handed back that is wrong.
+    """
+    from agents.controller import LookupTableController
+    from agents.layout import TableLayout
+
+    controller = learner.greedy_controller()
+    if not isinstance(controller, LookupTableController):
+        raise ValueError(
+            f"learner {algo!r}: greedy_controller() returned a {type(controller).__name__}, "
+            "expected an agents.controller.LookupTableController"
+        )
+    want, got = TableLayout.from_env(env), controller.layout
+    if got.agents != want.agents:
+        raise ValueError(
+            f"learner {algo!r}: greedy_controller() is for agents {list(got.agents)}, the env's "
+            f"are {list(want.agents)}"
+        )
+    for agent in want.agents:
+        shape = got.table_shape(got.groups[agent])
+        if shape != want.table_shape(agent):
+            raise ValueError(
+                f"learner {algo!r}: greedy_controller()'s table of {agent} is {shape[0]} "
+                f"observations x {shape[1]} actions, the env's {agent} has "
+                f"{' x '.join(map(str, want.table_shape(agent)))}"
+            )
+    return controller
 
 
 def shares_no_tables_by_default(learner: type) -> bool:

@@ -35,7 +35,13 @@ from typing import Any
 import numpy as np
 
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import hexapod_model_or_none, make_env, make_learner, resolve_learner
+from benchmarks.sweep.plugins import (
+    greedy_controller,
+    hexapod_model_or_none,
+    make_env,
+    make_learner,
+    resolve_learner,
+)
 from benchmarks.sweep.results import make_row
 from hexapod_envs import validation as check
 
@@ -174,8 +180,9 @@ def run(spec: RunSpec | dict[str, Any]) -> dict[str, Any]:
     """Run one spec (a :class:`RunSpec` or its dict) and return its results row."""
     if isinstance(spec, dict):
         spec = RunSpec.from_dict(spec)
-    learner, curve, train_s = train(spec)
-    return results_row(spec, learner.greedy_controller(), curve, train_s)
+    env, learner = build(spec)
+    learner, curve, train_s = learn(spec, env, learner)
+    return results_row(spec, greedy_controller(spec.algo, learner, env), curve, train_s)
 
 
 def results_row(spec: RunSpec, controller, curve: dict[str, Any], train_s: float) -> dict[str, Any]:
@@ -299,8 +306,9 @@ def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]
     :func:`can_batch` rejects raise learn_seeds's ValueError."""
     specs = [RunSpec.from_dict(s) if isinstance(s, dict) else s for s in specs]
     trained, seconds = train_batch(specs)
+    env = make_env(specs[0].env, specs[0].env_options)
     return [
-        results_row(spec, learner.greedy_controller(), curve, seconds / len(specs))
+        results_row(spec, greedy_controller(spec.algo, learner, env), curve, seconds / len(specs))
         for spec, (learner, curve) in zip(specs, trained, strict=True)
     ]
 
