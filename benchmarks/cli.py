@@ -9,7 +9,8 @@ On Linux without a display, MuJoCo renders through EGL (``MUJOCO_GL=egl``) unles
 says otherwise.
 
 Exit status: 0 on success, 2 for bad input (an option argparse or the command rejects, a missing,
-malformed or unwritable file: the message names it), 1 when the work itself failed (a run raised),
+malformed or unwritable file, a full disk: the message names it), 1 when the work itself failed
+(a run raised),
 130 when interrupted, 141 when standard output was closed early (``hexapod show ... | head -1``:
 the command stops quietly, as one killed by SIGPIPE would).
 """
@@ -113,6 +114,11 @@ def main(argv: Sequence[str] | None = None) -> int:
         try:
             status = int(args.handler(args) or 0)
         except INPUT_ERRORS as error:
+            print(f"hexapod {args.command}: error: {error}", file=sys.stderr)
+            return 2
+        except BrokenPipeError:
+            raise
+        except OSError as error:  # a file that cannot be written: a full disk, a lost mount
             print(f"hexapod {args.command}: error: {error}", file=sys.stderr)
             return 2
         except RuntimeError as error:

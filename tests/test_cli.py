@@ -91,10 +91,17 @@ def live_members(group: int) -> list[int]:
 
 
 class Exploding(CooperativeQ):
-    """A third-party learner (``test_cli:Exploding``) whose learning fails."""
+    """A third-party learner (``test_cli:Exploding``) whose learning fails when it is told to
+    explode (as a physics variant diverges)."""
 
-    def learn(self, env, episodes=None, steps=None, callbacks=None, progress_bar=False):
-        raise ArithmeticError("boom")
+    def __init__(self, env, *, explode: bool = True, **kwargs):
+        self.explode = explode
+        super().__init__(env, **kwargs)
+
+    def learn(self, env, episodes=None, steps=None, callbacks=None, progress_bar=False, **kw):
+        if self.explode:
+            raise ArithmeticError("boom")
+        return super().learn(env, episodes, steps, callbacks, progress_bar, **kw)
 
 
 # -- help and the command registry ----------------------------------------------------------------
@@ -284,18 +291,38 @@ def test_skip_bad_rows_goes_on_says_how_many_and_counts_no_bad_row_as_done(
     assert "skipped 1 bad row(s): bad.jsonl:3 (spec.seed" in err and "7 runs in 4 groups" in out
 
 
-def test_a_failing_run_stops_the_sweep_with_status_1_and_its_traceback(tmp_path):
+def test_a_failing_run_is_recorded_the_others_finish_and_a_rerun_skips_or_retries_it(
+    tmp_path, monkeypatch, capsys
+):
     here = str(Path(__file__).parent)
-    result = hexapod(
-        "sweep", "--algo", "test_cli:Exploding", "--episodes", "5", *TINY_EVAL, "--workers", "1",
-        cwd=tmp_path, env={**os.environ, "PYTHONPATH": here},
-    )  # fmt: skip
-    assert result.returncode == 1
-    assert (
-        "hexapod sweep: failed: run hexapod_envs/Kafka-v0[]__test_cli:Exploding__0" in result.stderr
-    )
-    assert "ArithmeticError: boom" in result.stderr
-    assert read_rows(tmp_path / "results.jsonl") == []
+    grid = ["--algo", "test_cli:Exploding", "--learner-option", "explode", "true", "false",
+            "--episodes", "5", "--n-seeds", "2", *TINY_EVAL, "--workers", "1", "--no-batch"]  # fmt: skip
+    env = {**os.environ, "PYTHONPATH": here}
+    result = hexapod("sweep", *grid, cwd=tmp_path, env=env)
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert "hexapod sweep: failed: 2 run(s) of this sweep are recorded as failed" in result.stderr
+    assert "test_cli:Exploding[" in result.stderr and "ArithmeticError: boom" in result.stderr
+    rows = read_rows(tmp_path / "results.jsonl")
+    failed = [row for row in rows if "failed" in row]
+    assert len(rows) == 4 and len(failed) == 2
+    assert all(row["spec"]["learner_options"]["explode"] for row in failed)
+    assert all(row["failed"].startswith("ArithmeticError: boom") for row in failed)
+    assert all("raise ArithmeticError" in row["traceback"] for row in failed)
+
+    again = hexapod("sweep", *grid, cwd=tmp_path, env=env)
+    assert again.returncode == 1
+    assert "4 runs, 2 already in results.jsonl, 2 failed before (skipped" in again.stderr
+    assert "0 to run" in again.stderr and len(read_rows(tmp_path / "results.jsonl")) == 4
+    retried = hexapod("sweep", *grid, "--retry-failed", "--dry-run", cwd=tmp_path, env=env)
+    assert "2 failed before (run again (--retry-failed)), 2 to run" in retried.stderr
+    assert [line.split()[0] for line in retried.stdout.splitlines()].count("failed") == 2
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["report", "results.jsonl", "--metrics", "speed"]) == 0
+    out, err = capsys.readouterr()
+    assert "2 run(s) failed" in err and "2 runs in 1 groups" in out
+    summary = (tmp_path / "results" / "summary.md").read_text()
+    assert "## Failed runs" in summary and summary.count("ArithmeticError: boom") == 2
 
 
 def test_an_interrupted_then_killed_sweep_resumes_with_no_run_lost_or_duplicated(tmp_path):

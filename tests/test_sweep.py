@@ -273,9 +273,20 @@ def test_learners_and_envs_resolve_by_name_or_module_path():
 
 
 # -- the results file ------------------------------------------------------------------------------
-def row(key: str, value: float = 1.0) -> dict:
+def row(name: str, value: float = 1.0) -> dict:
+    """The row of the run called ``name`` (one letter: the seed a = 0, b = 1, ...)."""
     curve = {"x_label": "episode", "y_label": "return", "x": [], "y": []}
-    return make_row(key, spec().to_dict(), {"speed": value}, curve, {"train_s": 0.0})
+    run = spec(seed=ord(name) - ord("a"))
+    return make_row(run.key, run.to_dict(), {"speed": value}, curve, {"train_s": 0.0})
+
+
+def key(name: str) -> str:
+    return row(name)["key"]
+
+
+def names(rows) -> list[str]:
+    """The names (:func:`row`) of rows, in order."""
+    return [chr(ord("a") + r["spec"]["seed"]) for r in rows]
 
 
 def test_results_append_read_and_never_duplicate(tmp_path):
@@ -284,10 +295,10 @@ def test_results_append_read_and_never_duplicate(tmp_path):
         assert writer.append(row("a")) and writer.append(row("b"))
         assert not writer.append(row("a", 2.0))
     with ResultsWriter(path) as writer:
-        assert writer.keys == {"a", "b"}
+        assert writer.keys == {key("a"), key("b")}
         assert not writer.append(row("b", 3.0))
         assert writer.append(row("c"))
-    assert [r["key"] for r in read_rows(path)] == ["a", "b", "c"]
+    assert names(read_rows(path)) == ["a", "b", "c"]
     assert [r["metrics"]["speed"] for r in read_rows(path)] == [1.0, 1.0, 1.0]
 
 
@@ -297,11 +308,11 @@ def test_a_torn_last_line_is_ignored_then_cut_off(tmp_path):
         writer.append(row("a"))
     whole = path.read_bytes()
     path.write_bytes(whole + json.dumps(row("b")).encode()[:30])  # killed mid-write
-    assert [r["key"] for r in read_rows(path)] == ["a"]
+    assert names(read_rows(path)) == ["a"]
     with ResultsWriter(path) as writer:
-        assert writer.keys == {"a"}
+        assert writer.keys == {key("a")}
         writer.append(row("b"))
-    assert [r["key"] for r in read_rows(path)] == ["a", "b"]
+    assert names(read_rows(path)) == ["a", "b"]
     assert path.read_bytes().count(b"\n") == 2
 
 
@@ -326,10 +337,10 @@ def test_a_bad_row_is_an_error_naming_the_line_or_is_skipped_and_listed(tmp_path
     with pytest.raises(BadRow, match=r"results\.jsonl:2"):
         ResultsWriter(path).__enter__()
     bad = []
-    assert [r["key"] for r in read_rows(path, skip_bad=True, bad=bad)] == ["a", "b"]
+    assert names(read_rows(path, skip_bad=True, bad=bad)) == ["a", "b"]
     assert bad == [f"{path}:2 ({reason}" + bad[0].partition(reason)[2]]
     with ResultsWriter(path, skip_bad=True) as writer:
-        assert writer.keys == {"a", "b"} and len(writer.bad) == 1
+        assert writer.keys == {key("a"), key("b")} and len(writer.bad) == 1
     with pytest.raises(FileNotFoundError, match="no such results file"):
         read_rows(tmp_path / "missing.jsonl")
 
@@ -342,7 +353,7 @@ def test_results_of_several_files_and_run_files_count_each_run_once(tmp_path):
         json.dumps(row("b")) + "\n" + json.dumps(row("a", 2.0)) + "\n"
     )
     read = read_results([tmp_path / "a.jsonl", tmp_path / "runs"])
-    assert [r["key"] for r in read.rows] == ["a", "b", "c"]
+    assert names(read.rows) == ["a", "b", "c"]
     assert read.duplicates == 2 and read.differing == 1 and len(read.files) == 3
     (tmp_path / "empty").mkdir()
     with pytest.raises(FileNotFoundError, match=r"holds no run\.json"):
@@ -609,7 +620,7 @@ def test_groups_are_summarised_over_their_seeds():
     assert a["mean"] == pytest.approx(2.0) and 1.0 <= a["low"] <= 2.0 <= a["high"] <= 3.0
     assert aggregate.summarise(runs, ["speed"], seed=0) == table  # seeded bootstrap
     csv_lines = aggregate.summary_csv(table, ["speed"]).splitlines()
-    assert csv_lines[0].split(",")[-3:] == ["speed_mean", "speed_low", "speed_high"]
+    assert csv_lines[0].split(",")[-4:] == ["speed_mean", "speed_low", "speed_high", "speed_n"]
     assert len(csv_lines) == 3
     markdown = aggregate.summary_markdown(table, ["speed"])
     assert "| a | hexapod_envs/Kafka-v0 | default | episodes=5 | 3 | 2 [" in markdown
@@ -627,3 +638,36 @@ def test_a_summary_says_why_a_metric_is_missing():
     markdown = aggregate.summary_markdown(table, ["speed", "speed_ratio"])
     assert "| n/a |" in markdown and aggregate.NOT_AVAILABLE in markdown
     assert "exact solver" in aggregate.NOT_AVAILABLE
+
+
+def test_a_seed_without_a_metric_is_counted_out_of_its_mean_and_said(tmp_path):
+    values = [1.0, None, 3.0]
+    rows = [
+        make_row(s.key, s.to_dict(), {"speed": v} if v is not None else {}, {}, {})
+        for s, v in ((spec(seed=seed), v) for seed, v in enumerate(values))
+    ]
+    rows[0]["metrics"]["greedy_return"] = None
+    rows[2]["metrics"]["greedy_return"] = 5.0
+    table = aggregate.summarise(aggregate.runs_of(rows), ["speed", "greedy_return"], seed=0)
+    (row,) = table
+    assert row["n"] == 3 and row["speed"]["n"] == 2 and row["greedy_return"]["n"] == 1
+    assert row["speed"]["mean"] == 2.0
+    markdown = aggregate.summary_markdown(table, ["speed", "greedy_return"])
+    assert "2 [1, 3] (2 of 3 seeds)" in markdown and "5 [5, 5] (1 of 3 seeds)" in markdown
+    assert aggregate.summary_csv(table, ["speed"]).splitlines()[1].endswith(",2")
+
+
+def test_a_row_whose_key_is_not_its_specs_or_of_another_spec_version_is_bad(tmp_path):
+    path = tmp_path / "results.jsonl"
+    edited = row("a")
+    edited["spec"]["seed"] = 2  # the key still says seed 0
+    older = row("b")
+    older["spec"]["spec_version"] = 1
+    newer = row("c")
+    newer["spec"]["spec_version"] = 3
+    for bad, reason in ((edited, "is not the hash of the row's spec"), (older, "1 is not"),
+                        (newer, "3 is not")):  # fmt: skip
+        path.write_text(json.dumps(row("d")) + "\n" + json.dumps(bad) + "\n")
+        with pytest.raises(BadRow, match=rf"results\.jsonl:2: .*{reason}"):
+            read_rows(path)
+        assert names(read_rows(path, skip_bad=True)) == ["d"]

@@ -15,8 +15,10 @@ and prints summary.md. Metrics (clicks): speed (distance per step of the greedy 
 reward_rate (the same less fall penalties), speed_ratio (reward_rate / DP optimum), greedy_return
 (return of an episode), return_ratio (over the DP best return), fall_rate (falls per step).
 
-Every row is checked when read: a bad one (blank, garbled, a field missing or of the wrong type)
-is an error naming its file and line; --skip-bad-rows leaves such rows out and says how many.
+Every row is checked when read: a bad one (blank, garbled, a field missing or of the wrong type,
+an edited spec) is an error naming its file and line; --skip-bad-rows leaves such rows out and
+says how many. The runs a sweep recorded as failed are listed, with their errors, under the
+summary (and counted on standard error).
 """
 
 from __future__ import annotations
@@ -88,6 +90,8 @@ def run(args: argparse.Namespace) -> int:
             f"{differ}); each run counts once, by its first row",
             file=sys.stderr,
         )
+    if read.failures:
+        print(f"{len(read.failures)} run(s) failed: listed in summary.md", file=sys.stderr)
     runs = aggregate.runs_of(read.rows)
     if not runs:
         raise ValueError(f"RESULTS {' '.join(args.results)}: holds no runs")
@@ -97,6 +101,7 @@ def run(args: argparse.Namespace) -> int:
         raise ValueError(f"--metrics: unknown metric(s) {unknown}; the results have {known}")
     table = aggregate.summarise(runs, args.metrics, args.seed, args.confidence)
     markdown = aggregate.summary_markdown(table, args.metrics, args.confidence)
+    markdown += aggregate.failures_markdown(read.failures)
     write_text(out / "summary.md", markdown)
     write_text(out / "summary.csv", aggregate.summary_csv(table, args.metrics))
     write_text(out / "runs.csv", aggregate.runs_csv(runs))

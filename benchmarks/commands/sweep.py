@@ -1,8 +1,10 @@
 """Run a grid of learner settings x env variants x seeds, one results row per run.
 
 The grid comes from flags, from a TOML file (--config), or both (flags win; --vary, --zipped and
---learner-option add to the file's tables). A TOML file holds the same keys as the flags:
+--learner-option add to the file's tables). A TOML file holds the same keys as the flags of the
+grid, and results (the results file; --results overrides it):
 
+    results = "results.jsonl"
     algos = ["cooperative_q", "independent_q"]
     env = "Kafka"
     seed = 0
@@ -28,11 +30,18 @@ trust. A results file is data: nothing it holds is ever imported.
 
 Each completed run is appended to the results file (JSON Lines) at once. Running the same sweep
 again, after Ctrl-C, a killed process or a crash, runs only the runs the file does not hold yet:
-no run is lost or duplicated. Every row read is checked: a bad line (blank, garbled, a field
-missing or of the wrong type) stops the sweep, naming it; with --skip-bad-rows it is left in the
-file, not counted as done, and its run runs again. Runs are deterministic given their spec and
-seed, so the local pool and a Ray cluster write the same results. The runs are made as they are
-needed, never all at once (a sweep of millions of seeds starts at once).
+no run is lost or duplicated. A run that raises (a variant whose physics diverges) is recorded as
+failed, with its error, and the sweep goes on with the others, then exits with status 1 naming
+the failures; a re-run skips the runs recorded as failed (runs are deterministic: they would fail
+again) unless --retry-failed, and the report lists them.
+
+Every row read is checked (its key is the hash of its spec, of this spec version): a bad line
+(blank, garbled, a field missing or of the wrong type, an edited spec) stops the sweep, naming
+it; with --skip-bad-rows it is left in the file, not counted as done, and its run runs again.
+Runs are deterministic given their spec and seed, so the local pool and a Ray cluster write the
+same results. The runs are made as they are needed, never all at once (a sweep of millions of
+seeds starts at once), and before any run each value of every option is checked once (not every
+combination of them).
 
 Runs that differ only in their seed, of a tabular Q-learner on an env variant without randomness
 in its steps (p_fail 0, slip_std 0, terminate_on_fall false), learn batched over seeds
@@ -67,9 +76,10 @@ from benchmarks.commands.common import (
 from benchmarks.sweep.executors import EXECUTORS, RunFailed, make_executor
 from benchmarks.sweep.grid import Runs, RunSpec, expand, read_toml, sweep_from
 from benchmarks.sweep.plugins import make_env, make_learner
-from benchmarks.sweep.results import BadRow, ResultsWriter, held_specs
-from benchmarks.sweep.runner import plan_stream, run_seeds, run_task
+from benchmarks.sweep.results import BadRow, ResultsWriter, held_specs, is_failure
+from benchmarks.sweep.runner import plan_stream, run_seeds, run_task_or_fail
 
+DEFAULT_RESULTS = "results.jsonl"
 HELP = "run a grid of learner settings x env variants x seeds (resumable)"
 
 
@@ -119,7 +129,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_learner_options(parser, several=True)
     add_evaluation(parser)
     parser.add_argument(
-        "--results", default="results.jsonl", metavar="FILE", help="the results file (JSONL)"
+        "--results",
+        metavar="FILE",
+        help=f"the results file (JSONL; default: the TOML file's results, else {DEFAULT_RESULTS})",
+    )
+    parser.add_argument(
+        "--retry-failed",
+        action="store_true",
+        help="run again the runs the results file records as failed (by default they are skipped)",
     )
     parser.add_argument(
         "--skip-bad-rows",
@@ -170,13 +187,15 @@ def _flags(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def check_options(runs: Runs) -> None:
-    """Make every env variant and every learner setting once (the learners on the first
-    variant), so that a bad option fails now, naming itself, rather than in a worker; print a
-    note for a learner left to keep a table per leg
-    (:func:`~benchmarks.commands.common.share_note`)."""
-    variants = iter(runs.variants)
-    env = make_env(runs.env, next(variants))
-    for options in variants:
+    """Make the first env variant, each other value of every varied option once (on the first
+    variant's other values: as many envs as values, not the product of them), and every learner
+    setting once on the first variant, so that a bad option fails now, naming itself, rather than
+    in a worker; print a note for a learner left to keep a table per leg
+    (:func:`~benchmarks.commands.common.share_note`). A combination of good values that a variant
+    refuses fails its runs, which the sweep records as failed."""
+    first, *others = runs.variants.one_change_each()
+    env = make_env(runs.env, first)
+    for options in others:
         make_env(runs.env, options)
     learner_seed, _ = run_seeds(runs.sweep.seed)
     noted = set()
@@ -198,51 +217,74 @@ def _report_skipped(path: Path, bad: list[str]) -> None:
         )
 
 
-def _done(runs: Runs, specs: dict[str, RunSpec]) -> int:
+def _held(runs: Runs, specs: dict[str, RunSpec]) -> int:
     """How many of the runs the rows ``specs`` (key -> spec) hold."""
-    return sum(1 for key, spec in specs.items() if spec in runs and spec.key == key)
+    return sum(1 for spec in specs.values() if spec in runs)
 
 
-def _summary(runs: Runs, done: int, results: Path) -> None:
+def _summary(runs: Runs, done: int, failed: int, retry: bool, results: Path) -> None:
+    skipped = 0 if retry else failed
+    before = ""
+    if failed:
+        what = "run again (--retry-failed)" if retry else "skipped; --retry-failed runs them"
+        before = f", {failed} failed before ({what})"
     print(
-        f"{len(runs)} runs, {done} already in {results}, {len(runs) - done} to run",
+        f"{len(runs)} runs, {done} already in {results}{before}, "
+        f"{len(runs) - done - skipped} to run",
         file=sys.stderr,
     )
 
 
+def results_path(args: argparse.Namespace, toml: dict[str, Any] | None) -> tuple[Path, dict]:
+    """The results file (``--results``, else the TOML file's ``results``, else results.jsonl)
+    and the TOML table without it."""
+    toml = dict(toml or {})
+    path = toml.pop("results", None)
+    if path is not None and not isinstance(path, str):
+        raise ValueError(f"{args.config}: results: expected a file name, got {path!r}")
+    return output_file(args.results or path or DEFAULT_RESULTS, "--results"), toml
+
+
 def run(args: argparse.Namespace) -> int:
     toml = read_toml(args.config) if args.config else None
+    results, toml = results_path(args, toml)
     runs = expand(sweep_from(toml, _flags(args)))
-    results = output_file(args.results, "--results")
     executor = make_executor(args.executor, args.workers, args.address)
     check_options(runs)
     try:
         if args.dry_run:
-            return _dry_run(runs, results, args.skip_bad_rows)
+            return _dry_run(runs, results, args.skip_bad_rows, args.retry_failed)
         with ResultsWriter(results, args.skip_bad_rows) as writer:
-            return _sweep(runs, writer, executor, args.no_batch)
+            return _sweep(runs, writer, executor, args.no_batch, args.retry_failed)
     except BadRow as error:
         raise ValueError(f"{error}; --skip-bad-rows goes on without such rows") from None
 
 
-def _dry_run(runs: Runs, results: Path, skip_bad: bool) -> int:
+def _dry_run(runs: Runs, results: Path, skip_bad: bool, retry: bool) -> int:
     bad: list[str] = []
-    specs = held_specs(results, skip_bad, bad) if results.exists() else {}
+    failed: dict[str, RunSpec] = {}
+    specs = held_specs(results, skip_bad, bad, failed=failed) if results.exists() else {}
     _report_skipped(results, bad)
-    _summary(runs, _done(runs, specs), results)
+    _summary(runs, _held(runs, specs), _held(runs, failed), retry, results)
     for spec in runs:
-        print(f"{'done' if spec.key in specs else 'todo'}  {spec.key}  {spec.name}")
+        status = "done" if spec.key in specs else "failed" if spec.key in failed else "todo"
+        print(f"{status}  {spec.key}  {spec.name}")
     return 0
 
 
-def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool) -> int:
+def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool, retry: bool) -> int:
     from tqdm.auto import tqdm
 
     results = writer.path
     _report_skipped(results, writer.bad)
-    done = _done(runs, writer.specs)
-    _summary(runs, done, results)
-    todo = (spec for spec in runs if spec.key not in writer.keys)
+    done = _held(runs, writer.specs)
+    failed_before = _held(runs, writer.failed)
+    _summary(runs, done, failed_before, retry, results)
+    todo = (
+        spec
+        for spec in runs
+        if spec.key not in writer.keys and (retry or spec.key not in writer.failed)
+    )
     tasks = ([spec] for spec in todo) if no_batch else plan_stream(todo, executor.workers)
     in_flight: dict[int, list[RunSpec]] = {}
     batches: list[int] = []
@@ -256,16 +298,21 @@ def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool) -> int:
 
     bar = tqdm(total=len(runs), initial=done, unit="run", desc="sweep")
     ran = 0
-    outcomes = executor.map_unordered(run_task, items())
+    failures: list[dict] = []
+    outcomes = executor.map_unordered(run_task_or_fail, items())
     try:
         for index, rows in outcomes:
             task = in_flight.pop(index)
             if [row["key"] for row in rows] != [spec.key for spec in task]:
                 raise RuntimeError(f"{_name(task)} returned other runs' rows")
             for row in rows:
-                ran += writer.append(row)
-                bar.update(1)
-    except RunFailed as failure:
+                written = writer.append(row)
+                if is_failure(row):
+                    failures.append(row)
+                else:
+                    ran += written
+            bar.update(len(rows))
+    except RunFailed as failure:  # the executor itself failed (a worker died)
         raise RuntimeError(
             f"{_name(in_flight[failure.index])} raised (the runs completed are saved; the same "
             f"command runs the rest):\n{failure.detail}"
@@ -273,7 +320,7 @@ def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool) -> int:
     except KeyboardInterrupt:
         bar.close()
         print(
-            f"interrupted: {_done(runs, writer.specs)} of the {len(runs)} runs are in {results}; "
+            f"interrupted: {_held(runs, writer.specs)} of the {len(runs)} runs are in {results}; "
             "run the same command again to run the rest",
             file=sys.stderr,
         )
@@ -283,14 +330,31 @@ def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool) -> int:
         bar.close()
     if batches:
         print(
-            f"{sum(batches)} of the {ran} runs batched over seeds, in {len(batches)} "
-            + ("task" if len(batches) == 1 else "tasks"),
+            f"{sum(batches)} of the {ran + len(failures)} runs batched over seeds, in "
+            f"{len(batches)} " + ("task" if len(batches) == 1 else "tasks"),
             file=sys.stderr,
         )
     print(
         f"{len(runs)} runs of this sweep in {results} ({ran} new); next: hexapod report {results}"
     )
+    failed = _held(runs, writer.failed)
+    if failed:
+        raise RuntimeError(_failures_message(failures, failed, results))
     return 0
+
+
+def _failures_message(failures: list[dict], failed: int, results: Path) -> str:
+    """What the sweep says when runs of it are recorded as failed: how many, the first error."""
+    first = (
+        f"; the first: run {RunSpec.from_dict(failures[0]['spec']).name}: {failures[0]['failed']}"
+        if failures
+        else ""
+    )
+    return (
+        f"{failed} run(s) of this sweep are recorded as failed in {results} ({len(failures)} "
+        f"now{first}); the others are done; a re-run skips the failed runs, --retry-failed runs "
+        "them again; hexapod report lists them"
+    )
 
 
 def _name(task: list[RunSpec]) -> str:

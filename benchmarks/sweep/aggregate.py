@@ -94,8 +94,10 @@ def mean_interval(
 def summarise(
     runs: Sequence[Run], metrics: Sequence[str], seed: int, confidence: float = 0.95
 ) -> list[dict[str, Any]]:
-    """One summary row per group: the group's parameters, ``n`` and per metric ``mean``,
-    ``low``, ``high`` (None when no run of the group has the metric)."""
+    """One summary row per group: the group's parameters, ``n`` (its runs) and per metric
+    ``mean``, ``low``, ``high`` and ``n``, the runs that have a value of it (a run whose metric is
+    missing or null is counted out of that metric's mean, never silently: the markdown says "k of n
+    seeds"); None when no run of the group has the metric."""
     rng = np.random.default_rng(seed)
     table = []
     for group, members in groups_of(runs).items():
@@ -110,29 +112,32 @@ def summarise(
             )
             if values.size:
                 mean, low, high = mean_interval(values, rng, confidence)
-                row[metric] = {"mean": float(mean), "low": float(low), "high": float(high)}
+                row[metric] = {
+                    "mean": float(mean),
+                    "low": float(low),
+                    "high": float(high),
+                    "n": int(values.size),
+                }
             else:
                 row[metric] = None
         table.append(row)
     return table
 
 
+SUMMARY_PARTS = ("mean", "low", "high", "n")
+"""A metric's columns in the summary CSV (``n``: the seeds that have a value of it)."""
 PARAMETERS = ("algo", "env", "variant", "budget", "learner_options", "n")
 
 
 def summary_csv(table: Sequence[dict[str, Any]], metrics: Sequence[str]) -> str:
     out = io.StringIO()
     writer = csv.writer(out, lineterminator="\n")
-    writer.writerow(
-        [*PARAMETERS, *(f"{m}_{part}" for m in metrics for part in ("mean", "low", "high"))]
-    )
+    writer.writerow([*PARAMETERS, *(f"{m}_{part}" for m in metrics for part in SUMMARY_PARTS)])
     for row in table:
         cells = [row[p] for p in PARAMETERS]
         for metric in metrics:
-            summary = row[metric]
-            cells += (
-                ["", "", ""] if summary is None else [summary[p] for p in ("mean", "low", "high")]
-            )
+            summary = row[metric] or dict.fromkeys(SUMMARY_PARTS, "")
+            cells += [summary[part] for part in SUMMARY_PARTS]
         writer.writerow(cells)
     return out.getvalue()
 
@@ -152,15 +157,33 @@ def summary_markdown(
             f" ({row['learner_options']})" if row["learner_options"] != "default" else ""
         )
         cells = [algo, row["env"], row["variant"], row["budget"], str(row["n"])]
-        for metric in metrics:
-            s = row[metric]
-            cells.append(
-                "n/a" if s is None else f"{s['mean']:.3g} [{s['low']:.3g}, {s['high']:.3g}]"
-            )
+        cells += [_cell(row[metric], row["n"]) for metric in metrics]
         lines.append("| " + " | ".join(cells) + " |")
     if any(row[metric] is None for row in table for metric in metrics):
         lines += ["", NOT_AVAILABLE]
     return "\n".join(lines) + "\n"
+
+
+def failures_markdown(failures: Sequence[dict[str, Any]]) -> str:
+    """The runs recorded as failed (failure rows), a line each with its error ("" for none)."""
+    if not failures:
+        return ""
+    lines = ["", "## Failed runs", "", f"{len(failures)} run(s) raised and have no results:", ""]
+    for row in failures:
+        spec = row["spec"]
+        run = f"{spec['algo']} on {spec['env']} ({variant_label(spec['env_options'])})"
+        options = variant_label(spec["learner_options"])
+        lines.append(f"- {run}, learner options {options}, seed {spec['seed']}: {row['failed']}")
+    return "\n".join(lines) + "\n"
+
+
+def _cell(summary: dict[str, Any] | None, runs: int) -> str:
+    """A metric's summary in the markdown table: mean [low, high], and of how many of the group's
+    ``runs`` seeds when some have no value."""
+    if summary is None:
+        return "n/a"
+    text = f"{summary['mean']:.3g} [{summary['low']:.3g}, {summary['high']:.3g}]"
+    return text if summary["n"] == runs else f"{text} ({summary['n']} of {runs} seeds)"
 
 
 def runs_csv(runs: Sequence[Run]) -> str:

@@ -19,7 +19,7 @@ import inspect
 import itertools
 import json
 import textwrap
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, fields
 from functools import cache, cached_property
 from math import prod
@@ -369,10 +369,22 @@ class _Settings:
 
     def __iter__(self) -> Iterator[dict[str, Any]]:
         for rows in itertools.product(*(f.rows for f in self.factors)):
-            options = dict(self.fixed)
-            for factor, row in zip(self.factors, rows, strict=True):
-                options.update(zip(factor.options, row, strict=True))
-            yield dict(sorted(options.items()))
+            yield self._setting(rows)
+
+    def one_change_each(self) -> Iterator[dict[str, Any]]:
+        """The first setting, then for every factor each of its other rows in the first setting:
+        every value appears, in ``1 + sum(rows - 1)`` settings rather than the product."""
+        first = [f.rows[0] for f in self.factors]
+        yield self._setting(first)
+        for i, factor in enumerate(self.factors):
+            for row in factor.rows[1:]:
+                yield self._setting([*first[:i], row, *first[i + 1 :]])
+
+    def _setting(self, rows: Sequence[tuple[Any, ...]]) -> dict[str, Any]:
+        options = dict(self.fixed)
+        for factor, row in zip(self.factors, rows, strict=True):
+            options.update(zip(factor.options, row, strict=True))
+        return dict(sorted(options.items()))
 
     def __contains__(self, options: dict[str, Any]) -> bool:
         if set(options) != self._names:

@@ -1,5 +1,9 @@
 """The results file of a sweep: append-only JSON Lines, one row per completed run.
 
+A run that raised has a failure row instead (:func:`make_failure_row`: its spec and the error, no
+metrics): the sweep goes on with the others, a re-run skips it unless told to retry it (a success
+row after it then completes the run), and the report lists it.
+
 A row is written whole, with one ``write`` of the line and its newline, then ``fsync``: a run is
 in the file once its row is complete, and never before. A process killed mid-write leaves at most
 a torn last line without its newline; readers ignore it, and the next writer cuts it off before
@@ -50,9 +54,28 @@ def make_row(
     }
 
 
+def make_failure_row(key: str, spec: dict, error: str, detail: str) -> dict[str, Any]:
+    """The row of a run that raised: ``failed`` the error's line (``Type: message``), ``traceback``
+    the worker's traceback."""
+    return {
+        "format": ROW_FORMAT,
+        "version": ROW_VERSION,
+        "key": key,
+        "spec": spec,
+        "failed": error,
+        "traceback": detail,
+    }
+
+
+def is_failure(row: dict[str, Any]) -> bool:
+    """Whether a (checked) row is a failure row (:func:`make_failure_row`)."""
+    return "failed" in row
+
+
 def check_row(row: Any) -> dict[str, Any]:
-    """``row`` if it is a results row of this format and version whose every part has its type
-    (what the report and a resumed sweep read); else a ``ValueError`` saying what is wrong."""
+    """``row`` if it is a results row (or a failure row) of this format and version whose every
+    part has its type (what the report and a resumed sweep read); else a ``ValueError`` saying
+    what is wrong."""
     _checked_spec(row)
     return row
 
@@ -62,8 +85,19 @@ def _checked_spec(row: Any) -> RunSpec:
     header = (row.get("format"), row.get("version")) if isinstance(row, dict) else None
     if header != (ROW_FORMAT, ROW_VERSION):
         raise ValueError(f"not of format {ROW_FORMAT!r} version {ROW_VERSION}")
-    check.text("key", row.get("key"))
+    if "failed" in row:
+        check.text("failed", row["failed"])
+        if not isinstance(row.get("traceback"), str):
+            raise ValueError(f"traceback: expected a string, got {row.get('traceback')!r:.60}")
+    key = check.text("key", row.get("key"))
     spec = RunSpec.from_dict(row.get("spec"))
+    if key != spec.key:
+        raise ValueError(
+            f"key: {key} is not the hash of the row's spec ({spec.key}): the spec or the key was "
+            "edited"
+        )
+    if "failed" in row:
+        return spec
     for name, value in check.mapping("metrics", row.get("metrics")).items():
         if value is not None:
             check.number(f"metrics.{name}", value)
@@ -97,8 +131,8 @@ def _parse(line: bytes) -> tuple[dict[str, Any], RunSpec]:
 def read_rows(
     path: str | Path, skip_bad: bool = False, bad: list[str] | None = None
 ) -> list[dict[str, Any]]:
-    """Every complete row of a results file, in the order written (a torn last line, without its
-    newline, is not a row yet and is ignored).
+    """Every complete row of a results file, failure rows too, in the order written (a torn last
+    line, without its newline, is not a row yet and is ignored).
 
     Raises ``FileNotFoundError`` for a missing file and :class:`BadRow` naming the line for a
     complete line that is not a results row; with ``skip_bad`` such a line is left out and where
@@ -112,15 +146,20 @@ def held_specs(
     skip_bad: bool = False,
     bad: list[str] | None = None,
     data: bytes | None = None,
+    failed: dict[str, RunSpec] | None = None,
 ) -> dict[str, RunSpec]:
-    """Key -> spec of the runs a results file holds (of each key, its first row): which runs a
-    resumed sweep skips. ``data``: the file's bytes, where the caller has read them; as
+    """Key -> spec of the runs a results file holds complete (of each key, its first row): which
+    runs a resumed sweep skips; the runs recorded as failed and never completed go to ``failed``
+    (when given). ``data``: the file's bytes, where the caller has read them; as
     :func:`read_rows` for a missing file and bad rows."""
     if data is None:
         data = _read_bytes(path)
     specs: dict[str, RunSpec] = {}
+    failures: dict[str, RunSpec] = {}
     for row, spec in _checked_rows(Path(path), data, skip_bad, bad):
-        specs.setdefault(row["key"], spec)
+        (failures if is_failure(row) else specs).setdefault(row["key"], spec)
+    if failed is not None:
+        failed.update({key: spec for key, spec in failures.items() if key not in specs})
     return specs
 
 
@@ -157,6 +196,8 @@ class Results:
 
     rows: list[dict[str, Any]] = field(default_factory=list)
     """Every run's first row, in the order read."""
+    failures: list[dict[str, Any]] = field(default_factory=list)
+    """The failure row of every run that has no other row, in the order read."""
     files: list[Path] = field(default_factory=list)
     """The files read."""
     bad: list[str] = field(default_factory=list)
@@ -186,15 +227,19 @@ def read_results(paths: Sequence[str | Path], skip_bad: bool = False) -> Results
     row whose key was read before is counted in ``duplicates`` and left out."""
     results = Results()
     metrics: dict[str, dict] = {}
+    failures: dict[str, dict] = {}
     for path in (file for given in paths for file in result_files(given)):
         results.files.append(path)
         for row in _rows_of(path, skip_bad, results.bad):
-            if row["key"] in metrics:
+            if is_failure(row):
+                failures.setdefault(row["key"], row)
+            elif row["key"] in metrics:
                 results.duplicates += 1
                 results.differing += row["metrics"] != metrics[row["key"]]
             else:
                 metrics[row["key"]] = row["metrics"]
                 results.rows.append(row)
+    results.failures = [row for key, row in failures.items() if key not in metrics]
     return results
 
 
@@ -222,13 +267,15 @@ class ResultsWriter:
 
     On entry it takes an exclusive lock (a second sweep on the same file is a ``RuntimeError``),
     cuts off a torn last line and reads the runs already present (:func:`held_specs`, with
-    ``skip_bad``: a bad row is no run done). ``specs`` maps each key held to its run's spec.
+    ``skip_bad``: a bad row is no run done). ``specs`` maps each key held complete to its run's
+    spec, ``failed`` each key of a run recorded as failed (and not completed since).
     """
 
     def __init__(self, path: str | Path, skip_bad: bool = False) -> None:
         self.path = Path(path)
         self.skip_bad = skip_bad
         self.specs: dict[str, RunSpec] = {}
+        self.failed: dict[str, RunSpec] = {}
         self.bad: list[str] = []
         self._fd: int | None = None
 
@@ -251,23 +298,42 @@ class ResultsWriter:
             if data and not data.endswith(b"\n"):  # a torn last line: cut it off
                 os.ftruncate(self._fd, data.rfind(b"\n") + 1)
                 os.fsync(self._fd)
-            self.specs = held_specs(self.path, self.skip_bad, self.bad, data)
+            self.specs = held_specs(self.path, self.skip_bad, self.bad, data, self.failed)
         except BaseException:
             self.close()
             raise
         return self
 
     def append(self, row: dict[str, Any]) -> bool:
-        """Write ``row`` durably; False (and nothing written) when its key is already there."""
+        """Write ``row`` durably; False (and nothing written) when its run is complete in the
+        file already, or is a failure row of a run recorded as failed already.
+
+        Raises:
+            OSError: the row cannot be written (a full disk: the message names the file); the
+                file is left as it was.
+        """
         if self._fd is None:
             raise RuntimeError("ResultsWriter.append: the writer is not open (use `with`)")
-        if row["key"] in self.specs:
+        key = row["key"]
+        if key in self.specs or (is_failure(row) and key in self.failed):
             return False
         line = memoryview((json.dumps(row, separators=(",", ":"), allow_nan=False) + "\n").encode())
-        while line:
-            line = line[os.write(self._fd, line) :]
-        os.fsync(self._fd)
-        self.specs[row["key"]] = RunSpec.from_dict(row["spec"])
+        size = os.fstat(self._fd).st_size
+        try:
+            while line:
+                line = line[os.write(self._fd, line) :]
+            os.fsync(self._fd)
+        except OSError as error:
+            os.ftruncate(self._fd, size)  # no torn row left behind
+            raise OSError(
+                error.errno, f"{self.path}: cannot write a results row: {error.strerror}"
+            ) from None
+        spec = RunSpec.from_dict(row["spec"])
+        if is_failure(row):
+            self.failed[key] = spec
+        else:
+            self.specs[key] = spec
+            self.failed.pop(key, None)
         return True
 
     def close(self) -> None:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import itertools
 import json
 import time
+import traceback
 from collections.abc import Iterable, Iterator, Sequence
 from functools import cache, lru_cache
 from typing import Any
@@ -42,7 +43,7 @@ from benchmarks.sweep.plugins import (
     make_learner,
     resolve_learner,
 )
-from benchmarks.sweep.results import make_row
+from benchmarks.sweep.results import make_failure_row, make_row
 from hexapod_envs import validation as check
 
 
@@ -316,3 +317,17 @@ def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]
 def run_task(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
     """The rows of one task of :func:`plan` (a batch, or one spec: :func:`run`)."""
     return run_batch(specs) if len(specs) > 1 else [run(specs[0])]
+
+
+def run_task_or_fail(specs: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """:func:`run_task`'s rows, or where it raises, a failure row per run of the task
+    (:func:`~benchmarks.sweep.results.make_failure_row`: the error and the traceback; a batch
+    that raises fails every run of it)."""
+    try:
+        return run_task(specs)
+    except Exception as error:
+        detail = traceback.format_exc()
+        line = f"{type(error).__name__}: {error}".splitlines()[0]
+        if len(specs) > 1:
+            line += f" (in a batch of {len(specs)} runs learned together)"
+        return [make_failure_row(RunSpec.from_dict(spec).key, spec, line, detail) for spec in specs]
