@@ -22,7 +22,12 @@ def _umask() -> int:
 
 
 def write_atomically(path: str | Path, write: Callable[[BinaryIO], object]) -> Path:
-    """Call ``write(file)`` on a temporary file beside ``path``, then move it into place."""
+    """Call ``write(file)`` on a temporary file beside ``path``, then move it into place.
+
+    Raises:
+        OSError: the file cannot be written (a full disk): the message names ``path``; no
+            temporary file is left.
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
@@ -31,6 +36,10 @@ def write_atomically(path: str | Path, write: Callable[[BinaryIO], object]) -> P
             write(file)
         os.chmod(tmp, 0o666 & ~_umask())  # mkstemp makes it private; give it a new file's mode
         os.replace(tmp, path)
+    except OSError as error:
+        Path(tmp).unlink(missing_ok=True)
+        message = f"{path}: cannot write it: {error.strerror or error}"
+        raise type(error)(error.errno, message) from None
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise

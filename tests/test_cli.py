@@ -296,7 +296,8 @@ def test_a_failing_run_is_recorded_the_others_finish_and_a_rerun_skips_or_retrie
 ):
     here = str(Path(__file__).parent)
     grid = ["--algo", "test_cli:Exploding", "--learner-option", "explode", "true", "false",
-            "--episodes", "5", "--n-seeds", "2", *TINY_EVAL, "--workers", "1", "--no-batch"]  # fmt: skip
+            "--episodes", "5", "--n-seeds", "2", *TINY_EVAL, "--workers", "1",
+            "--no-batch"]  # fmt: skip
     env = {**os.environ, "PYTHONPATH": here}
     result = hexapod("sweep", *grid, cwd=tmp_path, env=env)
     assert result.returncode == 1 and "Traceback" not in result.stderr

@@ -117,7 +117,11 @@ def run(args: argparse.Namespace) -> int:
     start = time.perf_counter()
     marker = mark_incomplete(out)
     workers = args.workers or os.cpu_count() or 1
-    data, times = reproduce(out, effort, args.seed, seeds, workers, args.learners)
+    try:
+        data, times = reproduce(out, effort, args.seed, seeds, workers, args.learners)
+    except BaseException:
+        remove_temporary_files(out)
+        raise
     marker.unlink()
     elapsed = time.perf_counter() - start
     fig3, fig5, beyond = data["figure3"], data["figure5"], data["beyond"]
@@ -141,6 +145,13 @@ def run(args: argparse.Namespace) -> int:
     written = f"wrote {out}/report.md and {len(data['files']) - 1} other files"
     print(f"{written} in {elapsed:.1f} s", file=sys.stderr)
     return 0
+
+
+def remove_temporary_files(out: Path) -> None:
+    """Remove the temporary files that writes cut short left in ``out`` (a worker stopped
+    mid-write leaves its ``.NAME.*.tmp``: :func:`hexapod_envs.files.write_atomically`)."""
+    for path in out.glob(".*.tmp"):
+        path.unlink(missing_ok=True)
 
 
 def times_table(times: dict) -> str:

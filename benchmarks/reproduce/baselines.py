@@ -195,7 +195,7 @@ def random_specs(
     """The runs of random lookup tables, one per seed from ``seed``: the paper's run with
     :data:`RANDOM` for the learner (the seed draws the tables: :func:`random_controller`)."""
     return [
-        kafka_spec(RANDOM, LEARNER_OPTIONS, s, STEPS, long_run_steps, env_options)
+        kafka_spec(RANDOM, LEARNER_OPTIONS, s, STEPS, long_run_steps, env_options, learner=False)
         for s in range(seed, seed + seeds)
     ]
 

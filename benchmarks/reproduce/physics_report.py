@@ -9,6 +9,7 @@ from collections.abc import Sequence
 from benchmarks.reproduce.markdown import percent, table
 from benchmarks.reproduce.physics import BODY, FILES, MODEL
 from benchmarks.sweep.plots import learner_name
+from hexapod_envs.physics.agreement import UNDEFINED_CORRELATION
 
 
 def _mean(line: dict, scored: str, metric: str = "return_ratio") -> float:
@@ -107,14 +108,23 @@ def agreement_table(data: dict) -> str:
     rows = []
     for key, name in names.items():
         values = [data["agreement"][v][key] for v in variants]
-        cells = [f"{x:.2f}" if key.endswith("correlation") else percent(x) for x in values]
+        cells = [correlation(x) if key.endswith("correlation") else percent(x) for x in values]
         rows.append([name, *cells])
     pairs = data["agreement"][variants[0]]["pairs"]
-    return table(
+    text = table(
         [f"of {pairs} random (joint state, joint action) pairs", *variants],
         rows,
         align="l" + "r" * len(variants),
     )
+    undefined = any(
+        data["agreement"][v][k] is None for v in variants for k in names if k.endswith("relation")
+    )
+    return text + (f"\nn/a: {UNDEFINED_CORRELATION}.\n" if undefined else "")
+
+
+def correlation(value: float | None) -> str:
+    """A correlation in the report; ``n/a`` where it is undefined (None)."""
+    return "n/a" if value is None else f"{value:.2f}"
 
 
 def disagreements(data: dict) -> list[str]:
@@ -133,7 +143,8 @@ def disagreements(data: dict) -> list[str]:
             f"same rates would agree on {percent(a['chance'])}). The disagreements are mostly "
             f"{most} ({percent(a['missed_falls'])} of the steps, against "
             f"{percent(a['extra_falls'])} the other way). Their rewards correlate at "
-            f"{a['reward_correlation']:.2f} ({a['clicks_correlation']:.2f} for the distance of "
+            f"{correlation(a['reward_correlation'])} ({correlation(a['clicks_correlation'])} for "
+            "the distance of "
             f"the steps where neither falls), and the body ends the step in the model's next "
             f"joint state on {percent(a['next_state_agreement'])} of them."
         )
@@ -319,7 +330,7 @@ def claims(data: dict) -> list[list[str]]:
                 + " (chance "
                 + " / ".join(percent(a["chance"]) for a in agreement.values())
                 + "), rewards correlate at "
-                + " / ".join(f"{a['reward_correlation']:.2f}" for a in agreement.values()),
+                + " / ".join(correlation(a["reward_correlation"]) for a in agreement.values()),
             ]
         )
     return rows

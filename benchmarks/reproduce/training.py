@@ -35,15 +35,23 @@ def kafka_spec(
     long_run_steps: int,
     env_options: dict | None = None,
     generations: int | None = None,
+    learner: bool = True,
 ) -> RunSpec:
     """The sweep run of ``algo`` in the paper's Kafka experiment (on the variant
-    ``env_options``): ``steps`` training steps, or ``generations`` for the GA."""
+    ``env_options``): ``steps`` training steps, or ``generations`` for the GA. The options of a
+    ``learner`` are its resolved hyperparameters, as a sweep's run holds them
+    (:func:`~benchmarks.sweep.plugins.resolved_options`); ``learner=False`` (random tables, no
+    learner) keeps them as given."""
     budget = {"steps": steps} if generations is None else {"generations": generations}
     return RunSpec(
         algo=algo,
         env=env_id("Kafka"),
         env_options=dict(sorted((env_options or {}).items())),
-        learner_options=resolved_options(resolve_learner(algo), options),
+        learner_options=(
+            resolved_options(resolve_learner(algo), options)
+            if learner
+            else dict(sorted(options.items()))
+        ),
         budget=budget,
         seed=seed,
         eval_steps=long_run_steps,

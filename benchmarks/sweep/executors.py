@@ -5,9 +5,9 @@ as runs complete, in whatever order they complete (an item may be several runs, 
 result is their rows; ``index`` counts the items from 0 in the order given). Items are drawn from
 the iterable as workers come free, a few ahead of them, so a stream of millions of items is
 never held at once. A run that raises stops the iteration with :class:`RunFailed` (carrying the
-worker's traceback), and leaving the iteration early (Ctrl-C, an error) stops the work still
-running. Runs are deterministic functions of their items, so the two executors give the same
-results.
+worker's traceback), or, for an ``OSError`` (a full disk), with that error itself; leaving the
+iteration early (Ctrl-C, an error) stops the work still running. Runs are deterministic functions
+of their items, so the two executors give the same results.
 """
 
 from __future__ import annotations
@@ -46,9 +46,12 @@ class RunFailed(RuntimeError):
 
 def call(fn: Callable[[Item], Any], item: Item) -> Outcome:
     """Run ``fn(item)`` in a worker, returning the error as text (exceptions of arbitrary
-    classes need not unpickle in the parent)."""
+    classes need not unpickle in the parent), or an ``OSError`` as a plain ``OSError`` (the
+    parent raises it: a file that cannot be written is the user's to fix, not a traceback)."""
     try:
         return True, fn(item)
+    except OSError as error:
+        return False, OSError(error.errno, error.strerror or str(error), error.filename)
     except Exception:
         return False, traceback.format_exc()
 
@@ -87,6 +90,8 @@ def _unordered(
             index = pending.pop(handle)
             ok, value = outcome(handle)
             if not ok:
+                if isinstance(value, OSError):
+                    raise value
                 raise RunFailed(index, value)
             yield index, value
             for next_index, item in itertools.islice(items, 1):

@@ -29,8 +29,10 @@ class Agreement:
         physics_falls: fraction on which the body falls.
         missed_falls: fraction on which the kinematic model falls and the body does not.
         extra_falls: fraction on which the body falls and the kinematic model does not.
-        reward_correlation: Pearson correlation of the two rewards (fall penalty included).
-        clicks_correlation: the same of the clicks walked, over the pairs on which neither falls.
+        reward_correlation: Pearson correlation of the two rewards (fall penalty included); None
+            where it is undefined (:data:`UNDEFINED_CORRELATION`).
+        clicks_correlation: the same of the clicks walked, over the pairs on which neither falls
+            (None too where fewer than two such pairs, or the clicks of one side are constant).
         next_state_agreement: fraction on which the measured next joint state is the kinematic
             model's.
     """
@@ -41,8 +43,8 @@ class Agreement:
     physics_falls: float
     missed_falls: float
     extra_falls: float
-    reward_correlation: float
-    clicks_correlation: float
+    reward_correlation: float | None
+    clicks_correlation: float | None
     next_state_agreement: float
 
     @property
@@ -53,9 +55,17 @@ class Agreement:
         return k * p + (1 - k) * (1 - p)
 
 
-def _correlation(a: np.ndarray, b: np.ndarray) -> float:
+UNDEFINED_CORRELATION = (
+    "a correlation is undefined (None) over fewer than two pairs, or where one side is constant "
+    "(the same reward on every pair: no variance to correlate)"
+)
+
+
+def _correlation(a: np.ndarray, b: np.ndarray) -> float | None:
+    """Pearson's correlation of ``a`` and ``b``; None where it is undefined
+    (:data:`UNDEFINED_CORRELATION`)."""
     if a.size < 2 or a.std() == 0 or b.std() == 0:
-        return float("nan")
+        return None
     return float(np.corrcoef(a, b)[0, 1])
 
 
