@@ -401,3 +401,120 @@ def test_generation_ticks_are_integers():
     (ax,) = plots.training_curve(curve, "a genetic algorithm").axes
     ax.figure.canvas.draw()
     assert all(float(t).is_integer() for t in ax.get_xticks())
+
+
+# -- the harness's promises ------------------------------------------------------------------------
+def sweep_runs(command: str):
+    """The runs ``hexapod sweep ...`` (a command line) makes."""
+    import shlex
+
+    from benchmarks.cli import build_parser
+    from benchmarks.commands.sweep import flags_of
+    from benchmarks.sweep.grid import expand, sweep_from
+
+    words = shlex.split(command)
+    assert words[:2] == ["hexapod", "sweep"]
+    return expand(sweep_from(None, flags_of(build_parser().parse_args(words[1:]))))
+
+
+def test_the_sweep_commands_printed_are_the_reproductions_runs_seed_for_seed():
+    from benchmarks.reproduce import damage
+
+    smoke = EFFORTS["smoke"]
+    for specs in (baselines.specs(smoke, 4, 3), damage.specs(smoke, 4)):
+        commands = baselines.sweep_commands(specs)
+        assert {spec.key for c in commands for spec in sweep_runs(c)} == {s.key for s in specs}
+    coop = next(s for s in baselines.specs(smoke, 0, 1) if s.algo == LEARNER)
+    (swept,) = [s for s in sweep_runs(baselines.sweep_commands([coop])[0])]
+    assert swept == coop  # the run a sweep makes of seed 0 is the reproduction's seed 0
+    exact = runner.run_task([coop])[0]["metrics"]
+    from benchmarks.reproduce.training import train_and_score
+
+    assert train_and_score([coop.to_dict()])[0]["metrics"]["greedy_return"] == pytest.approx(
+        exact["greedy_return"]
+    )
+
+
+def test_the_baselines_run_the_packages_learners_and_the_ones_named(monkeypatch):
+    from agents.registry import BUILTIN_LEARNERS
+
+    smoke = EFFORTS["smoke"]
+    saved = LEARNERS.snapshot()
+    try:
+        LEARNERS["fmq_like"] = LEARNERS["hysteretic_q"]  # as an installed plug-in would be
+        assert "fmq_like" not in baselines.learners()
+        assert set(baselines.learners()) <= set(BUILTIN_LEARNERS)
+        assert baselines.learners(["fmq_like"])[-1] == "fmq_like"
+        assert {s.algo for s in baselines.specs(smoke, 0, 1, extra=["fmq_like"])} >= {"fmq_like"}
+        for bad, message in (("nope", "not in the registry"), ("ga", "no budget of steps"),
+                             ("cooperative_q", "named twice")):  # fmt: skip
+            with pytest.raises(ValueError, match=message):
+                baselines.learners([bad])
+    finally:
+        LEARNERS.restore(saved)
+
+
+def test_bad_learners_exit_2_before_any_work(tmp_path, capsys):
+    out = tmp_path / "never"
+    assert main(["reproduce", "--smoke", "--out", str(out), "--learners", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "learner 'nope': not in the registry" in err
+    assert not out.exists()
+
+
+def test_a_full_disk_is_one_line_leaves_no_temporary_file_and_marks_the_folder(
+    tmp_path, monkeypatch, capsys
+):
+    import errno
+    import io
+
+    from hexapod_envs import files
+
+    class FullDisk(io.BytesIO):
+        def write(self, data):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    real, opened = files.os.fdopen, []
+
+    def fdopen(fd, mode):  # the disk fills after the first file (the INCOMPLETE marker)
+        opened.append(fd)
+        if len(opened) == 1:
+            return real(fd, mode)
+        real(fd, mode).close()
+        return FullDisk()
+
+    monkeypatch.setattr(files.os, "fdopen", fdopen)
+    out = tmp_path / "out"
+    assert main(["reproduce", "--smoke", "--workers", "1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    last = err.splitlines()[-1]  # after the progress bar
+    assert last.startswith("hexapod reproduce: error: [Errno 28] ") and "Traceback" not in err
+    assert "cannot write it: No space left on device" in last and str(out) in last
+    assert [p.name for p in out.iterdir()] == ["INCOMPLETE"]  # no .tmp, marked incomplete
+
+
+def test_an_interrupted_rerun_leaves_its_folder_marked_incomplete(tmp_path, monkeypatch):
+    from benchmarks.reproduce import pipeline
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "report.md").write_text("a finished run's report")
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pipeline, "reproduce", interrupted)
+    assert main(["reproduce", "--smoke", "--out", str(out)]) == 130
+    assert "interrupted or failed" in (out / "INCOMPLETE").read_text()
+
+
+def test_a_degenerate_correlation_is_none_and_json_is_finite(tmp_path):
+    from benchmarks.files import write_json
+    from hexapod_envs.physics.agreement import pearson
+
+    assert pearson(np.ones(5), np.arange(5.0)) is None
+    assert pearson(np.arange(1.0), np.arange(1.0)) is None
+    assert pearson(np.arange(5.0), np.arange(5.0)) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match=r"r\.json: the value\['a'\]\[1\] \(nan\) is not a finite"):
+        write_json(tmp_path / "r.json", {"a": [1.0, float("nan")]})
+    assert not list(tmp_path.iterdir())

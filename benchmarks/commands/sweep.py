@@ -169,7 +169,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _flags(args: argparse.Namespace) -> dict[str, Any]:
+def flags_of(args: argparse.Namespace) -> dict[str, Any]:
     """The sweep keys given as flags."""
     flags = given(args, SWEEP_FLAGS)
     vary = option_values(args.vary, "--vary")
@@ -248,7 +248,7 @@ def results_path(args: argparse.Namespace, toml: dict[str, Any] | None) -> tuple
 def run(args: argparse.Namespace) -> int:
     toml = read_toml(args.config) if args.config else None
     results, toml = results_path(args, toml)
-    runs = expand(sweep_from(toml, _flags(args)))
+    runs = expand(sweep_from(toml, flags_of(args)))
     executor = make_executor(args.executor, args.workers, args.address)
     check_options(runs)
     try:

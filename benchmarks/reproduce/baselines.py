@@ -12,6 +12,8 @@ noisy and damaged variants (:mod:`benchmarks.reproduce.damage`).
 
 from __future__ import annotations
 
+import json
+import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -30,7 +32,7 @@ from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.aggregate import mean_interval, runs_of
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import budget_keywords, make_env, resolve_learner
+from benchmarks.sweep.plugins import budget_keywords, make_env, resolve_learner, resolved_options
 from benchmarks.sweep.results import make_row
 
 FILES = {
@@ -120,6 +122,79 @@ def specs(
             for s in range(seed, seed + n)
         ]
     return runs
+
+
+def sweep_commands(specs: Sequence[RunSpec]) -> list[str]:
+    """The ``hexapod sweep`` commands whose runs are ``specs`` (the same keys: the same runs,
+    seed for seed), one per group of learners that share a budget, seeds, variant and evaluation.
+    A sweep's metrics are sampled rollouts where the reproduction's are exact expectations: the
+    same on deterministic variants (Kafka), within sampling noise on noisy ones.
+
+    Raises:
+        ValueError: a learner's seeds are not consecutive (no sweep runs them).
+    """
+    seeds: dict[tuple[str, str], list[int]] = {}
+    settings: dict[tuple[str, str], RunSpec] = {}
+    for spec in specs:
+        setting = (spec.algo, runner.seedless(spec))
+        seeds.setdefault(setting, []).append(spec.seed)
+        settings.setdefault(setting, spec)
+    groups: dict[str, list[RunSpec]] = {}
+    for setting, spec in settings.items():
+        first, n = min(seeds[setting]), len(seeds[setting])
+        if sorted(seeds[setting]) != list(range(first, first + n)):
+            raise ValueError(f"specs: the seeds of {spec.algo} are not consecutive")
+        shared = {**spec.to_dict(), "algo": None, "learner_options": None, "seed": (first, n)}
+        groups.setdefault(json.dumps(shared, sort_keys=True), []).append(spec)
+    return [_sweep_command(group, *json.loads(key)["seed"]) for key, group in groups.items()]
+
+
+def _sweep_command(group: Sequence[RunSpec], seed: int, n_seeds: int) -> str:
+    """The sweep of the learners of ``group`` (a spec each: all but algo and learner options
+    alike) over ``n_seeds`` seeds from ``seed``; each learner's options that differ from its
+    defaults given as ``--learner-option ALGO.NAME VALUE``."""
+    first = group[0]
+    env = first.env.removeprefix("hexapod_envs/").removesuffix("-v0")
+    words = ["hexapod", "sweep", "--algo", *(spec.algo for spec in group), "--env", env]
+    for option, value in first.env_options.items():
+        words += ["--vary", option, json.dumps(value)]
+    for unit, total in first.budget.items():
+        words += [f"--{unit}", str(total)]
+    words += ["--seed", str(seed), "--n-seeds", str(n_seeds)]
+    words += ["--eval-steps", str(first.eval_steps), "--eval-rollouts", str(first.eval_rollouts)]
+    words += ["--curve-points", str(first.curve_points)]
+    given = {spec.algo: _non_default(spec) for spec in group}
+    common = {
+        k: v for k, v in given[first.algo].items() if all(o.get(k) == v for o in given.values())
+    }
+    for option, text in common.items():
+        words += ["--learner-option", option, text]
+    for algo, options in given.items():
+        for option, text in options.items():
+            if option not in common:
+                words += ["--learner-option", f"{algo}.{option}", text]
+    return shlex.join(words)
+
+
+def _non_default(spec: RunSpec) -> dict[str, str]:
+    """The spec's learner options that differ from the learner's defaults, as command-line
+    values (JSON, a string bare)."""
+    defaults = resolved_options(resolve_learner(spec.algo), {})
+    return {
+        option: value if isinstance(value, str) else json.dumps(value)
+        for option, value in spec.learner_options.items()
+        if option not in defaults or json.dumps(defaults[option]) != json.dumps(value)
+    }
+
+
+def commands_markdown(rows: Sequence[dict]) -> str:
+    """The :func:`sweep_commands` of the runs of ``rows`` (results rows), as Markdown."""
+    commands = sweep_commands([RunSpec.from_dict(row["spec"]) for row in rows])
+    return (
+        "The same runs, seed for seed, with `hexapod sweep` (whose metrics are sampled rollouts "
+        "where these are exact: equal on Kafka, within sampling noise on noisy variants; "
+        "`hexapod report` summarises its results file):\n\n```\n" + "\n".join(commands) + "\n```\n"
+    )
 
 
 def cost(spec: RunSpec, batch: int | None = None) -> float:
@@ -327,13 +402,14 @@ def write(rows: Sequence[dict], random: Sequence[dict], seed: int, out: Path) ->
         f"Mean over seeds [{100 * CONFIDENCE:g}% bootstrap interval of the mean]; Kafka, "
         "10-step episodes from BCBCBC, linear p_explore from 1 to 0 over the training steps.\n\n"
     )
-    write_text(out / FILES["table_md"], note + markdown(summary))
+    commands = commands_markdown(rows)
+    write_text(out / FILES["table_md"], note + markdown(summary) + "\n" + commands)
     write_csv(out / FILES["table_csv"], *table_csv(summary))
     write_csv(out / FILES["runs_csv"], *runs_table(rows))
     curves, scores = figures(rows, random, seed)
     plots.save_png(curves, out / FILES["curves"])
     plots.save_png(scores, out / FILES["scores"])
-    return {"rows": summary, "files": list(FILES.values())}
+    return {"rows": summary, "commands": commands, "files": list(FILES.values())}
 
 
 def headline(rows: Sequence[Row]) -> dict:

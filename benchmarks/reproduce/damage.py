@@ -117,7 +117,7 @@ def write(rows: Sequence[dict], clean: Sequence[dict], seed: int, out: Path) -> 
         "Mean over seeds [95% bootstrap interval of the mean]; each variant scored against its "
         "own DP optimum; the GA evolves with the speed fitness (generations in place of steps).\n\n"
     )
-    text = markdown(tables, optima)
+    text = markdown(tables, optima) + "\n" + baselines.commands_markdown(rows)
     write_text(out / FILES["table"], note + text)
     figure = plots.final_speeds(runs_of(every), ("return_ratio", "speed"))
     plots.save_png(figure, out / FILES["figure"])

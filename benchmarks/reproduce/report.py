@@ -345,7 +345,7 @@ def dqn_settings(settings: dict) -> str:
     )
 
 
-def section_baselines(rows: Sequence[Row], settings: dict) -> str:
+def section_baselines(rows: Sequence[Row], settings: dict, commands: str = "") -> str:
     learned = sorted(
         (r for r in rows if r.learner not in (OPTIMUM, RANDOM)),
         key=lambda r: -r.summary["return_ratio"][0],
@@ -365,6 +365,7 @@ The paper has no such table; it ran one learner once.{dqn}
 By mean return ratio: {ranking}. Random lookup tables (one per seed) fall on
 {percent(random.summary["fall_rate"][0])} of their steps.
 
+{commands}
 ![learning curves of every learner, with the DP optimum](baselines_curves.png)
 
 ![scores of every learner over its seeds](baselines_scores.png)
@@ -576,7 +577,7 @@ seed gives the same files.
 {section_beyond(beyond, f3)}
 {section_figure5(f5, rows)}
 {section_figure6(windows, f5)}
-{section_baselines(rows, settings)}
+{section_baselines(rows, settings, stages["baselines"]["commands"])}
 {section_sensitivity(stages["sensitivity"]["rows"])}
 {section_damage(stages["noise and damage"])}
 {physics_report.section(stages["physics"])}

@@ -61,7 +61,7 @@ UNDEFINED_CORRELATION = (
 )
 
 
-def _correlation(a: np.ndarray, b: np.ndarray) -> float | None:
+def pearson(a: np.ndarray, b: np.ndarray) -> float | None:
     """Pearson's correlation of ``a`` and ``b``; None where it is undefined
     (:data:`UNDEFINED_CORRELATION`)."""
     if a.size < 2 or a.std() == 0 or b.std() == 0:
@@ -118,7 +118,7 @@ def measure_agreement(
         physics_falls=float(fallen.mean()),
         missed_falls=float(np.mean(kin_fallen & ~fallen)),
         extra_falls=float(np.mean(~kin_fallen & fallen)),
-        reward_correlation=_correlation(kin_reward, reward),
-        clicks_correlation=_correlation(kin_clicks[standing], clicks[standing]),
+        reward_correlation=pearson(kin_reward, reward),
+        clicks_correlation=pearson(kin_clicks[standing], clicks[standing]),
         next_state_agreement=float(np.mean(tables.next_state[states, actions] == next_state)),
     )
