@@ -189,3 +189,95 @@ def test_a_plugin_named_like_a_built_in_neither_breaks_import_nor_replaces_it(tm
     tabular, found = result.stdout.splitlines()
     assert tabular == str(("cooperative_q", "independent_q", "distributed_q", "hysteretic_q"))
     assert found == "True clash:FMQ"  # the plugin's other name joins; the built-in stays
+
+
+def installed(root: Path, name: str, entries: dict[str, str], modules: dict[str, str]) -> dict:
+    """A distribution ``name`` installed in ``root`` declaring the learners ``entries`` (name ->
+    'module:Class'), with the ``modules`` (name -> source); the environment to run it in."""
+    info = root / f"{name}-0.1.dist-info"
+    info.mkdir()
+    (info / "METADATA").write_text(f"Metadata-Version: 2.1\nName: {name}\nVersion: 0.1\n")
+    lines = "".join(f"{k} = {v}\n" for k, v in entries.items())
+    (info / "entry_points.txt").write_text(f"[{ENTRY_POINT_GROUP}]\n{lines}")
+    for module, source in modules.items():
+        (root / f"{module}.py").write_text(source)
+    path = os.pathsep.join([str(root), str(Path(__file__).resolve().parents[1])])
+    return {**os.environ, "PYTHONPATH": path}
+
+
+def hexapod(*args: str, env: dict, cwd: Path) -> subprocess.CompletedProcess:
+    return subprocess.run(
+        [sys.executable, "-m", "benchmarks.cli", *args],
+        capture_output=True, text=True, cwd=cwd, env=env, timeout=300,
+    )  # fmt: skip
+
+
+def test_a_broken_plugin_is_a_warning_and_an_error_only_when_asked_for(tmp_path):
+    env = installed(
+        tmp_path, "broken", {"broken_q": "broken_plugin:Q", "cooperative_q": "broken_plugin:Q"},
+        {"broken_plugin": "raise RuntimeError('the plug-in is broken')\n"},
+    )  # fmt: skip
+    for command in ("train", "sweep"):
+        result = hexapod(command, "--help", env=env, cwd=tmp_path)
+        assert result.returncode == 0 and "Traceback" not in result.stderr, result.stderr
+        assert (
+            "hexapod: warning: learner 'broken_q': broken_plugin:Q: its module cannot be "
+            "imported: RuntimeError: the plug-in is broken" in result.stderr
+        )
+        assert (
+            "hexapod: warning: learner plug-in 'cooperative_q' (broken_plugin:Q) is named "
+            "like the learner registered before it" in result.stderr
+        )
+        assert "broken_q" in result.stdout and "cooperative_q   --episodes" in result.stdout
+    asked = hexapod("train", "--algo", "broken_q", "--env", "Kafka", "--steps", "10",
+                    "--out", str(tmp_path / "run"), env=env, cwd=tmp_path)  # fmt: skip
+    assert asked.returncode == 2 and "Traceback" not in asked.stderr
+    assert (
+        "error: learner 'broken_q': broken_plugin:Q: its module cannot be imported: "
+        "RuntimeError: the plug-in is broken" in asked.stderr.splitlines()[-1]
+    )
+    built_in = hexapod("train", "--algo", "cooperative_q", "--env", "Kafka", "--steps", "10",
+                       "--out", str(tmp_path / "ok"), env=env, cwd=tmp_path)  # fmt: skip
+    assert built_in.returncode == 0, built_in.stderr
+
+
+def handed_back(case: str):
+    """What a broken plug-in's ``greedy_controller()`` hands back, by case."""
+    from agents.controller import LookupTableController
+    from agents.layout import TableLayout
+    from benchmarks.sweep.plugins import make_env
+
+    if case == "not a controller":
+        return {"L1": 0}
+    layout = TableLayout.from_env(climbing_game() if case == "other agents" else
+                                  make_env("Kafka", {"zones": 4}))  # fmt: skip
+    return LookupTableController(
+        layout, {key: np.zeros(layout.table_shape(key)[0], int) for key in layout.tables}
+    )
+
+
+@pytest.mark.parametrize(
+    ("case", "message"),
+    [
+        ("not a controller", "greedy_controller() returned a dict, expected an"),
+        ("other agents", "greedy_controller() is for agents ['agent_0', 'agent_1'], the env's are"),
+        ("wrong shapes", "greedy_controller()'s table of L1 is 4096 observations x 2 actions, "
+                         "the env's L1 has 729 x 2"),
+    ],
+)  # fmt: skip
+def test_a_greedy_controller_of_the_wrong_type_or_shape_is_an_error_naming_the_learner(
+    case, message
+):
+    import re
+
+    from agents.q_learning import CooperativeQ
+    from benchmarks.sweep.plugins import greedy_controller
+
+    class Garbage(CooperativeQ):
+        def greedy_controller(self):
+            return handed_back(case)
+
+    env = kafka_v0.parallel_env()
+    with pytest.raises(ValueError, match="^learner 'garbage': " + re.escape(message)):
+        greedy_controller("garbage", Garbage(env, seed=0), env)
+    assert greedy_controller("ok", CooperativeQ(env, seed=0), env).layout.agents[0] == "L1"
