@@ -768,3 +768,66 @@ def test_a_bad_flag_in_a_real_process(tmp_path):
         result = hexapod(*args, cwd=tmp_path)
         assert result.returncode == 2 and message in result.stderr
         assert "Traceback" not in result.stderr
+
+
+# -- a new user's first day, and the harness's promises -------------------------------------------
+def test_the_physics_presets_are_in_the_help_and_in_the_error(capsys):
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    assert "KafkaPhysics, CrusePhysics, HexapodGaitPhysics" in " ".join(
+        capsys.readouterr().out.split()
+    )
+    assert main(["sweep", "--env", "Kafkaphysics", "--episodes", "5"]) == 2
+    err = capsys.readouterr().err
+    assert "body (KafkaPhysics, CrusePhysics, HexapodGaitPhysics)" in err and err.count("\n") == 1
+
+
+def test_the_sweep_file_holds_the_results_file_too(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text('results = "mine.jsonl"\nepisodes = 5\n')
+    assert main(["sweep", "--config", "s.toml", "--dry-run"]) == 0
+    assert "1 runs, 0 already in mine.jsonl, 1 to run" in capsys.readouterr().err
+    assert main(["sweep", "--config", "s.toml", "--results", "flag.jsonl", "--dry-run"]) == 0
+    assert "already in flag.jsonl" in capsys.readouterr().err  # the flag wins
+    (tmp_path / "s.toml").write_text("results = 3\nepisodes = 5\n")
+    assert main(["sweep", "--config", "s.toml"]) == 2
+    assert "s.toml: results: expected a file name, got 3" in capsys.readouterr().err
+
+
+def test_an_edited_row_is_refused_alike_by_the_dry_run_and_the_run(swept, tmp_path, monkeypatch,
+                                                                   capsys):  # fmt: skip
+    where, _ = swept
+    lines = (where / "r.jsonl").read_bytes().splitlines(keepends=True)
+    row = json.loads(lines[0])
+    row["spec"]["seed"] = 2  # the key still says its seed
+    (tmp_path / "r.jsonl").write_bytes(damaged(lines, 1, json.dumps(row).encode()))
+    monkeypatch.chdir(tmp_path)
+    for flags in (["--dry-run"], []):
+        assert main(["sweep", *GRID, "--results", "r.jsonl", *flags]) == 2
+        err = capsys.readouterr().err
+        assert "r.jsonl:1: not a results row (key: " in err and "is not the hash" in err
+    assert main(["report", "r.jsonl"]) == 2 and "r.jsonl:1" in capsys.readouterr().err
+
+
+def test_a_full_disk_is_a_clear_error_in_the_sweep(tmp_path, monkeypatch, capsys):
+    import errno
+
+    from benchmarks.sweep import results
+
+    real = os.write
+
+    def full(fd, data):  # the disk holding the results file is full
+        if os.readlink(f"/proc/self/fd/{fd}").endswith("results.jsonl"):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, data)
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(results.os, "write", full)
+    assert main(["sweep", "--episodes", "5", *TINY_EVAL, "--workers", "1"]) == 2
+    last = capsys.readouterr().err.splitlines()[-1]
+    assert last == (
+        "hexapod sweep: error: [Errno 28] results.jsonl: cannot write a results row: No space "
+        "left on device"
+    )
+    assert (tmp_path / "results.jsonl").read_bytes() == b""
+    assert [p.name for p in tmp_path.iterdir()] == ["results.jsonl"]

@@ -671,3 +671,61 @@ def test_a_row_whose_key_is_not_its_specs_or_of_another_spec_version_is_bad(tmp_
         with pytest.raises(BadRow, match=rf"results\.jsonl:2: .*{reason}"):
             read_rows(path)
         assert names(read_rows(path, skip_bad=True)) == ["d"]
+
+
+# -- one run, one key ------------------------------------------------------------------------------
+def test_a_run_has_one_key_however_its_options_are_spelled(tmp_path):
+    """Defaults filled in, numbers of the parameter's type: the default gamma and gamma 0.9, c 1
+    from the command line and c = 1.0 from TOML, are one run."""
+    default = next(iter(expand(tiny_sweep(algos=["cooperative_q"], vary={}))))
+    given = {"cooperative_q": {"gamma": 0.9, "initial_value": 0}}
+    spelled = next(iter(expand(tiny_sweep(algos=["cooperative_q"], vary={},
+                                          learner_options=given))))  # fmt: skip
+    assert spelled.key == default.key and spelled.learner_options["initial_value"] == 0.0
+    assert type(spelled.learner_options["initial_value"]) is float
+    path = tmp_path / "s.toml"
+    path.write_text("episodes = 5\n[learner_options.cooperative_q]\ninitial_value = 1.0\n")
+    from_toml = next(iter(expand(sweep_from(read_toml(path)))))
+    one = {"cooperative_q": {"initial_value": 1}}  # as --learner-option initial_value 1 gives it
+    from_flags = next(iter(expand(sweep_from(None, {"episodes": 5, "learner_options": one}))))
+    assert from_toml.key == from_flags.key
+    runs = expand(tiny_sweep(algos=["cooperative_q"], vary={}, learner_options=given))
+    assert default in runs  # a resumed sweep reuses the row of the other spelling
+
+
+def test_the_options_are_checked_a_value_at_a_time_not_every_combination(monkeypatch):
+    from benchmarks.commands import sweep as command
+
+    values = list(range(1, 31))
+    rates = [v / 100 for v in values]
+    vary = {"max_cycles": values, "p_fail": rates, "slip_std": rates}
+    runs = expand(sweep_from(None, {"episodes": 1, "vary": vary}))
+    made = []
+    real = command.make_env
+    monkeypatch.setattr(command, "make_env", lambda env, options: made.append(options) or
+                        real(env, options))  # fmt: skip
+    command.check_options(runs)
+    assert len(runs) == 27_000 and len(made) == 1 + 3 * 29
+    seen = {(k, v) for options in made for k, v in options.items()}
+    assert seen == {(k, v) for k, vs in runs.sweep.vary.items() for v in vs}
+
+
+def test_a_full_disk_leaves_the_results_file_as_it_was(tmp_path, monkeypatch):
+    import errno
+
+    from benchmarks.sweep import results as module
+
+    path = tmp_path / "r.jsonl"
+    with ResultsWriter(path) as writer:
+        writer.append(row("a"))
+    before = path.read_bytes()
+    real = os.write
+
+    def full(fd, data):  # a part of the line goes, then the disk is full
+        real(fd, data[:10])
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(module.os, "write", full)
+    with ResultsWriter(path) as writer, pytest.raises(OSError, match=r"r\.jsonl: cannot write"):
+        writer.append(row("b"))
+    assert path.read_bytes() == before and writer.keys == {key("a")}

@@ -57,9 +57,9 @@ class Sweep:
     """Learners: names in agents.registry.LEARNERS, or 'module:Class' for any learner with the
     same surface (the module is imported: its code runs)."""
     env: str = "Kafka"
-    """The environment: a preset (Kafka, Cruse, HexapodGait), a PettingZoo id
-    ('hexapod_envs/Kafka-v0'), or 'module:id' to import a module (running its code) that
-    registers the id."""
+    """The environment: a preset (Kafka, Cruse, HexapodGait), its MuJoCo body (KafkaPhysics,
+    CrusePhysics, HexapodGaitPhysics), a PettingZoo id ('hexapod_envs/Kafka-v0'), or 'module:id'
+    to import a module (running its code) that registers the id."""
     vary: dict[str, list[Any]] = field(default_factory=dict)
     """Env options (any keyword of the env, e.g. zones, coupling, p_fail, faults, max_cycles):
     option -> values. The env variants are the product of the value lists (and of the zipped

@@ -237,11 +237,13 @@ def env_id(env: str, imports: bool = True) -> str:
     if module:
         import_module(module, f"env {env!r}")
     if name not in pettingzoo.parallel_registry:
-        ours = sorted(i for i in pettingzoo.parallel_registry if i.startswith(PETTINGZOO_NAMESPACE))
+        prefix = f"{PETTINGZOO_NAMESPACE}/"
+        ours = [i for i in pettingzoo.parallel_registry if i.startswith(prefix)]
+        bodies = [i.removeprefix(prefix).removesuffix("-v0") for i in ours if "Physics" in i]
         raise ValueError(
-            f"env {env!r}: not a preset ({', '.join(hexapod_envs.PRESETS)}) nor a registered "
-            f"PettingZoo parallel env id (e.g. {', '.join(ours)}); give 'module:id' to import the "
-            "module that registers it"
+            f"env {env!r}: not a preset ({', '.join(hexapod_envs.PRESETS)}), a preset's MuJoCo "
+            f"body ({', '.join(bodies)}) nor a registered PettingZoo parallel env id (e.g. "
+            f"{', '.join(ours)}); give 'module:id' to import the module that registers it"
         )
     return env
 
