@@ -831,3 +831,31 @@ def test_a_full_disk_is_a_clear_error_in_the_sweep(tmp_path, monkeypatch, capsys
     )
     assert (tmp_path / "results.jsonl").read_bytes() == b""
     assert [p.name for p in tmp_path.iterdir()] == ["results.jsonl"]
+
+
+def test_the_models_analysis_of_a_body_says_so_and_physics_walks_the_bodys_options(
+    trained, tmp_path, monkeypatch, capsys
+):
+    from benchmarks.commands import show
+
+    walked = {}
+
+    def walk(path, model, policy, init, *, steps, seed, params=None):
+        walked["params"] = params
+        return "walked"
+
+    monkeypatch.setattr(show, "write_walk_gif", walk)
+    controller = str(trained / "controller.json")
+    gif = str(tmp_path / "walk.gif")
+    assert main(["show", controller, "--env", "KafkaPhysics", "-o", "friction", "0.5",
+                 "--physics", gif]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "of the kinematic model of this variant's legs" in out
+    assert "the body's options friction do not enter it; --physics walks the body" in out
+    assert walked["params"].friction == 0.5
+    assert main(["show", controller, "--env", "Kafka", "--physics", gif]) == 0
+    assert "kinematic model" not in capsys.readouterr().out and walked["params"] is None
+    assert main(["optimal", "--env", "KafkaPhysics", "-o", "friction", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[1].startswith("the optimum below: of the kinematic model")
+    assert "the body's options friction do not enter it" in out

@@ -211,6 +211,32 @@ def make_hexapod_env(env: str, options: dict[str, Any], command: str):
     return made, model
 
 
+def body_params(env):
+    """The MuJoCo body's physical parameters of a physics env (as its options set them); None for
+    a kinematic env."""
+    robots = getattr(getattr(env, "unwrapped", env), "robots", None)
+    params = getattr(robots, "params", None)
+    if params is None:
+        return None
+    from hexapod_envs.physics.params import PhysicsParams
+
+    return params if isinstance(params, PhysicsParams) else None
+
+
+def model_label(env, options: dict[str, Any], what: str) -> str | None:
+    """The line that says ``what`` (an analysis) is the kinematic model's, for a physics env
+    (naming the body's options given, which it does not read); None for a kinematic env."""
+    params = body_params(env)
+    if params is None:
+        return None
+    body = sorted(set(options) & set(params.__dataclass_fields__))
+    ignored = f"; the body's options {', '.join(body)} do not enter it" if body else ""
+    return (
+        f"{what}: of the kinematic model of this variant's legs (zones, basis, coupling), not of "
+        f"the MuJoCo body{ignored}"
+    )
+
+
 def add_gait(parser: argparse.ArgumentParser) -> None:
     """``--init ZONES`` and ``--gait-steps N``: the start (:func:`initial_zones`) and the columns
     of a gait diagram."""
@@ -308,9 +334,9 @@ def add_controller(parser: argparse.ArgumentParser) -> None:
 
 
 def saved_controller(args: argparse.Namespace, command: str):
-    """``(controller, model, description)``: the controller file ``args.controller`` loaded for
-    its env variant (the run.json beside it, unless ``args.env`` and ``args.option`` name one),
-    that variant's ``HexapodModel``, and ``"PATH on ENV OPTIONS"`` naming both.
+    """``(controller, model, description, env)``: the controller file ``args.controller`` loaded
+    for its env variant (the run.json beside it, unless ``args.env`` and ``args.option`` name one),
+    that variant's ``HexapodModel``, ``"PATH on ENV OPTIONS"`` naming both, and the env.
 
     The controller file is checked first (:func:`check_controller_file`), then the run.json (a
     results row; an env it names as ``module:id`` is refused, not imported). A missing or
@@ -327,7 +353,7 @@ def saved_controller(args: argparse.Namespace, command: str):
         problem = str(error).removeprefix(f"{path}: ")
         variant = f"{env_name} {options}" if options else env_name
         raise ValueError(f"CONTROLLER {path}: not a controller for {variant}: {problem}") from None
-    return controller, model, f"{path} on {env_name} {options or ''}".rstrip()
+    return controller, model, f"{path} on {env_name} {options or ''}".rstrip(), env
 
 
 def check_controller_file(path: Path) -> None:

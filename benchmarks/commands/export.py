@@ -47,7 +47,7 @@ def run(args: argparse.Namespace) -> int:
         "json": ((export.JSON_FILE,), export.export_json),
     }[args.format]
     out = output_directory(args.out or Path(args.controller).parent, "--out", files)
-    controller, model, description = saved_controller(args, "export")
+    controller, model, description, _ = saved_controller(args, "export")
     for path in write(controller, model, out, description):
         print(f"wrote {path}")
     return 0

@@ -5,7 +5,9 @@ every learner is scored against), the best return of one episode, and the gait o
 policy from the initial state: its limit cycle and its gait diagram. The policy is optimal for the
 average speed, which the steps before its cycle (the transient) do not change; where there are
 such steps the optimal cycle is shown as well, transient-free, from its best start. With p_fail > 0
-the policy is optimal in expectation; the diagrams show it without action failures.
+the policy is optimal in expectation; the diagrams show it without action failures. For a
+physics env (KafkaPhysics) it is the optimum of the kinematic model of its legs, which says so:
+the body's own options (friction, timestep) do not enter it.
 
 The exact solver takes variants of up to 2 ** 26 (joint state, joint action) entries: every variant
 of up to 4 pairs with the cyclic basis, and 5 pairs with 3 zones (59049 states x 1024 joint
@@ -25,6 +27,7 @@ from benchmarks.commands.common import (
     env_options,
     initial_zones,
     make_hexapod_env,
+    model_label,
 )
 from benchmarks.display import cycle_summary, entered_cycle
 
@@ -49,6 +52,9 @@ def run(args: argparse.Namespace) -> int:
     solution = analysis.solve_average_reward(model, progress_bar=slow)
     where = "averaged over the initial states" if model.init is None else "from the initial state"
     print(f"{args.env} {env_options(args) or ''}".rstrip())
+    label = model_label(env, env_options(args), "the optimum below")
+    if label is not None:
+        print(label)
     print(f"optimal average speed: {solution.gain_from(None):.4f} clicks/step ({where})")
     low, high = solution.gain.min(), solution.max_gain
     if high - low > 1e-6:
