@@ -77,7 +77,7 @@ from benchmarks.sweep.executors import EXECUTORS, RunFailed, make_executor
 from benchmarks.sweep.grid import Runs, RunSpec, expand, read_toml, sweep_from
 from benchmarks.sweep.plugins import make_env, make_learner
 from benchmarks.sweep.results import BadRow, ResultsWriter, held_specs, is_failure
-from benchmarks.sweep.runner import plan_stream, run_seeds, run_task_or_fail
+from benchmarks.sweep.runner import plan_stream, run_seeds, run_task_or_fail, task_cost
 
 DEFAULT_RESULTS = "results.jsonl"
 HELP = "run a grid of learner settings x env variants x seeds (resumable)"
@@ -273,8 +273,6 @@ def _dry_run(runs: Runs, results: Path, skip_bad: bool, retry: bool) -> int:
 
 
 def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool, retry: bool) -> int:
-    from tqdm.auto import tqdm
-
     results = writer.path
     _report_skipped(results, writer.bad)
     done = _held(runs, writer.specs)
@@ -286,23 +284,24 @@ def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool, retry: b
         if spec.key not in writer.keys and (retry or spec.key not in writer.failed)
     )
     tasks = ([spec] for spec in todo) if no_batch else plan_stream(todo, executor.workers)
-    in_flight: dict[int, list[RunSpec]] = {}
+    in_flight: dict[int, tuple[list[RunSpec], int]] = {}
     batches: list[int] = []
+    skipped = 0 if retry else failed_before
+    bar = CostBar(len(runs) - done - skipped)
 
     def items() -> Iterator[list[dict]]:
         for index, task in enumerate(tasks):
-            in_flight[index] = task
+            in_flight[index] = task, bar.planned(task)
             if len(task) > 1:
                 batches.append(len(task))
             yield [spec.to_dict() for spec in task]
 
-    bar = tqdm(total=len(runs), initial=done, unit="run", desc="sweep")
     ran = 0
     failures: list[dict] = []
     outcomes = executor.map_unordered(run_task_or_fail, items())
     try:
         for index, rows in outcomes:
-            task = in_flight.pop(index)
+            task, weight = in_flight.pop(index)
             if [row["key"] for row in rows] != [spec.key for spec in task]:
                 raise RuntimeError(f"{_name(task)} returned other runs' rows")
             for row in rows:
@@ -311,10 +310,10 @@ def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool, retry: b
                     failures.append(row)
                 else:
                     ran += written
-            bar.update(len(rows))
+            bar.done(weight, len(rows))
     except RunFailed as failure:  # the executor itself failed (a worker died)
         raise RuntimeError(
-            f"{_name(in_flight[failure.index])} raised (the runs completed are saved; the same "
+            f"{_name(in_flight[failure.index][0])} raised (the runs completed are saved; the same "
             f"command runs the rest):\n{failure.detail}"
         ) from None
     except KeyboardInterrupt:
@@ -341,6 +340,44 @@ def _sweep(runs: Runs, writer: ResultsWriter, executor, no_batch: bool, retry: b
     if failed:
         raise RuntimeError(_failures_message(failures, failed, results))
     return 0
+
+
+class CostBar:
+    """The sweep's progress bar over the runs to do, weighted by their estimated cost
+    (:func:`~benchmarks.sweep.runner.task_cost`: a run learned in a batch costs a fraction of
+    one learned alone), as the reproduction's bar is: its time left is the work left at the rate
+    measured so far. Tasks are weighed as they are planned; the runs not planned yet count at the
+    mean cost of those planned."""
+
+    def __init__(self, runs: int) -> None:
+        from tqdm.auto import tqdm
+
+        self.runs, self.planned_runs, self.planned_weight, self.done_runs = runs, 0, 0, 0
+        self.bar = tqdm(
+            total=max(runs, 1),
+            desc="sweep",
+            bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]{postfix}",
+        )
+
+    def planned(self, task: list[RunSpec]) -> int:
+        """Weigh a task as it is planned; its weight (milliseconds of estimated CPU)."""
+        weight = max(1, round(1000 * task_cost(task)))
+        self.planned_runs += len(task)
+        self.planned_weight += weight
+        unplanned = max(0, self.runs - self.planned_runs)
+        self.bar.total = self.planned_weight + round(
+            unplanned * self.planned_weight / self.planned_runs
+        )
+        return weight
+
+    def done(self, weight: int, runs: int) -> None:
+        """Advance by a task's weight, its ``runs`` runs done."""
+        self.done_runs += runs
+        self.bar.set_postfix_str(f"{self.done_runs}/{self.runs} runs", refresh=False)
+        self.bar.update(weight)
+
+    def close(self) -> None:
+        self.bar.close()
 
 
 def _failures_message(failures: list[dict], failed: int, results: Path) -> str:

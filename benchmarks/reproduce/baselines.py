@@ -206,10 +206,7 @@ def cost(spec: RunSpec, batch: int | None = None) -> float:
         batch_steps = spec.budget["steps"] / options["n_envs"]
         updates = batch_steps / options["train_freq"] * options["gradient_steps"]
         return 0.5 + 0.0003 * spec.budget["steps"] + 0.0022 * updates
-    if "generations" in spec.budget:
-        return 0.2 + 0.025 * spec.budget["generations"]
-    share = spec.budget["steps"] / STEPS
-    return 0.95 * share if batch is None else (0.35 + 0.002 * batch) * share / batch
+    return runner.run_cost(spec, batch)
 
 
 def jobs(runs: Sequence[RunSpec]) -> list[Job]:

@@ -249,6 +249,40 @@ def plan(
     return sorted(tasks, key=lambda task: position[task[0].key])
 
 
+def tabular_cost(steps: int, batch: int | None = None) -> float:
+    """Estimated CPU seconds of a tabular learner's run of ``steps`` env steps on a small variant:
+    its share of a batch of ``batch`` runs learned together (None: a run of its own), as measured
+    on this package's machine (alone 0.95 s per 3000 steps; in a batch, 0.35 s + 2 ms a run)."""
+    share = steps / 3000
+    return 0.95 * share if batch is None else (0.35 + 0.002 * batch) * share / batch
+
+
+def run_cost(spec: RunSpec, batch: int | None = None) -> float:
+    """Estimated CPU seconds of a run as :func:`tabular_cost` (a budget of episodes counted in
+    steps of the variant's episode length), or of the GA's generations: what weighs a sweep's
+    progress bar (its time left is the work left at the rate measured so far)."""
+    if "generations" in spec.budget:
+        return 0.2 + 0.025 * spec.budget["generations"]
+    steps = spec.budget.get("steps")
+    if steps is None:
+        steps = spec.budget["episodes"] * _episode_length(
+            spec.env, json.dumps(spec.env_options, sort_keys=True)
+        )
+    return tabular_cost(steps, batch)
+
+
+@cache
+def _episode_length(env: str, options_json: str) -> int:
+    """The ``max_cycles`` of a variant (cached per variant, as :func:`_batchable`)."""
+    return int(getattr(make_env(env, json.loads(options_json)), "max_cycles", 1))
+
+
+def task_cost(task: Sequence[RunSpec]) -> float:
+    """Estimated CPU seconds of a task of :func:`plan` (:func:`run_cost` of its runs)."""
+    batch = len(task) if len(task) > 1 else None
+    return sum(run_cost(spec, batch) for spec in task)
+
+
 BLOCK_RUNS = 100_000
 """A streamed sweep is planned a block of whole seeds at a time, of at most ``BATCH_SIZE`` seeds
 and (where a seed has fewer runs) about this many runs."""
