@@ -412,6 +412,7 @@ class Runs:
         self.env = env_id(sweep.env)
         self.budgets: dict[str, dict[str, int]] = {}
         self._classes = {algo: resolve_learner(algo) for algo in sweep.algos}
+        self._resolved: dict[str, set[str]] = {}
         for algo in sweep.algos:
             accepted = budget_keywords(self._classes[algo])
             self.budgets[algo] = {k: v for k, v in sweep.budget.items() if k in accepted}
@@ -436,9 +437,10 @@ class Runs:
         return self.sweep.n_seeds * len(self.variants) * per_variant
 
     def __iter__(self) -> Iterator[RunSpec]:
+        settings = [(algo, self.resolved(algo, o)) for algo, o in self.learner_settings()]
         for seed in self.sweep.seeds:
             for env_options in self.variants:
-                for algo, learner_options in self.learner_settings():
+                for algo, learner_options in settings:
                     yield self._spec(algo, env_options, learner_options, seed)
 
     def resolved(self, algo: str, options: dict[str, Any]) -> dict[str, Any]:
@@ -452,12 +454,13 @@ class Runs:
                 yield algo, options
 
     def _spec(self, algo: str, env_options: dict, learner_options: dict, seed: int) -> RunSpec:
+        """The run of a variant, a resolved learner setting and a seed."""
         sweep = self.sweep
         return RunSpec(
             algo=algo,
             env=self.env,
             env_options=env_options,
-            learner_options=self.resolved(algo, learner_options),
+            learner_options=learner_options,
             budget=self.budgets[algo],
             seed=seed,
             eval_steps=sweep.eval_steps,
@@ -475,11 +478,16 @@ class Runs:
             and (spec.eval_steps, spec.eval_rollouts, spec.curve_points)
             == (sweep.eval_steps, sweep.eval_rollouts, sweep.curve_points)
             and spec.env_options in self.variants
-            and any(
-                _canonical(self.resolved(spec.algo, options)) == _canonical(spec.learner_options)
-                for options in self.settings[spec.algo]
-            )
+            and _canonical(spec.learner_options) in self._resolved_settings(spec.algo)
         )
+
+    def _resolved_settings(self, algo: str) -> set[str]:
+        """The canonical JSON of every resolved setting of ``algo`` (made once, on first use)."""
+        if algo not in self._resolved:
+            self._resolved[algo] = {
+                _canonical(self.resolved(algo, options)) for options in self.settings[algo]
+            }
+        return self._resolved[algo]
 
 
 def expand(sweep: Sweep) -> Runs:
