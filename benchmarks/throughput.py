@@ -26,17 +26,17 @@ from __future__ import annotations
 
 import contextlib
 import io
-import json
 import re
 import time
 from collections.abc import Callable
 from dataclasses import asdict, dataclass
+from pathlib import Path
 
 import numpy as np
 from pettingzoo import ParallelEnv
 
+from benchmarks import files
 from hexapod_envs import HexapodConfig, HexapodModel, cruse_v0, kafka_v0
-from hexapod_envs.files import write_atomically
 from hexapod_envs.vector import HexapodBatchEnv
 
 BANK = 64
@@ -331,8 +331,8 @@ def table(rows: list[Row]) -> str:
 
 
 def write_json(rows: list[Row], path) -> None:
-    text = json.dumps({"rows": [asdict(r) for r in rows]}, indent=1).encode()
-    write_atomically(path, lambda file: file.write(text))
+    """The rows as JSON (finite numbers only: :func:`benchmarks.files.write_json`)."""
+    files.write_json(Path(path), {"rows": [asdict(r) for r in rows]})
 
 
 def main(argv: list[str] | None = None) -> int:

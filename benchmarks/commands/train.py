@@ -17,7 +17,6 @@ learn() takes (listed below). Every input and --out are checked before training 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -37,7 +36,7 @@ from benchmarks.commands.common import (
     output_directory,
     share_note,
 )
-from benchmarks.files import write_csv, write_text
+from benchmarks.files import write_csv, write_json, write_text
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.grid import RunSpec
 from benchmarks.sweep.plugins import (
@@ -136,7 +135,7 @@ def run(args: argparse.Namespace) -> int:
     metrics = row["metrics"]
 
     controller.save(out / "controller.json")
-    write_text(out / "run.json", json.dumps(row, indent=1))
+    write_json(out / "run.json", row)
     write_csv(
         out / "curve.csv",
         [curve["x_label"], curve["y_label"]],
