@@ -455,6 +455,7 @@ def test_a_data_file_never_causes_an_import(trained, tmp_path, monkeypatch, caps
     (tmp_path / "controller.json").write_text((trained / "controller.json").read_text())
     run = json.loads((trained / "run.json").read_text())
     run["spec"]["env"] = "hexapod_test_plugin:hexapod_envs/Kafka-v0"
+    run["key"] = RunSpec.from_dict(run["spec"]).key  # a row whose key is its spec's
     (tmp_path / "run.json").write_text(json.dumps(run))
     assert main(["show", "controller.json"]) == 2
     assert "give --env hexapod_test_plugin:hexapod_envs/Kafka-v0" in capsys.readouterr().err

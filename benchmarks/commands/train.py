@@ -126,7 +126,7 @@ def run(args: argparse.Namespace) -> int:
     env, learner = runner.build(spec)
     model = hexapod_model_or_none(env)
     init = None if model is None else initial_zones(model, args.init, args.seed)
-    note = share_note(spec.algo, spec.learner_options, env, "share")
+    note = share_note(spec.algo, fixed.get(args.algo, {}), env, "share")  # as given
     if note:
         print(f"hexapod train: {note}", file=sys.stderr)
     learner, curve, train_s = runner.learn(spec, env, learner, progress_bar=True)
