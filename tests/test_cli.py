@@ -315,7 +315,7 @@ def test_a_failing_run_is_recorded_the_others_finish_and_a_rerun_skips_or_retrie
     assert "4 runs, 2 already in results.jsonl, 2 failed before (skipped" in again.stderr
     assert "0 to run" in again.stderr and len(read_rows(tmp_path / "results.jsonl")) == 4
     retried = hexapod("sweep", *grid, "--retry-failed", "--dry-run", cwd=tmp_path, env=env)
-    assert "2 failed before (run again (--retry-failed)), 2 to run" in retried.stderr
+    assert "2 failed before (--retry-failed: they run again), 2 to run" in retried.stderr
     assert [line.split()[0] for line in retried.stdout.splitlines()].count("failed") == 2
 
     monkeypatch.chdir(tmp_path)

@@ -226,7 +226,7 @@ def _summary(runs: Runs, done: int, failed: int, retry: bool, results: Path) -> 
     skipped = 0 if retry else failed
     before = ""
     if failed:
-        what = "run again (--retry-failed)" if retry else "skipped; --retry-failed runs them"
+        what = "--retry-failed: they run again" if retry else "skipped; --retry-failed runs them"
         before = f", {failed} failed before ({what})"
     print(
         f"{len(runs)} runs, {done} already in {results}{before}, "
@@ -355,6 +355,7 @@ class CostBar:
         self.runs, self.planned_runs, self.planned_weight, self.done_runs = runs, 0, 0, 0
         self.bar = tqdm(
             total=max(runs, 1),
+            initial=0 if runs else 1,  # nothing to do: done
             desc="sweep",
             bar_format="{desc}: {percentage:3.0f}%|{bar}| [{elapsed}<{remaining}]{postfix}",
         )
