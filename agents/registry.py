@@ -38,8 +38,6 @@ from pathlib import Path
 from typing import Any, Protocol, runtime_checkable
 
 from agents.controller import LookupTableController
-from agents.ga import GeneticAlgorithm
-from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from hexapod_envs import validation as check
 
 ENTRY_POINT_GROUP = "hexapod_gaits.learners"
@@ -52,7 +50,7 @@ ENTRY_POINT_GROUP = "hexapod_gaits.learners"
 
 @runtime_checkable
 class Learner(Protocol):
-    """What a learner is: the surface every benchmark uses (see the module docstring)."""
+    """Describe what a learner is: the surface every benchmark uses (see the module docstring)."""
 
     def act(self, observations: dict, explore: bool = True) -> dict: ...
 
@@ -75,11 +73,12 @@ class PluginWarning(UserWarning):
 
 
 def load_entry_point(entry: str) -> type:
-    """The class that an entry point ``"module:Class"`` names, its module imported.
+    """Import the module of an entry point ``"module:Class"`` and return the class it names.
 
     Raises:
-        ValueError: the module cannot be imported or raises when imported (the message names the
-            entry point and the error), or has no class of that name.
+        ValueError: a relative module name; a module that cannot be imported or raises when
+            imported (the message names the entry point and the error); or a module without that
+            class.
     """
     module, _, attr = entry.partition(":")
     if module.startswith("."):
@@ -97,7 +96,11 @@ def load_entry_point(entry: str) -> type:
 
 
 def check_surface(cls: type) -> type:
-    """``cls`` if it has every method of :class:`Learner`, else a ValueError."""
+    """Return ``cls`` if it has every method of :class:`Learner`.
+
+    Raises:
+        ValueError: naming the methods it lacks.
+    """
     missing = [method for method in SURFACE if not callable(getattr(cls, method, None))]
     if missing:
         raise ValueError(f"cls: {cls.__name__} lacks the learner methods {missing}")
@@ -105,8 +108,9 @@ def check_surface(cls: type) -> type:
 
 
 class LearnerRegistry(MutableMapping):
-    """Learner name -> class, where a class may also be registered as a ``"module:Class"`` entry
-    point (as Gymnasium's ``register`` takes one), imported the first time it is looked up.
+    """Map learner names to classes, where a class may also be registered as a
+    ``"module:Class"`` entry point (as Gymnasium's ``register`` takes one), imported the first
+    time it is looked up.
 
     The learners that installed distributions declare in the :data:`ENTRY_POINT_GROUP` entry
     points join the registry the first time it is read (names registered here first win), and
@@ -137,17 +141,18 @@ class LearnerRegistry(MutableMapping):
                 self._entries[point.name] = point.value
 
     def entry(self, name: str) -> type | str | None:
-        """What ``name`` was registered with (a class or an entry point), without importing."""
+        """Return what ``name`` was registered with (a class or an entry point), without
+        importing."""
         self._discover()
         return self._entries.get(name)
 
     def registered(self, name: str) -> type | str | None:
-        """What ``name`` is registered with so far, without reading the installed
+        """Return what ``name`` is registered with so far, without reading the installed
         distributions' entry points (so that a name registered before they are read wins)."""
         return self._entries.get(name)
 
     def __getitem__(self, name: str) -> type:
-        """The class of ``name``, imported if it is an entry point; a ``KeyError`` for a name not
+        """Return the class of ``name``, imported if it is an entry point; a ``KeyError`` for a name not
         registered, a ``ValueError`` naming the learner for one that cannot be loaded."""
         self._discover()
         entry = self._entries[name]
@@ -174,7 +179,7 @@ class LearnerRegistry(MutableMapping):
         return len(self._entries)
 
     def snapshot(self) -> dict[str, type | str]:
-        """Every entry (name -> class or entry point), to restore with :meth:`restore`."""
+        """Return every entry (name -> class or entry point), to restore with :meth:`restore`."""
         self._discover()
         return dict(self._entries)
 
@@ -211,17 +216,21 @@ def register_learner(name: str, cls: type | str, *, replace: bool = False) -> ty
     return cls
 
 
-_TABULAR = (CooperativeQ, IndependentQ, DistributedQ, HystereticQ)
+TABULAR_LEARNERS = ("cooperative_q", "independent_q", "distributed_q", "hysteretic_q")
+"""The names of the tabular Q-learners of this package (:mod:`agents.q_learning`)."""
 
-TABULAR_LEARNERS = tuple(cls.name for cls in _TABULAR)
-"""The names of the tabular Q-learners of this package."""
+BUILT_IN = {
+    "cooperative_q": "agents.q_learning:CooperativeQ",
+    "independent_q": "agents.q_learning:IndependentQ",
+    "distributed_q": "agents.q_learning:DistributedQ",
+    "hysteretic_q": "agents.q_learning:HystereticQ",
+    "ga": "agents.ga:GeneticAlgorithm",
+    "central_dqn": "agents.dqn:CentralDQN",
+    "shared_dqn": "agents.dqn:SharedDQN",
+}
+"""The learners of this package (what the reproduction runs unless told to run more), as entry
+points: the registry imports no learner module (so that the learners' base class may look a saved
+learner's class up here), each is imported the first time its name is looked up."""
 
-for _cls in _TABULAR:
-    register_learner(_cls.name, _cls)
-
-register_learner(GeneticAlgorithm.name, GeneticAlgorithm)
-register_learner("central_dqn", "agents.dqn:CentralDQN")
-register_learner("shared_dqn", "agents.dqn:SharedDQN")
-
-BUILTIN_LEARNERS = (*TABULAR_LEARNERS, GeneticAlgorithm.name, "central_dqn", "shared_dqn")
-"""The learners of this package (what the reproduction runs unless told to run more)."""
+for _name, _entry in BUILT_IN.items():
+    register_learner(_name, _entry)

@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 from gymnasium import spaces
 from matrix_games import MatrixGameEnv, climbing_game, penalty, penalty_game
+from memory import peak_memory
 
 from agents.base import TabularLearner, Transition, run_episode
 from agents.callbacks import Callback, CurveRecorder, StopTrainingOnReturn
-from agents.layout import FlatSpace
+from agents.layout import FlatSpace, check_env_matches
 from agents.q_learning import CooperativeQ, DistributedQ, HystereticQ, IndependentQ
 from agents.registry import LEARNERS, TABULAR_LEARNERS, register_learner
 from agents.schedules import (
@@ -481,6 +482,26 @@ def test_unsupported_spaces_and_bad_share():
         CooperativeQ(climbing_game(), share="all")
 
 
+def test_a_rule_without_its_arrays_or_update_cannot_be_made():
+    assert TabularLearner.__abstractmethods__ == {"initial_arrays", "update_batch"}
+
+    class NoUpdate(TabularLearner):
+        def initial_arrays(self):
+            return {"q": self.value_array(0.0)}
+
+    with pytest.raises(TypeError, match="update_batch"):
+        NoUpdate(climbing_game())
+
+
+def test_an_env_of_other_agents_or_spaces_is_refused_naming_both():
+    """check_env_matches: the one check of the tabular learners and the DQN baselines."""
+    learner = CooperativeQ(climbing_game())
+    check_env_matches(learner.layout, climbing_game())
+    for other in (MatrixGameEnv(np.zeros((2, 3))), kafka_v0.parallel_env()):
+        with pytest.raises(ValueError, match=r"env: its agents or spaces differ .*\(agents \["):
+            check_env_matches(learner.layout, other)
+
+
 def test_bad_learn_calls():
     env = climbing_game()
     learner = CooperativeQ(env)
@@ -733,3 +754,37 @@ def test_a_learner_file_never_unpickles(tmp_path):
     )
     with pytest.raises(ValueError, match=r"pickled\.npz: not a tabular learner file"):
         TabularLearner.load(path, env)
+
+
+@pytest.mark.parametrize(
+    ("fill", "entry"), [(np.nan, "q"), (np.inf, "q"), (-np.inf, "q"), (np.nan, "r_max")]
+)
+def test_a_learner_file_of_non_finite_values_is_refused_naming_the_entry(tmp_path, fill, entry):
+    meta, arrays, env = saved_learner(tmp_path)
+    arrays[entry] = np.full_like(arrays[entry], fill)
+    path = tmp_path / "bad.npz"
+    np.savez(path, metadata=np.array(json.dumps(meta)), **arrays)
+    with pytest.raises(ValueError, match=rf"bad\.npz: entry '{entry}': holds NaN or infinite"):
+        TabularLearner.load(path, env)
+
+
+def test_minus_infinity_loads_where_the_learner_starts_with_it(tmp_path):
+    env = kafka_v0.parallel_env()
+    path = tmp_path / "q.npz"
+    learner = DistributedQ(env, share="roles", seed=1)
+    assert np.isneginf(learner.arrays["q"]).all()
+    learner.learn(env, episodes=2).save(path)
+    loaded = TabularLearner.load(path, env)
+    assert np.isneginf(loaded.arrays["q"]).any()
+    assert all(np.array_equal(loaded.arrays[k], learner.arrays[k]) for k in learner.arrays)
+
+
+def test_a_learner_file_reads_only_its_tables(tmp_path):
+    meta, arrays, env = saved_learner(tmp_path)
+    path = tmp_path / "extra.npz"
+    junk = np.zeros(2**24, np.uint8)  # 16 MiB, deflated to 16 KiB
+    np.savez_compressed(path, metadata=np.array(json.dumps(meta)), junk=junk, **arrays)
+    with peak_memory() as peak:
+        loaded = TabularLearner.load(path, env)
+    assert np.array_equal(loaded.arrays["q"], arrays["q"])
+    assert peak.bytes < 2**22  # the tables and the learner, not the junk

@@ -11,7 +11,7 @@ import pytest
 from fresh_python import run_python
 
 from hexapod_envs import FOUR_ZONES, THREE_ZONES, Discretization, HexapodConfig, HexapodModel
-from hexapod_envs.analysis import solve_average_reward, tripod_cycle
+from hexapod_envs.analysis import solve_average_reward, tripod_cycle, tripod_policy
 from hexapod_envs.morphology import STROKE, Morphology
 from hexapod_envs.physics import (
     PhysicsDivergence,
@@ -24,7 +24,7 @@ from hexapod_envs.physics import (
 from hexapod_envs.physics.engine import default_threads
 from hexapod_envs.physics.mjcf import standing_height
 from hexapod_envs.physics.postures import Postures, swing_front
-from hexapod_envs.physics.walking import tripod_policy, walk
+from hexapod_envs.physics.walking import walk_body
 
 PARAMS = PhysicsParams()
 
@@ -99,7 +99,7 @@ def test_phased_targets():
 # -- walking -----------------------------------------------------------------------------------
 def test_the_kinematic_optimum_walks_the_belt_in_3_zones():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
-    walked = walk(model, solve_average_reward(model).policy, 40)
+    walked = walk_body(model, solve_average_reward(model).policy, 40)
     assert walked.speed[0] >= 4.0
     assert walked.falls[0] == 0
     assert set(walked.states[:, 0]) == set(tripod_cycle(model).tolist())  # the tripod, measured
@@ -108,7 +108,7 @@ def test_the_kinematic_optimum_walks_the_belt_in_3_zones():
 def test_the_abddcc_tripod_walks_the_belt_in_4_zones():
     model = HexapodModel(HexapodConfig(zones=4))
     cycle = tripod_cycle(model)
-    walked = walk(model, tripod_policy(model), 36, init=model.decode_state(cycle[0]))
+    walked = walk_body(model, tripod_policy(model), 36, init=model.decode_state(cycle[0]))
     assert walked.speed[0] >= 2.67
     assert walked.falls[0] == 0
     np.testing.assert_array_equal(walked.states[:, 0], np.resize(cycle, 37))
@@ -116,7 +116,7 @@ def test_the_abddcc_tripod_walks_the_belt_in_4_zones():
 
 def test_staying_walks_nowhere_and_lifting_every_leg_falls():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
-    walked = walk(model, np.zeros(model.n_states, dtype=np.int64), 10)
+    walked = walk_body(model, np.zeros(model.n_states, dtype=np.int64), 10)
     assert abs(walked.speed[0]) < 0.05
     assert walked.falls[0] == 0
     robot = PhysicsRobotBatch(model, 1)
@@ -130,7 +130,7 @@ def test_staying_walks_nowhere_and_lifting_every_leg_falls():
 def test_the_ground_rig_walks_forward():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
     policy = solve_average_reward(model).policy
-    walked = walk(model, policy, 16, params=PhysicsParams(rig="ground"))
+    walked = walk_body(model, policy, 16, params=PhysicsParams(rig="ground"))
     assert walked.speed[0] > 2.0
     assert walked.falls[0] == 0
 
@@ -257,7 +257,7 @@ BAD = {
     **dict.fromkeys(["armature", "friction", "belt_damping", "settle_time"], NON_NEGATIVE),
     **dict.fromkeys(["touch_margin", "reset_noise_scale"], NON_NEGATIVE),
     "lift_angle": [0.0, 1.6, float("nan")],
-    "frame_skip": [0, 2.5, True, "75"],
+    "frame_skip": [0, 2.5, True, "75", 10**7],
     "phase_delay": [1.0, -0.1, float("nan")],
     "fall_height": [1.0, -0.1],
     "fall_tilt": [0.0, 1.6],
@@ -270,6 +270,71 @@ def test_every_parameter_has_its_bad_values_refused_by_name():
         for value in values:
             with pytest.raises(ValueError, match=f"^{name}: "):
                 PhysicsParams(**{name: value})
+
+
+@pytest.mark.parametrize(
+    ("changes", "message"),
+    [
+        ({"foot_radius": 1e-9}, r"^foot_radius: expected a finite number in \[0.001, 10.0\]"),
+        ({"body_unit": 1e-6}, r"^body_unit: expected a finite number in \[0.01, 10.0\]"),
+        ({"foot_mass": 1e-9}, r"^foot_mass: expected a finite number in \[0.0001, 1000.0\]"),
+        ({"timestep": 1e-9}, r"^timestep: expected a finite number in \[1e-06, 0.1\]"),
+        ({"frame_skip": 10**7}, r"^frame_skip: expected an integer from 1 to 10000, got 10000000"),
+        (
+            {"settle_time": 1e6},
+            r"^settle_time: expected at most 100000 substeps of timestep 0.004 \(400 s\), got "
+            r"1000000.0 \(250000000 substeps\)",
+        ),
+        ({"timestep": 1e-6}, r"^settle_time: .* got 0.5 \(500000 substeps\)"),
+    ],
+)
+def test_parameters_are_bounded_by_what_the_model_can_simulate(changes, message):
+    with pytest.raises(ValueError, match=message):
+        PhysicsParams(**changes)
+    PhysicsParams(timestep=1e-5, frame_skip=10_000, foot_radius=1e-3, body_unit=0.01)  # the ends
+
+
+def test_a_long_simulation_stops_at_ctrl_c():
+    done = run_python(
+        """
+        import os, signal, threading, time
+        import numpy as np
+        from hexapod_envs import HexapodConfig, HexapodModel
+        from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch
+        signal.signal(signal.SIGINT, signal.default_int_handler)  # a test runner may ignore it
+        params = PhysicsParams(settle_time=100.0, timestep=0.001)  # 1e5 substeps a reset
+        robots = PhysicsRobotBatch(HexapodModel(HexapodConfig()), 16, params, n_threads=1)
+        threading.Timer(0.5, os.kill, (os.getpid(), signal.SIGINT)).start()
+        start = time.monotonic()
+        try:
+            robots.reset(np.random.default_rng(0))  # some 25 s of simulation
+        except KeyboardInterrupt:
+            print(time.monotonic() - start < 3)
+        """
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["True"]
+
+
+def test_mujocos_own_warning_is_held_where_the_package_raises_its_own(tmp_path):
+    done = run_python(
+        f"""
+        import os
+        os.chdir({str(tmp_path)!r})
+        import numpy as np
+        from hexapod_envs import HexapodConfig, HexapodModel
+        from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch
+        stiff = PhysicsParams(swing_kp=1e4, swing_damping=0.0, armature=0.0, swing_timeconst=0.0)
+        robots = PhysicsRobotBatch(HexapodModel(HexapodConfig()), 2, stiff)
+        try:
+            robots.reset(np.random.default_rng(0))
+        except RuntimeError as error:
+            print(type(error).__name__, "BADQACC" in str(error))
+        """,
+    )
+    assert done.returncode == 0, done.stderr
+    assert done.stdout.split() == ["PhysicsDivergence", "True"]
+    assert "QACC" not in done.stderr and not (tmp_path / "MUJOCO_LOG.TXT").exists()
 
 
 def test_inconsistent_and_unknown_parameters():
@@ -326,7 +391,7 @@ def test_frames_and_a_gif_render_headless(tmp_path):
         from PIL import Image
         from hexapod_envs import HexapodConfig, HexapodModel
         from hexapod_envs.analysis import solve_average_reward
-        from hexapod_envs.physics import PhysicsRobotBatch, walk
+        from hexapod_envs.physics import PhysicsRobotBatch, walk_body
         from hexapod_envs.physics.render import PhysicsRenderer, walk_gif
         model = HexapodModel(HexapodConfig(init="BCBCBC", p_fail=0.2))
         robots = PhysicsRobotBatch(model, 2)
@@ -337,7 +402,7 @@ def test_frames_and_a_gif_render_headless(tmp_path):
         _, walked = walk_gif({str(gif)!r}, model, policy, steps=2, seed=3,
                              frames_per_step=2, width=64, height=48)
         print(Image.open({str(gif)!r}).n_frames)
-        alone = walk(model, policy, 2, seed=3)  # not rendered: the same walk
+        alone = walk_body(model, policy, 2, seed=3)  # not rendered: the same walk
         print(all(np.array_equal(getattr(walked, f), getattr(alone, f))
                   for f in ("reward", "clicks", "fallen", "states")))
         """,
@@ -345,6 +410,50 @@ def test_frames_and_a_gif_render_headless(tmp_path):
     )
     assert done.returncode == 0, done.stderr
     assert done.stdout.split() == ["5", "True"]  # the start, then 2 frames per step
+
+
+def test_a_gif_is_streamed_its_memory_does_not_grow_with_its_length(tmp_path):
+    done = run_python(
+        f"""
+        import tracemalloc
+        from hexapod_envs import HexapodConfig, HexapodModel
+        from hexapod_envs.analysis import solve_average_reward
+        from hexapod_envs.physics.render import walk_gif
+        model = HexapodModel(HexapodConfig(init="BCBCBC"))
+        policy = solve_average_reward(model).policy
+        for steps in (2, 2, 14):  # the first warms the renderer up
+            tracemalloc.start()
+            walk_gif({str(tmp_path / "walk.gif")!r}, model, policy, steps=steps, seed=3)
+            print(tracemalloc.get_traced_memory()[1])
+            tracemalloc.stop()
+        """,
+        MUJOCO_GL="egl",
+    )
+    assert done.returncode == 0, done.stderr
+    _, short, long = map(int, done.stdout.split())
+    assert long - short < 2**20  # 60 more frames of 480 x 360 x 3 bytes: 31 MB if kept
+
+
+@pytest.mark.parametrize("gl", [{}, {"MUJOCO_GL": "glfw"}], ids=["unset", "glfw"])
+def test_a_second_render_after_a_failed_gl_context_raises_the_same_error(gl):
+    done = run_python(
+        """
+        from hexapod_envs import HexapodConfig, HexapodModel
+        from hexapod_envs.physics import PhysicsRobotBatch
+        from hexapod_envs.physics.render import PhysicsRenderer
+        robots = PhysicsRobotBatch(HexapodModel(HexapodConfig()), 1)
+        for attempt in range(3):
+            try:
+                PhysicsRenderer(robots)
+            except RuntimeError as error:
+                print(str(error).split(" (")[0])
+        """,
+        **gl,
+    )
+    assert done.returncode == 0, done.stderr  # not 134: the second attempt did not abort
+    lines = done.stdout.splitlines()
+    assert len(lines) == 3 and len(set(lines)) == 1
+    assert lines[0].startswith("MuJoCo could not create an OpenGL context to render")
 
 
 def test_no_gl_context_is_an_error_that_names_mujoco_gl():

@@ -10,7 +10,7 @@ from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
-from benchmarks.sweep.grid import EVERY_LEARNER, Sweep, field_docs, parse_value
+from benchmarks.sweep.grid import EVERY_LEARNER, Sweep, parse_value
 from benchmarks.sweep.plugins import (
     BUDGET_KEYWORDS,
     env_id,
@@ -21,6 +21,7 @@ from benchmarks.sweep.plugins import (
     shares_no_tables_by_default,
 )
 from benchmarks.sweep.results import check_row
+from hexapod_envs.field_docs import field_docs
 from hexapod_envs.files import read_json
 
 DOCS = field_docs(Sweep)
@@ -369,14 +370,20 @@ def check_controller_file(path: Path) -> None:
 
 
 def _controller_env(args: argparse.Namespace, path: Path) -> tuple[str, dict]:
-    """The controller's env and options: the flags', else the run.json's beside it."""
+    """The controller's env and options: the flags', else the run.json's beside it (beside the
+    link, else beside the file a link to a controller points to)."""
     if args.env is not None:
         return args.env, env_options(args)
     if args.option:
         raise ValueError("--option: give --env too")
-    run_file = path.parent / "run.json"
-    if not run_file.is_file():
-        raise FileNotFoundError(f"{run_file}: no such file; give the controller's env with --env")
+    places = dict.fromkeys([path.parent / "run.json", path.resolve().parent / "run.json"])
+    run_file = next((place for place in places if place.is_file()), None)
+    if run_file is None:
+        looked = " nor ".join(map(str, places))
+        raise FileNotFoundError(
+            f"CONTROLLER {path}: no run.json beside it ({looked}: no such file); give the "
+            "controller's env with --env"
+        )
     row = read_json(run_file, "a run.json written by train")
     try:
         spec = check_row(row)["spec"]

@@ -1,7 +1,8 @@
 """The paper's Kafka experiment for every learner that learns per step, over many seeds.
 
-Each learner of :data:`agents.registry.LEARNERS` whose ``learn`` takes a budget of steps (the
-tabular Q-learners and the DQN baselines; not the GA, which scores whole controllers) gets the
+Each of the package's learners (:data:`agents.registry.BUILT_IN`, and those the user adds) whose
+``learn`` takes a budget of steps (the tabular Q-learners and the DQN baselines; not the GA, which
+scores whole controllers) gets the
 experiment of Figure 5: the Kafka robot, 10-step episodes from BCBCBC, the paper's linear
 ``p_explore`` from 1 to 0 over the run, 3000 steps. Each run is a sweep run, scored exactly
 (:mod:`benchmarks.reproduce.training`): ``return_ratio`` (the greedy controller's 10-step return
@@ -21,12 +22,11 @@ from typing import Any
 
 import numpy as np
 
-from agents.registry import BUILTIN_LEARNERS, LEARNERS
+from agents.registry import BUILT_IN, LEARNERS
 from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import scoring
 from benchmarks.reproduce.jobs import Job
-from benchmarks.reproduce.kafka import STEPS, random_controller
-from benchmarks.reproduce.kafka_run import LEARNER_OPTIONS
+from benchmarks.reproduce.kafka import LEARNER_OPTIONS, STEPS, random_controller
 from benchmarks.reproduce.markdown import table
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
@@ -57,6 +57,8 @@ gradient step of 256 transitions per step of 2 robots (1500 steps in a run of 30
 at a learning rate of 3e-3; the others are agents.dqn's defaults. The README says why."""
 RANDOM = "random tables"
 OPTIMUM = "DP optimum"
+IDS = {OPTIMUM: "dp_optimum", RANDOM: "random_tables"}
+"""The keys in results.json of the rows that are no learner (a learner's is its registry name)."""
 METRIC_COLUMNS = {
     "return_ratio": ("greedy 10-step return / optimum", 3),
     "speed": ("long-run speed (clicks/step)", 2),
@@ -83,7 +85,7 @@ def learners(extra: Sequence[str] = ()) -> list[str]:
         ValueError: a name of ``extra`` is not a learner, cannot be loaded, is given twice or is
             already run, or its ``learn`` takes no budget of steps.
     """
-    names = [n for n in BUILTIN_LEARNERS if is_dqn(n) or "steps" in budget_keywords(LEARNERS[n])]
+    names = [n for n in BUILT_IN if is_dqn(n) or "steps" in budget_keywords(LEARNERS[n])]
     for name in extra:
         if name in names:
             raise ValueError(f"--learners {name}: named twice, or one of the package's {names}")
@@ -103,22 +105,24 @@ def is_dqn(name: str) -> bool:
 
 
 def specs(
-    effort,
+    budget,
     seed: int,
     seeds: int,
     env_options: dict | None = None,
     extra: Sequence[str] = (),
 ) -> list[RunSpec]:
-    """Every run: ``seeds`` seeds from ``seed`` per learner of :func:`learners` (at most the
-    effort's ``dqn_seeds`` for the DQNs), on the Kafka variant ``env_options``."""
+    """Every run: ``seeds`` seeds from ``seed`` per learner of :func:`learners` (``extra`` the
+    user's besides the package's; at most the budget's ``dqn_seeds`` for the DQNs, of
+    ``dqn_steps``; ``steps`` for the others; long runs of ``long_run_steps``), on the Kafka variant
+    ``env_options``."""
     runs = []
     for name in learners(extra):
         dqn = is_dqn(name)
         options = DQN_OPTIONS if dqn else LEARNER_OPTIONS
-        n = min(seeds, effort.dqn_seeds) if dqn else seeds
-        steps = effort.dqn_steps if dqn else effort.steps
+        n = min(seeds, budget.dqn_seeds) if dqn else seeds
+        steps = budget.dqn_steps if dqn else budget.steps
         runs += [
-            kafka_spec(name, options, s, steps, effort.long_run_steps, env_options)
+            kafka_spec(name, options, s, steps, budget.long_run_steps, env_options)
             for s in range(seed, seed + n)
         ]
     return runs
@@ -410,8 +414,9 @@ def write(rows: Sequence[dict], random: Sequence[dict], seed: int, out: Path) ->
 
 
 def headline(rows: Sequence[Row]) -> dict:
+    """The rows for results.json, by learner (:data:`IDS` for the optimum and random tables)."""
     return {
-        row.learner: {
+        IDS.get(row.learner, row.learner): {
             "seeds": row.seeds,
             "steps": row.steps,
             "optimal_seeds": row.optimal,

@@ -2,16 +2,30 @@
 
 from __future__ import annotations
 
-import ast
-import functools
-import inspect
-import itertools
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 
 from hexapod_envs import validation as check
 from hexapod_envs.morphology import STROKE
 
 RIGS = ("treadmill", "ground")
+
+MAX_DECISION_SUBSTEPS = 10_000
+"""The most substeps of a decision step (``frame_skip``): a robot's substep costs some 15 us here,
+so a decision step costs at most some 0.15 s a robot."""
+MAX_SETTLE_SUBSTEPS = 100_000
+"""The most substeps of the settling after a reset (``settle_time / timestep``): at most some
+1.5 s a robot reset."""
+TIMESTEP_BOUNDS = (1e-6, 0.1)
+"""Seconds: below a microsecond, even the most substeps a decision step may have cover 10 ms."""
+BODY_UNIT_BOUNDS = (0.01, 10.0)
+"""Metres: rewards are belt travel in body units, so they grow as the unit shrinks (the default
+body at 1 cm earns down to -120 clicks a step, at 1 um about -1e6)."""
+LENGTH_BOUNDS = (1e-3, 10.0)
+"""Metres, of the body's other lengths (a foot of radius 1e-9 has no inertia MuJoCo can take)."""
+MASS_BOUNDS = (1e-4, 1e3)
+"""Kilograms, of every mass."""
+LENGTHS = ("torso_thickness", "leg_reach", "leg_drop", "foot_radius")
+MASSES = ("torso_mass", "hip_mass", "leg_mass", "foot_mass", "belt_mass")
 
 
 @dataclass(frozen=True)
@@ -19,7 +33,7 @@ class PhysicsParams:
     """The body, its servos, its rig and how a decision step is simulated.
 
     Lengths are in metres, masses in kilograms, angles in radians, times in seconds. The defaults
-    are tuned so that the kinematic model's optimal tripods walk (how: :mod:`hexapod_envs.physics`);
+    are tuned so that the kinematic model's optimal tripods walk (how: docs/design.md §8.1);
     the morphology (leg names, mount points, stroke) and the zones come from the model's
     configuration.
     """
@@ -121,21 +135,13 @@ class PhysicsParams:
 
     def __post_init__(self) -> None:
         check.choice("rig", self.rig, RIGS)
-        for name in (
-            "body_unit",
-            "torso_mass",
-            "torso_thickness",
-            "hip_mass",
-            "leg_mass",
-            "foot_mass",
-            "leg_reach",
-            "leg_drop",
-            "foot_radius",
-            "swing_kp",
-            "lift_kp",
-            "timestep",
-            "belt_mass",
-        ):
+        check.number("body_unit", self.body_unit, *BODY_UNIT_BOUNDS)
+        check.number("timestep", self.timestep, *TIMESTEP_BOUNDS)
+        for name in LENGTHS:
+            check.number(name, getattr(self, name), *LENGTH_BOUNDS)
+        for name in MASSES:
+            check.number(name, getattr(self, name), *MASS_BOUNDS)
+        for name in ("swing_kp", "lift_kp"):
             check.number(name, getattr(self, name), 0.0, low_open=True)
         for name in (
             "swing_damping",
@@ -151,7 +157,13 @@ class PhysicsParams:
         ):
             check.number(name, getattr(self, name), 0.0)
         check.number("lift_angle", self.lift_angle, 0.0, 1.5, low_open=True)
-        check.integer("frame_skip", self.frame_skip, 1)
+        check.integer("frame_skip", self.frame_skip, 1, MAX_DECISION_SUBSTEPS)
+        if self.settle_substeps > MAX_SETTLE_SUBSTEPS:
+            raise ValueError(
+                f"settle_time: expected at most {MAX_SETTLE_SUBSTEPS} substeps of timestep "
+                f"{self.timestep} ({MAX_SETTLE_SUBSTEPS * self.timestep:g} s), got "
+                f"{self.settle_time!r} ({self.settle_substeps} substeps)"
+            )
         check.number("phase_delay", self.phase_delay, 0.0, 1.0, high_open=True)
         check.number("fall_height", self.fall_height, 0.0, 1.0, high_open=True)
         check.number("fall_tilt", self.fall_tilt, 0.0, 1.5, low_open=True)
@@ -168,20 +180,11 @@ class PhysicsParams:
             )
 
     @property
+    def settle_substeps(self) -> int:
+        """Substeps of the settling after a reset."""
+        return round(self.settle_time / self.timestep)
+
+    @property
     def decision_period(self) -> float:
         """Simulated seconds per decision step."""
         return self.frame_skip * self.timestep
-
-
-@functools.cache
-def parameter_docs() -> dict[str, str]:
-    """Every field of :class:`PhysicsParams` -> its docstring (the string under it in the class's
-    source), whitespace collapsed, in field order: the one text of each parameter, which the
-    envs' docstrings list (read from the source once; the dict is shared: do not change it)."""
-    body = ast.parse(inspect.getsource(PhysicsParams)).body[0].body
-    docs = {
-        field.target.id: " ".join(doc.value.value.split())
-        for field, doc in itertools.pairwise(body)
-        if isinstance(field, ast.AnnAssign) and isinstance(doc, ast.Expr)
-    }
-    return {f.name: docs[f.name] for f in fields(PhysicsParams)}
