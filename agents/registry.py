@@ -152,8 +152,8 @@ class LearnerRegistry(MutableMapping):
         return self._entries.get(name)
 
     def __getitem__(self, name: str) -> type:
-        """Return the class of ``name``, imported if it is an entry point; a ``KeyError`` for a name not
-        registered, a ``ValueError`` naming the learner for one that cannot be loaded."""
+        """Return the class of ``name``, imported if it is an entry point; a ``KeyError`` for a
+        name not registered, a ``ValueError`` naming the learner for one that cannot be loaded."""
         self._discover()
         entry = self._entries[name]
         if isinstance(entry, str):

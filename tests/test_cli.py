@@ -900,7 +900,7 @@ def test_the_models_analysis_of_a_body_says_so_and_physics_walks_the_bodys_optio
         walked["params"] = params
         return "walked"
 
-    monkeypatch.setattr(show, "write_walk_gif", walk)
+    monkeypatch.setattr(show, "physics_gif", walk)
     controller = str(trained / "controller.json")
     gif = str(tmp_path / "walk.gif")
     assert main(["show", controller, "--env", "KafkaPhysics", "-o", "friction", "0.5",

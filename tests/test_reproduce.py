@@ -412,9 +412,13 @@ def sweep_runs(command: str):
 
 def test_the_sweep_commands_printed_are_the_reproductions_runs_seed_for_seed():
     from benchmarks.reproduce import damage
+    from benchmarks.reproduce.experiments import damage as damage_experiment
 
-    smoke = EFFORTS["smoke"]
-    for specs in (baselines.specs(smoke, 4, 3), damage.specs(smoke, 4)):
+    smoke = baselines_experiment.BUDGETS["smoke"]
+    for specs in (
+        baselines.specs(smoke, 4, 3),
+        damage.specs(damage_experiment.BUDGETS["smoke"], 4),
+    ):
         commands = baselines.sweep_commands(specs)
         assert {spec.key for c in commands for spec in sweep_runs(c)} == {s.key for s in specs}
     coop = next(s for s in baselines.specs(smoke, 0, 1) if s.algo == LEARNER)
@@ -429,20 +433,48 @@ def test_the_sweep_commands_printed_are_the_reproductions_runs_seed_for_seed():
 
 
 def test_the_baselines_run_the_packages_learners_and_the_ones_named(monkeypatch):
-    from agents.registry import BUILTIN_LEARNERS
+    from agents.registry import BUILT_IN
 
-    smoke = EFFORTS["smoke"]
+    smoke = baselines_experiment.BUDGETS["smoke"]
     saved = LEARNERS.snapshot()
     try:
         LEARNERS["fmq_like"] = LEARNERS["hysteretic_q"]  # as an installed plug-in would be
         assert "fmq_like" not in baselines.learners()
-        assert set(baselines.learners()) <= set(BUILTIN_LEARNERS)
+        assert set(baselines.learners()) <= set(BUILT_IN)
         assert baselines.learners(["fmq_like"])[-1] == "fmq_like"
         assert {s.algo for s in baselines.specs(smoke, 0, 1, extra=["fmq_like"])} >= {"fmq_like"}
         for bad, message in (("nope", "not in the registry"), ("ga", "no budget of steps"),
                              ("cooperative_q", "named twice")):  # fmt: skip
             with pytest.raises(ValueError, match=message):
                 baselines.learners([bad])
+    finally:
+        LEARNERS.restore(saved)
+
+
+def test_learners_reach_the_baselines_experiment_with_opt_in_experiments(tmp_path, monkeypatch):
+    from benchmarks.reproduce import pipeline
+
+    saved, given = LEARNERS.snapshot(), {}
+
+    def interrupted(experiments, out, effort, seed, seeds, workers, learners=()):
+        given.update(ids=[m.ID for m in experiments], learners=list(learners))
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pipeline, "reproduce", interrupted)
+    try:
+        LEARNERS["fmq_like"] = LEARNERS["hysteretic_q"]
+        argv = ["reproduce", "--smoke", "--out", str(tmp_path / "out"), "--learners", "fmq_like"]
+        assert main([*argv, "--with", "search"]) == 130
+        assert given["learners"] == ["fmq_like"] and "search" in given["ids"]
+        contexts = pipeline.contexts(EXPERIMENTS, tmp_path, "smoke", 0, 1, given["learners"])
+        context = contexts[EXPERIMENTS.index(baselines_experiment)]
+        algos = {s["algo"] for job in baselines_experiment.jobs(context) for s in job.args[0]}
+        assert "fmq_like" in algos and "cooperative_q" in algos
+        plain = pipeline.contexts(EXPERIMENTS, tmp_path, "smoke", 0, 1)
+        context = plain[EXPERIMENTS.index(baselines_experiment)]
+        assert "fmq_like" not in {
+            s["algo"] for job in baselines_experiment.jobs(context) for s in job.args[0]
+        }
     finally:
         LEARNERS.restore(saved)
 
