@@ -451,6 +451,20 @@ def test_the_baselines_run_the_packages_learners_and_the_ones_named(monkeypatch)
         LEARNERS.restore(saved)
 
 
+def test_the_baselines_and_damage_sections_print_their_sweep_commands(runs):
+    from benchmarks.reproduce.experiments import damage as damage_experiment
+
+    out = runs[0]
+    sections = {
+        part.partition("\n")[0]: part for part in (out / "report.md").read_text().split("\n## ")
+    }
+    for module, table in ((baselines_experiment, "baselines.md"), (damage_experiment, "damage.md")):
+        for text in (sections[module.TITLE], (out / table).read_text()):
+            commands = text.partition("```\n")[2].partition("```")[0].splitlines()
+            assert commands and all(c.startswith("hexapod sweep --algo ") for c in commands)
+    assert "--algo cooperative_q" in sections[baselines_experiment.TITLE]
+
+
 def test_learners_reach_the_baselines_experiment_with_opt_in_experiments(tmp_path, monkeypatch):
     from benchmarks.reproduce import pipeline
 
