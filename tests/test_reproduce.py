@@ -443,6 +443,9 @@ def test_the_baselines_run_the_packages_learners_and_the_ones_named(monkeypatch)
         assert set(baselines.learners()) <= set(BUILT_IN)
         assert baselines.learners(["fmq_like"])[-1] == "fmq_like"
         assert {s.algo for s in baselines.specs(smoke, 0, 1, extra=["fmq_like"])} >= {"fmq_like"}
+        entry = "agents.q_learning:HystereticQ"  # a learner named by its class, not registered
+        assert entry in {s.algo for s in baselines.specs(smoke, 0, 1, extra=[entry])}
+        assert baselines.is_dqn("agents.dqn:SharedDQN") and not baselines.is_dqn(entry)
         for bad, message in (("nope", "not in the registry"), ("ga", "no budget of steps"),
                              ("cooperative_q", "named twice")):  # fmt: skip
             with pytest.raises(ValueError, match=message):

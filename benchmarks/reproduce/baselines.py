@@ -99,8 +99,9 @@ def learners(extra: Sequence[str] = ()) -> list[str]:
 
 
 def is_dqn(name: str) -> bool:
-    """Whether ``name`` is a DQN baseline (known without importing torch)."""
-    entry = LEARNERS.entry(name)
+    """Whether ``name`` (a registered name or a ``"module:Class"``) is a DQN baseline (known
+    without importing torch)."""
+    entry = LEARNERS.entry(name) or name
     return (entry.partition(":")[0] if isinstance(entry, str) else entry.__module__) == "agents.dqn"
 
 
