@@ -31,6 +31,7 @@ NAME, reports) in one of three ways:
 from __future__ import annotations
 
 import importlib
+import warnings
 from collections.abc import Iterator, MutableMapping
 from importlib.metadata import entry_points
 from pathlib import Path
@@ -67,16 +68,28 @@ SURFACE = ("act", "learn", "greedy_controller", "save", "load")
 """The methods of :class:`Learner`, which :func:`register_learner` checks a class for."""
 
 
+class PluginWarning(UserWarning):
+    """An installed learner plug-in that cannot be loaded, or that is named like a built-in."""
+
+
 def load_entry_point(entry: str) -> type:
     """Import the module of an entry point ``"module:Class"`` and return the class it names.
 
     Raises:
-        ValueError: a relative module name, or a module without that class.
+        ValueError: a relative module name; a module that cannot be imported or raises when
+            imported (the message names the entry point and the error); or a module without that
+            class.
     """
     module, _, attr = entry.partition(":")
     if module.startswith("."):
         raise ValueError(f"module {module!r}: a relative module name; give the absolute one")
-    cls = getattr(importlib.import_module(module), attr, None)
+    try:
+        imported = importlib.import_module(module)
+    except Exception as error:  # a plug-in's module may raise anything at import
+        raise ValueError(
+            f"{entry}: its module cannot be imported: {type(error).__name__}: {error}"
+        ) from None
+    cls = getattr(imported, attr, None)
     if not isinstance(cls, type):
         raise ValueError(f"module {module!r} has no class {attr!r}")
     return cls
@@ -111,10 +124,21 @@ class LearnerRegistry(MutableMapping):
         self._discovered = False
 
     def _discover(self) -> None:
+        """Add the installed distributions' entry points; one named like a learner registered
+        before is left out with a :class:`PluginWarning`."""
         if not self._discovered:
             self._discovered = True
             for point in entry_points(group=ENTRY_POINT_GROUP):
-                self._entries.setdefault(point.name, point.value)
+                if point.name in self._entries:
+                    if self._entries[point.name] != point.value:
+                        warnings.warn(
+                            f"learner plug-in {point.name!r} ({point.value}) is named like the "
+                            f"learner registered before it; {point.name!r} stays that one",
+                            PluginWarning,
+                            stacklevel=2,
+                        )
+                    continue
+                self._entries[point.name] = point.value
 
     def entry(self, name: str) -> type | str | None:
         """Return what ``name`` was registered with (a class or an entry point), without
@@ -128,10 +152,16 @@ class LearnerRegistry(MutableMapping):
         return self._entries.get(name)
 
     def __getitem__(self, name: str) -> type:
+        """Return the class of ``name``, imported if it is an entry point; a ``KeyError`` for a
+        name not registered, a ``ValueError`` naming the learner for one that cannot be loaded."""
         self._discover()
         entry = self._entries[name]
         if isinstance(entry, str):
-            entry = self._entries[name] = check_surface(load_entry_point(entry))
+            try:
+                entry = check_surface(load_entry_point(entry))
+            except ValueError as error:
+                raise ValueError(f"learner {name!r}: {error}") from None
+            self._entries[name] = entry
         return entry
 
     def __setitem__(self, name: str, cls: type | str) -> None:
@@ -207,9 +237,9 @@ BUILT_IN = {
     "central_dqn": "agents.dqn:CentralDQN",
     "shared_dqn": "agents.dqn:SharedDQN",
 }
-"""The learners of this package, as entry points: the registry imports no learner module (so
-that the learners' base class may look a saved learner's class up here), each is imported the
-first time its name is looked up."""
+"""The learners of this package (what the reproduction runs unless told to run more), as entry
+points: the registry imports no learner module (so that the learners' base class may look a saved
+learner's class up here), each is imported the first time its name is looked up."""
 
 for _name, _entry in BUILT_IN.items():
     register_learner(_name, _entry)

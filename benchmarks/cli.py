@@ -9,7 +9,8 @@ On Linux without a display, MuJoCo renders through EGL (``MUJOCO_GL=egl``) unles
 says otherwise.
 
 Exit status: 0 on success, 2 for bad input (an option argparse or the command rejects, a missing,
-malformed or unwritable file: the message names it), 1 when the work itself failed (a run raised),
+malformed or unwritable file, a full disk: the message names it), 1 when the work itself failed
+(a run raised),
 130 when interrupted, 141 when standard output was closed early (``hexapod show ... | head -1``:
 the command stops quietly, as one killed by SIGPIPE would).
 """
@@ -20,6 +21,7 @@ import argparse
 import importlib
 import os
 import sys
+import warnings
 from collections.abc import Callable, Sequence
 
 from benchmarks.commands import COMMANDS
@@ -92,15 +94,31 @@ def headless_rendering_default() -> None:
         os.environ.setdefault("MUJOCO_GL", "egl")
 
 
+def one_line_warnings() -> None:
+    """Show warnings as ``hexapod: warning: MESSAGE``, one line each (a broken learner plug-in's
+    warning is for the user, not a traceback)."""
+
+    def show(message, category, filename, lineno, file=None, line=None) -> None:
+        print(f"hexapod: warning: {message}", file=file or sys.stderr)
+
+    warnings.showwarning = show
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     """Parse ``argv`` (the process's arguments by default), run the command, return its status."""
     headless_rendering_default()
+    one_line_warnings()
     try:
         parser = build_parser()
         args = parser.parse_args(argv)
         try:
             status = int(args.handler(args) or 0)
         except INPUT_ERRORS as error:
+            print(f"hexapod {args.command}: error: {error}", file=sys.stderr)
+            return 2
+        except BrokenPipeError:
+            raise
+        except OSError as error:  # a file that cannot be written: a full disk, a lost mount
             print(f"hexapod {args.command}: error: {error}", file=sys.stderr)
             return 2
         except RuntimeError as error:

@@ -93,10 +93,17 @@ def live_members(group: int) -> list[int]:
 
 
 class Exploding(CooperativeQ):
-    """A third-party learner (``test_cli:Exploding``) whose learning fails."""
+    """A third-party learner (``test_cli:Exploding``) whose learning fails when it is told to
+    explode (as a physics variant diverges)."""
 
-    def learn(self, env, episodes=None, steps=None, callbacks=None, progress_bar=False):
-        raise ArithmeticError("boom")
+    def __init__(self, env, *, explode: bool = True, **kwargs):
+        self.explode = explode
+        super().__init__(env, **kwargs)
+
+    def learn(self, env, episodes=None, steps=None, callbacks=None, progress_bar=False, **kw):
+        if self.explode:
+            raise ArithmeticError("boom")
+        return super().learn(env, episodes, steps, callbacks, progress_bar, **kw)
 
 
 # -- help and the command registry ----------------------------------------------------------------
@@ -286,18 +293,39 @@ def test_skip_bad_rows_goes_on_says_how_many_and_counts_no_bad_row_as_done(
     assert "skipped 1 bad row(s): bad.jsonl:3 (spec.seed" in err and "7 runs in 4 groups" in out
 
 
-def test_a_failing_run_stops_the_sweep_with_status_1_and_its_traceback(tmp_path):
+def test_a_failing_run_is_recorded_the_others_finish_and_a_rerun_skips_or_retries_it(
+    tmp_path, monkeypatch, capsys
+):
     here = str(Path(__file__).parent)
-    result = hexapod(
-        "sweep", "--algo", "test_cli:Exploding", "--episodes", "5", *TINY_EVAL, "--workers", "1",
-        cwd=tmp_path, env={**os.environ, "PYTHONPATH": here},
-    )  # fmt: skip
-    assert result.returncode == 1
-    assert (
-        "hexapod sweep: failed: run hexapod_envs/Kafka-v0[]__test_cli:Exploding__0" in result.stderr
-    )
-    assert "ArithmeticError: boom" in result.stderr
-    assert read_rows(tmp_path / "results.jsonl") == []
+    grid = ["--algo", "test_cli:Exploding", "--learner-option", "explode", "true", "false",
+            "--episodes", "5", "--n-seeds", "2", *TINY_EVAL, "--workers", "1",
+            "--no-batch"]  # fmt: skip
+    env = {**os.environ, "PYTHONPATH": here}
+    result = hexapod("sweep", *grid, cwd=tmp_path, env=env)
+    assert result.returncode == 1 and "Traceback" not in result.stderr
+    assert "hexapod sweep: failed: 2 run(s) of this sweep are recorded as failed" in result.stderr
+    assert "test_cli:Exploding[" in result.stderr and "ArithmeticError: boom" in result.stderr
+    rows = read_rows(tmp_path / "results.jsonl")
+    failed = [row for row in rows if "failed" in row]
+    assert len(rows) == 4 and len(failed) == 2
+    assert all(row["spec"]["learner_options"]["explode"] for row in failed)
+    assert all(row["failed"].startswith("ArithmeticError: boom") for row in failed)
+    assert all("raise ArithmeticError" in row["traceback"] for row in failed)
+
+    again = hexapod("sweep", *grid, cwd=tmp_path, env=env)
+    assert again.returncode == 1
+    assert "4 runs, 2 already in results.jsonl, 2 failed before (skipped" in again.stderr
+    assert "0 to run" in again.stderr and len(read_rows(tmp_path / "results.jsonl")) == 4
+    retried = hexapod("sweep", *grid, "--retry-failed", "--dry-run", cwd=tmp_path, env=env)
+    assert "2 failed before (--retry-failed: they run again), 2 to run" in retried.stderr
+    assert [line.split()[0] for line in retried.stdout.splitlines()].count("failed") == 2
+
+    monkeypatch.chdir(tmp_path)
+    assert main(["report", "results.jsonl", "--metrics", "speed"]) == 0
+    out, err = capsys.readouterr()
+    assert "2 run(s) failed" in err and "2 runs in 1 groups" in out
+    summary = (tmp_path / "results" / "summary.md").read_text()
+    assert "## Failed runs" in summary and summary.count("ArithmeticError: boom") == 2
 
 
 def test_an_interrupted_then_killed_sweep_resumes_with_no_run_lost_or_duplicated(tmp_path):
@@ -481,6 +509,7 @@ def test_a_data_file_never_causes_an_import(trained, tmp_path, monkeypatch, caps
     (tmp_path / "controller.json").write_text((trained / "controller.json").read_text())
     run = json.loads((trained / "run.json").read_text())
     run["spec"]["env"] = "hexapod_test_plugin:hexapod_envs/Kafka-v0"
+    run["key"] = RunSpec.from_dict(run["spec"]).key  # a row whose key is its spec's
     (tmp_path / "run.json").write_text(json.dumps(run))
     assert main(["show", "controller.json"]) == 2
     assert "give --env hexapod_test_plugin:hexapod_envs/Kafka-v0" in capsys.readouterr().err
@@ -795,3 +824,94 @@ def test_a_bad_flag_in_a_real_process(tmp_path):
         result = hexapod(*args, cwd=tmp_path)
         assert result.returncode == 2 and message in result.stderr
         assert "Traceback" not in result.stderr
+
+
+# -- a new user's first day, and the harness's promises -------------------------------------------
+def test_the_physics_presets_are_in_the_help_and_in_the_error(capsys):
+    with pytest.raises(SystemExit):
+        main(["sweep", "--help"])
+    assert "KafkaPhysics, CrusePhysics, HexapodGaitPhysics" in " ".join(
+        capsys.readouterr().out.split()
+    )
+    assert main(["sweep", "--env", "Kafkaphysics", "--episodes", "5"]) == 2
+    err = capsys.readouterr().err
+    assert "body (KafkaPhysics, CrusePhysics, HexapodGaitPhysics)" in err and err.count("\n") == 1
+
+
+def test_the_sweep_file_holds_the_results_file_too(tmp_path, monkeypatch, capsys):
+    monkeypatch.chdir(tmp_path)
+    (tmp_path / "s.toml").write_text('results = "mine.jsonl"\nepisodes = 5\n')
+    assert main(["sweep", "--config", "s.toml", "--dry-run"]) == 0
+    assert "1 runs, 0 already in mine.jsonl, 1 to run" in capsys.readouterr().err
+    assert main(["sweep", "--config", "s.toml", "--results", "flag.jsonl", "--dry-run"]) == 0
+    assert "already in flag.jsonl" in capsys.readouterr().err  # the flag wins
+    (tmp_path / "s.toml").write_text("results = 3\nepisodes = 5\n")
+    assert main(["sweep", "--config", "s.toml"]) == 2
+    assert "s.toml: results: expected a file name, got 3" in capsys.readouterr().err
+
+
+def test_an_edited_row_is_refused_alike_by_the_dry_run_and_the_run(swept, tmp_path, monkeypatch,
+                                                                   capsys):  # fmt: skip
+    where, _ = swept
+    lines = (where / "r.jsonl").read_bytes().splitlines(keepends=True)
+    row = json.loads(lines[0])
+    row["spec"]["seed"] = 2  # the key still says its seed
+    (tmp_path / "r.jsonl").write_bytes(damaged(lines, 1, json.dumps(row).encode()))
+    monkeypatch.chdir(tmp_path)
+    for flags in (["--dry-run"], []):
+        assert main(["sweep", *GRID, "--results", "r.jsonl", *flags]) == 2
+        err = capsys.readouterr().err
+        assert "r.jsonl:1: not a results row (key: " in err and "is not the hash" in err
+    assert main(["report", "r.jsonl"]) == 2 and "r.jsonl:1" in capsys.readouterr().err
+
+
+def test_a_full_disk_is_a_clear_error_in_the_sweep(tmp_path, monkeypatch, capsys):
+    import errno
+
+    from benchmarks.sweep import results
+
+    real = os.write
+
+    def full(fd, data):  # the disk holding the results file is full
+        if os.readlink(f"/proc/self/fd/{fd}").endswith("results.jsonl"):
+            raise OSError(errno.ENOSPC, "No space left on device")
+        return real(fd, data)
+
+    monkeypatch.chdir(tmp_path)
+    monkeypatch.setattr(results.os, "write", full)
+    assert main(["sweep", "--episodes", "5", *TINY_EVAL, "--workers", "1"]) == 2
+    last = capsys.readouterr().err.splitlines()[-1]
+    assert last == (
+        "hexapod sweep: error: [Errno 28] results.jsonl: cannot write a results row: No space "
+        "left on device"
+    )
+    assert (tmp_path / "results.jsonl").read_bytes() == b""
+    assert [p.name for p in tmp_path.iterdir()] == ["results.jsonl"]
+
+
+def test_the_models_analysis_of_a_body_says_so_and_physics_walks_the_bodys_options(
+    trained, tmp_path, monkeypatch, capsys
+):
+    from benchmarks.commands import show
+
+    walked = {}
+
+    def walk(path, model, policy, init, *, steps, seed, params=None):
+        walked["params"] = params
+        return "walked"
+
+    monkeypatch.setattr(show, "physics_gif", walk)
+    controller = str(trained / "controller.json")
+    gif = str(tmp_path / "walk.gif")
+    assert main(["show", controller, "--env", "KafkaPhysics", "-o", "friction", "0.5",
+                 "--physics", gif]) == 0  # fmt: skip
+    out = capsys.readouterr().out
+    assert "of the kinematic model of this variant's legs" in out
+    assert "the body's options friction do not enter it; --physics walks the body" in out
+    assert walked["params"].friction == 0.5
+    assert main(["show", controller, "--env", "Kafka", "--physics", gif]) == 0
+    assert "kinematic model" not in capsys.readouterr().out and walked["params"] is None
+    assert main(["optimal", "--env", "KafkaPhysics", "-o", "friction", "0.5"]) == 0
+    out = capsys.readouterr().out
+    assert out.splitlines()[1].startswith("the optimum below: of the kinematic model")
+    assert "the body's options friction do not enter it" in out

@@ -84,14 +84,14 @@ def test_run_keys_hash_the_whole_spec_and_are_stable_across_processes():
     fresh = RunSpec.from_dict(base.to_dict())
     assert base == fresh and base.key == fresh.key  # base's key cached, fresh's not yet
     assert "key" not in base.to_dict() and asdict(base) == asdict(fresh)
-    # keys as earlier versions wrote them: old results files resume
-    assert base.key == "ee47a4b08ac29221adee"
+    # keys as this spec version writes them: its results files resume
+    assert base.key == "30bdc4503fa69165e6b6"
     toml = {
         "algos": ["ga"], "env": "Cruse", "seed": 7, "generations": 3,
         "vary": {"p_fail": [0.1], "coupling": ["sparse"]},
         "learner_options": {"ga": {"population_size": 10}},
     }  # fmt: skip
-    assert next(iter(expand(sweep_from(toml)))).key == "dcdb12dbf56945a1bc53"
+    assert next(iter(expand(sweep_from(toml)))).key == "b03fabed6220d8a464f3"
     code = (
         "from benchmarks.sweep.grid import RunSpec; import json, sys; "
         "print(RunSpec.from_dict(json.loads(sys.argv[1])).key)"
@@ -140,7 +140,8 @@ def test_a_learner_grid_gives_a_run_per_value_and_zipped_options_vary_together(t
         settings = [s.learner_options for s in specs if s.seed == seed and s.algo != "ga"]
         assert sorted(o["gamma"] for o in settings) == [0.3] * 4 + [0.9] * 4
         assert all(o["share"] == "roles" for o in settings)
-    assert all(s.learner_options == {} for s in specs if s.algo == "ga")
+    ga = {"share": "roles", "target": None}  # its defaults, resolved
+    assert all(s.learner_options == ga for s in specs if s.algo == "ga")
     assert all(s in runs for s in specs)
     first = specs[0]
     for other in (
@@ -273,9 +274,20 @@ def test_learners_and_envs_resolve_by_name_or_module_path():
 
 
 # -- the results file ------------------------------------------------------------------------------
-def row(key: str, value: float = 1.0) -> dict:
+def row(name: str, value: float = 1.0) -> dict:
+    """The row of the run called ``name`` (one letter: the seed a = 0, b = 1, ...)."""
     curve = {"x_label": "episode", "y_label": "return", "x": [], "y": []}
-    return make_row(key, spec().to_dict(), {"speed": value}, curve, {"train_s": 0.0})
+    run = spec(seed=ord(name) - ord("a"))
+    return make_row(run.key, run.to_dict(), {"speed": value}, curve, {"train_s": 0.0})
+
+
+def key(name: str) -> str:
+    return row(name)["key"]
+
+
+def names(rows) -> list[str]:
+    """The names (:func:`row`) of rows, in order."""
+    return [chr(ord("a") + r["spec"]["seed"]) for r in rows]
 
 
 def test_results_append_read_and_never_duplicate(tmp_path):
@@ -284,10 +296,10 @@ def test_results_append_read_and_never_duplicate(tmp_path):
         assert writer.append(row("a")) and writer.append(row("b"))
         assert not writer.append(row("a", 2.0))
     with ResultsWriter(path) as writer:
-        assert writer.keys == {"a", "b"}
+        assert writer.keys == {key("a"), key("b")}
         assert not writer.append(row("b", 3.0))
         assert writer.append(row("c"))
-    assert [r["key"] for r in read_rows(path)] == ["a", "b", "c"]
+    assert names(read_rows(path)) == ["a", "b", "c"]
     assert [r["metrics"]["speed"] for r in read_rows(path)] == [1.0, 1.0, 1.0]
 
 
@@ -297,11 +309,11 @@ def test_a_torn_last_line_is_ignored_then_cut_off(tmp_path):
         writer.append(row("a"))
     whole = path.read_bytes()
     path.write_bytes(whole + json.dumps(row("b")).encode()[:30])  # killed mid-write
-    assert [r["key"] for r in read_rows(path)] == ["a"]
+    assert names(read_rows(path)) == ["a"]
     with ResultsWriter(path) as writer:
-        assert writer.keys == {"a"}
+        assert writer.keys == {key("a")}
         writer.append(row("b"))
-    assert [r["key"] for r in read_rows(path)] == ["a", "b"]
+    assert names(read_rows(path)) == ["a", "b"]
     assert path.read_bytes().count(b"\n") == 2
 
 
@@ -328,10 +340,10 @@ def test_a_bad_row_is_an_error_naming_the_line_or_is_skipped_and_listed(tmp_path
     with pytest.raises(BadRow, match=r"results\.jsonl:2"):
         ResultsWriter(path).__enter__()
     bad = []
-    assert [r["key"] for r in read_rows(path, skip_bad=True, bad=bad)] == ["a", "b"]
+    assert names(read_rows(path, skip_bad=True, bad=bad)) == ["a", "b"]
     assert bad == [f"{path}:2 ({reason}" + bad[0].partition(reason)[2]]
     with ResultsWriter(path, skip_bad=True) as writer:
-        assert writer.keys == {"a", "b"} and len(writer.bad) == 1
+        assert writer.keys == {key("a"), key("b")} and len(writer.bad) == 1
     with pytest.raises(FileNotFoundError, match="no such results file"):
         read_rows(tmp_path / "missing.jsonl")
 
@@ -344,7 +356,7 @@ def test_results_of_several_files_and_run_files_count_each_run_once(tmp_path):
         json.dumps(row("b")) + "\n" + json.dumps(row("a", 2.0)) + "\n"
     )
     read = read_results([tmp_path / "a.jsonl", tmp_path / "runs"])
-    assert [r["key"] for r in read.rows] == ["a", "b", "c"]
+    assert names(read.rows) == ["a", "b", "c"]
     assert read.duplicates == 2 and read.differing == 1 and len(read.files) == 3
     (tmp_path / "empty").mkdir()
     with pytest.raises(FileNotFoundError, match=r"holds no run\.json"):
@@ -611,7 +623,7 @@ def test_groups_are_summarised_over_their_seeds():
     assert a["mean"] == pytest.approx(2.0) and 1.0 <= a["low"] <= 2.0 <= a["high"] <= 3.0
     assert aggregate.summarise(runs, ["speed"], seed=0) == table  # seeded bootstrap
     csv_lines = aggregate.summary_csv(table, ["speed"]).splitlines()
-    assert csv_lines[0].split(",")[-3:] == ["speed_mean", "speed_low", "speed_high"]
+    assert csv_lines[0].split(",")[-4:] == ["speed_mean", "speed_low", "speed_high", "speed_n"]
     assert len(csv_lines) == 3
     markdown = aggregate.summary_markdown(table, ["speed"])
     assert "| a | hexapod_envs/Kafka-v0 | default | episodes=5 | 3 | 2 [" in markdown
@@ -629,3 +641,94 @@ def test_a_summary_says_why_a_metric_is_missing():
     markdown = aggregate.summary_markdown(table, ["speed", "speed_ratio"])
     assert "| n/a |" in markdown and aggregate.NOT_AVAILABLE in markdown
     assert "exact solver" in aggregate.NOT_AVAILABLE
+
+
+def test_a_seed_without_a_metric_is_counted_out_of_its_mean_and_said(tmp_path):
+    values = [1.0, None, 3.0]
+    rows = [
+        make_row(s.key, s.to_dict(), {"speed": v} if v is not None else {}, {}, {})
+        for s, v in ((spec(seed=seed), v) for seed, v in enumerate(values))
+    ]
+    rows[0]["metrics"]["greedy_return"] = None
+    rows[2]["metrics"]["greedy_return"] = 5.0
+    table = aggregate.summarise(aggregate.runs_of(rows), ["speed", "greedy_return"], seed=0)
+    (row,) = table
+    assert row["n"] == 3 and row["speed"]["n"] == 2 and row["greedy_return"]["n"] == 1
+    assert row["speed"]["mean"] == 2.0
+    markdown = aggregate.summary_markdown(table, ["speed", "greedy_return"])
+    assert "2 [1, 3] (2 of 3 seeds)" in markdown and "5 [5, 5] (1 of 3 seeds)" in markdown
+    assert aggregate.summary_csv(table, ["speed"]).splitlines()[1].endswith(",2")
+
+
+def test_a_row_whose_key_is_not_its_specs_or_of_another_spec_version_is_bad(tmp_path):
+    path = tmp_path / "results.jsonl"
+    edited = row("a")
+    edited["spec"]["seed"] = 2  # the key still says seed 0
+    older = row("b")
+    older["spec"]["spec_version"] = 1
+    newer = row("c")
+    newer["spec"]["spec_version"] = 3
+    for bad, reason in ((edited, "is not the hash of the row's spec"), (older, "1 is not"),
+                        (newer, "3 is not")):  # fmt: skip
+        path.write_text(json.dumps(row("d")) + "\n" + json.dumps(bad) + "\n")
+        with pytest.raises(BadRow, match=rf"results\.jsonl:2: .*{reason}"):
+            read_rows(path)
+        assert names(read_rows(path, skip_bad=True)) == ["d"]
+
+
+# -- one run, one key ------------------------------------------------------------------------------
+def test_a_run_has_one_key_however_its_options_are_spelled(tmp_path):
+    """Defaults filled in, numbers of the parameter's type: the default gamma and gamma 0.9, c 1
+    from the command line and c = 1.0 from TOML, are one run."""
+    default = next(iter(expand(tiny_sweep(algos=["cooperative_q"], vary={}))))
+    given = {"cooperative_q": {"gamma": 0.9, "initial_value": 0}}
+    spelled = next(iter(expand(tiny_sweep(algos=["cooperative_q"], vary={},
+                                          learner_options=given))))  # fmt: skip
+    assert spelled.key == default.key and spelled.learner_options["initial_value"] == 0.0
+    assert type(spelled.learner_options["initial_value"]) is float
+    path = tmp_path / "s.toml"
+    path.write_text("episodes = 5\n[learner_options.cooperative_q]\ninitial_value = 1.0\n")
+    from_toml = next(iter(expand(sweep_from(read_toml(path)))))
+    one = {"cooperative_q": {"initial_value": 1}}  # as --learner-option initial_value 1 gives it
+    from_flags = next(iter(expand(sweep_from(None, {"episodes": 5, "learner_options": one}))))
+    assert from_toml.key == from_flags.key
+    runs = expand(tiny_sweep(algos=["cooperative_q"], vary={}, learner_options=given))
+    assert default in runs  # a resumed sweep reuses the row of the other spelling
+
+
+def test_the_options_are_checked_a_value_at_a_time_not_every_combination(monkeypatch):
+    from benchmarks.commands import sweep as command
+
+    values = list(range(1, 31))
+    rates = [v / 100 for v in values]
+    vary = {"max_cycles": values, "p_fail": rates, "slip_std": rates}
+    runs = expand(sweep_from(None, {"episodes": 1, "vary": vary}))
+    made = []
+    real = command.make_env
+    monkeypatch.setattr(command, "make_env", lambda env, options: made.append(options) or
+                        real(env, options))  # fmt: skip
+    command.check_options(runs)
+    assert len(runs) == 27_000 and len(made) == 1 + 3 * 29
+    seen = {(k, v) for options in made for k, v in options.items()}
+    assert seen == {(k, v) for k, vs in runs.sweep.vary.items() for v in vs}
+
+
+def test_a_full_disk_leaves_the_results_file_as_it_was(tmp_path, monkeypatch):
+    import errno
+
+    from benchmarks.sweep import results as module
+
+    path = tmp_path / "r.jsonl"
+    with ResultsWriter(path) as writer:
+        writer.append(row("a"))
+    before = path.read_bytes()
+    real = os.write
+
+    def full(fd, data):  # a part of the line goes, then the disk is full
+        real(fd, data[:10])
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(module.os, "write", full)
+    with ResultsWriter(path) as writer, pytest.raises(OSError, match=r"r\.jsonl: cannot write"):
+        writer.append(row("b"))
+    assert path.read_bytes() == before and writer.keys == {key("a")}

@@ -17,7 +17,6 @@ learn() takes (listed below). Every input and --out are checked before training 
 from __future__ import annotations
 
 import argparse
-import json
 import sys
 from pathlib import Path
 
@@ -37,16 +36,18 @@ from benchmarks.commands.common import (
     output_directory,
     share_note,
 )
-from benchmarks.files import write_csv, write_text
+from benchmarks.files import write_csv, write_json, write_text
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.grid import RunSpec
 from benchmarks.sweep.plugins import (
     BUDGET_KEYWORDS,
     budget_keywords,
     env_id,
+    greedy_controller,
     hexapod_model_or_none,
     make_env,
     resolve_learner,
+    resolved_options,
 )
 
 HELP = "train one learner on one env; save its controller, learning curve and gait"
@@ -109,7 +110,7 @@ def run(args: argparse.Namespace) -> int:
         algo=args.algo,
         env=env_id(args.env),
         env_options=env_options(args),
-        learner_options=dict(sorted(fixed.get(args.algo, {}).items())),
+        learner_options=resolved_options(resolve_learner(args.algo), fixed.get(args.algo, {})),
         budget=_budget(args.algo, args),
         seed=args.seed,
         **{
@@ -125,16 +126,16 @@ def run(args: argparse.Namespace) -> int:
     env, learner = runner.build(spec)
     model = hexapod_model_or_none(env)
     init = None if model is None else initial_zones(model, args.init, args.seed)
-    note = share_note(spec.algo, spec.learner_options, env, "share")
+    note = share_note(spec.algo, fixed.get(args.algo, {}), env, "share")  # as given
     if note:
         print(f"hexapod train: {note}", file=sys.stderr)
     learner, curve, train_s = runner.learn(spec, env, learner, progress_bar=True)
-    controller = learner.greedy_controller()
+    controller = greedy_controller(spec.algo, learner, env)
     row = runner.results_row(spec, controller, curve, train_s)
     metrics = row["metrics"]
 
     controller.save(out / "controller.json")
-    write_text(out / "run.json", json.dumps(row, indent=1))
+    write_json(out / "run.json", row)
     write_csv(
         out / "curve.csv",
         [curve["x_label"], curve["y_label"]],

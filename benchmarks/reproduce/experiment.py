@@ -39,6 +39,7 @@ class Context:
         seeds: seeds per learner where the user set them (``--n-seeds``), else ``None``.
         effort: ``"full"``, ``"quick"`` or ``"smoke"``.
         budget: the experiment's own ``Budget`` at that effort.
+        learners: the learners the baselines run besides the package's own (``--learners``).
     """
 
     out: Path
@@ -46,6 +47,7 @@ class Context:
     seeds: int | None
     effort: str
     budget: Any
+    learners: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True)

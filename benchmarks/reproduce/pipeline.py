@@ -35,12 +35,20 @@ class StageTime(Seconds):
 
 
 def contexts(
-    experiments: Sequence[ModuleType], out: Path, effort: str, seed: int, seeds: int | None
+    experiments: Sequence[ModuleType],
+    out: Path,
+    effort: str,
+    seed: int,
+    seeds: int | None,
+    learners: Sequence[str] = (),
 ) -> list[Context]:
     """Each experiment's :class:`Context`: its budget at ``effort``."""
     if effort not in EFFORTS:
         raise ValueError(f"effort: expected one of {', '.join(EFFORTS)}, got {effort!r}")
-    return [Context(out, seed, seeds, effort, module.BUDGETS[effort]) for module in experiments]
+    return [
+        Context(out, seed, seeds, effort, module.BUDGETS[effort], tuple(learners))
+        for module in experiments
+    ]
 
 
 def reproduce(
@@ -50,13 +58,15 @@ def reproduce(
     seed: int,
     seeds: int | None,
     workers: int,
+    learners: Sequence[str] = (),
 ) -> tuple[dict[str, Any], dict[str, StageTime]]:
     """Run ``experiments`` (in order; each one's ``NEEDS`` among them) into ``out`` at ``effort``
     and write the report; returns the results (results.json) and the time of each experiment, by
-    id. Everything random derives from ``seed``; ``seeds`` is ``--n-seeds`` (None: the budgets').
+    id. Everything random derives from ``seed``; ``seeds`` is ``--n-seeds`` (None: the budgets');
+    ``learners`` are ``--learners``, run by the baselines besides the package's own.
     ``workers`` only sets how many processes run the jobs; it changes no result."""
     out.mkdir(parents=True, exist_ok=True)
-    given = contexts(experiments, out, effort, seed, seeds)
+    given = contexts(experiments, out, effort, seed, seeds, learners)
     plan = [module.jobs(context) for module, context in zip(experiments, given, strict=True)]
     jobs = [job for stage in plan for job in stage]
     owner = [i for i, stage in enumerate(plan) for _ in stage]

@@ -5,7 +5,10 @@ which is also the ``--help`` of the ``hexapod sweep`` flag of that name). It is 
 defaults, then a TOML file, then the command-line flags, and validated as a whole.
 :func:`expand` gives its :class:`Runs`: the :class:`RunSpec` of every run, generated one at a time
 (a sweep of ten million seeds holds none of them all at once). A run's key is the hash of its
-whole spec, so that a results file knows which runs it already holds.
+whole spec, so that a results file knows which runs it already holds; a spec's learner options
+are the learner's resolved hyperparameters (:func:`~benchmarks.sweep.plugins.resolved_options`:
+defaults filled in, numbers of the parameter's type), so that one run has one key however its
+options were spelled.
 """
 
 from __future__ import annotations
@@ -13,7 +16,7 @@ from __future__ import annotations
 import hashlib
 import itertools
 import json
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass, field, fields
 from functools import cached_property
 from math import prod
@@ -25,11 +28,18 @@ try:
 except ModuleNotFoundError:  # Python 3.10
     import tomli as tomllib
 
-from benchmarks.sweep.plugins import BUDGET_KEYWORDS, budget_keywords, env_id, resolve_learner
+from benchmarks.sweep.plugins import (
+    BUDGET_KEYWORDS,
+    budget_keywords,
+    env_id,
+    resolve_learner,
+    resolved_options,
+)
 from hexapod_envs import validation as check
 
-SPEC_VERSION = 1
-"""Bumped whenever what a run does for a given spec changes, so that old rows are not reused."""
+SPEC_VERSION = 2
+"""Bumped whenever what a run does for a given spec changes, so that old rows are not reused (2:
+learner options resolved, defaults filled in)."""
 
 EVERY_LEARNER = "*"
 """The learner key of options that flags give without naming a learner: they apply to every
@@ -44,9 +54,9 @@ class Sweep:
     """Learners: names in agents.registry.LEARNERS, or 'module:Class' for any learner with the
     same surface (the module is imported: its code runs)."""
     env: str = "Kafka"
-    """The environment: a preset (Kafka, Cruse, HexapodGait), a PettingZoo id
-    ('hexapod_envs/Kafka-v0'), or 'module:id' to import a module (running its code) that
-    registers the id."""
+    """The environment: a preset (Kafka, Cruse, HexapodGait), its MuJoCo body (KafkaPhysics,
+    CrusePhysics, HexapodGaitPhysics), a PettingZoo id ('hexapod_envs/Kafka-v0'), or 'module:id'
+    to import a module (running its code) that registers the id."""
     vary: dict[str, list[Any]] = field(default_factory=dict)
     """Env options (any keyword of the env, e.g. zones, coupling, p_fail, faults, max_cycles):
     option -> values. The env variants are the product of the value lists (and of the zipped
@@ -274,9 +284,14 @@ class RunSpec:
 
     @classmethod
     def from_dict(cls, data: Any) -> RunSpec:
-        """The spec of :meth:`to_dict`'s dict (of any ``spec_version``); ``ValueError`` naming the
-        field (``spec.<field>``) that is missing or bad."""
+        """The spec of :meth:`to_dict`'s dict (of this :data:`SPEC_VERSION` only); ``ValueError``
+        naming the field (``spec.<field>``) that is missing or bad."""
         data = check.mapping("spec", data)
+        if data.get("spec_version") != SPEC_VERSION:
+            raise ValueError(
+                f"spec.spec_version: {data.get('spec_version')!r} is not this version's "
+                f"({SPEC_VERSION}): the row is of another hexapod-gaits, its run is not reused"
+            )
         missing = [f.name for f in fields(cls) if f.name not in data]
         if missing:
             raise ValueError(f"spec: missing field(s) {missing}")
@@ -334,10 +349,22 @@ class _Settings:
 
     def __iter__(self) -> Iterator[dict[str, Any]]:
         for rows in itertools.product(*(f.rows for f in self.factors)):
-            options = dict(self.fixed)
-            for factor, row in zip(self.factors, rows, strict=True):
-                options.update(zip(factor.options, row, strict=True))
-            yield dict(sorted(options.items()))
+            yield self._setting(rows)
+
+    def one_change_each(self) -> Iterator[dict[str, Any]]:
+        """The first setting, then for every factor each of its other rows in the first setting:
+        every value appears, in ``1 + sum(rows - 1)`` settings rather than the product."""
+        first = [f.rows[0] for f in self.factors]
+        yield self._setting(first)
+        for i, factor in enumerate(self.factors):
+            for row in factor.rows[1:]:
+                yield self._setting([*first[:i], row, *first[i + 1 :]])
+
+    def _setting(self, rows: Sequence[tuple[Any, ...]]) -> dict[str, Any]:
+        options = dict(self.fixed)
+        for factor, row in zip(self.factors, rows, strict=True):
+            options.update(zip(factor.options, row, strict=True))
+        return dict(sorted(options.items()))
 
     def __contains__(self, options: dict[str, Any]) -> bool:
         if set(options) != self._names:
@@ -364,8 +391,10 @@ class Runs:
         self.sweep = sweep.validate()
         self.env = env_id(sweep.env)
         self.budgets: dict[str, dict[str, int]] = {}
+        self._classes = {algo: resolve_learner(algo) for algo in sweep.algos}
+        self._resolved: dict[str, set[str]] = {}
         for algo in sweep.algos:
-            accepted = budget_keywords(resolve_learner(algo))
+            accepted = budget_keywords(self._classes[algo])
             self.budgets[algo] = {k: v for k, v in sweep.budget.items() if k in accepted}
             if len(self.budgets[algo]) != 1:
                 raise ValueError(
@@ -388,10 +417,15 @@ class Runs:
         return self.sweep.n_seeds * len(self.variants) * per_variant
 
     def __iter__(self) -> Iterator[RunSpec]:
+        settings = [(algo, self.resolved(algo, o)) for algo, o in self.learner_settings()]
         for seed in self.sweep.seeds:
             for env_options in self.variants:
-                for algo, learner_options in self.learner_settings():
+                for algo, learner_options in settings:
                     yield self._spec(algo, env_options, learner_options, seed)
+
+    def resolved(self, algo: str, options: dict[str, Any]) -> dict[str, Any]:
+        """A learner setting as its runs' specs hold it (:func:`resolved_options`)."""
+        return resolved_options(self._classes[algo], options)
 
     def learner_settings(self) -> Iterator[tuple[str, dict[str, Any]]]:
         """Every (learner, learner options) of the sweep, once."""
@@ -400,6 +434,7 @@ class Runs:
                 yield algo, options
 
     def _spec(self, algo: str, env_options: dict, learner_options: dict, seed: int) -> RunSpec:
+        """The run of a variant, a resolved learner setting and a seed."""
         sweep = self.sweep
         return RunSpec(
             algo=algo,
@@ -423,8 +458,16 @@ class Runs:
             and (spec.eval_steps, spec.eval_rollouts, spec.curve_points)
             == (sweep.eval_steps, sweep.eval_rollouts, sweep.curve_points)
             and spec.env_options in self.variants
-            and spec.learner_options in self.settings[spec.algo]
+            and _canonical(spec.learner_options) in self._resolved_settings(spec.algo)
         )
+
+    def _resolved_settings(self, algo: str) -> set[str]:
+        """The canonical JSON of every resolved setting of ``algo`` (made once, on first use)."""
+        if algo not in self._resolved:
+            self._resolved[algo] = {
+                _canonical(self.resolved(algo, options)) for options in self.settings[algo]
+            }
+        return self._resolved[algo]
 
 
 def expand(sweep: Sweep) -> Runs:

@@ -28,6 +28,7 @@ from __future__ import annotations
 import itertools
 import json
 import time
+import traceback
 from collections.abc import Iterable, Iterator, Sequence
 from functools import cache, lru_cache
 from typing import Any
@@ -35,8 +36,14 @@ from typing import Any
 import numpy as np
 
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import hexapod_model_or_none, make_env, make_learner, resolve_learner
-from benchmarks.sweep.results import make_row
+from benchmarks.sweep.plugins import (
+    greedy_controller,
+    hexapod_model_or_none,
+    make_env,
+    make_learner,
+    resolve_learner,
+)
+from benchmarks.sweep.results import make_failure_row, make_row
 from hexapod_envs import validation as check
 
 
@@ -174,8 +181,9 @@ def run(spec: RunSpec | dict[str, Any]) -> dict[str, Any]:
     """Run one spec (a :class:`RunSpec` or its dict) and return its results row."""
     if isinstance(spec, dict):
         spec = RunSpec.from_dict(spec)
-    learner, curve, train_s = train(spec)
-    return results_row(spec, learner.greedy_controller(), curve, train_s)
+    env, learner = build(spec)
+    learner, curve, train_s = learn(spec, env, learner)
+    return results_row(spec, greedy_controller(spec.algo, learner, env), curve, train_s)
 
 
 def results_row(spec: RunSpec, controller, curve: dict[str, Any], train_s: float) -> dict[str, Any]:
@@ -241,6 +249,40 @@ def plan(
     return sorted(tasks, key=lambda task: position[task[0].key])
 
 
+def tabular_cost(steps: int, batch: int | None = None) -> float:
+    """Estimated CPU seconds of a tabular learner's run of ``steps`` env steps on a small variant:
+    its share of a batch of ``batch`` runs learned together (None: a run of its own), as measured
+    on this package's machine (alone 0.95 s per 3000 steps; in a batch, 0.35 s + 2 ms a run)."""
+    share = steps / 3000
+    return 0.95 * share if batch is None else (0.35 + 0.002 * batch) * share / batch
+
+
+def run_cost(spec: RunSpec, batch: int | None = None) -> float:
+    """Estimated CPU seconds of a run as :func:`tabular_cost` (a budget of episodes counted in
+    steps of the variant's episode length), or of the GA's generations: what weighs a sweep's
+    progress bar (its time left is the work left at the rate measured so far)."""
+    if "generations" in spec.budget:
+        return 0.2 + 0.025 * spec.budget["generations"]
+    steps = spec.budget.get("steps")
+    if steps is None:
+        steps = spec.budget["episodes"] * _episode_length(
+            spec.env, json.dumps(spec.env_options, sort_keys=True)
+        )
+    return tabular_cost(steps, batch)
+
+
+@cache
+def _episode_length(env: str, options_json: str) -> int:
+    """The ``max_cycles`` of a variant (cached per variant, as :func:`_batchable`)."""
+    return int(getattr(make_env(env, json.loads(options_json)), "max_cycles", 1))
+
+
+def task_cost(task: Sequence[RunSpec]) -> float:
+    """Estimated CPU seconds of a task of :func:`plan` (:func:`run_cost` of its runs)."""
+    batch = len(task) if len(task) > 1 else None
+    return sum(run_cost(spec, batch) for spec in task)
+
+
 BLOCK_RUNS = 100_000
 """A streamed sweep is planned a block of whole seeds at a time, of at most ``BATCH_SIZE`` seeds
 and (where a seed has fewer runs) about this many runs."""
@@ -299,8 +341,9 @@ def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]
     :func:`can_batch` rejects raise learn_seeds's ValueError."""
     specs = [RunSpec.from_dict(s) if isinstance(s, dict) else s for s in specs]
     trained, seconds = train_batch(specs)
+    env = make_env(specs[0].env, specs[0].env_options)
     return [
-        results_row(spec, learner.greedy_controller(), curve, seconds / len(specs))
+        results_row(spec, greedy_controller(spec.algo, learner, env), curve, seconds / len(specs))
         for spec, (learner, curve) in zip(specs, trained, strict=True)
     ]
 
@@ -308,3 +351,17 @@ def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]
 def run_task(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
     """The rows of one task of :func:`plan` (a batch, or one spec: :func:`run`)."""
     return run_batch(specs) if len(specs) > 1 else [run(specs[0])]
+
+
+def run_task_or_fail(specs: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
+    """:func:`run_task`'s rows, or where it raises, a failure row per run of the task
+    (:func:`~benchmarks.sweep.results.make_failure_row`: the error and the traceback; a batch
+    that raises fails every run of it)."""
+    try:
+        return run_task(specs)
+    except Exception as error:
+        detail = traceback.format_exc()
+        line = f"{type(error).__name__}: {error}".splitlines()[0]
+        if len(specs) > 1:
+            line += f" (in a batch of {len(specs)} runs learned together)"
+        return [make_failure_row(RunSpec.from_dict(spec).key, spec, line, detail) for spec in specs]

@@ -3,13 +3,12 @@
 
 from __future__ import annotations
 
-import json
 from dataclasses import asdict
 from pathlib import Path
 
+from benchmarks import files
 from benchmarks.throughput import kinematic_rows
 from benchmarks.throughput.timing import Row
-from hexapod_envs.files import write_atomically
 
 
 def measure(
@@ -60,6 +59,6 @@ def table(rows: list[Row]) -> str:
 
 
 def write_json(rows: list[Row], path: str | Path) -> None:
-    """Write ``rows`` as JSON (``{"rows": [...]}``) to ``path``, atomically."""
-    text = json.dumps({"rows": [asdict(r) for r in rows]}, indent=1).encode()
-    write_atomically(path, lambda file: file.write(text))
+    """Write ``rows`` as JSON (``{"rows": [...]}``) to ``path``, atomically (finite numbers only:
+    :func:`benchmarks.files.write_json`)."""
+    files.write_json(Path(path), {"rows": [asdict(r) for r in rows]})

@@ -59,7 +59,8 @@ def seeds(context: Context) -> int:
 
 def jobs(context: Context) -> list[Job]:
     """The runs' jobs (:func:`benchmarks.reproduce.baselines.jobs`)."""
-    return baselines.jobs(baselines.specs(context.budget, context.seed, seeds(context)))
+    runs = baselines.specs(context.budget, context.seed, seeds(context), extra=context.learners)
+    return baselines.jobs(runs)
 
 
 def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
@@ -82,7 +83,7 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
     return Section(
         ID,
         TITLE,
-        markdown(rows, context),
+        markdown(rows, context, written["commands"]),
         baselines.headline(rows),
         written["files"],
         claims,
@@ -101,8 +102,9 @@ def dqn_settings(context: Context) -> str:
     )
 
 
-def markdown(rows: Sequence[Row], context: Context) -> str:
-    """The section's body: the experiment, the table, the ranking, the figures."""
+def markdown(rows: Sequence[Row], context: Context, commands: str) -> str:
+    """The section's body: the experiment, the table, the ranking, the sweep ``commands`` that
+    make its runs (:func:`benchmarks.reproduce.baselines.commands_markdown`), the figures."""
     learned = sorted(
         (r for r in rows if r.learner not in (OPTIMUM, RANDOM)),
         key=lambda r: -r.summary["return_ratio"][0],
@@ -124,6 +126,7 @@ The paper has no such table; it ran one learner once.{dqn}
 By mean return ratio: {ranking}. Random lookup tables (one per seed) fall on
 {percent(random.summary["fall_rate"][0])} of their steps.
 
+{commands}
 ![learning curves of every learner, with the DP optimum](baselines_curves.png)
 
 ![scores of every learner over its seeds](baselines_scores.png)
