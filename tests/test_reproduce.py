@@ -20,8 +20,8 @@ from agents.registry import LEARNERS, TABULAR_LEARNERS
 from benchmarks.cli import main
 from benchmarks.reproduce import baselines, body, physics, scoring
 from benchmarks.reproduce import figure3 as figure3_module
+from benchmarks.reproduce.experiments import EXPERIMENTS, figure3, figure5, select
 from benchmarks.reproduce.experiments import baselines as baselines_experiment
-from benchmarks.reproduce.experiments import figure3, figure5, select
 from benchmarks.reproduce.gait_png import parse_gait
 from benchmarks.reproduce.kafka import LEARNER_OPTIONS, STEPS, random_controller
 from benchmarks.reproduce.kafka_run import LEARNER
