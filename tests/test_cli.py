@@ -835,7 +835,7 @@ def test_the_physics_presets_are_in_the_help_and_in_the_error(capsys):
     )
     assert main(["sweep", "--env", "Kafkaphysics", "--episodes", "5"]) == 2
     err = capsys.readouterr().err
-    assert "body (KafkaPhysics, CrusePhysics, HexapodGaitPhysics)" in err and err.count("\n") == 1
+    assert "body (KafkaPhysics, CrusePhysics, HexapodGaitPhysics, " in err and err.count("\n") == 1
 
 
 def test_the_sweep_file_holds_the_results_file_too(tmp_path, monkeypatch, capsys):
