@@ -732,3 +732,22 @@ def test_a_full_disk_leaves_the_results_file_as_it_was(tmp_path, monkeypatch):
     with ResultsWriter(path) as writer, pytest.raises(OSError, match=r"r\.jsonl: cannot write"):
         writer.append(row("b"))
     assert path.read_bytes() == before and writer.keys == {key("a")}
+
+
+def test_the_sweeps_files_are_read_only_when_regular_and_within_their_bound(tmp_path, monkeypatch):
+    from benchmarks.sweep import grid, results
+
+    with pytest.raises(ValueError, match=r"^/dev/zero: not a regular file, expected a results file"):
+        read_rows("/dev/zero")
+    with pytest.raises(ValueError, match=r"/dev/zero: not a regular file, expected a TOML sweep"):
+        grid.read_toml("/dev/zero")
+    big = tmp_path / "big.toml"
+    big.write_text("x = 1\n" * 10)
+    monkeypatch.setattr(grid, "MAX_TOML_BYTES", 59)
+    with pytest.raises(ValueError, match=r"big.toml: 60 bytes, more than a TOML sweep file may"):
+        grid.read_toml(big)
+    rows = tmp_path / "r.jsonl"
+    rows.write_text("\n" * 10)
+    monkeypatch.setattr(results, "MAX_RESULTS_BYTES", 9)
+    with pytest.raises(ValueError, match=r"r.jsonl: 10 bytes, more than a results file may"):
+        read_rows(rows)

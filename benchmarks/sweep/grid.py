@@ -36,6 +36,7 @@ from benchmarks.sweep.plugins import (
     resolved_options,
 )
 from hexapod_envs import validation as check
+from hexapod_envs.files import regular_file
 
 SPEC_VERSION = 2
 """Bumped whenever what a run does for a given spec changes, so that old rows are not reused (2:
@@ -225,16 +226,20 @@ def _list(source: dict[str, Any], key: str) -> list[Any]:
     return value
 
 
+MAX_TOML_BYTES = 2**24
+"""The largest sweep file read (16 MiB); a larger one is refused."""
+
+
 def read_toml(path: str | Path) -> dict[str, Any]:
     """The table of a TOML sweep file; ``ValueError`` (with the file name) when it is not one."""
     path = Path(path)
     try:
-        with path.open("rb") as file:
+        with regular_file(path, "a TOML sweep file", MAX_TOML_BYTES).open("rb") as file:
             return tomllib.load(file)
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: no such file") from None
     except IsADirectoryError:
-        raise IsADirectoryError(f"{path}: is a directory, expected a TOML file") from None
+        raise IsADirectoryError(f"{path}: is a directory, expected a TOML sweep file") from None
     except (tomllib.TOMLDecodeError, UnicodeDecodeError) as error:
         raise ValueError(f"{path}: not valid TOML: {error}") from None
 

@@ -29,7 +29,10 @@ from typing import Any
 
 from benchmarks.sweep.grid import RunSpec
 from hexapod_envs import validation as check
-from hexapod_envs.files import parse_json
+from hexapod_envs.files import MAX_JSON_BYTES, parse_json, regular_file
+
+MAX_RESULTS_BYTES = 2**32
+"""The largest results file read (4 GiB: millions of rows); a larger one is refused."""
 
 ROW_FORMAT = "hexapod-gaits/sweep-result"
 ROW_VERSION = 1
@@ -165,13 +168,12 @@ def held_specs(
 
 
 def _read_bytes(path: str | Path) -> bytes:
+    """The bytes of the results file ``path``, a regular file within :data:`MAX_RESULTS_BYTES`."""
     path = Path(path)
     try:
-        return path.read_bytes()
+        return regular_file(path, "a results file", MAX_RESULTS_BYTES).read_bytes()
     except FileNotFoundError:
         raise FileNotFoundError(f"{path}: no such results file") from None
-    except IsADirectoryError:
-        raise IsADirectoryError(f"{path}: is a directory, expected a results file") from None
 
 
 def _checked_rows(
@@ -249,7 +251,7 @@ def _rows_of(path: Path, skip_bad: bool, bad: list[str]) -> list[dict[str, Any]]
     of a results file; as :func:`read_rows` for bad rows."""
     if path.suffix != ".jsonl":
         try:
-            document = parse_json(path.read_bytes())
+            document = parse_json(regular_file(path, "a run file", MAX_JSON_BYTES).read_bytes())
         except ValueError:
             document = None
         if isinstance(document, dict):
@@ -295,7 +297,7 @@ class ResultsWriter:
             raise RuntimeError(f"{self.path}: another sweep is writing to this file") from None
         self._fd = fd
         try:
-            data = self.path.read_bytes()
+            data = _read_bytes(self.path)
             if data and not data.endswith(b"\n"):  # a torn last line: cut it off
                 os.ftruncate(self._fd, data.rfind(b"\n") + 1)
                 os.fsync(self._fd)
