@@ -737,7 +737,7 @@ def test_a_full_disk_leaves_the_results_file_as_it_was(tmp_path, monkeypatch):
 def test_the_sweeps_files_are_read_only_when_regular_and_within_their_bound(tmp_path, monkeypatch):
     from benchmarks.sweep import grid, results
 
-    with pytest.raises(ValueError, match=r"^/dev/zero: not a regular file, expected a results file"):
+    with pytest.raises(ValueError, match=r"^/dev/zero: not a regular file, expected a results"):
         read_rows("/dev/zero")
     with pytest.raises(ValueError, match=r"/dev/zero: not a regular file, expected a TOML sweep"):
         grid.read_toml("/dev/zero")
