@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import functools
 import warnings
-from collections.abc import Mapping
+from collections.abc import Collection, Mapping
 from typing import Any, ClassVar
 
 import numpy as np
@@ -33,7 +33,78 @@ def remember(cache: dict, key: Any, value: Any) -> Any:
     return value
 
 
-class HexapodParallelEnv(ParallelEnv):
+class LegAgentsEnv(ParallelEnv):
+    """Give every PettingZoo face of the hexapod what it shares, whatever its legs do and see.
+
+    That is: the agents' spaces by name, the episode's generator, the checks of a reset and a
+    step, the end of a step (the shared reward, termination and truncation), and the episode's
+    rendering. A subclass sets ``possible_agents``, ``agents``, ``model``, ``robots`` (a batch of
+    one), ``max_cycles``, ``render_mode``, ``np_random`` (None), ``_observation_spaces`` and
+    ``_action_spaces`` (agent -> space), ``_renderer`` (an :class:`EpisodeRenderer`),
+    ``_started``, ``_fallen``, ``_steps`` (0 at a reset) and ``_warned_reset_keys`` (an empty set:
+    the unknown reset keys warned about, :func:`reset_init`).
+    """
+
+    def observation_space(self, agent: str) -> spaces.Space:
+        return self._observation_spaces[self._known(agent)]
+
+    def action_space(self, agent: str) -> spaces.Space:
+        return self._action_spaces[self._known(agent)]
+
+    def _known(self, agent: str) -> str:
+        if agent not in self._action_spaces:
+            raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
+        return agent
+
+    def _start(self, seed: Any, options: Any) -> Any:
+        """Check a reset's ``seed`` and ``options``, then seed :attr:`np_random` (a fresh
+        generator on the first reset without a seed); returns the reset's ``init``
+        (:func:`reset_init`; an unknown key of ``options`` is a warning, once per key)."""
+        seed = check.seed("seed", seed)
+        init = reset_init(options, self.model, warned=self._warned_reset_keys)
+        if seed is not None:
+            self.np_random = np.random.default_rng(seed)
+        elif self.np_random is None:
+            self.np_random = np.random.default_rng()
+        return init
+
+    def _check_running(self) -> None:
+        """Raise the RuntimeError of a step outside an episode."""
+        if not self.agents:
+            when = "the episode has ended" if self._started else "the environment was not reset"
+            raise RuntimeError(f"step: {when}; call reset() first")
+
+    def _end_step(
+        self, observations: dict, infos: dict, reward: float, terminated: bool
+    ) -> tuple[dict, dict, dict, dict, dict]:
+        """Count the step and return its five dicts, every live agent sharing ``reward``; the
+        episode ends (``agents`` empty) on ``terminated`` or after ``max_cycles`` steps."""
+        self._steps += 1
+        truncated = self._steps >= self.max_cycles
+        rewards = dict.fromkeys(self.agents, reward)
+        terminations = dict.fromkeys(self.agents, terminated)
+        truncations = dict.fromkeys(self.agents, truncated)
+        if terminated or truncated:
+            self.agents = []
+        if self.render_mode == "human":
+            self.render()
+        return observations, rewards, terminations, truncations, infos
+
+    def render(self) -> str | np.ndarray | None:
+        if self.render_mode is None:
+            warnings.warn("render: the environment was made without a render_mode", stacklevel=2)
+            return None
+        if not self._started:
+            raise RuntimeError("render: call reset() first")
+        return self._renderer.render(
+            self.robots.zones[0], float(self.robots.odometer[0]), self._fallen
+        )
+
+    def close(self) -> None:
+        self._renderer.close()
+
+
+class HexapodParallelEnv(LegAgentsEnv):
     """
     A kinematic hexapod walks on a treadmill; each leg is an agent, and all legs share one reward:
     how far the treadmill's odometer advanced.
@@ -182,34 +253,17 @@ class HexapodParallelEnv(ParallelEnv):
         separate envs, to be stepped as one batch (each drawing from its own generator)."""
         return self.backend.robots(self._options, n)
 
-    # -- spaces ------------------------------------------------------------------------------------
-    def observation_space(self, agent: str) -> spaces.Space:
-        return self._observation_spaces[self._known(agent)]
-
-    def action_space(self, agent: str) -> spaces.Space:
-        return self._action_spaces[self._known(agent)]
-
     @property
     def variant(self) -> dict[str, Any]:
         """What the legs' observations and actions mean (``HexapodConfig.variant``): lookup-table
         controllers record it and load only into envs of the same variant."""
         return self.config.variant
 
-    def _known(self, agent: str) -> str:
-        if agent not in self._action_spaces:
-            raise ValueError(f"unknown agent {agent!r}; the agents are {self.possible_agents}")
-        return agent
-
     # -- episodes ----------------------------------------------------------------------------------
     def reset(
         self, seed: int | None = None, options: dict[str, Any] | None = None
     ) -> tuple[dict[str, Any], dict[str, dict[str, Any]]]:
-        seed = check.seed("seed", seed)
-        init = reset_init(options, self.model, warned=self._warned_reset_keys)
-        if seed is not None:
-            self.np_random = np.random.default_rng(seed)
-        elif self.np_random is None:
-            self.np_random = np.random.default_rng()
+        init = self._start(seed, options)
         self.robots.reset(self.np_random, init)
         self.agents = self.possible_agents[:]
         self._started = True
@@ -228,17 +282,7 @@ class HexapodParallelEnv(ParallelEnv):
         if self.render_mode is not None:
             self._renderer.record(self.robots.zones[0], self._fallen)
         terminated = self._fallen and self._terminate_on_fall
-        self._steps += 1
-        truncated = self._steps >= self.max_cycles
-        observations, infos = self._observations_and_infos(clicks)
-        rewards = dict.fromkeys(self.agents, reward)
-        terminations = dict.fromkeys(self.agents, terminated)
-        truncations = dict.fromkeys(self.agents, truncated)
-        if terminated or truncated:
-            self.agents = []
-        if self.render_mode == "human":
-            self.render()
-        return observations, rewards, terminations, truncations, infos
+        return self._end_step(*self._observations_and_infos(clicks), reward, terminated)
 
     def state(self) -> np.ndarray:
         """The joint zones ``[n_legs]`` in agent order (an element of ``state_space``)."""
@@ -261,9 +305,7 @@ class HexapodParallelEnv(ParallelEnv):
         return remember(self._joint_actions, values, joint) if exact else joint
 
     def _checked_joint_action(self, actions: Mapping[str, Any]) -> int:
-        if not self.agents:
-            when = "the episode has ended" if self._started else "the environment was not reset"
-            raise RuntimeError(f"step: {when}; call reset() first")
+        self._check_running()
         if not isinstance(actions, Mapping):
             raise ValueError(f"actions: expected a dict agent -> action, got {actions!r}")
         if actions.keys() != self._agent_set:
@@ -304,20 +346,6 @@ class HexapodParallelEnv(ParallelEnv):
         }
         return dict(observations), {name: info.copy() for name in self.possible_agents}
 
-    # -- rendering ---------------------------------------------------------------------------------
-    def render(self) -> str | np.ndarray | None:
-        if self.render_mode is None:
-            warnings.warn("render: the environment was made without a render_mode", stacklevel=2)
-            return None
-        if not self._started:
-            raise RuntimeError("render: call reset() first")
-        return self._renderer.render(
-            self.robots.zones[0], float(self.robots.odometer[0]), self._fallen
-        )
-
-    def close(self) -> None:
-        self._renderer.close()
-
 
 def parallel_env(**kwargs: Any) -> HexapodParallelEnv:
     """Make the PettingZoo parallel environment; ``kwargs`` as :class:`HexapodParallelEnv`'s."""
@@ -332,9 +360,10 @@ def env(**kwargs: Any) -> AECEnv:
 def make_preset(
     preset: str,
     module: str,
-    env_class: type[HexapodParallelEnv] = HexapodParallelEnv,
+    env_class: type[LegAgentsEnv] = HexapodParallelEnv,
+    drop: Collection[str] = (),
     **kwargs: Any,
-) -> HexapodParallelEnv:
+) -> LegAgentsEnv:
     """Make the env of ``preset`` for its versioned module ``module``.
 
     Args:
@@ -342,7 +371,9 @@ def make_preset(
             ``max_cycles`` are the defaults.
         module: the versioned module's ``__name__``; its last part is the env's
             ``metadata["name"]``.
-        env_class: the env class (another backend's makes its presets the same way).
+        env_class: the env class (another backend's or face's makes its presets the same way).
+        drop: the preset's options that ``env_class`` does not take, left out (the continuous
+            face's presets drop :data:`~hexapod_envs.presets.DISCRETE_ONLY`).
         kwargs: keyword arguments of ``env_class``; they override the preset's (a preset's
             start follows ``n_pairs`` unless ``init`` is given).
 
@@ -350,6 +381,6 @@ def make_preset(
         The ``env_class`` instance.
     """
     spec = PRESETS[preset]
-    created = env_class(**{**spec.kwargs, "max_cycles": spec.max_cycles, **kwargs})
+    created = env_class(**{**spec.options(drop), "max_cycles": spec.max_cycles, **kwargs})
     created.metadata = {**created.metadata, "name": module.rsplit(".", 1)[-1]}
     return created

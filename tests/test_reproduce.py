@@ -20,7 +20,7 @@ from agents.registry import LEARNERS, TABULAR_LEARNERS
 from benchmarks.cli import main
 from benchmarks.reproduce import baselines, body, physics, scoring
 from benchmarks.reproduce import figure3 as figure3_module
-from benchmarks.reproduce.experiments import EXPERIMENTS, figure3, figure5
+from benchmarks.reproduce.experiments import EXPERIMENTS, figure3, figure5, select
 from benchmarks.reproduce.experiments import baselines as baselines_experiment
 from benchmarks.reproduce.gait_png import parse_gait
 from benchmarks.reproduce.kafka import LEARNER_OPTIONS, STEPS, random_controller
@@ -36,6 +36,8 @@ from hexapod_envs.analysis import best_return
 
 PNG = b"\x89PNG\r\n\x1a\n"
 SEED = SMOKE_SEED
+RUN = select()
+"""The experiments a reproduction runs without ``--with``: every one not opt-in."""
 
 
 @pytest.fixture(scope="module")
@@ -63,13 +65,13 @@ def test_every_file_is_written_whole_and_pngs_are_pngs(runs, results):
         assert data, name
         assert data.startswith(PNG) == name.endswith(".png"), name
     assert "reproduce: 100%" in stderr  # the progress bar
-    for module in EXPERIMENTS:  # the times table, an experiment a line
+    for module in RUN:  # the times table, an experiment a line
         assert f"\n{module.ID} " in stderr
     assert f"from {results['figure3']['reach_states']}/4096 initial conditions" in stdout
 
 
 def test_results_hold_every_experiment_by_id_and_its_budget(results):
-    ids = [module.ID for module in EXPERIMENTS if not module.OPT_IN]
+    ids = [module.ID for module in RUN]
     assert list(results) == ["format", "version", "config", *ids, "files"]
     config = results["config"]
     assert (config["effort"], config["seed"], config["seeds"], config["with"]) == (
@@ -78,15 +80,15 @@ def test_results_hold_every_experiment_by_id_and_its_budget(results):
         None,
         [],
     )
-    assert config["budgets"] == {m.ID: asdict(m.BUDGETS["smoke"]) for m in EXPERIMENTS}
+    assert config["budgets"] == {m.ID: asdict(m.BUDGETS["smoke"]) for m in RUN}
 
 
 def test_report_sets_every_figure_beside_the_papers_claim(runs, results):
     report = (runs[0] / "report.md").read_text()
-    headings = [f"## {module.TITLE}\n" for module in EXPERIMENTS]
+    headings = [f"## {module.TITLE}\n" for module in RUN]
     headings += [f"## {figure5.FIGURE6_TITLE}\n", "## Files\n"]
     assert all(heading in report for heading in headings)
-    where = [report.index(f"## {module.TITLE}\n") for module in EXPERIMENTS]
+    where = [report.index(f"## {module.TITLE}\n") for module in RUN]
     assert where == sorted(where)  # the sections in the experiments' order
     assert "DESIGN" not in report and "issue" not in report.lower()
     quotes = [*figure3.QUOTES.values(), *figure5.QUOTES.values()]
@@ -394,3 +396,169 @@ def test_generation_ticks_are_integers():
     (ax,) = plots.training_curve(curve, "a genetic algorithm").axes
     ax.figure.canvas.draw()
     assert all(float(t).is_integer() for t in ax.get_xticks())
+
+
+# -- the harness's promises ------------------------------------------------------------------------
+def sweep_runs(command: str):
+    """The runs ``hexapod sweep ...`` (a command line) makes."""
+    import shlex
+
+    from benchmarks.cli import build_parser
+    from benchmarks.commands.sweep import flags_of
+    from benchmarks.sweep.grid import expand, sweep_from
+
+    words = shlex.split(command)
+    assert words[:2] == ["hexapod", "sweep"]
+    return expand(sweep_from(None, flags_of(build_parser().parse_args(words[1:]))))
+
+
+def test_the_sweep_commands_printed_are_the_reproductions_runs_seed_for_seed():
+    from benchmarks.reproduce import damage
+    from benchmarks.reproduce.experiments import damage as damage_experiment
+
+    smoke = baselines_experiment.BUDGETS["smoke"]
+    for specs in (
+        baselines.specs(smoke, 4, 3),
+        damage.specs(damage_experiment.BUDGETS["smoke"], 4),
+    ):
+        commands = baselines.sweep_commands(specs)
+        assert {spec.key for c in commands for spec in sweep_runs(c)} == {s.key for s in specs}
+    coop = next(s for s in baselines.specs(smoke, 0, 1) if s.algo == LEARNER)
+    (swept,) = [s for s in sweep_runs(baselines.sweep_commands([coop])[0])]
+    assert swept == coop  # the run a sweep makes of seed 0 is the reproduction's seed 0
+    exact = runner.run_task([coop])[0]["metrics"]
+    from benchmarks.reproduce.training import train_and_score
+
+    assert train_and_score([coop.to_dict()])[0]["metrics"]["greedy_return"] == pytest.approx(
+        exact["greedy_return"]
+    )
+
+
+def test_the_baselines_run_the_packages_learners_and_the_ones_named(monkeypatch):
+    from agents.registry import BUILT_IN
+
+    smoke = baselines_experiment.BUDGETS["smoke"]
+    saved = LEARNERS.snapshot()
+    try:
+        LEARNERS["fmq_like"] = LEARNERS["hysteretic_q"]  # as an installed plug-in would be
+        assert "fmq_like" not in baselines.learners()
+        assert set(baselines.learners()) <= set(BUILT_IN)
+        assert baselines.learners(["fmq_like"])[-1] == "fmq_like"
+        assert {s.algo for s in baselines.specs(smoke, 0, 1, extra=["fmq_like"])} >= {"fmq_like"}
+        entry = "agents.q_learning:HystereticQ"  # a learner named by its class, not registered
+        assert entry in {s.algo for s in baselines.specs(smoke, 0, 1, extra=[entry])}
+        assert baselines.is_dqn("agents.dqn:SharedDQN") and not baselines.is_dqn(entry)
+        for bad, message in (("nope", "not in the registry"), ("ga", "no budget of steps"),
+                             ("cooperative_q", "named twice")):  # fmt: skip
+            with pytest.raises(ValueError, match=message):
+                baselines.learners([bad])
+    finally:
+        LEARNERS.restore(saved)
+
+
+def test_the_baselines_and_damage_sections_print_their_sweep_commands(runs):
+    from benchmarks.reproduce.experiments import damage as damage_experiment
+
+    out = runs[0]
+    sections = {
+        part.partition("\n")[0]: part for part in (out / "report.md").read_text().split("\n## ")
+    }
+    for module, table in ((baselines_experiment, "baselines.md"), (damage_experiment, "damage.md")):
+        for text in (sections[module.TITLE], (out / table).read_text()):
+            commands = text.partition("```\n")[2].partition("```")[0].splitlines()
+            assert commands and all(c.startswith("hexapod sweep --algo ") for c in commands)
+    assert "--algo cooperative_q" in sections[baselines_experiment.TITLE]
+
+
+def test_learners_reach_the_baselines_experiment_with_opt_in_experiments(tmp_path, monkeypatch):
+    from benchmarks.reproduce import pipeline
+
+    saved, given = LEARNERS.snapshot(), {}
+
+    def interrupted(experiments, out, effort, seed, seeds, workers, learners=()):
+        given.update(ids=[m.ID for m in experiments], learners=list(learners))
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pipeline, "reproduce", interrupted)
+    try:
+        LEARNERS["fmq_like"] = LEARNERS["hysteretic_q"]
+        argv = ["reproduce", "--smoke", "--out", str(tmp_path / "out"), "--learners", "fmq_like"]
+        assert main([*argv, "--with", "search"]) == 130
+        assert given["learners"] == ["fmq_like"] and "search" in given["ids"]
+        contexts = pipeline.contexts(EXPERIMENTS, tmp_path, "smoke", 0, 1, given["learners"])
+        context = contexts[EXPERIMENTS.index(baselines_experiment)]
+        algos = {s["algo"] for job in baselines_experiment.jobs(context) for s in job.args[0]}
+        assert "fmq_like" in algos and "cooperative_q" in algos
+        plain = pipeline.contexts(EXPERIMENTS, tmp_path, "smoke", 0, 1)
+        context = plain[EXPERIMENTS.index(baselines_experiment)]
+        assert "fmq_like" not in {
+            s["algo"] for job in baselines_experiment.jobs(context) for s in job.args[0]
+        }
+    finally:
+        LEARNERS.restore(saved)
+
+
+def test_bad_learners_exit_2_before_any_work(tmp_path, capsys):
+    out = tmp_path / "never"
+    assert main(["reproduce", "--smoke", "--out", str(out), "--learners", "nope"]) == 2
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and "learner 'nope': not in the registry" in err
+    assert not out.exists()
+
+
+def test_a_full_disk_is_one_line_leaves_no_temporary_file_and_marks_the_folder(
+    tmp_path, monkeypatch, capsys
+):
+    import errno
+    import io
+
+    from hexapod_envs import files
+
+    class FullDisk(io.BytesIO):
+        def write(self, data):
+            raise OSError(errno.ENOSPC, "No space left on device")
+
+    real, opened = files.os.fdopen, []
+
+    def fdopen(fd, mode):  # the disk fills after the first file (the INCOMPLETE marker)
+        opened.append(fd)
+        if len(opened) == 1:
+            return real(fd, mode)
+        real(fd, mode).close()
+        return FullDisk()
+
+    monkeypatch.setattr(files.os, "fdopen", fdopen)
+    out = tmp_path / "out"
+    assert main(["reproduce", "--smoke", "--workers", "1", "--out", str(out)]) == 2
+    err = capsys.readouterr().err
+    last = err.splitlines()[-1]  # after the progress bar
+    assert last.startswith("hexapod reproduce: error: [Errno 28] ") and "Traceback" not in err
+    assert "cannot write it: No space left on device" in last and str(out) in last
+    assert [p.name for p in out.iterdir()] == ["INCOMPLETE"]  # no .tmp, marked incomplete
+
+
+def test_an_interrupted_rerun_leaves_its_folder_marked_incomplete(tmp_path, monkeypatch):
+    from benchmarks.reproduce import pipeline
+
+    out = tmp_path / "out"
+    out.mkdir()
+    (out / "report.md").write_text("a finished run's report")
+
+    def interrupted(*args, **kwargs):
+        raise KeyboardInterrupt
+
+    monkeypatch.setattr(pipeline, "reproduce", interrupted)
+    assert main(["reproduce", "--smoke", "--out", str(out)]) == 130
+    assert "interrupted or failed" in (out / "INCOMPLETE").read_text()
+
+
+def test_a_degenerate_correlation_is_none_and_json_is_finite(tmp_path):
+    from benchmarks.files import write_json
+    from hexapod_envs.physics.agreement import pearson
+
+    assert pearson(np.ones(5), np.arange(5.0)) is None
+    assert pearson(np.arange(1.0), np.arange(1.0)) is None
+    assert pearson(np.arange(5.0), np.arange(5.0)) == pytest.approx(1.0)
+    with pytest.raises(ValueError, match=r"r\.json: the value\['a'\]\[1\] \(nan\) is not a finite"):
+        write_json(tmp_path / "r.json", {"a": [1.0, float("nan")]})
+    assert not list(tmp_path.iterdir())

@@ -25,8 +25,13 @@ the report. Writes, to --out:
                           diagrams as the body measures them, a GIF of the DP tripod
 
 Each experiment is a module of benchmarks.reproduce.experiments; the opt-in ones run when named
-with --with. The same --seed gives the same files, whatever --workers. The run ends with the CPU
-and wall seconds of each experiment.
+with --with. The baselines run the package's own learners only (whatever plug-ins are installed),
+and the learners --learners names besides. While a run writes into --out, the folder holds
+INCOMPLETE (written first, removed last): a folder with it is a run interrupted or failed, whose
+files may mix two runs. A re-run does not resume: it writes every file again.
+
+The same --seed gives the same files, whatever --workers. The run ends with the CPU and wall
+seconds of each experiment.
 """
 
 from __future__ import annotations
@@ -35,6 +40,7 @@ import argparse
 import os
 import sys
 import time
+from pathlib import Path
 
 from benchmarks.commands.common import add_seed, count, output_directory
 
@@ -82,18 +88,52 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="N",
         help="processes for the experiments (default: one per CPU); changes no result",
     )
+    parser.add_argument(
+        "--learners",
+        nargs="+",
+        default=[],
+        metavar="NAME",
+        help="learners to add to the baselines besides the package's own (a registered name, a "
+        "plug-in's, or 'module:Class'); their learn() must take a budget of steps",
+    )
+
+
+INCOMPLETE = "INCOMPLETE"
+"""The file that marks an output folder whose run has not finished."""
+
+
+def mark_incomplete(out: Path) -> Path:
+    """Write ``out/INCOMPLETE`` (making ``out``), saying what it means; its path."""
+    from benchmarks.files import write_text
+
+    out.mkdir(parents=True, exist_ok=True)
+    return write_text(
+        out / INCOMPLETE,
+        "A reproduction is writing into this folder, or was interrupted or failed: its files may "
+        "mix two runs. The run removes this file once every file is written.\n",
+    )
 
 
 def run(args: argparse.Namespace) -> int:
+    from benchmarks.reproduce import baselines
     from benchmarks.reproduce.experiments import select
     from benchmarks.reproduce.pipeline import reproduce
 
     experiments = select(args.with_ids)
     out = output_directory(args.out)
     effort = "quick" if args.quick else "smoke" if args.smoke else "full"
+    baselines.learners(args.learners)  # checked before any work
     workers = args.workers or os.cpu_count() or 1
     start = time.perf_counter()
-    data, times = reproduce(experiments, out, effort, args.seed, args.seeds, workers)
+    marker = mark_incomplete(out)
+    try:
+        data, times = reproduce(
+            experiments, out, effort, args.seed, args.seeds, workers, args.learners
+        )
+    except BaseException:
+        remove_temporary_files(out)
+        raise
+    marker.unlink()
     elapsed = time.perf_counter() - start
     fig3, fig5 = data["figure3"], data["figure5"]
     beyond, coop = fig3["beyond"], data["baselines"]["cooperative_q"]
@@ -117,6 +157,13 @@ def run(args: argparse.Namespace) -> int:
     written = f"wrote {out}/report.md and {len(data['files']) - 1} other files"
     print(f"{written} in {elapsed:.1f} s", file=sys.stderr)
     return 0
+
+
+def remove_temporary_files(out: Path) -> None:
+    """Remove the temporary files that writes cut short left in ``out`` (a worker stopped
+    mid-write leaves its ``.NAME.*.tmp``: :func:`hexapod_envs.files.write_atomically`)."""
+    for path in out.glob(".*.tmp"):
+        path.unlink(missing_ok=True)
 
 
 def times_table(times: dict) -> str:

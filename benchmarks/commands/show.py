@@ -1,5 +1,9 @@
 """Show the gait of a saved controller: its gait diagram, its limit cycle and its attractors.
 
+The gait and attractors are the kinematic model's (exact, from its tables), also for a controller
+learned on the MuJoCo body, which says so; --physics walks the body itself, with the body's
+options.
+
 The controller is a controller.json written by train. Its env is the one in the run.json beside
 it, unless --env (and its --option) name another variant of the same robot. The controller file
 is checked first, then the run.json; an env that the run.json names as 'module:id' is not
@@ -17,7 +21,10 @@ from benchmarks.commands.common import (
     add_controller,
     add_gait,
     add_seed,
+    body_params,
+    env_options,
     initial_zones,
+    model_label,
     output_file,
     saved_controller,
 )
@@ -37,13 +44,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "--physics",
         type=Path,
         metavar="GIF",
-        help="also write a GIF of the controller walking the MuJoCo body on its belt (default "
-        "physical parameters), --gait-steps steps from the same start",
+        help="also write a GIF of the controller walking the MuJoCo body on its belt (the body's "
+        "options where the env is a physics one, else its default physical parameters), "
+        "--gait-steps steps from the same start",
     )
 
 
 def run(args: argparse.Namespace) -> int:
-    controller, model, description = saved_controller(args, "show")
+    controller, model, description, env = saved_controller(args, "show")
     gif = None if args.physics is None else output_file(args.physics, "--physics")
     if gif is not None:
         try:
@@ -53,21 +61,42 @@ def run(args: argparse.Namespace) -> int:
     policy = controller.joint_policy(model)
     start = initial_zones(model, args.init, args.seed)
     print(description)
+    label = model_label(env, env_options(args), "the limit cycle, gait and attractors below")
+    if label is not None:
+        print(label + "; --physics walks the body")
     print(cycle_summary(model, policy, start))
     print(policy_gait(model, policy, start, args.gait_steps))
     print(attractor_summary(model, policy))
     if gif is not None:
-        print(physics_gif(gif, model, policy, start, steps=args.gait_steps, seed=args.seed))
+        print(
+            physics_gif(
+                gif,
+                model,
+                policy,
+                start,
+                steps=args.gait_steps,
+                seed=args.seed,
+                params=body_params(env),
+            )
+        )
     return 0
 
 
 def physics_gif(
-    path: Path, model: HexapodModel, policy: np.ndarray, init, *, steps: int, seed: int
+    path: Path,
+    model: HexapodModel,
+    policy: np.ndarray,
+    init,
+    *,
+    steps: int,
+    seed: int,
+    params=None,
 ) -> str:
     """Write a GIF of one robot of ``model``'s variant walking ``policy`` on the MuJoCo body.
 
-    The body has its default physical parameters and walks ``steps`` decision steps from
-    ``init``, every draw (``p_fail``) from ``seed``; ``mujoco`` is imported only here.
+    The body has the physical ``params`` (a ``PhysicsParams``; None: the defaults) and walks
+    ``steps`` decision steps from ``init``, every draw (``p_fail``) from ``seed``; ``mujoco`` is
+    imported only here.
 
     Returns:
         A line naming the file and what the body walked (its speed and falls in the simulation
@@ -75,7 +104,9 @@ def physics_gif(
     """
     from hexapod_envs.physics import walk_gif
 
-    written, walked = walk_gif(path, model, policy, init=init, steps=steps, seed=seed)
+    written, walked = walk_gif(
+        path, model, policy, params=params, init=init, steps=steps, seed=seed
+    )
     return (
         f"physics: {walked.speed[0]:.2f} clicks/step, {int(walked.falls[0])} falls in {steps} "
         f"steps on the MuJoCo body; the GIF is {written}"

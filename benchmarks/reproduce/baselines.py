@@ -1,7 +1,8 @@
 """The paper's Kafka experiment for every learner that learns per step, over many seeds.
 
-Each learner of :data:`agents.registry.LEARNERS` whose ``learn`` takes a budget of steps (the
-tabular Q-learners and the DQN baselines; not the GA, which scores whole controllers) gets the
+Each of the package's learners (:data:`agents.registry.BUILT_IN`, and those the user adds) whose
+``learn`` takes a budget of steps (the tabular Q-learners and the DQN baselines; not the GA, which
+scores whole controllers) gets the
 experiment of Figure 5: the Kafka robot, 10-step episodes from BCBCBC, the paper's linear
 ``p_explore`` from 1 to 0 over the run, 3000 steps. Each run is a sweep run, scored exactly
 (:mod:`benchmarks.reproduce.training`): ``return_ratio`` (the greedy controller's 10-step return
@@ -12,6 +13,8 @@ noisy and damaged variants (:mod:`benchmarks.reproduce.damage`).
 
 from __future__ import annotations
 
+import json
+import shlex
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -19,7 +22,7 @@ from typing import Any
 
 import numpy as np
 
-from agents.registry import LEARNERS
+from agents.registry import BUILT_IN, LEARNERS
 from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import scoring
 from benchmarks.reproduce.jobs import Job
@@ -29,7 +32,7 @@ from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import plots, runner
 from benchmarks.sweep.aggregate import mean_interval, runs_of
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import budget_keywords, make_env
+from benchmarks.sweep.plugins import budget_keywords, make_env, resolve_learner, resolved_options
 from benchmarks.sweep.results import make_row
 
 FILES = {
@@ -77,30 +80,53 @@ DEEP_BUILT_INS = ("shared_ppo", "central_ppo")
 """Built-in deep learners that are not the paper's baselines (``hexapod train`` takes them)."""
 
 
-def learners() -> list[str]:
-    """The registered learners that learn per step, in registry order (the DQN baselines do,
-    known without importing torch, which this process does not need), but the deep built-ins
-    that are not baselines."""
-    return [
-        name
-        for name in LEARNERS
-        if is_dqn(name)
-        or (name not in DEEP_BUILT_INS and "steps" in budget_keywords(LEARNERS[name]))
+def learners(extra: Sequence[str] = ()) -> list[str]:
+    """The package's own learners that learn per step (the tabular ones and the DQN baselines,
+    these known without importing torch, which this process does not need; not the deep
+    built-ins of :data:`DEEP_BUILT_INS`), then the learners ``extra`` the user names: the paper's
+    table never depends on the plug-ins installed.
+
+    Raises:
+        ValueError: a name of ``extra`` is not a learner, cannot be loaded, is given twice or is
+            already run, or its ``learn`` takes no budget of steps.
+    """
+    names = [
+        n
+        for n in BUILT_IN
+        if is_dqn(n) or (n not in DEEP_BUILT_INS and "steps" in budget_keywords(LEARNERS[n]))
     ]
+    for name in extra:
+        if name in names:
+            raise ValueError(f"--learners {name}: named twice, or one of the package's {names}")
+        if "steps" not in budget_keywords(resolve_learner(name)):
+            raise ValueError(
+                f"--learners {name}: its learn() takes no budget of steps (the baselines give "
+                "every learner a budget of steps)"
+            )
+        names.append(name)
+    return names
 
 
 def is_dqn(name: str) -> bool:
-    """Whether ``name`` is a DQN baseline (known without importing torch)."""
-    entry = LEARNERS.entry(name)
+    """Whether ``name`` (a registered name or a ``"module:Class"``) is a DQN baseline (known
+    without importing torch)."""
+    entry = LEARNERS.entry(name) or name
     return (entry.partition(":")[0] if isinstance(entry, str) else entry.__module__) == "agents.dqn"
 
 
-def specs(budget, seed: int, seeds: int, env_options: dict | None = None) -> list[RunSpec]:
-    """Every run: ``seeds`` seeds from ``seed`` per learner (at most the budget's ``dqn_seeds``
-    for the DQNs, of ``dqn_steps``; ``steps`` for the others; long runs of ``long_run_steps``), on
-    the Kafka variant ``env_options``."""
+def specs(
+    budget,
+    seed: int,
+    seeds: int,
+    env_options: dict | None = None,
+    extra: Sequence[str] = (),
+) -> list[RunSpec]:
+    """Every run: ``seeds`` seeds from ``seed`` per learner of :func:`learners` (``extra`` the
+    user's besides the package's; at most the budget's ``dqn_seeds`` for the DQNs, of
+    ``dqn_steps``; ``steps`` for the others; long runs of ``long_run_steps``), on the Kafka variant
+    ``env_options``."""
     runs = []
-    for name in learners():
+    for name in learners(extra):
         dqn = is_dqn(name)
         options = DQN_OPTIONS if dqn else LEARNER_OPTIONS
         n = min(seeds, budget.dqn_seeds) if dqn else seeds
@@ -112,6 +138,79 @@ def specs(budget, seed: int, seeds: int, env_options: dict | None = None) -> lis
     return runs
 
 
+def sweep_commands(specs: Sequence[RunSpec]) -> list[str]:
+    """The ``hexapod sweep`` commands whose runs are ``specs`` (the same keys: the same runs,
+    seed for seed), one per group of learners that share a budget, seeds, variant and evaluation.
+    A sweep's metrics are sampled rollouts where the reproduction's are exact expectations: the
+    same on deterministic variants (Kafka), within sampling noise on noisy ones.
+
+    Raises:
+        ValueError: a learner's seeds are not consecutive (no sweep runs them).
+    """
+    seeds: dict[tuple[str, str], list[int]] = {}
+    settings: dict[tuple[str, str], RunSpec] = {}
+    for spec in specs:
+        setting = (spec.algo, runner.seedless(spec))
+        seeds.setdefault(setting, []).append(spec.seed)
+        settings.setdefault(setting, spec)
+    groups: dict[str, list[RunSpec]] = {}
+    for setting, spec in settings.items():
+        first, n = min(seeds[setting]), len(seeds[setting])
+        if sorted(seeds[setting]) != list(range(first, first + n)):
+            raise ValueError(f"specs: the seeds of {spec.algo} are not consecutive")
+        shared = {**spec.to_dict(), "algo": None, "learner_options": None, "seed": (first, n)}
+        groups.setdefault(json.dumps(shared, sort_keys=True), []).append(spec)
+    return [_sweep_command(group, *json.loads(key)["seed"]) for key, group in groups.items()]
+
+
+def _sweep_command(group: Sequence[RunSpec], seed: int, n_seeds: int) -> str:
+    """The sweep of the learners of ``group`` (a spec each: all but algo and learner options
+    alike) over ``n_seeds`` seeds from ``seed``; each learner's options that differ from its
+    defaults given as ``--learner-option ALGO.NAME VALUE``."""
+    first = group[0]
+    env = first.env.removeprefix("hexapod_envs/").removesuffix("-v0")
+    words = ["hexapod", "sweep", "--algo", *(spec.algo for spec in group), "--env", env]
+    for option, value in first.env_options.items():
+        words += ["--vary", option, json.dumps(value)]
+    for unit, total in first.budget.items():
+        words += [f"--{unit}", str(total)]
+    words += ["--seed", str(seed), "--n-seeds", str(n_seeds)]
+    words += ["--eval-steps", str(first.eval_steps), "--eval-rollouts", str(first.eval_rollouts)]
+    words += ["--curve-points", str(first.curve_points)]
+    given = {spec.algo: _non_default(spec) for spec in group}
+    common = {
+        k: v for k, v in given[first.algo].items() if all(o.get(k) == v for o in given.values())
+    }
+    for option, text in common.items():
+        words += ["--learner-option", option, text]
+    for algo, options in given.items():
+        for option, text in options.items():
+            if option not in common:
+                words += ["--learner-option", f"{algo}.{option}", text]
+    return shlex.join(words)
+
+
+def _non_default(spec: RunSpec) -> dict[str, str]:
+    """The spec's learner options that differ from the learner's defaults, as command-line
+    values (JSON, a string bare)."""
+    defaults = resolved_options(resolve_learner(spec.algo), {})
+    return {
+        option: value if isinstance(value, str) else json.dumps(value)
+        for option, value in spec.learner_options.items()
+        if option not in defaults or json.dumps(defaults[option]) != json.dumps(value)
+    }
+
+
+def commands_markdown(rows: Sequence[dict]) -> str:
+    """The :func:`sweep_commands` of the runs of ``rows`` (results rows), as Markdown."""
+    commands = sweep_commands([RunSpec.from_dict(row["spec"]) for row in rows])
+    return (
+        "The same runs, seed for seed, with `hexapod sweep` (whose metrics are sampled rollouts "
+        "where these are exact: equal on Kafka, within sampling noise on noisy variants; "
+        "`hexapod report` summarises its results file):\n\n```\n" + "\n".join(commands) + "\n```\n"
+    )
+
+
 def cost(spec: RunSpec, batch: int | None = None) -> float:
     """Estimated CPU seconds of a run (its share of a batch of ``batch`` runs learned together;
     None: a run of its own), as measured on this package's machine: the progress bar weighs the
@@ -121,10 +220,7 @@ def cost(spec: RunSpec, batch: int | None = None) -> float:
         batch_steps = spec.budget["steps"] / options["n_envs"]
         updates = batch_steps / options["train_freq"] * options["gradient_steps"]
         return 0.5 + 0.0003 * spec.budget["steps"] + 0.0022 * updates
-    if "generations" in spec.budget:
-        return 0.2 + 0.025 * spec.budget["generations"]
-    share = spec.budget["steps"] / STEPS
-    return 0.95 * share if batch is None else (0.35 + 0.002 * batch) * share / batch
+    return runner.run_cost(spec, batch)
 
 
 def jobs(runs: Sequence[RunSpec]) -> list[Job]:
@@ -185,7 +281,7 @@ def random_specs(
     """The runs of random lookup tables, one per seed from ``seed``: the paper's run with
     :data:`RANDOM` for the learner (the seed draws the tables: :func:`random_controller`)."""
     return [
-        kafka_spec(RANDOM, LEARNER_OPTIONS, s, STEPS, long_run_steps, env_options)
+        kafka_spec(RANDOM, LEARNER_OPTIONS, s, STEPS, long_run_steps, env_options, learner=False)
         for s in range(seed, seed + seeds)
     ]
 
@@ -317,13 +413,14 @@ def write(rows: Sequence[dict], random: Sequence[dict], seed: int, out: Path) ->
         f"Mean over seeds [{100 * CONFIDENCE:g}% bootstrap interval of the mean]; Kafka, "
         "10-step episodes from BCBCBC, linear p_explore from 1 to 0 over the training steps.\n\n"
     )
-    write_text(out / FILES["table_md"], note + markdown(summary))
+    commands = commands_markdown(rows)
+    write_text(out / FILES["table_md"], note + markdown(summary) + "\n" + commands)
     write_csv(out / FILES["table_csv"], *table_csv(summary))
     write_csv(out / FILES["runs_csv"], *runs_table(rows))
     curves, scores = figures(rows, random, seed)
     plots.save_png(curves, out / FILES["curves"])
     plots.save_png(scores, out / FILES["scores"])
-    return {"rows": summary, "files": list(FILES.values())}
+    return {"rows": summary, "commands": commands, "files": list(FILES.values())}
 
 
 def headline(rows: Sequence[Row]) -> dict:

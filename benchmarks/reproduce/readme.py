@@ -258,8 +258,8 @@ def agreement_findings(results: dict) -> str:
         + f" (chance: {a['chance']:.0%})"
         for i, (name, a) in enumerate(cases)
     )
-    rewards = " and ".join(f"{a['reward_correlation']:.2f}" for _, a in cases)
-    clicks = " and ".join(f"{a['clicks_correlation']:.2f}" for _, a in cases)
+    rewards = " and ".join(physics_report.correlation(a["reward_correlation"]) for _, a in cases)
+    clicks = " and ".join(physics_report.correlation(a["clicks_correlation"]) for _, a in cases)
     return wrap(
         f"Over {pairs} random (joint state, joint action) pairs the kinematic model and the body "
         f"agree on falling in {falls}; the rewards correlate at {rewards} ({clicks} for the "

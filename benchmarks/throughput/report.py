@@ -4,13 +4,12 @@
 from __future__ import annotations
 
 import importlib.util
-import json
 from dataclasses import asdict
 from pathlib import Path
 
+from benchmarks import files
 from benchmarks.throughput import kinematic_rows
 from benchmarks.throughput.timing import Row
-from hexapod_envs.files import write_atomically
 
 
 def measure(
@@ -22,7 +21,7 @@ def measure(
         quick: shorter timings and fewer agreement pairs (rougher figures).
         seed: the seed of the actions and genomes timed.
         pettingzoo_benchmark: run ``pettingzoo.test.performance_benchmark`` (5 s).
-        physics: measure the MuJoCo body's rows (imports ``mujoco``).
+        physics: measure the MuJoCo body's rows, both faces' (imports ``mujoco``).
 
     Returns:
         The rows, kinematic first (then the body's, then, with the ``[marl]`` extra, the batched
@@ -38,9 +37,10 @@ def measure(
     rows.append(kinematic_rows.ga_fitness_row(100, repeats, seed))
     rows += kinematic_rows.memory_rows()
     if physics:
-        from benchmarks.throughput import body_rows
+        from benchmarks.throughput import body_rows, continuous_rows
 
         rows += body_rows.rows(quick, seed)
+        rows += continuous_rows.rows(quick, seed)
     if importlib.util.find_spec("torchrl") is not None:  # the [marl] extra
         from benchmarks.throughput import torchrl_rows
 
@@ -65,6 +65,6 @@ def table(rows: list[Row]) -> str:
 
 
 def write_json(rows: list[Row], path: str | Path) -> None:
-    """Write ``rows`` as JSON (``{"rows": [...]}``) to ``path``, atomically."""
-    text = json.dumps({"rows": [asdict(r) for r in rows]}, indent=1).encode()
-    write_atomically(path, lambda file: file.write(text))
+    """Write ``rows`` as JSON (``{"rows": [...]}``) to ``path``, atomically (finite numbers only:
+    :func:`benchmarks.files.write_json`)."""
+    files.write_json(Path(path), {"rows": [asdict(r) for r in rows]})
