@@ -274,8 +274,10 @@ def test_every_bad_input_is_a_clear_error():
     ):
         with pytest.raises(ValueError, match=message):
             env.step(actions)
-    with pytest.raises(ValueError, match=r"^options: unknown key"):
+    with pytest.warns(UserWarning, match=r"^options: unknown key\(s\) \['speed'\] ignored"):
         env.reset(options={"speed": 1})
+    with pytest.raises(ValueError, match=r"^options: expected None or a dict"):
+        env.reset(options=[1])
     central = PhysicsContinuousCentralEnv()
     with pytest.raises(gym.error.ResetNeeded):
         central.step(np.zeros(12, np.float32))
