@@ -1,12 +1,16 @@
-"""The paper's Kafka experiment learned on the MuJoCo body, at 20 seeds per tabular learner.
+"""The paper's Kafka experiment learned on the MuJoCo body, every tabular learner at the physics
+experiment's seeds (20 in the full run), in a table of its own.
 
-Every tabular learner (:data:`agents.registry.TABULAR_LEARNERS`) learns the paper's experiment
-(``share="roles"``, linear ``p_explore``, 3000 steps of 10-step episodes from BCBCBC) on
-``KafkaPhysics``, all its seeds in one batch (:func:`agents.batched.learn_seeds` steps their
-bodies together). Each greedy controller is then scored on the body (rollouts from BCBCBC,
-:mod:`benchmarks.reproduce.body`) and exactly on the kinematic model
-(:mod:`benchmarks.reproduce.scoring`), against the model's DP optimum; the DP tripod's own policy
-walked on the body is the reference (what a perfect learner's controller scores there).
+Learns nothing: the runs are the physics experiment's (:mod:`benchmarks.reproduce.experiments.
+physics`, its ``seeds``): every tabular learner (:data:`agents.registry.TABULAR_LEARNERS`) learns
+the paper's experiment (``share="roles"``, linear ``p_explore``, 3000 steps of 10-step episodes
+from BCBCBC) on ``KafkaPhysics``, the baselines' first seeds, each learner's seeds in one batch.
+Each greedy controller is scored on the body (:mod:`benchmarks.reproduce.body`) and exactly on the
+kinematic model (:mod:`benchmarks.reproduce.scoring`), against the model's DP optimum; the DP
+tripod's own policy walked on the body is the reference (what a perfect learner's controller
+scores there). This section adds to the physics experiment's figures (whose means and bootstrap
+intervals it shows) the share of seeds at the optimum on the model and the CPU seconds spent; the
+claim row is the physics experiment's.
 """
 
 from __future__ import annotations
@@ -17,140 +21,94 @@ from typing import Any
 
 import numpy as np
 
-from agents.batched import learn_seeds
 from agents.registry import TABULAR_LEARNERS
 from benchmarks.files import write_csv, write_text
-from benchmarks.reproduce import body, kafka, scoring
-from benchmarks.reproduce.experiment import Claim, Context, Section
+from benchmarks.reproduce.experiment import Context, Section
+from benchmarks.reproduce.experiments import physics as physics_experiment
 from benchmarks.reproduce.experiments.seeds_at_optimum import TOLERANCE, wilson
-from benchmarks.reproduce.jobs import Job, Timer
+from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.markdown import table
-from benchmarks.reproduce.physics import BODY_STEP_COST, IMPORT_COST, rollouts_for
+from benchmarks.reproduce.physics import BODY, MODEL
 from benchmarks.sweep import plots
-from benchmarks.sweep.aggregate import mean_interval
-from hexapod_envs import kafka_physics_v0, kafka_v0
 
 ID = "body_seeds"
 TITLE = "The Kafka experiment learned on the body, every tabular learner at full seeds"
-NEEDS = ()
+NEEDS = ("physics",)
 OPT_IN = False
 
 
 @dataclasses.dataclass(frozen=True)
 class Budget:
-    """What learning on the body for every tabular learner spends."""
-
-    seeds: int
-    """Seeds per learner, all learned in one batch on the body."""
-    steps: int
-    """Learning steps of every run (the paper's 3000)."""
-    body_steps: int
-    """Steps of each controller's long run on the body (its first 10 are the scored episode)."""
+    """Nothing of its own: the runs are the physics experiment's (its budget's ``seeds``)."""
 
 
-BUDGETS = {
-    "full": Budget(seeds=20, steps=kafka.STEPS, body_steps=100),
-    "quick": Budget(seeds=5, steps=kafka.STEPS, body_steps=100),
-    "smoke": Budget(seeds=2, steps=30, body_steps=10),
-}
+BUDGETS = {"full": Budget(), "quick": Budget(), "smoke": Budget()}
 FILES = {"table": "body_seeds.md", "csv": "body_seeds.csv", "figure": "body_seeds.png"}
-CONFIDENCE = 0.95
-
-
-def learned_on_body(name: str, seed: int, n: int, steps: int, body_steps: int) -> dict[str, Any]:
-    """The paper's experiment for ``name`` on the body, seeds ``seed .. seed + n - 1`` in one
-    batch: each controller's return ratio and speed on the body, its return ratio on the model,
-    and the CPU seconds of learning and of scoring."""
-    with Timer() as learning:
-        learners = learn_seeds(
-            name,
-            kafka_physics_v0.parallel_env(),
-            range(seed, seed + n),
-            steps=steps,
-            **kafka.hyperparameters(),
-        )
-    model = kafka_v0.parallel_env().model  # KafkaPhysics is the Kafka preset on the body
-    controllers = [learner.greedy_controller() for learner in learners]
-    with Timer() as scoring_time:
-        on_model = scoring.score(model, controllers, kafka.HORIZON, body_steps)
-        on_body = body.score(
-            model, controllers, kafka.HORIZON, body_steps, rollouts=rollouts_for(model)
-        )
-    return {
-        "body_ratio": [s["return_ratio"] for s in on_body],
-        "body_speed": [s["speed"] for s in on_body],
-        "model_ratio": [s["return_ratio"] for s in on_model],
-        "learn_cpu": learning.seconds.cpu,
-        "score_cpu": scoring_time.seconds.cpu,
-    }
-
-
-def tripod_on_body(body_steps: int) -> dict[str, Any]:
-    """The DP optimum's policy (the tripod from BCBCBC) walked on the body: its return ratio."""
-    from hexapod_envs.analysis import solve_average_reward
-
-    model = kafka_v0.parallel_env().model
-    policy = solve_average_reward(model).policy[None]
-    rollouts = rollouts_for(model)
-    policies = np.repeat(policy, rollouts, axis=0)
-    walked = body.walk_policies(model, policies, max(kafka.HORIZON, body_steps))
-    scores = body.measured(model, policies, walked, kafka.HORIZON, body_steps, rollouts)
-    return {"body_ratio": scores[0]["return_ratio"], "body_speed": scores[0]["speed"]}
+COLUMNS = ("learner", "seeds", "body_ratio", "body_low", "body_high", "body_speed", "model_ratio",
+           "at_optimum", "share_low", "share_high", "learn_cpu", "score_cpu")  # fmt: skip
+"""The CSV's columns, keys of a learner's row."""
 
 
 def jobs(context: Context) -> list[Job]:
-    """One job per learner (its seeds learned in one batch), and the DP tripod's walk."""
-    budget = context.budget
-    n = context.seeds or budget.seeds
-    walk = budget.body_steps * rollouts_for(kafka_v0.parallel_env().model)
-    cost = IMPORT_COST + n * (budget.steps + walk) * BODY_STEP_COST
-    learned = [
-        Job(
-            f"{plots.learner_name(name)} learned on the body, {n} seeds",
-            f"{__name__}:learned_on_body",
-            (name, context.seed, n, budget.steps, budget.body_steps),
-            cost,
-        )
-        for name in TABULAR_LEARNERS
-    ]
-    tripod = Job(
-        "the DP tripod on the body",
-        f"{__name__}:tripod_on_body",
-        (budget.body_steps,),
-        IMPORT_COST + walk * BODY_STEP_COST,
-    )
-    return [*learned, tripod]
+    """None: the physics experiment learns the runs."""
+    return []
 
 
-def summary(name: str, result: dict[str, Any], rng: np.random.Generator) -> dict[str, Any]:
-    """One learner's row: means with bootstrap intervals, the share at the optimum (model)."""
-    ratio = np.array(result["body_ratio"])
-    mean, low, high = mean_interval(ratio, rng, CONFIDENCE)
-    model_ratio = np.array(result["model_ratio"])
+def summary(line: dict[str, Any], runs: list[dict], cpu: list[dict]) -> dict[str, Any]:
+    """One learner's row from the physics experiment's ``line`` of it learned on the body (its
+    means and bootstrap intervals), its ``runs`` there (sweep rows: the share at the optimum on
+    the model, with its Wilson interval) and its jobs' ``cpu`` (seconds of learning and scoring)."""
+    on_body, on_model = line[BODY], line[MODEL]
+    model_ratio = np.array([run["model_metrics"]["return_ratio"] for run in runs])
     at = int((model_ratio >= 1 - TOLERANCE).sum())
     share_low, share_high = wilson(at, model_ratio.size)
     return {
-        "learner": name,
-        "seeds": int(ratio.size),
-        "body_ratio": float(mean),
-        "body_low": float(low),
-        "body_high": float(high),
-        "body_speed": float(np.mean(result["body_speed"])),
-        "model_ratio": float(model_ratio.mean()),
+        "learner": line["learner"],
+        "seeds": int(model_ratio.size),
+        "body_ratio": on_body["return_ratio"]["mean"],
+        "body_low": on_body["return_ratio"]["low"],
+        "body_high": on_body["return_ratio"]["high"],
+        "body_speed": on_body["speed"]["mean"],
+        "model_ratio": on_model["return_ratio"]["mean"],
         "at_optimum": at,
         "share": at / model_ratio.size,
         "share_low": share_low,
         "share_high": share_high,
-        "learn_cpu": float(result["learn_cpu"]),
-        "score_cpu": float(result["score_cpu"]),
+        "learn_cpu": float(sum(c["learn"] for c in cpu)),
+        "score_cpu": float(sum(c["score"] for c in cpu)),
     }
 
 
-def finish(results: list[dict[str, Any]], context: Context, finished: dict) -> Section:
-    """The table (Markdown and CSV), the figure and the section."""
-    *learned, tripod = results
-    rng = np.random.default_rng(context.seed)
-    rows = [summary(n, r, rng) for n, r in zip(TABULAR_LEARNERS, learned, strict=True)]
+def rows_of(physics: Section) -> list[dict[str, Any]]:
+    """A row per tabular learner the physics experiment learned on the body (none if it learned
+    nothing there), in :data:`TABULAR_LEARNERS` order."""
+    on_body = {ln["learner"]: ln for ln in physics.results["lines"] if ln["learned_on"] == BODY}
+    runs, cpu = physics.data["body_runs"], physics.data["body_cpu"]
+    return [
+        summary(
+            on_body[name],
+            [run for run in runs if run["spec"]["algo"] == name],
+            [c for c in cpu if c["learner"] == name],
+        )
+        for name in TABULAR_LEARNERS
+        if name in on_body
+    ]
+
+
+def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
+    """The table (Markdown and CSV), the figure and the section, from the physics experiment's
+    runs on the body."""
+    physics = finished["physics"]
+    walked = physics.results["tripods"][0][BODY]  # the DP tripod's policy from BCBCBC
+    tripod = {"body_ratio": walked["return_ratio"], "body_speed": walked["speed"]}
+    rows = rows_of(physics)
+    if not rows:
+        text = (
+            "This effort learns nothing on the body; the full run does (the physics "
+            f"experiment's runs, {physics_experiment.BUDGETS['full'].seeds} seeds per tabular "
+            "learner).\n"
+        )
+        return Section(ID, TITLE, text, {"rows": [], "tripod": tripod, "cpu": 0.0})
     out = Path(context.out)
     header = ["learner", "seeds", "return ratio on the body [95% interval]",
               "speed on the body", "return ratio on the model",
@@ -169,31 +127,20 @@ def finish(results: list[dict[str, Any]], context: Context, finished: dict) -> S
     )  # fmt: skip
     markdown_table = table(header, lines, "lrrrrrr")
     write_text(out / FILES["table"], markdown_table)
-    write_csv(
-        out / FILES["csv"],
-        ["learner", "seeds", "body_ratio", "body_low", "body_high", "body_speed", "model_ratio",
-         "at_optimum", "share_low", "share_high", "learn_cpu", "score_cpu"],
-        [[r[k] for k in ("learner", "seeds", "body_ratio", "body_low", "body_high",
-                         "body_speed", "model_ratio", "at_optimum", "share_low", "share_high",
-                         "learn_cpu", "score_cpu")] for r in rows],
-    )  # fmt: skip
+    write_csv(out / FILES["csv"], list(COLUMNS), [[r[k] for k in COLUMNS] for r in rows])
     plots.save_png(figure(rows, tripod["body_ratio"]), out / FILES["figure"])
     cpu = sum(r["learn_cpu"] + r["score_cpu"] for r in rows)
     n = rows[0]["seeds"]
     text = (
         f"{markdown_table}\n![return ratio on the body]({FILES['figure']})\n\n"
-        f"{n} seeds per learner, learned on the body in one batch each: {cpu:.1f} CPU s in all "
-        f"(learning and scoring), {cpu / len(rows):.1f} s per learner.\n"
-    )
-    claim = Claim(
-        f"the paper's Kafka experiment learned on the body ({n} seeds per tabular learner), "
-        "greedy return / optimum there",
-        "-",
-        ", ".join(f"{plots.learner_name(r['learner'])} {r['body_ratio']:.2f}" for r in rows)
-        + f" (the DP tripod's policy: {tripod['body_ratio']:.2f})",
+        f"The physics experiment's runs on the body: {n} seeds per learner (the baselines' "
+        f"first), each learner's learned in one batch; means and 95% bootstrap intervals as in "
+        f"its table, the share of seeds whose greedy return on the model is the optimum's, "
+        f"with its Wilson interval. {cpu:.1f} CPU s in all (learning and "
+        f"scoring), {cpu / len(rows):.1f} s per learner.\n"
     )
     results_out = {"rows": rows, "tripod": tripod, "cpu": cpu}
-    return Section(ID, TITLE, text, results_out, list(FILES.values()), [claim])
+    return Section(ID, TITLE, text, results_out, list(FILES.values()))
 
 
 def figure(rows: list[dict[str, Any]], tripod: float):

@@ -10,6 +10,11 @@ length, the tripods on both, the agreement (by number of zones), a line per lear
 learned (``learned_on``: ``"model"``, ``"body"`` or ``"-"``, scores under ``"model"`` and
 ``"body"``) and the rankings. Needs Figure 3 (φ_tripod and its initial condition); the tables it
 walks on the body are the baselines' first seeds, learned again in its own job.
+
+The runs learned on the body are the baselines' first seeds (their learner seeds,
+:func:`benchmarks.sweep.runner.run_seeds`), on ``KafkaPhysics``; the section's ``data`` carries
+them to :mod:`~benchmarks.reproduce.experiments.body_seeds` (``"body_runs"``: their rows, and
+``"body_cpu"``: each job's CPU seconds of learning and of scoring), which learns nothing again.
 """
 
 from __future__ import annotations
@@ -54,7 +59,8 @@ class Budget:
     body_steps: int
     """Steps of a walk on the body: the tripods' and every controller's long run there."""
     seeds: int
-    """Seeds per tabular learner of the paper's experiment learned on the body (0: none)."""
+    """Seeds per tabular learner of the paper's experiment learned on the body, the baselines'
+    first (0: none; ``--n-seeds`` caps it), each learner's in one batch."""
     transfer_seeds: int
     """At most this many of the baselines' first seeds per tabular learner walked on the body
     (0: none; ``--n-seeds`` caps it; no more than the baselines' own seeds)."""
@@ -66,7 +72,7 @@ class Budget:
 
 
 BUDGETS = {
-    "full": Budget(steps=STEPS, long_run_steps=1000, body_steps=100, seeds=5, transfer_seeds=20,
+    "full": Budget(steps=STEPS, long_run_steps=1000, body_steps=100, seeds=20, transfer_seeds=20,
                    agreement_pairs=2000, gif_steps=8),
     "quick": Budget(steps=STEPS, long_run_steps=300, body_steps=100, seeds=0, transfer_seeds=0,
                     agreement_pairs=0, gif_steps=0),
@@ -80,7 +86,7 @@ def jobs(context: Context) -> list[Job]:
     budget, seed = context.budget, context.seed
     jobs = []
     steps, long_run, walk = budget.steps, budget.long_run_steps, budget.body_steps
-    n = budget.seeds
+    n = min(context.seeds or budget.seeds, budget.seeds)
     for name in TABULAR_LEARNERS if n else ():
         cost = IMPORT_COST + LEARNER_COST * steps / STEPS + n * (steps + walk) * BODY_STEP_COST
         last = "" if n == 1 else f"-{seed + n - 1}"
@@ -114,6 +120,7 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
     steps = context.budget.body_steps
     walked = walks(finished["figure3"].results, steps, context.out)
     data = physics_files.write(results, walked, steps, context.seed, context.out)
+    learned = [result for result in results if "cpu" in result]
     return Section(
         ID,
         TITLE,
@@ -121,4 +128,8 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
         without(data, TEXTS),
         data["files"],
         [Claim(*row) for row in physics_report.claims(data)],
+        {
+            "body_runs": [row for result in learned for row in result["rows"]],
+            "body_cpu": [result["cpu"] for result in learned],
+        },
     )
