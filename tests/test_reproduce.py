@@ -245,8 +245,10 @@ def test_physics_section(runs, results):
         assert a["pairs"] == config["agreement_pairs"] and 0 <= a["chance"] <= 1
         assert a["fall_agreement"] == pytest.approx(1 - a["missed_falls"] - a["extra_falls"])
     seeds = {(line["learner"], line["learned_on"]): line["seeds"] for line in found["lines"]}
-    assert seeds == {("random tables", "-"): 2} | {
-        (name, where): 2 for name in TABULAR_LEARNERS for where in ("model", "body")
+    assert seeds == {("random tables", "-"): config["transfer_seeds"]} | {
+        (name, where): config["seeds" if where == "body" else "transfer_seeds"]
+        for name in TABULAR_LEARNERS
+        for where in ("model", "body")
     }
     # the tables walked on the body are the baselines' own: the same scores on the model
     kinematic = {(r["learner"], r["seed"]): r for r in read_csv(out / "baselines_runs.csv")}

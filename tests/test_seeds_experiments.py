@@ -1,6 +1,7 @@
-"""The experiments "seeds at the optimum" and "the body at full seeds", run in-process at their
-smoke budgets against the experiment contract (benchmarks/reproduce/experiment.py): their jobs,
-tables, figures and numbers; the tripod's cells and the visit counts they rest on."""
+"""The experiments "seeds at the optimum" (run in-process at its smoke budget against the experiment
+contract, benchmarks/reproduce/experiment.py) and "the body at full seeds" (the physics
+experiment's runs on the body, read from the session's smoke reproduction): their jobs, tables,
+figures and numbers; the tripod's cells and the visit counts they rest on."""
 
 from __future__ import annotations
 
@@ -9,12 +10,15 @@ import json
 
 import numpy as np
 import pytest
+from conftest import SMOKE_SEED
 
 from agents.batched import learn_seeds
 from agents.registry import LEARNERS, TABULAR_LEARNERS
+from benchmarks.reproduce import kafka, scoring
 from benchmarks.reproduce.experiment import Context, Section
-from benchmarks.reproduce.experiments import body_seeds, seeds_at_optimum
-from hexapod_envs import cruse_v0, kafka_v0
+from benchmarks.reproduce.experiments import EXPERIMENTS, body_seeds, physics, seeds_at_optimum
+from benchmarks.sweep.runner import run_seeds
+from hexapod_envs import cruse_v0, kafka_physics_v0, kafka_v0
 
 
 def run(module, tmp_path, seeds=None) -> Section:
@@ -26,10 +30,20 @@ def run(module, tmp_path, seeds=None) -> Section:
 
 def test_the_budgets_are_the_contracts():
     for module in (seeds_at_optimum, body_seeds):
-        assert set(module.BUDGETS) == {"full", "quick", "smoke"}
-        assert module.NEEDS == () and module.OPT_IN is False
+        assert set(module.BUDGETS) == {"full", "quick", "smoke"} and module.OPT_IN is False
+    assert seeds_at_optimum.NEEDS == ()
     assert seeds_at_optimum.BUDGETS["full"] == seeds_at_optimum.Budget(seeds=200, steps=3000)
-    assert body_seeds.BUDGETS["full"].seeds >= 20 and body_seeds.BUDGETS["full"].steps == 3000
+    # the body is learned once, by the physics experiment: 20 seeds in full, none in quick
+    assert body_seeds.NEEDS == ("physics",) and EXPERIMENTS.index(physics) < EXPERIMENTS.index(
+        body_seeds
+    )
+    assert all(
+        body_seeds.jobs(Context(None, 0, None, e, b)) == [] for e, b in body_seeds.BUDGETS.items()
+    )
+    full, quick = physics.BUDGETS["full"], physics.BUDGETS["quick"]
+    assert (full.seeds, full.steps, quick.seeds) == (20, 3000, 0)
+    labels = [job.label for job in physics.jobs(Context(None, 0, None, "quick", quick))]
+    assert not any("learned on the body" in label for label in labels)
 
 
 def test_wilson_intervals_match_the_formula_and_contain_the_share():
@@ -123,16 +137,68 @@ def test_the_tuned_hysteretic_learner_is_optimal_in_more_seeds_than_the_paper_se
     assert tuned["tried_share"] == 1.0
 
 
-def test_body_seeds_smoke(tmp_path):
-    section = run(body_seeds, tmp_path)
-    assert section.id == body_seeds.ID
-    rows = section.results["rows"]
+def read_csv(path) -> list[dict[str, str]]:
+    with path.open(newline="") as file:
+        return list(csv.DictReader(file))
+
+
+def test_body_seeds_are_the_physics_runs_on_the_body(smoke_reproduction):
+    out = smoke_reproduction[0]
+    results = json.loads((out / "results.json").read_text())
+    found, physics_found = results[body_seeds.ID], results[physics.ID]
+    seeds = results["config"]["budgets"][physics.ID]["seeds"]
+    rows = found["rows"]
     assert [r["learner"] for r in rows] == list(TABULAR_LEARNERS)
-    for r in rows:
-        assert r["seeds"] == body_seeds.BUDGETS["smoke"].seeds
-        assert r["body_low"] <= r["body_ratio"] <= r["body_high"] <= 1
-        assert r["learn_cpu"] > 0
-    assert 0.5 < section.results["tripod"]["body_ratio"] <= 1.0
-    assert (tmp_path / "body_seeds.png").read_bytes()[:4] == b"\x89PNG"
-    assert len(section.claims) == 1
-    json.dumps(section.results, allow_nan=False)
+    lines = {ln["learner"]: ln for ln in physics_found["lines"] if ln["learned_on"] == "body"}
+    runs = [r for r in read_csv(out / "physics_runs.csv") if r["learned_on"] == "the body"]
+    for r in rows:  # the physics experiment's figures, not a second learning of them
+        line = lines[r["learner"]]
+        assert r["seeds"] == line["seeds"] == seeds
+        ratio = line["body"]["return_ratio"]
+        assert (r["body_ratio"], r["body_low"], r["body_high"]) == (
+            ratio["mean"],
+            ratio["low"],
+            ratio["high"],
+        )
+        assert r["body_speed"] == line["body"]["speed"]["mean"]
+        assert r["model_ratio"] == line["model"]["return_ratio"]["mean"]
+        mine = [float(run["return_ratio_model"]) for run in runs if run["learner"] == r["learner"]]
+        assert r["at_optimum"] == sum(x >= 1 - seeds_at_optimum.TOLERANCE for x in mine)
+        assert (r["share_low"], r["share_high"]) == pytest.approx(
+            seeds_at_optimum.wilson(r["at_optimum"], seeds)
+        )
+        assert r["learn_cpu"] > 0 and r["score_cpu"] > 0
+    assert found["cpu"] == pytest.approx(sum(r["learn_cpu"] + r["score_cpu"] for r in rows))
+    tripod = physics_found["tripods"][0]["body"]
+    assert found["tripod"] == {"body_ratio": tripod["return_ratio"], "body_speed": tripod["speed"]}
+    table = read_csv(out / body_seeds.FILES["csv"])
+    assert [int(t["at_optimum"]) for t in table] == [r["at_optimum"] for r in rows]
+    assert (out / body_seeds.FILES["figure"]).read_bytes()[:4] == b"\x89PNG"
+    report = (out / "report.md").read_text()  # one claim row for the body, the physics one's
+    assert report.count("learned on the body (") == 1
+    assert f"learned on the body ({seeds} seeds per tabular learner)" in report
+
+
+def test_the_body_runs_have_the_baselines_learner_seeds(smoke_reproduction):
+    out = smoke_reproduction[0]
+    budget = json.loads((out / "results.json").read_text())["config"]["budgets"][physics.ID]
+    name = "cooperative_q"
+    runs = [
+        r
+        for r in read_csv(out / "physics_runs.csv")
+        if r["learned_on"] == "the body" and r["learner"] == name
+    ]
+    seeds = [int(r["seed"]) for r in runs]
+    assert seeds == list(range(SMOKE_SEED, SMOKE_SEED + budget["seeds"]))
+    learners = learn_seeds(
+        name,
+        kafka_physics_v0.parallel_env(),
+        [run_seeds(s)[0] for s in seeds],
+        steps=budget["steps"],
+        **kafka.hyperparameters(),
+    )
+    controllers = [learner.greedy_controller() for learner in learners]
+    scores = scoring.score(kafka_v0.parallel_env().model, controllers, 10, budget["body_steps"])
+    assert [s["return_ratio"] for s in scores] == pytest.approx(
+        [float(r["return_ratio_model"]) for r in runs]
+    )

@@ -65,7 +65,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         type=count,
         metavar="K",
         help="seeds per learner in the baselines (default: 20; 5 with --quick; the DQNs get at "
-        "most 10, 1 with --quick; at most 20 of them are walked on the MuJoCo body)",
+        "most 10, 1 with --quick; at most 20 of them are learned on and walked on the MuJoCo "
+        "body)",
     )
     parser.add_argument(
         "--with",
