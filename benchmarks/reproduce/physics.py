@@ -56,8 +56,9 @@ PHI_TRIPOD = "φ_tripod"
 
 IMPORT_COST = 0.5
 """Estimated CPU seconds of importing MuJoCo and compiling the body in a worker."""
-BODY_STEP_COST = 1.25e-3
-"""Estimated CPU seconds of one robot's decision step on the body (resets included)."""
+BODY_STEP_COST = 0.65e-3
+"""Estimated CPU seconds of one robot's decision step on the body (resets included): 20 seeds of
+the paper's 3000 steps learned in about 38 CPU s, their 100-step walks in about 1.1."""
 LEARNER_COST = 1.8
 """Estimated CPU seconds of a learner's own work in a batched run of the paper's 3000 steps."""
 PAIR_COST = 3.1e-3
@@ -93,8 +94,9 @@ def learned_on_body(
     name: str, seed: int, n: int, steps: int, long_run_steps: int, body_steps: int
 ) -> dict[str, Any]:
     """The paper's experiment for tabular learner ``name`` on the body, seeds ``seed ..
-    seed + n - 1``, learned in one batch: ``{"rows": a row per seed}`` (:func:`_rows`), and
-    ``{"cpu": {"learner", "learn", "score"}}``, the CPU seconds of learning and of scoring."""
+    seed + n - 1``, learned in one batch: ``{"rows": a row per seed (:func:`_rows`), "cpu":
+    {"learner": name, "learn": seconds, "score": seconds}}``, the CPU seconds of the learning and
+    of the scoring."""
     specs = [body_spec(name, s, steps, long_run_steps) for s in range(seed, seed + n)]
     with Timer() as learning:
         trained, _ = runner.train_batch(specs)
