@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import csv
 import json
+import re
 
 import numpy as np
 import pytest
@@ -167,14 +168,15 @@ def test_body_seeds_are_the_physics_runs_on_the_body(smoke_reproduction):
         assert (r["share_low"], r["share_high"]) == pytest.approx(
             seeds_at_optimum.wilson(r["at_optimum"], seeds)
         )
-        assert r["learn_cpu"] > 0 and r["score_cpu"] > 0
-    assert found["cpu"] == pytest.approx(sum(r["learn_cpu"] + r["score_cpu"] for r in rows))
     tripod = physics_found["tripods"][0]["body"]
     assert found["tripod"] == {"body_ratio": tripod["return_ratio"], "body_speed": tripod["speed"]}
     table = read_csv(out / body_seeds.FILES["csv"])
     assert [int(t["at_optimum"]) for t in table] == [r["at_optimum"] for r in rows]
     assert (out / body_seeds.FILES["figure"]).read_bytes()[:4] == b"\x89PNG"
     report = (out / "report.md").read_text()  # one claim row for the body, the physics one's
+    assert "learned in one batch; means and 95% bootstrap intervals" in report
+    assert re.search(r"Learning took [0-9.]+ CPU s in all \([0-9.]+ s per learner\)", report)
+    assert not any("cpu" in key for r in rows for key in r)  # timing is no result
     assert report.count("learned on the body (") == 1
     assert f"learned on the body ({seeds} seeds per tabular learner)" in report
 

@@ -45,8 +45,9 @@ class Budget:
 BUDGETS = {"full": Budget(), "quick": Budget(), "smoke": Budget()}
 FILES = {"table": "body_seeds.md", "csv": "body_seeds.csv", "figure": "body_seeds.png"}
 COLUMNS = ("learner", "seeds", "body_ratio", "body_low", "body_high", "body_speed", "model_ratio",
-           "at_optimum", "share_low", "share_high", "learn_cpu", "score_cpu")  # fmt: skip
-"""The CSV's columns, keys of a learner's row."""
+           "at_optimum", "share_low", "share_high")  # fmt: skip
+"""The CSV's columns, keys of a learner's row (no timing: the files and results.json are the
+same in every run of a seed; the CPU seconds are the report's)."""
 
 
 def jobs(context: Context) -> list[Job]:
@@ -54,10 +55,10 @@ def jobs(context: Context) -> list[Job]:
     return []
 
 
-def summary(line: dict[str, Any], runs: list[dict], cpu: list[dict]) -> dict[str, Any]:
+def summary(line: dict[str, Any], runs: list[dict]) -> dict[str, Any]:
     """One learner's row from the physics experiment's ``line`` of it learned on the body (its
-    means and bootstrap intervals), its ``runs`` there (sweep rows: the share at the optimum on
-    the model, with its Wilson interval) and its jobs' ``cpu`` (seconds of learning and scoring)."""
+    means and bootstrap intervals) and its ``runs`` there (sweep rows: the share at the optimum on
+    the model, with its Wilson interval)."""
     on_body, on_model = line[BODY], line[MODEL]
     model_ratio = np.array([run["model_metrics"]["return_ratio"] for run in runs])
     at = int((model_ratio >= 1 - TOLERANCE).sum())
@@ -74,8 +75,6 @@ def summary(line: dict[str, Any], runs: list[dict], cpu: list[dict]) -> dict[str
         "share": at / model_ratio.size,
         "share_low": share_low,
         "share_high": share_high,
-        "learn_cpu": float(sum(c["learn"] for c in cpu)),
-        "score_cpu": float(sum(c["score"] for c in cpu)),
     }
 
 
@@ -83,13 +82,9 @@ def rows_of(physics: Section) -> list[dict[str, Any]]:
     """A row per tabular learner the physics experiment learned on the body (none if it learned
     nothing there), in :data:`TABULAR_LEARNERS` order."""
     on_body = {ln["learner"]: ln for ln in physics.results["lines"] if ln["learned_on"] == BODY}
-    runs, cpu = physics.data["body_runs"], physics.data["body_cpu"]
+    runs = physics.data["body_runs"]
     return [
-        summary(
-            on_body[name],
-            [run for run in runs if run["spec"]["algo"] == name],
-            [c for c in cpu if c["learner"] == name],
-        )
+        summary(on_body[name], [run for run in runs if run["spec"]["algo"] == name])
         for name in TABULAR_LEARNERS
         if name in on_body
     ]
@@ -108,38 +103,38 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
             f"experiment's runs, {physics_experiment.BUDGETS['full'].seeds} seeds per tabular "
             "learner).\n"
         )
-        return Section(ID, TITLE, text, {"rows": [], "tripod": tripod, "cpu": 0.0})
+        return Section(ID, TITLE, text, {"rows": [], "tripod": tripod})
     out = Path(context.out)
     header = ["learner", "seeds", "return ratio on the body [95% interval]",
               "speed on the body", "return ratio on the model",
-              "optimal on the model [95% interval]", "learning CPU s"]  # fmt: skip
+              "optimal on the model [95% interval]"]  # fmt: skip
     lines = [
         [plots.learner_name(r["learner"]), r["seeds"],
          f"{r['body_ratio']:.3f} [{r['body_low']:.3f}, {r['body_high']:.3f}]",
          f"{r['body_speed']:.2f}", f"{r['model_ratio']:.3f}",
-         f"{r['at_optimum']}/{r['seeds']} [{r['share_low']:.3f}, {r['share_high']:.3f}]",
-         f"{r['learn_cpu']:.1f}"]
+         f"{r['at_optimum']}/{r['seeds']} [{r['share_low']:.3f}, {r['share_high']:.3f}]"]
         for r in rows
     ]  # fmt: skip
     lines.append(
         ["the DP tripod's policy", "-", f"{tripod['body_ratio']:.3f}",
-         f"{tripod['body_speed']:.2f}", "1.000", "-", "-"]
+         f"{tripod['body_speed']:.2f}", "1.000", "-"]
     )  # fmt: skip
-    markdown_table = table(header, lines, "lrrrrrr")
+    markdown_table = table(header, lines, "lrrrrr")
     write_text(out / FILES["table"], markdown_table)
     write_csv(out / FILES["csv"], list(COLUMNS), [[r[k] for k in COLUMNS] for r in rows])
     plots.save_png(figure(rows, tripod["body_ratio"]), out / FILES["figure"])
-    cpu = sum(r["learn_cpu"] + r["score_cpu"] for r in rows)
+    learning = sum(cpu["learn"] for cpu in physics.data["body_cpu"])
+    scoring = sum(cpu["score"] for cpu in physics.data["body_cpu"])
     n = rows[0]["seeds"]
     text = (
         f"{markdown_table}\n![return ratio on the body]({FILES['figure']})\n\n"
         f"The physics experiment's runs on the body: {n} seeds per learner (the baselines' "
         f"first), each learner's learned in one batch; means and 95% bootstrap intervals as in "
         f"its table, the share of seeds whose greedy return on the model is the optimum's, "
-        f"with its Wilson interval. {cpu:.1f} CPU s in all (learning and "
-        f"scoring), {cpu / len(rows):.1f} s per learner.\n"
+        f"with its Wilson interval. Learning took {learning:.1f} CPU s in all "
+        f"({learning / len(rows):.1f} s per learner), scoring {scoring:.1f}.\n"
     )
-    results_out = {"rows": rows, "tripod": tripod, "cpu": cpu}
+    results_out = {"rows": rows, "tripod": tripod}
     return Section(ID, TITLE, text, results_out, list(FILES.values()))
 
 

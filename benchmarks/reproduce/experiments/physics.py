@@ -14,7 +14,8 @@ walks on the body are the baselines' first seeds, learned again in its own job.
 The runs learned on the body are the baselines' first seeds (their learner seeds,
 :func:`benchmarks.sweep.runner.run_seeds`), on ``KafkaPhysics``; the section's ``data`` carries
 them to :mod:`~benchmarks.reproduce.experiments.body_seeds` (``"body_runs"``: their rows, and
-``"body_cpu"``: each job's CPU seconds of learning and of scoring), which learns nothing again.
+``"body_cpu"``: each job's CPU seconds of learning and of scoring, for the report only), which
+learns nothing again.
 """
 
 from __future__ import annotations
