@@ -23,6 +23,7 @@ from typing import Any
 
 from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import baselines, body, scoring
+from benchmarks.reproduce.jobs import Timer
 from benchmarks.reproduce.kafka import HORIZON, LEARNER_OPTIONS, random_controller
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import runner
@@ -55,8 +56,9 @@ PHI_TRIPOD = "φ_tripod"
 
 IMPORT_COST = 0.5
 """Estimated CPU seconds of importing MuJoCo and compiling the body in a worker."""
-BODY_STEP_COST = 1.25e-3
-"""Estimated CPU seconds of one robot's decision step on the body (resets included)."""
+BODY_STEP_COST = 0.65e-3
+"""Estimated CPU seconds of one robot's decision step on the body (resets included): 20 seeds of
+the paper's 3000 steps learned in about 38 CPU s, their 100-step walks in about 1.1."""
 LEARNER_COST = 1.8
 """Estimated CPU seconds of a learner's own work in a batched run of the paper's 3000 steps."""
 PAIR_COST = 3.1e-3
@@ -92,13 +94,19 @@ def learned_on_body(
     name: str, seed: int, n: int, steps: int, long_run_steps: int, body_steps: int
 ) -> dict[str, Any]:
     """The paper's experiment for tabular learner ``name`` on the body, seeds ``seed ..
-    seed + n - 1``, learned in one batch: ``{"rows": a row per seed}`` (:func:`_rows`)."""
+    seed + n - 1``, learned in one batch: ``{"rows": a row per seed (:func:`_rows`), "cpu":
+    {"learner": name, "learn": seconds, "score": seconds}}``, the CPU seconds of the learning and
+    of the scoring."""
     specs = [body_spec(name, s, steps, long_run_steps) for s in range(seed, seed + n)]
-    trained, _ = runner.train_batch(specs)
+    with Timer() as learning:
+        trained, _ = runner.train_batch(specs)
     controllers = [learner.greedy_controller() for learner, _ in trained]
     curves = [curve for _, curve in trained]
     model = kafka_v0.parallel_env().model  # KafkaPhysics is the Kafka preset on the body
-    return {"rows": _rows(specs, controllers, curves, model, body_steps)}
+    with Timer() as scoring_time:
+        rows = _rows(specs, controllers, curves, model, body_steps)
+    cpu = {"learner": name, "learn": learning.seconds.cpu, "score": scoring_time.seconds.cpu}
+    return {"rows": rows, "cpu": cpu}
 
 
 def learned_on_model(
