@@ -7,7 +7,6 @@ from __future__ import annotations
 
 import csv
 import json
-import re
 
 import numpy as np
 import pytest
@@ -175,8 +174,8 @@ def test_body_seeds_are_the_physics_runs_on_the_body(smoke_reproduction):
     assert (out / body_seeds.FILES["figure"]).read_bytes()[:4] == b"\x89PNG"
     report = (out / "report.md").read_text()  # one claim row for the body, the physics one's
     assert "learned in one batch; means and 95% bootstrap intervals" in report
-    assert re.search(r"Learning took [0-9.]+ CPU s in all \([0-9.]+ s per learner\)", report)
-    assert not any("cpu" in key for r in rows for key in r)  # timing is no result
+    assert "CPU s" not in report  # timing is no result: a seed's files are the same in every run
+    assert not any("cpu" in key for r in rows for key in r)
     assert report.count("learned on the body (") == 1
     assert f"learned on the body ({seeds} seeds per tabular learner)" in report
 

@@ -23,7 +23,6 @@ from typing import Any
 
 from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import baselines, body, scoring
-from benchmarks.reproduce.jobs import Timer
 from benchmarks.reproduce.kafka import HORIZON, LEARNER_OPTIONS, random_controller
 from benchmarks.reproduce.training import kafka_spec
 from benchmarks.sweep import runner
@@ -94,19 +93,14 @@ def learned_on_body(
     name: str, seed: int, n: int, steps: int, long_run_steps: int, body_steps: int
 ) -> dict[str, Any]:
     """The paper's experiment for tabular learner ``name`` on the body, seeds ``seed ..
-    seed + n - 1``, learned in one batch: ``{"rows": a row per seed (:func:`_rows`), "cpu":
-    {"learner": name, "learn": seconds, "score": seconds}}``, the CPU seconds of the learning and
-    of the scoring."""
+    seed + n - 1``, learned in one batch: ``{"learner": name, "rows": a row per seed}``
+    (:func:`_rows`)."""
     specs = [body_spec(name, s, steps, long_run_steps) for s in range(seed, seed + n)]
-    with Timer() as learning:
-        trained, _ = runner.train_batch(specs)
+    trained, _ = runner.train_batch(specs)
     controllers = [learner.greedy_controller() for learner, _ in trained]
     curves = [curve for _, curve in trained]
     model = kafka_v0.parallel_env().model  # KafkaPhysics is the Kafka preset on the body
-    with Timer() as scoring_time:
-        rows = _rows(specs, controllers, curves, model, body_steps)
-    cpu = {"learner": name, "learn": learning.seconds.cpu, "score": scoring_time.seconds.cpu}
-    return {"rows": rows, "cpu": cpu}
+    return {"learner": name, "rows": _rows(specs, controllers, curves, model, body_steps)}
 
 
 def learned_on_model(

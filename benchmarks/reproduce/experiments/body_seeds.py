@@ -9,7 +9,7 @@ Each greedy controller is scored on the body (:mod:`benchmarks.reproduce.body`) 
 kinematic model (:mod:`benchmarks.reproduce.scoring`), against the model's DP optimum; the DP
 tripod's own policy walked on the body is the reference (what a perfect learner's controller
 scores there). This section adds to the physics experiment's figures (whose means and bootstrap
-intervals it shows) the share of seeds at the optimum on the model and the CPU seconds spent; the
+intervals it shows) the share of seeds at the optimum on the model; the
 claim row is the physics experiment's.
 """
 
@@ -46,8 +46,8 @@ BUDGETS = {"full": Budget(), "quick": Budget(), "smoke": Budget()}
 FILES = {"table": "body_seeds.md", "csv": "body_seeds.csv", "figure": "body_seeds.png"}
 COLUMNS = ("learner", "seeds", "body_ratio", "body_low", "body_high", "body_speed", "model_ratio",
            "at_optimum", "share_low", "share_high")  # fmt: skip
-"""The CSV's columns, keys of a learner's row (no timing: the files and results.json are the
-same in every run of a seed; the CPU seconds are the report's)."""
+"""The CSV's columns, keys of a learner's row (no timing: every file of a seed is the same in
+every run)."""
 
 
 def jobs(context: Context) -> list[Job]:
@@ -123,16 +123,13 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
     write_text(out / FILES["table"], markdown_table)
     write_csv(out / FILES["csv"], list(COLUMNS), [[r[k] for k in COLUMNS] for r in rows])
     plots.save_png(figure(rows, tripod["body_ratio"]), out / FILES["figure"])
-    learning = sum(cpu["learn"] for cpu in physics.data["body_cpu"])
-    scoring = sum(cpu["score"] for cpu in physics.data["body_cpu"])
     n = rows[0]["seeds"]
     text = (
         f"{markdown_table}\n![return ratio on the body]({FILES['figure']})\n\n"
         f"The physics experiment's runs on the body: {n} seeds per learner (the baselines' "
         f"first), each learner's learned in one batch; means and 95% bootstrap intervals as in "
         f"its table, the share of seeds whose greedy return on the model is the optimum's, "
-        f"with its Wilson interval. Learning took {learning:.1f} CPU s in all "
-        f"({learning / len(rows):.1f} s per learner), scoring {scoring:.1f}.\n"
+        "with its Wilson interval.\n"
     )
     results_out = {"rows": rows, "tripod": tripod}
     return Section(ID, TITLE, text, results_out, list(FILES.values()))

@@ -13,9 +13,8 @@ walks on the body are the baselines' first seeds, learned again in its own job.
 
 The runs learned on the body are the baselines' first seeds (their learner seeds,
 :func:`benchmarks.sweep.runner.run_seeds`), on ``KafkaPhysics``; the section's ``data`` carries
-them to :mod:`~benchmarks.reproduce.experiments.body_seeds` (``"body_runs"``: their rows, and
-``"body_cpu"``: each job's CPU seconds of learning and of scoring, for the report only), which
-learns nothing again.
+them to :mod:`~benchmarks.reproduce.experiments.body_seeds` (``"body_runs"``: their rows),
+which learns nothing again.
 """
 
 from __future__ import annotations
@@ -121,7 +120,7 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
     steps = context.budget.body_steps
     walked = walks(finished["figure3"].results, steps, context.out)
     data = physics_files.write(results, walked, steps, context.seed, context.out)
-    learned = [result for result in results if "cpu" in result]
+    learned = [result for result in results if "learner" in result]
     return Section(
         ID,
         TITLE,
@@ -129,8 +128,5 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
         without(data, TEXTS),
         data["files"],
         [Claim(*row) for row in physics_report.claims(data)],
-        {
-            "body_runs": [row for result in learned for row in result["rows"]],
-            "body_cpu": [result["cpu"] for result in learned],
-        },
+        {"body_runs": [row for result in learned for row in result["rows"]]},
     )

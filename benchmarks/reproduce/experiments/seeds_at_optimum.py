@@ -39,7 +39,7 @@ from agents.registry import LEARNERS, TABULAR_LEARNERS
 from benchmarks.files import write_csv, write_text
 from benchmarks.reproduce import kafka, scoring
 from benchmarks.reproduce.experiment import Claim, Context, Section
-from benchmarks.reproduce.jobs import Job, Timer
+from benchmarks.reproduce.jobs import Job
 from benchmarks.reproduce.markdown import table
 from benchmarks.sweep import plots
 from hexapod_envs import cruse_v0, kafka_v0
@@ -142,17 +142,16 @@ def tripod_cells(env) -> tuple[np.ndarray, np.ndarray]:
 
 def measure(variant: str, name: str, options: dict[str, Any], seed: int, n: int, steps: int):
     """Learn ``name`` with ``options`` on ``variant`` for seeds ``seed .. seed + n - 1``: each
-    seed's return ratio and whether it tried every tripod cell, and the CPU seconds of learning."""
+    seed's return ratio and whether it tried every tripod cell."""
     env = VARIANTS[variant].parallel_env()
     model = env.model
-    with Timer() as timer:
-        learners = learn_seeds(
-            counting_visits(LEARNERS[name]),
-            env,
-            range(seed, seed + n),
-            steps=steps,
-            **kafka.hyperparameters(**options),
-        )
+    learners = learn_seeds(
+        counting_visits(LEARNERS[name]),
+        env,
+        range(seed, seed + n),
+        steps=steps,
+        **kafka.hyperparameters(**options),
+    )
     scores = scoring.score(
         model, [learner.greedy_controller() for learner in learners], env.max_cycles, 1
     )
@@ -161,7 +160,6 @@ def measure(variant: str, name: str, options: dict[str, Any], seed: int, n: int,
     return {
         "ratio": [s["return_ratio"] for s in scores],
         "tried": tried,
-        "cpu": timer.seconds.cpu,
     }
 
 
@@ -220,7 +218,6 @@ def summary(variant: str, name: str, options: dict, result: dict[str, Any]) -> d
         "tried_low": tried_low,
         "tried_high": tried_high,
         "optimal_untried": int((at & ~tried).sum()),
-        "cpu": float(result["cpu"]),
     }
 
 
@@ -230,40 +227,37 @@ def finish(results: list[dict[str, Any]], context: Context, finished: dict) -> S
     rows = [summary(*key, result) for key, result in zip(keys, results, strict=True)]
     out = Path(context.out)
     header = ["variant", "learner", "seeds", "at the optimum", "share [95% interval]",
-              "mean return ratio", "tried every tripod cell", "optimal, not all tried",
-              "learning CPU s"]  # fmt: skip
+              "mean return ratio", "tried every tripod cell", "optimal, not all tried"]  # fmt: skip
     lines = [
         [r["variant"], r["label"], r["seeds"], r["at_optimum"],
          f"{r['share']:.3f} [{r['share_low']:.3f}, {r['share_high']:.3f}]",
          f"{r['mean_ratio']:.3f}", f"{r['tried_share']:.3f} [{r['tried_low']:.3f}, "
-         f"{r['tried_high']:.3f}]", r["optimal_untried"], f"{r['cpu']:.2f}"]
+         f"{r['tried_high']:.3f}]", r["optimal_untried"]]
         for r in rows
     ]  # fmt: skip
-    markdown_table = table(header, lines, "llrrrrrrr")
+    markdown_table = table(header, lines, "llrrrrrr")
     write_text(out / FILES["table"], markdown_table)
     write_csv(
         out / FILES["csv"],
         [*header[:3], "at_optimum", "share", "share_low", "share_high", "mean_ratio",
-         "tried_share", "optimal_untried", "cpu"],
+         "tried_share", "optimal_untried"],
         [[r["variant"], r["label"], r["seeds"], r["at_optimum"], r["share"], r["share_low"],
-          r["share_high"], r["mean_ratio"], r["tried_share"], r["optimal_untried"], r["cpu"]]
+          r["share_high"], r["mean_ratio"], r["tried_share"], r["optimal_untried"]]
          for r in rows],
     )  # fmt: skip
     plots.save_png(figure(rows), out / FILES["figure"])
     kafka_rows = [r for r in rows if r["variant"] == "Kafka"]
     best = max(kafka_rows, key=lambda r: (r["share"], r["mean_ratio"]))
-    cpu = sum(r["cpu"] for r in rows)
     results_out = {
         "rows": rows,
         "best": {key: best[key] for key in ("learner", "options", "share", "share_low")},
-        "learning_cpu": cpu,
     }
     text = (
         f"{markdown_table}\n![share of seeds at the optimum]({FILES['figure']})\n\n"
         f"The best on Kafka: **{best['label']}**, {best['at_optimum']}/{best['seeds']} seeds at "
         f"the optimum ({best['share']:.3f}, 95% interval [{best['share_low']:.3f}, "
-        f"{best['share_high']:.3f}]) within {context.budget.steps} steps. Learning every row "
-        f"took {cpu:.1f} CPU s. On Cruse no controller whose mirrored legs share a table is "
+        f"{best['share_high']:.3f}]) within {context.budget.steps} steps. On Cruse no controller "
+        "whose mirrored legs share a table is "
         "optimal over every start (a mirror-symmetric start stays symmetric), so its share is 0 "
         "by construction; its mean return ratio compares the learners there.\n"
     )
