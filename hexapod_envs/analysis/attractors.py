@@ -18,8 +18,20 @@ from hexapod_envs.model import HexapodModel
 from hexapod_envs.validation import is_index_array
 
 
-def _map_array(next_state: np.ndarray, option: str = "next_state") -> np.ndarray:
-    """Check that ``next_state [..., S]`` maps joint states into ``[0, S)``; as intp."""
+def map_array(next_state: np.ndarray, option: str = "next_state") -> np.ndarray:
+    """Check a joint transition map and return it as intp (the analyses' one input check).
+
+    Args:
+        next_state: ``[..., S]`` integers, each joint state's successor, within ``[0, S)``.
+        option: the name the error gives the array.
+
+    Returns:
+        ``next_state`` as an intp array (not copied when it is one already).
+
+    Raises:
+        ValueError: naming ``option``, when it is not a non-empty integer array or a successor
+            lies outside ``[0, S)``.
+    """
     f = np.asarray(next_state)
     if f.ndim < 1 or f.shape[-1] == 0 or not np.issubdtype(f.dtype, np.integer):
         raise ValueError(
@@ -135,7 +147,7 @@ def settle(next_state: np.ndarray, steps: int | None = None) -> np.ndarray:
     By binary powering (pointer doubling). The default, the power of two at or above ``S``, is at
     least ``S`` steps: every result then lies on the limit cycle of its start.
     """
-    f = _map_array(next_state)
+    f = map_array(next_state)
     n_states = f.shape[-1]
     if steps is None:
         steps = 1 << max(n_states - 1, 1).bit_length()
@@ -170,7 +182,7 @@ def cycle_means(next_state: np.ndarray, values: np.ndarray) -> np.ndarray:
         next_state: ``[..., S]`` maps (a batch of controllers' joint-state maps).
         values: ``[..., S]`` the quantity of each state, broadcasting against ``next_state``.
     """
-    f = _map_array(next_state)
+    f = map_array(next_state)
     v = np.broadcast_to(np.asarray(values, dtype=np.float64), f.shape).reshape(-1, f.shape[-1])
     n_maps, n_states = v.shape
     flat = f.reshape(n_maps, n_states)
@@ -200,7 +212,7 @@ def limit_cycles(next_state: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
         states in the map's order, starting from its smallest state; cycles are sorted by that
         smallest state.
     """
-    f = _map_array(next_state)
+    f = map_array(next_state)
     if f.ndim != 1:
         raise ValueError(f"next_state: expected one map [S], got shape {f.shape}")
     settled = settle(f)
@@ -239,7 +251,7 @@ def _target(target_states, n_states: int) -> np.ndarray:
 
 def is_cycle(next_state: np.ndarray, target_states) -> np.ndarray:
     """``[...]`` bool: the map steps through ``target_states`` in order, back to the first."""
-    f = _map_array(next_state)
+    f = map_array(next_state)
     return _steps_through(f, _target(target_states, f.shape[-1]))
 
 
@@ -253,7 +265,7 @@ def reach_fraction(next_state: np.ndarray, target_states) -> np.ndarray:
     ``target_states`` is an ordered cycle of joint states (e.g. the tripod); a map that does not
     step through it in that order scores 0. This is the GA's fitness.
     """
-    f = _map_array(next_state)
+    f = map_array(next_state)
     target = _target(target_states, f.shape[-1])
     in_target = np.zeros(f.shape[-1], dtype=bool)
     in_target[target] = True
@@ -263,7 +275,7 @@ def reach_fraction(next_state: np.ndarray, target_states) -> np.ndarray:
 
 def trajectory(next_state: np.ndarray, s0, steps: int) -> np.ndarray:
     """``[..., steps + 1]``: the joint states from ``s0`` (``[...]``, one start per map) on."""
-    f = _map_array(next_state)
+    f = map_array(next_state)
     check.integer("steps", steps, 0)
     start = np.asarray(s0)
     if (
@@ -284,7 +296,7 @@ def trajectory(next_state: np.ndarray, s0, steps: int) -> np.ndarray:
 def cycle_from(next_state: np.ndarray, s0: int) -> np.ndarray:
     """The limit cycle that one map ``[S]`` runs into from ``s0``, as its joint states in the
     map's order starting from the first one the trajectory from ``s0`` reaches."""
-    f = _map_array(next_state)
+    f = map_array(next_state)
     if f.ndim != 1:
         raise ValueError(f"next_state: expected one map [S], got shape {f.shape}")
     path = trajectory(f, s0, f.size)  # S steps: the last state is on the cycle, seen twice

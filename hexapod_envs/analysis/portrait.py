@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexapod_envs.analysis.attractors import _map_array, is_cycle, settle
+from hexapod_envs.analysis.attractors import map_array, is_cycle, settle
 from hexapod_envs.files import write_atomically
 
 
@@ -40,7 +40,7 @@ def radial_layout(next_state: np.ndarray, cycle: np.ndarray) -> tuple[np.ndarray
     Returns:
         ``basin`` (the joint states of the basin, cycle first in its order) and ``xy [len, 2]``.
     """
-    f = _map_array(next_state)
+    f = map_array(next_state)
     cycle = np.asarray(cycle)
     if f.ndim != 1 or not is_cycle(f, cycle):
         raise ValueError("cycle: expected a cycle of the map, its joint states in the map's order")
@@ -133,7 +133,7 @@ def basin_portrait(
     from matplotlib.collections import LineCollection
     from matplotlib.figure import Figure
 
-    f = _map_array(next_state)
+    f = map_array(next_state)
     cycle = np.asarray(cycle)
     basin, xy = radial_layout(f, cycle)
     where = np.full(f.size, -1)
