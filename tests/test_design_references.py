@@ -7,7 +7,6 @@ import re
 import subprocess
 
 import pytest
-
 from test_import_graph import ROOT
 
 DESIGN = ROOT / "docs" / "design.md"

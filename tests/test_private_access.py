@@ -28,6 +28,10 @@ def is_private(name: str) -> bool:
     return name.startswith("_") and not name.startswith("__") and name not in NAMEDTUPLE_API
 
 
+def is_self(value: ast.expr) -> bool:
+    return isinstance(value, ast.Name) and value.id in ("self", "cls")
+
+
 def own_members(cls: ast.ClassDef) -> set[str]:
     """The names class ``cls`` itself defines: its body's functions and assignments, and the
     attributes its methods assign on ``self`` or ``cls``."""
@@ -39,8 +43,7 @@ def own_members(cls: ast.ClassDef) -> set[str]:
             targets = node.targets if isinstance(node, ast.Assign) else [node.target]
             names |= {t.id for t in targets if isinstance(t, ast.Name)}
         elif isinstance(node, ast.Attribute) and isinstance(node.ctx, ast.Store):
-            if isinstance(node.value, ast.Name) and node.value.id in ("self", "cls"):
-                names.add(node.attr)
+            names |= {node.attr} if is_self(node.value) else set()
     return names
 
 
@@ -60,8 +63,7 @@ def violations_in(path: Path, root: Path = ROOT) -> list[str]:
                 if is_private(alias.name)
             )
         elif isinstance(node, ast.Attribute) and is_private(node.attr):
-            owner = isinstance(node.value, ast.Name) and node.value.id in ("self", "cls")
-            if not owner and node.attr not in members:
+            if not is_self(node.value) and node.attr not in members:
                 found.append(f"{where}: {ast.unparse(node)}")
         for child in ast.iter_child_nodes(node):
             visit(child, members)

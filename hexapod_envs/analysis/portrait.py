@@ -14,7 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hexapod_envs.analysis.attractors import map_array, is_cycle, settle
+from hexapod_envs.analysis.attractors import is_cycle, map_array, settle
 from hexapod_envs.files import write_atomically
 
 
