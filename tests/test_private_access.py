@@ -62,9 +62,13 @@ def violations_in(path: Path, root: Path = ROOT) -> list[str]:
                 for alias in node.names
                 if is_private(alias.name)
             )
-        elif isinstance(node, ast.Attribute) and is_private(node.attr):
-            if not is_self(node.value) and node.attr not in members:
-                found.append(f"{where}: {ast.unparse(node)}")
+        elif (
+            isinstance(node, ast.Attribute)
+            and is_private(node.attr)
+            and not is_self(node.value)
+            and node.attr not in members
+        ):
+            found.append(f"{where}: {ast.unparse(node)}")
         for child in ast.iter_child_nodes(node):
             visit(child, members)
 
