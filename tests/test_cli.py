@@ -550,7 +550,7 @@ def test_a_relative_module_name_is_a_clear_error(argv, capsys):
         ),
         (["sweep", "--results", "adir"], "--results adir: is a directory", "sweep.check_options"),
         (["report", "r.jsonl", "--out", "afile"], "--out afile: exists", "report.read_results"),
-        (["throughput", "--out", "adir"], "--out adir: is a directory", "throughput.measure"),
+        (["throughput", "--out", "afile"], "--out afile: exists", "throughput.measure"),
     ],
 )
 def test_every_output_path_is_checked_before_the_work_starts(

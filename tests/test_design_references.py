@@ -17,6 +17,7 @@ PATH = re.compile(
 )
 """A repository path: lower-case folders and a file with its suffix (an env id such as
 ``hexapod_envs/Kafka-v0`` is not one)."""
+THIS_FILE = "tests/test_design_references.py"
 DOTTED = re.compile(rf"\b{PACKAGES}(?:\.[A-Za-z_]\w*)+")
 
 
@@ -37,7 +38,11 @@ def tracked_texts() -> dict[str, str]:
     paths = listed.stdout.split() if listed.returncode == 0 else []
     if not paths:  # not a git checkout (an sdist): what is there
         paths = [str(p.relative_to(ROOT)) for p in ROOT.rglob("*") if p.suffix in (".py", ".md")]
-    return {path: (ROOT / path).read_text() for path in paths if (ROOT / path).is_file()}
+    return {
+        path: (ROOT / path).read_text()
+        for path in paths
+        if (ROOT / path).is_file() and path != THIS_FILE  # its examples cite what is not there
+    }
 
 
 def backticked(document: str) -> list[str]:
@@ -106,7 +111,6 @@ def test_no_source_or_document_cites_the_brief_or_an_issue():
     cited = [
         f"{path}: {match.group(0)}"
         for path, text in tracked_texts().items()
-        if path != "tests/test_design_references.py"
         for match in pattern.finditer(text)
     ]
     assert cited == []

@@ -482,7 +482,7 @@ def test_learners_reach_the_baselines_experiment_with_opt_in_experiments(tmp_pat
     monkeypatch.setattr(pipeline, "reproduce", interrupted)
     try:
         LEARNERS["fmq_like"] = LEARNERS["hysteretic_q"]
-        argv = ["reproduce", "--smoke", "--out", str(tmp_path / "out"), "--learners", "fmq_like"]
+        argv = ["reproduce", "--smoke", "--out", str(tmp_path / "out"), "--algo", "fmq_like"]
         assert main([*argv, "--with", "search"]) == 130
         assert given["learners"] == ["fmq_like"] and "search" in given["ids"]
         contexts = pipeline.contexts(EXPERIMENTS, tmp_path, "smoke", 0, 1, given["learners"])
@@ -500,7 +500,7 @@ def test_learners_reach_the_baselines_experiment_with_opt_in_experiments(tmp_pat
 
 def test_bad_learners_exit_2_before_any_work(tmp_path, capsys):
     out = tmp_path / "never"
-    assert main(["reproduce", "--smoke", "--out", str(out), "--learners", "nope"]) == 2
+    assert main(["reproduce", "--smoke", "--out", str(out), "--algo", "nope"]) == 2
     err = capsys.readouterr().err
     assert err.count("\n") == 1 and "learner 'nope': not in the registry" in err
     assert not out.exists()

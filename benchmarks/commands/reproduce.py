@@ -26,7 +26,7 @@ the report. Writes, to --out:
 
 Each experiment is a module of benchmarks.reproduce.experiments; the opt-in ones run when named
 with --with. The baselines run the package's own learners only (whatever plug-ins are installed),
-and the learners --learners names besides. While a run writes into --out, the folder holds
+and the learners --algo names besides. While a run writes into --out, the folder holds
 INCOMPLETE (written first, removed last): a folder with it is a run interrupted or failed, whose
 files may mix two runs. A re-run does not resume: it writes every file again.
 
@@ -67,7 +67,6 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_seed(parser, "the seed everything random derives from")
     parser.add_argument(
         "--n-seeds",
-        dest="seeds",
         type=count,
         metavar="K",
         help="seeds per learner in the baselines (default: 20; 5 with --quick; the DQNs get at "
@@ -89,12 +88,13 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         help="processes for the experiments (default: one per CPU); changes no result",
     )
     parser.add_argument(
-        "--learners",
+        "--algo",
         nargs="+",
         default=[],
-        metavar="NAME",
-        help="learners to add to the baselines besides the package's own (a registered name, a "
-        "plug-in's, or 'module:Class'); their learn() must take a budget of steps",
+        metavar="ALGO",
+        help="learners the baselines run besides the package's own: names in "
+        "agents.registry.LEARNERS (a plug-in's too), or 'module:Class'; their learn() must take a "
+        "budget of steps",
     )
 
 
@@ -122,13 +122,13 @@ def run(args: argparse.Namespace) -> int:
     experiments = select(args.with_ids)
     out = output_directory(args.out)
     effort = "quick" if args.quick else "smoke" if args.smoke else "full"
-    baselines.learners(args.learners)  # checked before any work
+    baselines.learners(args.algo)  # checked before any work
     workers = args.workers or os.cpu_count() or 1
     start = time.perf_counter()
     marker = mark_incomplete(out)
     try:
         data, times = reproduce(
-            experiments, out, effort, args.seed, args.seeds, workers, args.learners
+            experiments, out, effort, args.seed, args.n_seeds, workers, args.algo
         )
     except BaseException:
         remove_temporary_files(out)

@@ -88,10 +88,10 @@ def learners(extra: Sequence[str] = ()) -> list[str]:
     names = [n for n in BUILT_IN if is_dqn(n) or "steps" in budget_keywords(LEARNERS[n])]
     for name in extra:
         if name in names:
-            raise ValueError(f"--learners {name}: named twice, or one of the package's {names}")
+            raise ValueError(f"--algo {name}: named twice, or one of the package's {names}")
         if "steps" not in budget_keywords(resolve_learner(name)):
             raise ValueError(
-                f"--learners {name}: its learn() takes no budget of steps (the baselines give "
+                f"--algo {name}: its learn() takes no budget of steps (the baselines give "
                 "every learner a budget of steps)"
             )
         names.append(name)

@@ -39,7 +39,7 @@ class Context:
         seeds: seeds per learner where the user set them (``--n-seeds``), else ``None``.
         effort: ``"full"``, ``"quick"`` or ``"smoke"``.
         budget: the experiment's own ``Budget`` at that effort.
-        learners: the learners the baselines run besides the package's own (``--learners``).
+        learners: the learners the baselines run besides the package's own (``--algo``).
     """
 
     out: Path

@@ -63,7 +63,7 @@ def reproduce(
     """Run ``experiments`` (in order; each one's ``NEEDS`` among them) into ``out`` at ``effort``
     and write the report; returns the results (results.json) and the time of each experiment, by
     id. Everything random derives from ``seed``; ``seeds`` is ``--n-seeds`` (None: the budgets');
-    ``learners`` are ``--learners``, run by the baselines besides the package's own.
+    ``learners`` are ``--algo``, run by the baselines besides the package's own.
     ``workers`` only sets how many processes run the jobs; it changes no result."""
     out.mkdir(parents=True, exist_ok=True)
     given = contexts(experiments, out, effort, seed, seeds, learners)

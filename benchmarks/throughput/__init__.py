@@ -16,5 +16,5 @@ drawn before timing. The modules:
 - :mod:`~benchmarks.throughput.report`: every row, as ``hexapod throughput`` prints and writes
   them.
 
-    python -m benchmarks.throughput [--quick] [--out throughput.json]   (or: hexapod throughput)
+    python -m benchmarks.throughput [--quick] [--out DIR]   (or: hexapod throughput)
 """
