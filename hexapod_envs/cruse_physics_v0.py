@@ -1,26 +1,7 @@
 """``CrusePhysics``: the ``Cruse`` preset (4 zones, sparse coupling, cyclic basis,
 ``init="random"``) on the MuJoCo body (:class:`~hexapod_envs.physics.envs.PhysicsParallelEnv`)."""
 
-from __future__ import annotations
-
-from typing import Any
-
-from pettingzoo import AECEnv
-from pettingzoo.utils import parallel_to_aec
-
-from hexapod_envs.parallel import make_preset
+from hexapod_envs.parallel import preset_functions
 from hexapod_envs.physics.envs import PhysicsParallelEnv
 
-
-def parallel_env(**kwargs: Any) -> PhysicsParallelEnv:
-    """Make the ``Cruse`` preset as a PettingZoo parallel env.
-
-    Keyword arguments (:class:`~hexapod_envs.physics.envs.PhysicsParallelEnv`'s)
-    override the preset's options.
-    """
-    return make_preset("Cruse", __name__, PhysicsParallelEnv, **kwargs)
-
-
-def env(**kwargs: Any) -> AECEnv:
-    """Make the AEC twin of :func:`parallel_env` (through ``parallel_to_aec``)."""
-    return parallel_to_aec(parallel_env(**kwargs))
+parallel_env, env = preset_functions("Cruse", __name__, PhysicsParallelEnv)

@@ -5,7 +5,7 @@ from __future__ import annotations
 
 import functools
 import warnings
-from collections.abc import Collection, Mapping
+from collections.abc import Callable, Collection, Mapping
 from typing import Any, ClassVar
 
 import numpy as np
@@ -382,3 +382,38 @@ def make_preset(
     created = env_class(**{**spec.options(drop), "max_cycles": spec.max_cycles, **kwargs})
     created.metadata = {**created.metadata, "name": module.rsplit(".", 1)[-1]}
     return created
+
+
+def preset_functions(
+    preset: str,
+    module: str,
+    env_class: type[LegAgentsEnv] = HexapodParallelEnv,
+    drop: Collection[str] = (),
+) -> tuple[Callable[..., LegAgentsEnv], Callable[..., AECEnv]]:
+    """Make a versioned module's two functions of the PettingZoo layout for ``preset``.
+
+    Args:
+        preset, module, env_class, drop: as :func:`make_preset` takes them.
+
+    Returns:
+        ``parallel_env(**kwargs)``, which makes the env by :func:`make_preset` (``kwargs``
+        override the preset's options), and ``env(**kwargs)``, its AEC twin (through
+        ``parallel_to_aec``), both functions of ``module``.
+    """
+
+    def parallel_env(**kwargs: Any) -> LegAgentsEnv:
+        return make_preset(preset, module, env_class, drop, **kwargs)
+
+    def env(**kwargs: Any) -> AECEnv:
+        return parallel_to_aec(parallel_env(**kwargs))
+
+    dropped = "; its discrete-only options are left out" if drop else ""
+    parallel_env.__doc__ = (
+        f"Make the ``{preset}`` preset as a PettingZoo parallel env "
+        f"(:class:`{env_class.__module__}.{env_class.__name__}`): keyword arguments of the "
+        f"class override the preset's options{dropped}."
+    )
+    env.__doc__ = "Make the AEC twin of :func:`parallel_env` (through ``parallel_to_aec``)."
+    for function in (parallel_env, env):
+        function.__module__, function.__qualname__ = module, function.__name__
+    return parallel_env, env

@@ -9,76 +9,68 @@ import pytest
 
 from benchmarks.cli import build_parser
 
+TABLE = """
+--address | address | ray | the Ray cluster to connect to
+--algo | algo algos | module:Class | learners by name or class (one or a sweep's several)
+--check | check | write nothing | compare what is there, writing nothing
+--confidence | confidence | interval | the level of bootstrap intervals
+--config | config | TOML | a TOML file of sweep keys
+--curve-points | curve_points | learning curve | how many points keep the learning curve
+--dry-run | dry_run | run nothing | list what would run and run none of it
+--env | env | environment | the environment: a preset, its body, an id
+--episodes | episodes | budget in episodes | a training budget in episodes
+--eval-rollouts | eval_rollouts | rollouts | greedy rollouts the evaluation averages
+--eval-steps | eval_steps | rollout | steps of each evaluation rollout
+--executor | executor | where runs execute | where a sweep's runs execute
+--format | format | JSON | the exported controller's format
+--gait-steps | gait_steps | gait diagram | columns of the gait diagram
+--generations | generations | budget in generations | a training budget in generations
+--init | init | initial zones | the gait diagram's initial zones
+--learner-option | learner_option | learner's constructor | a keyword of the learner's constructor
+--metrics | metrics | metrics | the summary tables' metrics
+--n-seeds | n_seeds | seeds per | how many seeds each learner (setting) runs
+--no-batch | no_batch | batched | each run alone, not batched over seeds
+-o --option | option | env option | an env option: the env's keyword and value
+--out | out | output directory | the output directory
+--physics | physics | MuJoCo body | a GIF of the controller on the MuJoCo body
+--quick | quick | smaller effort | a smaller effort with rougher figures
+--readme | readme | README | the README made or checked
+--results | results | results | the results file read or written
+--retry-failed | retry_failed | failed | the failed runs run again
+--seed | seed | seed | the seed the command's randomness derives from
+--skip-bad-rows | skip_bad_rows | bad | going on past bad rows of a results file
+--skip-pettingzoo-benchmark | skip_pettingzoo_benchmark | performance_benchmark | PettingZoo's timing left out
+--skip-physics | skip_physics | MuJoCo | the MuJoCo body's rows left out
+--smoke | smoke | effort of seconds | an effort of seconds, for tests
+--steps | steps | budget in env steps | a training budget in env steps
+--vary | vary | Env options | env options a sweep varies in product
+--with | with_ids | opt-in experiments | opt-in experiments run too
+--workers | workers | processes | how many processes (runs at once) work
+--zipped | zipped | vary together | env options a sweep varies together
+"""
+"""Every flag of every subcommand: its option strings, destinations (one, or a sweep's plural
+beside a single run's), the phrase every help of it says, and its one meaning."""
+
 
 @dataclass(frozen=True)
 class Meaning:
-    """What a flag means, the phrase every help of it says that in, and its destinations (one,
-    or a sweep's plural beside a single run's)."""
+    """A row of :data:`TABLE`."""
 
     meaning: str
     phrase: str
     dests: tuple[str, ...]
 
 
-MEANINGS = {
-    "--address": Meaning("the Ray cluster to connect to", "ray", ("address",)),
-    "--algo": Meaning(
-        "the learners, by registered name or 'module:Class' (a sweep's several, one trained)",
-        "module:Class",
-        ("algo", "algos"),
-    ),
-    "--check": Meaning("compare, write nothing", "write nothing", ("check",)),
-    "--confidence": Meaning("the bootstrap intervals' level", "interval", ("confidence",)),
-    "--config": Meaning("a TOML file of sweep keys", "TOML", ("config",)),
-    "--curve-points": Meaning(
-        "points the learning curve is kept as", "learning curve", ("curve_points",)
-    ),
-    "--dry-run": Meaning("list what would run, run nothing", "run nothing", ("dry_run",)),
-    "--env": Meaning("the environment: a preset, its body or an id", "environment", ("env",)),
-    "--episodes": Meaning("a training budget in episodes", "budget in episodes", ("episodes",)),
-    "--eval-rollouts": Meaning(
-        "greedy rollouts averaged in the evaluation", "rollouts", ("eval_rollouts",)
-    ),
-    "--eval-steps": Meaning("steps of each evaluation rollout", "rollout", ("eval_steps",)),
-    "--executor": Meaning("where a sweep's runs execute", "where runs execute", ("executor",)),
-    "--format": Meaning("the exported controller's format", "JSON", ("format",)),
-    "--gait-steps": Meaning("columns of the gait diagram", "gait diagram", ("gait_steps",)),
-    "--generations": Meaning(
-        "a training budget in generations", "budget in generations", ("generations",)
-    ),
-    "--init": Meaning("the gait diagram's initial zones", "initial zones", ("init",)),
-    "--learner-option": Meaning(
-        "a keyword of the learner's constructor", "learner's constructor", ("learner_option",)
-    ),
-    "--metrics": Meaning("the metrics of the summary tables", "metrics", ("metrics",)),
-    "--n-seeds": Meaning("how many seeds per learner (setting)", "seeds per", ("n_seeds",)),
-    "--no-batch": Meaning("run each run alone, not batched over seeds", "batched", ("no_batch",)),
-    "--option": Meaning(
-        "an env option: a keyword of the env and its value", "env option", ("option",)
-    ),
-    "-o": Meaning("an env option: a keyword of the env and its value", "env option", ("option",)),
-    "--out": Meaning("the output directory", "output directory", ("out",)),
-    "--physics": Meaning("a GIF of the controller on the MuJoCo body", "MuJoCo body", ("physics",)),
-    "--quick": Meaning("a smaller effort, rougher figures", "smaller effort", ("quick",)),
-    "--readme": Meaning("the README to make or check", "README", ("readme",)),
-    "--results": Meaning("the results file read or written", "results", ("results",)),
-    "--retry-failed": Meaning("run the failed runs again", "failed", ("retry_failed",)),
-    "--seed": Meaning("the seed the command's randomness derives from", "seed", ("seed",)),
-    "--skip-bad-rows": Meaning("go on past bad rows of a results file", "bad", ("skip_bad_rows",)),
-    "--skip-pettingzoo-benchmark": Meaning(
-        "leave out PettingZoo's performance benchmark",
-        "performance_benchmark",
-        ("skip_pettingzoo_benchmark",),
-    ),
-    "--skip-physics": Meaning("leave out the MuJoCo body's rows", "MuJoCo", ("skip_physics",)),
-    "--smoke": Meaning("an effort of seconds, for tests", "effort of seconds", ("smoke",)),
-    "--steps": Meaning("a training budget in env steps", "budget in env steps", ("steps",)),
-    "--vary": Meaning("env options a sweep varies, in product", "Env options", ("vary",)),
-    "--with": Meaning("opt-in experiments to run too", "opt-in experiments", ("with_ids",)),
-    "--workers": Meaning("how many processes (runs at once) work", "processes", ("workers",)),
-    "--zipped": Meaning("env options a sweep varies together", "vary together", ("zipped",)),
-}
-"""Every flag of every subcommand, by option string, with its one meaning."""
+def meanings() -> dict[str, Meaning]:
+    """:data:`TABLE` by option string."""
+    rows = {}
+    for line in TABLE.strip().splitlines():
+        flags, dests, phrase, meaning = (cell.strip() for cell in line.split("|"))
+        rows.update(dict.fromkeys(flags.split(), Meaning(meaning, phrase, tuple(dests.split()))))
+    return rows
+
+
+MEANINGS = meanings()
 
 PROBES = ("0", "1", "3", "-1", "2.5", "x", "Kafka", "")
 """Arguments each flag's parser is tried on: two uses of one flag parse them alike."""
@@ -120,9 +112,8 @@ def test_every_flag_of_every_subcommand_has_one_meaning_in_the_table():
 
 
 def test_no_two_flags_mean_the_same():
-    long_flags = {flag: m.meaning for flag, m in MEANINGS.items() if flag.startswith("--")}
-    meanings = list(long_flags.values())
-    assert sorted({m for m in meanings if meanings.count(m) > 1}) == []
+    rows = [line.split("|")[-1].strip() for line in TABLE.strip().splitlines()]
+    assert sorted({m for m in rows if rows.count(m) > 1}) == []
 
 
 @pytest.mark.parametrize("flag", sorted(USES))
