@@ -39,7 +39,7 @@ TABLE = """
 --retry-failed | retry_failed | failed | the failed runs run again
 --seed | seed | seed | the seed the command's randomness derives from
 --skip-bad-rows | skip_bad_rows | bad | going on past bad rows of a results file
---skip-pettingzoo-benchmark | skip_pettingzoo_benchmark | performance_benchmark | PettingZoo's timing left out
+--skip-pettingzoo-benchmark | skip_pettingzoo_benchmark | pettingzoo | its timing left out
 --skip-physics | skip_physics | MuJoCo | the MuJoCo body's rows left out
 --smoke | smoke | effort of seconds | an effort of seconds, for tests
 --steps | steps | budget in env steps | a training budget in env steps
