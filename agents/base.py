@@ -44,6 +44,7 @@ The semantics every learner shares:
 from __future__ import annotations
 
 import copy
+import functools
 import io
 import json
 from abc import ABC, abstractmethod
@@ -69,7 +70,7 @@ from agents.training import (
     update_step,
 )
 from hexapod_envs import validation as check
-from hexapod_envs.files import NpzEntries, naming_the_file, read_npz, write_atomically
+from hexapod_envs.files import NpzEntries, load_npz, write_atomically
 
 FORMAT = "hexapod-gaits/tabular-learner"
 FORMAT_VERSION = 1
@@ -390,10 +391,8 @@ class TabularLearner(ABC):
         :data:`agents.registry.LEARNERS` by the saved name. Whatever is wrong with the file is a
         ValueError naming it.
         """
-        with read_npz(path, "metadata", "a tabular learner file") as (meta, entries):
-            check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a tabular learner file")
-            with naming_the_file(path):
-                return cls._from_saved(meta, entries, env)
+        build = functools.partial(cls._from_saved, env=env)
+        return load_npz(path, "metadata", "a tabular learner file", (FORMAT, FORMAT_VERSION), build)
 
     @classmethod
     def _from_saved(cls, meta: dict, entries: NpzEntries, env) -> TabularLearner:

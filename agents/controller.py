@@ -47,18 +47,7 @@ class LookupTableController:
         checked = {}
         for key, table in tables.items():
             n_obs, n_act = layout.table_shape(key)
-            table = np.asarray(table)
-            if table.shape != (n_obs,) or not np.issubdtype(table.dtype, np.integer):
-                raise ValueError(
-                    f"tables[{key!r}]: expected {n_obs} integer actions, got {table.dtype} "
-                    f"array of shape {table.shape}"
-                )
-            if table.size and (table.min() < 0 or table.max() >= n_act):
-                raise ValueError(
-                    f"tables[{key!r}]: actions must lie in [0, {n_act}), got values from "
-                    f"{table.min()} to {table.max()}"
-                )
-            checked[key] = table.astype(np.int64)
+            checked[key] = check.index_array(f"tables[{key!r}]", table, (n_obs,), n_act).copy()
         self.layout = layout
         self.tables = checked
 

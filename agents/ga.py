@@ -22,6 +22,7 @@ end on the target gait (reach) or its mean reward per step (speed).
 from __future__ import annotations
 
 import difflib
+import functools
 import json
 import time
 from dataclasses import asdict, dataclass
@@ -43,7 +44,7 @@ from agents.walking import Walks
 from hexapod_envs import analysis
 from hexapod_envs import validation as check
 from hexapod_envs.backend import KINEMATIC
-from hexapod_envs.files import NpzEntries, naming_the_file, read_npz
+from hexapod_envs.files import NpzEntries, load_npz
 
 FITNESSES = ("reach", "speed")
 SELECTIONS = ("tournament", "truncation")
@@ -447,10 +448,8 @@ class GeneticAlgorithm:
     def load(cls, path: str | Path, env) -> GeneticAlgorithm:
         """Read a GA saved by :meth:`save`, for ``env``; learning continues where it stopped.
         Whatever is wrong with the file is a ValueError naming it."""
-        with read_npz(path, "meta", "a genetic algorithm file") as (meta, entries):
-            check.file_format(path, meta, FORMAT, FORMAT_VERSION, "a genetic algorithm file")
-            with naming_the_file(path):
-                return cls._from_saved(meta, entries, env)
+        build = functools.partial(cls._from_saved, env=env)
+        return load_npz(path, "meta", "a genetic algorithm file", (FORMAT, FORMAT_VERSION), build)
 
     @classmethod
     def _from_saved(cls, meta: dict, entries: NpzEntries, env) -> GeneticAlgorithm:

@@ -13,9 +13,13 @@ import zipfile
 from collections.abc import Callable, Iterator
 from contextlib import contextmanager
 from pathlib import Path
-from typing import Any, BinaryIO
+from typing import Any, BinaryIO, TypeVar
 
 import numpy as np
+
+from hexapod_envs import validation as check
+
+T = TypeVar("T")
 
 
 def _umask() -> int:
@@ -226,6 +230,34 @@ def read_npz(
         if message.startswith(f"{path}: "):
             raise
         raise ValueError(f"{path}: not {what} ({message})") from None
+
+
+def load_npz(
+    path: str | Path,
+    header: str,
+    what: str,
+    file_format: tuple[str, int],
+    build: Callable[[dict[str, Any], NpzEntries], T],
+) -> T:
+    """Build an object from the ``.npz`` file ``path``, without pickle.
+
+    Args:
+        path, header, what: as :func:`read_npz` takes them.
+        file_format: the format name and version the header must state
+            (:func:`hexapod_envs.validation.file_format`).
+        build: makes the object from the header and the entries.
+
+    Returns:
+        What ``build`` returns.
+
+    Raises:
+        ValueError: naming the file, for whatever is wrong with it or with what it holds
+            (:func:`naming_the_file`); FileNotFoundError for a missing one.
+    """
+    with read_npz(path, header, what) as (meta, entries):
+        check.file_format(path, meta, *file_format, what)
+        with naming_the_file(path):
+            return build(meta, entries)
 
 
 def gif_file(path: str | Path) -> Path:

@@ -288,7 +288,7 @@ def test_a_version_1_file_has_no_variant_and_loads_by_its_table_sizes(tmp_path):
         (lambda d: d["tables"]["front"].__setitem__(0, 2**70), r"tables\['front'\]"),
         (
             lambda d: d["tables"]["front"].__setitem__(0, 2),
-            r"tables\['front'\]: actions must lie in \[0, 2\)",
+            r"tables\['front'\]: expected integers in \[0, 2\)",
         ),
         (lambda d: d.__setitem__("tables", None), "tables: expected table key -> actions"),
         (lambda d: d.__setitem__("agents", None), "agents: expected a list"),
