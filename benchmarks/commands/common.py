@@ -238,9 +238,10 @@ def model_label(env, options: dict[str, Any], what: str) -> str | None:
     )
 
 
-def add_gait(parser: argparse.ArgumentParser) -> None:
-    """``--init ZONES`` and ``--gait-steps N``: the start (:func:`initial_zones`) and the columns
-    of a gait diagram."""
+def add_gait(parser: argparse.ArgumentParser, seed: bool = True) -> None:
+    """Add ``--init ZONES`` and ``--gait-steps N``, the start (:func:`initial_zones`) and the
+    columns of a gait diagram, and with ``seed`` the ``--seed`` a random start is drawn with
+    (without: the command adds a ``--seed`` of its own, which draws it too)."""
     parser.add_argument(
         "--init",
         metavar="ZONES",
@@ -250,6 +251,8 @@ def add_gait(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--gait-steps", type=count, default=24, metavar="N", help="columns of the gait diagram"
     )
+    if seed:
+        add_seed(parser, "seed of the initial state drawn for an env with a random init")
 
 
 def initial_zones(model, init: str | None, seed: int) -> str:

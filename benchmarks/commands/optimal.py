@@ -23,7 +23,6 @@ import numpy as np
 from benchmarks.commands.common import (
     add_env,
     add_gait,
-    add_seed,
     env_options,
     initial_zones,
     make_hexapod_env,
@@ -37,7 +36,6 @@ HELP = "the DP optimum of an env variant and the gait of the optimal policy"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_env(parser)
     add_gait(parser)
-    add_seed(parser, "seed of the initial state drawn for an env with a random init")
 
 
 def run(args: argparse.Namespace) -> int:

@@ -20,7 +20,6 @@ import numpy as np
 from benchmarks.commands.common import (
     add_controller,
     add_gait,
-    add_seed,
     body_params,
     env_options,
     initial_zones,
@@ -39,7 +38,6 @@ HELP = "the gait of a saved controller, in the terminal"
 def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_controller(parser)
     add_gait(parser)
-    add_seed(parser, "seed of the initial state drawn for an env with a random init")
     parser.add_argument(
         "--physics",
         type=Path,

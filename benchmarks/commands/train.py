@@ -75,7 +75,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--out", metavar="DIR", help="output directory (default: runs/ENV__ALGO__SEED)"
     )
-    add_gait(parser)
+    add_gait(parser, seed=False)
 
 
 def _budget(algo: str, args: argparse.Namespace) -> dict[str, int]:
