@@ -107,22 +107,19 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
     add_field(parser, "algos", "--algo", nargs="+", metavar="ALGO")
     add_field(parser, "env", metavar="ID")
     values = ' Each VALUE is JSON when it parses (0.1, 4, true, \'{"L2": "stuck"}\'), else a string'
-    parser.add_argument(
-        "--vary",
-        nargs="+",
-        action="append",
-        default=[],
-        metavar=("OPTION", "VALUE"),
-        help=f"{DOCS['vary']}{values} (sparse). Repeat for several options.",
-    )
-    parser.add_argument(
-        "--zipped",
-        nargs="+",
-        action="append",
-        default=[],
-        metavar=("OPTION", "VALUE"),
-        help=f"{DOCS['zipped']} The options of every --zipped form one table.{values}.",
-    )
+    tails = {
+        "vary": f"{values} (sparse). Repeat for several options.",
+        "zipped": f" The options of every --zipped form one table.{values}.",
+    }
+    for name, tail in tails.items():
+        parser.add_argument(
+            f"--{name}",
+            nargs="+",
+            action="append",
+            default=[],
+            metavar=("OPTION", "VALUE"),
+            help=DOCS[name] + tail,
+        )
     add_field(parser, "seed", type=seed, metavar="S")
     add_field(parser, "n_seeds", type=count, metavar="N")
     add_budget(parser)

@@ -14,16 +14,8 @@ from collections.abc import Sequence
 from typing import Any
 
 from benchmarks.reproduce import scoring
-from benchmarks.sweep import runner
+from benchmarks.sweep import plugins, runner
 from benchmarks.sweep.grid import RunSpec
-from benchmarks.sweep.plugins import (
-    env_id,
-    greedy_controller,
-    hexapod_model_or_none,
-    make_env,
-    resolve_learner,
-    resolved_options,
-)
 from benchmarks.sweep.results import make_row
 
 
@@ -45,10 +37,10 @@ def kafka_spec(
     budget = {"steps": steps} if generations is None else {"generations": generations}
     return RunSpec(
         algo=algo,
-        env=env_id("Kafka"),
+        env=plugins.env_id("Kafka"),
         env_options=dict(sorted((env_options or {}).items())),
         learner_options=(
-            resolved_options(resolve_learner(algo), options)
+            plugins.resolved_options(plugins.resolve_learner(algo), options)
             if learner
             else dict(sorted(options.items()))
         ),
@@ -81,10 +73,10 @@ def _group_rows(runs: list[RunSpec]) -> list[dict[str, Any]]:
     else:
         trained = [runner.train(run)[:2] for run in runs]
     first = runs[0]
-    env = make_env(first.env, first.env_options)
+    env = plugins.make_env(first.env, first.env_options)
     metrics = scoring.score(
-        hexapod_model_or_none(env),
-        [greedy_controller(first.algo, learner, env) for learner, _ in trained],
+        plugins.hexapod_model_or_none(env),
+        [plugins.greedy_controller(first.algo, learner, env) for learner, _ in trained],
         horizon=int(env.max_cycles),
         steps=first.eval_steps,
     )
