@@ -3,12 +3,11 @@ run in-process, its traps and visits, random starts as the protocol's option, it
 
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import asdict, replace
 
 import numpy as np
 import pytest
+from sections import checked_table
 
 from agents.controller import LookupTableController
 from agents.layout import TableLayout
@@ -121,11 +120,7 @@ def test_batched_and_recorded_training_are_the_same_learners():
 
 def test_files_and_section(ran):
     ctx, results, section = ran
-    assert section.id == noise.ID and section.title == noise.TITLE
-    assert sorted(section.files) == sorted(noise.FILES.values())
-    json.dumps(section.results, allow_nan=False)
-    with open(ctx.out / noise.FILES["table"]) as file:
-        table = list(csv.DictReader(file))
+    table = checked_table(noise, ctx, section)
     assert len(table) == len(noise.PROTOCOLS) * ctx.budget.seeds
     assert float(table[0]["speed_ratio"]) == results[0][0]["speed_ratio"]
     lines = (ctx.out / noise.FILES["markdown"]).read_text().splitlines()

@@ -3,12 +3,11 @@ in-process, its determinism in the seed, its scores against the sensitivity stud
 
 from __future__ import annotations
 
-import csv
-import json
 from dataclasses import asdict
 
 import numpy as np
 import pytest
+from sections import checked_table
 
 from benchmarks.reproduce import sensitivity
 from benchmarks.reproduce.experiment import Context
@@ -99,11 +98,7 @@ def test_the_same_seed_proposes_the_same_trials_another_seed_others(searched, tm
 
 def test_files_and_section(searched):
     ctx, _, section = searched
-    assert section.id == search.ID and section.title == search.TITLE
-    assert sorted(section.files) == sorted(search.FILES.values())
-    json.dumps(section.results, allow_nan=False)
-    with open(ctx.out / search.FILES["table"]) as file:
-        table = list(csv.DictReader(file))
+    table = checked_table(search, ctx, section)
     assert len(table) == ctx.budget.trials
     assert float(table[0]["gamma"]) == sensitivity.GAMMA and table[0]["share"] == "roles"
     lines = (ctx.out / search.FILES["markdown"]).read_text().splitlines()

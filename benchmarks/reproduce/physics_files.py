@@ -82,10 +82,10 @@ def scores_figure(lines: Sequence[dict], tripod: dict):
         fontsize=8,
         frameon=False,
     )
-    figure.suptitle(
-        "Kafka: the tabular learners on the kinematic model and on the MuJoCo body", fontsize=11
+    return plots.titled(
+        figure,
+        "Kafka: the tabular learners on the kinematic model and on the MuJoCo body",
     )
-    return figure
 
 
 def curves_figure(rows: Sequence[dict], tripod: dict, seed: int):

@@ -188,12 +188,11 @@ def figure(rows: Sequence[dict]):
     for row in axes:
         plots.share_y(list(row))
     n = paper_row["seeds"]
-    fig.suptitle(
+    return plots.titled(
+        fig,
         f"Cooperative Q-learning on Kafka: one factor at a time around the paper's setting "
         f"({n} seeds each, mean and {100 * CONFIDENCE:g}% interval)",
-        fontsize=11,
     )
-    return fig
 
 
 def write(rows: Sequence[dict], out: Path) -> list[str]:

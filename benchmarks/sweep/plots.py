@@ -99,6 +99,12 @@ def _figure(n_panels: int, width: float = 5.0, height: float = 3.4):
     return figure, axes
 
 
+def titled(figure, title: str):
+    """Give ``figure`` the reports' title ``title``, at their one title size; return it."""
+    figure.suptitle(title, fontsize=11)
+    return figure
+
+
 def save_png(figure, path: str | Path) -> None:
     write_atomically(path, lambda file: figure.savefig(file, format="png", dpi=100))
 

@@ -255,12 +255,11 @@ def figure(results: Sequence[list[dict]], rows: Sequence[dict[str, Any]]):
     left.set_xlabel("long-run reward per step / DP optimum (falls penalised)")
     right.set_xlabel("fraction of the long run standing still")
     left.legend(fontsize=8, loc="lower left")
-    fig.suptitle(
+    return plots.titled(
+        fig,
         f"Hysteretic Q-learning on Kafka with p_fail {P_FAIL}: per seed, mean and "
         f"{100 * CONFIDENCE:g}% interval",
-        fontsize=11,
     )
-    return fig
 
 
 def markdown_table(rows: Sequence[dict[str, Any]]) -> str:

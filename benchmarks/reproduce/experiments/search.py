@@ -266,12 +266,11 @@ def figure(rows: Sequence[dict[str, Any]], held_out: tuple[float, float, float])
         axes.append(ax)
     axes[0].set_ylabel("long-run speed")
     plots.share_y(axes)
-    fig.suptitle(
+    return plots.titled(
+        fig,
         f"Cooperative Q-learning on Kafka: a TPE search over what the paper leaves open "
         f"({len(rows)} trials x {rows[0]['seeds']} seeds)",
-        fontsize=11,
     )
-    return fig
 
 
 def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
