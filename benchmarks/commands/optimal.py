@@ -20,37 +20,30 @@ import argparse
 
 import numpy as np
 
-from benchmarks.commands.common import (
-    add_env,
-    add_gait,
-    env_options,
-    initial_zones,
-    make_hexapod_env,
-    model_label,
-)
+from benchmarks.commands import common
 from benchmarks.display import cycle_summary, entered_cycle
 
 HELP = "the DP optimum of an env variant and the gait of the optimal policy"
 
 
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    add_env(parser)
-    add_gait(parser)
+    common.add_env(parser)
+    common.add_gait(parser)
 
 
 def run(args: argparse.Namespace) -> int:
     from hexapod_envs import analysis
     from hexapod_envs.rendering import policy_gait
 
-    env, model = make_hexapod_env(args.env, env_options(args), "optimal")
+    env, model = common.make_hexapod_env(args.env, common.env_options(args), "optimal")
     if not analysis.solvable(model):
         raise ValueError(f"--env {args.env}: {analysis.unsolvable_reason(model)}")
-    start = initial_zones(model, args.init, args.seed)
+    start = common.initial_zones(model, args.init, args.seed)
     slow = not model.compilable  # bars where the solver compiles its own tables (seconds on)
     solution = analysis.solve_average_reward(model, progress_bar=slow)
     where = "averaged over the initial states" if model.init is None else "from the initial state"
-    print(f"{args.env} {env_options(args) or ''}".rstrip())
-    label = model_label(env, env_options(args), "the optimum below")
+    print(f"{args.env} {common.env_options(args) or ''}".rstrip())
+    label = common.model_label(env, common.env_options(args), "the optimum below")
     if label is not None:
         print(label)
     print(f"optimal average speed: {solution.gain_from(None):.4f} clicks/step ({where})")
