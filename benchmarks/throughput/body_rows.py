@@ -123,14 +123,13 @@ def env_rows(steps: int, repeats: int, seed: int = 0) -> list[Row]:
     label = "physics env, KafkaPhysics (3 pairs), random actions, one thread"
     return [
         Row(label, rate, "steps/s", None, None, ">= 300 steps/s", rate >= 300),
-        Row(
+        Row.against(
             f"{label}, vs its robot without the env",
             rate,
             "steps/s",
             floor,
-            rate / floor,
-            ">= 0.85x the robot's own steps",
-            rate / floor >= 0.85,
+            0.85,
+            "the robot's own steps",
         ),
     ]
 
@@ -168,14 +167,13 @@ def speed_rows(seeds: int, steps: int, repeats: int) -> list[Row]:
             ">= 300 steps/s",
             rate >= 300,
         ),
-        Row(
+        Row.against(
             "one robot, vs bare mj_step of its substeps",
             rate,
             "steps/s",
             floor,
-            rate / floor,
-            ">= 0.7x the bare physics",
-            rate / floor >= 0.7,
+            0.7,
+            "the bare physics",
         ),
     ]
     rows.append(

@@ -89,15 +89,14 @@ def face_ratio_row(steps: int, repeats: int, seed: int = 0) -> Row:
         repeats,
     )
     rate, floor = steps / times[0], steps / times[1]
-    return Row(
+    return Row.against(
         "continuous physics env, KafkaPhysicsContinuous (3 pairs, 0.3 s control period), random "
         "actions, one thread, vs the discrete KafkaPhysics env's decisions",
         rate,
         "steps/s",
         floor,
-        rate / floor,
-        ">= 0.8x the discrete face's decisions/s",
-        rate / floor >= 0.8,
+        0.8,
+        "the discrete face's decisions/s",
     )
 
 

@@ -85,14 +85,8 @@ def parallel_env_rows(steps: int, repeats: int, seed: int) -> list[Row]:
     )
     rate, floor = steps / env_time, steps / floor_time
     return [
-        Row(
-            "parallel env, Kafka, random actions",
-            rate,
-            "steps/s",
-            floor,
-            rate / floor,
-            ">= 0.5x the dict-API floor",
-            rate / floor >= 0.5,
+        Row.against(
+            "parallel env, Kafka, random actions", rate, "steps/s", floor, 0.5, "the dict-API floor"
         ),
     ]
 
@@ -140,14 +134,13 @@ def batch_env_rows(num_envs: int, steps: int, repeats: int, seed: int) -> list[R
     label = f"batch env, N={num_envs}, 3 zones full, p_fail=0.1"
     return [
         Row(label, rate, "robot-steps/s", None, None, ">= 1e7 robot-steps/s", rate >= 1e7),
-        Row(
+        Row.against(
             f"{label}, vs gather",
             rate,
             "robot-steps/s",
             floor,
-            rate / floor,
+            None,
             "reported (the memory floor of one table gather per robot)",
-            True,
         ),
     ]
 

@@ -24,6 +24,18 @@ class Row:
     target: str
     passed: bool
 
+    @classmethod
+    def against(
+        cls, figure: str, value: float, unit: str, floor: float, least: float | None, of: str
+    ) -> Row:
+        """Make the row of ``value`` as a ratio to its ``floor``: it passes when the ratio is at
+        least ``least`` (the target ``">= {least}x {of}"``); ``least=None``: it is only reported
+        (the target ``of`` says why)."""
+        ratio = value / floor
+        if least is None:
+            return cls(figure, value, unit, floor, ratio, of, True)
+        return cls(figure, value, unit, floor, ratio, f">= {least:g}x {of}", ratio >= least)
+
 
 def best_time(run: Callable[[int], object], n: int, repeats: int) -> float:
     """The best wall time of ``run(n)`` over ``repeats`` timings, after one warm-up run."""
