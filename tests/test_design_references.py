@@ -114,3 +114,13 @@ def test_no_source_or_document_cites_the_brief_or_an_issue():
         for match in pattern.finditer(text)
     ]
     assert cited == []
+
+
+def test_sources_cite_the_design_by_its_path():
+    bare = [
+        f"{path}: {text[max(0, m.start() - 20) : m.end() + 4]!r}"
+        for path, text in tracked_texts().items()
+        if path.endswith(".py")
+        for m in re.finditer(r"(?<!docs/design\.md )§", text)
+    ]
+    assert bare == []
