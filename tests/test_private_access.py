@@ -1,4 +1,4 @@
-"""Nothing outside an object reaches its private members (docs/design.md §9): every access
+"""Nothing outside an object reaches its private members (docs/design.md §1.1): every access
 ``x._name`` in the packages' sources is to the enclosing class's own member (``self._x``,
 ``cls._x``, or ``other._x`` of a member the class itself defines), and no module imports
 another's ``_helper``, but for the few named below, each with its reason."""
