@@ -1,6 +1,7 @@
 """``Cruse``: the paper's cellular-automaton / GA setting (4 zones, sparse coupling, cyclic basis,
 ``init="random"``)."""
 
-from hexapod_envs.parallel import preset_functions
+from hexapod_envs.parallel import PresetAECEnv, PresetEnv
 
-parallel_env, env = preset_functions("Cruse", __name__)
+parallel_env = PresetEnv("Cruse", __name__)
+env = PresetAECEnv(parallel_env)

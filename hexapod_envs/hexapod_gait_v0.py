@@ -1,5 +1,6 @@
 """``HexapodGait``: every option open, with the defaults of :class:`HexapodParallelEnv`."""
 
-from hexapod_envs.parallel import preset_functions
+from hexapod_envs.parallel import PresetAECEnv, PresetEnv
 
-parallel_env, env = preset_functions("HexapodGait", __name__)
+parallel_env = PresetEnv("HexapodGait", __name__)
+env = PresetAECEnv(parallel_env)

@@ -1,6 +1,7 @@
 """``Kafka``: the paper's Q-learning setting (3 zones, full coupling, cyclic basis,
 ``init="BCBCBC"``, 10 steps per episode)."""
 
-from hexapod_envs.parallel import preset_functions
+from hexapod_envs.parallel import PresetAECEnv, PresetEnv
 
-parallel_env, env = preset_functions("Kafka", __name__)
+parallel_env = PresetEnv("Kafka", __name__)
+env = PresetAECEnv(parallel_env)

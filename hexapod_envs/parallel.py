@@ -5,7 +5,8 @@ from __future__ import annotations
 
 import functools
 import warnings
-from collections.abc import Callable, Collection, Mapping
+from collections.abc import Collection, Mapping
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -384,36 +385,35 @@ def make_preset(
     return created
 
 
-def preset_functions(
-    preset: str,
-    module: str,
-    env_class: type[LegAgentsEnv] = HexapodParallelEnv,
-    drop: Collection[str] = (),
-) -> tuple[Callable[..., LegAgentsEnv], Callable[..., AECEnv]]:
-    """Make a versioned module's two functions of the PettingZoo layout for ``preset``.
+@dataclass(frozen=True)
+class PresetEnv:
+    """Make a preset's PettingZoo parallel env: what a versioned module calls ``parallel_env``.
 
-    Args:
-        preset, module, env_class, drop: as :func:`make_preset` takes them.
+    Calling it makes an ``env_class`` env by :func:`make_preset`: its keyword arguments (those of
+    ``env_class``) override the preset's options and ``max_cycles``.
 
-    Returns:
-        ``parallel_env(**kwargs)``, which makes the env by :func:`make_preset` (``kwargs``
-        override the preset's options), and ``env(**kwargs)``, its AEC twin (through
-        ``parallel_to_aec``), both functions of ``module``.
+    Attributes:
+        preset: a name of :data:`~hexapod_envs.presets.PRESETS`.
+        module: the versioned module's ``__name__`` (its last part names the env).
+        env_class: the env class of the face the module serves.
+        drop: the preset's options that ``env_class`` does not take.
     """
 
-    def parallel_env(**kwargs: Any) -> LegAgentsEnv:
-        return make_preset(preset, module, env_class, drop, **kwargs)
+    preset: str
+    module: str
+    env_class: type[LegAgentsEnv] = HexapodParallelEnv
+    drop: Collection[str] = ()
 
-    def env(**kwargs: Any) -> AECEnv:
-        return parallel_to_aec(parallel_env(**kwargs))
+    def __call__(self, **kwargs: Any) -> LegAgentsEnv:
+        return make_preset(self.preset, self.module, self.env_class, self.drop, **kwargs)
 
-    dropped = "; its discrete-only options are left out" if drop else ""
-    parallel_env.__doc__ = (
-        f"Make the ``{preset}`` preset as a PettingZoo parallel env "
-        f"(:class:`{env_class.__module__}.{env_class.__name__}`): keyword arguments of the "
-        f"class override the preset's options{dropped}."
-    )
-    env.__doc__ = "Make the AEC twin of :func:`parallel_env` (through ``parallel_to_aec``)."
-    for function in (parallel_env, env):
-        function.__module__, function.__qualname__ = module, function.__name__
-    return parallel_env, env
+
+@dataclass(frozen=True)
+class PresetAECEnv:
+    """Make the AEC twin of a preset's parallel env (through ``parallel_to_aec``): what a
+    versioned module calls ``env``; keyword arguments as :class:`PresetEnv` takes them."""
+
+    parallel_env: PresetEnv
+
+    def __call__(self, **kwargs: Any) -> AECEnv:
+        return parallel_to_aec(self.parallel_env(**kwargs))
