@@ -6,6 +6,7 @@ from __future__ import annotations
 import functools
 import warnings
 from collections.abc import Collection, Mapping
+from dataclasses import dataclass
 from typing import Any, ClassVar
 
 import numpy as np
@@ -384,3 +385,37 @@ def make_preset(
     created = env_class(**{**spec.options(drop), "max_cycles": spec.max_cycles, **kwargs})
     created.metadata = {**created.metadata, "name": module.rsplit(".", 1)[-1]}
     return created
+
+
+@dataclass(frozen=True)
+class PresetEnv:
+    """Make a preset's PettingZoo parallel env: what a versioned module calls ``parallel_env``.
+
+    Calling it makes an ``env_class`` env by :func:`make_preset`: its keyword arguments (those of
+    ``env_class``) override the preset's options and ``max_cycles``.
+
+    Attributes:
+        preset: a name of :data:`~hexapod_envs.presets.PRESETS`.
+        module: the versioned module's ``__name__`` (its last part names the env).
+        env_class: the env class of the face the module serves.
+        drop: the preset's options that ``env_class`` does not take.
+    """
+
+    preset: str
+    module: str
+    env_class: type[LegAgentsEnv] = HexapodParallelEnv
+    drop: Collection[str] = ()
+
+    def __call__(self, **kwargs: Any) -> LegAgentsEnv:
+        return make_preset(self.preset, self.module, self.env_class, self.drop, **kwargs)
+
+
+@dataclass(frozen=True)
+class PresetAECEnv:
+    """Make the AEC twin of a preset's parallel env (through ``parallel_to_aec``): what a
+    versioned module calls ``env``; keyword arguments as :class:`PresetEnv` takes them."""
+
+    parallel_env: PresetEnv
+
+    def __call__(self, **kwargs: Any) -> AECEnv:
+        return parallel_to_aec(self.parallel_env(**kwargs))
