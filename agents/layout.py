@@ -280,7 +280,7 @@ def check_env_matches(layout: TableLayout, env: Any) -> None:
     """Check that ``env`` has the agents and spaces ``layout`` was laid out for.
 
     Every learner that keeps tables or networks per agent runs this before it learns on an env
-    (the tabular learners, the DQN baselines).
+    (the tabular learners and every deep learner, :class:`agents.deep.DeepLearner`).
 
     Args:
         layout: the learner's layout (its agents, table groups and table shapes).

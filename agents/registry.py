@@ -236,6 +236,8 @@ BUILT_IN = {
     "ga": "agents.ga:GeneticAlgorithm",
     "central_dqn": "agents.dqn:CentralDQN",
     "shared_dqn": "agents.dqn:SharedDQN",
+    "shared_ppo": "agents.ppo:SharedPPO",
+    "central_ppo": "agents.ppo:CentralPPO",
 }
 """The learners of this package (what the reproduction runs unless told to run more), as entry
 points: the registry imports no learner module (so that the learners' base class may look a saved

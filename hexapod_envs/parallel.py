@@ -42,7 +42,8 @@ class LegAgentsEnv(ParallelEnv):
     rendering. A subclass sets ``possible_agents``, ``agents``, ``model``, ``robots`` (a batch of
     one), ``max_cycles``, ``render_mode``, ``np_random`` (None), ``_observation_spaces`` and
     ``_action_spaces`` (agent -> space), ``_renderer`` (an :class:`EpisodeRenderer`),
-    ``_started``, ``_fallen`` and ``_steps`` (0 at a reset).
+    ``_started``, ``_fallen``, ``_steps`` (0 at a reset) and ``_warned_reset_keys`` (an empty set:
+    the unknown reset keys warned about, :func:`reset_init`).
     """
 
     def observation_space(self, agent: str) -> spaces.Space:
@@ -59,9 +60,9 @@ class LegAgentsEnv(ParallelEnv):
     def _start(self, seed: Any, options: Any) -> Any:
         """Check a reset's ``seed`` and ``options``, then seed :attr:`np_random` (a fresh
         generator on the first reset without a seed); returns the reset's ``init``
-        (:func:`reset_init`)."""
+        (:func:`reset_init`; an unknown key of ``options`` is a warning, once per key)."""
         seed = check.seed("seed", seed)
-        init = reset_init(options, self.model)
+        init = reset_init(options, self.model, warned=self._warned_reset_keys)
         if seed is not None:
             self.np_random = np.random.default_rng(seed)
         elif self.np_random is None:
@@ -146,7 +147,7 @@ class HexapodParallelEnv(LegAgentsEnv):
     ## Starting State
     ``init``: a zone string in agent order (``"BCBCBC"``), ``"random"`` (uniform over joint states)
     or an array of zone indices; ``reset(options={"init": ...})`` overrides it for one episode (any
-    other reset option is a ValueError).
+    other reset option is ignored with a warning naming it, once per env).
 
     ## Rewards
     Every leg gets the same reward: the odometer's advance in clicks, ``clicks_per_stroke`` for one
@@ -207,6 +208,7 @@ class HexapodParallelEnv(LegAgentsEnv):
         modes = self.metadata["render_modes"]
         self.render_mode = check.optional_choice("render_mode", render_mode, modes)
         self._options = dict(options)
+        self._warned_reset_keys: set[str] = set()
         self.robots = self.make_robots(1)
         """The robot this env steps (a batch of one of the backend's robots)."""
         self.model = model = self.robots.model

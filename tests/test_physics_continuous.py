@@ -69,7 +69,7 @@ def test_registered_ids_make_the_presets_robots_on_the_continuous_face(preset):
 
 @pytest.mark.parametrize("module", MODULES, ids=lambda m: m.__name__.rsplit(".", 1)[-1])
 def test_pettingzoo_checkers(module):
-    advice = pettingzoo_checkers_advice(module.parallel_env, module.env, cycles=20, render=False)
+    advice = pettingzoo_checkers_advice(module.parallel_env, module.env, render=False)
     assert advice <= DESIGNED_ADVICE | UNBOUNDED_ADVICE
 
 
@@ -274,8 +274,10 @@ def test_every_bad_input_is_a_clear_error():
     ):
         with pytest.raises(ValueError, match=message):
             env.step(actions)
-    with pytest.raises(ValueError, match=r"^options: unknown key"):
+    with pytest.warns(UserWarning, match=r"^options: unknown key\(s\) \['speed'\] ignored"):
         env.reset(options={"speed": 1})
+    with pytest.raises(ValueError, match=r"^options: expected None or a dict"):
+        env.reset(options=[1])
     central = PhysicsContinuousCentralEnv()
     with pytest.raises(gym.error.ResetNeeded):
         central.step(np.zeros(12, np.float32))

@@ -16,10 +16,6 @@ ALLOWED = {
         "the standard library's documented way for a pool worker to end without cleanup once "
         "its sweep process is gone; the underscore is the standard library's, not privacy"
     ),
-    "agents/dqn.py: self.learner._after_batch_step": (
-        "SB3's callback bridge calls back into the learner it serves; agents/dqn.py is being "
-        "rewritten by the deep-learner work, which makes the step a public method there"
-    ),
 }
 """The allowed violations, by file and expression, with why (at most 2)."""
 

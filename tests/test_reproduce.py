@@ -165,7 +165,7 @@ def test_figure6_windows(runs, results):
 def test_baselines_cover_every_per_step_learner(runs, results):
     out, table = runs[0], results["baselines"]
     budget = baselines_experiment.BUDGETS["smoke"]
-    per_step = [name for name in LEARNERS if name != "ga"]
+    per_step = [name for name in LEARNERS if name != "ga" and name not in baselines.DEEP_BUILT_INS]
     assert list(table) == ["dp_optimum", "random_tables", *per_step]
     assert table["dp_optimum"]["return_ratio"]["mean"] == 1.0
     assert table["dp_optimum"]["speed"]["mean"] == 6.0

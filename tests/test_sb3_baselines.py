@@ -12,6 +12,7 @@ import torch
 from gymnasium.wrappers import TimeLimit
 from memory import peak_memory
 from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan
+from zips import rezipped
 
 from agents.base import run_episode
 from agents.callbacks import Callback
@@ -303,16 +304,6 @@ def test_load_rejects_other_files_and_envs(trained, tmp_path):
     (tmp_path / "junk.pt").write_bytes(b"not a torch file")
     with pytest.raises(ValueError, match="not a DQN baseline"):
         DQNBaseline.load(tmp_path / "junk.pt", kafka_v0.parallel_env())
-
-
-def rezipped(path, change) -> None:
-    """Rewrite the zip ``path`` with ``change(name, data) -> (data, compression)`` per member."""
-    with zipfile.ZipFile(path) as archive:
-        members = {name: archive.read(name) for name in archive.namelist()}
-    with zipfile.ZipFile(path, "w") as archive:
-        for name, data in members.items():
-            data, compression = change(name, data)
-            archive.writestr(name, data, compress_type=compression)
 
 
 @pytest.fixture

@@ -76,16 +76,25 @@ SHORTEST_JOB = 4.0
 runs share a worker's start-up (torch and Stable-Baselines3 for the DQNs)."""
 
 
+DEEP_BUILT_INS = ("shared_ppo", "central_ppo")
+"""Built-in deep learners that are not the paper's baselines (``hexapod train`` takes them)."""
+
+
 def learners(extra: Sequence[str] = ()) -> list[str]:
     """The package's own learners that learn per step (the tabular ones and the DQN baselines,
-    these known without importing torch, which this process does not need), then the learners
-    ``extra`` the user names: the paper's table never depends on the plug-ins installed.
+    these known without importing torch, which this process does not need; not the deep
+    built-ins of :data:`DEEP_BUILT_INS`), then the learners ``extra`` the user names: the paper's
+    table never depends on the plug-ins installed.
 
     Raises:
         ValueError: a name of ``extra`` is not a learner, cannot be loaded, is given twice or is
             already run, or its ``learn`` takes no budget of steps.
     """
-    names = [n for n in BUILT_IN if is_dqn(n) or "steps" in budget_keywords(LEARNERS[n])]
+    names = [
+        n
+        for n in BUILT_IN
+        if is_dqn(n) or (n not in DEEP_BUILT_INS and "steps" in budget_keywords(LEARNERS[n]))
+    ]
     for name in extra:
         if name in names:
             raise ValueError(f"--algo {name}: named twice, or one of the package's {names}")

@@ -13,6 +13,8 @@ drawn before timing. The modules:
   per second against the discrete face's decisions, and its simulated seconds per wall second
   beside Gymnasium's Ant-v5 and MaMuJoCo's Ant 2x4 (each skipped with a line when its library is
   not installed);
+- :mod:`~benchmarks.throughput.torchrl_rows` (with the ``[marl]`` extra): the batched TorchRL env
+  against the package's batch env and against TorchRL's ``PettingZooWrapper``;
 - :mod:`~benchmarks.throughput.report`: every row, as ``hexapod throughput`` prints and writes
   them.
 

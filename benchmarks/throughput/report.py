@@ -3,6 +3,7 @@
 
 from __future__ import annotations
 
+import importlib.util
 from dataclasses import asdict
 from pathlib import Path
 
@@ -23,7 +24,8 @@ def measure(
         physics: measure the MuJoCo body's rows, both faces' (imports ``mujoco``).
 
     Returns:
-        The rows, kinematic first.
+        The rows, kinematic first (then the body's, then, with the ``[marl]`` extra, the batched
+        TorchRL env's).
     """
     repeats = 2 if quick else 5
     rows = kinematic_rows.parallel_env_rows(5_000 if quick else 30_000, repeats, seed)
@@ -39,6 +41,10 @@ def measure(
 
         rows += body_rows.rows(quick, seed)
         rows += continuous_rows.rows(quick, seed)
+    if importlib.util.find_spec("torchrl") is not None:  # the [marl] extra
+        from benchmarks.throughput import torchrl_rows
+
+        rows += torchrl_rows.rows(quick, seed)
     return rows
 
 

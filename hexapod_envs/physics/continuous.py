@@ -335,6 +335,7 @@ class PhysicsContinuousParallelEnv(LegAgentsEnv):
         self._steps = 0
         self._started = False
         self._fallen = False
+        self._warned_reset_keys: set[str] = set()
         self._renderer = EpisodeRenderer(
             self.model, self.render_mode, functools.partial(CONTINUOUS.picture, self.robots)
         )
