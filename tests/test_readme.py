@@ -8,6 +8,8 @@ import json
 import re
 from pathlib import Path
 
+import pytest
+
 README = Path(__file__).resolve().parents[1] / "README.md"
 RESULTS = README.parent / "docs" / "results.json"
 
@@ -66,3 +68,95 @@ def test_readme_refuses_results_of_another_format_and_missing_markers(tmp_path, 
     bare.write_text("# nothing generated here\n")
     assert main(["readme", "--results", str(RESULTS), "--readme", str(bare)]) == 2
     assert "README: generated blocks []" in capsys.readouterr().err
+
+
+def _block(text, name):
+    return re.search(
+        rf"<!-- reproduction: {name} -->\n(.*?)<!-- /reproduction: {name} -->", text, re.S
+    )[1]
+
+
+def test_docs_results_is_a_default_full_run_as_ci_reproduces_it():
+    from benchmarks.reproduce.experiments import EXPERIMENTS, select
+    from benchmarks.reproduce.readme import READS
+
+    config = json.loads(RESULTS.read_text())["config"]
+    assert (config["effort"], config["seed"], config["seeds"], config["with"]) == (
+        "full",
+        0,
+        None,
+        [],
+    )
+    default = [m.ID for m in select()]
+    assert list(config["budgets"]) == default
+    assert {m.ID for m in EXPERIMENTS} - set(default)  # an opt-in experiment exists, left out
+    assert set(READS) <= set(default)
+
+
+def test_the_new_experiments_blocks_quote_their_seeds_and_settings():
+    from agents.registry import TABULAR_LEARNERS
+    from benchmarks.reproduce.readme import best_share
+    from benchmarks.sweep.plots import learner_name
+
+    text, results = README.read_text(), json.loads(RESULTS.read_text())
+    names = (
+        "model",
+        "body",
+        "body_findings",
+        "seeds_findings",
+        "search_findings",
+        "noise_findings",
+    )
+    flat = {name: " ".join(_block(text, name).split()) for name in names}
+    others = [learner_name(name) for name in TABULAR_LEARNERS if name != "cooperative_q"]
+    assert f"| {' / '.join(others)}, same experiment |" in flat["model"]
+    assert all(learner_name(name) in flat["body"] for name in TABULAR_LEARNERS)
+    best = best_share(results["seeds_at_optimum"])
+    assert f"{best['label']}: {best['at_optimum']}/{best['seeds']}" in flat["model"]
+    assert f"for {best['seeds']} seeds per learner and setting" in flat["seeds_findings"]
+    assert f"{best['label']} {best['at_optimum']}/{best['seeds']}" in flat["seeds_findings"]
+    search = results["search"]
+    assert f"{search['trials']} trials of {search['seeds']} seeds" in flat["search_findings"]
+    fresh = search["best_held_out"]
+    assert (
+        f"on {fresh['seeds']} fresh seeds it walks {fresh['speed_mean']:.2f}"
+        in flat["search_findings"]
+    )
+    proposed = results["noise"]["protocols"][-1]
+    assert f"random starts for {proposed['steps']} steps" in flat["noise_findings"]
+    assert f"{proposed['seeds_at_target']}/{proposed['seeds']} seeds at" in flat["noise_findings"]
+    seeds = results["body_seeds"]["rows"][0]["seeds"]
+    assert f"({seeds} seeds per tabular learner)" in flat["body"]
+    assert f"({seeds} seeds per tabular learner, the baselines' first)" in flat["body_findings"]
+    assert f"all {len(TABULAR_LEARNERS)} tabular learners" in flat["body_findings"]
+
+
+@pytest.mark.parametrize(
+    ("experiment", "path", "value", "shown"),
+    [
+        ("search", ("best_held_out", "speed_mean"), 4.4437, "4.44"),
+        ("noise", ("protocols", -1, "ratio_mean"), 0.4321, "0.43"),
+        ("seeds_at_optimum", ("rows", 0, "at_optimum"), 173, "173/"),
+        ("body_seeds", ("rows", 0, "at_optimum"), 17, "17/"),
+    ],
+)
+def test_readme_check_catches_a_drift_in_a_new_experiments_number(
+    tmp_path, capsys, experiment, path, value, shown
+):
+    from benchmarks.cli import main
+
+    results = json.loads(RESULTS.read_text())
+    *parents, key = path
+    node = results[experiment]
+    for step in parents:
+        node = node[step]
+    assert node[key] != value
+    node[key] = value
+    drifted, readme = tmp_path / "results.json", tmp_path / "README.md"
+    drifted.write_text(json.dumps(results))
+    readme.write_text(README.read_text())
+    argv = ["readme", "--results", str(drifted), "--readme", str(readme)]
+    assert main([*argv, "--check"]) == 1
+    added = [line for line in capsys.readouterr().out.splitlines() if line.startswith("+")]
+    assert any(shown in line for line in added[1:]), added
+    assert main(argv) == 0 and main([*argv, "--check"]) == 0

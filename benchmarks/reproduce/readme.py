@@ -15,6 +15,7 @@ from collections.abc import Callable, Sequence
 from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import physics_report, sensitivity
 from benchmarks.reproduce.baselines import IDS, OPTIMUM
+from benchmarks.reproduce.experiments import noise, search
 from benchmarks.reproduce.kafka import PAPER_SPEED
 from benchmarks.reproduce.markdown import percent
 from benchmarks.reproduce.physics import BODY, MODEL
@@ -29,6 +30,10 @@ MARKER = re.compile(
 NOISY, STUCK = "p_fail_0.1", ("front_leg_stuck", "centre_leg_stuck", "rear_leg_stuck")
 """The damage experiment's variants the model table quotes."""
 OPTIMUM_ID = IDS[OPTIMUM]
+FAILING = f"{100 * noise.P_FAIL:g}%"
+"""The failure rate of the noisy variant and of the noise experiment, in words."""
+NOISE_LEARNER = learner_name(noise.LEARNER)
+"""The learner of the noise experiment's protocols."""
 
 
 def rows(header: str, cells: Sequence[Sequence[str]]) -> str:
@@ -47,9 +52,8 @@ def _learners(table: dict) -> list[str]:
     return [name for name in table if name in TABULAR_LEARNERS]
 
 
-def model_table(results: dict) -> str:
-    """The kinematic model's findings: Figure 3, past it, Figure 5, the baselines, the
-    sensitivity, noise and damage."""
+def figure_rows(results: dict) -> list[list[str]]:
+    """Figure 3, past it, the optimum and Figure 5's cooperative Q-learning."""
     fig3, fig5, base = results["figure3"], results["figure5"], results["baselines"]
     beyond, states = fig3["beyond"], fig3["joint_states"]
     bound, symmetric = fig3["symmetry_bound_states"], states - fig3["symmetry_bound_states"]
@@ -64,10 +68,7 @@ def model_table(results: dict) -> str:
     )
     if beyond["reach_states"] == states:
         unshared += ": the bound is the sharing's, not the robot's"
-    coop = base["cooperative_q"]
-    others = ["hysteretic_q", "independent_q", "distributed_q"]
-    dqns = ["central_dqn", "shared_dqn"]
-    cells = [
+    return [
         ["GA tripod controller, starts reaching the tripod (Cruse)", "98.4%", reach],
         ["the same controller with six unshared tables", "-", unshared],
         [
@@ -81,13 +82,22 @@ def model_table(results: dict) -> str:
             "close to the tripod",
             f"{fig5['final_slope']:.1f} clicks/step (odometer slope), greedy controller "
             f"{fig5['greedy_speed']:.1f}; greedy return {_ratio(base, 'cooperative_q'):.2f} of "
-            f"the optimum over {coop['seeds']} seeds",
+            f"the optimum over {base['cooperative_q']['seeds']} seeds",
         ],
+    ]
+
+
+def baselines_rows(results: dict) -> list[list[str]]:
+    """The other tabular learners and the DQNs on the same experiment, a ratio each."""
+    base = results["baselines"]
+    tabular = [name for name in _learners(base) if name != "cooperative_q"]
+    dqns = ["central_dqn", "shared_dqn"]
+    return [
         [
-            "hysteretic / independent / distributed Q, same experiment",
+            " / ".join(learner_name(name) for name in tabular) + ", same experiment",
             "-",
-            " / ".join(f"{_ratio(base, name):.2f}" for name in others)
-            + f" of the optimum over {base[others[0]]['seeds']} seeds",
+            " / ".join(f"{_ratio(base, name):.2f}" for name in tabular)
+            + f" of the optimum over {base[tabular[0]]['seeds']} seeds",
         ],
         [
             "SB3 DQN, central / parameter-shared on the legs",
@@ -95,14 +105,82 @@ def model_table(results: dict) -> str:
             " / ".join(f"{_ratio(base, name):.2f}" for name in dqns)
             + f" of the optimum over {base[dqns[0]]['seeds']} seeds",
         ],
-        sensitivity_row(results["sensitivity"]),
-        *damage_rows(results["damage"]),
     ]
-    intro = wrap(
-        f"On the kinematic treadmill model (seed {results['config']['seed']}, "
-        f"`{command(results['config'])}`; every score exact, no sampling):"
+
+
+def _shares(data: dict, variant: str = "Kafka") -> list[dict]:
+    return [row for row in data["rows"] if row["variant"] == variant]
+
+
+def best_share(data: dict) -> dict:
+    """The seeds_at_optimum row of its best learner and setting on Kafka."""
+    best = data["best"]
+    return next(
+        row
+        for row in _shares(data)
+        if (row["learner"], row["options"]) == (best["learner"], best["options"])
     )
-    return f"{intro}\n{rows('here', cells)}"
+
+
+def _share(row: dict) -> str:
+    return (
+        f"{row['at_optimum']}/{row['seeds']} = {row['share']:.2f} "
+        f"[{row['share_low']:.2f}, {row['share_high']:.2f}]"
+    )
+
+
+def seeds_row(results: dict) -> list[list[str]]:
+    data = results["seeds_at_optimum"]
+    best = best_share(data)
+    paper = next(r for r in _shares(data) if r["learner"] == "cooperative_q" and not r["options"])
+    return [
+        [
+            "seeds whose greedy controller is optimal (Kafka), the best learner and setting",
+            "-",
+            f"{best['label']}: {_share(best)} (95% Wilson interval); the paper's cooperative Q "
+            f"{paper['at_optimum']}/{paper['seeds']}",
+        ]
+    ]
+
+
+def search_row(results: dict) -> list[list[str]]:
+    data = results["search"]
+    best, fresh = data["best"], data["best_held_out"]
+    verdict = "reaches" if data["reaches_paper_speed"] else "no trial reaches"
+    return [
+        [
+            f"cooperative Q-learning, the best of a TPE search over every open choice "
+            f"({data['trials']} trials x {data['seeds']} seeds)",
+            "about 6 clicks/step",
+            f"trial {best['trial']}: {best['speed_mean']:.1f} clicks/step, on "
+            f"{fresh['seeds']} fresh seeds {fresh['speed_mean']:.1f} "
+            f"[{fresh['speed_low']:.1f}, {fresh['speed_high']:.1f}]; {verdict} "
+            f"{sensitivity.GOOD * PAPER_SPEED:g} (0.9 of 6)",
+        ]
+    ]
+
+
+def _protocols(results: dict) -> tuple[dict, dict, dict, dict]:
+    """The noise experiment's rows: the paper's protocol, random starts alone, the long budget
+    alone, both (the protocol proposed)."""
+    today, starts, long, proposed = results["noise"]["protocols"]
+    return today, starts, long, proposed
+
+
+def noise_row(results: dict) -> list[list[str]]:
+    today, _, _, proposed = _protocols(results)
+    n, target = proposed["seeds"], results["noise"]["target"]
+    return [
+        [
+            f"{NOISE_LEARNER} with actions failing {FAILING} of the time, trained from random "
+            f"starts for {proposed['steps']} steps",
+            "-",
+            f"holds {proposed['ratio_mean']:.2f} [{proposed['ratio_low']:.2f}, "
+            f"{proposed['ratio_high']:.2f}] of the optimum's long-run reward per step over {n} "
+            f"seeds ({proposed['seeds_at_target']}/{n} at {target:g} or more); the paper's "
+            f"protocol {today['ratio_mean']:.2f}",
+        ]
+    ]
 
 
 def _best(rows_: Sequence[dict]) -> dict:
@@ -117,56 +195,86 @@ def _level(row: dict) -> str:
     return f"{name.get(row['varied'], 'fall penalty')} = {row[row['varied']]:g}"
 
 
-def sensitivity_row(table: Sequence[dict]) -> list[str]:
+def sensitivity_row(results: dict) -> list[list[str]]:
+    table = results["sensitivity"]
     near = _best(table)
     good = sensitivity.GOOD * PAPER_SPEED
     reproduced = any(row["speed_mean"] >= good for row in table)
     verdict = "some setting reproduces 6" if reproduced else "no setting reproduces 6"
     return [
-        "cooperative Q-learning, the best of γ, initial Q, p_explore start and fall cost",
-        "about 6 clicks/step",
-        f"{_level(near)}: {near['speed_mean']:.1f} clicks/step over {near['seeds']} seeds; "
-        f"{verdict}",
+        [
+            "cooperative Q-learning, the best of γ, initial Q, p_explore start and fall cost",
+            "about 6 clicks/step",
+            f"{_level(near)}: {near['speed_mean']:.1f} clicks/step over {near['seeds']} seeds; "
+            f"{verdict}",
+        ]
     ]
 
 
-def damage_rows(damage: dict) -> list[list[str]]:
-    """The rows of the noisy variant and of the stuck legs."""
-    out = []
-    noisy = damage.get(NOISY)
-    if noisy:
-        learners = _learners(noisy)
-        best = max(learners, key=lambda name: _ratio(noisy, name))
-        speed = max(noisy[name]["speed"]["mean"] for name in learners)
-        still = [noisy[name]["standstill"]["mean"] for name in learners]
-        out.append(
-            [
-                "every tabular learner with actions failing 10% of the time",
-                "-",
-                f"the 10-step return holds up ({learner_name(best).split(' ')[0]} "
-                f"{_ratio(noisy, best):.2f} of the optimum), the long run collapses (at most "
-                f"{speed:.2f} of the optimum's {noisy[OPTIMUM_ID]['speed']['mean']:.2f} "
-                f"clicks/step): {100 * min(still):.0f}-{100 * max(still):.0f}% of it standing "
-                "still",
-            ]
-        )
-    stuck = [damage[variant] for variant in STUCK if variant in damage]
-    if stuck:
-        best = [max(_ratio(t, name) for name in _learners(t)) for t in stuck]
-        names = _learners(stuck[0])
-        fastest = max(names, key=lambda n: sum(t[n]["speed"]["mean"] for t in stuck))
-        speeds = [t[fastest]["speed"]["mean"] for t in stuck]
-        gain = max(t[OPTIMUM_ID]["speed"]["mean"] for t in stuck)
-        out.append(
-            [
-                "one leg stuck (front, centre or rear)",
-                "-",
-                f"the best learners keep {min(best):.2f}-{max(best):.2f} of the optimal return "
-                f"({learner_name(fastest)} walks {min(speeds):.1f}-{max(speeds):.1f} of "
-                f"{gain:.1f} clicks/step)",
-            ]
-        )
-    return out
+def noisy_rows(results: dict) -> list[list[str]]:
+    """The tabular learners of the damage experiment with actions failing (none without it)."""
+    noisy = results["damage"].get(NOISY)
+    if not noisy:
+        return []
+    learners = _learners(noisy)
+    best = max(learners, key=lambda name: _ratio(noisy, name))
+    speed = max(noisy[name]["speed"]["mean"] for name in learners)
+    still = [noisy[name]["standstill"]["mean"] for name in learners]
+    return [
+        [
+            f"every tabular learner with actions failing {FAILING} of the time",
+            "-",
+            f"the 10-step return holds up ({learner_name(best)} {_ratio(noisy, best):.2f} of the "
+            f"optimum), the long run collapses (at most {speed:.2f} of the optimum's "
+            f"{noisy[OPTIMUM_ID]['speed']['mean']:.2f} clicks/step): "
+            f"{100 * min(still):.0f}-{100 * max(still):.0f}% of it standing still",
+        ]
+    ]
+
+
+def stuck_rows(results: dict) -> list[list[str]]:
+    """The damage experiment's stuck legs in a row (none without them)."""
+    stuck = [results["damage"][variant] for variant in STUCK if variant in results["damage"]]
+    if not stuck:
+        return []
+    best = [max(_ratio(t, name) for name in _learners(t)) for t in stuck]
+    names = _learners(stuck[0])
+    fastest = max(names, key=lambda n: sum(t[n]["speed"]["mean"] for t in stuck))
+    speeds = [t[fastest]["speed"]["mean"] for t in stuck]
+    gain = max(t[OPTIMUM_ID]["speed"]["mean"] for t in stuck)
+    return [
+        [
+            "one leg stuck (front, centre or rear)",
+            "-",
+            f"the best learners keep {min(best):.2f}-{max(best):.2f} of the optimal return "
+            f"({learner_name(fastest)} walks {min(speeds):.1f}-{max(speeds):.1f} of "
+            f"{gain:.1f} clicks/step)",
+        ]
+    ]
+
+
+MODEL_ROWS = (
+    figure_rows,
+    baselines_rows,
+    seeds_row,
+    sensitivity_row,
+    search_row,
+    noisy_rows,
+    noise_row,
+    stuck_rows,
+)
+"""The model table's rows, each function's in turn."""
+
+
+def model_table(results: dict) -> str:
+    """The kinematic model's findings: Figure 3, past it, Figure 5, the baselines, the seeds at
+    the optimum, the sensitivity and the search, noise and damage."""
+    cells = [row for make in MODEL_ROWS for row in make(results)]
+    intro = wrap(
+        f"On the kinematic treadmill model (seed {results['config']['seed']}, "
+        f"`{command(results['config'])}`; every score exact, no sampling):"
+    )
+    return f"{intro}\n{rows('here', cells)}"
 
 
 def body_table(results: dict) -> str:
@@ -178,7 +286,26 @@ def body_table(results: dict) -> str:
         else f"each controller's score is the mean of {physics['rollouts']} seeded walks"
     )
     intro = wrap(f"On its MuJoCo body (the same run, the report's physics section; {how}):")
-    return f"{intro}\n{rows('here', physics_report.claims(physics))}"
+    cells = physics_report.claims(physics) + body_seeds_rows(results)
+    return f"{intro}\n{rows('here', cells)}"
+
+
+def body_seeds_rows(results: dict) -> list[list[str]]:
+    """The share of the tables learned on the body that are optimal on the model (none if the
+    run learned nothing there)."""
+    learned = results["body_seeds"]["rows"]
+    if not learned:
+        return []
+    shares = ", ".join(
+        f"{learner_name(row['learner'])} {row['at_optimum']}/{row['seeds']}" for row in learned
+    )
+    return [
+        [
+            "the same tables, optimal on the model (seeds at the optimum there)",
+            "-",
+            shares,
+        ]
+    ]
 
 
 def _mean(line: dict, scored: str) -> float:
@@ -202,6 +329,16 @@ def body_findings(results: dict) -> str:
             f"{'all' if len(kept) == len(lines) else f'{len(kept)} of the'} {len(lines)} tabular "
             "learners, as the DP tripod's policy itself does "
             f"({tripod[BODY]['return_ratio']:.2f})."
+        )
+    learned = results["body_seeds"]["rows"]
+    if learned:
+        best = max(learned, key=lambda row: row["body_ratio"])
+        parts.append(
+            f"Learned on the body itself ({best['seeds']} seeds per tabular learner, the "
+            f"baselines' first), the best, {learner_name(best['learner'])}, keeps "
+            f"{best['body_ratio']:.2f} [{best['body_low']:.2f}, {best['body_high']:.2f}] of the "
+            f"optimum there (95% bootstrap interval), and {best['at_optimum']}/{best['seeds']} of "
+            "its tables are optimal on the model."
         )
     if len(physics["rankings"]) > 1:
         parts.append(physics_report.ranking_sentence(physics))
@@ -267,6 +404,99 @@ def agreement_findings(results: dict) -> str:
     )
 
 
+def _listed(words: Sequence[str]) -> str:
+    """``a``, ``a and b``, ``a, b and c``."""
+    return ", ".join(words[:-1]) + f" and {words[-1]}" if len(words) > 1 else "".join(words)
+
+
+def seeds_findings(results: dict) -> str:
+    """The share of seeds at the optimum, per learner and setting, in a paragraph."""
+    data = results["seeds_at_optimum"]
+    steps = results["config"]["budgets"]["seeds_at_optimum"]["steps"]
+    kafka = _shares(data)
+    defaults = [row for row in kafka if not row["options"]]
+    tuned = sorted((row for row in kafka if row["options"]), key=lambda row: -row["share"])
+    cruse = _shares(data, "Cruse")
+    text = (
+        f"How many seeds walk optimally: the paper's experiment ({steps} steps, one table per leg "
+        f"role, linear `p_explore`) for {kafka[0]['seeds']} seeds per learner and setting; a seed "
+        "counts when its greedy controller's return is exactly the optimum's (95% Wilson "
+        "intervals). At their defaults, "
+        + _listed(
+            [f"{learner_name(r['learner'])} {r['at_optimum']}/{r['seeds']}" for r in defaults]
+        )
+        + " seeds reach it."
+    )
+    if tuned:
+        text += (
+            " With their own hyperparameters searched on Kafka, "
+            + _listed([f"{r['label']} {_share(r)}" for r in tuned])
+            + "."
+        )
+    if cruse:
+        best = max(cruse, key=lambda row: row["mean_ratio"])
+        at = sum(row["at_optimum"] for row in cruse)
+        text += (
+            f" On Cruse (4 zones, sparse coupling, every start scored) {at} of the "
+            f"{sum(row['seeds'] for row in cruse)} seeds are optimal from every start (a "
+            "mirror-symmetric start stays symmetric under tables that mirrored legs share); "
+            f"the best mean return ratio there is {best['mean_ratio']:.2f} "
+            f"({learner_name(best['learner'])})."
+        )
+    return wrap(text)
+
+
+def search_findings(results: dict) -> str:
+    """The TPE search of the paper's algorithm, its best trial and that setting on fresh seeds."""
+    data = results["search"]
+    budget = results["config"]["budgets"]["search"]
+    best, fresh, paper = data["best"], data["best_held_out"], data["paper_setting"]
+    good = sensitivity.GOOD * PAPER_SPEED
+    verdict = (
+        f"The best trial walks at least {good:g} clicks/step (0.9 of the tripod's) on the "
+        "searched seeds"
+        if data["reaches_paper_speed"]
+        else f"No trial walks {good:g} clicks/step (0.9 of the tripod's) on average, so the "
+        'paper\'s "around 6" is not reproduced by any setting of its algorithm found here'
+    )
+    return wrap(
+        f"Searching every open choice together (optuna's TPE, seeded "
+        f"{results['config']['seed']}: γ, the initial Q, `p_explore`'s start, end and the share "
+        "of the run it falls over, the fall penalty, and a table per leg role or per leg), "
+        f"{data['trials']} trials of {data['seeds']} seeds each ({budget['steps']} steps, the "
+        f"long-run speed over {budget['long_run_steps']} steps; the first trial the paper's "
+        f"setting, {paper['speed_mean']:.1f} clicks/step): the best, trial {best['trial']}, "
+        f"walks {best['speed_mean']:.2f} [{best['speed_low']:.2f}, {best['speed_high']:.2f}] "
+        f"clicks/step with {search.describe(best)}; learned again on {fresh['seeds']} fresh "
+        f"seeds it walks {fresh['speed_mean']:.2f} [{fresh['speed_low']:.2f}, "
+        f"{fresh['speed_high']:.2f}]. {verdict}."
+    )
+
+
+def noise_findings(results: dict) -> str:
+    """The noise experiment's protocols and its trap analysis, in a paragraph."""
+    today, starts, long, proposed = _protocols(results)
+    target = results["noise"]["target"]
+    return wrap(
+        f"With actions failing {FAILING} of the time (Kafka, {NOISE_LEARNER} "
+        f"at its default rates, {today['seeds']} seeds per protocol, scored exactly against the "
+        f"DP optimum with failures, {today['optimal_gain']:.2f} clicks/step), the paper's "
+        f"protocol (every episode from BCBCBC, {today['steps']} steps) keeps "
+        f"{today['ratio_mean']:.2f} of the optimum's long-run reward per step: its greedy "
+        f"controllers stand still {100 * today['standstill_mean']:.0f}% of the long run, in "
+        f"traps (joint states where every leg stays, so that no action fails and the robot "
+        f"never moves again; {today['traps_mean']:.0f} per controller, "
+        f"{100 * today['unvisited_trap_fraction']:.0f}% of them never visited in training). "
+        f"Trained from random starts for {proposed['steps']} steps, the same learner holds "
+        f"{proposed['ratio_mean']:.2f} [{proposed['ratio_low']:.2f}, "
+        f"{proposed['ratio_high']:.2f}] (worst seed {proposed['ratio_min']:.2f}, "
+        f"{proposed['seeds_at_target']}/{proposed['seeds']} seeds at {target:g} or more, "
+        f"{proposed['traps_mean']:.1f} traps per controller); random starts alone "
+        f"({starts['steps']} steps) hold {starts['ratio_mean']:.2f}, the long budget alone "
+        f"(from BCBCBC) {long['ratio_mean']:.2f}."
+    )
+
+
 def wrap(text: str, width: int = 100) -> str:
     """``text`` as lines of at most ``width`` characters (words kept whole), ending in a
     newline."""
@@ -285,9 +515,17 @@ BLOCKS: dict[str, Callable[[dict], str]] = {
     "body": body_table,
     "body_findings": body_findings,
     "sensitivity_findings": sensitivity_findings,
+    "search_findings": search_findings,
+    "seeds_findings": seeds_findings,
+    "noise_findings": noise_findings,
     "agreement": agreement_findings,
 }
 """Each generated block of the README, by the name its markers carry."""
+READS = ("figure3", "figure5", "baselines", "seeds_at_optimum", "sensitivity", "search", "damage",
+         "noise", "physics", "body_seeds")  # fmt: skip
+"""The experiments whose results the blocks quote: every one of a default run (opt-in ones, as
+``--with continuous``, are in no block, and not in docs/results.json: CI's reproduction, which
+must make the same file, runs none)."""
 
 
 def check_results(results: dict) -> None:
@@ -297,8 +535,7 @@ def check_results(results: dict) -> None:
             f"--results: expected a {FORMAT} file of version {FORMAT_VERSION}, got format "
             f"{results.get('format')!r} version {results.get('version')!r}"
         )
-    missing = [name for name in ("figure3", "figure5", "baselines", "sensitivity", "damage",
-                                 "physics") if name not in results]  # fmt: skip
+    missing = [name for name in READS if name not in results]
     if missing:
         raise ValueError(f"--results: no {', '.join(missing)} in it (a reproduction without them)")
 
