@@ -16,7 +16,7 @@ from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import physics_report, sensitivity
 from benchmarks.reproduce.baselines import IDS, OPTIMUM
 from benchmarks.reproduce.experiments import noise, search
-from benchmarks.reproduce.kafka import PAPER_SPEED
+from benchmarks.reproduce.kafka import PAPER_SPEED, START
 from benchmarks.reproduce.markdown import percent
 from benchmarks.reproduce.physics import BODY, MODEL
 from benchmarks.reproduce.report import FORMAT, FORMAT_VERSION, command
@@ -41,6 +41,11 @@ def rows(header: str, cells: Sequence[Sequence[str]]) -> str:
     lines = [f"| | paper | {header} |", "|---|---|---|"]
     lines += ["| " + " | ".join(row) + " |" for row in cells]
     return "\n".join(lines) + "\n"
+
+
+def claim(what: str, paper: str, here: str) -> list[list[str]]:
+    """One row of a table of :func:`rows`, as the row functions return them."""
+    return [[what, paper, here]]
 
 
 def _ratio(table: dict, name: str) -> float:
@@ -130,34 +135,32 @@ def _share(row: dict) -> str:
 
 
 def seeds_row(results: dict) -> list[list[str]]:
+    """The share of seeds at the optimum of the best learner and setting, and the paper's."""
     data = results["seeds_at_optimum"]
     best = best_share(data)
     paper = next(r for r in _shares(data) if r["learner"] == "cooperative_q" and not r["options"])
-    return [
-        [
-            "seeds whose greedy controller is optimal (Kafka), the best learner and setting",
-            "-",
-            f"{best['label']}: {_share(best)} (95% Wilson interval); the paper's cooperative Q "
-            f"{paper['at_optimum']}/{paper['seeds']}",
-        ]
-    ]
+    return claim(
+        "seeds whose greedy controller is optimal (Kafka), the best learner and setting",
+        "-",
+        f"{best['label']}: {_share(best)} (95% Wilson interval); the paper's cooperative Q "
+        f"{paper['at_optimum']}/{paper['seeds']}",
+    )
 
 
 def search_row(results: dict) -> list[list[str]]:
+    """The TPE search's best trial, that setting on fresh seeds, and whether it reaches 6."""
     data = results["search"]
     best, fresh = data["best"], data["best_held_out"]
-    verdict = "reaches" if data["reaches_paper_speed"] else "no trial reaches"
-    return [
-        [
-            f"cooperative Q-learning, the best of a TPE search over every open choice "
-            f"({data['trials']} trials x {data['seeds']} seeds)",
-            "about 6 clicks/step",
-            f"trial {best['trial']}: {best['speed_mean']:.1f} clicks/step, on "
-            f"{fresh['seeds']} fresh seeds {fresh['speed_mean']:.1f} "
-            f"[{fresh['speed_low']:.1f}, {fresh['speed_high']:.1f}]; {verdict} "
-            f"{sensitivity.GOOD * PAPER_SPEED:g} (0.9 of 6)",
-        ]
-    ]
+    verdict = "it reaches" if data["reaches_paper_speed"] else "no trial reaches"
+    return claim(
+        f"cooperative Q-learning, the best of a TPE search over every open choice "
+        f"({data['trials']} trials x {data['seeds']} seeds)",
+        "about 6 clicks/step",
+        f"trial {best['trial']}: {best['speed_mean']:.1f} clicks/step, on "
+        f"{fresh['seeds']} fresh seeds {fresh['speed_mean']:.1f} "
+        f"[{fresh['speed_low']:.1f}, {fresh['speed_high']:.1f}]; {verdict} "
+        f"{sensitivity.GOOD * PAPER_SPEED:g} ({sensitivity.GOOD:g} of {PAPER_SPEED:g})",
+    )
 
 
 def _protocols(results: dict) -> tuple[dict, dict, dict, dict]:
@@ -168,19 +171,18 @@ def _protocols(results: dict) -> tuple[dict, dict, dict, dict]:
 
 
 def noise_row(results: dict) -> list[list[str]]:
+    """The noise experiment's protocol against the paper's, under action failures."""
     today, _, _, proposed = _protocols(results)
     n, target = proposed["seeds"], results["noise"]["target"]
-    return [
-        [
-            f"{NOISE_LEARNER} with actions failing {FAILING} of the time, trained from random "
-            f"starts for {proposed['steps']} steps",
-            "-",
-            f"holds {proposed['ratio_mean']:.2f} [{proposed['ratio_low']:.2f}, "
-            f"{proposed['ratio_high']:.2f}] of the optimum's long-run reward per step over {n} "
-            f"seeds ({proposed['seeds_at_target']}/{n} at {target:g} or more); the paper's "
-            f"protocol {today['ratio_mean']:.2f}",
-        ]
-    ]
+    return claim(
+        f"{NOISE_LEARNER} with actions failing {FAILING} of the time, trained from random "
+        f"starts for {proposed['steps']} steps",
+        "-",
+        f"holds {proposed['ratio_mean']:.2f} [{proposed['ratio_low']:.2f}, "
+        f"{proposed['ratio_high']:.2f}] of the optimum's long-run reward per step over {n} "
+        f"seeds ({proposed['seeds_at_target']}/{n} at {target:g} or more); the paper's "
+        f"protocol {today['ratio_mean']:.2f}",
+    )
 
 
 def _best(rows_: Sequence[dict]) -> dict:
@@ -201,14 +203,12 @@ def sensitivity_row(results: dict) -> list[list[str]]:
     good = sensitivity.GOOD * PAPER_SPEED
     reproduced = any(row["speed_mean"] >= good for row in table)
     verdict = "some setting reproduces 6" if reproduced else "no setting reproduces 6"
-    return [
-        [
-            "cooperative Q-learning, the best of γ, initial Q, p_explore start and fall cost",
-            "about 6 clicks/step",
-            f"{_level(near)}: {near['speed_mean']:.1f} clicks/step over {near['seeds']} seeds; "
-            f"{verdict}",
-        ]
-    ]
+    return claim(
+        "cooperative Q-learning, the best of γ, initial Q, p_explore start and fall cost",
+        "about 6 clicks/step",
+        f"{_level(near)}: {near['speed_mean']:.1f} clicks/step over {near['seeds']} seeds; "
+        f"{verdict}",
+    )
 
 
 def noisy_rows(results: dict) -> list[list[str]]:
@@ -220,16 +220,14 @@ def noisy_rows(results: dict) -> list[list[str]]:
     best = max(learners, key=lambda name: _ratio(noisy, name))
     speed = max(noisy[name]["speed"]["mean"] for name in learners)
     still = [noisy[name]["standstill"]["mean"] for name in learners]
-    return [
-        [
-            f"every tabular learner with actions failing {FAILING} of the time",
-            "-",
-            f"the 10-step return holds up ({learner_name(best)} {_ratio(noisy, best):.2f} of the "
-            f"optimum), the long run collapses (at most {speed:.2f} of the optimum's "
-            f"{noisy[OPTIMUM_ID]['speed']['mean']:.2f} clicks/step): "
-            f"{100 * min(still):.0f}-{100 * max(still):.0f}% of it standing still",
-        ]
-    ]
+    return claim(
+        f"every tabular learner with actions failing {FAILING} of the time",
+        "-",
+        f"the 10-step return holds up ({learner_name(best)} {_ratio(noisy, best):.2f} of the "
+        f"optimum), the long run collapses (at most {speed:.2f} of the optimum's "
+        f"{noisy[OPTIMUM_ID]['speed']['mean']:.2f} clicks/step): "
+        f"{100 * min(still):.0f}-{100 * max(still):.0f}% of it standing still",
+    )
 
 
 def stuck_rows(results: dict) -> list[list[str]]:
@@ -242,15 +240,13 @@ def stuck_rows(results: dict) -> list[list[str]]:
     fastest = max(names, key=lambda n: sum(t[n]["speed"]["mean"] for t in stuck))
     speeds = [t[fastest]["speed"]["mean"] for t in stuck]
     gain = max(t[OPTIMUM_ID]["speed"]["mean"] for t in stuck)
-    return [
-        [
-            "one leg stuck (front, centre or rear)",
-            "-",
-            f"the best learners keep {min(best):.2f}-{max(best):.2f} of the optimal return "
-            f"({learner_name(fastest)} walks {min(speeds):.1f}-{max(speeds):.1f} of "
-            f"{gain:.1f} clicks/step)",
-        ]
-    ]
+    return claim(
+        "one leg stuck (front, centre or rear)",
+        "-",
+        f"the best learners keep {min(best):.2f}-{max(best):.2f} of the optimal return "
+        f"({learner_name(fastest)} walks {min(speeds):.1f}-{max(speeds):.1f} of "
+        f"{gain:.1f} clicks/step)",
+    )
 
 
 MODEL_ROWS = (
@@ -299,13 +295,7 @@ def body_seeds_rows(results: dict) -> list[list[str]]:
     shares = ", ".join(
         f"{learner_name(row['learner'])} {row['at_optimum']}/{row['seeds']}" for row in learned
     )
-    return [
-        [
-            "the same tables, optimal on the model (seeds at the optimum there)",
-            "-",
-            shares,
-        ]
-    ]
+    return claim("the tables learned on the body, seeds optimal on the model", "-", shares)
 
 
 def _mean(line: dict, scored: str) -> float:
@@ -452,12 +442,12 @@ def search_findings(results: dict) -> str:
     budget = results["config"]["budgets"]["search"]
     best, fresh, paper = data["best"], data["best_held_out"], data["paper_setting"]
     good = sensitivity.GOOD * PAPER_SPEED
+    fast = f"{good:g} clicks/step ({sensitivity.GOOD:g} of the tripod's)"
     verdict = (
-        f"The best trial walks at least {good:g} clicks/step (0.9 of the tripod's) on the "
-        "searched seeds"
+        f"The best trial walks at least {fast} on the searched seeds"
         if data["reaches_paper_speed"]
-        else f"No trial walks {good:g} clicks/step (0.9 of the tripod's) on average, so the "
-        'paper\'s "around 6" is not reproduced by any setting of its algorithm found here'
+        else f'No trial walks {fast} on average, so the paper\'s "around {PAPER_SPEED:g}" is '
+        "not reproduced by any setting of its algorithm found here"
     )
     return wrap(
         f"Searching every open choice together (optuna's TPE, seeded "
@@ -481,7 +471,7 @@ def noise_findings(results: dict) -> str:
         f"With actions failing {FAILING} of the time (Kafka, {NOISE_LEARNER} "
         f"at its default rates, {today['seeds']} seeds per protocol, scored exactly against the "
         f"DP optimum with failures, {today['optimal_gain']:.2f} clicks/step), the paper's "
-        f"protocol (every episode from BCBCBC, {today['steps']} steps) keeps "
+        f"protocol (every episode from {START}, {today['steps']} steps) keeps "
         f"{today['ratio_mean']:.2f} of the optimum's long-run reward per step: its greedy "
         f"controllers stand still {100 * today['standstill_mean']:.0f}% of the long run, in "
         f"traps (joint states where every leg stays, so that no action fails and the robot "
@@ -493,7 +483,7 @@ def noise_findings(results: dict) -> str:
         f"{proposed['seeds_at_target']}/{proposed['seeds']} seeds at {target:g} or more, "
         f"{proposed['traps_mean']:.1f} traps per controller); random starts alone "
         f"({starts['steps']} steps) hold {starts['ratio_mean']:.2f}, the long budget alone "
-        f"(from BCBCBC) {long['ratio_mean']:.2f}."
+        f"(from {START}) {long['ratio_mean']:.2f}."
     )
 
 
