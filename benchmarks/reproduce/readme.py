@@ -394,6 +394,12 @@ def agreement_findings(results: dict) -> str:
     )
 
 
+def _fixed(x: float) -> str:
+    """``x`` to two decimals, with no sign on a zero (``-0.00`` is ``0.00``)."""
+    text = f"{x:.2f}"
+    return text.lstrip("-") if float(text) == 0 else text
+
+
 def _listed(words: Sequence[str]) -> str:
     """``a``, ``a and b``, ``a, b and c``."""
     return ", ".join(words[:-1]) + f" and {words[-1]}" if len(words) > 1 else "".join(words)
@@ -424,14 +430,17 @@ def seeds_findings(results: dict) -> str:
             + "."
         )
     if cruse:
-        best = max(cruse, key=lambda row: row["mean_ratio"])
+        low, high = (f(cruse, key=lambda row: row["mean_ratio"]) for f in (min, max))
         at = sum(row["at_optimum"] for row in cruse)
         text += (
             f" On Cruse (4 zones, sparse coupling, every start scored) {at} of the "
             f"{sum(row['seeds'] for row in cruse)} seeds are optimal from every start (a "
             "mirror-symmetric start stays symmetric under tables that mirrored legs share); "
-            f"the best mean return ratio there is {best['mean_ratio']:.2f} "
-            f"({learner_name(best['learner'])})."
+            "the learners' mean return ratios there run from "
+            + " to ".join(
+                f"{_fixed(r['mean_ratio'])} ({learner_name(r['learner'])})" for r in (low, high)
+            )
+            + "."
         )
     return wrap(text)
 
