@@ -181,7 +181,7 @@ def noise_row(results: dict) -> list[list[str]]:
         f"holds {proposed['ratio_mean']:.2f} [{proposed['ratio_low']:.2f}, "
         f"{proposed['ratio_high']:.2f}] of the optimum's long-run reward per step over {n} "
         f"seeds ({proposed['seeds_at_target']}/{n} at {target:g} or more); the paper's "
-        f"protocol {today['ratio_mean']:.2f}",
+        f"protocol (from {START}, {today['steps']} steps) {today['ratio_mean']:.2f}",
     )
 
 
@@ -480,8 +480,9 @@ def noise_findings(results: dict) -> str:
         f"With actions failing {FAILING} of the time (Kafka, {NOISE_LEARNER} "
         f"at its default rates, {today['seeds']} seeds per protocol, scored exactly against the "
         f"DP optimum with failures, {today['optimal_gain']:.2f} clicks/step), the paper's "
-        f"protocol (every episode from {START}, {today['steps']} steps) keeps "
-        f"{today['ratio_mean']:.2f} of the optimum's long-run reward per step: its greedy "
+        f"protocol (every episode from {START}, {today['steps']} steps) scores "
+        f"{today['ratio_mean']:.2f} of the optimum's long-run reward per step (falls penalised): "
+        "its greedy "
         f"controllers stand still {100 * today['standstill_mean']:.0f}% of the long run, in "
         f"traps (joint states where every leg stays, so that no action fails and the robot "
         f"never moves again; {today['traps_mean']:.0f} per controller, "
