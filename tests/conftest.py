@@ -9,11 +9,9 @@ import sys
 from pathlib import Path
 
 import pytest
+from smoke import SMOKE_SEED
 
 os.environ.setdefault("MUJOCO_GL", "egl")
-
-SMOKE_SEED = 3
-"""The seed of the session's smoke reproduction."""
 
 
 @pytest.fixture(scope="session")

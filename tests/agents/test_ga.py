@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from matrix_games import CLIMBING, MatrixGameEnv
 from memory import peak_memory
-from test_files import npy_claiming, npz_with
+from npy_files import npy_claiming, npz_with
 
 from agents.controller import LookupTableController, tripod_controller
 from agents.ga import GenerationCallback, GeneticAlgorithm

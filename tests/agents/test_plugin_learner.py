@@ -174,7 +174,7 @@ def test_a_plugin_named_like_a_built_in_neither_breaks_import_nor_replaces_it(tm
     (info / "entry_points.txt").write_text(
         f"[{ENTRY_POINT_GROUP}]\ncooperative_q = clash:FMQ\nclash_q = clash:FMQ\n"
     )
-    root = Path(__file__).resolve().parents[1]
+    root = Path(__file__).resolve().parents[2]
     path = os.pathsep.join([str(tmp_path), str(root)])
     script = (
         "from agents.registry import LEARNERS, TABULAR_LEARNERS\n"
@@ -204,7 +204,7 @@ def installed(root: Path, name: str, entries: dict[str, str], modules: dict[str,
     (info / "entry_points.txt").write_text(f"[{ENTRY_POINT_GROUP}]\n{lines}")
     for module, source in modules.items():
         (root / f"{module}.py").write_text(source)
-    path = os.pathsep.join([str(root), str(Path(__file__).resolve().parents[1])])
+    path = os.pathsep.join([str(root), str(Path(__file__).resolve().parents[2])])
     return {**os.environ, "PYTHONPATH": path}
 
 

@@ -13,7 +13,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from conftest import SMOKE_SEED
+from smoke import SMOKE_SEED
 
 from agents.batched import learn_seeds
 from agents.registry import LEARNERS, TABULAR_LEARNERS

@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 import pytest
-from conftest import SMOKE_SEED
+from smoke import SMOKE_SEED
 
 from benchmarks.cli import main
 from benchmarks.files import write_text

@@ -10,7 +10,7 @@ import json
 
 import numpy as np
 import pytest
-from conftest import SMOKE_SEED
+from smoke import SMOKE_SEED
 
 from agents.batched import learn_seeds
 from agents.registry import LEARNERS, TABULAR_LEARNERS

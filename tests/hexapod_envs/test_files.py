@@ -1,14 +1,13 @@
 """Atomic writes (hexapod_envs/files.py): a reader sees the old file or the new one, never half;
 bounded reads: no file makes its reader allocate more than its format allows."""
 
-import io
 import json
 import os
-import zipfile
 
 import numpy as np
 import pytest
 from memory import peak_memory
+from npy_files import npy, npy_claiming, npz_with
 
 from hexapod_envs.files import MAX_JSON_DEPTH, read_json, read_npz, regular_file, write_atomically
 
@@ -36,27 +35,6 @@ def test_a_failed_write_leaves_the_old_file_and_no_temporary(tmp_path):
         write_atomically(path, fail)
     assert path.read_bytes() == b"old"
     assert [p.name for p in tmp_path.iterdir()] == ["out.txt"]
-
-
-def npz_with(path, members: dict[str, bytes], compression=zipfile.ZIP_DEFLATED) -> None:
-    """An ``.npz`` of the raw ``.npy`` members ``members`` (name -> bytes), deflated."""
-    with zipfile.ZipFile(path, "w", compression) as archive:
-        for name, data in members.items():
-            archive.writestr(f"{name}.npy", data)
-
-
-def npy(array: np.ndarray) -> bytes:
-    buffer = io.BytesIO()
-    np.save(buffer, array)
-    return buffer.getvalue()
-
-
-def npy_claiming(shape: tuple[int, ...], dtype=np.float64) -> bytes:
-    """An ``.npy`` whose header declares ``shape`` but which holds a few bytes only."""
-    buffer = io.BytesIO()
-    header = {"descr": np.dtype(dtype).str, "fortran_order": False, "shape": shape}
-    np.lib.format.write_array_header_1_0(buffer, header)
-    return buffer.getvalue() + b"\0" * 64
 
 
 HEADER = npy(np.array(json.dumps({"format": "x"})))
