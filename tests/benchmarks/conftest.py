@@ -9,11 +9,7 @@ import tempfile
 from pathlib import Path
 
 import pytest
-from cli_helpers import (
-    GRID,
-    TINY_EVAL,
-    hexapod,
-)
+from cli_helpers import GRID, TINY_EVAL, hexapod
 
 from benchmarks.cli import main
 

@@ -6,9 +6,7 @@ from __future__ import annotations
 from importlib.metadata import entry_points
 
 import pytest
-from cli_helpers import (
-    hexapod,
-)
+from cli_helpers import hexapod
 
 from benchmarks.cli import build_parser, main
 from benchmarks.commands import COMMANDS

@@ -11,11 +11,7 @@ import sys
 from pathlib import Path
 
 import pytest
-from cli_helpers import (
-    PNG,
-    TINY_EVAL,
-    hexapod,
-)
+from cli_helpers import PNG, TINY_EVAL, hexapod
 
 from benchmarks.cli import main
 from benchmarks.sweep import runner
