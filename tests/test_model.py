@@ -385,7 +385,9 @@ BAD_OPTIONS = [
 ]
 
 
-@pytest.mark.parametrize(("kwargs", "option"), BAD_OPTIONS, ids=lambda v: repr(v)[:40])
+@pytest.mark.parametrize(
+    ("kwargs", "option"), BAD_OPTIONS, ids=lambda v: " ".join(repr(v).split())[:40]
+)
 def test_every_bad_option_is_named_in_the_error(kwargs, option):
     with pytest.raises(ValueError, match=rf"^{option}:"):
         make(kwargs)

@@ -1,0 +1,176 @@
+"""Run mutmut over the cores one module at a time and print each module's mutation score.
+
+mutmut's shared options are ``[tool.mutmut]`` in ``pyproject.toml``, the modules and the test
+files that pin each ``[tool.hexapod.mutation]`` (with ``tests/test_mutation_<stem>.py`` where it
+exists). Each module runs in its own ``.mutation/<stem>/`` (the packages linked in, a
+``pyproject.toml`` whose ``[tool.mutmut]`` mutates that module alone with its tests): mutmut
+copies the packages into its ``mutants/``, records which of the tests cover each function, and
+runs only those on each mutant of it. Mutants accepted as equivalent (no behaviour tells them
+from the original) are listed, each with its reason, in ``docs/mutation-equivalents.md`` as lines
+``- `MUTANT_NAME`: reason``; they count neither as killed nor as survivors.
+
+Usage (from the repository root, in a venv with the ``mutation`` extra)::
+
+    python -m benchmarks.mutation [--workers 2] [--module zones ...] [--report-only]
+
+Exit status 0 when every module run reaches ``--floor`` (90 %), 1 otherwise, 2 on a bad option.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import re
+import subprocess
+import sys
+import time
+from dataclasses import dataclass
+from pathlib import Path
+
+if sys.version_info >= (3, 11):
+    import tomllib
+else:  # pragma: no cover
+    import tomli as tomllib
+
+ROOT = Path(__file__).resolve().parent.parent
+SCRATCH = ROOT / ".mutation"
+LINKED = ("hexapod_envs", "agents", "benchmarks", "tests")
+"""What each module's scratch folder links to from the repository."""
+EQUIVALENTS = ROOT / "docs" / "mutation-equivalents.md"
+KILLED = {1, 3, 36, 37, -24, 24, 152, 255}
+"""mutmut's exit codes of a mutant the tests (or a time-out) caught."""
+
+
+@dataclass
+class Score:
+    """The outcome of one module's mutants."""
+
+    module: str
+    killed: int
+    equivalent: int
+    survivors: list[str]
+    untested: list[str]
+
+    @property
+    def judged(self) -> int:
+        """The mutants that count: every one but the accepted equivalents."""
+        return self.killed + len(self.survivors) + len(self.untested)
+
+    @property
+    def percent(self) -> float:
+        """The share of the counted mutants killed, in percent."""
+        return 100.0 * self.killed / self.judged if self.judged else 100.0
+
+
+def modules() -> dict[str, list[str]]:
+    """Each module's file and its test files, from ``[tool.hexapod.mutation]``, in its order."""
+    table = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["hexapod"]["mutation"]
+    own = {path: ROOT / "tests" / f"test_mutation_{Path(path).stem}.py" for path in table}
+    return {
+        path: [*tests, *([f"tests/{own[path].name}"] if own[path].exists() else [])]
+        for path, tests in table.items()
+    }
+
+
+def accepted_equivalents() -> set[str]:
+    """The names of the mutants ``docs/mutation-equivalents.md`` accepts as equivalent."""
+    if not EQUIVALENTS.exists():
+        return set()
+    return set(re.findall(r"^- `([^`]+)`:", EQUIVALENTS.read_text(), flags=re.MULTILINE))
+
+
+def dotted(path: str) -> str:
+    """The module name of the file ``path``: ``hexapod_envs/zones.py`` is ``hexapod_envs.zones``."""
+    return path.removesuffix(".py").replace("/", ".")
+
+
+def scratch(path: str) -> Path:
+    """The folder that one module's mutmut run works in."""
+    return SCRATCH / Path(path).stem
+
+
+def prepare(path: str, tests: list[str]) -> Path:
+    """Lay out the scratch folder of one module: links to the packages and the tests, and the
+    project's ``pyproject.toml`` with a ``[tool.mutmut]`` for that module alone."""
+    where = scratch(path)
+    where.mkdir(parents=True, exist_ok=True)
+    for name in LINKED:
+        link = where / name
+        if not link.is_symlink():
+            link.symlink_to(ROOT / name)
+    text = (ROOT / "pyproject.toml").read_text()
+    own = "\n".join(
+        [
+            f"only_mutate = {json.dumps([path])}",
+            f"pytest_add_cli_args_test_selection = {json.dumps(tests)}",
+        ]
+    )
+    (where / "pyproject.toml").write_text(
+        text.replace("[tool.mutmut]\n", f"[tool.mutmut]\n{own}\n", 1)
+    )
+    return where
+
+
+def score(path: str, equivalents: set[str]) -> Score:
+    """Read one module's results from its run's ``mutants/<path>.meta``."""
+    meta = scratch(path) / "mutants" / f"{path}.meta"
+    codes = json.loads(meta.read_text())["exit_code_by_key"] if meta.exists() else {}
+    killed, equivalent, survivors, untested = 0, 0, [], []
+    for name, code in sorted(codes.items()):
+        if name in equivalents:
+            equivalent += 1
+        elif code in KILLED:
+            killed += 1
+        elif code in (33, 5, None):  # no test covers it, or it was not run
+            untested.append(name)
+        else:
+            survivors.append(name)
+    return Score(dotted(path), killed, equivalent, survivors, untested)
+
+
+def run(path: str, tests: list[str], workers: int) -> float:
+    """Run mutmut (under ``nice``) over every mutant of one module; return its wall time in s."""
+    start = time.perf_counter()
+    command = ["nice", sys.executable, "-m", "mutmut", "run", "--max-children", str(workers)]
+    done = subprocess.run([*command, f"{dotted(path)}.*"], cwd=prepare(path, tests), check=False)
+    if done.returncode:
+        print(f"mutmut stopped on {path} (exit status {done.returncode}): see its output above")
+    return time.perf_counter() - start
+
+
+def main(argv: list[str] | None = None) -> int:
+    """Run the modules asked for (all by default) and print the table of their scores."""
+    parser = argparse.ArgumentParser(prog="python -m benchmarks.mutation", description=__doc__)
+    parser.add_argument("--workers", type=int, default=2, help="mutants tested at once")
+    parser.add_argument("--module", action="append", help="a module's file stem (repeatable)")
+    parser.add_argument("--floor", type=float, default=90.0, help="the score each must reach")
+    parser.add_argument("--report-only", action="store_true", help="read the last results only")
+    args = parser.parse_args(argv)
+    table = modules()
+    paths = list(table)
+    if args.module:
+        stems = {Path(p).stem: p for p in paths}
+        unknown = [m for m in args.module if m not in stems]
+        if unknown:
+            parser.error(f"--module {unknown[0]!r} is not one of {sorted(stems)}")
+        paths = [stems[m] for m in args.module]
+    if args.workers < 1:
+        parser.error(f"--workers must be at least 1, got {args.workers}")
+    seconds = {p: 0.0 if args.report_only else run(p, table[p], args.workers) for p in paths}
+    equivalents = accepted_equivalents()
+    scores = [score(p, equivalents) for p in paths]
+    head = ("module", "killed", "equiv", "surv", "untested", "score")
+    print("\n{:<32} {:>7} {:>6} {:>5} {:>8} {:>7} time".format(*head))
+    for path, s in zip(paths, scores, strict=True):
+        print(
+            f"{s.module:<32} {s.killed:>7} {s.equivalent:>6} {len(s.survivors):>5}"
+            f" {len(s.untested):>8} {s.percent:>6.1f}% {seconds[path]:.0f}s"
+        )
+    for s in scores:
+        for name in s.survivors + s.untested:
+            print(f"  left: {name}")
+    return 0 if all(s.percent >= args.floor for s in scores) else 1
+
+
+if __name__ == "__main__":
+    sys.exit(main())
