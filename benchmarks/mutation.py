@@ -11,7 +11,10 @@ from the original) are listed, each with its reason, in ``docs/mutation-equivale
 
 Usage (from the repository root, in a venv with the ``mutation`` extra)::
 
-    python -m benchmarks.mutation [--workers 2] [--module zones ...] [--report-only]
+    python -m benchmarks.mutation [--workers 2] [--module zones ...] [--survivors | --report-only]
+
+``--survivors`` tests again only the mutants the last run left (after a new test: a kill stays a
+kill when tests are added, so the score is the full run's).
 
 Exit status 0 when every module run reaches ``--floor`` (90 %), 1 otherwise, 2 on a bad option.
 """
@@ -128,11 +131,13 @@ def score(path: str, equivalents: set[str]) -> Score:
     return Score(dotted(path), killed, equivalent, survivors, untested)
 
 
-def run(path: str, tests: list[str], workers: int) -> float:
-    """Run mutmut (under ``nice``) over every mutant of one module; return its wall time in s."""
+def run(path: str, tests: list[str], workers: int, names: list[str] | None = None) -> float:
+    """Run mutmut (under ``nice``) over the mutants ``names`` of one module (all if None); return
+    its wall time in s."""
     start = time.perf_counter()
     command = ["nice", sys.executable, "-m", "mutmut", "run", "--max-children", str(workers)]
-    done = subprocess.run([*command, f"{dotted(path)}.*"], cwd=prepare(path, tests), check=False)
+    names = [f"{dotted(path)}.*"] if names is None else names
+    done = subprocess.run([*command, *names], cwd=prepare(path, tests), check=False)
     if done.returncode:
         print(f"mutmut stopped on {path} (exit status {done.returncode}): see its output above")
     return time.perf_counter() - start
@@ -144,7 +149,9 @@ def main(argv: list[str] | None = None) -> int:
     parser.add_argument("--workers", type=int, default=2, help="mutants tested at once")
     parser.add_argument("--module", action="append", help="a module's file stem (repeatable)")
     parser.add_argument("--floor", type=float, default=90.0, help="the score each must reach")
-    parser.add_argument("--report-only", action="store_true", help="read the last results only")
+    again = parser.add_mutually_exclusive_group()
+    again.add_argument("--report-only", action="store_true", help="read the last results only")
+    again.add_argument("--survivors", action="store_true", help="rerun what the last run left")
     args = parser.parse_args(argv)
     table = modules()
     paths = list(table)
@@ -156,8 +163,15 @@ def main(argv: list[str] | None = None) -> int:
         paths = [stems[m] for m in args.module]
     if args.workers < 1:
         parser.error(f"--workers must be at least 1, got {args.workers}")
-    seconds = {p: 0.0 if args.report_only else run(p, table[p], args.workers) for p in paths}
     equivalents = accepted_equivalents()
+    seconds = {}
+    for path in paths:
+        left = score(path, equivalents)
+        if args.report_only or (args.survivors and not left.survivors + left.untested):
+            seconds[path] = 0.0
+        else:
+            names = left.survivors + left.untested if args.survivors else None
+            seconds[path] = run(path, table[path], args.workers, names)
     scores = [score(p, equivalents) for p in paths]
     head = ("module", "killed", "equiv", "surv", "untested", "score")
     print("\n{:<32} {:>7} {:>6} {:>5} {:>8} {:>7} time".format(*head))
