@@ -74,3 +74,37 @@ def test_a_start_given_is_the_start_parsed_and_none_is_the_configured_one():
     model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
     assert model.start("ABCABC").tolist() == [0, 1, 2, 0, 1, 2]
     assert model.start().tolist() == [1, 2, 1, 2, 1, 2]
+
+
+def test_compiling_shows_a_bar_only_when_asked_and_clears_it(capsys):
+    model = HexapodModel(HexapodConfig(zones=3))
+    JointTables.compile(model)
+    assert capsys.readouterr().err == ""
+    JointTables.compile(model, progress_bar=True)
+    err = capsys.readouterr().err
+    assert "joint tables" in err and "block" in err
+    assert err.split("\r")[-1].strip() == ""  # left=False: the bar is erased when done
+
+
+@pytest.mark.parametrize("coupling", ["sparse", "full"])
+def test_each_legs_observation_index_encodes_itself_first_then_its_neighbours(coupling):
+    """Over every joint state: a leg's index is the mixed-radix number of its own zone and its
+    neighbours' (in :attr:`neighbours` order), a bijection onto ``[0, n_zones ** k)``."""
+    model = HexapodModel(HexapodConfig(zones=3, coupling=coupling))
+    zones = model.decode_state(np.arange(model.n_states))
+    index = model.observe_index(zones)
+    assert index.dtype == np.int64
+    for leg, seen in enumerate(model.neighbours):
+        digits = zones[:, seen]
+        radix = model.n_zones ** np.arange(len(seen) - 1, -1, -1)
+        np.testing.assert_array_equal(index[:, leg], digits @ radix)
+        assert seen[0] == leg and len(np.unique(index[:, leg])) == model.n_zones ** len(seen)
+
+
+def test_a_start_as_zone_indices_is_checked_and_errors_name_the_option():
+    model = HexapodModel(HexapodConfig(zones=3))
+    assert model.parse_init([0, 1, 2, 2, 1, 0]).tolist() == [0, 1, 2, 2, 1, 0]
+    with pytest.raises(ValueError, match=r"^start: expected a zone string, 'random' or 6 zone"):
+        model.parse_init([0, 1, 2], option="start")
+    with pytest.raises(ValueError, match=r"^start: expected 6 zone letters"):
+        model.parse_init("BCBCBX", option="start")
