@@ -64,14 +64,16 @@ def test_an_exact_tie_goes_to_the_intended_zone_and_only_a_tie():
 
 def test_the_measured_zone_is_the_nearest_in_units_of_each_hinges_scale():
     """Random joint angles: the nearest zone with the swing in units of ``swing_front`` and the
-    lift in units of ``lift_angle`` (the two scales differ, so unscaled distances disagree)."""
+    lift in units of ``lift_angle`` (the two scales differ, so unscaled distances disagree),
+    whichever zone was intended (no exact tie)."""
     postures = Postures(THREE_ZONES, PARAMS)
     scale = np.array([FRONT, PARAMS.lift_angle])
     angles = np.random.default_rng(0).uniform(-1.5, 1.5, size=(2000, 2)) * scale
     nearest = [
         int(np.argmin([np.sum(((a - p) / scale) ** 2) for p in postures.table])) for a in angles
     ]
-    measured = postures.measure(angles, np.full(len(angles), -1))
+    intended = np.random.default_rng(1).integers(0, 3, len(angles))
+    measured = postures.measure(angles, intended)
     assert measured.tolist() == nearest
     unscaled = np.argmin(((angles[:, None] - postures.table) ** 2).sum(axis=-1), axis=1)
     assert (unscaled != measured).any()
