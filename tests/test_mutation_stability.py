@@ -69,3 +69,16 @@ def test_sixty_four_witnesses_fit_and_more_are_refused():
     np.testing.assert_array_equal(polygon.holds(codes), expected)
     with pytest.raises(ValueError, match=r"^stability: 17 legs need 68 witnesses, past 64$"):
         SupportPolygon(mounts)
+
+
+def test_legs_at_the_same_place_share_their_witnesses():
+    """Seventeen legs, two of them at one place: 33 distinct feet would need 66 witnesses, but
+    the twin's feet add none, so 64 suffice and the supports are still the hull's."""
+    rng = np.random.default_rng(16)
+    mounts = around(17, rng)[:16]
+    twins = np.concatenate([mounts, mounts[:1]])
+    codes = rng.integers(0, 3, size=(500, 17))
+    codes[:, rng.permutation(17)[:4]] = FOOT_AIRBORNE
+    np.testing.assert_array_equal(
+        SupportPolygon(twins, group_legs=6).holds(codes), reference(twins, codes)
+    )
