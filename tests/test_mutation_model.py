@@ -5,6 +5,7 @@ import itertools
 
 import numpy as np
 import pytest
+from tqdm import tqdm
 
 from hexapod_envs import HexapodConfig, HexapodModel
 from hexapod_envs.model import JointTables
@@ -63,7 +64,8 @@ def test_next_states_fit_their_storage_on_either_side_of_two_to_the_sixteen(n_zo
     )
 
 
-def test_compiling_on_a_progress_bar_compiles_the_same_tables():
+def test_compiling_on_a_progress_bar_compiles_the_same_tables(monkeypatch):
+    monkeypatch.setattr(tqdm, "monitor_interval", 0)
     model = HexapodModel(HexapodConfig(zones=3))
     plain, shown = JointTables.compile(model), JointTables.compile(model, progress_bar=True)
     for name in ("next_state", "outcome", "outcome_clicks", "outcome_fallen"):
@@ -76,7 +78,8 @@ def test_a_start_given_is_the_start_parsed_and_none_is_the_configured_one():
     assert model.start().tolist() == [1, 2, 1, 2, 1, 2]
 
 
-def test_compiling_shows_a_bar_only_when_asked_and_clears_it(capsys):
+def test_compiling_shows_a_bar_only_when_asked_and_clears_it(capsys, monkeypatch):
+    monkeypatch.setattr(tqdm, "monitor_interval", 0)  # no monitor thread left to a fork
     model = HexapodModel(HexapodConfig(zones=3))
     JointTables.compile(model)
     assert capsys.readouterr().err == ""
