@@ -40,6 +40,9 @@ def test_a_move_no_behaviour_makes_is_refused_naming_the_option_the_first_leg_an
     zones, after = np.array([0, 1, 2, 0, 1, 2]), np.array([1, 1, 1, 0, 2, 1])
     with pytest.raises(ValueError, match=r"^cycle: no basis behaviour moves L3 from zone C to B$"):
         model.basis_actions(zones, after, option="cycle")
+    batch, batch_after = np.stack([zones, zones]), np.stack([(zones + 1) % 3, after])
+    with pytest.raises(ValueError, match=r"^cycle: no basis behaviour moves L3 from zone C to B$"):
+        model.basis_actions(batch, batch_after, option="cycle")  # robot 1 of a batch of 2
 
 
 def many_zones(n_zones: int) -> Discretization:
