@@ -5,10 +5,12 @@ import numpy as np
 import pytest
 
 from hexapod_envs import HexapodConfig, HexapodModel
-from hexapod_envs.simulator import RobotBatch
+from hexapod_envs.simulator import FailureSampler, RobotBatch
 
 
-@pytest.mark.parametrize("options", [{}, {"p_fail": 0.2, "slip_std": 0.1}, {"basis": "goto"}])
+@pytest.mark.parametrize(
+    "options", [{}, {"p_fail": 0.2, "slip_std": 0.1}, {"basis": "goto"}, {"n_pairs": 4}]
+)
 def test_each_step_counts_once_on_either_path(options):
     model = HexapodModel(HexapodConfig(**options))
     one, batch = RobotBatch(model, 1), RobotBatch(model, 3)
@@ -19,6 +21,7 @@ def test_each_step_counts_once_on_either_path(options):
         one.step_one(k % model.n_joint_actions, rng)
         batch.step_joint(np.full(3, k % model.n_joint_actions), rng)
         assert one.steps.tolist() == [k] and batch.steps.tolist() == [k] * 3
+    assert batch.steps.dtype == np.int64
 
 
 @pytest.mark.parametrize("n_pairs", [3, 4])  # compiled tables, and the model's own step
@@ -66,3 +69,52 @@ def test_a_batchs_observations_are_each_legs_index_of_its_joint_state(n_pairs):
     observed = robots.observe_index()
     assert observed.shape == (5, model.n_legs)
     np.testing.assert_array_equal(observed, model.observe_index(robots.zones))
+
+
+def test_one_generator_per_robot_makes_each_robot_a_batch_of_one():
+    """Random starts, failures and slip drawn from a generator per robot: robot ``i`` of the
+    batch is a batch of one with generator ``i``; a wrong number of generators is refused."""
+    model = HexapodModel(HexapodConfig(p_fail=0.3, slip_std=0.2, init="random"))
+    batch, alone = RobotBatch(model, 3), [RobotBatch(model, 1) for _ in range(3)]
+    mine = [np.random.default_rng(10 + i) for i in range(3)]
+    theirs = [[np.random.default_rng(10 + i)] for i in range(3)]
+    batch.reset(mine)
+    for robot, rng in zip(alone, theirs, strict=True):
+        robot.reset(rng)
+    actions = np.random.default_rng(0).integers(0, model.n_joint_actions, (20, 3))
+    for joint in actions:
+        outcome = batch.step_joint(joint, mine)
+        for i, (robot, rng) in enumerate(zip(alone, theirs, strict=True)):
+            single = robot.step_joint(joint[i : i + 1], rng)
+            assert (outcome.reward[i], batch.state[i]) == (single.reward[0], robot.state[0])
+    with pytest.raises(ValueError, match=r"^rng: expected a generator or 3 of them"):
+        batch.reset(mine[:2])
+
+
+def test_random_starts_reach_every_zone_of_every_leg():
+    model = HexapodModel(HexapodConfig(zones=4, init="random"))
+    robots = RobotBatch(model, 400)
+    robots.reset(np.random.default_rng(4))
+    for leg in range(model.n_legs):
+        assert set(robots.zones[:, leg].tolist()) == {0, 1, 2, 3}
+
+
+@pytest.mark.parametrize("n", [1, 2, 5, 6])
+def test_a_batch_of_n_failures_takes_half_a_raw_word_per_robot(n):
+    """``ceil(n / 2)`` raw words for ``n`` robots, so that streams stay where documented."""
+    rng, twin = np.random.default_rng(5), np.random.default_rng(5)
+    FailureSampler(6, 0.2).draw(rng, n)
+    twin.bit_generator.random_raw(-(-n // 2))
+    assert rng.bit_generator.state == twin.bit_generator.state
+
+
+def test_resetting_a_mask_resets_only_those_robots():
+    model = HexapodModel(HexapodConfig(init="random"))
+    robots = RobotBatch(model, 3)
+    rng = np.random.default_rng(6)
+    robots.reset(rng, "BCBCBC")
+    robots.step_joint(np.full(3, 7), rng)
+    kept = (robots.state[1], robots.odometer[1])
+    robots.reset(rng, mask=np.array([True, False, True]))
+    assert (robots.state[1], robots.odometer[1]) == kept
+    assert robots.steps.tolist() == [0, 1, 0] and robots.odometer[[0, 2]].tolist() == [0.0, 0.0]
