@@ -4,7 +4,7 @@ draws random numbers, and its observations."""
 import numpy as np
 import pytest
 
-from hexapod_envs import HexapodConfig, HexapodModel
+from hexapod_envs import Basis, HexapodConfig, HexapodModel
 from hexapod_envs.simulator import FailureSampler, RobotBatch
 
 
@@ -24,11 +24,16 @@ def test_each_step_counts_once_on_either_path(options):
     assert batch.steps.dtype == np.int64
 
 
-@pytest.mark.parametrize("n_pairs", [3, 4])  # compiled tables, and the model's own step
-def test_actions_that_always_fail_leave_every_leg_in_its_zone(n_pairs):
-    """``p_fail=1`` with the goto basis (where failing is not clearing a bit): however the
-    robots act, no zone changes."""
-    model = HexapodModel(HexapodConfig(n_pairs=n_pairs, basis="goto", p_fail=1.0, init="random"))
+BACKWARDS = Basis("backwards", [[2, 0], [0, 1], [1, 2]])
+"""Two actions, the second the one that stays: failing is not clearing an action's bit."""
+
+
+@pytest.mark.parametrize(
+    ("n_pairs", "basis"), [(3, "goto"), (4, "goto"), (3, BACKWARDS), (3, "cyclic")]
+)  # compiled tables, and the model's own step (4 pairs)
+def test_actions_that_always_fail_leave_every_leg_in_its_zone(n_pairs, basis):
+    """``p_fail=1``: however the robots act, no zone changes, whichever action stays."""
+    model = HexapodModel(HexapodConfig(n_pairs=n_pairs, basis=basis, p_fail=1.0, init="random"))
     robots = RobotBatch(model, 4)
     rng = np.random.default_rng(1)
     robots.reset(rng)
