@@ -123,3 +123,13 @@ def test_resetting_a_mask_resets_only_those_robots():
     robots.reset(rng, mask=np.array([True, False, True]))
     assert (robots.state[1], robots.odometer[1]) == kept
     assert robots.steps.tolist() == [0, 1, 0] and robots.odometer[[0, 2]].tolist() == [0.0, 0.0]
+
+
+@pytest.mark.parametrize("p", [0.2, 0.7])
+def test_a_generator_per_robot_draws_each_robot_the_mask_draw_one_draws(p):
+    sampler = FailureSampler(6, p)
+    mine = [np.random.default_rng(20 + i) for i in range(4)]
+    theirs = [np.random.default_rng(20 + i) for i in range(4)]
+    for _ in range(50):
+        masks = sampler.draw(mine, 4)
+        assert masks.tolist() == [sampler.draw_one(g) for g in theirs]
