@@ -17,7 +17,7 @@ lookup table read back by enumerating the observations, and ``save`` / ``load``.
 Stable-Baselines3 algorithms are learners through :mod:`agents.sb3_learner`. A plain-torch learner
 subclasses :class:`TorchLearner` and writes ``policy`` and ``learn``::
 
-    class NeuralQ(TorchLearner):                  # tests/agents/test_deep_learners.py has it in full
+    class NeuralQ(TorchLearner):  # tests/agents/test_deep_learners.py has it in full
         name = "neural_q"
 
         def policy(self, inputs):                 # [B, features] -> [B, n_actions] scores

@@ -1,8 +1,8 @@
 """Run mutmut over the cores one module at a time and print each module's mutation score.
 
 mutmut's shared options are ``[tool.mutmut]`` in ``pyproject.toml``, the modules and the test
-files that pin each ``[tool.hexapod.mutation]`` (with ``tests/test_mutation_<stem>.py`` where it
-exists). Each module runs in its own ``.mutation/<stem>/`` (the packages linked in, a
+files that pin each ``[tool.hexapod.mutation]`` (with
+``tests/<package>/test_mutation_<stem>.py`` where it exists). Each module runs in its own ``.mutation/<stem>/`` (the packages linked in, a
 ``pyproject.toml`` whose ``[tool.mutmut]`` mutates that module alone with its tests): mutmut
 copies the packages into its ``mutants/``, records which of the tests cover each function, and
 runs only those on each mutant of it. Mutants accepted as equivalent (no behaviour tells them
@@ -68,9 +68,11 @@ class Score:
 def modules() -> dict[str, list[str]]:
     """Each module's file and its test files, from ``[tool.hexapod.mutation]``, in its order."""
     table = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["hexapod"]["mutation"]
-    own = {path: ROOT / "tests" / f"test_mutation_{Path(path).stem}.py" for path in table}
+    own = {
+        path: f"tests/{Path(path).parts[0]}/test_mutation_{Path(path).stem}.py" for path in table
+    }
     return {
-        path: [*tests, *([f"tests/{own[path].name}"] if own[path].exists() else [])]
+        path: [*tests, *([own[path]] if (ROOT / own[path]).exists() else [])]
         for path, tests in table.items()
     }
 
