@@ -1,13 +1,13 @@
 """Run mutmut over the cores one module at a time and print each module's mutation score.
 
-mutmut's shared options are ``[tool.mutmut]`` in ``pyproject.toml``, the modules and the test
-files that pin each ``[tool.hexapod.mutation]`` (with
-``tests/<package>/test_mutation_<stem>.py`` where it exists). Each module runs in its own ``.mutation/<stem>/`` (the packages linked in, a
-``pyproject.toml`` whose ``[tool.mutmut]`` mutates that module alone with its tests): mutmut
-copies the packages into its ``mutants/``, records which of the tests cover each function, and
-runs only those on each mutant of it. Mutants accepted as equivalent (no behaviour tells them
-from the original) are listed, each with its reason, in ``docs/mutation-equivalents.md`` as lines
-``- `MUTANT_NAME`: reason``; they count neither as killed nor as survivors.
+mutmut's shared options are ``[tool.mutmut]`` in ``pyproject.toml``, the modules and the test files
+that pin each ``[tool.hexapod.mutation]`` (with ``tests/<package>/test_mutation_<stem>.py`` where
+it exists). Each module runs in its own ``.mutation/<stem>/`` (the packages linked in, a
+``pyproject.toml`` whose ``[tool.mutmut]`` mutates that module alone with its tests): mutmut copies
+the packages into its ``mutants/``, records which of the tests cover each function, and runs only
+those on each mutant of it. Mutants accepted as equivalent (no behaviour tells them from the
+original) are listed, each with its reason, in ``docs/mutation-equivalents.md`` as lines ``-
+`MUTANT_NAME`: reason``; they count neither as killed nor as survivors.
 
 Usage (from the repository root, in a venv with the ``mutation`` extra)::
 
