@@ -25,6 +25,7 @@ import torch
 from benchmarl.algorithms import IppoConfig, MappoConfig, QmixConfig, VdnConfig
 from benchmarl.environments.common import Task, TaskClass
 from benchmarl.experiment import Experiment, ExperimentConfig
+from benchmarl.experiment.callback import Callback
 from benchmarl.models.mlp import MlpConfig
 from torchrl.data import Composite
 from torchrl.envs import EnvBase
@@ -124,12 +125,13 @@ def experiment(
     seed: int,
     folder: str,
     n_envs: int = 10,
+    callbacks: list[Callback] | None = None,
     **overrides: Any,
 ) -> Experiment:
     """A BenchMARL experiment of ``algorithm`` on ``task`` for ``frames`` frames (``n_envs``
     robots, a shared 64-64 MLP, gamma 0.9, batches of 1000 frames and 100 optimiser steps per
-    batch off-policy), logging nothing, saving into ``folder``; ``overrides`` set other
-    ``ExperimentConfig`` fields."""
+    batch off-policy), logging nothing, saving into ``folder``, with ``callbacks`` (picklable);
+    ``overrides`` set other ``ExperimentConfig`` fields."""
     check.choice("algorithm", algorithm, ALGORITHMS)
     config = ExperimentConfig.get_from_yaml()
     config.max_n_frames = check.integer("frames", frames, 1)
@@ -157,7 +159,9 @@ def experiment(
         num_cells=[64, 64], activation_class=torch.nn.Tanh, layer_class=torch.nn.Linear
     )
     algorithm_config = ALGORITHMS[algorithm].get_from_yaml()
-    return Experiment(task, algorithm_config, model, seed, config, critic_model_config=model)
+    return Experiment(
+        task, algorithm_config, model, seed, config, critic_model_config=model, callbacks=callbacks
+    )
 
 
 def greedy_return(run: Experiment, task: HexapodTaskClass, episodes: int = 16) -> float:
@@ -166,6 +170,21 @@ def greedy_return(run: Experiment, task: HexapodTaskClass, episodes: int = 16) -
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         rollout = env.rollout(env.max_cycles, policy=run.policy, break_when_any_done=False)
     return float(rollout["next", GROUP, "reward"][..., 0, 0].sum(-1).mean())
+
+
+class GreedyCurve(Callback):
+    """Records ``(frames, greedy_return)`` of the experiment after every training iteration
+    (:func:`greedy_return` on ``task``): the learning curve of its deterministic policy."""
+
+    def __init__(self, task: HexapodTaskClass) -> None:
+        super().__init__()
+        self.task = task
+        self.frames: list[int] = []
+        self.returns: list[float] = []
+
+    def on_train_end(self, training_td, group: str) -> None:
+        self.frames.append(int(self.experiment.total_frames))
+        self.returns.append(greedy_return(self.experiment, self.task))
 
 
 def optimum(task: HexapodTaskClass) -> float:

@@ -15,6 +15,7 @@ from benchmarks.reproduce.experiments import (
     body_seeds,
     continuous,
     damage,
+    deep_baselines,
     figure3,
     figure5,
     noise,
@@ -36,6 +37,7 @@ EXPERIMENTS: list[ModuleType] = [
     physics,
     body_seeds,
     continuous,
+    deep_baselines,
 ]
 """Every experiment, in the order of the report's sections (and of results.json)."""
 
