@@ -73,10 +73,14 @@ class Budget:
 
 
 BUDGETS = {
-    "full": Budget(3, 20_000, 20_000, 100_000, 1000, 500, 10, (250, 500, 1000, 2000, STEPS)),
+    "full": Budget(3, 20_000, 50_000, 100_000, 1000, 500, 10, (250, 500, 1000, 2000, STEPS)),
     "quick": Budget(1, 20_000, 10_000, 20_000, 1000, 500, 5, (250, 500, 1000, 2000, STEPS)),
     "smoke": Budget(1, 200, 200, 200, 100, 100, 2, (50, 200)),
 }
+"""The full caps: shared PPO 20000 steps (where it reached the optimum in 3 of 3 seeds), central
+PPO 50000 (it had not at 20000), VDN and MAPPO 100000 frames (where both had). The quick run
+measured 10.4, 3.2, 15.5 and 11.8 CPU seconds for shared PPO at 20000, central PPO at 10000, VDN
+and MAPPO at 20000: the full stage is about 500 CPU seconds, some 5 minutes on 2 idle cores."""
 
 
 def marl_installed() -> bool:
@@ -101,23 +105,27 @@ def ratios(controllers: list) -> list[float]:
 
 def learn_deep(name: str, seed: int, steps: int, every: int) -> dict:
     """One PPO run on Kafka for ``steps`` env steps: its greedy table's exact return ratio
-    every ``every`` steps (``{"steps": [...], "ratio": [...]}``)."""
+    every ``every`` steps and at the end (``{"steps": [...], "ratio": [...]}``)."""
     from agents import LEARNERS
     from agents.callbacks import Callback
 
     curve: dict[str, list] = {"steps": [], "ratio": []}
 
+    def evaluate(learner) -> None:
+        curve["steps"].append(int(learner.num_timesteps))
+        curve["ratio"].append(ratios([learner.greedy_controller()])[0])
+
     class Evaluation(Callback):
         def on_step(self, transition, infos) -> bool:
-            done = self.learner.num_timesteps
-            if done % every == 0 and (not curve["steps"] or curve["steps"][-1] != done):
-                curve["steps"].append(int(done))
-                curve["ratio"].append(ratios([self.learner.greedy_controller()])[0])
+            if self.learner.num_timesteps >= every * (len(curve["steps"]) + 1):
+                evaluate(self.learner)
             return True
 
     env = _kafka()
     learner = LEARNERS[name](env, seed=seed, torch_threads=1)
     learner.learn(env, steps=steps, callbacks=[Evaluation()])
+    if not curve["steps"] or curve["steps"][-1] < learner.num_timesteps:
+        evaluate(learner)  # the table at the cap
     return curve
 
 
@@ -171,9 +179,9 @@ def jobs(context: Context) -> list[Job]:
     ):
         for k in range(n):
             args = (name, context.seed + k, steps, budget.every)
-            runs.append(Job(f"{name} seed {k}", f"{module}:learn_deep", args, 0.0015 * steps))
+            runs.append(Job(f"{name} seed {k}", f"{module}:learn_deep", args, 0.0006 * steps))
     if marl_installed():
-        for name, cost in (("vdn", 0.003), ("mappo", 0.0012)):
+        for name, cost in (("vdn", 0.0008), ("mappo", 0.0006)):
             for k in range(n):
                 args = (name, context.seed + k, budget.marl_frames, budget.marl_batch)
                 runs.append(
@@ -235,13 +243,13 @@ def collect(results: list, context: Context) -> tuple[list[dict], dict[str, list
         "vdn": budget.marl_frames,
         "mappo": budget.marl_frames,
     }
+    seeds = range(budget.tabular_seeds)
     rows = []
     for name in TABULAR:
         by_budget = tabular[name]
         cap = max(by_budget)
         per_seed = [
-            next((s for s in sorted(by_budget) if by_budget[s][k] >= SHARE), None)
-            for k in range(budget.tabular_seeds)
+            next((s for s in sorted(by_budget) if by_budget[s][k] >= SHARE), None) for k in seeds
         ]
         rows.append(row(name, "tabular (budget sweep)", per_seed, cap, by_budget[cap]))
     for name in DEEP + MARL:
@@ -268,7 +276,7 @@ def collect(results: list, context: Context) -> tuple[list[dict], dict[str, list
         )
     figure_curves = {
         **{
-            name: [{"steps": sorted(b), "ratio": [float(np.mean(b[s])) for s in sorted(b)]}]
+            name: [{"steps": sorted(b), "ratio": [b[s][k] for s in sorted(b)]} for k in seeds]
             for name, b in tabular.items()
         },
         **deep,
