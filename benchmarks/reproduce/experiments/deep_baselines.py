@@ -78,9 +78,10 @@ BUDGETS = {
     "smoke": Budget(1, 200, 200, 200, 100, 100, 2, (50, 200)),
 }
 """The full caps: shared PPO 20000 steps (where it reached the optimum in 3 of 3 seeds), central
-PPO 50000 (it had not at 20000), VDN and MAPPO 100000 frames (where both had). The quick run
-measured 10.4, 3.2, 15.5 and 11.8 CPU seconds for shared PPO at 20000, central PPO at 10000, VDN
-and MAPPO at 20000: the full stage is about 500 CPU seconds, some 5 minutes on 2 idle cores."""
+PPO 50000 (it had not at 20000), VDN and MAPPO 100000 frames (where both had). Two quick runs
+measured 10-14, 3, 16-21 and 12-15 CPU seconds for shared PPO at 20000, central PPO at 10000, VDN
+and MAPPO at 20000: the full stage is some 500-650 CPU seconds, 5 minutes or so on 2 idle
+cores."""
 
 
 def marl_installed() -> bool:
