@@ -14,7 +14,8 @@ from its own episode's generator (:class:`agents.training.RobotRuns`): any subcl
 :class:`~agents.base.TabularLearner` whose ``update_batch`` keeps to its contract batches, on the
 kinematic robots or any other backend's (the MuJoCo body).
 :func:`learn_seeds_with_returns` also gives each run's per-episode team returns (what its
-``CurveRecorder`` would record), and :func:`batchable` says beforehand whether a learner and env
+``CurveRecorder`` would record), :func:`learn_seeds_with_steps` each step's reward, clicks and
+fall, and :func:`batchable` says beforehand whether a learner and env
 are batched.
 
 Scope: episodes of equal length (``terminate_on_fall=False``); otherwise a ValueError.
@@ -72,6 +73,35 @@ def learn_seeds(
     )[0]
 
 
+def learn_seeds_with_steps(
+    learner: str | type[TabularLearner],
+    env: str | Mapping[str, Any] | HexapodParallelEnv,
+    seeds: Iterable[int],
+    *,
+    episodes: int | None = None,
+    steps: int | None = None,
+    reset_options: Mapping[str, Any] | None = None,
+    progress_bar: bool = False,
+    **hyperparameters: Any,
+) -> tuple[list[TabularLearner], dict[str, np.ndarray]]:
+    """:func:`learn_seeds`, and every step each run took while learning.
+
+    Returns:
+        The learners, and ``{"reward", "clicks", "fallen"}`` arrays ``[len(seeds), steps]``:
+        row ``i`` is seed ``i``'s separate run's step rewards (fall penalty included), clicks
+        walked and falls (``StepOutcome``'s), in the order it took them.
+    """
+    learners, source = _learn(
+        learner, env, seeds, episodes, steps, reset_options, progress_bar, hyperparameters, True
+    )
+    columns = zip(*source.outcomes, strict=True) if source.outcomes else ([], [], [])
+    record = {
+        key: np.stack(column, 1) if len(column) else np.empty((len(learners), 0))
+        for key, column in zip(("reward", "clicks", "fallen"), columns, strict=True)
+    }
+    return learners, record
+
+
 def learn_seeds_with_returns(
     learner: str | type[TabularLearner],
     env: str | Mapping[str, Any] | HexapodParallelEnv,
@@ -118,6 +148,7 @@ def _learn(
     reset_options: Any,
     progress_bar: bool,
     hyperparameters: dict[str, Any],
+    record_steps: bool = False,
 ) -> tuple[list[TabularLearner], RobotRuns]:
     """Check every argument, then learn: the learners and the episodes they learned on."""
     cls = _learner_class(learner)
@@ -133,7 +164,8 @@ def _learn(
     init = _init(parallel.model, reset_options)
     first = cls(parallel, seed=seeds[0], **hyperparameters)
     learners = [first] + [first.reseeded(seed) for seed in seeds[1:]]
-    source = RobotRuns(parallel.make_robots(len(learners)), parallel.max_cycles, init)
+    robots = parallel.make_robots(len(learners))
+    source = RobotRuns(robots, parallel.max_cycles, init, record_steps)
     learn_runs(Runs(learners), source, budget, callback)
     source.check_idle()
     return learners, source

@@ -544,10 +544,13 @@ class RobotRuns:
     robot draws its random numbers (a random start, action failures, slip, physical noise) from
     a generator seeded with its episode seed, as its env would from its own.
 
-    ``returns`` collects every finished episode's return per run.
+    ``returns`` collects every finished episode's return per run; with ``record_steps``,
+    ``outcomes`` collects every step's ``(reward, clicks, fallen)`` per run (arrays ``[n_runs]``).
     """
 
-    def __init__(self, robots: Robots, max_cycles: int, init: Any) -> None:
+    def __init__(
+        self, robots: Robots, max_cycles: int, init: Any, record_steps: bool = False
+    ) -> None:
         self.robots, self.init, self.n_runs = robots, init, robots.n
         self.model = robots.model
         self.episode_length = max_cycles
@@ -558,6 +561,8 @@ class RobotRuns:
         self._terminal = np.zeros((self.model.n_legs, self.n_runs), dtype=bool)
         self._return = np.zeros(self.n_runs)
         self.returns: list[np.ndarray] = []
+        self.record_steps = record_steps
+        self.outcomes: list[tuple[np.ndarray, np.ndarray, np.ndarray]] = []
 
     def reset(self, seeds: list[int]) -> None:
         """Start every run's next episode, with the episode seeds ``seeds``."""
@@ -577,9 +582,14 @@ class RobotRuns:
         """Step every robot with its legs' ``actions [n_legs, n_runs]``."""
         if self.n_runs == 1:  # one robot: the scalar step, without array overhead
             joint = int(self.model.encode_action(actions[:, 0]))
-            reward = np.array([self.robots.step_one(joint, self._generators)[0]])
+            reward, clicks, fallen = (
+                np.array([x]) for x in self.robots.step_one(joint, self._generators)
+            )
         else:
-            reward = self.robots.step(actions.T, self._generators).reward
+            outcome = self.robots.step(actions.T, self._generators)
+            reward, clicks, fallen = outcome.reward, outcome.clicks, outcome.fallen
+        if self.record_steps:
+            self.outcomes.append((reward, clicks, fallen))
         self._return += reward
         self._steps += 1
         finished = self._steps == self.episode_length

@@ -25,30 +25,58 @@ def test_smoke_jobs_in_process_and_the_section(tmp_path):
     budget = continuous.BUDGETS["smoke"]
     context = Context(tmp_path, 0, None, "smoke", budget)
     jobs = continuous.jobs(context)
+    labels = [
+        "hysteretic_q {} seeds",
+        "cooperative_q {} seeds",
+        "shared_ppo {} seed 0",
+        "ppo {} seed 0",
+        "sac {} seed 0",
+    ]
     assert [job.label for job in jobs] == [
-        "hysteretic_q seed 0",
-        "cooperative_q seed 0",
-        "ppo seed 0",
-        "sac seed 0",
+        label.format(rig) for rig in ("treadmill", "ground") for label in labels
     ]
     results = [job() for job in jobs]
     assert results == [json.loads(json.dumps(result)) for result in results]  # plain data
-    for job, result in zip(jobs, results, strict=True):
-        steps = job.args[2]
-        assert len(result["reward"]) == len(result["clicks"]) == len(result["fallen"]) == steps
-        fell = np.array(result["fallen"], dtype=bool)
-        gap = np.array(result["clicks"]) - np.array(result["reward"])
-        np.testing.assert_allclose(gap[~fell], 0, atol=1e-9)  # a reward is the clicks, or a fall
-        assert (gap[fell] > 0).all()
+    for job, runs in zip(jobs, results, strict=True):
+        seeds = job.args[2]
+        assert len(runs) == (len(seeds) if isinstance(seeds, list) else 1)
+        for result in runs:
+            steps = job.args[3]
+            assert len(result["reward"]) == len(result["clicks"]) == len(result["fallen"]) == steps
+            fell = np.array(result["fallen"], dtype=bool)
+            gap = np.array(result["clicks"]) - np.array(result["reward"])
+            np.testing.assert_allclose(gap[~fell], 0, atol=1e-9)  # the clicks, or a fall
+            assert (gap[fell] > 0).all()
     assert results[0] == jobs[0]()  # a job is a function of its arguments
+    assert results[0][0]["reward"] != results[5][0]["reward"]  # the rigs differ
     section = continuous.finish(results, context, {})
     assert isinstance(section, Section) and section.id == continuous.ID
     json.dumps(section.results)
-    assert section.results["tripod"] == pytest.approx(5.29, abs=0.01)
-    assert set(section.results["learners"]) == {"hysteretic_q", "cooperative_q", "ppo", "sac"}
+    assert section.results["tripod"]["treadmill"] == pytest.approx(5.29, abs=0.01)
+    for rig in ("treadmill", "ground"):
+        learners = section.results["learners"][rig]
+        assert set(learners) == set(continuous.DISCRETE + continuous.CONTINUOUS)
+        assert learners["cooperative_q"]["seeds"] == 2 and learners["sac"]["seeds"] == 1
     for name in section.files:
         assert (tmp_path / name).stat().st_size > 0
-    assert section.markdown.count("\n| ") == 1 + 4 and len(section.claims) == 1
+    assert section.markdown.count("\n| ") == 1 + 2 * 5 and len(section.claims) == 2
+
+
+def test_batched_tabular_runs_are_the_separate_runs():
+    from agents import LEARNERS
+    from agents.callbacks import CurveRecorder
+    from benchmarks.reproduce.kafka import hyperparameters
+    from hexapod_envs import kafka_physics_v0
+
+    runs = continuous.learn_tabular("hysteretic_q", "treadmill", [3, 4], 30, 5)
+    env = kafka_physics_v0.parallel_env()
+    learner = LEARNERS["hysteretic_q"](env, seed=4, **hyperparameters())
+    recorder = CurveRecorder()
+    learner.learn(env, steps=30, callbacks=[recorder])
+    np.testing.assert_allclose(runs[1]["reward"], recorder.step_reward, rtol=0, atol=1e-12)
+    np.testing.assert_allclose(
+        np.cumsum(runs[1]["clicks"]), recorder.run_odometer(), rtol=0, atol=1e-9
+    )
 
 
 def test_minutes_to_a_speed_and_the_summary_over_seeds():

@@ -1,23 +1,30 @@
 """What the paper's discrete structure buys: discrete and continuous learners on the same body.
 
 The paper cuts each leg's control into zones and basis behaviours and learns a gait on the robot
-in 3000 steps (about 15 minutes of Kafka). Here every learner learns on the same MuJoCo body, on
-the treadmill, at the same 0.3 s control period, so that robot time is steps x 0.3 s for all:
+in 3000 steps (about 15 minutes of Kafka). Here every learner learns on the same MuJoCo body, at
+the same 0.3 s control period, so that robot time is steps x 0.3 s for all:
 
-- discrete: hysteretic Q and the paper's cooperative Q over ``KafkaPhysics`` (the paper's
-  arguments: one table per leg role, linear exploration from 1 to 0 over the run), one run per
-  seed (``learn`` with a :class:`agents.callbacks.CurveRecorder`: the falls while learning need
-  each step, which :func:`agents.batched.learn_seeds` does not return);
+- discrete, tabular: hysteretic Q and the paper's cooperative Q over ``KafkaPhysics`` (the
+  paper's arguments: one table per leg role, linear exploration from 1 to 0 over the run), all
+  seeds of a learner in one batch (:func:`agents.batched.learn_seeds_with_steps`: bit for bit
+  the separate runs, with every step's reward, clicks and fall);
+- discrete, deep: PPO shared per leg (``shared_ppo``, :mod:`agents.ppo`, through the deep-learner
+  base) over ``KafkaPhysics``, one run per seed with a :class:`agents.callbacks.CurveRecorder`;
 - continuous: Stable-Baselines3 PPO and SAC over ``KafkaPhysicsContinuousCentral`` (a ``Box``
   over all 12 joints, the servo targets), their defaults, one torch thread.
 
 Every run records the reward (clicks less fall penalties), the clicks walked and the falls of
-every step while learning; after it, its greedy (deterministic) controller walks 100 control
-periods from ``BCBCBC``. The table: robot minutes until a window of the learning curve (its
-reward: a robot that pushes the belt while falling does not walk) first reaches 50% and 80% of
-the DP tripod's speed on the body (which walks without a fall), the greedy speed at the budget,
-and falls per robot-minute while learning; the figure: the curves against robot minutes (env
-steps on the top axis). The ground rig and PPO shared per leg are not run.
+every step while learning; after it, its greedy (deterministic) controller walks
+``eval_steps`` control periods from ``BCBCBC``. The table: robot minutes until a window of the
+learning curve (its reward: a robot that pushes the belt while falling does not walk) first
+reaches 50% and 80% of the DP tripod's speed on the body (which walks without a fall), the greedy
+speed at the budget, and falls per robot-minute while learning; the figure: the curves against
+robot minutes (env steps on the top axis), one panel per rig.
+
+Not run: PPO shared per leg on the continuous face (the per-leg views, ``LegVecEnv``, are of the
+discrete face's zones; the continuous face has no per-leg ``VecEnv`` to put SB3 on); the ground
+rig by default (``Budget.rigs``: it doubles every job, past the stage's 20 minutes at the full
+budget).
 """
 
 from __future__ import annotations
@@ -35,7 +42,9 @@ TITLE = "Continuous control on the same body: what the discrete structure buys"
 NEEDS: tuple[str, ...] = ()
 OPT_IN = True
 FILES = {"figure": "continuous_curves.png", "csv": "continuous_runs.csv"}
-DISCRETE = ("hysteretic_q", "cooperative_q")
+TABULAR = ("hysteretic_q", "cooperative_q")
+DEEP_DISCRETE = ("shared_ppo",)
+DISCRETE = TABULAR + DEEP_DISCRETE
 CONTINUOUS = ("ppo", "sac")
 START = "BCBCBC"
 PERIOD = 0.3
@@ -46,12 +55,14 @@ PERIOD = 0.3
 class Budget:
     """What the experiment spends."""
 
-    discrete_seeds: int
-    """Seeds per discrete learner."""
-    discrete_steps: int
-    """Env steps per discrete run (the paper: 3000)."""
-    continuous_seeds: int
-    """Seeds per continuous learner."""
+    tabular_seeds: int
+    """Seeds per tabular learner (learned as one batch)."""
+    tabular_steps: int
+    """Env steps per tabular run (the paper: 3000)."""
+    deep_seeds: int
+    """Seeds per deep learner (``shared_ppo``, PPO, SAC), one job each."""
+    shared_ppo_steps: int
+    """Env steps per ``shared_ppo`` run on the discrete face."""
     ppo_steps: int
     """Env steps per PPO run."""
     sac_steps: int
@@ -60,50 +71,83 @@ class Budget:
     """Steps per window of the learning curves (the unit of the times to 50% and 80%)."""
     eval_steps: int
     """Control periods the greedy controller walks after learning."""
+    rigs: tuple[str, ...] = ("treadmill",)
+    """The body's rigs learned on (``"treadmill"``, ``"ground"``); each is a column of the
+    table and a panel of the figure, and costs every job again."""
 
 
 BUDGETS = {
-    "full": Budget(5, 3000, 3, 60_000, 8_000, 100, 100),
-    "quick": Budget(3, 3000, 1, 12_000, 2_000, 100, 100),
-    "smoke": Budget(1, 40, 1, 64, 64, 10, 10),
+    "full": Budget(20, 3000, 5, 12_000, 60_000, 8_000, 100, 100),
+    "quick": Budget(20, 3000, 1, 3000, 12_000, 2_000, 100, 100),
+    "smoke": Budget(2, 40, 1, 64, 64, 64, 10, 10, ("treadmill", "ground")),
 }
 
 
 def _curve(reward: np.ndarray, clicks: np.ndarray, fallen: np.ndarray, speed: float) -> dict:
     """A run's record as plain data."""
     return {
-        "reward": reward.astype(float).tolist(),
-        "clicks": clicks.astype(float).tolist(),
-        "fallen": fallen.astype(int).tolist(),
+        "reward": np.asarray(reward, dtype=float).tolist(),
+        "clicks": np.asarray(clicks, dtype=float).tolist(),
+        "fallen": np.asarray(fallen, dtype=int).tolist(),
         "speed": float(speed),
     }
 
 
-def learn_discrete(name: str, seed: int, steps: int, eval_steps: int) -> dict:
-    """One discrete learner's run on ``KafkaPhysics``: the clicks and falls of every step while
-    learning, and its greedy controller's clicks per step over ``eval_steps`` after."""
-    from agents import LEARNERS
-    from agents.callbacks import CurveRecorder
+def learn_tabular(name: str, rig: str, seeds: list[int], steps: int, eval_steps: int) -> list:
+    """A tabular learner's runs on ``KafkaPhysics`` on ``rig``, one per seed, in one batch: the
+    reward, clicks and fall of every step while learning, and each greedy controller's clicks
+    per step over ``eval_steps`` after."""
+    from agents.batched import learn_seeds_with_steps
     from benchmarks.reproduce.kafka import hyperparameters
     from hexapod_envs import kafka_physics_v0
     from hexapod_envs.physics import walk_body
 
-    env = kafka_physics_v0.parallel_env()
-    learner = LEARNERS[name](env, seed=seed, **hyperparameters())
-    recorder = CurveRecorder()
-    learner.learn(env, steps=steps, callbacks=[recorder])
-    clicks = np.diff(recorder.run_odometer(), prepend=0.0)
-    reward = np.asarray(recorder.step_reward)
-    fallen = (clicks - reward) > env.model.fall_clicks / 2  # the penalty: a fall
+    env = kafka_physics_v0.parallel_env(rig=rig)
+    learners, record = learn_seeds_with_steps(name, env, seeds, steps=steps, **hyperparameters())
+    policies = np.stack(
+        [learner.greedy_controller().joint_policy(env.model) for learner in learners]
+    )
+    walked = walk_body(
+        env.model, policies, eval_steps, params=env.robots.params, init=START, robots=len(seeds)
+    )
+    return [
+        _curve(record["reward"][i], record["clicks"][i], record["fallen"][i], walked.speed[i])
+        for i in range(len(seeds))
+    ]
+
+
+def learn_discrete(name: str, rig: str, seed: int, steps: int, eval_steps: int) -> list:
+    """One learner's run on ``KafkaPhysics`` on ``rig`` (``learn`` with a callback recording
+    every robot step's reward and its infos' ``displacement`` and ``fallen``; a deep learner's
+    robots are recorded batch step by batch step), and its greedy controller's clicks per step
+    over ``eval_steps`` after."""
+    from agents import LEARNERS
+    from agents.callbacks import Callback
+    from hexapod_envs import kafka_physics_v0
+    from hexapod_envs.physics import walk_body
+
+    log: dict[str, list] = {"reward": [], "clicks": [], "fallen": []}
+
+    class StepLog(Callback):
+        def on_step(self, transition, infos: dict) -> bool:
+            info = next(iter(infos.values()))
+            log["reward"].append(next(iter(transition.rewards.values())))
+            log["clicks"].append(info["displacement"])
+            log["fallen"].append(info["fallen"])
+            return True
+
+    env = kafka_physics_v0.parallel_env(rig=rig)
+    learner = LEARNERS[name](env, seed=seed)
+    learner.learn(env, steps=steps, callbacks=[StepLog()])
     policy = learner.greedy_controller().joint_policy(env.model)
-    walked = walk_body(env.model, policy, eval_steps, init=START)
-    return _curve(reward, clicks, fallen, walked.speed[0])
+    walked = walk_body(env.model, policy, eval_steps, params=env.robots.params, init=START)
+    return [_curve(*(log[key][:steps] for key in ("reward", "clicks", "fallen")), walked.speed[0])]
 
 
-def learn_continuous(name: str, seed: int, steps: int, eval_steps: int) -> dict:
-    """One SB3 learner's run on ``KafkaPhysicsContinuousCentral`` (its defaults, one torch
-    thread): the clicks and falls of every step while learning, and its deterministic policy's
-    clicks per control period over ``eval_steps`` from ``BCBCBC`` after."""
+def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int) -> list:
+    """One SB3 learner's run on ``KafkaPhysicsContinuousCentral`` on ``rig`` (its defaults, one
+    torch thread): the clicks and falls of every step while learning, and its deterministic
+    policy's clicks per control period over ``eval_steps`` from ``BCBCBC`` after."""
     import gymnasium as gym
     import torch
     from stable_baselines3 import PPO, SAC
@@ -121,46 +165,61 @@ def learn_continuous(name: str, seed: int, steps: int, eval_steps: int) -> dict:
             log["fallen"].append(result[4]["fallen"])
             return result
 
-    env = StepLog(gym.make("hexapod_envs/KafkaPhysicsContinuousCentral-v0"))
+    env_id = "hexapod_envs/KafkaPhysicsContinuousCentral-v0"
+    env = StepLog(gym.make(env_id, rig=rig))
     algorithm = {"ppo": PPO, "sac": SAC}[name]
     options = {"n_steps": min(2048, steps)} if name == "ppo" else {}  # a smoke budget's rollout
     model = algorithm("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **options)
     model.learn(total_timesteps=steps)
     reward, clicks, fallen = (np.array(log[key][:steps]) for key in ("reward", "clicks", "fallen"))
-    walker = gym.make("hexapod_envs/KafkaPhysicsContinuousCentral-v0").unwrapped
+    walker = gym.make(env_id, rig=rig).unwrapped
     observation, _ = walker.reset(seed=seed, options={"init": START})
     walked = 0.0
     for _ in range(eval_steps):
         action, _ = model.predict(observation, deterministic=True)
         observation, _, _, _, info = walker.step(action)
         walked += info["displacement"]
-    return _curve(reward, clicks, fallen, walked / eval_steps)
+    return [_curve(reward, clicks, fallen, walked / eval_steps)]
+
+
+COSTS = {"tabular": 0.0013, "shared_ppo": 0.004, "ppo": 0.0018, "sac": 0.017}
+"""Estimated seconds on one idle core per env step (a tabular batch: per step per seed)."""
 
 
 def jobs(context: Context) -> list[Job]:
-    """One job per learner and seed."""
+    """One job per rig and tabular learner (its seeds batched), and per rig, deep learner and
+    seed; each returns a list of runs."""
     budget = context.budget
     module = __name__
     runs = []
-    for name in DISCRETE:
-        for k in range(context.seeds or budget.discrete_seeds):
-            args = (name, context.seed + k, budget.discrete_steps, budget.eval_steps)
-            runs.append(Job(f"{name} seed {k}", f"{module}:learn_discrete", args, 0.0013 * args[2]))
-    for name, steps, cost in (("ppo", budget.ppo_steps, 0.0018), ("sac", budget.sac_steps, 0.017)):
-        for k in range(context.seeds or budget.continuous_seeds):
-            args = (name, context.seed + k, steps, budget.eval_steps)
-            runs.append(Job(f"{name} seed {k}", f"{module}:learn_continuous", args, cost * steps))
+    for rig in budget.rigs:
+        tabular = list(range(context.seed, context.seed + (context.seeds or budget.tabular_seeds)))
+        for name in TABULAR:
+            args = (name, rig, tabular, budget.tabular_steps, budget.eval_steps)
+            cost = COSTS["tabular"] * budget.tabular_steps * len(tabular)
+            runs.append(Job(f"{name} {rig} seeds", f"{module}:learn_tabular", args, cost))
+        deep = (
+            ("shared_ppo", "learn_discrete", budget.shared_ppo_steps),
+            ("ppo", "learn_continuous", budget.ppo_steps),
+            ("sac", "learn_continuous", budget.sac_steps),
+        )
+        for name, function, steps in deep:
+            for k in range(context.seeds or budget.deep_seeds):
+                args = (name, rig, context.seed + k, steps, budget.eval_steps)
+                cost = COSTS[name] * steps
+                runs.append(Job(f"{name} {rig} seed {k}", f"{module}:{function}", args, cost))
     return runs
 
 
-def dp_tripod_speed() -> float:
-    """The DP tripod's clicks per step on the body, 100 steps from ``BCBCBC``."""
+def dp_tripod_speed(rig: str = "treadmill") -> float:
+    """The DP tripod's clicks per step on the body on ``rig``, 100 steps from ``BCBCBC``."""
     from hexapod_envs import kafka_physics_v0
     from hexapod_envs.analysis import tripod_policy
     from hexapod_envs.physics import walk_body
 
-    model = kafka_physics_v0.parallel_env().model
-    return float(walk_body(model, tripod_policy(model), 100, init=START).speed[0])
+    env = kafka_physics_v0.parallel_env(rig=rig)
+    policy = tripod_policy(env.model)
+    return float(walk_body(env.model, policy, 100, params=env.robots.params, init=START).speed[0])
 
 
 def minutes_to(reward: np.ndarray, window: int, target: float) -> float | None:
@@ -196,78 +255,96 @@ def _minutes(value: float | None, reached: int, seeds: int) -> str:
     return f"{shown} ({reached}/{seeds})"
 
 
-def figure(curves: dict[str, list[dict]], window: int, tripod: float):
-    """The learning curves (mean reward over seeds, per window) against robot minutes."""
+def figure(curves: dict[str, dict[str, list[dict]]], window: int, tripods: dict[str, float]):
+    """The learning curves (mean reward over seeds, per window) against robot minutes, one
+    panel per rig (``curves[rig][learner]``)."""
     from matplotlib.figure import Figure
 
-    fig = Figure(figsize=(8.0, 4.5), layout="constrained")
-    axes = fig.subplots()
-    for name, runs in curves.items():
-        n = min(len(r["reward"]) for r in runs) // window
-        if n == 0:
-            continue
-        means = np.mean(
-            [np.array(r["reward"][: n * window]).reshape(n, window).mean(axis=1) for r in runs],
-            axis=0,
+    fig = Figure(figsize=(8.0 * len(curves), 4.5), layout="constrained")
+    panels = np.atleast_1d(fig.subplots(1, len(curves)))
+    for axes, (rig, learners) in zip(panels, curves.items(), strict=True):
+        for name, runs in learners.items():
+            n = min(len(r["reward"]) for r in runs) // window
+            if n == 0:
+                continue
+            means = np.mean(
+                [np.array(r["reward"][: n * window]).reshape(n, window).mean(axis=1) for r in runs],
+                axis=0,
+            )
+            minutes = (np.arange(n) + 1) * window * PERIOD / 60
+            axes.plot(minutes, means, label=f"{name} ({len(runs)} seeds)")
+        for share, style in ((1.0, "--"), (0.8, ":"), (0.5, ":")):
+            axes.axhline(share * tripods[rig], color="black", linestyle=style, linewidth=1)
+        axes.set_xscale("log")
+        axes.set_xlabel("simulated robot time (minutes)")
+        axes.set_ylabel(f"reward / step, clicks less falls (window of {window} steps)")
+        axes.set_title(f"{rig}: DP tripod {tripods[rig]:.2f} clicks/step (dashed)", fontsize=10)
+        top = axes.secondary_xaxis(
+            "top", functions=(lambda m: m * 60 / PERIOD, lambda s: s * PERIOD / 60)
         )
-        minutes = (np.arange(n) + 1) * window * PERIOD / 60
-        axes.plot(minutes, means, label=name)
-    for share, style in ((1.0, "--"), (0.8, ":"), (0.5, ":")):
-        axes.axhline(share * tripod, color="black", linestyle=style, linewidth=1)
-    axes.set_xscale("log")
-    axes.set_xlabel("simulated robot time (minutes)")
-    axes.set_ylabel(f"reward / step, clicks less falls (window of {window} steps)")
-    axes.set_title(
-        f"Learning on the body; DP tripod {tripod:.2f} clicks/step (dashed)", fontsize=10
-    )
-    top = axes.secondary_xaxis(
-        "top", functions=(lambda m: m * 60 / PERIOD, lambda s: s * PERIOD / 60)
-    )
-    top.set_xlabel("env steps")
-    axes.legend(fontsize=8)
+        top.set_xlabel("env steps")
+        axes.legend(fontsize=8)
     return fig
 
 
-def finish(results: list[dict], context: Context, finished: dict) -> Section:
-    """The table, the figure and a CSV of every run's summary."""
+def finish(results: list[list[dict]], context: Context, finished: dict) -> Section:
+    """The table (a row per rig and learner), the figure and a CSV of every run's summary."""
     from benchmarks.files import write_csv
     from benchmarks.sweep.plots import save_png
 
     budget = context.budget
-    names = [job.label.rsplit(" seed ", 1)[0] for job in jobs(context)]
-    curves: dict[str, list[dict]] = {}
-    for name, result in zip(names, results, strict=True):
-        curves.setdefault(name, []).append(result)
-    tripod = dp_tripod_speed()
-    rows = {name: summary(runs, budget.window, tripod) for name, runs in curves.items()}
-    face = {name: "discrete" if name in DISCRETE else "continuous" for name in rows}
+    curves: dict[str, dict[str, list[dict]]] = {}
+    for job, runs in zip(jobs(context), results, strict=True):
+        name, rig = job.args[:2]
+        curves.setdefault(rig, {}).setdefault(name, []).extend(runs)
+    tripods = {rig: dp_tripod_speed(rig) for rig in curves}
+    rows = {
+        rig: {name: summary(runs, budget.window, tripods[rig]) for name, runs in learners.items()}
+        for rig, learners in curves.items()
+    }
+    face = {
+        name: "discrete" if name in DISCRETE else "continuous" for name in DISCRETE + CONTINUOUS
+    }
+    tripod_text = ", ".join(f"{rig} {speed:.2f}" for rig, speed in tripods.items())
     lines = [
-        f"DP tripod on the body: {tripod:.2f} clicks/step (100 steps from {START}); every "
+        f"DP tripod on the body: {tripod_text} clicks/step (100 steps from {START}); every "
         f"step is {PERIOD} s of robot time on both faces; windows of {budget.window} steps.",
         "",
-        "| learner | face | steps | robot-min to 50% | robot-min to 80% | greedy speed at the "
-        "budget (clicks/step, / DP tripod) | falls per robot-minute while learning |",
-        "|---|---|---|---|---|---|---|",
+        "| rig | learner | face | seeds | steps | robot-min to 50% | robot-min to 80% | greedy "
+        "speed at the budget (clicks/step, / DP tripod) | falls per robot-minute while learning |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
-    for name, row in rows.items():
-        seeds = row["seeds"]
-        lines.append(
-            f"| {name} | {face[name]} | {row['steps']} | "
-            f"{_minutes(row['minutes_to_50'], row['reached_50'], seeds)} | "
-            f"{_minutes(row['minutes_to_80'], row['reached_80'], seeds)} | "
-            f"{row['speed']:.2f} ({row['speed_fraction']:.2f}) | {row['falls_per_minute']:.2f} |"
-        )
+    for rig, learners in rows.items():
+        for name, row in learners.items():
+            seeds = row["seeds"]
+            lines.append(
+                f"| {rig} | {name} | {face[name]} | {seeds} | {row['steps']} | "
+                f"{_minutes(row['minutes_to_50'], row['reached_50'], seeds)} | "
+                f"{_minutes(row['minutes_to_80'], row['reached_80'], seeds)} | "
+                f"{row['speed']:.2f} ({row['speed_fraction']:.2f}) | "
+                f"{row['falls_per_minute']:.2f} |"
+            )
     out = Path(context.out)
-    save_png(figure(curves, budget.window, tripod), out / FILES["figure"])
+    save_png(figure(curves, budget.window, tripods), out / FILES["figure"])
     write_csv(
         out / FILES["csv"],
-        ["learner", "face", "seed", "steps", "greedy_speed", "falls"],
+        ["rig", "learner", "face", "seed", "steps", "greedy_speed", "falls"],
         [
-            (name, face[name], k, len(r["clicks"]), r["speed"], sum(r["fallen"]))
-            for name, runs in curves.items()
+            (rig, name, face[name], k, len(r["clicks"]), r["speed"], sum(r["fallen"]))
+            for rig, learners in curves.items()
+            for name, runs in learners.items()
             for k, r in enumerate(runs)
         ],
     )
+    claims = [_claim(rig, learners, face) for rig, learners in rows.items()]
+    markdown = "\n".join(lines) + f"\n\n![learning curves]({FILES['figure']})\n"
+    return Section(
+        ID, TITLE, markdown, {"tripod": tripods, "learners": rows}, list(FILES.values()), claims
+    )
+
+
+def _claim(rig: str, rows: dict[str, dict], face: dict[str, str]) -> Claim:
+    """The paper's claim against one rig's rows: each face's fastest median time to 80%."""
     best = {
         f: min(
             (
@@ -282,12 +359,8 @@ def finish(results: list[dict], context: Context, finished: dict) -> Section:
     here = ", ".join(
         f"{f}: {'not reached' if m is None else f'{m:.1f} robot-min'}" for f, m in best.items()
     )
-    claim = Claim(
+    return Claim(
         "zones and basis behaviours make a gait learnable on the robot within minutes",
         "3000 steps (about 15 minutes of Kafka), untested against continuous control",
-        f"fastest to 80% of the DP tripod on the body: {here}",
-    )
-    markdown = "\n".join(lines) + f"\n\n![learning curves]({FILES['figure']})\n"
-    return Section(
-        ID, TITLE, markdown, {"tripod": tripod, "learners": rows}, list(FILES.values()), [claim]
+        f"{rig}, fastest median to 80% of the DP tripod on the body: {here}",
     )
