@@ -10,7 +10,12 @@ import pytest
 
 import agents.training as training
 from agents.base import row_argmax, row_max
-from agents.batched import batchable, learn_seeds, learn_seeds_with_returns
+from agents.batched import (
+    batchable,
+    learn_seeds,
+    learn_seeds_with_returns,
+    learn_seeds_with_steps,
+)
 from agents.callbacks import CurveRecorder
 from agents.ga import GeneticAlgorithm
 from agents.q_learning import CooperativeQ, HystereticQ
@@ -260,6 +265,24 @@ def test_the_returns_are_those_the_separate_runs_recorders_record(name, env, bud
 def test_a_budget_shorter_than_an_episode_records_no_return():
     _, returns = learn_seeds_with_returns("cooperative_q", "Kafka", [0, 1], steps=9)
     assert returns.shape == (2, 0)
+
+
+@pytest.mark.parametrize("seeds", [[3], [0, 5, 17]])
+def test_the_steps_are_those_the_separate_runs_took(seeds):
+    learners, record = learn_seeds_with_steps("hysteretic_q", "Kafka", seeds, steps=25)
+    assert {key: value.shape for key, value in record.items()} == dict.fromkeys(
+        ("reward", "clicks", "fallen"), (len(seeds), 25)
+    )
+    for seed, learner, reward, clicks in zip(
+        seeds, learners, record["reward"], record["clicks"], strict=True
+    ):
+        recorder = CurveRecorder()
+        assert_identical(
+            learner, separate("hysteretic_q", "Kafka", seed, {"steps": 25}, None, [recorder])
+        )
+        assert reward.tobytes() == np.asarray(recorder.step_reward).tobytes()
+        np.testing.assert_allclose(np.cumsum(clicks), recorder.run_odometer(), atol=1e-9)
+    assert len(np.unique(record["reward"])) > 1
 
 
 def test_the_env_may_be_given_as_the_env_itself():
