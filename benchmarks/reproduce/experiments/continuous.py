@@ -182,8 +182,11 @@ def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int
     return [_curve(reward, clicks, fallen, walked / eval_steps)]
 
 
-COSTS = {"tabular": 0.0013, "shared_ppo": 0.004, "ppo": 0.0018, "sac": 0.017}
-"""Estimated seconds on one idle core per env step (a tabular batch: per step per seed)."""
+COSTS = {"tabular": 0.00073, "shared_ppo": 0.0024, "ppo": 0.0017, "sac": 0.0165}
+"""Seconds on one core per env step (a tabular batch: per step per seed), measured on the quick
+budget: 44 s per 20-seed tabular batch, 7 s shared_ppo, 21 s PPO, 33 s SAC; 150 s in all (75 s
+on 2 idle cores). The full budget: about 1400 s (12 minutes on 2 idle cores) on the treadmill,
+twice that with the ground rig."""
 
 
 def jobs(context: Context) -> list[Job]:
@@ -344,7 +347,8 @@ def finish(results: list[list[dict]], context: Context, finished: dict) -> Secti
 
 
 def _claim(rig: str, rows: dict[str, dict], face: dict[str, str]) -> Claim:
-    """The paper's claim against one rig's rows: each face's fastest median time to 80%."""
+    """The paper's claim against one rig's rows: each face's fastest median time to 80% (or
+    the robot time it spent without), and whether the discrete face is the faster."""
     best = {
         f: min(
             (
@@ -356,9 +360,17 @@ def _claim(rig: str, rows: dict[str, dict], face: dict[str, str]) -> Claim:
         )
         for f in ("discrete", "continuous")
     }
+    spent = {
+        f: max(row["steps"] for n, row in rows.items() if face[n] == f) * PERIOD / 60 for f in best
+    }
     here = ", ".join(
-        f"{f}: {'not reached' if m is None else f'{m:.1f} robot-min'}" for f, m in best.items()
+        f"{f}: "
+        + (f"not reached in {spent[f]:.0f} robot-min" if m is None else f"{m:.1f} robot-min")
+        for f, m in best.items()
     )
+    discrete, continuous = best["discrete"], best["continuous"]
+    holds = discrete is not None and (continuous is None or discrete < continuous)
+    here += "; the claim holds" if holds else "; the claim does not hold"
     return Claim(
         "zones and basis behaviours make a gait learnable on the robot within minutes",
         "3000 steps (about 15 minutes of Kafka), untested against continuous control",
