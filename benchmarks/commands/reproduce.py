@@ -5,10 +5,12 @@ bound 4032/4096 = 98.4% of the initial conditions, or its generation cap; then s
 go past the bound), Figure 5 (cooperative Q-learning on Kafka: 300 episodes of 10 steps from
 BCBCBC, the paper's linear p_explore), Figure 6 (gait diagrams of four 100-step windows of that
 run), the baselines (the same experiment for every per-step learner over --n-seeds seeds, the
-Stable-Baselines3 DQNs included), the sensitivity of cooperative Q-learning to what the paper
-leaves open, the learners under noise and damage, the same on the MuJoCo body (the tripods, the
-experiment learned on the body, the baselines' tables walked there, where the two disagree), and
-the report. Writes, to --out:
+Stable-Baselines3 DQNs included), the share of 200 seeds whose greedy controller is optimal (every
+tabular learner, Kafka and Cruse), the sensitivity of cooperative Q-learning to what the paper
+leaves open and a TPE search over all of it at once, the learners under noise and damage and a
+training protocol that keeps walking under action failures, the same on the MuJoCo body (the
+tripods, the experiment learned on the body, the baselines' tables walked there, where the two
+disagree), and the report. Writes, to --out:
 
     report.md             each figure and number beside the paper's claim, with commentary
     results.json          the headline numbers
@@ -18,11 +20,15 @@ the report. Writes, to --out:
     figure5.png, figure5_steps.csv   odometer, its cubic slope and p_explore, step by step
     figure6.png, figure6_gaits.txt   the four windows' gait diagrams
     baselines.*, baselines_*.png     the comparison table, every run, curves and scores
+    seeds_at_optimum.*    the share of seeds at the optimum per learner, with intervals
     sensitivity.csv/.png  cooperative Q-learning under each setting the paper leaves open
+    search.*              the TPE search's trials, one row each, and its figure
     damage.md/.png        the learners with p_fail 0.1 and with one leg stuck
+    noise.*               under p_fail 0.1: the protocols' long-run rewards per seed, their traps
     physics*              the MuJoCo body: the comparison table and every controller on the model
                           and on the body, scores, learning curves on the body, the tripods' gait
                           diagrams as the body measures them, a GIF of the DP tripod
+    body_seeds.*          the experiment learned on the body: every learner's seeds at a glance
 
 Each experiment is a module of benchmarks.reproduce.experiments; the opt-in ones run when named
 with --with. The baselines run the package's own learners only (whatever plug-ins are installed),
