@@ -1,29 +1,40 @@
-"""Write the README's figures of a reproduction from its results.json, or check them.
+"""Write the README's figures of reproductions from their results.json, or check them.
 
 Every number README.md quotes from a reproduction lies between marker comments
 (<!-- reproduction: NAME --> ... <!-- /reproduction: NAME -->); this command makes each block
-again from --results (docs/results.json: the full reproduction's, `hexapod reproduce`) and
-rewrites README.md in place. With --check it writes nothing: it exits 1 with a diff where the
-README disagrees with the results, 0 where it agrees.
+again from --results and rewrites README.md in place. The results are docs/results.json (the
+default full reproduction's, `hexapod reproduce`, which CI makes again) and, for each opt-in
+experiment, docs/results-ID.json (`hexapod reproduce --only ID`). With --check it writes nothing:
+it exits 1 with a diff where the README disagrees with the results, 0 where it agrees.
 """
 
 from __future__ import annotations
 
 import argparse
 import difflib
-import json
 import sys
 from pathlib import Path
 
 HELP = "the README's tables of a reproduction, from its results.json (or --check them)"
 
 
+def default_results() -> list[str]:
+    """docs/results.json, then docs/results-ID.json for every opt-in experiment."""
+    from benchmarks.reproduce.experiments import EXPERIMENTS
+
+    opt_in = [m.ID for m in EXPERIMENTS if getattr(m, "OPT_IN", False)]
+    return ["docs/results.json", *(f"docs/results-{name}.json" for name in opt_in)]
+
+
 def add_arguments(parser: argparse.ArgumentParser) -> None:
-    for flag, default, what in (
-        ("--results", "docs/results.json", "a reproduction's results.json"),
-        ("--readme", "README.md", "the README"),
-    ):
-        parser.add_argument(flag, default=default, metavar="FILE", help=what)
+    parser.add_argument(
+        "--results",
+        nargs="+",
+        metavar="FILE",
+        help="reproductions' results.json: a default run's, then one --only run's per opt-in "
+        "experiment (default: docs/results.json, docs/results-ID.json)",
+    )
+    parser.add_argument("--readme", default="README.md", metavar="FILE", help="the README")
     parser.add_argument(
         "--check",
         action="store_true",
@@ -33,18 +44,17 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 def run(args: argparse.Namespace) -> int:
     from benchmarks.files import write_text
-    from benchmarks.reproduce.readme import rewrite
+    from benchmarks.reproduce.readme import combine, rewrite
+    from hexapod_envs.files import read_json
 
-    results, readme = Path(args.results), Path(args.readme)
-    for option, path in (("--results", results), ("--readme", readme)):
+    paths, readme = [Path(name) for name in args.results or default_results()], Path(args.readme)
+    for option, path in [*(("--results", path) for path in paths), ("--readme", readme)]:
         if not path.is_file():
             raise ValueError(f"{option}: no file {str(path)!r}")
-    try:
-        data = json.loads(results.read_text())
-    except json.JSONDecodeError as error:
-        raise ValueError(f"--results: {str(results)!r} is not JSON ({error})") from None
+    runs = {str(path): read_json(path, "--results: a results.json") for path in paths}
     old = readme.read_text()
-    new = rewrite(old, data)
+    new = rewrite(old, combine(runs))
+    named = ", ".join(runs)
     if args.check:
         if new == old:
             return 0
@@ -52,10 +62,10 @@ def run(args: argparse.Namespace) -> int:
             old.splitlines(keepends=True),
             new.splitlines(keepends=True),
             f"{readme} (as it is)",
-            f"{readme} (from {results})",
+            f"{readme} (from {named})",
         )
         sys.stdout.writelines(diff)
-        print(f"hexapod readme: {readme} disagrees with {results}", file=sys.stderr)
+        print(f"hexapod readme: {readme} disagrees with {named}", file=sys.stderr)
         return 1
     if new != old:
         write_text(readme, new)

@@ -30,9 +30,10 @@ disagree), and the report. Writes, to --out:
                           diagrams as the body measures them, a GIF of the DP tripod
     body_seeds.*          the experiment learned on the body: every learner's seeds at a glance
 
-Each experiment is a module of benchmarks.reproduce.experiments; the opt-in ones run when named
-with --with. The baselines run the package's own learners only (whatever plug-ins are installed),
-and the learners --algo names besides. While a run writes into --out, the folder holds
+Each experiment is a module of benchmarks.reproduce.experiments; the opt-in ones (continuous,
+deep_baselines) run when named with --with, and --only runs just the experiments it names (and
+those they need). The baselines run the package's own learners only (whatever plug-ins are
+installed), and the learners --algo names besides. While a run writes into --out, the folder holds
 INCOMPLETE (written first, removed last): a folder with it is a run interrupted or failed, whose
 files may mix two runs. A re-run does not resume: it writes every file again.
 
@@ -79,7 +80,8 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         "most 10, 1 with --quick; at most 20 of them are learned on and walked on the MuJoCo "
         "body)",
     )
-    parser.add_argument(
+    chosen = parser.add_mutually_exclusive_group()
+    chosen.add_argument(
         "--with",
         dest="with_ids",
         nargs="+",
@@ -87,6 +89,14 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
         metavar="ID",
         help="opt-in experiments to run too, by id (an unknown id is an error listing the known "
         "ones)",
+    )
+    chosen.add_argument(
+        "--only",
+        dest="only_ids",
+        nargs="+",
+        metavar="ID",
+        help="only these experiments, by id, and those they need (opt-in or not; an unknown id "
+        "is an error listing the known ones)",
     )
     parser.add_argument(
         "--workers",
@@ -126,7 +136,7 @@ def run(args: argparse.Namespace) -> int:
     from benchmarks.reproduce.experiments import select
     from benchmarks.reproduce.pipeline import reproduce
 
-    experiments = select(args.with_ids)
+    experiments = select(args.with_ids, only=args.only_ids)
     out = output_directory(args.out)
     effort = "quick" if args.quick else "smoke" if args.smoke else "full"
     baselines.learners(args.algo)  # checked before any work
@@ -135,35 +145,49 @@ def run(args: argparse.Namespace) -> int:
     marker = mark_incomplete(out)
     try:
         data, times = reproduce(
-            experiments, out, effort, args.seed, args.n_seeds, workers, args.algo
+            experiments, out, effort, args.seed, args.n_seeds, workers, args.algo, args.only_ids
         )
     except BaseException:
         remove_temporary_files(out)
         raise
     marker.unlink()
     elapsed = time.perf_counter() - start
-    fig3, fig5 = data["figure3"], data["figure5"]
-    beyond, coop = fig3["beyond"], data["baselines"]["cooperative_q"]
-    print(
-        f"Figure 3: phi_tripod reaches the tripod from {fig3['reach_states']}/"
-        f"{fig3['joint_states']} initial conditions ({100 * fig3['reach_fraction']:.2f}%; paper "
-        f"98.4%) after {fig3['generations']} generations; with six unshared tables from "
-        f"{beyond['reach_states']}/{beyond['joint_states']}"
-    )
-    print(
-        f"Figure 5: cooperative Q-learning ends at {fig5['final_slope']:.2f} clicks/step (cubic "
-        f"slope), greedy {fig5['greedy_speed']:.2f}; tripod {fig5['tripod_speed']:g} (paper: "
-        "around 6)"
-    )
-    ratio = coop["return_ratio"]
-    print(
-        f"Baselines: cooperative Q-learning's greedy return is {ratio['mean']:.3f} "
-        f"[{ratio['low']:.3f}, {ratio['high']:.3f}] of the optimum over {coop['seeds']} seeds"
-    )
+    for line in headlines(data):
+        print(line)
     print(times_table(times), file=sys.stderr)
     written = f"wrote {out}/report.md and {len(data['files']) - 1} other files"
     print(f"{written} in {elapsed:.1f} s", file=sys.stderr)
     return 0
+
+
+def headlines(data: dict) -> list[str]:
+    """The lines printed at the end of a run: Figure 3, Figure 5 and the baselines, those of
+    them that ran."""
+    lines = []
+    if "figure3" in data:
+        fig3 = data["figure3"]
+        beyond = fig3["beyond"]
+        lines.append(
+            f"Figure 3: phi_tripod reaches the tripod from {fig3['reach_states']}/"
+            f"{fig3['joint_states']} initial conditions ({100 * fig3['reach_fraction']:.2f}%; "
+            f"paper 98.4%) after {fig3['generations']} generations; with six unshared tables "
+            f"from {beyond['reach_states']}/{beyond['joint_states']}"
+        )
+    if "figure5" in data:
+        fig5 = data["figure5"]
+        lines.append(
+            f"Figure 5: cooperative Q-learning ends at {fig5['final_slope']:.2f} clicks/step "
+            f"(cubic slope), greedy {fig5['greedy_speed']:.2f}; tripod {fig5['tripod_speed']:g} "
+            "(paper: around 6)"
+        )
+    if "baselines" in data:
+        coop = data["baselines"]["cooperative_q"]
+        ratio = coop["return_ratio"]
+        lines.append(
+            f"Baselines: cooperative Q-learning's greedy return is {ratio['mean']:.3f} "
+            f"[{ratio['low']:.3f}, {ratio['high']:.3f}] of the optimum over {coop['seeds']} seeds"
+        )
+    return lines
 
 
 def remove_temporary_files(out: Path) -> None:

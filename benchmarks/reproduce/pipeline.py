@@ -59,11 +59,13 @@ def reproduce(
     seeds: int | None,
     workers: int,
     learners: Sequence[str] = (),
+    only: Sequence[str] | None = None,
 ) -> tuple[dict[str, Any], dict[str, StageTime]]:
     """Run ``experiments`` (in order; each one's ``NEEDS`` among them) into ``out`` at ``effort``
     and write the report; returns the results (results.json) and the time of each experiment, by
     id. Everything random derives from ``seed``; ``seeds`` is ``--n-seeds`` (None: the budgets');
-    ``learners`` are ``--algo``, run by the baselines besides the package's own.
+    ``learners`` are ``--algo``, run by the baselines besides the package's own; ``only`` the
+    ids ``--only`` named (None: not given), as the config records them.
     ``workers`` only sets how many processes run the jobs; it changes no result."""
     out.mkdir(parents=True, exist_ok=True)
     given = contexts(experiments, out, effort, seed, seeds, learners)
@@ -105,4 +107,4 @@ def reproduce(
         if waiting:
             raise ValueError(f"experiments {', '.join(waiting)}: their NEEDS form a cycle")
         sections = [finished[module.ID] for module in experiments]
-        return report.write(experiments, given, sections), times
+        return report.write(experiments, given, sections, only), times

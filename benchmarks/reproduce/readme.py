@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import physics_report, sensitivity
 from benchmarks.reproduce.baselines import IDS, OPTIMUM
-from benchmarks.reproduce.experiments import noise, search
+from benchmarks.reproduce.experiments import deep_baselines, noise, search
 from benchmarks.reproduce.kafka import PAPER_SPEED, START
 from benchmarks.reproduce.markdown import percent
 from benchmarks.reproduce.physics import BODY, MODEL
@@ -497,6 +497,33 @@ def noise_findings(results: dict) -> str:
     )
 
 
+def deep_baselines_findings(results: dict) -> str:
+    """The deep baselines' env steps to 0.9 of the optimum beside the tabular learners', its
+    table and a sentence on the fastest of each kind."""
+    rows = results["deep_baselines"]["learners"]
+    budget = results["config"]["budgets"]["deep_baselines"]
+    tabular = [r for r in rows if r["learner"] in TABULAR_LEARNERS]
+    deep = [r for r in rows if r["learner"] not in TABULAR_LEARNERS and r["seeds"]]
+    text = (
+        f"Env steps on Kafka until a learner's greedy policy first returns 0.9 of the optimum "
+        f"(median over seeds; `hexapod reproduce --only deep_baselines`, seed "
+        f"{results['config']['seed']}): {budget['seeds']} seeds per deep learner, each at its "
+        f"cap; the tabular learners at budgets of "
+        f"{_listed([str(steps) for steps in budget['tabular_budgets']])} steps "
+        f"({budget['tabular_seeds']} seeds, the paper's arguments)."
+    )
+    reached = [[r for r in group if r["steps_to_0.9"] is not None] for group in (tabular, deep)]
+    if all(reached):
+        first, second = (min(group, key=lambda r: r["steps_to_0.9"]) for group in reached)
+        times = second["steps_to_0.9"] / first["steps_to_0.9"]
+        text += (
+            f" The fastest tabular learner, {learner_name(first['learner'])}, needs "
+            f"{first['steps_to_0.9']} steps; the fastest deep one, {second['learner']}, "
+            f"{second['steps_to_0.9']} ({times:.0f} times as many)."
+        )
+    return wrap(text) + "\n" + deep_baselines.table(rows)
+
+
 def wrap(text: str, width: int = 100) -> str:
     """``text`` as lines of at most ``width`` characters (words kept whole), ending in a
     newline."""
@@ -519,35 +546,69 @@ BLOCKS: dict[str, Callable[[dict], str]] = {
     "seeds_findings": seeds_findings,
     "noise_findings": noise_findings,
     "agreement": agreement_findings,
+    "deep_baselines": deep_baselines_findings,
 }
 """Each generated block of the README, by the name its markers carry."""
 READS = ("figure3", "figure5", "baselines", "seeds_at_optimum", "sensitivity", "search", "damage",
          "noise", "physics", "body_seeds")  # fmt: skip
-"""The experiments whose results the blocks quote: every one of a default run (opt-in ones, as
-``--with continuous``, are in no block, and not in docs/results.json: CI's reproduction, which
-must make the same file, runs none)."""
+"""The experiments of a default run whose results the blocks quote (opt-in ones, as
+``continuous``, are not in docs/results.json: CI's reproduction, which must make the same file,
+runs none; each has its own docs/results-ID.json)."""
+RUN_KEYS = ("format", "version", "config", "files")
+"""The entries of a results.json that are no experiment's."""
 
 
-def check_results(results: dict) -> None:
-    """Raise ValueError unless ``results`` is a reproduction's results.json of this format."""
+def check_results(results: dict, name: str) -> None:
+    """Raise ValueError unless ``results`` (the file ``name``) is a reproduction's results.json of
+    this format."""
     if results.get("format") != FORMAT or results.get("version") != FORMAT_VERSION:
         raise ValueError(
-            f"--results: expected a {FORMAT} file of version {FORMAT_VERSION}, got format "
+            f"{name}: expected a {FORMAT} file of version {FORMAT_VERSION}, got format "
             f"{results.get('format')!r} version {results.get('version')!r}"
         )
-    missing = [name for name in READS if name not in results]
+
+
+def combine(runs: dict[str, dict]) -> dict:
+    """One results dict from several reproductions' results.json, by file name: the first a
+    default run (every experiment of :data:`READS`), each further one adding its experiments
+    (an ``--only`` run's) and their budgets, at the same effort and seed.
+
+    Raises:
+        ValueError: a file is not a reproduction's, the first lacks an experiment of
+            :data:`READS`, a further one differs in effort or seed, or two hold one experiment.
+    """
+    (first, combined), *more = ((name, dict(data)) for name, data in runs.items())
+    check_results(combined, f"--results {first}")
+    missing = [name for name in READS if name not in combined]
     if missing:
-        raise ValueError(f"--results: no {', '.join(missing)} in it (a reproduction without them)")
+        raise ValueError(
+            f"--results {first}: no {', '.join(missing)} in it (not a default reproduction)"
+        )
+    config = combined["config"] = {**combined["config"]}
+    config["budgets"] = {**config["budgets"]}
+    for name, data in more:
+        check_results(data, f"--results {name}")
+        for key in ("effort", "seed"):
+            if data["config"][key] != config[key]:
+                raise ValueError(
+                    f"--results {name}: {key} {data['config'][key]!r}, but {first} has "
+                    f"{config[key]!r}"
+                )
+        for experiment in data.keys() - RUN_KEYS:
+            if experiment in combined:
+                raise ValueError(f"--results {name}: {experiment!r} is in an earlier file too")
+            combined[experiment] = data[experiment]
+            config["budgets"][experiment] = data["config"]["budgets"][experiment]
+    return combined
 
 
 def rewrite(readme: str, results: dict) -> str:
-    """``readme`` with every generated block made again from ``results``.
+    """``readme`` with every generated block made again from ``results`` (:func:`combine`'s).
 
     Raises:
-        ValueError: ``results`` is not a reproduction's, a block's name is unknown, or a block of
-            :data:`BLOCKS` has no markers in ``readme``.
+        ValueError: a block's name is unknown, or a block of :data:`BLOCKS` has no markers in
+            ``readme``.
     """
-    check_results(results)
     found = {match["name"] for match in MARKER.finditer(readme)}
     unknown, absent = found - BLOCKS.keys(), BLOCKS.keys() - found
     if unknown or absent:

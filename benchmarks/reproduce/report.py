@@ -24,16 +24,21 @@ FILES = {"report": "report.md", "results": "results.json"}
 TITLE = "A step in the right direction: learning hexapod gaits through reinforcement"
 
 
-def config(experiments: Sequence[ModuleType], contexts: Sequence[Context]) -> dict[str, Any]:
+def config(
+    experiments: Sequence[ModuleType],
+    contexts: Sequence[Context],
+    only: Sequence[str] | None = None,
+) -> dict[str, Any]:
     """What the run was asked to do (everything results depend on): the effort, the seed,
-    ``--n-seeds`` (None: the budgets'), the opt-in experiments it ran and each experiment's
-    budget, by id."""
+    ``--n-seeds`` (None: the budgets'), the opt-in experiments it ran, the experiments
+    ``--only`` named (None: not given) and each experiment's budget, by id."""
     first = contexts[0]
     return {
         "effort": first.effort,
         "seed": first.seed,
         "seeds": first.seeds,
         "with": [m.ID for m in experiments if getattr(m, "OPT_IN", False)],
+        "only": None if only is None else list(only),
         "budgets": {m.ID: asdict(c.budget) for m, c in zip(experiments, contexts, strict=True)},
     }
 
@@ -54,10 +59,13 @@ def command(settings: dict) -> str:
     """The command that makes these files again."""
     flag = {"full": "", "quick": " --quick", "smoke": " --smoke"}[settings["effort"]]
     seeds = "" if settings["seeds"] is None else f" --n-seeds {settings['seeds']}"
-    opted = "".join(f" {name}" for name in settings["with"])
-    return f"hexapod reproduce{flag} --seed {settings['seed']}{seeds}" + (
-        f" --with{opted}" if opted else ""
-    )
+    if settings["only"] is not None:
+        chosen = " --only" + "".join(f" {name}" for name in settings["only"])
+    elif settings["with"]:
+        chosen = " --with" + "".join(f" {name}" for name in settings["with"])
+    else:
+        chosen = ""
+    return f"hexapod reproduce{flag} --seed {settings['seed']}{seeds}{chosen}"
 
 
 def markdown(settings: dict, sections: Sequence[Section], files: Sequence[str]) -> str:
@@ -82,11 +90,14 @@ seed gives the same files.
 
 
 def write(
-    experiments: Sequence[ModuleType], contexts: Sequence[Context], sections: Sequence[Section]
+    experiments: Sequence[ModuleType],
+    contexts: Sequence[Context],
+    sections: Sequence[Section],
+    only: Sequence[str] | None = None,
 ) -> dict[str, Any]:
-    """Write report.md and results.json into the experiments' output folder; returns the
-    results."""
-    settings = config(experiments, contexts)
+    """Write report.md and results.json into the experiments' output folder (``only``: the ids
+    ``--only`` named, if given); returns the results."""
+    settings = config(experiments, contexts, only)
     data = results(settings, sections)
     out = contexts[0].out
     write_json(out / FILES["results"], data)

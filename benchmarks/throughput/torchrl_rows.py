@@ -3,6 +3,9 @@ the ``[marl]`` extra), each against a floor measured in the same run, on one tor
 
 - N = 100 robots of Kafka through ``make_env`` in robot-steps per second, against the package's
   own batch env (:class:`~hexapod_envs.vector.HexapodBatchEnv`, the same robots without TorchRL);
+- the same against TorchRL's own floor: :class:`CachedStepEnv`, ``make_env``'s env whose every
+  step returns one tensordict made once (no robots stepped, no observations made): what
+  TorchRL's ``step_and_maybe_reset`` costs around any env of these specs;
 - N = 10 robots through ``make_env``, against the plain route, TorchRL's ``PettingZooWrapper``
   over the PettingZoo parallel env (one robot per step).
 """
@@ -15,7 +18,7 @@ import torch
 from benchmarks.throughput.timing import BANK, Row, best_times
 from hexapod_envs import kafka_v0
 from hexapod_envs.presets import PRESETS
-from hexapod_envs.torchrl import NumericInfos, make_env
+from hexapod_envs.torchrl import HexapodTorchEnv, NumericInfos, make_env
 from hexapod_envs.vector import HexapodBatchEnv
 
 
@@ -43,6 +46,26 @@ def stepping(env, shape: tuple[int, ...], seed: int):
     return run
 
 
+class CachedStepEnv(HexapodTorchEnv):
+    """A :class:`~hexapod_envs.torchrl.HexapodTorchEnv` whose every step returns (a clone of) its
+    first step's tensordict: TorchRL's machinery around the env, without the env's work."""
+
+    cached = None
+
+    def _step(self, tensordict):
+        if self.cached is None:
+            self.cached = super()._step(tensordict)
+        return self.cached.clone()
+
+
+def cached_steps(num_envs: int, seed: int):
+    """Return ``run(n)``: ``n`` steps of :class:`CachedStepEnv` over ``num_envs`` Kafka robots."""
+    real = make_env("Kafka", num_envs=num_envs)
+    env = CachedStepEnv(real.robots, real.max_cycles)
+    env.set_seed(seed)
+    return stepping(env, (num_envs, 6), seed)
+
+
 def batch_env_steps(num_envs: int, seed: int):
     """Return ``run(n)``: ``n`` steps of ``num_envs`` Kafka robots through the package's batch
     env."""
@@ -68,27 +91,31 @@ def wrapper_steps(seed: int):
 
 
 def rows(quick: bool = False, seed: int = 0) -> list[Row]:
-    """Measure the two rows (``quick``: shorter timings)."""
+    """Measure the three rows (``quick``: shorter timings)."""
     repeats, steps = (2, 100) if quick else (5, 400)
     threads = torch.get_num_threads()
     torch.set_num_threads(1)
     try:
-        big = best_times([torchrl_steps(100, seed), batch_env_steps(100, seed)], steps, repeats)
+        runs = [torchrl_steps(100, seed), batch_env_steps(100, seed), cached_steps(100, seed)]
+        big = best_times(runs, steps, repeats)
         small = best_times([torchrl_steps(10, seed), wrapper_steps(seed)], steps, repeats)
     finally:
         torch.set_num_threads(threads)
-    rate, floor = 100 * steps / big[0], 100 * steps / big[1]
+    rate, floor, cached = (100 * steps / t for t in big)
     small_rate, wrapper_rate = 10 * steps / small[0], steps / small[1]
     episode = PRESETS["Kafka"].max_cycles
+    unit = "robot-steps/s"
     return [
-        Row(
+        Row.against(
             f"TorchRL make_env, N=100 Kafka (resets by mask every {episode} steps), vs batch env",
-            rate, "robot-steps/s", floor, rate / floor, ">= 0.5x the batch env",
-            rate >= 0.5 * floor,
+            rate, unit, floor, 0.5, "the batch env",
         ),
-        Row(
+        Row.against(
+            "TorchRL make_env, N=100 Kafka, vs TorchRL around a cached step (its own floor)",
+            rate, unit, cached, None, "reported: TorchRL's share of a step",
+        ),
+        Row.against(
             "TorchRL make_env, N=10 Kafka, vs PettingZooWrapper over the parallel env",
-            small_rate, "robot-steps/s", wrapper_rate, small_rate / wrapper_rate,
-            ">= 10x the wrapper", small_rate >= 10 * wrapper_rate,
+            small_rate, unit, wrapper_rate, 10, "the wrapper",
         ),
     ]  # fmt: skip

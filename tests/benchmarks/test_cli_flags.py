@@ -30,6 +30,7 @@ TABLE = """
 --metrics | metrics | metrics | the summary tables' metrics
 --n-seeds | n_seeds | seeds per | how many seeds each learner (setting) runs
 --no-batch | no_batch | batched | each run alone, not batched over seeds
+--only | only_ids | only these experiments | only the experiments named, and what they need
 -o --option | option | env option | an env option: the env's keyword and value
 --out | out | output directory | the output directory
 --physics | physics | MuJoCo body | a GIF of the controller on the MuJoCo body

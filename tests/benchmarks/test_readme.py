@@ -12,6 +12,9 @@ import pytest
 
 README = Path(__file__).resolve().parents[2] / "README.md"
 RESULTS = README.parent / "docs" / "results.json"
+OPT_IN = sorted(README.parent.glob("docs/results-*.json"))
+"""The opt-in experiments' results, one ``hexapod reproduce --only ID`` run each."""
+RESULT_FILES = [str(path) for path in (RESULTS, *OPT_IN)]
 
 
 def test_readme_examples_run(tmp_path, monkeypatch):
@@ -33,7 +36,7 @@ def test_readme_examples_run(tmp_path, monkeypatch):
 def test_the_readme_figures_are_docs_results(capsys):
     from benchmarks.cli import main
 
-    assert main(["readme", "--results", str(RESULTS), "--readme", str(README), "--check"]) == 0
+    assert main(["readme", "--results", *RESULT_FILES, "--readme", str(README), "--check"]) == 0
 
 
 def test_readme_check_shows_a_drifted_number_and_writing_mends_it(tmp_path, capsys):
@@ -45,7 +48,7 @@ def test_readme_check_shows_a_drifted_number_and_writing_mends_it(tmp_path, caps
     drifted.write_text(json.dumps(results))
     readme = tmp_path / "README.md"
     readme.write_text(README.read_text())
-    argv = ["readme", "--results", str(drifted), "--readme", str(readme)]
+    argv = ["readme", "--results", str(drifted), *RESULT_FILES[1:], "--readme", str(readme)]
     assert main([*argv, "--check"]) == 1
     out = capsys.readouterr()
     assert (
@@ -63,10 +66,12 @@ def test_readme_refuses_results_of_another_format_and_missing_markers(tmp_path, 
     other = tmp_path / "other.json"
     other.write_text(json.dumps({"format": "something else"}))
     assert main(["readme", "--results", str(other), "--readme", str(README), "--check"]) == 2
-    assert "--results: expected a hexapod-gaits/reproduction file" in capsys.readouterr().err
+    assert f"--results {other}: expected a hexapod-gaits/reproduction file" in (
+        capsys.readouterr().err
+    )
     bare = tmp_path / "README.md"
     bare.write_text("# nothing generated here\n")
-    assert main(["readme", "--results", str(RESULTS), "--readme", str(bare)]) == 2
+    assert main(["readme", "--results", *RESULT_FILES, "--readme", str(bare)]) == 2
     assert "README: generated blocks []" in capsys.readouterr().err
 
 
@@ -77,20 +82,55 @@ def _block(text, name):
 
 
 def test_docs_results_is_a_default_full_run_as_ci_reproduces_it():
+    from benchmarks.commands.readme import default_results
     from benchmarks.reproduce.experiments import EXPERIMENTS, select
     from benchmarks.reproduce.readme import READS
 
     config = json.loads(RESULTS.read_text())["config"]
-    assert (config["effort"], config["seed"], config["seeds"], config["with"]) == (
+    assert (config["effort"], config["seed"], config["seeds"], config["with"], config["only"]) == (
         "full",
         0,
         None,
         [],
+        None,
     )
     default = [m.ID for m in select()]
     assert list(config["budgets"]) == default
-    assert {m.ID for m in EXPERIMENTS} - set(default)  # an opt-in experiment exists, left out
+    opt_in = {m.ID for m in EXPERIMENTS} - set(default)
+    assert opt_in  # an opt-in experiment exists, left out
     assert set(READS) <= set(default)
+    # each opt-in experiment has its own full run of seed 0, the readme's default
+    assert [str(README.parent / name) for name in default_results()] == RESULT_FILES
+    for path in OPT_IN:
+        name = path.stem.removeprefix("results-")
+        config = json.loads(path.read_text())["config"]
+        assert (config["effort"], config["seed"], config["seeds"], config["only"]) == (
+            "full",
+            0,
+            None,
+            [name],
+        )
+        assert list(config["budgets"]) == [name] and name in opt_in
+
+
+def test_results_of_two_runs_combine_by_id_and_refuse_a_clash():
+    from benchmarks.reproduce.readme import combine
+
+    default = json.loads(RESULTS.read_text())
+    extra = {**default, "config": {**default["config"], "budgets": {"tiny": {}}}, "tiny": {"x": 1}}
+    for key in list(extra):
+        if key not in ("format", "version", "config", "files", "tiny"):
+            del extra[key]
+    combined = combine({"a.json": default, "b.json": extra})
+    assert combined["tiny"] == {"x": 1} and combined["config"]["budgets"]["tiny"] == {}
+    assert combined["figure3"] == default["figure3"] and "tiny" not in default
+    with pytest.raises(ValueError, match=r"--results b\.json: 'figure3' is in an earlier file"):
+        combine({"a.json": default, "b.json": {**extra, "figure3": {}}})
+    other_seed = {**extra, "config": {**extra["config"], "seed": 1}}
+    with pytest.raises(ValueError, match=r"--results b\.json: seed 1, but a\.json has 0"):
+        combine({"a.json": default, "b.json": other_seed})
+    with pytest.raises(ValueError, match=r"--results b\.json: no figure3"):
+        combine({"b.json": extra})
 
 
 def test_the_new_experiments_blocks_quote_their_seeds_and_settings():
@@ -155,7 +195,7 @@ def test_readme_check_catches_a_drift_in_a_new_experiments_number(
     drifted, readme = tmp_path / "results.json", tmp_path / "README.md"
     drifted.write_text(json.dumps(results))
     readme.write_text(README.read_text())
-    argv = ["readme", "--results", str(drifted), "--readme", str(readme)]
+    argv = ["readme", "--results", str(drifted), *RESULT_FILES[1:], "--readme", str(readme)]
     assert main([*argv, "--check"]) == 1
     added = [line for line in capsys.readouterr().out.splitlines() if line.startswith("+")]
     assert any(shown in line for line in added[1:]), added

@@ -477,7 +477,7 @@ def test_learners_reach_the_baselines_experiment_with_opt_in_experiments(tmp_pat
 
     saved, given = LEARNERS.snapshot(), {}
 
-    def interrupted(experiments, out, effort, seed, seeds, workers, learners=()):
+    def interrupted(experiments, out, effort, seed, seeds, workers, learners=(), only=None):
         given.update(ids=[m.ID for m in experiments], learners=list(learners))
         raise KeyboardInterrupt
 

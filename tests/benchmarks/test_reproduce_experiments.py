@@ -136,3 +136,36 @@ def test_every_experiment_keeps_the_contract():
 def test_a_section_is_its_heading_then_its_body():
     section = Section("x", "Title", "body\n", {})
     assert section.text == "## Title\n\nbody\n"
+
+
+def test_only_runs_the_experiments_named_and_what_they_need(with_tiny, tmp_path, capsys):
+    assert [m.ID for m in experiments.select(only=["tiny"])] == ["figure3", "tiny"]
+    assert [m.ID for m in experiments.select(only=["figure5", "baselines"])] == [
+        "figure5",
+        "baselines",
+    ]
+    out = tmp_path / "only"
+    argv = ["reproduce", "--smoke", "--out", str(out), "--seed", str(SMOKE_SEED), "--workers", "1"]
+    assert main([*argv, "--only", "tiny"]) == 0
+    data = json.loads((out / "results.json").read_text())
+    assert [key for key in data if key not in ("format", "version", "config", "files")] == [
+        "figure3",
+        "tiny",
+    ]
+    assert data["config"]["only"] == ["tiny"] and list(data["config"]["budgets"]) == [
+        "figure3",
+        "tiny",
+    ]
+    assert "Figure 3: phi_tripod" in capsys.readouterr().out  # the headlines of what ran
+    report = (out / "report.md").read_text()
+    assert f"--seed {SMOKE_SEED} --only tiny`" in report and "## Figure 5" not in report
+
+
+def test_only_refuses_an_unknown_id_and_with_beside_it(tmp_path, capsys):
+    out = str(tmp_path / "x")
+    assert main(["reproduce", "--smoke", "--out", out, "--only", "nope"]) == 2
+    assert "--only: unknown experiment 'nope'" in capsys.readouterr().err
+    with pytest.raises(SystemExit) as done:
+        main(["reproduce", "--out", out, "--only", "figure5", "--with", "continuous"])
+    assert done.value.code == 2 and "not allowed with argument" in capsys.readouterr().err
+    assert not (tmp_path / "x").exists()

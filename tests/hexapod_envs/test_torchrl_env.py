@@ -102,5 +102,7 @@ def ours_options() -> dict:
 
 def test_throughput_rows_on_tiny_budgets():
     rows = torchrl_rows.rows(quick=True)
-    assert [r.unit for r in rows] == ["robot-steps/s"] * 2
+    assert [r.unit for r in rows] == ["robot-steps/s"] * 3
     assert all(r.value > 0 and r.ratio == r.value / r.floor for r in rows)
+    assert rows[0].value == rows[1].value  # make_env's one timing, against two floors
+    assert rows[1].ratio < 1  # the env's own work costs something: TorchRL's floor is faster

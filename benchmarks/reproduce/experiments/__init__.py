@@ -2,7 +2,8 @@
 :mod:`benchmarks.reproduce.experiment`), in the report's order.
 
 :data:`EXPERIMENTS` lists them; the opt-in ones (``OPT_IN = True``) run only when named with
-``hexapod reproduce --with ID``. :func:`select` picks a reproduction's experiments.
+``hexapod reproduce --with ID``; ``hexapod reproduce --only ID`` runs just the ones named (and
+those they need). :func:`select` picks a reproduction's experiments.
 """
 
 from __future__ import annotations
@@ -42,29 +43,44 @@ EXPERIMENTS: list[ModuleType] = [
 """Every experiment, in the order of the report's sections (and of results.json)."""
 
 
-def select(chosen: Sequence[str] = (), experiments: Sequence[ModuleType] | None = None) -> list:
-    """The experiments of a reproduction: every one not opt-in, and the opt-in ones in
-    ``chosen`` (ids), in :data:`EXPERIMENTS` order (``experiments``: another list).
+def select(
+    chosen: Sequence[str] = (),
+    experiments: Sequence[ModuleType] | None = None,
+    only: Sequence[str] | None = None,
+) -> list:
+    """The experiments of a reproduction, in :data:`EXPERIMENTS` order (``experiments``: another
+    list): every one not opt-in and the opt-in ones in ``chosen`` (ids); or, with ``only`` (ids),
+    just those and the experiments they need.
 
     Raises:
-        ValueError: an id in ``chosen`` is no experiment's (the message lists the known ids), or
-            an experiment needs one that does not run.
+        ValueError: an id in ``chosen`` or ``only`` is no experiment's (the message lists the
+            known ids), or an experiment needs one that does not run.
     """
     every = list(EXPERIMENTS if experiments is None else experiments)
     known = [module.ID for module in every]
-    unknown = [name for name in chosen if name not in known]
+    option, asked = ("--with", chosen) if only is None else ("--only", only)
+    unknown = [name for name in asked if name not in known]
     if unknown:
         raise ValueError(
-            f"--with: unknown experiment {', '.join(map(repr, unknown))}; the experiments are "
+            f"{option}: unknown experiment {', '.join(map(repr, unknown))}; the experiments are "
             f"{', '.join(known)}"
         )
-    picked = [m for m in every if not getattr(m, "OPT_IN", False) or m.ID in chosen]
-    ids = {m.ID for m in picked}
+    if only is None:
+        ids = {m.ID for m in every if not getattr(m, "OPT_IN", False) or m.ID in chosen}
+    else:
+        ids, needs = set(), {m.ID: getattr(m, "NEEDS", ()) for m in every}
+        wanted = list(only)
+        while wanted:
+            name = wanted.pop()
+            if name in known and name not in ids:
+                ids.add(name)
+                wanted.extend(needs[name])
+    picked = [m for m in every if m.ID in ids]
     for module in picked:
         missing = [need for need in getattr(module, "NEEDS", ()) if need not in ids]
         if missing:
             raise ValueError(
-                f"--with: experiment {module.ID!r} needs {', '.join(map(repr, missing))}, which "
-                f"does not run (add it to --with)"
+                f"{option}: experiment {module.ID!r} needs {', '.join(map(repr, missing))}, which "
+                f"does not run (add it to {option})"
             )
     return picked

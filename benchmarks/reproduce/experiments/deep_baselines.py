@@ -22,7 +22,9 @@ median over seeds (a seed that never reaches it counts as infinitely slow). Writ
 
 from __future__ import annotations
 
+import contextlib
 import importlib.util
+import io
 import tempfile
 from dataclasses import dataclass
 from pathlib import Path
@@ -153,7 +155,8 @@ def learn_marl(algorithm: str, seed: int, frames: int, batch: int) -> dict:
             on_policy_minibatch_size=min(batch, 400),
             off_policy_n_optimizer_steps=max(1, batch // 10),
         )
-        run.run()
+        with contextlib.redirect_stderr(io.StringIO()), contextlib.redirect_stdout(io.StringIO()):
+            run.run()  # BenchMARL's own progress bar and prints, under the reproduction's bar
     best = benchmarl.optimum(task)
     return {"steps": curve.frames, "ratio": [value / best for value in curve.returns]}
 
@@ -313,6 +316,22 @@ def _steps(r: dict) -> str:
     return str(r["steps_to_0.9"]) if r["steps_to_0.9"] is not None else r["reason"]
 
 
+def table(rows: list[dict]) -> str:
+    """The learners' rows (:func:`collect`'s, as results.json holds them) as a markdown table."""
+    lines = [
+        "| learner | kind | seeds | cap (env steps) | steps to 0.9 (median) | seeds reaching 0.9 "
+        "| greedy return / optimum at the cap |",
+        "|---|---|---|---|---|---|---|",
+    ]
+    for r in rows:
+        final = "-" if r["final_ratio"] is None else f"{r['final_ratio']:.3f}"
+        lines.append(
+            f"| {r['learner']} | {r['kind']} | {r['seeds']} | {r['cap']} | {_steps(r)} | "
+            f"{r['reached']}/{r['seeds']} | {final} |"
+        )
+    return "\n".join(lines) + "\n"
+
+
 def finish(results: list, context: Context, finished: dict) -> Section:
     """The table (markdown and CSV), the figure, the section and the claim."""
     from benchmarks.files import write_csv, write_text
@@ -320,19 +339,8 @@ def finish(results: list, context: Context, finished: dict) -> Section:
 
     budget = context.budget
     rows, curves = collect(results, context)
-    table = [
-        "| learner | kind | seeds | cap (env steps) | steps to 0.9 (median) | seeds reaching 0.9 "
-        "| greedy return / optimum at the cap |",
-        "|---|---|---|---|---|---|---|",
-    ]
-    for r in rows:
-        final = "-" if r["final_ratio"] is None else f"{r['final_ratio']:.3f}"
-        table.append(
-            f"| {r['learner']} | {r['kind']} | {r['seeds']} | {r['cap']} | {_steps(r)} | "
-            f"{r['reached']}/{r['seeds']} | {final} |"
-        )
     out = Path(context.out)
-    write_text(out / FILES["table"], "\n".join(table) + "\n")
+    write_text(out / FILES["table"], table(rows))
     write_csv(
         out / FILES["csv"],
         ["learner", "kind", "seeds", "cap", "steps_to_0.9", "reached", "final_ratio", "reason"],
@@ -362,8 +370,7 @@ learners run once per budget ({", ".join(map(str, budget.tabular_budgets))} step
 linear exploration over each run, {budget.tabular_seeds} seeds): their steps to 0.9 is the
 smallest budget whose greedy table reaches it. The paper's budget is {STEPS} steps.{marl}
 
-{chr(10).join(table)}
-
+{table(rows)}
 ![greedy return ratio against env steps]({FILES["figure"]})
 """
     best = {r["learner"]: r["steps_to_0.9"] for r in rows}
