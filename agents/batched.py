@@ -13,10 +13,9 @@ arrays stacked together and the envs' robots stepped as one batch, each drawing 
 from its own episode's generator (:class:`agents.training.RobotRuns`): any subclass of
 :class:`~agents.base.TabularLearner` whose ``update_batch`` keeps to its contract batches, on the
 kinematic robots or any other backend's (the MuJoCo body).
-:func:`learn_seeds_with_returns` also gives each run's per-episode team returns (what its
-``CurveRecorder`` would record), :func:`learn_seeds_with_steps` each step's reward, clicks and
-fall, and :func:`batchable` says beforehand whether a learner and env
-are batched.
+With ``record="returns"`` it also gives each run's per-episode team returns (what its
+``CurveRecorder`` would record), with ``record="steps"`` each step's reward, clicks and fall;
+:func:`batchable` says beforehand whether a learner and env are batched.
 
 Scope: episodes of equal length (``terminate_on_fall=False``); otherwise a ValueError.
 """
@@ -37,6 +36,9 @@ from hexapod_envs.model import HexapodModel
 from hexapod_envs.parallel import HexapodParallelEnv
 from hexapod_envs.presets import PRESETS
 
+RECORDS = ("returns", "steps")
+"""What :func:`learn_seeds` records besides the learners (its ``record``)."""
+
 
 def learn_seeds(
     learner: str | type[TabularLearner],
@@ -47,8 +49,9 @@ def learn_seeds(
     steps: int | None = None,
     reset_options: Mapping[str, Any] | None = None,
     progress_bar: bool = False,
+    record: str | None = None,
     **hyperparameters: Any,
-) -> list[TabularLearner]:
+) -> list[TabularLearner] | tuple[list[TabularLearner], np.ndarray | dict[str, np.ndarray]]:
     """Learn one learner per seed, in lockstep; see the module docstring for what is identical.
 
     Args:
@@ -62,66 +65,43 @@ def learn_seeds(
         episodes, steps: the budget of every run (exactly one), as ``learn()``.
         reset_options: as ``learn()``'s (only ``"init"``), given to every episode's reset.
         progress_bar: a progress bar over the budget.
+        record: what to record while learning, besides the learners (one of :data:`RECORDS`):
+            None, nothing; ``"returns"``, each run's team return of every finished episode;
+            ``"steps"``, every step each run took.
         hyperparameters: the learner's keyword arguments (``share``, ``gamma``, ``exploration``,
             ...), the same for every seed.
 
     Returns:
-        The learners, in the order of ``seeds``.
+        The learners, in the order of ``seeds``; with a ``record``, ``(learners, recorded)``:
+
+        - ``"returns"``: an array ``[len(seeds), finished episodes]`` whose row ``i`` is bit for
+          bit what a ``CurveRecorder`` given to seed ``i``'s separate ``learn()`` records as
+          ``episode_return`` (an episode cut short by a step budget is not counted);
+        - ``"steps"``: ``{"reward", "clicks", "fallen"}`` arrays ``[len(seeds), steps]`` whose
+          row ``i`` is seed ``i``'s separate run's step rewards (fall penalty included), clicks
+          walked and falls (``StepOutcome``'s), in the order it took them.
+
+    Raises:
+        ValueError: a bad argument (named), or an env whose episodes may end early
+            (``terminate_on_fall=True``).
     """
-    return _learn(
-        learner, env, seeds, episodes, steps, reset_options, progress_bar, hyperparameters
-    )[0]
-
-
-def learn_seeds_with_steps(
-    learner: str | type[TabularLearner],
-    env: str | Mapping[str, Any] | HexapodParallelEnv,
-    seeds: Iterable[int],
-    *,
-    episodes: int | None = None,
-    steps: int | None = None,
-    reset_options: Mapping[str, Any] | None = None,
-    progress_bar: bool = False,
-    **hyperparameters: Any,
-) -> tuple[list[TabularLearner], dict[str, np.ndarray]]:
-    """:func:`learn_seeds`, and every step each run took while learning.
-
-    Returns:
-        The learners, and ``{"reward", "clicks", "fallen"}`` arrays ``[len(seeds), steps]``:
-        row ``i`` is seed ``i``'s separate run's step rewards (fall penalty included), clicks
-        walked and falls (``StepOutcome``'s), in the order it took them.
-    """
+    record = check.optional_choice("record", record, RECORDS)
     learners, source = _learn(
-        learner, env, seeds, episodes, steps, reset_options, progress_bar, hyperparameters, True
+        learner,
+        env,
+        seeds,
+        episodes,
+        steps,
+        reset_options,
+        progress_bar,
+        hyperparameters,
+        record_steps=record == "steps",
     )
-    columns = zip(*source.outcomes, strict=True) if source.outcomes else ([], [], [])
-    record = {
-        key: np.stack(column, 1) if len(column) else np.empty((len(learners), 0))
-        for key, column in zip(("reward", "clicks", "fallen"), columns, strict=True)
-    }
-    return learners, record
-
-
-def learn_seeds_with_returns(
-    learner: str | type[TabularLearner],
-    env: str | Mapping[str, Any] | HexapodParallelEnv,
-    seeds: Iterable[int],
-    *,
-    episodes: int | None = None,
-    steps: int | None = None,
-    reset_options: Mapping[str, Any] | None = None,
-    progress_bar: bool = False,
-    **hyperparameters: Any,
-) -> tuple[list[TabularLearner], np.ndarray]:
-    """:func:`learn_seeds`, and each run's team returns ``[len(seeds), finished episodes]``.
-
-    Row ``i`` is bit for bit what a ``CurveRecorder`` given to seed ``i``'s separate ``learn()``
-    records as ``episode_return`` (an episode cut short by a step budget is not counted).
-    """
-    learners, source = _learn(
-        learner, env, seeds, episodes, steps, reset_options, progress_bar, hyperparameters
-    )
-    return learners, source.team_returns(len(learners[0].layout.agents))
+    if record == "returns":
+        return learners, source.team_returns(len(learners[0].layout.agents))
+    if record == "steps":
+        return learners, _steps(source, len(learners))
+    return learners
 
 
 def batchable(learner: Any, env: Any) -> bool:
@@ -148,7 +128,7 @@ def _learn(
     reset_options: Any,
     progress_bar: bool,
     hyperparameters: dict[str, Any],
-    record_steps: bool = False,
+    record_steps: bool,
 ) -> tuple[list[TabularLearner], RobotRuns]:
     """Check every argument, then learn: the learners and the episodes they learned on."""
     cls = _learner_class(learner)
@@ -169,6 +149,16 @@ def _learn(
     learn_runs(Runs(learners), source, budget, callback)
     source.check_idle()
     return learners, source
+
+
+def _steps(source: RobotRuns, n_runs: int) -> dict[str, np.ndarray]:
+    """Return ``{"reward", "clicks", "fallen"}`` arrays ``[n_runs, steps]`` of every step
+    ``source`` recorded."""
+    columns = zip(*source.outcomes, strict=True) if source.outcomes else ([], [], [])
+    return {
+        key: np.stack(column, 1) if len(column) else np.empty((n_runs, 0))
+        for key, column in zip(("reward", "clicks", "fallen"), columns, strict=True)
+    }
 
 
 def _learner_problem(learner: Any) -> str | None:

@@ -311,7 +311,7 @@ def train_batch(specs: Sequence[RunSpec]) -> tuple[list[tuple[Any, dict[str, Any
     """Train specs that differ only in their seed in one batch (:func:`run_batch`'s learning):
     each run's ``(learner, learning curve)``, and the batch's learning time. Specs that
     :func:`can_batch` rejects raise learn_seeds's ValueError."""
-    from agents.batched import learn_seeds_with_returns
+    from agents.batched import learn_seeds
 
     if not specs or len({seedless(s) for s in specs}) != 1:
         raise ValueError(
@@ -320,10 +320,11 @@ def train_batch(specs: Sequence[RunSpec]) -> tuple[list[tuple[Any, dict[str, Any
     first = specs[0]
     env = make_env(first.env, first.env_options)
     start = time.perf_counter()
-    learners, returns = learn_seeds_with_returns(
+    learners, returns = learn_seeds(
         resolve_learner(first.algo),
         env,
         [run_seeds(s.seed)[0] for s in specs],
+        record="returns",
         **first.budget,
         **first.learner_options,
     )

@@ -10,12 +10,7 @@ import pytest
 
 import agents.training as training
 from agents.base import row_argmax, row_max
-from agents.batched import (
-    batchable,
-    learn_seeds,
-    learn_seeds_with_returns,
-    learn_seeds_with_steps,
-)
+from agents.batched import batchable, learn_seeds
 from agents.callbacks import CurveRecorder
 from agents.ga import GeneticAlgorithm
 from agents.q_learning import CooperativeQ, HystereticQ
@@ -249,8 +244,8 @@ ROUNDING = {"zones": 4, "clicks_per_stroke": 10.0, "fall_penalty": 0.3}
 )  # fmt: skip
 def test_the_returns_are_those_the_separate_runs_recorders_record(name, env, budget, reset_options):
     kwargs = {**env_kwargs(env), "max_cycles": 7} if isinstance(env, dict) else env
-    learners, returns = learn_seeds_with_returns(
-        name, kwargs, SEEDS, reset_options=reset_options, **budget, share="roles"
+    learners, returns = learn_seeds(
+        name, kwargs, SEEDS, reset_options=reset_options, **budget, record="returns", share="roles"
     )
     assert returns.dtype == np.float64 and returns.shape[0] == len(SEEDS)
     for seed, learner, got in zip(SEEDS, learners, returns, strict=True):
@@ -263,13 +258,13 @@ def test_the_returns_are_those_the_separate_runs_recorders_record(name, env, bud
 
 
 def test_a_budget_shorter_than_an_episode_records_no_return():
-    _, returns = learn_seeds_with_returns("cooperative_q", "Kafka", [0, 1], steps=9)
+    _, returns = learn_seeds("cooperative_q", "Kafka", [0, 1], steps=9, record="returns")
     assert returns.shape == (2, 0)
 
 
 @pytest.mark.parametrize("seeds", [[3], [0, 5, 17]])
 def test_the_steps_are_those_the_separate_runs_took(seeds):
-    learners, record = learn_seeds_with_steps("hysteretic_q", "Kafka", seeds, steps=25)
+    learners, record = learn_seeds("hysteretic_q", "Kafka", seeds, steps=25, record="steps")
     assert {key: value.shape for key, value in record.items()} == dict.fromkeys(
         ("reward", "clicks", "fallen"), (len(seeds), 25)
     )
@@ -378,6 +373,8 @@ class Subclassed(CooperativeQ):
         ({"gamma": 1.0}, "gamma"),
         ({"share": "legs"}, "share"),
         ({"exploration": 0.1}, "exploration"),
+        ({"record": "tables"}, r"^record: expected None or one of .*'steps'\), got 'tables'"),
+        ({"record": True}, "record"),
     ],
 )
 def test_bad_input_raises_a_clear_error(arguments, match):

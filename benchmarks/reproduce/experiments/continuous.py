@@ -6,7 +6,7 @@ the same 0.3 s control period, so that robot time is steps x 0.3 s for all:
 
 - discrete, tabular: hysteretic Q and the paper's cooperative Q over ``KafkaPhysics`` (the
   paper's arguments: one table per leg role, linear exploration from 1 to 0 over the run), all
-  seeds of a learner in one batch (:func:`agents.batched.learn_seeds_with_steps`: bit for bit
+  seeds of a learner in one batch (:func:`agents.batched.learn_seeds` recording steps: bit for bit
   the separate runs, with every step's reward, clicks and fall);
 - discrete, deep: PPO shared per leg (``shared_ppo``, :mod:`agents.ppo`, through the deep-learner
   base) over ``KafkaPhysics``, one run per seed with a :class:`agents.callbacks.CurveRecorder`;
@@ -97,13 +97,15 @@ def learn_tabular(name: str, rig: str, seeds: list[int], steps: int, eval_steps:
     """A tabular learner's runs on ``KafkaPhysics`` on ``rig``, one per seed, in one batch: the
     reward, clicks and fall of every step while learning, and each greedy controller's clicks
     per step over ``eval_steps`` after."""
-    from agents.batched import learn_seeds_with_steps
+    from agents.batched import learn_seeds
     from benchmarks.reproduce.kafka import hyperparameters
     from hexapod_envs import kafka_physics_v0
     from hexapod_envs.physics import walk_body
 
     env = kafka_physics_v0.parallel_env(rig=rig)
-    learners, record = learn_seeds_with_steps(name, env, seeds, steps=steps, **hyperparameters())
+    learners, record = learn_seeds(
+        name, env, seeds, steps=steps, record="steps", **hyperparameters()
+    )
     policies = np.stack(
         [learner.greedy_controller().joint_policy(env.model) for learner in learners]
     )
