@@ -272,30 +272,13 @@ class PhysicsContinuousParallelEnv(LegAgentsEnv):
     at most as many substeps as a decision step may have (a ValueError otherwise); None: the
     discrete face's decision period ``frame_skip * timestep`` (0.3 s by default).
 
-    ``render_mode=None``: ``"ansi"`` (the gait diagram of the episode's latest 1024 steps),
-    ``"human"`` (the same, live in the terminal) or ``"rgb_array"`` (MuJoCo's 480 x 360 picture
-    from a camera beside the robot; it needs OpenGL: on a machine without a display set
-    ``MUJOCO_GL=egl`` before ``mujoco`` is imported, or the first render raises a RuntimeError
-    that says so).
+    ``render_mode=None``: as on the discrete face
+    (:class:`~hexapod_envs.physics.envs.PhysicsParallelEnv`).
 
-    The body's physical parameters, as on the discrete face, each a field of
-    :class:`~hexapod_envs.physics.params.PhysicsParams` (its meaning documented there; lengths in
-    metres, masses in kilograms, angles in radians, times in seconds), validated when the env is
-    made (a ValueError naming it; any other option name is a ValueError listing the options):
-
-    - rig and scale: ``rig='treadmill'``, ``body_unit=0.1``;
-    - masses and shapes: ``torso_mass=0.6``, ``torso_thickness=0.04``, ``hip_mass=0.01``,
-      ``leg_mass=0.02``, ``foot_mass=0.03``, ``leg_reach=0.1``, ``leg_drop=0.08``,
-      ``foot_radius=0.012``, ``lift_angle=0.45``;
-    - servos and hinges: ``swing_kp=5.0``, ``lift_kp=20.0``, ``swing_timeconst=0.05``,
-      ``lift_timeconst=0.0``, ``swing_damping=0.4``, ``lift_damping=0.2``, ``armature=0.0005``,
-      ``friction=1.0``;
-    - the substeps: ``timestep=0.004``, ``frame_skip=75`` (the decision period, the default
-      control period), ``phase_delay=0.4`` (the discrete face's phasing, replayed here only by
-      :class:`~hexapod_envs.physics.references.ZonePostureController`);
-    - the belt: ``belt_mass=0.1``, ``belt_damping=1.0``;
-    - resets and falls: ``settle_time=0.5``, ``fall_height=0.85``, ``fall_tilt=0.35``,
-      ``touch_margin=0.002``, ``reset_noise_scale=0.0``.
+    The body's physical parameters are options as on the discrete face (one per field of
+    :class:`~hexapod_envs.physics.params.PhysicsParams`, which documents each), validated alike;
+    ``phase_delay`` (the discrete face's phasing) is replayed here only by
+    :class:`~hexapod_envs.physics.references.ZonePostureController`.
     """
 
     metadata: ClassVar[dict[str, Any]] = {

@@ -100,22 +100,11 @@ class PhysicsParallelEnv(HexapodParallelEnv):
     ``MUJOCO_GL=egl`` before ``mujoco`` is imported, or the first render raises a RuntimeError
     that says so).
 
-    The body's physical parameters, each a field of
-    :class:`~hexapod_envs.physics.params.PhysicsParams` (its meaning documented there; lengths in
-    metres, masses in kilograms, angles in radians, times in seconds), validated when the env is
-    made (a ValueError naming it; any other option name is a ValueError listing the options):
-
-    - rig and scale: ``rig='treadmill'``, ``body_unit=0.1``;
-    - masses and shapes: ``torso_mass=0.6``, ``torso_thickness=0.04``, ``hip_mass=0.01``,
-      ``leg_mass=0.02``, ``foot_mass=0.03``, ``leg_reach=0.1``, ``leg_drop=0.08``,
-      ``foot_radius=0.012``, ``lift_angle=0.45``;
-    - servos and hinges: ``swing_kp=5.0``, ``lift_kp=20.0``, ``swing_timeconst=0.05``,
-      ``lift_timeconst=0.0``, ``swing_damping=0.4``, ``lift_damping=0.2``, ``armature=0.0005``,
-      ``friction=1.0``;
-    - a decision step: ``timestep=0.004``, ``frame_skip=75``, ``phase_delay=0.4``;
-    - the belt: ``belt_mass=0.1``, ``belt_damping=1.0``;
-    - resets and falls: ``settle_time=0.5``, ``fall_height=0.85``, ``fall_tilt=0.35``,
-      ``touch_margin=0.002``, ``reset_noise_scale=0.0``.
+    The body's physical parameters are options too, one per field of
+    :class:`~hexapod_envs.physics.params.PhysicsParams` (``torso_mass``, ``swing_kp``,
+    ``frame_skip``, ...), which documents each one's meaning, unit and default. They are validated
+    when the env is made (a ValueError naming the parameter); any other option name is a
+    ValueError listing the options.
     """
 
     metadata: ClassVar[dict[str, Any]] = {

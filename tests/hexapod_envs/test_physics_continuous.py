@@ -24,8 +24,8 @@ from hexapod_envs import cruse_physics_continuous_v0, kafka_physics_continuous_v
 from hexapod_envs.analysis import tripod_policy
 from hexapod_envs.config import HexapodConfig
 from hexapod_envs.model import HexapodModel
-from hexapod_envs.physics import PhysicsDivergence, PhysicsParams, walk_body
-from hexapod_envs.physics.backend import BODY_OPTIONS, ROBOT_OPTIONS
+from hexapod_envs.physics import PhysicsDivergence, walk_body
+from hexapod_envs.physics.backend import ROBOT_OPTIONS
 from hexapod_envs.physics.continuous import (
     CONTINUOUS_REFUSED,
     TORSO,
@@ -317,21 +317,22 @@ def signature_defaults(env_class) -> list[tuple[str, str]]:
     return [(p.name, repr(p.default)) for p in parameters if p.default is not p.empty]
 
 
-def test_the_arguments_name_every_option_and_parameter_with_its_default():
-    """The static docstrings stay true: the parallel env's names every robot option it takes,
-    every physical parameter and its own arguments, with today's defaults, and no name that is
-    not one, and names each refused option; the central env's names its own arguments."""
+def test_the_arguments_name_every_option_with_its_default_and_the_parameters_place():
+    """The static docstrings stay true: the parallel env's names every robot option it takes
+    and its own arguments, with today's defaults, and no name that is not one, names each
+    refused option and refers to the one place that documents every physical parameter; the
+    central env's names its own arguments."""
     text = arguments(PhysicsContinuousParallelEnv)
-    params, config = PhysicsParams(), HexapodConfig()
+    config = HexapodConfig()
     named = re.findall(r"``([a-z_]+)=([^`]*)``", text)
     taken = [name for name in ROBOT_OPTIONS if name not in CONTINUOUS_REFUSED]
     expected = [(name, repr(getattr(config, name))) for name in taken]
     expected += signature_defaults(PhysicsContinuousParallelEnv)
-    expected += [(name, repr(getattr(params, name))) for name in BODY_OPTIONS]
     assert sorted(named) == sorted(expected)
     words = " ".join(text.split())
     for name in CONTINUOUS_REFUSED:
         assert f"``{name}``" in words
+    assert ":class:`~hexapod_envs.physics.params.PhysicsParams`" in words
     central = re.findall(r"``([a-z_]+)=([^`]*)``", arguments(PhysicsContinuousCentralEnv))
     assert sorted(central) == sorted(signature_defaults(PhysicsContinuousCentralEnv))
 

@@ -221,17 +221,18 @@ def test_docstrings_have_gymnasiums_sections(env_class):
         assert f"\n## {section}\n" in doc
 
 
-def test_the_arguments_name_every_option_and_parameter_with_its_default():
-    """The static docstring stays true: every physical parameter (each documented on its field)
-    and every robot option, with today's defaults, and no name that is not one."""
+def test_the_arguments_name_every_option_with_its_default_and_the_parameters_place():
+    """The static docstring stays true: every robot option and the env's own arguments, with
+    today's defaults, and no name that is not one; the physical parameters by the one place that
+    documents them all, each on its field."""
     arguments = inspect.cleandoc(PhysicsParallelEnv.__doc__).split("\n## Arguments\n")[1]
-    params, config = PhysicsParams(), HexapodConfig()
+    config = HexapodConfig()
     named = re.findall(r"``([a-z_]+)=([^`]*)``", arguments)
     expected = [(name, repr(getattr(config, name))) for name in ROBOT_OPTIONS]
     expected += [("max_cycles", "100"), ("render_mode", "None")]
-    expected += [(name, repr(getattr(params, name))) for name in BODY_OPTIONS]
     assert sorted(named) == sorted(expected)
-    assert set(field_docs(PhysicsParams)) == set(BODY_OPTIONS)
+    assert ":class:`~hexapod_envs.physics.params.PhysicsParams`" in " ".join(arguments.split())
+    assert list(field_docs(PhysicsParams)) == [f.name for f in fields(PhysicsParams)]
     assert "``slip_std`` is refused" in arguments
 
 
