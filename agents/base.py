@@ -66,6 +66,7 @@ from agents.training import (
     TransitionBatch,
     callback_of,
     cells,
+    epsilon_greedy,
     learn_runs,
     update_step,
 )
@@ -294,24 +295,10 @@ class TabularLearner(ABC):
         actions = self.greedy_actions(self.arrays, self.layout.agent_start[index] + flat)
         if explore:
             draw = self.rng.random((2, index.size))
-            actions = self.explore(actions, draw[0], draw[1], self.layout.agent_n_actions[index])
+            n_actions = self.layout.agent_n_actions[index]
+            actions = epsilon_greedy(actions, draw[0], draw[1], n_actions, self.p_explore)
         spaces = self.layout.actions
         return {a: spaces[a].value(x) for a, x in zip(agents, actions.tolist(), strict=True)}
-
-    def explore(
-        self,
-        greedy: np.ndarray,
-        explore_draw: np.ndarray,
-        action_draw: np.ndarray,
-        n_actions: np.ndarray | int,
-    ) -> np.ndarray:
-        """Explore epsilon-greedily: replace each ``greedy`` action by a random one where its
-        uniform ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform in
-        ``[0, 1)``) scaled to its ``n_actions``. All four broadcast together."""
-        explore = explore_draw < self.p_explore
-        random = (action_draw * n_actions).astype(np.int64)
-        # np.where(explore, random, greedy), as arithmetic: several times faster on many actions
-        return greedy + explore * (random - greedy)
 
     # -- learning --------------------------------------------------------------------------------
     def update(self, transition: Transition) -> None:

@@ -13,8 +13,9 @@ Each run is exactly what its learner's own ``learn()`` would be:
 - every episode starts with one double drawn from the run's generator, the env's reset seed
   (:func:`episode_seed`); every step then draws ``random((2, n_live))`` from it (the
   epsilon-greedy numbers of the live agents); nothing else is drawn;
-- the acting, exploration and update are the learner class's own (``greedy_actions``,
-  ``explore``, ``update_batch``), on the runs' arrays stacked together (:class:`Runs`);
+- the acting and update are the learner class's own (``greedy_actions``, ``update_batch``), on
+  the runs' arrays stacked together (:class:`Runs`), exploring epsilon-greedily
+  (:func:`epsilon_greedy`) with the learner's ``p_explore``;
 - the budget (steps or episodes) and the exploration schedule span the whole call.
 
 Callbacks see the env's own transitions; where runs are batched over seeds there are none, and
@@ -136,7 +137,8 @@ def callback_of(
 # -- the loop ---------------------------------------------------------------------------------
 class Learner(Protocol):
     """Describe what the loop needs of a learner (``TabularLearner`` has it): its tables'
-    layout, its generator and counters, and its rule's acting and update."""
+    layout, its generator and counters, its exploration probability now, and its rule's acting
+    and update."""
 
     layout: TableLayout
     arrays: dict[str, np.ndarray]
@@ -148,15 +150,26 @@ class Learner(Protocol):
 
     def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray: ...
 
-    def explore(
-        self,
-        greedy: np.ndarray,
-        explore_draw: np.ndarray,
-        action_draw: np.ndarray,
-        n_actions: np.ndarray | int,
-    ) -> np.ndarray: ...
+    @property
+    def p_explore(self) -> float: ...
 
     def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None: ...
+
+
+def epsilon_greedy(
+    greedy: np.ndarray,
+    explore_draw: np.ndarray,
+    action_draw: np.ndarray,
+    n_actions: np.ndarray | int,
+    p_explore: float,
+) -> np.ndarray:
+    """Return ``greedy`` with each action replaced by a random one where its uniform
+    ``explore_draw < p_explore``; the random action is ``action_draw`` (uniform in ``[0, 1)``)
+    scaled to its ``n_actions``. The four arrays broadcast together."""
+    explore = explore_draw < p_explore
+    random = (action_draw * n_actions).astype(np.int64)
+    # np.where(explore, random, greedy), as arithmetic: several times faster on many actions
+    return greedy + explore * (random - greedy)
 
 
 def learn_runs(runs: Runs, source: EpisodeSource, budget: Budget, callback: Callback) -> None:
@@ -182,7 +195,7 @@ def learn_runs(runs: Runs, source: EpisodeSource, budget: Budget, callback: Call
             rows = runs.rows(source.observations, live)
             draw = draws.take(2 * live.size).reshape(2, live.size, runs.n)
             greedy = learner.greedy_actions(runs.arrays, rows)
-            actions = learner.explore(greedy, draw[0], draw[1], n_actions[live])
+            actions = epsilon_greedy(greedy, draw[0], draw[1], n_actions[live], learner.p_explore)
             step = source.step(actions)
             next_rows = runs.rows(step.next_observations, live)
             update_step(
