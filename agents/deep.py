@@ -59,9 +59,9 @@ import json
 import pickle
 from collections.abc import Iterator, Mapping
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
-from typing import Any, ClassVar
+from typing import Any, ClassVar, TypeVar
 
 import numpy as np
 import torch
@@ -117,6 +117,23 @@ def net_arch(value: Any) -> tuple[int, ...]:
     return tuple(int(w) for w in value)
 
 
+Hyperparameters = TypeVar("Hyperparameters")
+
+
+def hyperparameters_of(cls: type[Hyperparameters], kwargs: Mapping[str, Any]) -> Hyperparameters:
+    """Return the dataclass of hyperparameters ``cls`` made of ``kwargs``.
+
+    Raises:
+        ValueError: an unknown name (naming every field of ``cls``), or a bad value (its own
+            checks').
+    """
+    names = [f.name for f in fields(cls)]
+    unknown = sorted(set(kwargs) - set(names))
+    if unknown:
+        raise ValueError(f"unknown hyperparameter(s) {unknown}; the hyperparameters are {names}")
+    return cls(**kwargs)
+
+
 @dataclass(frozen=True)
 class DeepHyperparameters:
     """The settings every deep learner takes, validated on construction."""
@@ -134,19 +151,8 @@ class DeepHyperparameters:
         check.integer("torch_threads", self.torch_threads, 1)
         object.__setattr__(self, "net_arch", net_arch(self.net_arch))
 
-    @classmethod
-    def from_kwargs(cls, kwargs: Mapping[str, Any]) -> DeepHyperparameters:
-        """The settings of ``kwargs``; an unknown name is a ValueError naming every known one."""
-        names = ["n_envs", "net_arch", "torch_threads"]
-        unknown = sorted(set(kwargs) - set(names))
-        if unknown:
-            raise ValueError(
-                f"unknown hyperparameter(s) {unknown}; the hyperparameters are {names}"
-            )
-        return cls(**kwargs)
-
     def to_dict(self) -> dict[str, Any]:
-        """Every hyperparameter by name (what :meth:`from_kwargs` takes back)."""
+        """Every hyperparameter by name (what :func:`hyperparameters_of` takes back)."""
         return {
             "n_envs": self.n_envs,
             "net_arch": list(self.net_arch),
@@ -250,7 +256,7 @@ class DeepLearner:
     @classmethod
     def _hyperparameters(cls, kwargs: Mapping[str, Any]):
         """The learner's settings of ``kwargs`` (a ValueError naming a bad or unknown one)."""
-        return DeepHyperparameters.from_kwargs(kwargs)
+        return hyperparameters_of(DeepHyperparameters, kwargs)
 
     def _build(self, venv: HexapodVecEnv, seed: int) -> None:
         """Build the networks for ``venv``'s spaces, seeded with ``seed``."""

@@ -46,14 +46,14 @@ learner acts exactly as the saved one, and further training starts a new buffer.
 from __future__ import annotations
 
 from collections.abc import Mapping
-from dataclasses import asdict, dataclass, fields
+from dataclasses import asdict, dataclass
 from typing import Any
 
 import numpy as np
 import torch
 from stable_baselines3 import DQN
 
-from agents.deep import net_arch, torch_threads
+from agents.deep import hyperparameters_of, net_arch, torch_threads
 from agents.sb3_adapter import HexapodVecEnv
 from agents.sb3_learner import CentralSB3Learner, SB3Learner, SharedSB3Learner
 from hexapod_envs import validation as check
@@ -123,16 +123,6 @@ class DQNHyperparameters:
         check.flag("independent_exploration", self.independent_exploration)
         object.__setattr__(self, "net_arch", net_arch(self.net_arch))
 
-    @classmethod
-    def from_kwargs(cls, kwargs: Mapping[str, Any]) -> DQNHyperparameters:
-        names = [f.name for f in fields(cls)]
-        unknown = sorted(set(kwargs) - set(names))
-        if unknown:
-            raise ValueError(
-                f"unknown hyperparameter(s) {unknown}; the hyperparameters are {names}"
-            )
-        return cls(**kwargs)
-
     def sb3_kwargs(self) -> dict[str, Any]:
         """The arguments of SB3's ``DQN``."""
         own = ("n_envs", "net_arch", "torch_threads", "independent_exploration")
@@ -181,7 +171,7 @@ class DQNBaseline(SB3Learner):
 
     @classmethod
     def _hyperparameters(cls, kwargs: Mapping[str, Any]) -> DQNHyperparameters:
-        return DQNHyperparameters.from_kwargs(kwargs)
+        return hyperparameters_of(DQNHyperparameters, kwargs)
 
     def _build(self, venv: HexapodVecEnv, seed: int) -> None:
         h = self.hyperparameters
