@@ -147,15 +147,19 @@ def seeds_row(results: dict) -> list[list[str]]:
     )
 
 
+def _best_cooperative_q_row(searched: str, found: str) -> list[list[str]]:
+    """Return the row of the best cooperative Q-learning among ``searched`` against the paper's
+    speed, ``found`` being what this reproduction measured."""
+    return claim(f"cooperative Q-learning, the best of {searched}", "about 6 clicks/step", found)
+
+
 def search_row(results: dict) -> list[list[str]]:
     """The TPE search's best trial, that setting on fresh seeds, and whether it reaches 6."""
     data = results["search"]
     best, fresh = data["best"], data["best_held_out"]
     verdict = "it reaches" if data["reaches_paper_speed"] else "no trial reaches"
-    return claim(
-        f"cooperative Q-learning, the best of a TPE search over every open choice "
-        f"({data['trials']} trials x {data['seeds']} seeds)",
-        "about 6 clicks/step",
+    return _best_cooperative_q_row(
+        f"a TPE search over every open choice ({data['trials']} trials x {data['seeds']} seeds)",
         f"trial {best['trial']}: {best['speed_mean']:.1f} clicks/step, on "
         f"{fresh['seeds']} fresh seeds {fresh['speed_mean']:.1f} "
         f"[{fresh['speed_low']:.1f}, {fresh['speed_high']:.1f}]; {verdict} "
@@ -203,9 +207,8 @@ def sensitivity_row(results: dict) -> list[list[str]]:
     good = sensitivity.GOOD * PAPER_SPEED
     reproduced = any(row["speed_mean"] >= good for row in table)
     verdict = "some setting reproduces 6" if reproduced else "no setting reproduces 6"
-    return claim(
-        "cooperative Q-learning, the best of γ, initial Q, p_explore start and fall cost",
-        "about 6 clicks/step",
+    return _best_cooperative_q_row(
+        "γ, initial Q, p_explore start and fall cost",
         f"{_level(near)}: {near['speed_mean']:.1f} clicks/step over {near['seeds']} seeds; "
         f"{verdict}",
     )
