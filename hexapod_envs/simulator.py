@@ -24,8 +24,12 @@ separate environments, stepped together)."""
 def draw_each(
     rng: Generators, n: int, draw: Callable[[np.random.Generator, int], np.ndarray]
 ) -> np.ndarray:
-    """``draw(rng, n)`` (the draws of ``n`` robots), or, given one generator per robot, every
-    robot's ``draw(generator, 1)`` in turn, stacked along the first axis."""
+    """Return ``draw(rng, n)`` (the draws of ``n`` robots), or, given one generator per robot,
+    every robot's ``draw(generator, 1)`` in turn, stacked along the first axis.
+
+    Raises:
+        ValueError: a sequence of generators that is not ``n`` long.
+    """
     if isinstance(rng, np.random.Generator):
         return draw(rng, n)
     if len(rng) != n:
@@ -36,7 +40,7 @@ def draw_each(
 
 
 class FailureSampler:
-    """Draws which legs' actions fail: each leg independently with probability ``p``, as one bit
+    """Draw which legs' actions fail: each leg independently with probability ``p``, as one bit
     mask per robot (leg ``j`` at bit ``n_legs - 1 - j``, its place in a joint action of two-action
     legs).
 
@@ -80,7 +84,7 @@ class FailureSampler:
         return threshold, alias
 
     def draw(self, rng: Generators, n: int) -> np.ndarray:
-        """``[n]`` failure masks (see :data:`Generators`: one generator per robot gives each
+        """Return ``[n]`` failure masks (see :data:`Generators`: one generator per robot gives each
         robot the mask :meth:`draw_one` draws from it)."""
         if isinstance(rng, np.random.Generator):
             half = rng.bit_generator.random_raw((n + 1) // 2).view(np.uint32)[:n]
@@ -91,27 +95,27 @@ class FailureSampler:
         return self.pick[2 * column + (half < self.bound[column])]
 
     def draw_one(self, rng: np.random.Generator) -> int:
-        """One robot's failure mask: :meth:`draw` of one robot, in Python integers."""
+        """Return one robot's failure mask: :meth:`draw` of one robot, in Python integers."""
         word = rng.bit_generator.random_raw()
         half = word & 0xFFFFFFFF if self._low_half_first else word >> 32
         column = half >> self._shift
         return self._pick[2 * column + (half < self._bound[column])]
 
     def bits(self, masks: np.ndarray) -> np.ndarray:
-        """``[n, n_legs]`` bool: the legs whose action fails."""
+        """Return ``[n, n_legs]`` bool, the legs whose action fails under ``masks [n]``."""
         return ((masks[:, None] >> self.shifts) & 1).astype(bool)
 
 
 def random_zones(model: HexapodModel, rng: Generators, n: int) -> np.ndarray:
-    """``[n, n_legs]`` random starts: each leg's zone uniform, so that joint states are uniform
-    (lifted legs then held up; see :data:`Generators`)."""
+    """Return ``[n, n_legs]`` random starts: each leg's zone uniform, so that joint states are
+    uniform (lifted legs then held up; see :data:`Generators`)."""
     drawn = draw_each(rng, n, lambda g, k: g.integers(0, model.n_zones, size=(k, model.n_legs)))
     return model.hold_lifted(drawn)
 
 
 def observe_states(model: HexapodModel, state: np.ndarray) -> np.ndarray:
-    """``[n, n_legs]``: each leg's observation, as one mixed-radix index (self first), of the
-    joint states ``state [n]`` (through :attr:`HexapodModel.observation_table` where there is
+    """Return ``[n, n_legs]`` each leg's observation, as one mixed-radix index (self first), of
+    the joint states ``state [n]`` (through :attr:`HexapodModel.observation_table` where there is
     one)."""
     table = model.observation_table
     if table is None:
@@ -120,7 +124,7 @@ def observe_states(model: HexapodModel, state: np.ndarray) -> np.ndarray:
 
 
 def slip_draws(rng: Generators, n: int) -> np.ndarray:
-    """``[n]`` standard normal draws for the slip of ``n`` robots (see :data:`Generators`)."""
+    """Return ``[n]`` standard normal draws for the slip of ``n`` robots (:data:`Generators`)."""
     return draw_each(rng, n, lambda g, k: g.standard_normal(k))
 
 
@@ -131,10 +135,15 @@ def odometer_reward(
     fallen: np.ndarray,
     fall_share: float = 1.0,
 ) -> tuple[np.ndarray, np.ndarray]:
-    """The odometers ``[n]`` after walking ``clicks [n]``, and the step's reward: the clicks
-    (with ``odometer="integer"``, the whole clicks the odometer passed instead) less
-    ``fall_share * fall_clicks`` on a fall (``fallen [n]``; a step shorter than a decision step
-    is charged its share of the penalty). Every backend's reward is this."""
+    """Return the odometers ``[n]`` after walking ``clicks [n]``, and the step's reward.
+
+    Every backend's reward is this: the clicks (with ``odometer="integer"``, the whole clicks the
+    odometer passed instead) less ``fall_share * fall_clicks`` on a fall (``fallen [n]``; a step
+    shorter than a decision step is charged its share of the penalty).
+
+    Returns:
+        ``(odometer, reward)``, two new arrays ``[n]``.
+    """
     after = odometer + clicks
     walked = clicks
     if model.config.odometer == "integer":
@@ -144,7 +153,7 @@ def odometer_reward(
 
 @dataclass
 class StepOutcome:
-    """What one step of a batch returns, each an array over the robots."""
+    """Hold what one step of a batch returns, each an array over the robots."""
 
     reward: np.ndarray  # [N] float64 clicks, fall penalty included
     clicks: np.ndarray  # [N] float64 distance walked this step, in clicks
@@ -152,7 +161,7 @@ class StepOutcome:
 
 
 class RobotBatch:
-    """The joint states and odometers of ``n`` robots sharing one model: the kinematic backend.
+    """Step ``n`` robots sharing one model through their joint states: the kinematic backend.
 
     Attributes (arrays over the robots; :meth:`reset` writes into them, a step may replace them
     by new arrays, so read them from the batch after each call rather than keep them):
@@ -190,26 +199,29 @@ class RobotBatch:
             )
 
     def draws_random(self, init=None) -> bool:
-        """Whether :meth:`reset` with ``init`` or a step draws random numbers (a random start,
-        action failures, slip)."""
+        """Return whether :meth:`reset` with ``init`` or a step draws random numbers (a random
+        start, action failures, slip)."""
         config = self.model.config
         return self.model.start(init) is None or self.failures is not None or config.slip_std > 0
 
     @property
     def zones(self) -> np.ndarray:
-        """``[n, n_legs]`` zone indices (decoded from the joint states)."""
+        """Return ``[n, n_legs]`` zone indices (decoded from the joint states: a fresh array)."""
         return self.model.decode_state(self.state)
 
     def observe_index(self) -> np.ndarray:
-        """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
+        """Return ``[n, n_legs]`` each leg's observation as one mixed-radix index (self first)."""
         return observe_states(self.model, self.state)
 
     def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
         """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default).
 
-        ``init`` is anything :meth:`HexapodModel.parse_init` takes; ``"random"`` draws each leg's
-        zone uniformly, so that joint states are uniform (from one generator per robot reset, if
-        ``rng`` is a sequence).
+        Args:
+            rng: the generators of a random start (:data:`Generators`: one per robot reset, if a
+                sequence).
+            init: anything :meth:`HexapodModel.parse_init` takes; ``"random"`` draws each leg's
+                zone uniformly, so that joint states are uniform.
+            mask: ``[n]`` bool, the robots to reset; None: all.
         """
         model = self.model
         start = model.start(init)
@@ -227,7 +239,11 @@ class RobotBatch:
         become new arrays.
 
         The actions must be valid (integers in ``[0, n_actions)``): the environments check what
-        their users give them once, so that this hot path does not check it again."""
+        their users give them once, so that this hot path does not check it again.
+
+        Returns:
+            Every robot's reward, clicks walked and fall.
+        """
         return self._advance(actions, None, rng)
 
     def step_joint(self, joint_actions: np.ndarray, rng: Generators) -> StepOutcome:
@@ -235,11 +251,16 @@ class RobotBatch:
         return self._advance(None, joint_actions, rng)
 
     def step_one(self, joint_action: int, rng: np.random.Generator) -> tuple[float, float, bool]:
-        """Step a batch of one robot with a valid joint action: ``(reward, clicks, fallen)`` as
-        Python scalars, with the same draws and the same results as :meth:`step_joint`.
+        """Step a batch of one robot with a valid joint action, with the same draws and the same
+        results as :meth:`step_joint`.
 
-        The scalar fast path of a single env over the tables: it repeats, on Python scalars,
-        :meth:`_failed`'s cleared bits and :func:`odometer_reward` (tested equal to them)."""
+        It is the scalar fast path of a single env over the tables: it repeats, on Python
+        scalars, :meth:`_failed`'s cleared bits and :func:`odometer_reward` (tested equal to
+        them).
+
+        Returns:
+            ``(reward, clicks, fallen)`` as Python scalars.
+        """
         if self.n != 1 or self._scalar is None:
             outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
             return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
@@ -266,7 +287,7 @@ class RobotBatch:
         return reward - fall_clicks * fallen, clicks, fallen
 
     def _failed(self, joint, masks):
-        """The joint actions ``joint`` (an int, or ``[n]``) with the legs of the failure
+        """Return the joint actions ``joint`` (an int, or ``[n]``) with the legs of the failure
         ``masks`` (alike) taking their zones' stay action instead."""
         if self._failing_clears_bits:
             return joint & ~masks

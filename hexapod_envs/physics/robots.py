@@ -38,7 +38,7 @@ SLIP_REFUSED = (
 
 
 class PhysicsRobotBatch:
-    """``n`` simulated robots of one model on their rigs (treadmill or ground).
+    """Simulate ``n`` robots of one model in MuJoCo on their rigs (treadmill or ground).
 
     A decision step: each leg's basis behaviour (the model's, after any ``p_fail`` failure, which
     makes the leg stay) picks its target zone; the servos drive every leg to its target posture
@@ -50,7 +50,6 @@ class PhysicsRobotBatch:
     phase switch and at the end of the step); ``odometer="integer"`` acts on top as in
     :class:`RobotBatch`. A fall ends nothing here. ``slip_std`` is refused (:data:`SLIP_REFUSED`).
 
-
     Args:
         model: the configuration (zones, basis, faults, ``p_fail``, rewards, ``init``) and
             morphology.
@@ -61,6 +60,7 @@ class PhysicsRobotBatch:
             ``OMP_NUM_THREADS``).
 
     Raises:
+        ValueError: a bad ``n``, ``n_threads`` or ``params``, or a ``slip_std`` other than 0.
         PhysicsDivergence: when a simulation diverges (NaN, absurd positions or speeds, a MuJoCo
             warning), naming the robot and its step; the robots' state is then undefined.
     """
@@ -93,25 +93,32 @@ class PhysicsRobotBatch:
 
     @property
     def zones(self) -> np.ndarray:
-        """``[n, n_legs]`` the zones measured after the last reset or step (decoded from the
-        joint states: a fresh array)."""
+        """Return ``[n, n_legs]`` the zones measured after the last reset or step (decoded from
+        the joint states: a fresh array)."""
         return self.model.decode_state(self.state)
 
     def draws_random(self, init=None) -> bool:
-        """Whether :meth:`reset` with ``init`` or a step draws random numbers (a random start,
-        reset noise, action failures)."""
+        """Return whether :meth:`reset` with ``init`` or a step draws random numbers (a random
+        start, reset noise, action failures)."""
         noisy = self.params.reset_noise_scale > 0
         return self.model.start(init) is None or noisy or self.failures is not None
 
     def observe_index(self) -> np.ndarray:
-        """``[n, n_legs]``: each leg's observation as one mixed-radix index (self first)."""
+        """Return ``[n, n_legs]`` each leg's observation as one mixed-radix index (self first)."""
         return observe_states(self.model, self.state)
 
     def reset(self, rng: Generators, init=None, mask: np.ndarray | None = None) -> None:
-        """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default; as
-        :meth:`RobotBatch.reset`, or an ``[k, n_legs]`` array of zones, a start for each of the
-        ``k`` robots reset): legs at the initial zones' postures (plus ``reset_noise_scale``
-        noise), the body settled; the zones are then measured."""
+        """Reset the robots in ``mask`` (all by default) to ``init`` (the model's by default).
+
+        The legs start at the initial zones' postures (plus ``reset_noise_scale`` noise), the body
+        settles, and the zones are then measured.
+
+        Args:
+            rng: the generators of a random start and of the reset noise (:data:`Generators`).
+            init: as :meth:`RobotBatch.reset`'s, or an ``[k, n_legs]`` array of zones, a start
+                for each of the ``k`` robots reset.
+            mask: ``[n]`` bool, the robots to reset; None: all.
+        """
         model = self.model
         ids = np.arange(self.n) if mask is None else np.flatnonzero(mask)
         if isinstance(init, np.ndarray) and init.ndim == 2:
@@ -146,8 +153,18 @@ class PhysicsRobotBatch:
         frames: int = 1,
     ) -> StepOutcome:
         """Step every robot with valid per-leg ``actions [n, n_legs]``; ``state`` and ``odometer``
-        become new arrays. ``on_frame()``, if given, is called ``frames`` times during the step,
-        at equal intervals of simulated time (the last at its end), to render it."""
+        become new arrays.
+
+        Args:
+            actions: every leg's basis behaviour, integers in ``[0, n_actions)`` (not checked).
+            rng: the generators of the action failures (:data:`Generators`).
+            on_frame: if given, called ``frames`` times during the step, at equal intervals of
+                simulated time (the last at its end), to render it.
+            frames: how many times ``on_frame`` is called.
+
+        Returns:
+            Every robot's reward, clicks walked and fall.
+        """
         return self._advance(actions, rng, on_frame, frames)
 
     def step_joint(
@@ -163,14 +180,18 @@ class PhysicsRobotBatch:
         return self._advance(self.model.decode_action(joint_actions), rng, on_frame, frames)
 
     def step_one(self, joint_action: int, rng: Generators) -> tuple[float, float, bool]:
-        """Step a batch of one robot with a joint action: ``(reward, clicks, fallen)`` as Python
-        scalars (the same draws and physics as :meth:`step_joint`)."""
+        """Step a batch of one robot with a joint action (the same draws and physics as
+        :meth:`step_joint`).
+
+        Returns:
+            ``(reward, clicks, fallen)`` as Python scalars.
+        """
         outcome = self.step_joint(np.array([joint_action], dtype=np.int64), rng)
         return float(outcome.reward[0]), float(outcome.clicks[0]), bool(outcome.fallen[0])
 
     def hold_targets(self, targets: np.ndarray, nstep: int) -> StepOutcome:
-        """The continuous control path: hold every robot's servo targets ``targets [n, n_legs,
-        2]`` (radians, swing and lift; within the servos' ``ctrlrange``) for ``nstep`` substeps.
+        """Hold every robot's servo targets ``targets [n, n_legs, 2]`` (radians, swing and lift;
+        within the servos' ``ctrlrange``) for ``nstep`` substeps: the continuous control path.
 
         The reward is the odometer's advance in clicks, less the share ``nstep / frame_skip`` of
         the fall penalty on a fall (:meth:`BodyLayout.fallen` at the end, a foot counting as held
