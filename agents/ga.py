@@ -56,7 +56,7 @@ _GA_ENV = "env (the GA scores controllers on a hexapod model)"
 
 @dataclass(frozen=True)
 class GAOptions:
-    """The GA's options, validated on construction."""
+    """Hold the GA's options, validated on construction (a ValueError naming a bad one)."""
 
     fitness: str = "reach"
     """``"reach"``: the fraction of all joint states whose limit cycle is the target gait (the
@@ -68,7 +68,9 @@ class GAOptions:
     """``"tournament"`` (the fittest of ``tournament_size`` drawn uniformly, with replacement) or
     ``"truncation"`` (parents drawn uniformly from the best ``truncation_fraction``)."""
     tournament_size: int = 3
+    """Controllers drawn per tournament (``selection="tournament"``)."""
     truncation_fraction: float = 0.5
+    """The best fraction of the population parents are drawn from (``selection="truncation"``)."""
     crossover: str = "uniform"
     """``"uniform"`` (each gene from either parent), ``"one_point"`` (a prefix of the genome from
     one parent, the rest from the other) or ``"per_table"`` (each role table whole from either)."""
@@ -93,8 +95,7 @@ class GAOptions:
     """Starts sampled (once) for a fitness measured by walking (a physics env's)."""
     walk_steps: int = 20
     """Decision steps walked from each start for a fitness measured by walking: a generation
-    costs ``population_size * walk_starts * walk_steps`` robot steps (about 1000 a second on 2
-    cores for the MuJoCo body)."""
+    costs ``population_size * walk_starts * walk_steps`` robot steps."""
     seed: int | None = None
 
     def __post_init__(self) -> None:
@@ -120,15 +121,16 @@ class GAOptions:
 
 
 class GenerationCallback(Callback):
-    """A callback that also hears of every generation of :meth:`GeneticAlgorithm.learn`."""
+    """Hear of every generation of :meth:`GeneticAlgorithm.learn` too (a callback)."""
 
     def on_generation(self) -> bool:
-        """After each generation (``self.learner.history[-1]`` describes it); False stops."""
+        """Act after each generation (``self.learner.history[-1]`` describes it); return False
+        to stop the run."""
         return True
 
 
 class GenerationProgressBar(ProgressBarCallback, GenerationCallback):
-    """The tqdm progress bar over the generations of a GA run."""
+    """Show a tqdm progress bar over the generations of a GA run."""
 
     def on_generation(self) -> bool:
         self.bar.update(1)
@@ -136,7 +138,7 @@ class GenerationProgressBar(ProgressBarCallback, GenerationCallback):
 
 
 class GeneticAlgorithm:
-    """Evolves CA lookup tables on a hexapod env towards a target gait.
+    """Evolve CA lookup tables on a hexapod env towards a target gait.
 
     The GA scores whole controllers (exactly over every joint state on the kinematic model, by
     walks from sampled starts on a physics env's robots), so it does not learn from single
@@ -150,6 +152,10 @@ class GeneticAlgorithm:
             joint states of an ordered cycle (see :func:`agents.controller.target_cycle`); a
             ValueError when the robot cannot walk it. The speed fitness takes no target.
         **options: the fields of :class:`GAOptions`.
+
+    Raises:
+        TypeError: an unknown option (naming the closest known one).
+        ValueError: a bad option, share or target, or an env that is not a hexapod env.
 
     Attributes:
         population: ``[population_size, n_genes]`` int genomes of the current generation.
@@ -172,7 +178,8 @@ class GeneticAlgorithm:
         self._record(0.0)
 
     def _build(self, env, share, target, options: dict) -> None:
-        """Everything but the population: options, layout, model, fitness, genome and generator."""
+        """Build everything but the population: options, layout, model, fitness, genome and
+        generator."""
         known = list(GAOptions.__dataclass_fields__)
         unknown = sorted(set(options) - set(known))
         if unknown:
@@ -199,10 +206,11 @@ class GeneticAlgorithm:
 
     @property
     def n_genes(self) -> int:
+        """Return the length of a genome (one gene per row of every table)."""
         return int(self.gene_high.size)
 
     def _model_of(self, env):
-        """The env's hexapod model, checked against the layout."""
+        """Return the env's hexapod model, checked against the layout."""
         model = hexapod_model(env, _GA_ENV)
         if tuple(env.possible_agents) != self.layout.agents:
             raise ValueError(
@@ -214,15 +222,16 @@ class GeneticAlgorithm:
         return model
 
     def _walks(self, env) -> Walks | None:
-        """The walks that measure fitness on ``env``'s robots where they are not the kinematic
-        model's (None: the fitness is exact)."""
+        """Return the walks that measure fitness on ``env``'s robots where they are not the
+        kinematic model's (None: the fitness is exact)."""
         if getattr(env, "backend", KINEMATIC) is KINEMATIC:
             return None
         opts = self.options
         return Walks(env, opts.walk_starts, opts.walk_steps, opts.seed)
 
     def _target(self, target) -> np.ndarray | None:
-        """The reach fitness's target cycle on the current model (None for the speed fitness)."""
+        """Return the reach fitness's target cycle on the current model (None for the speed
+        fitness)."""
         if self.options.fitness == "speed":
             if target is not None:
                 raise ValueError(
@@ -245,7 +254,7 @@ class GeneticAlgorithm:
 
     @property
     def fitness_label(self) -> str:
-        """What the fitness measures, in words (for plots and reports)."""
+        """Return what the fitness measures, in words (for plots and reports)."""
         if self.walks is not None:
             sample = f"{self.walks.n_starts} sampled starts, {self.walks.steps} steps each, walked"
             if self.options.fitness == "speed":
@@ -257,20 +266,21 @@ class GeneticAlgorithm:
 
     # -- fitness ----------------------------------------------------------------------------------
     def leg_tables(self, genomes: np.ndarray) -> list[np.ndarray]:
-        """Per leg, in agent order, its table ``[..., n_observations]`` out of ``genomes``."""
+        """Return per leg, in agent order, its table ``[..., n_observations]`` out of
+        ``genomes [..., n_genes]``."""
         return [genomes[..., self.table_slices[self.layout.groups[a]]] for a in self.layout.agents]
 
     def policies(self, genomes: np.ndarray) -> np.ndarray:
-        """``[..., S]``: the joint policy of each genome."""
+        """Return ``[..., S]`` the joint policy of each genome of ``genomes [..., n_genes]``."""
         return analysis.joint_policy_from_tables(self.model, self.leg_tables(np.asarray(genomes)))
 
     def successors(self, genomes: np.ndarray) -> np.ndarray:
-        """``[..., S]``: the joint-state map of each genome."""
+        """Return ``[..., S]`` the joint-state map (each state's successor) of each genome."""
         return analysis.successors(self.model, self.policies(genomes))
 
     def fitness(self, genomes: np.ndarray) -> np.ndarray:
-        """``[...]``: the fitness (the option's) of genomes ``[..., n_genes]``; one vectorised call
-        for a whole population."""
+        """Return ``[...]`` the fitness (the option's) of genomes ``[..., n_genes]``, in one
+        vectorised call for a whole population."""
         if self.walks is not None:
             return self._walked(self.policies(np.atleast_2d(genomes))).reshape(
                 np.shape(genomes)[:-1]
@@ -316,7 +326,7 @@ class GeneticAlgorithm:
 
     # -- one generation ---------------------------------------------------------------------------
     def _select(self, n: int) -> np.ndarray:
-        """Indices of ``n`` parents."""
+        """Return the indices of ``n`` parents, drawn by the option's selection."""
         opts, size = self.options, self.order.size
         if opts.selection == "tournament":
             drawn = self.rng.integers(0, size, size=(n, opts.tournament_size))
@@ -325,7 +335,7 @@ class GeneticAlgorithm:
         return pool[self.rng.integers(0, pool.size, size=n)]
 
     def _crossover_mask(self, n: int) -> np.ndarray:
-        """``[n, n_genes]`` bool: the child takes the gene from its first parent."""
+        """Return ``[n, n_genes]`` bool, where the child takes the gene from its first parent."""
         opts, rng = self.options, self.rng
         if opts.crossover == "uniform":
             mask = rng.random((n, self.n_genes)) < 0.5
@@ -377,9 +387,21 @@ class GeneticAlgorithm:
 
         On an env other than the one it was scored on, the current population is rescored on
         ``env``'s robots first, so that a run can go on with another variant of the same robot (a
-        fault, say). Callbacks get ``init_callback``,
-        ``on_training_start`` and ``on_training_end``; a :class:`GenerationCallback` also
-        ``on_generation`` after each generation, and stops the run by returning False.
+        fault, say).
+
+        Args:
+            env: a hexapod env with the agents the GA was made for.
+            generations: how many generations to breed (integer >= 0); None: the option's.
+            callbacks: they get ``init_callback``, ``on_training_start`` and
+                ``on_training_end``; a :class:`GenerationCallback` also ``on_generation`` after
+                each generation, and stops the run by returning False.
+            progress_bar: a progress bar over the generations.
+
+        Returns:
+            The GA itself.
+
+        Raises:
+            ValueError: a bad ``generations``, or an env the GA's controllers do not fit.
         """
         generations = self.options.generations if generations is None else generations
         check.integer("generations", generations, 0)
@@ -407,20 +429,22 @@ class GeneticAlgorithm:
 
     @property
     def best_genome(self) -> np.ndarray:
+        """Return a copy of the best genome of the current generation."""
         return self.population[self.order[0]].copy()
 
     @property
     def best_fitness(self) -> float:
+        """Return the best fitness of the current generation."""
         return float(self.scores.max())
 
     def greedy_controller(self) -> LookupTableController:
-        """The best controller of the current generation."""
+        """Return the best controller of the current generation."""
         genome = self.best_genome
         tables = {key: genome[sl] for key, sl in self.table_slices.items()}
         return LookupTableController(self.layout, tables)
 
     def act(self, observations: dict, explore: bool = False) -> dict:
-        """The best controller's actions for the agents in ``observations``.
+        """Return the best controller's actions for the agents in ``observations``.
 
         The GA explores through its population, not through actions: ``explore`` is accepted for
         the learners' common surface and changes nothing.
@@ -447,7 +471,10 @@ class GeneticAlgorithm:
     @classmethod
     def load(cls, path: str | Path, env) -> GeneticAlgorithm:
         """Read a GA saved by :meth:`save`, for ``env``; learning continues where it stopped.
-        Whatever is wrong with the file is a ValueError naming it."""
+
+        Raises:
+            ValueError: whatever is wrong with the file, naming it.
+        """
         build = functools.partial(cls._from_saved, env=env)
         return load_npz(path, "meta", "a genetic algorithm file", (FORMAT, FORMAT_VERSION), build)
 
