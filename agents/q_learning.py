@@ -25,7 +25,7 @@ from hexapod_envs import validation as check
 
 
 class CooperativeQ(TabularLearner):
-    """The paper's cooperative Q-learning::
+    """Learn by the paper's cooperative Q-learning::
 
         r_max(s, a) <- max(r_max(s, a), r)
         Q(s, a)     <- r_max(s, a) + gamma * max_a' Q(s', a')
@@ -37,6 +37,9 @@ class CooperativeQ(TabularLearner):
     Args:
         initial_value: the initial Q value (the paper does not say; 0 by default).
         env, share, gamma, exploration, seed: see :class:`agents.base.TabularLearner`.
+
+    Raises:
+        ValueError: a bad hyperparameter, named.
     """
 
     name = "cooperative_q"
@@ -47,9 +50,12 @@ class CooperativeQ(TabularLearner):
         super().__init__(env, **kwargs)
 
     def initial_arrays(self) -> dict[str, np.ndarray]:
+        """Return ``q`` filled with ``initial_value`` and ``r_max`` with ``-inf``."""
         return {"q": self.value_array(self.initial_value), "r_max": self.value_array(-np.inf)}
 
     def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
+        """Raise each cell's ``r_max`` to its reward and overwrite its ``Q`` with ``r_max`` plus
+        the discounted next value, in place."""
         q, r_max = arrays["q"], arrays["r_max"]
         at = batch.cells(q)
         best = np.maximum(r_max.ravel()[at], batch.rewards)
@@ -58,12 +64,16 @@ class CooperativeQ(TabularLearner):
 
 
 class IndependentQ(TabularLearner):
-    """Independent Q-learning: ``Q(s, a) += alpha * (r + gamma * max_a' Q(s', a') - Q(s, a))``.
+    """Learn by independent Q-learning: ``Q(s, a) += alpha * (r + gamma * max_a' Q(s', a') -
+    Q(s, a))``.
 
     Args:
         alpha: the learning rate, in ``(0, 1]``.
         initial_value: the initial Q value.
         env, share, gamma, exploration, seed: see :class:`agents.base.TabularLearner`.
+
+    Raises:
+        ValueError: a bad hyperparameter, named.
     """
 
     name = "independent_q"
@@ -75,27 +85,33 @@ class IndependentQ(TabularLearner):
         super().__init__(env, **kwargs)
 
     def initial_arrays(self) -> dict[str, np.ndarray]:
+        """Return ``q`` filled with ``initial_value``."""
         return {"q": self.value_array(self.initial_value)}
 
     def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
+        """Move each cell's ``Q`` towards its target by :meth:`rates` of the error, in place."""
         q = arrays["q"]
         at = batch.cells(q)
         error = batch.rewards + self.bootstrap(q, batch) - q.ravel()[at]
         q.ravel()[at] += self.rates(error) * error
 
     def rates(self, error: np.ndarray) -> np.ndarray | float:
-        """The learning rate applied to each temporal-difference error."""
+        """Return the learning rate applied to each temporal-difference error (``alpha``)."""
         return self.alpha
 
 
 class HystereticQ(IndependentQ):
-    """Hysteretic Q-learning: independent Q-learning with rate ``alpha`` for non-negative TD errors
-    and ``beta < alpha`` for negative ones, so that a partner's exploration (bad news) is forgiven.
+    """Learn by hysteretic Q-learning: independent Q-learning with rate ``alpha`` for
+    non-negative TD errors and ``beta < alpha`` for negative ones, so that a partner's exploration
+    (bad news) is forgiven.
 
     Args:
         alpha: the rate for increases, in ``(0, 1]``.
         beta: the rate for decreases, in ``[0, alpha)``.
         initial_value, env, share, gamma, exploration, seed: see :class:`IndependentQ`.
+
+    Raises:
+        ValueError: a bad hyperparameter, named.
     """
 
     name = "hysteretic_q"
@@ -107,11 +123,12 @@ class HystereticQ(IndependentQ):
         super().__init__(env, alpha=alpha, **kwargs)
 
     def rates(self, error: np.ndarray) -> np.ndarray:
+        """Return ``alpha`` for each non-negative error and ``beta`` for each negative one."""
         return np.where(error >= 0, self.alpha, self.beta)
 
 
 class DistributedQ(TabularLearner):
-    """Distributed Q-learning (Lauer & Riedmiller 2000)::
+    """Learn by distributed Q-learning (Lauer & Riedmiller 2000)::
 
         Q(s, a) <- max(Q(s, a), r + gamma * max_a' Q(s', a'))
         pi(s)   <- a   only if the new Q(s, a) exceeds max_a' Q(s, a') before the update
@@ -136,6 +153,10 @@ class DistributedQ(TabularLearner):
     Args:
         reward_min: see above.
         env, share, gamma, exploration, seed: see :class:`agents.base.TabularLearner`.
+
+    Raises:
+        ValueError: a bad hyperparameter, named; while learning, a reward below a given
+            ``reward_min``.
     """
 
     name = "distributed_q"
@@ -150,16 +171,22 @@ class DistributedQ(TabularLearner):
         super().__init__(env, **kwargs)
 
     def initial_arrays(self) -> dict[str, np.ndarray]:
+        """Return ``q`` filled with ``-inf`` (no estimate) and the policy table ``policy`` with
+        action 0."""
         return {"q": self.value_array(-np.inf), "policy": np.zeros(self.layout.n_rows, np.int64)}
 
     def initial_scalars(self) -> dict[str, float]:
-        """``reward_low``: the reward bound in use (the smallest seen, for ``reward_min=None``)."""
+        """Return ``reward_low``, the reward bound in use (the smallest seen, for
+        ``reward_min=None``)."""
         return {"reward_low": np.inf if self.reward_min is None else self.reward_min}
 
     def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
+        """Return the policy table's action of each stacked row (not ``argmax Q``)."""
         return arrays["policy"][rows]
 
     def update_batch(self, arrays: dict[str, np.ndarray], batch: TransitionBatch) -> None:
+        """Raise each cell's ``Q`` to its target, and take its action into the policy table where
+        the target beats the row's best value before the update, in place."""
         q, policy = arrays["q"], arrays["policy"]
         floor = self._reward_low(arrays["reward_low"], batch) / (1 - self.gamma)
         target = batch.rewards + self.bootstrap(q, batch, floor)
@@ -169,9 +196,13 @@ class DistributedQ(TabularLearner):
         policy[batch.rows[improved]] = batch.actions[improved]
 
     def _reward_low(self, low: np.ndarray, batch: TransitionBatch) -> np.ndarray:
-        """``[B]``: the reward bound of each transition's run after this batch's rewards (``low``
-        is ``[n_runs]``): kept up to date for ``reward_min=None``, checked against
-        ``reward_min`` otherwise."""
+        """Return ``[B]`` the reward bound of each transition's run after this batch's rewards
+        (``low`` is ``[n_runs]``): kept up to date for ``reward_min=None``, checked against
+        ``reward_min`` otherwise.
+
+        Raises:
+            ValueError: a reward below a given ``reward_min``.
+        """
         runs = batch.runs
         if self.reward_min is None:
             np.minimum.at(low, runs, batch.rewards)
