@@ -69,7 +69,7 @@ def _wrapped(items: list[str], indent: str, head: str = "", tail: str = "") -> l
 
 
 def header_text(exported: ExportedController) -> str:
-    """The text of :data:`HEADER`."""
+    """Return the text of :data:`HEADER`."""
     variant, legs = exported.variant, exported.legs
     agents, zones = variant.agents, variant.zones
     zone_ids = _names(list(zones), "")
@@ -145,7 +145,7 @@ def header_text(exported: ExportedController) -> str:
 
 
 def source_text(exported: ExportedController) -> str:
-    """The text of :data:`SOURCE`."""
+    """Return the text of :data:`SOURCE`."""
     agents = exported.variant.agents
     arrays = _names(list(exported.tables), "table_")
     parts = [_comment([f"{SOURCE}: the lookup tables and hexapod_step; see {HEADER}."])]

@@ -52,7 +52,7 @@ class LookupTableController:
         self.tables = checked
 
     def act(self, observations: dict) -> dict:
-        """The action of every agent present in ``observations``."""
+        """Return the action of every agent present in ``observations``."""
         layout = self.layout
         return {
             agent: layout.actions[agent].value(
@@ -62,7 +62,7 @@ class LookupTableController:
         }
 
     def leg_tables(self) -> list[np.ndarray]:
-        """One table per agent, in agent order (the form the hexapod analysis takes)."""
+        """Return one table per agent, in agent order (the form the hexapod analysis takes)."""
         return [self.tables[self.layout.groups[a]] for a in self.layout.agents]
 
     # -- the hexapod side: thin adapters over hexapod_envs.analysis --------------------------------
@@ -83,20 +83,21 @@ class LookupTableController:
                 )
 
     def joint_policy(self, model: HexapodModel) -> np.ndarray:
-        """``[S]``: the joint action the controller takes in every joint state."""
+        """Return ``[S]``: the joint action the controller takes in every joint state."""
         self.check_model(model)
         return analysis.joint_policy_from_tables(model, self.leg_tables())
 
     def successors(self, model: HexapodModel) -> np.ndarray:
-        """``[S]``: the next joint state of every joint state (the CA's functional graph)."""
+        """Return ``[S]``: the next joint state of every joint state (the CA's functional graph)."""
         return analysis.successors(model, self.joint_policy(model))
 
     def attractors(self, model: HexapodModel) -> tuple[np.ndarray, list[np.ndarray]]:
-        """The limit cycles and the cycle every start runs into (:func:`analysis.limit_cycles`)."""
+        """Return the limit cycles and the cycle every start runs into
+        (:func:`analysis.limit_cycles`)."""
         return analysis.limit_cycles(self.successors(model))
 
     def reach_fraction(self, model: HexapodModel, target="tripod") -> float:
-        """The fraction of all joint states whose limit cycle is ``target`` (see
+        """Return the fraction of all joint states whose limit cycle is ``target`` (see
         :func:`target_cycle`): the GA's fitness of this controller."""
         return float(analysis.reach_fraction(self.successors(model), target_cycle(model, target)))
 
@@ -110,15 +111,17 @@ class LookupTableController:
         return basin_portrait(self.successors(model), target_cycle(model, target), path, **kwargs)
 
     def gait_diagram(self, model: HexapodModel, init, steps: int) -> str:
-        """The gait diagram (the paper's Figure 3, left) of ``steps`` steps from ``init`` (a zone
-        string such as ``"ADBCAB"`` or ``[n_legs]`` zone indices), with its falls and odometer."""
+        """Return the gait diagram (the paper's Figure 3, left) of ``steps`` steps from ``init`` (a
+        zone string such as ``"ADBCAB"`` or ``[n_legs]`` zone indices), with its falls and odometer.
+        """
         return policy_gait(model, self.joint_policy(model), init, steps)
 
     @classmethod
     def from_cycle(
         cls, env, cycle, default: int | dict[str, np.ndarray] = 0, share="roles"
     ) -> LookupTableController:
-        """The controller that steps a hexapod env's robot through an ordered cycle of joint states.
+        """Return the controller that steps a hexapod env's robot through an ordered cycle of joint
+        states.
 
         Args:
             env: a hexapod env (its ``model`` gives the dynamics and the observations).
@@ -154,8 +157,8 @@ class LookupTableController:
         return cls(layout, tables)
 
     def to_dict(self) -> dict:
-        """The controller as JSON-able data: its format, agents, sharing, tables and the variant
-        of env it was made for (None for envs that do not describe one)."""
+        """Return the controller as JSON-able data: its format, agents, sharing, tables and the
+        variant of env it was made for (None for envs that do not describe one)."""
         return {
             "format": FORMAT,
             "version": FORMAT_VERSION,
@@ -172,8 +175,8 @@ class LookupTableController:
 
     @classmethod
     def read(cls, path: str | Path) -> dict:
-        """The saved data of a controller file, checked as far as it can be without its env (its
-        format and version, agent names, sharing, tables of integer actions); whatever is wrong
+        """Return the saved data of a controller file, checked as far as it can be without its env
+        (its format and version, agent names, sharing, tables of integer actions); whatever is wrong
         is a ValueError naming the file."""
         data = read_json(path, "a controller file")
         version = data.get("version") if isinstance(data, dict) else None
@@ -234,7 +237,7 @@ def _describe(variant: dict | None) -> str:
 
 
 def hexapod_model(env, what: str = "env") -> HexapodModel:
-    """The ``HexapodModel`` of a hexapod env; ``ValueError`` for any other env."""
+    """Return the ``HexapodModel`` of a hexapod env; ``ValueError`` for any other env."""
     model = getattr(env, "model", None)
     if not isinstance(model, HexapodModel):
         raise ValueError(
@@ -245,8 +248,8 @@ def hexapod_model(env, what: str = "env") -> HexapodModel:
 
 
 def target_cycle(model: HexapodModel, target="tripod") -> np.ndarray:
-    """An ordered cycle of joint states: ``"tripod"`` (:func:`gaits.tripod_cycle`), zone strings
-    in agent order (``["ADBABD", ...]``) or joint state indices."""
+    """Return an ordered cycle of joint states: ``"tripod"`` (:func:`gaits.tripod_cycle`), zone
+    strings in agent order (``["ADBABD", ...]``) or joint state indices."""
     if isinstance(target, str):
         if target != "tripod":
             raise ValueError(
@@ -274,7 +277,7 @@ def target_cycle(model: HexapodModel, target="tripod") -> np.ndarray:
 
 
 def tripod_controller(env) -> LookupTableController:
-    """A hand-designed tripod controller with mirrored legs sharing a table per role.
+    """Return a hand-designed tripod controller with mirrored legs sharing a table per role.
 
     It steps through :func:`gaits.tripod_cycle`; elsewhere a leg obeys a local rule in the spirit
     of Cruse's coordination rules: a leg in the air keeps swinging forward and touches down; a foot

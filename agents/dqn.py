@@ -124,7 +124,7 @@ class DQNHyperparameters:
         object.__setattr__(self, "net_arch", net_arch(self.net_arch))
 
     def sb3_kwargs(self) -> dict[str, Any]:
-        """The arguments of SB3's ``DQN``."""
+        """Return the arguments of SB3's ``DQN``."""
         own = ("n_envs", "net_arch", "torch_threads", "independent_exploration")
         kwargs = {k: v for k, v in asdict(self).items() if k not in own}
         return {**kwargs, "policy_kwargs": {"net_arch": list(self.net_arch)}}
@@ -189,7 +189,7 @@ class DQNBaseline(SB3Learner):
         return float(self.sb3.exploration_rate)
 
     def q_values(self, inputs: np.ndarray) -> np.ndarray:
-        """The Q-network's values ``[B, n_actions]`` of a batch of its inputs."""
+        """Return the Q-network's values ``[B, n_actions]`` of a batch of its inputs."""
         self.sb3.policy.set_training_mode(False)
         with torch_threads(self.hyperparameters.torch_threads), torch.no_grad():
             q = self.sb3.q_net(torch.as_tensor(inputs, device=self.sb3.device))

@@ -133,7 +133,8 @@ class Variant:
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Variant:
-        """The variant of :meth:`to_dict`; ValueError naming the first field that is wrong."""
+        """Return the variant of :meth:`to_dict`; ValueError naming the first field that is
+        wrong."""
         n_pairs = check.integer("variant.n_pairs", data["n_pairs"], 2, MAX_LEG_PAIRS)
         if not isinstance(data["zones"], str) or not isinstance(data["feet"], list):
             raise ValueError("variant: expected zones as a string of letters, feet as a list")
@@ -188,8 +189,9 @@ class ExportedController:
     def of(
         cls, controller: LookupTableController, model: HexapodModel, source: str | None = None
     ) -> ExportedController:
-        """The tables of ``controller`` on ``model``'s variant; ValueError when the controller is
-        not one for this variant, or when its tables exceed :data:`MAX_EXPORT_ENTRIES`."""
+        """Return the tables of ``controller`` on ``model``'s variant; ValueError when the
+        controller is not one for this variant, or when its tables exceed
+        :data:`MAX_EXPORT_ENTRIES`."""
         controller.check_model(model)
         entries = sum(table.size for table in controller.tables.values())
         if entries > MAX_EXPORT_ENTRIES:
@@ -213,7 +215,7 @@ class ExportedController:
         return cls(Variant.of(model), tables, legs, source)
 
     def legs_of(self, key: str) -> list[str]:
-        """The legs that look up table ``key``."""
+        """Return the legs that look up table ``key``."""
         return [leg.agent for leg in self.legs if leg.table == key]
 
     @cached_property
@@ -230,7 +232,7 @@ class ExportedController:
         return np.concatenate([self.tables[key] for key in keys]), offsets, weights
 
     def step(self, zones: np.ndarray) -> np.ndarray:
-        """``[..., n_legs]`` joint zones -> ``[..., n_legs]`` basis behaviours, by the tables
+        """Return ``[..., n_legs]`` joint zones -> ``[..., n_legs]`` basis behaviours, by the tables
         alone (what the exported C's ``hexapod_step`` computes)."""
         n_legs = len(self.legs)
         zones = np.asarray(zones)
@@ -266,7 +268,8 @@ class ExportedController:
 
     @classmethod
     def from_dict(cls, data: Any, path: str | Path = "data") -> ExportedController:
-        """The controller of :meth:`to_dict`; ValueError naming ``path`` and what is wrong."""
+        """Return the controller of :meth:`to_dict`; ValueError naming ``path`` and what is
+        wrong."""
         check.file_format(path, data, FORMAT, FORMAT_VERSION, "an exported controller")
         with naming_the_file(path):
             return cls._parse(data)
@@ -320,8 +323,8 @@ class ExportedController:
 
 
 def json_text(value: Any, indent: str = "") -> str:
-    """``value`` as JSON, an object's keys and a list of objects one a line, and a list of numbers
-    on one line (so that a table is one line, not one line an entry)."""
+    """Return ``value`` as JSON, an object's keys and a list of objects one a line, and a list of
+    numbers on one line (so that a table is one line, not one line an entry)."""
     inner = indent + " "
     if isinstance(value, dict) and value:
         items = [f"{inner}{json.dumps(k)}: {json_text(v, inner)}" for k, v in value.items()]

@@ -47,7 +47,8 @@ class FMQ(TabularLearner):
         super().__init__(env, **kwargs)
 
     def initial_arrays(self) -> dict[str, np.ndarray]:
-        """``q`` (0), ``r_max`` (``-inf``: none seen), ``plays`` and ``at_max`` (counts, 0)."""
+        """Return ``q`` (0), ``r_max`` (``-inf``: none seen), ``plays`` and ``at_max`` (counts,
+        0)."""
         counts = np.zeros((self.layout.n_rows, self.layout.n_columns))
         return {
             "q": self.value_array(0.0),
@@ -57,7 +58,7 @@ class FMQ(TabularLearner):
         }
 
     def greedy_actions(self, arrays: dict[str, np.ndarray], rows: np.ndarray) -> np.ndarray:
-        """The first maximum of ``EV`` in each stacked row."""
+        """Return the first maximum of ``EV`` in each stacked row."""
         q, r_max, plays, at_max = (
             arrays[key].take(rows, axis=0) for key in ("q", "r_max", "plays", "at_max")
         )

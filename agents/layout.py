@@ -142,7 +142,7 @@ class TableLayout:
         return tuple(dict.fromkeys(self.groups[a] for a in self.agents))
 
     def table_shape(self, table: str) -> tuple[int, int]:
-        """``(n_observations, n_actions)`` of a table."""
+        """Return ``(n_observations, n_actions)`` of a table."""
         agent = next(a for a in self.agents if self.groups[a] == table)
         return self.observations[agent].size, self.actions[agent].size
 
@@ -204,8 +204,8 @@ class TableLayout:
 
     # -- values to flat indices ----------------------------------------------------------------
     def agents_in(self, values: Mapping, what: str) -> tuple[list[str], np.ndarray]:
-        """The agents keyed in ``values``, in agent order, and their indices; ValueError naming
-        ``what`` for an unknown agent."""
+        """Return the agents keyed in ``values``, in agent order, and their indices; ValueError
+        naming ``what`` for an unknown agent."""
         agents = [agent for agent in self.agents if agent in values]
         if len(agents) != len(values):
             unknown = [agent for agent in values if agent not in self._agent_index]
@@ -213,7 +213,7 @@ class TableLayout:
         return agents, np.array([self._agent_index[a] for a in agents], dtype=np.int64)
 
     def flat(self, agents: list[str], values: Mapping, what: str, space: str) -> np.ndarray:
-        """``[len(agents)]`` int64: the flat index of ``values[agent]`` in each agent's
+        """Return ``[len(agents)]`` int64: the flat index of ``values[agent]`` in each agent's
         ``space`` (``"observations"`` or ``"actions"``).
 
         Every value is checked (integers, the right shape, each component inside its space); a bad

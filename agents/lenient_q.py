@@ -95,18 +95,20 @@ class LenientQ(TabularLearner):
         super().__init__(env, **kwargs)
 
     def initial_arrays(self) -> dict[str, np.ndarray]:
-        """``q`` (``initial_value``) and ``updates`` (how often each cell was updated: 0)."""
+        """Return ``q`` (``initial_value``) and ``updates`` (how often each cell was updated: 0)."""
         return {
             "q": self.value_array(self.initial_value),
             "updates": np.zeros((self.layout.n_rows, self.layout.n_columns)),
         }
 
     def initial_scalars(self) -> dict[str, float]:
-        """``leniency_key``: the key of the leniency draws, drawn from the learner's generator."""
+        """Return ``leniency_key``: the key of the leniency draws, drawn from the learner's
+        generator."""
         return {"leniency_key": float(self.rng.integers(KEYS))}
 
     def leniency(self, updates: np.ndarray) -> np.ndarray:
-        """The probability of ignoring a negative error in a cell updated ``updates`` times."""
+        """Return the probability of ignoring a negative error in a cell updated ``updates``
+        times."""
         temperature = self.max_temperature * self.decay**updates
         return 1.0 - np.exp(-self.lenience * temperature)
 

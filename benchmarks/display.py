@@ -16,8 +16,8 @@ from hexapod_envs.model import HexapodModel
 def entered_cycle(
     model: HexapodModel, policy: np.ndarray, start: str
 ) -> tuple[np.ndarray, np.ndarray, int]:
-    """``(path, cycle, transient)`` of ``policy`` from the zones ``start``: the joint states it
-    visits (:func:`~hexapod_envs.analysis.trajectory`), the limit cycle it runs into, and the
+    """Return ``(path, cycle, transient)`` of ``policy`` from the zones ``start``: the joint states
+    it visits (:func:`~hexapod_envs.analysis.trajectory`), the limit cycle it runs into, and the
     steps before it enters that cycle."""
     s0 = int(model.encode_state(model.parse_init(start)))
     successors = analysis.successors(model, policy)
@@ -32,7 +32,7 @@ def cycle_summary(
     start: str,
     entered: tuple[np.ndarray, np.ndarray, int] | None = None,
 ) -> str:
-    """One line on the limit cycle ``policy`` runs into from ``start`` (``entered``: its
+    """Return one line on the limit cycle ``policy`` runs into from ``start`` (``entered``: its
     :func:`entered_cycle`, where the caller has it already)."""
     _, cycle, transient = entered or entered_cycle(model, policy, start)
     gait = analysis.classify_cycle(model, cycle)

@@ -66,7 +66,8 @@ class Score:
 
 
 def modules() -> dict[str, list[str]]:
-    """Each module's file and its test files, from ``[tool.hexapod.mutation]``, in its order."""
+    """Return each module's file and its test files, from ``[tool.hexapod.mutation]``, in its
+    order."""
     table = tomllib.loads((ROOT / "pyproject.toml").read_text())["tool"]["hexapod"]["mutation"]
     own = {
         path: f"tests/{Path(path).parts[0]}/test_mutation_{Path(path).stem}.py" for path in table
@@ -78,19 +79,20 @@ def modules() -> dict[str, list[str]]:
 
 
 def accepted_equivalents() -> set[str]:
-    """The names of the mutants ``docs/mutation-equivalents.md`` accepts as equivalent."""
+    """Return the names of the mutants ``docs/mutation-equivalents.md`` accepts as equivalent."""
     if not EQUIVALENTS.exists():
         return set()
     return set(re.findall(r"^- `([^`]+)`:", EQUIVALENTS.read_text(), flags=re.MULTILINE))
 
 
 def dotted(path: str) -> str:
-    """The module name of the file ``path``: ``hexapod_envs/zones.py`` is ``hexapod_envs.zones``."""
+    """Return the module name of the file ``path``: ``hexapod_envs/zones.py`` is
+    ``hexapod_envs.zones``."""
     return path.removesuffix(".py").replace("/", ".")
 
 
 def scratch(path: str) -> Path:
-    """The folder that one module's mutmut run works in."""
+    """Return the folder that one module's mutmut run works in."""
     return SCRATCH / Path(path).stem
 
 

@@ -83,14 +83,14 @@ class Basis:
 
 
 def cyclic(discretization: Discretization) -> Basis:
-    """The paper's two behaviours: ``0`` stays in the zone, ``1`` moves on to the next zone of the
-    cycle."""
+    """Return the paper's two behaviours: ``0`` stays in the zone, ``1`` moves on to the next zone
+    of the cycle."""
     zones = np.arange(discretization.n_zones)
     return Basis("cyclic", np.stack([zones, (zones + 1) % discretization.n_zones], axis=1))
 
 
 def goto(discretization: Discretization) -> Basis:
-    """One behaviour per zone: action ``k`` moves the leg straight to zone ``k``."""
+    """Return one behaviour per zone: action ``k`` moves the leg straight to zone ``k``."""
     n = discretization.n_zones
     return Basis("goto", np.broadcast_to(np.arange(n), (n, n)))
 
@@ -100,7 +100,7 @@ BASES: dict[str, Callable[[Discretization], Basis]] = {"cyclic": cyclic, "goto":
 
 
 def resolve(basis: str | Basis, discretization: Discretization) -> Basis:
-    """The ``basis`` option (a name from :data:`BASES` or a :class:`Basis`) over
+    """Return the ``basis`` option (a name from :data:`BASES` or a :class:`Basis`) over
     ``discretization``; ValueError naming the option when it does not fit."""
     if isinstance(basis, Basis):
         if basis.n_zones != discretization.n_zones:

@@ -114,7 +114,7 @@ class HexapodTask(Task):
         return HexapodTaskClass
 
     def get_task(self, config: dict[str, Any] | None = None) -> HexapodTaskClass:
-        """The task, its env's options overridden by ``config``."""
+        """Return the task, its env's options overridden by ``config``."""
         return HexapodTaskClass(self.name, {"env": TASK_ENVS[self.name], **(config or {})})
 
 
@@ -128,9 +128,9 @@ def experiment(
     callbacks: list[Callback] | None = None,
     **overrides: Any,
 ) -> Experiment:
-    """A BenchMARL experiment of ``algorithm`` on ``task`` for ``frames`` frames (``n_envs``
-    robots, a shared 64-64 MLP, gamma 0.9, batches of 1000 frames and 100 optimiser steps per
-    batch off-policy), logging nothing, saving into ``folder``, with ``callbacks`` (picklable);
+    """Return a BenchMARL experiment of ``algorithm`` on ``task`` for ``frames`` frames (``n_envs``
+    robots, a shared 64-64 MLP, gamma 0.9, batches of 1000 frames and 100 optimiser steps per batch
+    off-policy), logging nothing, saving into ``folder``, with ``callbacks`` (picklable);
     ``overrides`` set other ``ExperimentConfig`` fields."""
     check.choice("algorithm", algorithm, ALGORITHMS)
     config = ExperimentConfig.get_from_yaml()
@@ -165,7 +165,8 @@ def experiment(
 
 
 def greedy_return(run: Experiment, task: HexapodTaskClass, episodes: int = 16) -> float:
-    """The mean return of ``run``'s deterministic policy over ``episodes`` robots' episodes."""
+    """Return the mean return of ``run``'s deterministic policy over ``episodes`` robots'
+    episodes."""
     env = task.get_env_fun(episodes, False, 12345, "cpu")()
     with torch.no_grad(), set_exploration_type(ExplorationType.DETERMINISTIC):
         rollout = env.rollout(env.max_cycles, policy=run.policy, break_when_any_done=False)
@@ -188,8 +189,8 @@ class GreedyCurve(Callback):
 
 
 def optimum(task: HexapodTaskClass) -> float:
-    """The kinematic model's best expected return of an episode of ``task`` (the physics body's
-    reference too)."""
+    """Return the kinematic model's best expected return of an episode of ``task`` (the physics
+    body's reference too)."""
     env = task.get_env_fun(1, False, 0, "cpu")()
     return best_return(env.model, env.model.config.init, env.max_cycles)
 

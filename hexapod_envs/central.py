@@ -19,12 +19,12 @@ from hexapod_envs.simulator import StepOutcome
 
 
 def idle_outcome(n: int) -> StepOutcome:
-    """The outcome of no step (after a reset): no reward, no distance, no fall."""
+    """Return the outcome of no step (after a reset): no reward, no distance, no fall."""
     return StepOutcome(reward=np.zeros(n), clicks=np.zeros(n), fallen=np.zeros(n, dtype=bool))
 
 
 def central_spaces(model: HexapodModel) -> tuple[spaces.MultiDiscrete, spaces.Discrete]:
-    """The centralized agent's spaces: the joint zones and the joint action."""
+    """Return the centralized agent's spaces: the joint zones and the joint action."""
     zones = spaces.MultiDiscrete(np.full(model.n_legs, model.n_zones, dtype=np.int64))
     return zones, spaces.Discrete(model.n_joint_actions)
 

@@ -75,7 +75,8 @@ class HexapodConfig:
 
     @classmethod
     def from_options(cls, options: dict[str, Any]) -> HexapodConfig:
-        """The configuration of keyword options; an unknown option name is a ``ValueError``."""
+        """Return the configuration of keyword options; an unknown option name is a
+        ``ValueError``."""
         names = tuple(f.name for f in fields(cls))
         unknown = sorted(set(options) - set(names))
         if unknown:

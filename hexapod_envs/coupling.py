@@ -15,7 +15,7 @@ COUPLINGS = ("sparse", "full")
 
 
 def adjacency(morphology: Morphology, coupling: str | np.ndarray) -> np.ndarray:
-    """``[n_legs, n_legs]`` bool, ``adj[i, j]`` = leg ``i`` observes leg ``j``.
+    """Return ``[n_legs, n_legs]`` bool, ``adj[i, j]`` = leg ``i`` observes leg ``j``.
 
     ``"sparse"`` (Cruse): self, the contralateral partner and the ipsilateral neighbours.
     ``"full"``: every leg. An explicit matrix must be square over the legs with a true diagonal.

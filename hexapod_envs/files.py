@@ -78,9 +78,9 @@ _DEPTH_CHUNK = 1 << 20
 
 
 def regular_file(path: str | Path, what: str, max_bytes: int) -> Path:
-    """``path``, if it is a regular file (or a link to one) of at most ``max_bytes`` bytes; else a
-    FileNotFoundError (missing), IsADirectoryError or ValueError naming the file as ``what`` and
-    the bound."""
+    """Return ``path``, if it is a regular file (or a link to one) of at most ``max_bytes`` bytes;
+    else a FileNotFoundError (missing), IsADirectoryError or ValueError naming the file as ``what``
+    and the bound."""
     path = Path(path)
     try:
         status = path.stat()
@@ -103,8 +103,9 @@ def _link_target(path: Path) -> str:
 
 
 def parse_json(data: str | bytes, max_depth: int = MAX_JSON_DEPTH) -> Any:
-    """The JSON value of ``data``; a ValueError if it is not JSON (nor UTF-8), or if its arrays
-    and objects nest deeper than ``max_depth`` (checked before parsing, so no recursion error)."""
+    """Return the JSON value of ``data``; a ValueError if it is not JSON (nor UTF-8), or if its
+    arrays and objects nest deeper than ``max_depth`` (checked before parsing, so no recursion
+    error)."""
     raw = data.encode() if isinstance(data, str) else data
     if _deepest(raw) > max_depth:
         raise ValueError(f"nested more than {max_depth} deep")
@@ -123,7 +124,7 @@ def _deepest(raw: bytes) -> int:
 
 
 def read_json(path: str | Path, what: str, max_bytes: int = MAX_JSON_BYTES) -> Any:
-    """The JSON value of the file ``path``; a file that is not UTF-8 JSON (empty, truncated,
+    """Return the JSON value of the file ``path``; a file that is not UTF-8 JSON (empty, truncated,
     binary, nested too deep, a number of too many digits), not a regular file or larger than
     ``max_bytes`` is a ValueError naming it as ``what`` (a missing one, FileNotFoundError)."""
     path = regular_file(path, what, max_bytes)
@@ -151,8 +152,8 @@ class NpzEntries:
         )
 
     def read(self, name: str, shape: tuple[int, ...], dtype: np.dtype | str) -> np.ndarray:
-        """The entry ``name``, if it has ``shape`` and the dtype ``dtype`` (a dtype: exactly it; a
-        string: any dtype of those numpy kinds, ``"iu"`` for the integers); else a ValueError
+        """Return the entry ``name``, if it has ``shape`` and the dtype ``dtype`` (a dtype: exactly
+        it; a string: any dtype of those numpy kinds, ``"iu"`` for the integers); else a ValueError
         naming the file, the entry and what it holds."""
         if name not in self.names:
             raise self._not_it(f"no entry {name!r}")
@@ -174,7 +175,7 @@ class NpzEntries:
         return ValueError(f"{self.path}: not {self.what} ({why})")
 
     def read_text(self, name: str, max_bytes: int) -> str:
-        """The string entry ``name`` (a 0-d unicode array) of at most ``max_bytes`` bytes."""
+        """Return the string entry ``name`` (a 0-d unicode array) of at most ``max_bytes`` bytes."""
         if name not in self.names:
             raise ValueError(f"no {name}")
         with self._archive.open(f"{name}.npy") as file:
@@ -261,8 +262,8 @@ def load_npz(
 
 
 def gif_file(path: str | Path) -> Path:
-    """``path`` as a Path if its name ends in ``.gif`` (what is written there is a GIF); else a
-    ValueError naming it."""
+    """Return ``path`` as a Path if its name ends in ``.gif`` (what is written there is a GIF); else
+    a ValueError naming it."""
     path = Path(path)
     if path.suffix.lower() != ".gif":
         raise ValueError(f"{path}: expected a file name ending in .gif (a GIF is written there)")

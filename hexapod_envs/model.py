@@ -157,7 +157,8 @@ class HexapodModel:
         return {self.morphology.leg_index(leg, "faults"): fault for leg, fault in faults.items()}
 
     def parse_init(self, init, option: str = "init") -> np.ndarray | None:
-        """``None`` for ``"random"``, else the ``[n_legs]`` initial zones (lifted legs held up)."""
+        """Return ``None`` for ``"random"``, else the ``[n_legs]`` initial zones (lifted legs held
+        up)."""
         if isinstance(init, str):
             if init == "random":
                 return None
@@ -173,8 +174,8 @@ class HexapodModel:
         return self.hold_lifted(zones.copy())
 
     def start(self, init=None) -> np.ndarray | None:
-        """The start of ``init`` (anything :meth:`parse_init` takes; the configured one if None):
-        None for a random start, else the ``[n_legs]`` initial zones."""
+        """Return the start of ``init`` (anything :meth:`parse_init` takes; the configured one if
+        None): None for a random start, else the ``[n_legs]`` initial zones."""
         return self.init if init is None else self.parse_init(init)
 
     def hold_lifted(self, zones: np.ndarray) -> np.ndarray:
@@ -187,7 +188,7 @@ class HexapodModel:
     def step(
         self, zones: np.ndarray, actions: np.ndarray, fail: np.ndarray | None = None
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """One synchronous step of a batch of robots.
+        """Return one synchronous step of a batch of robots.
 
         Args:
             zones: ``[N, n_legs]`` zone indices.
@@ -210,14 +211,14 @@ class HexapodModel:
     def failed_actions(
         self, zones: np.ndarray, actions: np.ndarray, fail: np.ndarray
     ) -> np.ndarray:
-        """``actions [N, n_legs]`` with the legs whose action fails (``fail [N, n_legs]`` bool)
-        taking their zone's (``zones [N, n_legs]``) stay action instead."""
+        """Return ``actions [N, n_legs]`` with the legs whose action fails (``fail [N, n_legs]``
+        bool) taking their zone's (``zones [N, n_legs]``) stay action instead."""
         return np.where(fail, self.stay_action[zones], actions)
 
     def next_zones(
         self, zones: np.ndarray, actions: np.ndarray, fail: np.ndarray | None = None
     ) -> np.ndarray:
-        """``[N, n_legs]``: the zones the basis behaviours ``actions`` move the legs to from
+        """Return ``[N, n_legs]``: the zones the basis behaviours ``actions`` move the legs to from
         ``zones`` (the faults included), a leg whose action fails (``fail``, as in
         :meth:`failed_actions`; None: none fails) staying."""
         if fail is not None:
@@ -227,7 +228,7 @@ class HexapodModel:
     def basis_actions(
         self, zones: np.ndarray, after: np.ndarray, legs: np.ndarray | None = None, option="zones"
     ) -> np.ndarray:
-        """The basis behaviour (the lowest, if several) that moves each leg from ``zones`` to
+        """Return the basis behaviour (the lowest, if several) that moves each leg from ``zones`` to
         ``after`` (arrays broadcasting together; ``legs`` defaults to all legs, in agent order,
         along the last axis); ValueError, naming ``option``, when none does."""
         legs = np.arange(self.n_legs) if legs is None else legs
@@ -273,7 +274,7 @@ class HexapodModel:
 
     # -- observations ----------------------------------------------------------------------------
     def observe_index(self, zones: np.ndarray) -> np.ndarray:
-        """``[N, n_legs]``: each leg's observation as one index (mixed radix, self first)."""
+        """Return ``[N, n_legs]``: each leg's observation as one index (mixed radix, self first)."""
         return zones @ self.obs_weights.T
 
     @cached_property
@@ -285,7 +286,7 @@ class HexapodModel:
         return self.observe_index(self.decode_state(np.arange(self.n_states)))
 
     def observe_zones(self, zones: np.ndarray, leg: int) -> np.ndarray:
-        """``[N, K_leg]``: the zones leg ``leg`` observes, in egocentric order."""
+        """Return ``[N, K_leg]``: the zones leg ``leg`` observes, in egocentric order."""
         return zones[..., self.neighbours[leg]]
 
     # -- compiled tables -------------------------------------------------------------------------

@@ -250,7 +250,7 @@ class HexapodParallelEnv(LegAgentsEnv):
         return dict(self._options)
 
     def make_robots(self, n: int) -> Robots:
-        """``n`` robots like this env's own (its backend, its options): the robots of ``n``
+        """Return ``n`` robots like this env's own (its backend, its options): the robots of ``n``
         separate envs, to be stepped as one batch (each drawing from its own generator)."""
         return self.backend.robots(self._options, n)
 
@@ -286,7 +286,7 @@ class HexapodParallelEnv(LegAgentsEnv):
         return self._end_step(*self._observations_and_infos(clicks), reward, terminated)
 
     def state(self) -> np.ndarray:
-        """The joint zones ``[n_legs]`` in agent order (an element of ``state_space``)."""
+        """Return the joint zones ``[n_legs]`` in agent order (an element of ``state_space``)."""
         return self.robots.zones[0].copy()
 
     def _joint_action(self, actions: Mapping[str, Any]) -> int:

@@ -49,7 +49,7 @@ CENTRAL_ENTRY_POINTS = {
 
 
 def pettingzoo_id(preset: str) -> str:
-    """The registered id of a preset (or of its physics name, ``KafkaPhysics``),
+    """Return the registered id of a preset (or of its physics name, ``KafkaPhysics``),
     ``hexapod_envs/<Preset>-v0``."""
     return f"hexapod_envs/{preset}-v0"
 

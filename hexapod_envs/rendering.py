@@ -25,7 +25,7 @@ def gait_diagram(
     odometer: float | None = None,
     fallen: np.ndarray | None = None,
 ) -> str:
-    """The gait diagram of a trajectory: a row per leg, a column per time step, zone letters.
+    """Return the gait diagram of a trajectory: a row per leg, a column per time step, zone letters.
 
     Args:
         discretization: names the zones.
@@ -65,9 +65,9 @@ def gait_diagram(
 
 
 def policy_gait(model: HexapodModel, policy: np.ndarray, init, steps: int) -> str:
-    """The gait diagram of ``steps`` steps of a deterministic joint policy (``[S]`` joint actions,
-    e.g. the DP optimum's or a controller's) from one initial condition ``init`` (a zone string or
-    ``[n_legs]`` zone indices; no action failures), with its falls and odometer."""
+    """Return the gait diagram of ``steps`` steps of a deterministic joint policy (``[S]`` joint
+    actions, e.g. the DP optimum's or a controller's) from one initial condition ``init`` (a zone
+    string or ``[n_legs]`` zone indices; no action failures), with its falls and odometer."""
     policy = check.index_array("policy", policy, (model.n_states,), model.n_joint_actions)
     steps = check.integer("steps", steps, 0)
     start = model.parse_init(init)
@@ -157,7 +157,7 @@ class EpisodeRenderer:
         self._falls.append(bool(fallen))
 
     def render(self, zones: np.ndarray, odometer: float, fallen: bool) -> str | np.ndarray | None:
-        """The frame of the current mode (``"human"`` prints it and returns None)."""
+        """Return the frame of the current mode (``"human"`` prints it and returns None)."""
         if self.render_mode == "rgb_array":
             if self._picture is None:
                 self._picture = self._make_picture()
@@ -256,7 +256,7 @@ class TopView:
         return self.origin[1] - np.asarray(y) * self.scale
 
     def draw(self, zones: np.ndarray, odometer: float, fallen: bool = False) -> np.ndarray:
-        """The ``[H, W, 3]`` uint8 picture of the joint zones ``zones [n_legs]``."""
+        """Return the ``[H, W, 3]`` uint8 picture of the joint zones ``zones [n_legs]``."""
         img = np.empty((self.height, self.width, 3), dtype=np.uint8)
         img[:] = _BACKGROUND
         self._belt(img, odometer)

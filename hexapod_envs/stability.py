@@ -52,7 +52,7 @@ class SupportPolygon:
         self._tables = [] if len(groups) == 1 else tables  # the masks, where holds ANDs them
 
     def holds(self, codes: np.ndarray) -> np.ndarray:
-        """``[...]`` bool: does each support of foot codes ``codes [..., n_legs]`` hold?"""
+        """Return ``[...]`` bool: does each support of foot codes ``codes [..., n_legs]`` hold?"""
         index = np.asarray(codes) @ self._weights
         if self.table is not None:
             return self.table[index[..., 0]]

@@ -49,7 +49,7 @@ INFO_KEYS = ("odometer", "displacement", "fallen")
 
 
 def resolve_env(env: str) -> tuple[str, Backend]:
-    """The preset and the backend of a preset name (``"Kafka"``, ``"KafkaPhysics"``) or of a
+    """Return the preset and the backend of a preset name (``"Kafka"``, ``"KafkaPhysics"``) or of a
     registered id (``"hexapod_envs/Kafka-v0"``); a ValueError naming the ones there are."""
     name = env.removeprefix("hexapod_envs/").removesuffix("-v0") if isinstance(env, str) else env
     physics = isinstance(name, str) and name.endswith(PHYSICS)
@@ -68,8 +68,8 @@ def make_env(
     env: str = "Kafka", num_envs: int = 1, *, group_map: Mapping[str, Sequence[str]] | None = None,
     device: str = "cpu", **options: Any,
 ) -> HexapodTorchEnv:  # fmt: skip
-    """``num_envs`` robots of ``env`` (a preset or its registered id, kinematic or physics) as a
-    batched TorchRL env (see the module docstring); ``options`` override the preset's
+    """Return ``num_envs`` robots of ``env`` (a preset or its registered id, kinematic or physics)
+    as a batched TorchRL env (see the module docstring); ``options`` override the preset's
     (``max_cycles`` its episode length).
 
     Raises:
@@ -175,7 +175,7 @@ class HexapodTorchEnv(EnvBase):
 
     # -- observations ----------------------------------------------------------------------------
     def observations(self) -> np.ndarray:
-        """``[num_envs, n_legs, D]`` float32: every leg's ``"padded"`` observation."""
+        """Return ``[num_envs, n_legs, D]`` float32: every leg's ``"padded"`` observation."""
         zones = self.robots.zones
         seen = np.where(self._valid, zones[:, self._neighbours], -1)  # [N, L, K_max]
         onehot = (seen[..., None] == np.arange(self.model.n_zones)).reshape(*seen.shape[:2], -1)
@@ -183,7 +183,7 @@ class HexapodTorchEnv(EnvBase):
         return np.concatenate([onehot.astype(np.float32), roles], axis=-1)
 
     def state(self) -> np.ndarray:
-        """``[num_envs, n_legs * n_zones]`` float32: the joint zones one-hot."""
+        """Return ``[num_envs, n_legs * n_zones]`` float32: the joint zones one-hot."""
         zones = self.robots.zones
         onehot = zones[..., None] == np.arange(self.model.n_zones)
         return onehot.reshape(len(zones), -1).astype(np.float32)

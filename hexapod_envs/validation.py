@@ -40,7 +40,8 @@ def number(
     high_open: bool = False,
     infinite: bool = False,
 ) -> float:
-    """``value`` as a float in the interval from ``low`` to ``high`` (closed unless ``*_open``).
+    """Return ``value`` as a float in the interval from ``low`` to ``high`` (closed unless
+    ``*_open``).
 
     NaN is never allowed; ``infinite`` admits the infinite ends of an unbounded interval (such as
     ``-inf`` for a lower bound of rewards), otherwise the number must be finite.
@@ -62,7 +63,7 @@ def number(
 
 
 def integer(option: str, value: Any, low: int | None = None, high: int | None = None) -> int:
-    """``value`` as an int in ``[low, high]`` (either bound may be None: unbounded)."""
+    """Return ``value`` as an int in ``[low, high]`` (either bound may be None: unbounded)."""
     if (
         not is_integer(value)
         or (low is not None and value < low)
@@ -91,7 +92,7 @@ def optional_integer(option: str, value: Any, low: int | None = None) -> int | N
 
 
 def choice(option: str, value: Any, allowed: Iterable[str]) -> str:
-    """``value`` if it is one of the strings ``allowed``."""
+    """Return ``value`` if it is one of the strings ``allowed``."""
     allowed = tuple(allowed)
     if not isinstance(value, str) or value not in allowed:
         raise ValueError(f"{option}: expected one of {allowed}, got {value!r}")
@@ -107,7 +108,7 @@ def optional_choice(option: str, value: Any, allowed: Iterable[str]) -> str | No
 
 
 def flag(option: str, value: Any) -> bool:
-    """``value`` as a bool, if it is one (Python or numpy): 0 and 1 are not flags."""
+    """Return ``value`` as a bool, if it is one (Python or numpy): 0 and 1 are not flags."""
     if not isinstance(value, (bool, np.bool_)):
         raise ValueError(f"{option}: expected True or False, got {value!r}")
     return bool(value)
@@ -119,7 +120,7 @@ def seed(option: str, value: Any) -> int | None:
 
 
 def seeds(option: str, value: Any) -> list[int]:
-    """A non-empty sequence of integer seeds, as a list."""
+    """Return a non-empty sequence of integer seeds, as a list."""
     if isinstance(value, (str, bytes, Mapping)) or not isinstance(value, Iterable):
         raise ValueError(f"{option}: expected a sequence of integers >= 0, got {value!r}")
     items = list(value)
@@ -133,14 +134,14 @@ def seeds(option: str, value: Any) -> list[int]:
 
 
 def text(option: str, value: Any) -> str:
-    """``value`` if it is a non-empty string."""
+    """Return ``value`` if it is a non-empty string."""
     if not isinstance(value, str) or not value:
         raise ValueError(f"{option}: expected a non-empty string, got {value!r}")
     return value
 
 
 def mapping(option: str, value: Any) -> dict[str, Any]:
-    """``value`` as a dict, if it is a mapping whose keys are strings (a JSON object, a TOML
+    """Return ``value`` as a dict, if it is a mapping whose keys are strings (a JSON object, a TOML
     table)."""
     if not isinstance(value, Mapping) or not all(isinstance(key, str) for key in value):
         raise ValueError(f"{option}: expected a table of names to values, got {value!r}")
@@ -148,14 +149,14 @@ def mapping(option: str, value: Any) -> dict[str, Any]:
 
 
 def nonempty_list(option: str, value: Any) -> list[Any]:
-    """``value`` if it is a non-empty list."""
+    """Return ``value`` if it is a non-empty list."""
     if not isinstance(value, list) or not value:
         raise ValueError(f"{option}: expected a non-empty list, got {value!r}")
     return value
 
 
 def keys(option: str, value: Any, allowed: Iterable[str]) -> dict[str, Any]:
-    """``value`` (None: empty) as a dict whose keys are all in ``allowed``."""
+    """Return ``value`` (None: empty) as a dict whose keys are all in ``allowed``."""
     allowed = tuple(allowed)
     if value is None:
         return {}
@@ -170,8 +171,9 @@ def keys(option: str, value: Any, allowed: Iterable[str]) -> dict[str, Any]:
 
 
 def index(option: str, value: Any, high: int) -> int:
-    """``value`` as an int in ``[0, high)``: a Python or numpy integer, or a 0-d integer array of
-    any dtype and byte order. Booleans, floats (even ``1.0``) and other shapes are refused."""
+    """Return ``value`` as an int in ``[0, high)``: a Python or numpy integer, or a 0-d integer
+    array of any dtype and byte order. Booleans, floats (even ``1.0``) and other shapes are refused.
+    """
     if type(value) is not int:  # the common case, checked first
         if isinstance(value, np.ndarray) and value.shape == () and value.dtype.kind in "iu":
             value = value[()]
@@ -184,8 +186,8 @@ def index(option: str, value: Any, high: int) -> int:
 
 
 def index_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> np.ndarray:
-    """``value`` as an int64 array of ``shape`` with entries in ``[0, high)``; any integer dtype
-    and byte order is accepted (booleans and floats are not, nor in a list)."""
+    """Return ``value`` as an int64 array of ``shape`` with entries in ``[0, high)``; any integer
+    dtype and byte order is accepted (booleans and floats are not, nor in a list)."""
     array = np.asarray(value)
     if array.dtype.kind in "iu" and not isinstance(value, np.ndarray):
         nested = np.asarray(value, dtype=object).ravel()  # numpy reads True in [0, True] as 1
@@ -205,7 +207,7 @@ def index_array(option: str, value: Any, shape: tuple[int, ...], high: int) -> n
 
 
 def file_format(path: Any, data: Any, expected: str, version: int, what: str) -> dict[str, Any]:
-    """``data`` (a file's parsed header) if it is a dict with ``format == expected`` and
+    """Return ``data`` (a file's parsed header) if it is a dict with ``format == expected`` and
     ``version == version``; else a ValueError naming the file as not ``what`` (``"a controller
     file"``) and saying what it holds instead."""
     if not isinstance(data, dict):
@@ -219,8 +221,8 @@ def file_format(path: Any, data: Any, expected: str, version: int, what: str) ->
 
 
 def restore_state(rng: np.random.Generator, state: Any) -> np.random.Generator:
-    """``rng`` set to a saved ``bit_generator.state`` (a file's), if ``state`` is one of its kind;
-    else a ValueError naming ``rng``'s option."""
+    """Return ``rng`` set to a saved ``bit_generator.state`` (a file's), if ``state`` is one of its
+    kind; else a ValueError naming ``rng``'s option."""
     kind = type(rng.bit_generator).__name__
     if not isinstance(state, Mapping) or state.get("bit_generator") != kind:
         raise ValueError(f"rng: expected a saved {kind} state, got {state!r:.80}")

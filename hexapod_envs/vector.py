@@ -143,7 +143,7 @@ class RobotVectorEnv(VectorEnv):
 
     @classmethod
     def from_preset(cls, preset: str, num_envs: int = 1, **overrides: Any) -> RobotVectorEnv:
-        """``num_envs`` robots of a preset (``"Kafka"``, ``"Cruse"``, ``"HexapodGait"``): its
+        """Return ``num_envs`` robots of a preset (``"Kafka"``, ``"Cruse"``, ``"HexapodGait"``): its
         options, and its episode length as ``max_episode_steps``; ``overrides`` win."""
         if preset not in PRESETS:
             raise ValueError(f"preset: expected one of {sorted(PRESETS)}, got {preset!r}")
@@ -283,5 +283,5 @@ class HexapodBatchEnv(RobotVectorEnv):
         return self.robots.zones
 
     def state(self) -> np.ndarray:
-        """``[N]`` every robot's joint state index (mixed radix, ``L1`` most significant)."""
+        """Return ``[N]`` every robot's joint state index (mixed radix, ``L1`` most significant)."""
         return self.robots.state.copy()

@@ -66,11 +66,12 @@ class Discretization:
         return int(airborne[0]) if airborne.size else None
 
     def index(self, letter: str) -> int:
-        """The zone index of a zone letter."""
+        """Return the zone index of a zone letter."""
         return self.names.index(letter)
 
     def parse(self, text: str, n_legs: int, option: str = "init") -> np.ndarray:
-        """A zone string in agent order (``"BCBCBC"``) as an ``[n_legs]`` array of zone indices."""
+        """Return a zone string in agent order (``"BCBCBC"``) as an ``[n_legs]`` array of zone
+        indices."""
         if len(text) != n_legs or any(c not in self.names for c in text):
             raise ValueError(
                 f"{option}: expected {n_legs} zone letters from {self.names!r} "
@@ -109,7 +110,7 @@ class AlternatingStart(str):
         return self.first, self.second, len(self) // 2
 
     def for_pairs(self, n_pairs: int) -> AlternatingStart:
-        """The same pattern over ``n_pairs`` leg pairs."""
+        """Return the same pattern over ``n_pairs`` leg pairs."""
         return AlternatingStart(self.first, self.second, n_pairs)
 
 

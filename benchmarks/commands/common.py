@@ -70,9 +70,9 @@ def add_env(parser: argparse.ArgumentParser, required: bool = True) -> None:
 
 
 def option_values(items: Sequence[Sequence[str]], flag: str) -> dict[str, list[Any]]:
-    """The ``NAME VALUE [VALUE ...]`` items of a repeatable ``flag`` as NAME -> its values, each
-    parsed (:func:`~benchmarks.sweep.grid.parse_value`); a NAME without a value or given twice is
-    a ``ValueError`` naming the flag and the NAME."""
+    """Return the ``NAME VALUE [VALUE ...]`` items of a repeatable ``flag`` as NAME -> its values,
+    each parsed (:func:`~benchmarks.sweep.grid.parse_value`); a NAME without a value or given twice
+    is a ``ValueError`` naming the flag and the NAME."""
     table: dict[str, list[Any]] = {}
     for name, *texts in items:
         if not texts:
@@ -84,7 +84,7 @@ def option_values(items: Sequence[Sequence[str]], flag: str) -> dict[str, list[A
 
 
 def env_options(args: argparse.Namespace) -> dict[str, Any]:
-    """The ``--option NAME VALUE`` items as option -> value, sorted by name."""
+    """Return the ``--option NAME VALUE`` items as option -> value, sorted by name."""
     return {
         name: value for name, (value,) in sorted(option_values(args.option, "--option").items())
     }
@@ -117,7 +117,7 @@ def add_evaluation(parser: argparse.ArgumentParser) -> None:
 
 
 def given(args: argparse.Namespace, names: Sequence[str]) -> dict[str, Any]:
-    """The fields among ``names`` that were given as flags."""
+    """Return the fields among ``names`` that were given as flags."""
     return {name: getattr(args, name) for name in names if hasattr(args, name)}
 
 
@@ -139,10 +139,10 @@ def add_learner_options(parser: argparse.ArgumentParser, several: bool) -> None:
 def learner_option_tables(
     items: Sequence[Sequence[str]], algos: Sequence[str] | None = None
 ) -> tuple[dict[str, dict[str, Any]], dict[str, dict[str, list[Any]]]]:
-    """The ``--learner-option`` items as ``(fixed, swept)``: learner -> {option: value} for the
-    options given one value, learner -> {option: values} for those given several. An unqualified
-    NAME is keyed :data:`EVERY_LEARNER`, or with ``algos`` of one learner, by it; a learner
-    outside ``algos`` (when given) or an option given twice is a ``ValueError``."""
+    """Return the ``--learner-option`` items as ``(fixed, swept)``: learner -> {option: value} for
+    the options given one value, learner -> {option: values} for those given several. An unqualified
+    NAME is keyed :data:`EVERY_LEARNER`, or with ``algos`` of one learner, by it; a learner outside
+    ``algos`` (when given) or an option given twice is a ``ValueError``."""
     fixed: dict[str, dict[str, Any]] = {}
     swept: dict[str, dict[str, list[Any]]] = {}
     for name, values in option_values(items, "--learner-option").items():
@@ -166,7 +166,7 @@ HELP_WIDTH = 79
 
 
 def learners_help(budget_rule: str) -> str:
-    """The end of a command's ``--help``: the registered learners, the budget flag each takes
+    """Return the end of a command's ``--help``: the registered learners, the budget flag each takes
     (``budget_rule`` says how many to give), and what sharing tables means."""
     lines = [
         textwrap.fill(
@@ -188,9 +188,9 @@ def learners_help(budget_rule: str) -> str:
 
 
 def share_note(algo: str, learner_options: dict[str, Any], env, flag: str) -> str | None:
-    """A note for a tabular learner left to keep a table per leg on an env whose legs have roles
-    (None when ``share`` is given, the env has no roles or the learner shares by default); ``flag``
-    is the option's name on the command line (share, or ALGO.share)."""
+    """Return a note for a tabular learner left to keep a table per leg on an env whose legs have
+    roles (None when ``share`` is given, the env has no roles or the learner shares by default);
+    ``flag`` is the option's name on the command line (share, or ALGO.share)."""
     roles = getattr(getattr(env, "unwrapped", env), "roles", None)
     if "share" in learner_options or not roles:
         return None
@@ -225,7 +225,7 @@ def body_params(env):
 
 
 def model_label(env, options: dict[str, Any], what: str) -> str | None:
-    """The line that says ``what`` (an analysis) is the kinematic model's, for a physics env
+    """Return the line that says ``what`` (an analysis) is the kinematic model's, for a physics env
     (naming the body's options given, which it does not read); None for a kinematic env."""
     params = body_params(env)
     if params is None:
@@ -256,8 +256,8 @@ def add_gait(parser: argparse.ArgumentParser, seed: bool = True) -> None:
 
 
 def initial_zones(model, init: str | None, seed: int) -> str:
-    """The zone string to start a gait diagram from: ``init`` when given, else the env's init,
-    else (a random init) a joint state drawn with ``seed``."""
+    """Return the zone string to start a gait diagram from: ``init`` when given, else the env's
+    init, else (a random init) a joint state drawn with ``seed``."""
     import numpy as np
 
     if init is not None:
@@ -274,7 +274,7 @@ def initial_zones(model, init: str | None, seed: int) -> str:
 
 
 def existing_file(path: str | Path, what: str) -> Path:
-    """``path`` if it is an existing file; else the error naming ``what`` and the path."""
+    """Return ``path`` if it is an existing file; else the error naming ``what`` and the path."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{what} {path}: no such file")
@@ -284,8 +284,8 @@ def existing_file(path: str | Path, what: str) -> Path:
 
 
 def output_directory(path: str | Path, what: str = "--out", files: Sequence[str] = ()) -> Path:
-    """``path`` if the files ``files`` can be written in it as a directory (it is one, or can be
-    made), checked before the work whose results go there; else the error naming ``what``."""
+    """Return ``path`` if the files ``files`` can be written in it as a directory (it is one, or can
+    be made), checked before the work whose results go there; else the error naming ``what``."""
     path = Path(path)
     if not path.exists():
         _can_be_made(path, what)
@@ -301,8 +301,8 @@ def output_directory(path: str | Path, what: str = "--out", files: Sequence[str]
 
 
 def output_file(path: str | Path, what: str) -> Path:
-    """``path`` if it can be written as a file (it is one, or can be made), checked before the
-    work whose results go there; else the error naming ``what``."""
+    """Return ``path`` if it can be written as a file (it is one, or can be made), checked before
+    the work whose results go there; else the error naming ``what``."""
     path = Path(path)
     if path.is_dir():
         raise IsADirectoryError(f"{what} {path}: is a directory, expected a file")

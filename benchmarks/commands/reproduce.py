@@ -161,7 +161,7 @@ def run(args: argparse.Namespace) -> int:
 
 
 def headlines(data: dict) -> list[str]:
-    """The lines printed at the end of a run: Figure 3, Figure 5 and the baselines, those of
+    """Return the lines printed at the end of a run: Figure 3, Figure 5 and the baselines, those of
     them that ran."""
     lines = []
     if "figure3" in data:

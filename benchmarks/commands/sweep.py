@@ -98,7 +98,7 @@ SWEEP_FLAGS = (
 
 
 def epilog() -> str:
-    """The end of ``--help``: the learners and their budgets, and sharing."""
+    """Return the end of ``--help``: the learners and their budgets, and sharing."""
     return learners_help("give one or more: each learner gets the one it takes")
 
 
@@ -167,7 +167,7 @@ def add_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def flags_of(args: argparse.Namespace) -> dict[str, Any]:
-    """The sweep keys given as flags."""
+    """Return the sweep keys given as flags."""
     flags = given(args, SWEEP_FLAGS)
     vary = option_values(args.vary, "--vary")
     if vary:
@@ -233,7 +233,7 @@ def _summary(runs: Runs, done: int, failed: int, retry: bool, results: Path) -> 
 
 
 def results_path(args: argparse.Namespace, toml: dict[str, Any] | None) -> tuple[Path, dict]:
-    """The results file (``--results``, else the TOML file's ``results``, else results.jsonl)
+    """Return the results file (``--results``, else the TOML file's ``results``, else results.jsonl)
     and the TOML table without it."""
     toml = dict(toml or {})
     path = toml.pop("results", None)

@@ -56,7 +56,7 @@ FILES = ("controller.json", "run.json", "curve.csv", "curve.png", "gait.txt")
 
 
 def epilog() -> str:
-    """The end of ``--help``: the learners and their budgets, and sharing."""
+    """Return the end of ``--help``: the learners and their budgets, and sharing."""
     return learners_help("exactly one is required")
 
 
@@ -92,8 +92,9 @@ def _budget(algo: str, args: argparse.Namespace) -> dict[str, int]:
 
 
 def walked_gait(spec: RunSpec, controller, init: str, steps: int) -> str:
-    """The gait diagram of ``controller`` walking ``steps`` steps of the run's env from ``init``
-    (its episode seeded with the run's seed): what the tables do in that env, physics included."""
+    """Return the gait diagram of ``controller`` walking ``steps`` steps of the run's env from
+    ``init`` (its episode seeded with the run's seed): what the tables do in that env, physics
+    included."""
     options = {**spec.env_options, "max_cycles": steps}
     env = make_env(spec.env, options, render_mode="ansi")
     observations, _ = env.reset(seed=spec.seed, options={"init": init})

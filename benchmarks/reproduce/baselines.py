@@ -81,8 +81,8 @@ DEEP_BUILT_INS = ("shared_ppo", "central_ppo")
 
 
 def learners(extra: Sequence[str] = ()) -> list[str]:
-    """The package's own learners that learn per step (the tabular ones and the DQN baselines,
-    these known without importing torch, which this process does not need; not the deep
+    """Return the package's own learners that learn per step (the tabular ones and the DQN
+    baselines, these known without importing torch, which this process does not need; not the deep
     built-ins of :data:`DEEP_BUILT_INS`), then the learners ``extra`` the user names: the paper's
     table never depends on the plug-ins installed.
 
@@ -121,8 +121,8 @@ def specs(
     env_options: dict | None = None,
     extra: Sequence[str] = (),
 ) -> list[RunSpec]:
-    """Every run: ``seeds`` seeds from ``seed`` per learner of :func:`learners` (``extra`` the
-    user's besides the package's; at most the budget's ``dqn_seeds`` for the DQNs, of
+    """Return every run: ``seeds`` seeds from ``seed`` per learner of :func:`learners` (``extra``
+    the user's besides the package's; at most the budget's ``dqn_seeds`` for the DQNs, of
     ``dqn_steps``; ``steps`` for the others; long runs of ``long_run_steps``), on the Kafka variant
     ``env_options``."""
     runs = []
@@ -139,10 +139,10 @@ def specs(
 
 
 def sweep_commands(specs: Sequence[RunSpec]) -> list[str]:
-    """The ``hexapod sweep`` commands whose runs are ``specs`` (the same keys: the same runs,
-    seed for seed), one per group of learners that share a budget, seeds, variant and evaluation.
-    A sweep's metrics are sampled rollouts where the reproduction's are exact expectations: the
-    same on deterministic variants (Kafka), within sampling noise on noisy ones.
+    """Return the ``hexapod sweep`` commands whose runs are ``specs`` (the same keys: the same runs,
+    seed for seed), one per group of learners that share a budget, seeds, variant and evaluation. A
+    sweep's metrics are sampled rollouts where the reproduction's are exact expectations: the same
+    on deterministic variants (Kafka), within sampling noise on noisy ones.
 
     Raises:
         ValueError: a learner's seeds are not consecutive (no sweep runs them).
@@ -202,7 +202,7 @@ def _non_default(spec: RunSpec) -> dict[str, str]:
 
 
 def commands_markdown(rows: Sequence[dict]) -> str:
-    """The :func:`sweep_commands` of the runs of ``rows`` (results rows), as Markdown."""
+    """Return the :func:`sweep_commands` of the runs of ``rows`` (results rows), as Markdown."""
     commands = sweep_commands([RunSpec.from_dict(row["spec"]) for row in rows])
     return (
         "The same runs, seed for seed, with `hexapod sweep` (whose metrics are sampled rollouts "
@@ -224,10 +224,10 @@ def cost(spec: RunSpec, batch: int | None = None) -> float:
 
 
 def jobs(runs: Sequence[RunSpec]) -> list[Job]:
-    """The jobs that train and score ``runs``: the seeds of a tabular learner on a variant in one
-    job (learned in one batch where :mod:`agents.batched` supports the variant, else in chunks
-    of separate runs); the other runs (the DQNs, the GA) in jobs of at least
-    :data:`SHORTEST_JOB` estimated seconds."""
+    """Return the jobs that train and score ``runs``: the seeds of a tabular learner on a variant in
+    one job (learned in one batch where :mod:`agents.batched` supports the variant, else in chunks
+    of separate runs); the other runs (the DQNs, the GA) in jobs of at least :data:`SHORTEST_JOB`
+    estimated seconds."""
     groups: dict[str, list[RunSpec]] = {}
     for spec in runs:
         groups.setdefault(runner.seedless(spec), []).append(spec)
@@ -262,7 +262,8 @@ def jobs(runs: Sequence[RunSpec]) -> list[Job]:
 
 
 def label(chunk: Sequence[RunSpec]) -> str:
-    """``"hysteretic Q, seed 0-19"`` (every learner of a mixed chunk with its variant and seeds)."""
+    """Return ``"hysteretic Q, seed 0-19"`` (every learner of a mixed chunk with its variant and
+    seeds)."""
     names: dict[str, list[int]] = {}
     for spec in chunk:
         name = plots.learner_name(spec.algo)
@@ -278,7 +279,7 @@ def label(chunk: Sequence[RunSpec]) -> str:
 def random_specs(
     seed: int, seeds: int, long_run_steps: int, env_options: dict | None = None
 ) -> list[RunSpec]:
-    """The runs of random lookup tables, one per seed from ``seed``: the paper's run with
+    """Return the runs of random lookup tables, one per seed from ``seed``: the paper's run with
     :data:`RANDOM` for the learner (the seed draws the tables: :func:`random_controller`)."""
     return [
         kafka_spec(RANDOM, LEARNER_OPTIONS, s, STEPS, long_run_steps, env_options, learner=False)
@@ -313,8 +314,8 @@ class Row:
 
 
 def summarise(rows: Sequence[dict], random: Sequence[dict], seed: int) -> list[Row]:
-    """The DP optimum, random tables, then each learner in the order of ``rows``: the mean and
-    bootstrap interval over seeds of each metric."""
+    """Return the DP optimum, random tables, then each learner in the order of ``rows``: the mean
+    and bootstrap interval over seeds of each metric."""
     rng = np.random.default_rng(seed)
     first = rows[0]["metrics"]
     optimum = {
@@ -350,7 +351,7 @@ def cell(value: tuple[float, float, float], digits: int) -> str:
 
 
 def metric_cells(row: Row) -> list[str]:
-    """The row's :data:`METRICS` as the cells under :data:`METRIC_HEADERS`."""
+    """Return the row's :data:`METRICS` as the cells under :data:`METRIC_HEADERS`."""
     return [cell(row.summary[metric], digits) for metric, (_, digits) in METRIC_COLUMNS.items()]
 
 
@@ -381,7 +382,7 @@ RUN_COLUMNS = ("greedy_return", "return_ratio", "speed", "reward_rate", "fall_ra
 
 
 def runs_table(rows: Sequence[dict]) -> tuple[list[str], list[list]]:
-    """Every run on a line: learner, variant options, seed, budget and metrics."""
+    """Return every run on a line: learner, variant options, seed, budget and metrics."""
     return (
         ["learner", "env_options", "seed", "budget", *RUN_COLUMNS],
         [
@@ -424,7 +425,8 @@ def write(rows: Sequence[dict], random: Sequence[dict], seed: int, out: Path) ->
 
 
 def headline(rows: Sequence[Row]) -> dict:
-    """The rows for results.json, by learner (:data:`IDS` for the optimum and random tables)."""
+    """Return the rows for results.json, by learner (:data:`IDS` for the optimum and random
+    tables)."""
     return {
         IDS.get(row.learner, row.learner): {
             "seeds": row.seeds,

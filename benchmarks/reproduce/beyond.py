@@ -72,7 +72,7 @@ def local_search(
 
 
 def flips(ga: GeneticAlgorithm, before: np.ndarray, after: np.ndarray) -> list[Flip]:
-    """The table entries in which two genomes of ``ga`` differ, in words."""
+    """Return the table entries in which two genomes of ``ga`` differ, in words."""
     model = ga.model
     names, zones = model.morphology.names, model.discretization.names
     actions = ACTION_NAMES.get(model.config.basis, [str(a) for a in range(model.n_actions)])
@@ -90,14 +90,14 @@ def flips(ga: GeneticAlgorithm, before: np.ndarray, after: np.ndarray) -> list[F
 
 
 def unshare(phi: LookupTableController, seed: int) -> tuple[GeneticAlgorithm, np.ndarray]:
-    """A GA over six unshared tables on Cruse, and φ_tripod's tables as its genome."""
+    """Return a GA over six unshared tables on Cruse, and φ_tripod's tables as its genome."""
     ga = GeneticAlgorithm(cruse_v0.parallel_env(), share=None, seed=seed, population_size=4)
     genome = np.concatenate([phi.tables[phi.layout.groups[a]] for a in ga.layout.agents])
     return ga, genome
 
 
 def slowest_symmetric_start(model, successors: np.ndarray) -> int:
-    """The mirror-symmetric joint state that takes longest to reach its limit cycle."""
+    """Return the mirror-symmetric joint state that takes longest to reach its limit cycle."""
     on_cycle = np.zeros(model.n_states, dtype=bool)
     on_cycle[analysis.settle(successors)] = True
     states = analysis.symmetric_states(model)

@@ -66,9 +66,9 @@ def score(
     rollouts: int = 1,
     seed: int = 0,
 ) -> list[dict[str, float]]:
-    """The metrics of :data:`scoring.METRICS` of each controller on the body of ``model`` (see
-    the module docstring), in order: episodes of ``horizon`` steps, long runs of ``steps``, each
-    the mean over ``rollouts`` rollouts drawn from ``seed``."""
+    """Return the metrics of :data:`scoring.METRICS` of each controller on the body of ``model``
+    (see the module docstring), in order: episodes of ``horizon`` steps, long runs of ``steps``,
+    each the mean over ``rollouts`` rollouts drawn from ``seed``."""
     if not controllers:
         return []
     policies = np.repeat(scoring.policies(model, controllers), rollouts, axis=0)
@@ -84,8 +84,8 @@ def measured(
     steps: int,
     rollouts: int = 1,
 ) -> list[dict[str, float]]:
-    """The metrics of :func:`score` from the walks of ``policies`` (``[n * rollouts, n_states]``,
-    each policy's rollouts together), of at least ``max(horizon, steps)`` steps."""
+    """Return the metrics of :func:`score` from the walks of ``policies`` (``[n * rollouts,
+    n_states]``, each policy's rollouts together), of at least ``max(horizon, steps)`` steps."""
     zones = model.decode_state(walked.states[:steps])  # [T, N, L]
     actions = model.decode_action(policies[np.arange(len(policies)), walked.states[:steps]])
     kept = model.leg_next[np.arange(model.n_legs), zones, actions] == zones

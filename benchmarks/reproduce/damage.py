@@ -36,8 +36,8 @@ GA_OPTIONS = {"fitness": "speed", "share": "roles"}
 
 
 def specs(budget, seed: int) -> list:
-    """Every run of every variant on ``budget`` (its ``steps``, ``long_run_steps``, ``seeds`` and
-    ``generations``): the tabular learners over ``seeds`` seeds, the GA over a fifth of them (at
+    """Return every run of every variant on ``budget`` (its ``steps``, ``long_run_steps``, ``seeds``
+    and ``generations``): the tabular learners over ``seeds`` seeds, the GA over a fifth of them (at
     least one) for ``generations``."""
     runs = []
     ga_seeds = max(1, budget.seeds // 5)
@@ -63,12 +63,12 @@ def specs(budget, seed: int) -> list:
 
 
 def jobs(budget, seed: int) -> list[Job]:
-    """The jobs of :func:`specs`."""
+    """Return the jobs of :func:`specs`."""
     return baselines.jobs(specs(budget, seed))
 
 
 def variant_id(name: str) -> str:
-    """A variant's key in results.json: its name in snake case (``"p_fail_0.1"``)."""
+    """Return a variant's key in results.json: its name in snake case (``"p_fail_0.1"``)."""
     return name.replace(" ", "_")
 
 

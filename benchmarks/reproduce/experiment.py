@@ -91,8 +91,8 @@ class Section:
 
 
 def without(value: Any, keys: tuple[str, ...]) -> Any:
-    """``value`` with the dict entries named ``keys`` left out, at every depth (the texts of a
-    job's result that belong in the report, not in results.json)."""
+    """Return ``value`` with the dict entries named ``keys`` left out, at every depth (the texts of
+    a job's result that belong in the report, not in results.json)."""
     if isinstance(value, dict):
         return {k: without(v, keys) for k, v in value.items() if k not in keys}
     if isinstance(value, list):

@@ -167,7 +167,7 @@ def job(seed: int, generations: int, sweeps: int, out: str) -> dict:
 
 
 def headline(figure3: Figure3) -> dict:
-    """The numbers of results.json."""
+    """Return the numbers of results.json."""
     states = figure3.model.n_states
     return {
         "generations": figure3.ga.generation,

@@ -39,14 +39,14 @@ LATE_STEPS = 300
 
 
 def cubic_fit(run: KafkaRun) -> tuple[np.ndarray, np.ndarray]:
-    """``(fitted odometer, its analytic slope)`` per step of a cubic least-squares fit."""
+    """Return ``(fitted odometer, its analytic slope)`` per step of a cubic least-squares fit."""
     t = np.arange(1, run.steps + 1, dtype=np.float64)
     cubic = Polynomial.fit(t, run.odometer, 3)
     return cubic(t), cubic.deriv()(t)
 
 
 def tripod_speed(run: KafkaRun) -> float:
-    """The tripod's speed on the run's robot (clicks per step)."""
+    """Return the tripod's speed on the run's robot (clicks per step)."""
     return analysis.classify_cycle(run.model, analysis.tripod_cycle(run.model)).speed
 
 
@@ -113,14 +113,14 @@ def write(run: KafkaRun, out: Path) -> list[str]:
 
 
 def job(seed: int, long_run_steps: int, out: str) -> dict:
-    """The run of Figures 5 and 6: learn, write both figures; what the report needs."""
+    """Return the run of Figures 5 and 6: learn, write both figures; what the report needs."""
     run = run_kafka(seed, long_run_steps)
     files = [*write(run, Path(out)), *figure6.write(run, Path(out))]
     return {"figure5": headline(run), "figure6": figure6.headline(run), "files": files}
 
 
 def headline(run: KafkaRun) -> dict:
-    """The numbers of results.json."""
+    """Return the numbers of results.json."""
     _, slope = cubic_fit(run)
     late = run.odometer[-1] - run.odometer[-LATE_STEPS - 1]
     metrics = run.metrics

@@ -48,7 +48,7 @@ class Window:
 
 
 def window(run: KafkaRun, start: int) -> Window:
-    """The window of :data:`WINDOW` steps from ``start`` (which must fit in the run)."""
+    """Return the window of :data:`WINDOW` steps from ``start`` (which must fit in the run)."""
     if not 0 <= start <= run.steps - WINDOW:
         raise ValueError(f"start: expected a step in [0, {run.steps - WINDOW}], got {start}")
     steps = np.arange(start, start + WINDOW)

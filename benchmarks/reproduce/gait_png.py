@@ -32,7 +32,8 @@ class GaitPanel:
 
 
 def parse_gait(text: str) -> tuple[list[str], list[str], str | None]:
-    """``(labels, rows, caption)`` of a gait diagram's text (the caption: its odometer line)."""
+    """Return ``(labels, rows, caption)`` of a gait diagram's text (the caption: its odometer
+    line)."""
     labels, rows, caption = [], [], None
     for line in text.splitlines():
         if line.startswith("odometer "):
@@ -49,7 +50,8 @@ def parse_gait(text: str) -> tuple[list[str], list[str], str | None]:
 
 
 def zone_colours(discretization: Discretization) -> list[str]:
-    """A colour per zone: shades of blue in the air, dark green in front, light green behind."""
+    """Return a colour per zone: shades of blue in the air, dark green in front, light green
+    behind."""
     colours, air = [], iter(AIR_COLOURS * discretization.n_zones)
     for code in discretization.foot_code:
         colours.append(next(air) if code == FOOT_AIRBORNE else GROUND_COLOURS[int(code)])
@@ -57,7 +59,7 @@ def zone_colours(discretization: Discretization) -> list[str]:
 
 
 def zone_legend(discretization: Discretization) -> list[tuple[str, str]]:
-    """``(colour, "A in the air")`` per zone."""
+    """Return ``(colour, "A in the air")`` per zone."""
     where = {FOOT_AIRBORNE: "in the air", FOOT_FRONT: "ground, front", FOOT_BACK: "ground, back"}
     codes = discretization.foot_code.tolist()
     colours = zone_colours(discretization)

@@ -67,7 +67,7 @@ def call(job: Job) -> tuple[Seconds, Any]:
 
 
 def run_jobs(jobs: Sequence[Job], workers: int) -> Iterator[tuple[int, tuple[Seconds, Any]]]:
-    """``(index, (seconds, result))`` of every job as it ends: on a pool of ``workers``
+    """Yield ``(index, (seconds, result))`` of every job as it ends: on a pool of ``workers``
     processes, dearest first, or one after the other in this process (``workers=1``)."""
     order = sorted(range(len(jobs)), key=lambda i: -jobs[i].cost)
     ordered = [jobs[i] for i in order]
@@ -80,7 +80,8 @@ def run_jobs(jobs: Sequence[Job], workers: int) -> Iterator[tuple[int, tuple[Sec
 
 
 def weight(job: Job) -> int:
-    """A job's share of the progress bar: its cost in milliseconds (integers add up exactly)."""
+    """Return a job's share of the progress bar: its cost in milliseconds (integers add up
+    exactly)."""
     return max(1, round(1000 * job.cost))
 
 

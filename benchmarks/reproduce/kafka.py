@@ -34,18 +34,18 @@ PAPER_SPEED = 6.0
 
 
 def hyperparameters(p0: float = 1.0, gamma: float = GAMMA, **others) -> dict:
-    """The paper's learner arguments (:data:`LEARNER_OPTIONS`) with ``gamma``, a linear
+    """Return the paper's learner arguments (:data:`LEARNER_OPTIONS`) with ``gamma``, a linear
     ``p_explore`` from ``p0`` to 0 over the run, and any ``others`` (``initial_value``, ...)."""
     return {**LEARNER_OPTIONS, "gamma": gamma, "exploration": LinearSchedule(p0, 0.0), **others}
 
 
 def greedy_return(controller: LookupTableController) -> float:
-    """The controller's return over one Kafka episode (10 steps from BCBCBC)."""
+    """Return the controller's return over one Kafka episode (10 steps from BCBCBC)."""
     return run_episode(kafka_v0.parallel_env(), controller.act, seed=0).team_return
 
 
 def random_controller(seed: int, env=None) -> LookupTableController:
-    """A uniformly random lookup table per leg role, for ``env`` (Kafka by default)."""
+    """Return a uniformly random lookup table per leg role, for ``env`` (Kafka by default)."""
     layout = TableLayout.from_env(env or kafka_v0.parallel_env(), share="roles")
     rng = np.random.default_rng(seed)
     tables = {}

@@ -92,9 +92,9 @@ def _rows(specs, controllers, curves, model, body_steps: int) -> list[dict[str, 
 def learned_on_body(
     name: str, seed: int, n: int, steps: int, long_run_steps: int, body_steps: int
 ) -> dict[str, Any]:
-    """The paper's experiment for tabular learner ``name`` on the body, seeds ``seed ..
-    seed + n - 1``, learned in one batch: ``{"learner": name, "rows": a row per seed}``
-    (:func:`_rows`)."""
+    """Return the paper's experiment for tabular learner ``name`` on the body, seeds ``seed .. seed
+    + n - 1``, learned in one batch: ``{"learner": name, "rows": a row per seed}`` (:func:`_rows`).
+    """
     specs = [body_spec(name, s, steps, long_run_steps) for s in range(seed, seed + n)]
     trained, _ = runner.train_batch(specs)
     controllers = [learner.greedy_controller() for learner, _ in trained]
@@ -106,8 +106,8 @@ def learned_on_body(
 def learned_on_model(
     seed: int, n: int, steps: int, long_run_steps: int, body_steps: int
 ) -> dict[str, Any]:
-    """The baselines' runs of every tabular learner, seeds ``seed .. seed + n - 1``, learned as
-    the baselines learn them, and random tables of the same seeds: ``{"rows": a row each}``
+    """Return the baselines' runs of every tabular learner, seeds ``seed .. seed + n - 1``, learned
+    as the baselines learn them, and random tables of the same seeds: ``{"rows": a row each}``
     (:func:`_rows`)."""
     model = kafka_v0.parallel_env().model
     rows = []

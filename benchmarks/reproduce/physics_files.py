@@ -117,7 +117,7 @@ def gait_text(walk: dict) -> str:
 
 
 def write_walks(walked: Sequence[dict], out: Path) -> list[str]:
-    """The tripods' gait diagrams, as text and a picture each (model above, body below)."""
+    """Return the tripods' gait diagrams, as text and a picture each (model above, body below)."""
     write_text(out / FILES["gaits"], "\n\n".join(gait_text(w) for w in walked) + "\n")
     for walk, key in zip(walked, ("gait_kafka", "gait_cruse"), strict=True):
         panels = [

@@ -123,7 +123,7 @@ def agreement_table(data: dict) -> str:
 
 
 def correlation(value: float | None) -> str:
-    """A correlation in the report; ``n/a`` where it is undefined (None)."""
+    """Return a correlation in the report; ``n/a`` where it is undefined (None)."""
     return "n/a" if value is None else f"{value:.2f}"
 
 
@@ -197,7 +197,7 @@ def disagreements(data: dict) -> list[str]:
 
 
 def ranking_sentence(data: dict) -> str:
-    """The rankings by greedy return, the first in full, the others by their swaps."""
+    """Return the rankings by greedy return, the first in full, the others by their swaps."""
     first, *others = data["rankings"]
     text = f"Ranked by greedy return, {_ranking(first)}."
     for ranking in others:
@@ -208,7 +208,7 @@ def ranking_sentence(data: dict) -> str:
 
 
 def section(data: dict) -> str:
-    """The section's body (below its heading): the tripods, the learners, the agreement, and
+    """Return the section's body (below its heading): the tripods, the learners, the agreement, and
     where the two disagree."""
     rollouts = (
         "With the defaults (Kafka: no action failures, the start BCBCBC; the body: no reset "
@@ -281,7 +281,7 @@ body, against the model's compiled step (`hexapod_envs.physics.measure_agreement
 
 
 def claims(data: dict) -> list[list[str]]:
-    """The section's rows of the report's summary table (claim, paper, this reproduction)."""
+    """Return the section's rows of the report's summary table (claim, paper, this reproduction)."""
     walks = data["tripods"]
     rows = [
         [

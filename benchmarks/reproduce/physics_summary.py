@@ -22,7 +22,7 @@ def learned_on(row: dict) -> str:
 
 
 def summarise(rows: Sequence[dict], seed: int) -> list[dict[str, Any]]:
-    """A line per learner and where it learned (random tables first, then the learners in
+    """Return a line per learner and where it learned (random tables first, then the learners in
     :data:`TABULAR_LEARNERS` order, on the model before on the body): seeds, and per metric of
     :data:`SCORED` its mean and bootstrap interval over seeds on the model and on the body."""
     rng = np.random.default_rng(seed)
@@ -50,10 +50,10 @@ RANKINGS = ((MODEL, MODEL), (MODEL, BODY), (BODY, BODY))
 
 
 def rankings(lines: Sequence[dict]) -> list[dict[str, Any]]:
-    """The learners by mean greedy return, best first, for each of :data:`RANKINGS` that has
-    lines: ``{"learned_on", "scored_on", "order"}``; and ``swaps``, the pairs of learners ranked
-    the other way round than in the first ranking, each with whether their bootstrap intervals
-    there overlap (then the swap is within the noise of the seeds)."""
+    """Return the learners by mean greedy return, best first, for each of :data:`RANKINGS` that has
+    lines: ``{"learned_on", "scored_on", "order"}``; and ``swaps``, the pairs of learners ranked the
+    other way round than in the first ranking, each with whether their bootstrap intervals there
+    overlap (then the swap is within the noise of the seeds)."""
     out = []
     for where, scored in RANKINGS:
         chosen = {line["learner"]: line for line in lines if line["learned_on"] == where}
@@ -75,7 +75,7 @@ def _cell(summary: dict[str, float], digits: int) -> str:
 
 
 def markdown(lines: Sequence[dict], tripod: dict) -> str:
-    """The comparison table: the DP tripod's policy, then each line of :func:`summarise`."""
+    """Return the comparison table: the DP tripod's policy, then each line of :func:`summarise`."""
     header = [
         "learner",
         "learned on",
@@ -110,7 +110,7 @@ def markdown(lines: Sequence[dict], tripod: dict) -> str:
 
 
 def runs_table(rows: Sequence[dict]) -> tuple[list[str], list[list]]:
-    """Every controller on a line: learner, where it learned, seed, its scores on both."""
+    """Return every controller on a line: learner, where it learned, seed, its scores on both."""
     header = ["learner", "learned_on", "seed"]
     header += [f"{metric}_{where}" for metric in scoring.METRICS for where in ("model", "body")]
     body_rows = [

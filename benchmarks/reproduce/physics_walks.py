@@ -17,8 +17,8 @@ from hexapod_envs import cruse_v0
 
 
 def walks(figure3_data: dict, steps: int, out: Path) -> list[dict[str, Any]]:
-    """The DP tripod and φ_tripod, each walked ``steps`` steps on the model and on the body: their
-    numbers and gait diagrams under ``"model"`` and ``"body"``, and the model they walk
+    """Return the DP tripod and φ_tripod, each walked ``steps`` steps on the model and on the body:
+    their numbers and gait diagrams under ``"model"`` and ``"body"``, and the model they walk
     (``"robot"``)."""
     from agents.controller import LookupTableController
     from hexapod_envs.analysis import optimal_gain
@@ -78,7 +78,8 @@ def _walk(
 
 
 def settled(states: np.ndarray, cycle: np.ndarray) -> int | None:
-    """The first step from which ``states`` stay on ``cycle`` to the end (None: not at the end)."""
+    """Return the first step from which ``states`` stay on ``cycle`` to the end (None: not at the
+    end)."""
     on = np.isin(states, cycle)
     if not on[-1]:
         return None

@@ -42,7 +42,7 @@ def contexts(
     seeds: int | None,
     learners: Sequence[str] = (),
 ) -> list[Context]:
-    """Each experiment's :class:`Context`: its budget at ``effort``."""
+    """Return each experiment's :class:`Context`: its budget at ``effort``."""
     if effort not in EFFORTS:
         raise ValueError(f"effort: expected one of {', '.join(EFFORTS)}, got {effort!r}")
     return [

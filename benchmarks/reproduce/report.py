@@ -56,7 +56,7 @@ def results(settings: dict, sections: Sequence[Section]) -> dict[str, Any]:
 
 
 def command(settings: dict) -> str:
-    """The command that makes these files again."""
+    """Return the command that makes these files again."""
     flag = {"full": "", "quick": " --quick", "smoke": " --smoke"}[settings["effort"]]
     seeds = "" if settings["seeds"] is None else f" --n-seeds {settings['seeds']}"
     if settings["only"] is not None:
@@ -69,7 +69,7 @@ def command(settings: dict) -> str:
 
 
 def markdown(settings: dict, sections: Sequence[Section], files: Sequence[str]) -> str:
-    """The report: its header, the claims of every section, the sections, the files."""
+    """Return the report: its header, the claims of every section, the sections, the files."""
     claims = [[c.what, c.paper, c.here] for section in sections for c in section.claims]
     summary = table(["claim", "paper", "this reproduction"], claims)
     body = "\n".join(section.text for section in sections)

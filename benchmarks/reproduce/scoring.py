@@ -49,8 +49,8 @@ _OPTIMA: dict[tuple[str, int], tuple[float, float]] = {}
 
 
 def optimum(model: HexapodModel, horizon: int) -> tuple[float, float]:
-    """``(optimal_return, optimal_gain)`` of the variant: the best expected return of an episode
-    of ``horizon`` steps from its start, and the best long-run reward per step (cached per
+    """Return ``(optimal_return, optimal_gain)`` of the variant: the best expected return of an
+    episode of ``horizon`` steps from its start, and the best long-run reward per step (cached per
     configuration)."""
     key = (repr(model.config), horizon)
     if key not in _OPTIMA:
@@ -69,7 +69,7 @@ def _starts(model: HexapodModel) -> np.ndarray:
 
 
 def policies(model: HexapodModel, controllers: Sequence[LookupTableController]) -> np.ndarray:
-    """``[N, S]``: each controller's joint action in every joint state."""
+    """Return ``[N, S]``: each controller's joint action in every joint state."""
     for controller in controllers:
         controller.check_model(model)
     per_controller = [c.leg_tables() for c in controllers]
@@ -83,7 +83,7 @@ def score(
     horizon: int,
     steps: int,
 ) -> list[dict[str, float]]:
-    """The metrics of each controller on ``model`` (see the module docstring), in order:
+    """Return the metrics of each controller on ``model`` (see the module docstring), in order:
     episodes of ``horizon`` steps, long runs of ``steps``."""
     if not controllers:
         return []
@@ -94,8 +94,9 @@ def score(
 def with_optima(
     model: HexapodModel, horizon: int, values: dict[str, np.ndarray]
 ) -> list[dict[str, float]]:
-    """Every metric of each of ``N`` controllers: their measured ``values`` (``greedy_return`` and
-    :data:`LONG_RUN`, ``[N]`` each) with the variant's optima and the ratios to them."""
+    """Return every metric of each of ``N`` controllers: their measured ``values``
+    (``greedy_return`` and :data:`LONG_RUN`, ``[N]`` each) with the variant's optima and the ratios
+    to them."""
     n = len(values["greedy_return"])
     best, gain = optimum(model, horizon)
     values = {
@@ -109,8 +110,8 @@ def with_optima(
 
 
 def effective_actions(model: HexapodModel, policy: np.ndarray) -> np.ndarray:
-    """``[N, S, A]``: the probability that the joint action ``policy [N, S]`` taken in each joint
-    state becomes each effective joint action when every leg's action fails (the leg takes its
+    """Return ``[N, S, A]``: the probability that the joint action ``policy [N, S]`` taken in each
+    joint state becomes each effective joint action when every leg's action fails (the leg takes its
     zone's stay action) independently with probability ``p_fail``."""
     per_zone = analysis.failure_kernel(model, model.config.p_fail)  # [Z, a, b]
     zones = model.decode_state(np.arange(model.n_states))  # [S, L]

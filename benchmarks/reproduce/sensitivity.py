@@ -69,7 +69,7 @@ FACTOR_NAMES = {
 
 
 def settings() -> list[tuple[str, Setting]]:
-    """The design: the paper's setting, then every other level of each factor alone."""
+    """Return the design: the paper's setting, then every other level of each factor alone."""
     out = [("paper", PAPER)]
     for factor, levels in FACTORS.items():
         out += [
@@ -83,7 +83,7 @@ def settings() -> list[tuple[str, Setting]]:
 def score_setting(
     setting: dict, seeds: Sequence[int], steps: int, long_run_steps: int
 ) -> list[dict]:
-    """The cooperative Q-learning of the paper's experiment (``steps`` training steps) under
+    """Return the cooperative Q-learning of the paper's experiment (``steps`` training steps) under
     ``setting`` (a :class:`Setting` as a dict), learned for every run seed; each seed's exact
     scores."""
     setting = Setting(**setting)
@@ -119,7 +119,7 @@ def jobs(seed: int, seeds: int, steps: int, long_run_steps: int) -> list[Job]:
 
 
 def summarise(results: Sequence[list[dict]], seed: int) -> list[dict]:
-    """A row per setting, in the design's order."""
+    """Return a row per setting, in the design's order."""
     rng = np.random.default_rng(seed)
     rows = []
     for (factor, setting), metrics in zip(settings(), results, strict=True):
@@ -149,7 +149,7 @@ def summarise(results: Sequence[list[dict]], seed: int) -> list[dict]:
 
 
 def closest(rows: Sequence[dict]) -> dict:
-    """The setting whose mean long-run speed is nearest the paper's 6 clicks/step."""
+    """Return the setting whose mean long-run speed is nearest the paper's 6 clicks/step."""
     return min(rows, key=lambda row: abs(row["speed_mean"] - PAPER_SPEED))
 
 

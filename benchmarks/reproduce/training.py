@@ -29,7 +29,7 @@ def kafka_spec(
     generations: int | None = None,
     learner: bool = True,
 ) -> RunSpec:
-    """The sweep run of ``algo`` in the paper's Kafka experiment (on the variant
+    """Return the sweep run of ``algo`` in the paper's Kafka experiment (on the variant
     ``env_options``): ``steps`` training steps, or ``generations`` for the GA. The options of a
     ``learner`` are its resolved hyperparameters, as a sweep's run holds them
     (:func:`~benchmarks.sweep.plugins.resolved_options`); ``learner=False`` (random tables, no
@@ -53,8 +53,8 @@ def kafka_spec(
 
 
 def train_and_score(specs: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """The rows of runs (spec dicts), in order; without timing, so that a row is a function of its
-    spec. Runs that differ only in their seed learn together where they can."""
+    """Return the rows of runs (spec dicts), in order; without timing, so that a row is a function
+    of its spec. Runs that differ only in their seed learn together where they can."""
     runs = [RunSpec.from_dict(spec) for spec in specs]
     groups: dict[str, list[int]] = {}
     for i, run in enumerate(runs):

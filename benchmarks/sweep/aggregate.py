@@ -33,7 +33,7 @@ def _text(value: Any) -> str:
 
 
 def variant_label(options: dict[str, Any]) -> str:
-    """``"p_fail=0.1, zones=4"`` (``"default"`` for no options)."""
+    """Return ``"p_fail=0.1, zones=4"`` (``"default"`` for no options)."""
     return ", ".join(f"{k}={_text(v)}" for k, v in sorted(options.items())) or "default"
 
 
@@ -94,7 +94,7 @@ def mean_interval(
 def summarise(
     runs: Sequence[Run], metrics: Sequence[str], seed: int, confidence: float = 0.95
 ) -> list[dict[str, Any]]:
-    """One summary row per group: the group's parameters, ``n`` (its runs) and per metric
+    """Return one summary row per group: the group's parameters, ``n`` (its runs) and per metric
     ``mean``, ``low``, ``high`` and ``n``, the runs that have a value of it (a run whose metric is
     missing or null is counted out of that metric's mean, never silently: the markdown says "k of n
     seeds"); None when no run of the group has the metric."""
@@ -165,7 +165,8 @@ def summary_markdown(
 
 
 def failures_markdown(failures: Sequence[dict[str, Any]]) -> str:
-    """The runs recorded as failed (failure rows), a line each with its error ("" for none)."""
+    """Return the runs recorded as failed (failure rows), a line each with its error ("" for
+    none)."""
     if not failures:
         return ""
     lines = ["", "## Failed runs", "", f"{len(failures)} run(s) raised and have no results:", ""]
@@ -187,7 +188,7 @@ def _cell(summary: dict[str, Any] | None, runs: int) -> str:
 
 
 def runs_csv(runs: Sequence[Run]) -> str:
-    """Every run on a line: its key, parameters, seed, every metric and its timing."""
+    """Return every run on a line: its key, parameters, seed, every metric and its timing."""
     metrics = sorted({m for run in runs for m in run.metrics})
     timing = sorted({t for run in runs for t in run.row.get("timing", {})})
     out = io.StringIO()
@@ -209,7 +210,7 @@ def runs_csv(runs: Sequence[Run]) -> str:
 def mean_curve(
     members: Sequence[Run], rng: np.random.Generator, confidence: float = 0.95
 ) -> dict[str, Any] | None:
-    """The group's learning curve: mean and interval over its seeds, on the x of the shortest
+    """Return the group's learning curve: mean and interval over its seeds, on the x of the shortest
     curve (the others interpolated onto it). None when the runs recorded none."""
     curves = [m.curve for m in members if m.curve.get("x")]
     if not curves:

@@ -107,7 +107,7 @@ class Executor:
     def map_unordered(
         self, fn: Callable[[Item], Any], items: Iterable[Item]
     ) -> Iterator[tuple[int, Any]]:
-        """``(index, fn(item))`` for every item, as they complete (see the module docstring);
+        """Yield ``(index, fn(item))`` for every item, as they complete (see the module docstring);
         nothing starts (no pool, no connection) for no items."""
         numbered = enumerate(items)
         first = next(numbered, None)

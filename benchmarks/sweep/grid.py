@@ -181,8 +181,8 @@ def _one_factor_each(vary: dict[str, list], zipped: list[dict[str, list]]) -> No
 
 
 def sweep_from(toml: dict[str, Any] | None = None, flags: dict[str, Any] | None = None) -> Sweep:
-    """The sweep of the defaults, overridden by a TOML table, overridden by flags (each a dict
-    field -> value).
+    """Return the sweep of the defaults, overridden by a TOML table, overridden by flags (each a
+    dict field -> value).
 
     Flags add to the TOML's tables rather than replace them: ``vary`` option by option, ``zipped``
     table by table, ``learner_options`` and ``grid`` learner by learner and option by option (an
@@ -231,7 +231,8 @@ MAX_TOML_BYTES = 2**24
 
 
 def read_toml(path: str | Path) -> dict[str, Any]:
-    """The table of a TOML sweep file; ``ValueError`` (with the file name) when it is not one."""
+    """Return the table of a TOML sweep file; ``ValueError`` (with the file name) when it is not
+    one."""
     path = Path(path)
     try:
         with regular_file(path, "a TOML sweep file", MAX_TOML_BYTES).open("rb") as file:
@@ -245,7 +246,7 @@ def read_toml(path: str | Path) -> dict[str, Any]:
 
 
 def parse_value(text: str) -> Any:
-    """A command-line value: JSON when it parses (3, 0.1, true, {"L2": "stuck"}, [1, 2]), the
+    """Return a command-line value: JSON when it parses (3, 0.1, true, {"L2": "stuck"}, [1, 2]), the
     bare string otherwise (sparse)."""
     try:
         return json.loads(text)
@@ -289,8 +290,8 @@ class RunSpec:
 
     @classmethod
     def from_dict(cls, data: Any) -> RunSpec:
-        """The spec of :meth:`to_dict`'s dict (of this :data:`SPEC_VERSION` only); ``ValueError``
-        naming the field (``spec.<field>``) that is missing or bad."""
+        """Return the spec of :meth:`to_dict`'s dict (of this :data:`SPEC_VERSION` only);
+        ``ValueError`` naming the field (``spec.<field>``) that is missing or bad."""
         data = check.mapping("spec", data)
         if data.get("spec_version") != SPEC_VERSION:
             raise ValueError(
@@ -330,7 +331,7 @@ class _Factor:
 
     @classmethod
     def product_of(cls, tables: list[dict[str, list[Any]]]) -> list[_Factor]:
-        """The factors of option tables, a factor per zipped table (a table of one option per
+        """Return the factors of option tables, a factor per zipped table (a table of one option per
         swept option), in the order of their first option's name."""
         factors = [cls(tuple(t), tuple(zip(*t.values(), strict=True))) for t in tables]
         return sorted(factors, key=lambda f: min(f.options))
@@ -357,8 +358,8 @@ class _Settings:
             yield self._setting(rows)
 
     def one_change_each(self) -> Iterator[dict[str, Any]]:
-        """The first setting, then for every factor each of its other rows in the first setting:
-        every value appears, in ``1 + sum(rows - 1)`` settings rather than the product."""
+        """Yield the first setting, then for every factor each of its other rows in the first
+        setting: every value appears, in ``1 + sum(rows - 1)`` settings rather than the product."""
         first = [f.rows[0] for f in self.factors]
         yield self._setting(first)
         for i, factor in enumerate(self.factors):
@@ -429,11 +430,11 @@ class Runs:
                     yield self._spec(algo, env_options, learner_options, seed)
 
     def resolved(self, algo: str, options: dict[str, Any]) -> dict[str, Any]:
-        """A learner setting as its runs' specs hold it (:func:`resolved_options`)."""
+        """Return a learner setting as its runs' specs hold it (:func:`resolved_options`)."""
         return resolved_options(self._classes[algo], options)
 
     def learner_settings(self) -> Iterator[tuple[str, dict[str, Any]]]:
-        """Every (learner, learner options) of the sweep, once."""
+        """Yield every (learner, learner options) of the sweep, once."""
         for algo, settings in self.settings.items():
             for options in settings:
                 yield algo, options
@@ -476,5 +477,5 @@ class Runs:
 
 
 def expand(sweep: Sweep) -> Runs:
-    """The runs of a sweep (see :class:`Runs`)."""
+    """Return the runs of a sweep (see :class:`Runs`)."""
     return Runs(sweep)

@@ -58,14 +58,14 @@ def learner_name(algo: str) -> str:
 
 
 def env_name(env: str) -> str:
-    """``"hexapod_envs/Kafka-v0"`` -> ``"Kafka"``; other ids unchanged."""
+    """Return ``"hexapod_envs/Kafka-v0"`` -> ``"Kafka"``; other ids unchanged."""
     name = env.rpartition(":")[2].rpartition("/")[2]
     return name[: -len("-v0")] if name.endswith("-v0") else name
 
 
 def variant_name(env: str, options: dict[str, Any]) -> str:
-    """The env and its options in words: ``"Kafka"``, ``"Kafka, p_fail 0.1"``,
-    ``"Kafka, L2 stuck"``."""
+    """Return the env and its options in words: ``"Kafka"``, ``"Kafka, p_fail 0.1"``, ``"Kafka, L2
+    stuck"``."""
     words = []
     for option, value in sorted(options.items()):
         if option == "faults" and isinstance(value, dict):
@@ -76,7 +76,7 @@ def variant_name(env: str, options: dict[str, Any]) -> str:
 
 
 def run_title(spec: dict[str, Any]) -> str:
-    """A run in words: ``"hysteretic Q-learning on Kafka, seed 0"``."""
+    """Return a run in words: ``"hysteretic Q-learning on Kafka, seed 0"``."""
     learner = learner_name(spec["algo"])
     return f"{learner} on {variant_name(spec['env'], spec['env_options'])}, seed {spec['seed']}"
 

@@ -45,7 +45,8 @@ def import_module(module: str, what: str):
 
 
 def resolve_learner(algo: str) -> type:
-    """The learner class of a registry name or of ``"module:Class"`` (whose module is imported)."""
+    """Return the learner class of a registry name or of ``"module:Class"`` (whose module is
+    imported)."""
     from agents.registry import LEARNERS, load_entry_point
 
     if ":" in algo:
@@ -63,7 +64,7 @@ def resolve_learner(algo: str) -> type:
 
 
 def budget_keywords(learner: type) -> set[str]:
-    """The budget keywords (episodes, steps, generations) that ``learner.learn`` takes."""
+    """Return the budget keywords (episodes, steps, generations) that ``learner.learn`` takes."""
     learn = getattr(learner, "learn", None)
     if learn is None:
         raise ValueError(f"learner {learner.__name__}: has no learn() method")
@@ -71,7 +72,7 @@ def budget_keywords(learner: type) -> set[str]:
 
 
 def learner_budgets() -> dict[str, list[str] | str]:
-    """Every registered learner's name -> the budget keywords its ``learn`` takes, or why it
+    """Return every registered learner's name -> the budget keywords its ``learn`` takes, or why it
     cannot be loaded (this imports every learner, the DQN baselines' torch too); a learner that
     cannot be loaded is also a :class:`~agents.registry.PluginWarning` naming it."""
     from agents.registry import LEARNERS, PluginWarning
@@ -97,7 +98,7 @@ class Keywords:
 
 
 def learner_keywords(learner: type) -> Keywords:
-    """The keywords of ``learner(env, ...)``: its ``__init__``'s, and where that passes
+    """Return the keywords of ``learner(env, ...)``: its ``__init__``'s, and where that passes
     ``**kwargs`` on, those of the next ``__init__`` up the class hierarchy, and so on."""
     defaults: dict[str, Any] = {}
     named = (inspect.Parameter.POSITIONAL_OR_KEYWORD, inspect.Parameter.KEYWORD_ONLY)
@@ -120,11 +121,11 @@ JSON_SCALARS = (type(None), bool, int, float, str)
 
 
 def resolved_options(learner: type, options: dict[str, Any]) -> dict[str, Any]:
-    """The hyperparameters a run of ``learner`` with ``options`` has, as its spec holds them:
-    ``options`` with every declared keyword's default filled in (those JSON holds: numbers,
-    strings, booleans, None; a default object such as a schedule is held only when given), and a
-    number of a parameter whose default is a float made a float (``1`` -> ``1.0``), of an int
-    parameter an integral float made an int (``2.0`` -> ``2``). Sorted by name."""
+    """Return the hyperparameters a run of ``learner`` with ``options`` has, as its spec holds them:
+    ``options`` with every declared keyword's default filled in (those JSON holds: numbers, strings,
+    booleans, None; a default object such as a schedule is held only when given), and a number of a
+    parameter whose default is a float made a float (``1`` -> ``1.0``), of an int parameter an
+    integral float made an int (``2.0`` -> ``2``). Sorted by name."""
     defaults = learner_keywords(learner).defaults
     resolved = {
         name: default
@@ -155,7 +156,7 @@ def make_learner(algo: str, env, seed: int, options: dict[str, Any]):
 
 
 def option_error(algo: str, cls: type, options: dict[str, Any], error: Exception) -> str:
-    """The message for ``cls`` refusing ``options`` with ``error``: the options it does not
+    """Return the message for ``cls`` refusing ``options`` with ``error``: the options it does not
     declare, each with the closest it does, and those it takes."""
     keywords = learner_keywords(cls)
     takes = sorted(keywords.defaults)
@@ -212,9 +213,9 @@ def shares_no_tables_by_default(learner: type) -> bool:
 
 
 def env_id(env: str, imports: bool = True) -> str:
-    """The canonical id of a preset name (``Kafka``), a short name of the package's registered envs
-    (``KafkaPhysics``: ``hexapod_envs/KafkaPhysics-v0``), a PettingZoo id or ``"module:id"``
-    (checked to exist).
+    """Return the canonical id of a preset name (``Kafka``), a short name of the package's
+    registered envs (``KafkaPhysics``: ``hexapod_envs/KafkaPhysics-v0``), a PettingZoo id or
+    ``"module:id"`` (checked to exist).
 
     ``imports=False`` (for a name read from a file) refuses ``"module:id"`` rather than import the
     module.

@@ -45,8 +45,8 @@ class BadRow(ValueError):
 def make_row(
     key: str, spec: dict, metrics: dict, curve: dict, timing: dict[str, float]
 ) -> dict[str, Any]:
-    """A results row. ``timing`` (wall-clock seconds) is the one part that is not a function of
-    the spec."""
+    """Return a results row. ``timing`` (wall-clock seconds) is the one part that is not a function
+    of the spec."""
     return {
         "format": ROW_FORMAT,
         "version": ROW_VERSION,
@@ -59,8 +59,8 @@ def make_row(
 
 
 def make_failure_row(key: str, spec: dict, error: str, detail: str) -> dict[str, Any]:
-    """The row of a run that raised: ``failed`` the error's line (``Type: message``), ``traceback``
-    the worker's traceback."""
+    """Return the row of a run that raised: ``failed`` the error's line (``Type: message``),
+    ``traceback`` the worker's traceback."""
     return {
         "format": ROW_FORMAT,
         "version": ROW_VERSION,
@@ -77,8 +77,8 @@ def is_failure(row: dict[str, Any]) -> bool:
 
 
 def check_row(row: Any) -> dict[str, Any]:
-    """``row`` if it is a results row (or a failure row) of this format and version whose every
-    part has its type (what the report and a resumed sweep read); else a ``ValueError`` saying
+    """Return ``row`` if it is a results row (or a failure row) of this format and version whose
+    every part has its type (what the report and a resumed sweep read); else a ``ValueError`` saying
     what is wrong."""
     _checked_spec(row)
     return row
@@ -135,8 +135,8 @@ def _parse(line: bytes) -> tuple[dict[str, Any], RunSpec]:
 def read_rows(
     path: str | Path, skip_bad: bool = False, bad: list[str] | None = None
 ) -> list[dict[str, Any]]:
-    """Every complete row of a results file, failure rows too, in the order written (a torn last
-    line, without its newline, is not a row yet and is ignored).
+    """Return every complete row of a results file, failure rows too, in the order written (a torn
+    last line, without its newline, is not a row yet and is ignored).
 
     Raises ``FileNotFoundError`` for a missing file and :class:`BadRow` naming the line for a
     complete line that is not a results row; with ``skip_bad`` such a line is left out and where
@@ -212,7 +212,8 @@ class Results:
 
 
 def result_files(path: str | Path) -> list[Path]:
-    """``path`` if it is a file; for a folder, every ``run.json`` and ``*.jsonl`` under it."""
+    """Return ``path`` if it is a file; for a folder, every ``run.json`` and ``*.jsonl`` under
+    it."""
     path = Path(path)
     if not path.exists():
         raise FileNotFoundError(f"{path}: no such file or folder")
@@ -225,8 +226,8 @@ def result_files(path: str | Path) -> list[Path]:
 
 
 def read_results(paths: Sequence[str | Path], skip_bad: bool = False) -> Results:
-    """The rows of results files (JSON Lines), run files (a file that is one JSON document: the
-    run.json of ``hexapod train``) and folders of them (:func:`result_files`), each run once: a
+    """Return the rows of results files (JSON Lines), run files (a file that is one JSON document:
+    the run.json of ``hexapod train``) and folders of them (:func:`result_files`), each run once: a
     row whose key was read before is counted in ``duplicates`` and left out."""
     results = Results()
     metrics: dict[str, dict] = {}

@@ -48,7 +48,7 @@ from hexapod_envs import validation as check
 
 
 def run_seeds(seed: int) -> tuple[int, list[int]]:
-    """The learner's seed and the evaluation's reset seeds of a run seed."""
+    """Return the learner's seed and the evaluation's reset seeds of a run seed."""
     learner, evaluation = np.random.SeedSequence(seed).spawn(2)
     return int(learner.generate_state(1)[0]), [int(s) for s in evaluation.generate_state(8)]
 
@@ -62,7 +62,7 @@ def build(spec: RunSpec):
 
 
 def learning_curve(learner, recorder, points: int) -> dict[str, Any]:
-    """The run's learning curve, binned to at most ``points`` points.
+    """Return the run's learning curve, binned to at most ``points`` points.
 
     Per episode the team return, from the recorder; for a learner that reports no episodes (the
     GA), its per-generation ``history`` of best fitness, labelled with the learner's
@@ -92,7 +92,7 @@ def episode_curve(learner, returns: Sequence[float] | np.ndarray, points: int) -
 
 
 def rollout(env, controller, seed: int) -> dict[str, float]:
-    """One greedy episode from ``reset(seed=seed)``: return, distance, falls and steps.
+    """Return one greedy episode from ``reset(seed=seed)``: return, distance, falls and steps.
 
     Distance is the hexapod's ``displacement`` info (clicks walked, no fall penalty) where the
     env reports it, the reward otherwise.
@@ -112,8 +112,8 @@ def rollout(env, controller, seed: int) -> dict[str, float]:
 
 @lru_cache(maxsize=16)
 def optimum(env: str, options_json: str) -> tuple[float | None, float | None, int | None]:
-    """``(optimal_gain, optimal_return, horizon)`` of a variant (None when it has none); cached,
-    since every seed of a variant shares it."""
+    """Return ``(optimal_gain, optimal_return, horizon)`` of a variant (None when it has none);
+    cached, since every seed of a variant shares it."""
     from hexapod_envs.analysis.optimal import best_return, optimal_gain, solvable
 
     made = make_env(env, json.loads(options_json))
@@ -139,7 +139,8 @@ def _ratio(value: float, best: float | None) -> float | None:
 
 
 def evaluate(spec: RunSpec, controller, seeds: list[int]) -> dict[str, Any]:
-    """The metrics of a greedy controller on the run's env variant (see the module docstring)."""
+    """Return the metrics of a greedy controller on the run's env variant (see the module
+    docstring)."""
     env = make_env(spec.env, spec.env_options)
     episodes = [rollout(env, controller, seeds[0] + i) for i in range(spec.eval_rollouts)]
     long_env = make_env(spec.env, {**spec.env_options, "max_cycles": spec.eval_steps})
@@ -187,9 +188,9 @@ def run(spec: RunSpec | dict[str, Any]) -> dict[str, Any]:
 
 
 def results_row(spec: RunSpec, controller, curve: dict[str, Any], train_s: float) -> dict[str, Any]:
-    """The results row of a run whose learner, trained in ``train_s`` seconds with the learning
-    curve ``curve``, has the greedy ``controller``: evaluate it (``timing``: ``train_s`` and the
-    evaluation's ``eval_s``)."""
+    """Return the results row of a run whose learner, trained in ``train_s`` seconds with the
+    learning curve ``curve``, has the greedy ``controller``: evaluate it (``timing``: ``train_s``
+    and the evaluation's ``eval_s``)."""
     start = time.perf_counter()
     metrics = evaluate(spec, controller, run_seeds(spec.seed)[1])
     timing = {"train_s": train_s, "eval_s": time.perf_counter() - start}
@@ -224,7 +225,7 @@ def _batchable(algo: str, env: str, options_json: str) -> bool:
 def plan(
     specs: Sequence[RunSpec], workers: int = 1, batch_size: int = BATCH_SIZE
 ) -> list[list[RunSpec]]:
-    """The tasks that run ``specs``: lists of specs, in the order of their first spec.
+    """Return the tasks that run ``specs``: lists of specs, in the order of their first spec.
 
     The specs that differ only in their seed (:func:`seedless`) and :func:`can_batch` form a
     group, split into batches of consecutive specs of near-equal sizes: at most ``batch_size``
@@ -291,9 +292,9 @@ and (where a seed has fewer runs) about this many runs."""
 def plan_stream(
     specs: Iterable[RunSpec], workers: int = 1, batch_size: int = BATCH_SIZE
 ) -> Iterator[list[RunSpec]]:
-    """The tasks of :func:`plan` for specs that come seed by seed (as :class:`Runs` gives them),
-    planned a block of consecutive seeds at a time (:data:`BLOCK_RUNS`): the tasks of ten million
-    runs are never all held at once. A batch never spans two blocks."""
+    """Yield the tasks of :func:`plan` for specs that come seed by seed (as :class:`Runs` gives
+    them), planned a block of consecutive seeds at a time (:data:`BLOCK_RUNS`): the tasks of ten
+    million runs are never all held at once. A batch never spans two blocks."""
     block: list[RunSpec] = []
     seeds = 0
     for spec in specs:
@@ -337,7 +338,7 @@ def train_batch(specs: Sequence[RunSpec]) -> tuple[list[tuple[Any, dict[str, Any
 
 
 def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
-    """The rows of specs that differ only in their seed, learned in one batch; each row is
+    """Return the rows of specs that differ only in their seed, learned in one batch; each row is
     :func:`run`'s for its spec apart from ``timing`` (see the module docstring). Specs that
     :func:`can_batch` rejects raise learn_seeds's ValueError."""
     specs = [RunSpec.from_dict(s) if isinstance(s, dict) else s for s in specs]
@@ -350,7 +351,7 @@ def run_batch(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]
 
 
 def run_task(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
-    """The rows of one task of :func:`plan` (a batch, or one spec: :func:`run`)."""
+    """Return the rows of one task of :func:`plan` (a batch, or one spec: :func:`run`)."""
     return run_batch(specs) if len(specs) > 1 else [run(specs[0])]
 
 

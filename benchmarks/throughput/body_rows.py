@@ -98,8 +98,8 @@ def gait_rows(steps: int = 100) -> list[Row]:
 
 
 def env_rows(steps: int, repeats: int, seed: int = 0) -> list[Row]:
-    """The ``KafkaPhysics`` parallel env (its 10-step episodes, resets included) taking random
-    valid actions, against a robot of the same body taking the same joint actions and resets
+    """Return the ``KafkaPhysics`` parallel env (its 10-step episodes, resets included) taking
+    random valid actions, against a robot of the same body taking the same joint actions and resets
     without the env."""
     env = kafka_physics_v0.parallel_env()
     model = env.model
@@ -250,7 +250,7 @@ def agreement_rows(pairs: int) -> list[Row]:
 
 
 def learn_seeds_row(seeds: int, steps: int) -> Row:
-    """The paper's Kafka experiment (cooperative Q-learning, shared role tables, 3000 steps)
+    """Return the paper's Kafka experiment (cooperative Q-learning, shared role tables, 3000 steps)
     learned on the body for ``seeds`` seeds in one ``learn_seeds`` call, in seconds (timed over
     ``steps`` steps and scaled to 3000: the learners' time is linear in their steps)."""
     from agents.batched import learn_seeds

@@ -38,7 +38,7 @@ class Row:
 
 
 def best_time(run: Callable[[int], object], n: int, repeats: int) -> float:
-    """The best wall time of ``run(n)`` over ``repeats`` timings, after one warm-up run."""
+    """Return the best wall time of ``run(n)`` over ``repeats`` timings, after one warm-up run."""
     return best_times([run], n, repeats)[0]
 
 
@@ -57,8 +57,8 @@ def best_times(runs: list[Callable[[int], object]], n: int, repeats: int) -> lis
 
 
 def parallel_steps(env: ParallelEnv, bank: list[dict], seed: int) -> Callable[[int], None]:
-    """``run(steps)``: ``env`` (reset with ``seed`` now) takes ``steps`` steps of the action dicts
-    of ``bank`` in turn, reset when its episode ends."""
+    """Return ``run(steps)``: ``env`` (reset with ``seed`` now) takes ``steps`` steps of the action
+    dicts of ``bank`` in turn, reset when its episode ends."""
     env.reset(seed=seed)
 
     def run(steps: int) -> None:

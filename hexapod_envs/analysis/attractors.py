@@ -52,7 +52,7 @@ def _compose(g: np.ndarray, f: np.ndarray) -> np.ndarray:
 
 
 def successors(model: HexapodModel, joint_action: np.ndarray) -> np.ndarray:
-    """The joint-state map of a deterministic joint policy.
+    """Return the joint-state map of a deterministic joint policy.
 
     Args:
         model: the robot.
@@ -72,7 +72,7 @@ def successors(model: HexapodModel, joint_action: np.ndarray) -> np.ndarray:
 def policy_step(
     model: HexapodModel, joint_action: np.ndarray
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """Every joint state's step under a deterministic joint policy ``[..., S]``.
+    """Return every joint state's step under a deterministic joint policy ``[..., S]``.
 
     Returns:
         ``next_state``, ``clicks`` (distance walked, no fall penalty) and ``fallen``, each
@@ -111,7 +111,7 @@ def _stepped(model: HexapodModel, a: np.ndarray) -> tuple[np.ndarray, np.ndarray
 
 
 def joint_policy_from_tables(model: HexapodModel, leg_tables: Sequence[np.ndarray]) -> np.ndarray:
-    """The joint policy of one lookup table per leg (a CA controller), ``[..., S]``.
+    """Return the joint policy of one lookup table per leg (a CA controller), ``[..., S]``.
 
     Args:
         model: the robot.
@@ -174,8 +174,8 @@ def _orbit_minimum(f: np.ndarray) -> np.ndarray:
 
 
 def cycle_means(next_state: np.ndarray, values: np.ndarray) -> np.ndarray:
-    """``[..., S]``: for every start state, the mean of ``values`` over the limit cycle it runs
-    into: the long-run average per step of a quantity earned in each state (e.g. the clicks of
+    """Return ``[..., S]``: for every start state, the mean of ``values`` over the limit cycle it
+    runs into: the long-run average per step of a quantity earned in each state (e.g. the clicks of
     each state's step under a controller), exactly.
 
     Args:
@@ -205,7 +205,7 @@ def _on_cycle(f: np.ndarray, settled: np.ndarray) -> np.ndarray:
 
 
 def limit_cycles(next_state: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
-    """Every limit cycle of one map ``[S]`` and the cycle each start state runs into.
+    """Return every limit cycle of one map ``[S]`` and the cycle each start state runs into.
 
     Returns:
         ``cycle_id [S]`` (an index into ``cycles``) and ``cycles``: each limit cycle as its joint
@@ -229,7 +229,7 @@ def limit_cycles(next_state: np.ndarray) -> tuple[np.ndarray, list[np.ndarray]]:
 
 
 def basin_sizes(next_state: np.ndarray) -> np.ndarray:
-    """``[n_cycles]``: how many start states run into each cycle of :func:`limit_cycles`."""
+    """Return ``[n_cycles]``: how many start states run into each cycle of :func:`limit_cycles`."""
     cycle_id, cycles = limit_cycles(next_state)
     return np.bincount(cycle_id, minlength=len(cycles))
 
@@ -250,7 +250,8 @@ def _target(target_states, n_states: int) -> np.ndarray:
 
 
 def is_cycle(next_state: np.ndarray, target_states) -> np.ndarray:
-    """``[...]`` bool: the map steps through ``target_states`` in order, back to the first."""
+    """Return ``[...]`` bool: the map steps through ``target_states`` in order, back to the
+    first."""
     f = map_array(next_state)
     return _steps_through(f, _target(target_states, f.shape[-1]))
 
@@ -260,7 +261,7 @@ def _steps_through(f: np.ndarray, target: np.ndarray) -> np.ndarray:
 
 
 def reach_fraction(next_state: np.ndarray, target_states) -> np.ndarray:
-    """``[...]``: the fraction of all start states whose limit cycle is the target cycle.
+    """Return ``[...]``: the fraction of all start states whose limit cycle is the target cycle.
 
     ``target_states`` is an ordered cycle of joint states (e.g. the tripod); a map that does not
     step through it in that order scores 0. This is the GA's fitness.
@@ -274,7 +275,8 @@ def reach_fraction(next_state: np.ndarray, target_states) -> np.ndarray:
 
 
 def trajectory(next_state: np.ndarray, s0, steps: int) -> np.ndarray:
-    """``[..., steps + 1]``: the joint states from ``s0`` (``[...]``, one start per map) on."""
+    """Return ``[..., steps + 1]``: the joint states from ``s0`` (``[...]``, one start per map)
+    on."""
     f = map_array(next_state)
     check.integer("steps", steps, 0)
     start = np.asarray(s0)
@@ -294,7 +296,7 @@ def trajectory(next_state: np.ndarray, s0, steps: int) -> np.ndarray:
 
 
 def cycle_from(next_state: np.ndarray, s0: int) -> np.ndarray:
-    """The limit cycle that one map ``[S]`` runs into from ``s0``, as its joint states in the
+    """Return the limit cycle that one map ``[S]`` runs into from ``s0``, as its joint states in the
     map's order starting from the first one the trajectory from ``s0`` reaches."""
     f = map_array(next_state)
     if f.ndim != 1:

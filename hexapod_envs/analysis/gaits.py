@@ -91,7 +91,7 @@ def classify_cycle(model: HexapodModel, cycle_states) -> GaitReport:
 
 
 def tripod_cycle(model: HexapodModel) -> np.ndarray:
-    """The ordered joint states of the tripod gait, from ``L1``'s first zone.
+    """Return the ordered joint states of the tripod gait, from ``L1``'s first zone.
 
     3 zones: ``BCBCBC -> CACACA -> CBCBCB -> ACACAC``; 4 zones: ``{L1, R2, L3}`` cycle ``ABDDCC``
     while ``{R1, L2, R3}`` cycle ``DCCABD`` (6 states). Defined for the built-in discretizations.

@@ -17,24 +17,26 @@ from hexapod_envs.model import HexapodModel
 
 
 def mirror_state(model: HexapodModel, states) -> np.ndarray:
-    """The left-right mirror of joint states (``L_k`` and ``R_k`` swap zones), same shape."""
+    """Return the left-right mirror of joint states (``L_k`` and ``R_k`` swap zones), same shape."""
     return model.encode_state(model.decode_state(states)[..., model.morphology.mirror])
 
 
 def mirror_action(model: HexapodModel, joint_actions) -> np.ndarray:
-    """The left-right mirror of joint actions (``L_k`` and ``R_k`` swap actions), same shape."""
+    """Return the left-right mirror of joint actions (``L_k`` and ``R_k`` swap actions), same
+    shape."""
     return model.encode_action(model.decode_action(joint_actions)[..., model.morphology.mirror])
 
 
 def symmetric_states(model: HexapodModel) -> np.ndarray:
-    """The joint states that are their own mirror (``n_zones ** n_pairs`` of them)."""
+    """Return the joint states that are their own mirror (``n_zones ** n_pairs`` of them)."""
     states = np.arange(model.n_states)
     return states[mirror_state(model, states) == states]
 
 
 def symmetry_bound(model: HexapodModel) -> float:
-    """The largest fraction of start states from which a controller with mirrored shared tables
-    can reach a non-symmetric gait such as the tripod: ``1 - symmetric / S`` (Cruse: 4032/4096)."""
+    """Return the largest fraction of start states from which a controller with mirrored shared
+    tables can reach a non-symmetric gait such as the tripod: ``1 - symmetric / S`` (Cruse:
+    4032/4096)."""
     return 1.0 - symmetric_states(model).size / model.n_states
 
 

@@ -33,7 +33,7 @@ BODY_OPTIONS = tuple(f.name for f in fields(PhysicsParams))
 
 
 def split_options(options: dict[str, Any]) -> tuple[dict[str, Any], dict[str, Any]]:
-    """``(robot options, body options)`` of an env's keyword options; a name in neither is a
+    """Return ``(robot options, body options)`` of an env's keyword options; a name in neither is a
     ValueError listing both kinds."""
     unknown = sorted(set(options) - set(ROBOT_OPTIONS) - set(BODY_OPTIONS))
     if unknown:
@@ -47,7 +47,7 @@ def split_options(options: dict[str, Any]) -> tuple[dict[str, Any], dict[str, An
 
 
 def physics_robots(options: dict[str, Any], n: int) -> PhysicsRobotBatch:
-    """``n`` simulated robots for an env's keyword options (validated: :func:`split_options`,
+    """Return ``n`` simulated robots for an env's keyword options (validated: :func:`split_options`,
     then :class:`HexapodConfig` and :class:`PhysicsParams`)."""
     robot, body = split_options(options)
     return PhysicsRobotBatch(HexapodModel(HexapodConfig(**robot)), n, PhysicsParams(**body))

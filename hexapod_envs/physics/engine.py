@@ -47,7 +47,7 @@ def _mujoco_warnings() -> Iterator[list[str]]:
 
 
 def default_threads(n: int) -> int:
-    """The threads ``n`` robots step on when none are asked for: ``min(n, cores,
+    """Return the threads ``n`` robots step on when none are asked for: ``min(n, cores,
     OMP_NUM_THREADS)``, the last where it is set to a positive integer (the first of a
     comma-separated list: OpenMP's threads of the outermost level)."""
     cores = os.cpu_count() or 1

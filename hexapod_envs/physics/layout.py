@@ -70,11 +70,11 @@ class Kinematics:
 
     @classmethod
     def of(cls, view: Callable[[str], np.ndarray]) -> Kinematics:
-        """The kinematics whose every field is ``view(its name)``."""
+        """Return the kinematics whose every field is ``view(its name)``."""
         return cls(*(view(field.name) for field in fields(cls)))
 
     def rows(self, rows) -> Kinematics:
-        """The kinematics of the robots ``rows`` (an index array or a slice)."""
+        """Return the kinematics of the robots ``rows`` (an index array or a slice)."""
         return Kinematics.of(lambda name: getattr(self, name)[rows])
 
 
@@ -124,28 +124,28 @@ class BodyLayout:
             self._torso_weight = np.ones(6)
 
     def leg_angles(self, qpos: np.ndarray) -> np.ndarray:
-        """``[n, n_legs, 2]`` each leg's (swing, lift) angles."""
+        """Return ``[n, n_legs, 2]`` each leg's (swing, lift) angles."""
         return qpos[:, self.leg_qpos]
 
     def leg_velocities(self, qvel: np.ndarray) -> np.ndarray:
-        """``[n, n_legs, 2]`` each leg's (swing, lift) angular velocities."""
+        """Return ``[n, n_legs, 2]`` each leg's (swing, lift) angular velocities."""
         return qvel[:, self.leg_dof]
 
     def torso_reading(self, qvel: np.ndarray, kin: Kinematics) -> np.ndarray:
-        """``[n, len(TORSO_READING)]`` the torso's height, attitude and velocities
+        """Return ``[n, len(TORSO_READING)]`` the torso's height, attitude and velocities
         (:data:`TORSO_READING`)."""
         height = kin.xpos[:, self.torso, 2:3]
         up = kin.xmat[:, self.torso, 6:9]  # the z components of the torso's axes
         return np.concatenate([height, up, qvel[:, self._torso_dof] * self._torso_weight], axis=1)
 
     def position(self, qpos: np.ndarray) -> np.ndarray:
-        """``[n]`` the odometer's position in metres (forward positive): minus the belt's, or the
-        torso's x on the ground."""
+        """Return ``[n]`` the odometer's position in metres (forward positive): minus the belt's, or
+        the torso's x on the ground."""
         return self.odometer_sign * qpos[:, self.odometer_qpos]
 
     def fallen(self, kin: Kinematics, lifted: np.ndarray) -> np.ndarray:
-        """``[n]`` bool: the robot is down. Its torso's centre is below ``fall_height`` of its
-        standing height, or the torso touches the surface (its lowest corner within
+        """Return ``[n]`` bool: the robot is down. Its torso's centre is below ``fall_height`` of
+        its standing height, or the torso touches the surface (its lowest corner within
         ``touch_margin`` of it), or so does a foot that its servo holds lifted (``lifted [n,
         n_legs]``: the robot leans on a leg meant to be in the air), or the torso tilts past
         ``fall_tilt``."""
@@ -163,8 +163,8 @@ class BodyLayout:
         )
 
     def divergence(self, qpos: np.ndarray, qvel: np.ndarray, kin: Kinematics) -> np.ndarray:
-        """``[n]`` bool: the state is not physical (NaN, the torso absurdly far from the surface,
-        a joint absurdly fast); :meth:`why` says which."""
+        """Return ``[n]`` bool: the state is not physical (NaN, the torso absurdly far from the
+        surface, a joint absurdly fast); :meth:`why` says which."""
         sane = (np.abs(qvel).max(axis=1) < ABSURD_SPEED) & np.isfinite(qpos).all(axis=1)
         return ~(sane & (np.abs(kin.xpos[:, self.torso, 2]) < ABSURD_HEIGHTS * self.stand))
 

@@ -30,8 +30,8 @@ BELT_HALF_THICKNESS = 0.01
 
 
 def torso_half_size(morphology: Morphology, params: PhysicsParams) -> tuple[float, float, float]:
-    """``(x, y, z)`` half sizes of the torso box: half a body unit past the first and last mounts,
-    the mounts on its sides."""
+    """Return ``(x, y, z)`` half sizes of the torso box: half a body unit past the first and last
+    mounts, the mounts on its sides."""
     unit = params.body_unit
     return morphology.n_pairs / 2 * unit, unit, params.torso_thickness / 2
 
@@ -42,8 +42,8 @@ zero lift."""
 
 
 def standing_height(params: PhysicsParams) -> float:
-    """The torso centre's height above the surface with every foot down (lift 0): a foot's lowest
-    point is ``leg_drop`` below the mount plus the capsule's half length and radius."""
+    """Return the torso centre's height above the surface with every foot down (lift 0): a foot's
+    lowest point is ``leg_drop`` below the mount plus the capsule's half length and radius."""
     return params.leg_drop + (1 + FOOT_HALF_LENGTH) * params.foot_radius
 
 
@@ -75,7 +75,7 @@ def _leg(name: str, x: float, y: float, left: bool, params: PhysicsParams) -> st
 
 
 def build_mjcf(morphology: Morphology, params: PhysicsParams) -> str:
-    """The MJCF of the robot on its rig."""
+    """Return the MJCF of the robot on its rig."""
     hx, hy, hz = torso_half_size(morphology, params)
     height = standing_height(params)
     legs = "".join(

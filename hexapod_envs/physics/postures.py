@@ -26,12 +26,12 @@ SWING, LIFT = 0, 1
 
 
 def swing_front(params: PhysicsParams) -> float:
-    """The swing angle that puts a foot half a stroke ahead of its mount."""
+    """Return the swing angle that puts a foot half a stroke ahead of its mount."""
     return math.asin(STROKE / 2 * params.body_unit / params.leg_reach)
 
 
 def zone_postures(discretization: Discretization, params: PhysicsParams) -> np.ndarray:
-    """``[n_zones, 2]``: each zone's ``(swing, lift)``."""
+    """Return ``[n_zones, 2]``: each zone's ``(swing, lift)``."""
     front = swing_front(params)
     foot = discretization.foot_code
     ground_swing = np.where(foot == FOOT_FRONT, front, np.where(foot == FOOT_BACK, -front, 0.0))
@@ -84,13 +84,14 @@ class Postures:
         self.stroke_metres = 2 * params.leg_reach * math.sin(swing_front(params))
 
     def targets(self, zones: np.ndarray, next_zones: np.ndarray) -> np.ndarray:
-        """``[..., 2 phases, 2 hinges]``: the servo targets of legs going from ``zones`` to
+        """Return ``[..., 2 phases, 2 hinges]``: the servo targets of legs going from ``zones`` to
         ``next_zones``."""
         return self.phased[zones, next_zones]
 
     def measure(self, angles: np.ndarray, intended: np.ndarray) -> np.ndarray:
-        """``[...]`` the zone whose posture is nearest each leg's ``angles [..., 2]`` (each hinge
-        in units of ``scale``); an exact tie goes to the ``intended`` zone, then the lowest."""
+        """Return ``[...]`` the zone whose posture is nearest each leg's ``angles [..., 2]`` (each
+        hinge in units of ``scale``); an exact tie goes to the ``intended`` zone, then the lowest.
+        """
         gap = (angles[..., None, :] - self.table) / self.scale  # [..., Z, 2]
         distance = np.einsum("...zk,...zk->...z", gap, gap)
         n = self.table.shape[0]

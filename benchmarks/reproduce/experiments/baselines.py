@@ -58,13 +58,13 @@ def seeds(context: Context) -> int:
 
 
 def jobs(context: Context) -> list[Job]:
-    """The runs' jobs (:func:`benchmarks.reproduce.baselines.jobs`)."""
+    """Return the runs' jobs (:func:`benchmarks.reproduce.baselines.jobs`)."""
     runs = baselines.specs(context.budget, context.seed, seeds(context), extra=context.learners)
     return baselines.jobs(runs)
 
 
 def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
-    """The tables and figures; the claim of cooperative Q-learning over seeds."""
+    """Return the tables and figures; the claim of cooperative Q-learning over seeds."""
     runs = [row for result in results for row in result]
     random = baselines.random_rows(context.seed, seeds(context), context.budget.long_run_steps)
     written = baselines.write(runs, random, context.seed, context.out)
@@ -103,8 +103,8 @@ def dqn_settings(context: Context) -> str:
 
 
 def markdown(rows: Sequence[Row], context: Context, commands: str) -> str:
-    """The section's body: the experiment, the table, the ranking, the sweep ``commands`` that
-    make its runs (:func:`benchmarks.reproduce.baselines.commands_markdown`), the figures."""
+    """Return the section's body: the experiment, the table, the ranking, the sweep ``commands``
+    that make its runs (:func:`benchmarks.reproduce.baselines.commands_markdown`), the figures."""
     learned = sorted(
         (r for r in rows if r.learner not in (OPTIMUM, RANDOM)),
         key=lambda r: -r.summary["return_ratio"][0],

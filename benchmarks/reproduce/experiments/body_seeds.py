@@ -56,9 +56,9 @@ def jobs(context: Context) -> list[Job]:
 
 
 def summary(line: dict[str, Any], runs: list[dict]) -> dict[str, Any]:
-    """One learner's row from the physics experiment's ``line`` of it learned on the body (its
-    means and bootstrap intervals) and its ``runs`` there (sweep rows: the share at the optimum on
-    the model, with its Wilson interval)."""
+    """Return one learner's row from the physics experiment's ``line`` of it learned on the body
+    (its means and bootstrap intervals) and its ``runs`` there (sweep rows: the share at the optimum
+    on the model, with its Wilson interval)."""
     on_body, on_model = line[BODY], line[MODEL]
     model_ratio = np.array([run["model_metrics"]["return_ratio"] for run in runs])
     at = int((model_ratio >= 1 - TOLERANCE).sum())
@@ -79,8 +79,8 @@ def summary(line: dict[str, Any], runs: list[dict]) -> dict[str, Any]:
 
 
 def rows_of(physics: Section) -> list[dict[str, Any]]:
-    """A row per tabular learner the physics experiment learned on the body (none if it learned
-    nothing there), in :data:`TABULAR_LEARNERS` order."""
+    """Return a row per tabular learner the physics experiment learned on the body (none if it
+    learned nothing there), in :data:`TABULAR_LEARNERS` order."""
     on_body = {ln["learner"]: ln for ln in physics.results["lines"] if ln["learned_on"] == BODY}
     runs = physics.data["body_runs"]
     return [
@@ -91,8 +91,8 @@ def rows_of(physics: Section) -> list[dict[str, Any]]:
 
 
 def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
-    """The table (Markdown and CSV), the figure and the section, from the physics experiment's
-    runs on the body."""
+    """Return the table (Markdown and CSV), the figure and the section, from the physics
+    experiment's runs on the body."""
     physics = finished["physics"]
     walked = physics.results["tripods"][0][BODY]  # the DP tripod's policy from BCBCBC
     tripod = {"body_ratio": walked["return_ratio"], "body_speed": walked["speed"]}

@@ -50,12 +50,12 @@ BUDGETS = {
 
 
 def jobs(context: Context) -> list[Job]:
-    """The runs' jobs (:func:`benchmarks.reproduce.damage.jobs`)."""
+    """Return the runs' jobs (:func:`benchmarks.reproduce.damage.jobs`)."""
     return damage.jobs(context.budget, context.seed)
 
 
 def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
-    """The table and figure beside the baselines' undamaged runs; the claim under noise."""
+    """Return the table and figure beside the baselines' undamaged runs; the claim under noise."""
     rows = [row for result in results for row in result]
     runs = finished["baselines"].data["runs"]
     clean = [r for r in runs if r["spec"]["algo"] in TABULAR_LEARNERS]
@@ -112,7 +112,7 @@ def divergence(tables: dict[str, list[Row]], optima: dict[str, tuple]) -> str:
 
 
 def markdown(written: dict) -> str:
-    """The section's body: the variants, the table, the figure, where the two scores part."""
+    """Return the section's body: the variants, the table, the figure, where the two scores part."""
     return f"""\
 The baselines again on four variants of Kafka: every action failing with probability 0.1 (the leg
 stays), and one leg stuck (it keeps its zone from BCBCBC and ignores its actions) for each leg

@@ -98,7 +98,7 @@ def _kafka():
 
 
 def ratios(controllers: list) -> list[float]:
-    """The exact greedy return over the optimum of each Kafka lookup-table controller."""
+    """Return the exact greedy return over the optimum of each Kafka lookup-table controller."""
     from benchmarks.reproduce import scoring
 
     env = _kafka()
@@ -107,7 +107,7 @@ def ratios(controllers: list) -> list[float]:
 
 
 def learn_deep(name: str, seed: int, steps: int, every: int) -> dict:
-    """One PPO run on Kafka for ``steps`` env steps: its greedy table's exact return ratio
+    """Return one PPO run on Kafka for ``steps`` env steps: its greedy table's exact return ratio
     every ``every`` steps and at the end (``{"steps": [...], "ratio": [...]}``)."""
     from agents import LEARNERS
     from agents.callbacks import Callback
@@ -133,7 +133,7 @@ def learn_deep(name: str, seed: int, steps: int, every: int) -> dict:
 
 
 def learn_marl(algorithm: str, seed: int, frames: int, batch: int) -> dict:
-    """One BenchMARL run of ``algorithm`` on Kafka for ``frames`` frames: its deterministic
+    """Return one BenchMARL run of ``algorithm`` on Kafka for ``frames`` frames: its deterministic
     policy's return over the optimum after every batch of ``batch`` frames."""
     import torch
 
@@ -162,8 +162,8 @@ def learn_marl(algorithm: str, seed: int, frames: int, batch: int) -> dict:
 
 
 def learn_tabular(name: str, seeds: list[int], steps: int) -> list[float]:
-    """The exact greedy return ratio of ``name`` after ``steps`` env steps on Kafka (the paper's
-    arguments), one run per seed in lockstep."""
+    """Return the exact greedy return ratio of ``name`` after ``steps`` env steps on Kafka (the
+    paper's arguments), one run per seed in lockstep."""
     from agents.batched import learn_seeds
     from benchmarks.reproduce.kafka import hyperparameters
 
@@ -172,7 +172,7 @@ def learn_tabular(name: str, seeds: list[int], steps: int) -> list[float]:
 
 
 def jobs(context: Context) -> list[Job]:
-    """One job per deep learner and seed, and per tabular learner and budget."""
+    """Return one job per deep learner and seed, and per tabular learner and budget."""
     budget = context.budget
     module = __name__
     n = context.seeds or budget.seeds
@@ -201,13 +201,13 @@ def jobs(context: Context) -> list[Job]:
 
 
 def first_at(curve: dict, share: float = SHARE) -> int | None:
-    """The env steps of a curve's first evaluation at ``share`` of the optimum or above."""
+    """Return the env steps of a curve's first evaluation at ``share`` of the optimum or above."""
     reached = [s for s, r in zip(curve["steps"], curve["ratio"], strict=True) if r >= share]
     return reached[0] if reached else None
 
 
 def row(name: str, kind: str, per_seed: list[int | None], cap: int, final: list[float]) -> dict:
-    """A learner's row: the median steps to 0.9 over its seeds (None with a reason)."""
+    """Return a learner's row: the median steps to 0.9 over its seeds (None with a reason)."""
     median = float(np.median([np.inf if s is None else s for s in per_seed]))
     reached = sum(s is not None for s in per_seed)
     steps = int(median) if np.isfinite(median) else None
@@ -230,7 +230,7 @@ def row(name: str, kind: str, per_seed: list[int | None], cap: int, final: list[
 
 
 def collect(results: list, context: Context) -> tuple[list[dict], dict[str, list[dict]]]:
-    """The rows of every learner and the curves (mean ratio per evaluation) of the figure."""
+    """Return the rows of every learner and the curves (mean ratio per evaluation) of the figure."""
     budget = context.budget
     labels = [job.label for job in jobs(context)]
     deep: dict[str, list[dict]] = {}
@@ -317,7 +317,8 @@ def _steps(r: dict) -> str:
 
 
 def table(rows: list[dict]) -> str:
-    """The learners' rows (:func:`collect`'s, as results.json holds them) as a markdown table."""
+    """Return the learners' rows (:func:`collect`'s, as results.json holds them) as a markdown
+    table."""
     lines = [
         "| learner | kind | seeds | cap (env steps) | steps to 0.9 (median) | seeds reaching 0.9 "
         "| greedy return / optimum at the cap |",
@@ -333,7 +334,7 @@ def table(rows: list[dict]) -> str:
 
 
 def finish(results: list, context: Context, finished: dict) -> Section:
-    """The table (markdown and CSV), the figure, the section and the claim."""
+    """Return the table (markdown and CSV), the figure, the section and the claim."""
     from benchmarks.files import write_csv, write_text
     from benchmarks.sweep.plots import save_png
 

@@ -50,7 +50,8 @@ BUDGETS = {
 
 
 def jobs(context: Context) -> list[Job]:
-    """One job: the GA, then the local search (the GA stops at the bound, about 70 generations)."""
+    """Return one job: the GA, then the local search (the GA stops at the bound, about 70
+    generations)."""
     budget = context.budget
     cost = 0.1 * min(budget.generations, 70) + 0.6 * budget.sweeps + 2.0
     arguments = (context.seed, budget.generations, budget.sweeps, str(context.out))
@@ -80,7 +81,8 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
 
 
 def figure3_markdown(data: dict) -> str:
-    """The body of Figure 3's section: ours beside the paper's, the gait diagram, the attractors."""
+    """Return the body of Figure 3's section: ours beside the paper's, the gait diagram, the
+    attractors."""
     states = data["joint_states"]
     ours = (
         f"φ_tripod (our GA's best, {data['generations']} generations, seed {data['ga_seed']}) "
@@ -135,7 +137,7 @@ basin. Over all joint states our φ_tripod has these attractors:
 
 
 def beyond_markdown(data: dict, fig3: dict) -> str:
-    """The section past the bound, heading included: the search, its changes, its gait."""
+    """Return the section past the bound, heading included: the search, its changes, its gait."""
     states = data["joint_states"]
     flips = "\n".join(f"- {flip}" for flip in data["flips"]) or "- (none)"
     steps = " -> ".join(str(n) for n in data["history_states"])

@@ -55,7 +55,7 @@ BUDGETS = {
 
 
 def jobs(context: Context) -> list[Job]:
-    """One job: the run, both figures."""
+    """Return one job: the run, both figures."""
     arguments = (context.seed, context.budget.long_run_steps, str(context.out))
     label = "cooperative Q-learning on Kafka"
     return [Job(label, "benchmarks.reproduce.figure5:job", arguments, 2.3)]
@@ -126,7 +126,8 @@ def why_cooperative_differs(rows: Sequence[Row]) -> str:
 
 
 def figure5_markdown(data: dict, rows: Sequence[Row]) -> str:
-    """The body of Figure 5's section: the run's speeds beside the paper's, and the baselines'."""
+    """Return the body of Figure 5's section: the run's speeds beside the paper's, and the
+    baselines'."""
     coop = next((r for r in rows if r.learner == LEARNER), None)
     tripod, greedy = data["tripod_speed"], data["greedy_speed"]
     close = greedy >= 0.9 * tripod
@@ -189,7 +190,7 @@ The greedy controller's {data["greedy_cycle"]}.
 
 
 def figure6_markdown(windows: Sequence[dict], data: dict) -> str:
-    """The body of Figure 6's section: the four windows measured, and their gait diagrams."""
+    """Return the body of Figure 6's section: the four windows measured, and their gait diagrams."""
     first, last = windows[0], windows[-1]
     regular = last["distinct_gaits"] < first["distinct_gaits"] or last["falls"] < first["falls"]
     trend = (

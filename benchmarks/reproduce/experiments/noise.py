@@ -110,15 +110,16 @@ def noisy_env():
 
 
 def traps(model: HexapodModel, controllers: Sequence[LookupTableController]) -> np.ndarray:
-    """``[N, S]`` bool: the joint states where each controller keeps every leg in its zone (its
-    action is the zone's stay action). Such a state is absorbing whether actions fail or not."""
+    """Return ``[N, S]`` bool: the joint states where each controller keeps every leg in its zone
+    (its action is the zone's stay action). Such a state is absorbing whether actions fail or not.
+    """
     joint = scoring.policies(model, controllers)  # [N, S]
     zones = model.decode_state(np.arange(model.n_states))  # [S, L]
     return (model.decode_action(joint) == model.stay_action[zones]).all(axis=-1)
 
 
 def visits(model: HexapodModel, recorder: ZoneRecorder) -> np.ndarray:
-    """``[S]``: how many steps a recorded training run acted in each joint state."""
+    """Return ``[S]``: how many steps a recorded training run acted in each joint state."""
     states = model.encode_state(np.array(recorder.zones, dtype=np.int64).reshape(-1, model.n_legs))
     return np.bincount(states, minlength=model.n_states)
 
@@ -126,8 +127,9 @@ def visits(model: HexapodModel, recorder: ZoneRecorder) -> np.ndarray:
 def train(
     protocol: dict[str, Any], budget: dict[str, int], seeds: Sequence[int]
 ) -> list[dict[str, Any]]:
-    """The protocol (a :class:`Protocol` as a dict) for every run seed: each seed's exact scores,
-    its controller's traps, and, for the paper's budget, the joint states its training visited.
+    """Return the protocol (a :class:`Protocol` as a dict) for every run seed: each seed's exact
+    scores, its controller's traps, and, for the paper's budget, the joint states its training
+    visited.
 
     The paper's budget learns each seed alone with a :class:`ZoneRecorder` (the same learners
     as :func:`~agents.batched.learn_seeds`, bit for bit); the long one learns them in one batch.
@@ -171,7 +173,7 @@ def train(
 
 
 def cost(protocol: Protocol, budget: Budget) -> float:
-    """A protocol's seconds on one core, as measured: a batched step costs about 6e-5 s and
+    """Return a protocol's seconds on one core, as measured: a batched step costs about 6e-5 s and
     1.5e-6 s more per seed, a step learned one seed at a time with a recorder 8e-5 s."""
     steps = protocol.steps(budget)
     if protocol.long:
@@ -180,7 +182,7 @@ def cost(protocol: Protocol, budget: Budget) -> float:
 
 
 def jobs(context: Context) -> list[Job]:
-    """A job per protocol, over the same seeds."""
+    """Return a job per protocol, over the same seeds."""
     budget = context.budget
     seeds = list(range(context.seed, context.seed + budget.seeds))
     return [
@@ -195,8 +197,8 @@ def jobs(context: Context) -> list[Job]:
 
 
 def summarise(results: Sequence[list[dict]], seed: int) -> list[dict[str, Any]]:
-    """A row per protocol, in order: mean and interval of the ratio to the optimum, the seeds at
-    the target, speed, falls, time standing still, traps and (where recorded) visits."""
+    """Return a row per protocol, in order: mean and interval of the ratio to the optimum, the seeds
+    at the target, speed, falls, time standing still, traps and (where recorded) visits."""
     rng = np.random.default_rng(seed)
     rows = []
     for protocol, runs in zip(PROTOCOLS, results, strict=True):
@@ -288,7 +290,7 @@ def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
-    """The table (CSV per seed, Markdown per protocol), the figure and the section."""
+    """Return the table (CSV per seed, Markdown per protocol), the figure and the section."""
     rows = summarise(results, context.seed)
     out = context.out
     header = ["protocol", "seed", *scoring.METRICS, "traps"]

@@ -82,7 +82,7 @@ BUDGETS = {
 
 
 def jobs(context: Context) -> list[Job]:
-    """The experiment's jobs at its budget (none for a part the budget sets to 0)."""
+    """Return the experiment's jobs at its budget (none for a part the budget sets to 0)."""
     budget, seed = context.budget, context.seed
     jobs = []
     steps, long_run, walk = budget.steps, budget.long_run_steps, budget.body_steps

@@ -95,7 +95,7 @@ PAPER_TRIAL = {
 
 
 def space() -> dict[str, Any]:
-    """The search space: an optuna distribution per parameter (the sensitivity study's levels
+    """Return the search space: an optuna distribution per parameter (the sensitivity study's levels
     are inside it: γ from 0, initial Q between the bounds of a discounted return at γ 0.9)."""
     from optuna.distributions import CategoricalDistribution, FloatDistribution
 
@@ -113,8 +113,8 @@ def space() -> dict[str, Any]:
 def score_trial(
     params: dict[str, Any], seeds: Sequence[int], steps: int, long_run_steps: int
 ) -> list[dict[str, float]]:
-    """The cooperative Q-learning of the paper's experiment (``steps`` training steps) with the
-    trial's ``params`` (see :data:`PARAMETERS`), learned for every run seed; each seed's exact
+    """Return the cooperative Q-learning of the paper's experiment (``steps`` training steps) with
+    the trial's ``params`` (see :data:`PARAMETERS`), learned for every run seed; each seed's exact
     scores (:func:`benchmarks.reproduce.scoring.score`)."""
     env = kafka_v0.parallel_env(fall_penalty=params["fall_penalty"])
     learners = learn_seeds(
@@ -132,8 +132,8 @@ def score_trial(
 
 
 def run_search(seed: int, budget: dict[str, int]) -> dict[str, Any]:
-    """The TPE search (a :class:`Budget` as a dict), its sampler seeded ``seed``, the learners
-    seeded ``seed, seed + 1, ...``.
+    """Return the TPE search (a :class:`Budget` as a dict), its sampler seeded ``seed``, the
+    learners seeded ``seed, seed + 1, ...``.
 
     Returns:
         ``trials``: per trial, in order, its parameters and every seed's speed, 10-step return
@@ -176,7 +176,7 @@ def run_search(seed: int, budget: dict[str, int]) -> dict[str, Any]:
 
 
 def jobs(context: Context) -> list[Job]:
-    """One job: TPE proposes each trial from all the trials before it."""
+    """Return one job: TPE proposes each trial from all the trials before it."""
     budget = context.budget
     cost = budget.trials * (0.1 + 0.006 * budget.seeds) * budget.steps / STEPS
     return [
@@ -190,9 +190,9 @@ def jobs(context: Context) -> list[Job]:
 
 
 def summarise(trials: Sequence[dict[str, Any]], seed: int) -> list[dict[str, Any]]:
-    """A row per trial, in order: its parameters, the mean speed with its bootstrap interval,
-    the fraction of seeds at 0.9 of the tripod's speed, the return ratio and fall rate, and the
-    best mean speed up to it."""
+    """Return a row per trial, in order: its parameters, the mean speed with its bootstrap interval,
+    the fraction of seeds at 0.9 of the tripod's speed, the return ratio and fall rate, and the best
+    mean speed up to it."""
     rng = np.random.default_rng(seed)
     rows, best = [], -np.inf
     for number, trial in enumerate(trials):
@@ -218,7 +218,7 @@ def summarise(trials: Sequence[dict[str, Any]], seed: int) -> list[dict[str, Any
 
 
 def best_row(rows: Sequence[dict[str, Any]]) -> dict[str, Any]:
-    """The trial of the highest mean speed (the first of equals)."""
+    """Return the trial of the highest mean speed (the first of equals)."""
     return max(rows, key=lambda row: row["speed_mean"])
 
 
@@ -299,7 +299,7 @@ def markdown_table(rows: Sequence[dict[str, Any]]) -> str:
 
 
 def describe(best: dict[str, Any]) -> str:
-    """The best trial's setting in words."""
+    """Return the best trial's setting in words."""
     tables = "mirrored legs sharing a table" if best["share"] == "roles" else "a table per leg"
     return (
         f"γ {best['gamma']:.3f}, Q from {best['initial_value']:.1f}, p_explore from "
@@ -309,7 +309,7 @@ def describe(best: dict[str, Any]) -> str:
 
 
 def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
-    """The table (CSV and Markdown), the figure and the section, from the search's trials."""
+    """Return the table (CSV and Markdown), the figure and the section, from the search's trials."""
     search = results[0]
     rows = summarise(search["trials"], context.seed)
     out = context.out

@@ -98,7 +98,7 @@ scoring every one of its 4096 starts)."""
 
 
 def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
-    """The Wilson score interval of a share ``successes / n``."""
+    """Return the Wilson score interval of a share ``successes / n``."""
     if n == 0:
         return 0.0, 1.0
     p = successes / n
@@ -110,8 +110,8 @@ def wilson(successes: int, n: int, z: float = WILSON_Z) -> tuple[float, float]:
 
 @functools.cache
 def counting_visits(cls: type[TabularLearner]) -> type[TabularLearner]:
-    """``cls`` that also counts, in the array ``visits``, how often it updated every cell (its
-    learning is unchanged: nothing reads ``visits``)."""
+    """Return ``cls`` that also counts, in the array ``visits``, how often it updated every cell
+    (its learning is unchanged: nothing reads ``visits``)."""
 
     class Counting(cls):
         def initial_arrays(self) -> dict[str, np.ndarray]:
@@ -127,8 +127,8 @@ def counting_visits(cls: type[TabularLearner]) -> type[TabularLearner]:
 
 
 def tripod_cells(env) -> tuple[np.ndarray, np.ndarray]:
-    """The rows and actions (of the role-shared layout) that the tripod cycle uses: every leg's
-    observation in every state of the cycle and the action that takes it to its next zone."""
+    """Return the rows and actions (of the role-shared layout) that the tripod cycle uses: every
+    leg's observation in every state of the cycle and the action that takes it to its next zone."""
     model = env.model
     layout = TableLayout.from_env(env, "roles")
     zones = model.decode_state(tripod_cycle(model))  # [T, L]
@@ -164,8 +164,8 @@ def measure(variant: str, name: str, options: dict[str, Any], seed: int, n: int,
 
 
 def settings(variant: str) -> list[tuple[str, dict[str, Any]]]:
-    """Every (learner, options) measured on ``variant``: each learner at its defaults, then (on
-    Kafka, where they were searched) the tuned ones."""
+    """Return every (learner, options) measured on ``variant``: each learner at its defaults, then
+    (on Kafka, where they were searched) the tuned ones."""
     tuned = TUNED.items() if variant == "Kafka" else ()
     return [(name, {}) for name in TABULAR_LEARNERS] + [
         (name, dict(options)) for name, options in tuned
@@ -173,13 +173,13 @@ def settings(variant: str) -> list[tuple[str, dict[str, Any]]]:
 
 
 def label(name: str, options: dict[str, Any]) -> str:
-    """``"hysteretic Q"`` or ``"hysteretic Q (alpha 0.5, beta 0.01)"``."""
+    """Return ``"hysteretic Q"`` or ``"hysteretic Q (alpha 0.5, beta 0.01)"``."""
     text = ", ".join(f"{key} {value:g}" for key, value in options.items())
     return plots.learner_name(name) + (f" ({text})" if text else "")
 
 
 def jobs(context: Context) -> list[Job]:
-    """One job per variant and setting."""
+    """Return one job per variant and setting."""
     budget = context.budget
     n = context.seeds or budget.seeds
     return [
@@ -195,7 +195,7 @@ def jobs(context: Context) -> list[Job]:
 
 
 def summary(variant: str, name: str, options: dict, result: dict[str, Any]) -> dict[str, Any]:
-    """The row of one variant and setting: counts, shares, intervals."""
+    """Return the row of one variant and setting: counts, shares, intervals."""
     ratio = np.array(result["ratio"])
     tried = np.array(result["tried"], dtype=bool)
     at = ratio >= 1 - TOLERANCE
@@ -222,7 +222,7 @@ def summary(variant: str, name: str, options: dict, result: dict[str, Any]) -> d
 
 
 def finish(results: list[dict[str, Any]], context: Context, finished: dict) -> Section:
-    """The table (Markdown and CSV), the figure and the section."""
+    """Return the table (Markdown and CSV), the figure and the section."""
     keys = [(variant, *setting) for variant in VARIANTS for setting in settings(variant)]
     rows = [summary(*key, result) for key, result in zip(keys, results, strict=True)]
     out = Path(context.out)

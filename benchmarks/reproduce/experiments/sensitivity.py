@@ -45,13 +45,13 @@ BUDGETS = {
 
 
 def jobs(context: Context) -> list[Job]:
-    """A job per setting."""
+    """Return a job per setting."""
     budget = context.budget
     return sensitivity.jobs(context.seed, budget.seeds, budget.steps, budget.long_run_steps)
 
 
 def finish(results: list, context: Context, finished: dict[str, Section]) -> Section:
-    """The table and figure; the claim of the best speed any setting reaches."""
+    """Return the table and figure; the claim of the best speed any setting reaches."""
     rows = sensitivity.summarise(results, context.seed)
     files = sensitivity.write(rows, context.out)
     near = sensitivity.closest(rows)
@@ -78,7 +78,8 @@ def _interval(row: dict, metric: str) -> tuple[float, float, float]:
 
 
 def markdown(rows: Sequence[dict]) -> str:
-    """The section's body: the design, the table, the figure, the setting closest to the paper."""
+    """Return the section's body: the design, the table, the figure, the setting closest to the
+    paper."""
     paper = rows[0]
     near = sensitivity.closest(rows)
     reproduced = [r for r in rows if r["speed_mean"] >= sensitivity.GOOD * PAPER_SPEED]
