@@ -48,6 +48,24 @@ from hexapod_envs.simulator import StepOutcome
 from hexapod_envs.vector import RobotEpisodes
 
 
+def leg_groups(
+    model: HexapodModel, groups: Sequence[str] | None
+) -> tuple[tuple[str, ...], np.ndarray]:
+    """The distinct groups of ``groups`` (one per leg, agent order; None: the legs' roles) in
+    first-seen order, and each leg's index among them ``[n_legs]``.
+
+    Raises:
+        ValueError: not one group per leg.
+    """
+    morphology = model.morphology
+    if groups is None:
+        groups = [morphology.roles[name] for name in morphology.names]
+    if len(groups) != model.n_legs:
+        raise ValueError(f"groups: expected one group per leg ({model.n_legs}), got {groups}")
+    names = tuple(dict.fromkeys(groups))
+    return names, np.array([names.index(g) for g in groups], dtype=np.int64)
+
+
 class LegFeatures:
     """A leg's observation as a float vector: its observed zones one-hot, then its group one-hot.
 
@@ -58,17 +76,14 @@ class LegFeatures:
 
     Args:
         model: the hexapod model.
-        groups: the group of each leg, in agent order.
+        groups: the group of each leg, in agent order (None: the legs' roles).
     """
 
-    def __init__(self, model: HexapodModel, groups: Sequence[str]) -> None:
-        if len(groups) != model.n_legs:
-            raise ValueError(f"groups: expected one group per leg ({model.n_legs}), got {groups}")
+    def __init__(self, model: HexapodModel, groups: Sequence[str] | None) -> None:
+        self.group_names, self.leg_group = leg_groups(model, groups)
         self.n_zones = model.n_zones
         self.obs_sizes = model.obs_sizes.astype(np.int64)  # K per leg
         self.k_max = int(self.obs_sizes.max())
-        self.group_names = tuple(dict.fromkeys(groups))
-        self.leg_group = np.array([self.group_names.index(g) for g in groups], dtype=np.int64)
         position = np.arange(self.k_max)
         self.valid = position < self.obs_sizes[:, None]  # [L, K_max]
         self.neighbours = np.zeros((model.n_legs, self.k_max), dtype=np.int64)
@@ -156,12 +171,16 @@ class HexapodVecEnv(VecEnv):
         super().__init__(self.n_robots * self.envs_per_robot, observation_space, action_space)
 
     # -- what a view defines ---------------------------------------------------------------------
-    def _spaces(self) -> tuple[spaces.Space, spaces.Discrete]:
+    def _spaces(self) -> tuple[spaces.Space, spaces.Space]:
         raise NotImplementedError
 
-    def _observe(self, zones: np.ndarray) -> np.ndarray:
-        """The sub-envs' observations ``[num_envs, ...]`` of the robots' joint zones ``[N, L]``."""
+    def _observe(self) -> np.ndarray:
+        """The sub-envs' observations ``[num_envs, ...]`` of the robots as they are now."""
         raise NotImplementedError
+
+    def _check_actions(self, actions: np.ndarray) -> np.ndarray:
+        """The sub-envs' ``actions [num_envs]`` checked (a ValueError naming a bad one)."""
+        return check.index_array("actions", actions, (self.num_envs,), int(self.action_space.n))
 
     def _step_robots(self, actions: np.ndarray) -> tuple[np.ndarray, tuple]:
         """The legs' actions ``[N, L]`` of the sub-envs' ``actions [num_envs]``, and the step
@@ -184,12 +203,10 @@ class HexapodVecEnv(VecEnv):
         self._reset_seeds()
         self._reset_options()
         self.reset_infos = [{} for _ in range(self.num_envs)]
-        return self._observe(self.episodes.robots.zones)
+        return self._observe()
 
     def step_async(self, actions: np.ndarray) -> None:
-        self._actions = check.index_array(
-            "actions", actions, (self.num_envs,), int(self.action_space.n)
-        )
+        self._actions = self._check_actions(actions)
 
     def step_wait(self) -> tuple[np.ndarray, np.ndarray, np.ndarray, list[dict[str, Any]]]:
         if self._actions is None:
@@ -211,14 +228,14 @@ class HexapodVecEnv(VecEnv):
             robots.steps.copy(),
         )
         self.last_step = step
-        last_observations = self._observe(step.next_zones)
+        last_observations = self._observe()
         observations = last_observations
         if step.done.any():
             # A step in which no robot moves: RobotEpisodes resets the robots whose episode just
             # ended (its next-step autoreset) and leaves the others as they are.
             self.episodes.step(self._stand_still, None, self.np_random)
             self._returns[step.done] = 0.0
-            observations = self._observe(robots.zones)
+            observations = self._observe()
         per_env = self._robot_of_env
         return (
             observations,
@@ -279,8 +296,8 @@ class CentralVecEnv(HexapodVecEnv):
     def _spaces(self) -> tuple[spaces.Space, spaces.Discrete]:
         return central_spaces(self.model)
 
-    def _observe(self, zones: np.ndarray) -> np.ndarray:
-        return zones
+    def _observe(self) -> np.ndarray:
+        return self.episodes.robots.zones
 
     def _step_robots(self, actions: np.ndarray) -> tuple[np.ndarray, tuple]:
         robots = self.episodes.robots
@@ -311,15 +328,11 @@ class LegVecEnv(HexapodVecEnv):
         super().__init__(n_robots, max_episode_steps, options, backend)
 
     def _spaces(self) -> tuple[spaces.Space, spaces.Discrete]:
-        morphology = self.model.morphology
-        groups = self._groups
-        if groups is None:
-            groups = [morphology.roles[name] for name in morphology.names]
-        self.features = LegFeatures(self.model, groups)
+        self.features = LegFeatures(self.model, self._groups)
         return self.features.space, spaces.Discrete(self.model.n_actions)
 
-    def _observe(self, zones: np.ndarray) -> np.ndarray:
-        return self.features.of_zones(zones)
+    def _observe(self) -> np.ndarray:
+        return self.features.of_zones(self.episodes.robots.zones)
 
     def _step_robots(self, actions: np.ndarray) -> tuple[np.ndarray, tuple]:
         robots = self.episodes.robots

@@ -69,23 +69,25 @@ def control_substeps(control_period: float | None, timestep: float, frame_skip: 
 
 
 class ContinuousBody:
-    """One simulated robot driven by servo targets: the actions' mapping, the observations and
-    the state shared by both continuous faces.
+    """Simulated robots driven by servo targets: the actions' mapping, the observations and the
+    state shared by the continuous faces.
 
     A leg's action ``a`` in ``[-1, 1]`` per hinge (swing, lift) sets its servo's target
     ``low + (a + 1) / 2 * (high - low)`` over the servo's range (:attr:`servo_range`); actions
     outside ``[-1, 1]`` are clipped, NaN is a ValueError.
 
     Args:
-        robots: the robot (a batch of one, :data:`CONTINUOUS`'s).
+        robots: the robots (:data:`CONTINUOUS`'s; the envs' are a batch of one).
         control_period: seconds each action is held, a multiple of ``timestep``; None: the
             decision period ``frame_skip * timestep``.
 
     Attributes:
         substeps: physics substeps per control period.
         servo_range: ``[2, 2]``: the (low, high) target of the swing and the lift servos.
-        observation_indices: per leg, where its observation's entries come from in
+        observation_indices: per leg, where its observation's entries come from in a robot's
             :meth:`readings` (its own, the torso's, mirrored for a right leg, its coupled legs').
+        width: the widest leg's observation size (the per-leg views of every leg at once pad to
+            it: :meth:`leg_observations`).
     """
 
     def __init__(self, robots: PhysicsRobotBatch, control_period: float | None) -> None:
@@ -112,6 +114,14 @@ class ContinuousBody:
             for i, neighbours in enumerate(self.model.neighbours)
         ]
         self.state_size = 4 * n_legs + TORSO
+        self.width = max(index.size for index in self.observation_indices)
+        padding = 4 * n_legs + 2 * TORSO  # the zero appended to the readings
+        self._padded_indices = np.stack(
+            [
+                np.concatenate([index, np.full(self.width - index.size, padding)])
+                for index in self.observation_indices
+            ]
+        )
 
     def observation_space(self, leg: int) -> spaces.Box:
         """Leg ``leg``'s observation space (float32, unbounded)."""
@@ -135,36 +145,48 @@ class ContinuousBody:
         return 2.0 * (targets - low) / (high - low) - 1.0
 
     def step(self, actions: np.ndarray) -> StepOutcome:
-        """Hold the servo targets of actions ``[n_legs, 2]`` for a control period."""
+        """Hold the servo targets of actions ``[n_legs, 2]`` (one robot) or ``[n, n_legs, 2]``
+        (every robot of the batch) for a control period."""
         if not np.isfinite(actions).all():
             raise ValueError(f"actions: expected finite numbers in [-1, 1], got {actions!r}")
-        return self.robots.hold_targets(self.targets(actions)[None], self.substeps)
+        targets = self.targets(actions).reshape(self.robots.n, self.model.n_legs, 2)
+        return self.robots.hold_targets(targets, self.substeps)
 
     def readings(self) -> np.ndarray:
-        """float64 ``[4 * n_legs + 2 * TORSO]``: every leg's (swing, lift) angles, then their
-        velocities, then the torso's readings, then those readings mirrored (the lateral ones
-        negated)."""
+        """float64 ``[n, 4 * n_legs + 2 * TORSO]``: per robot, every leg's (swing, lift) angles,
+        then their velocities, then the torso's readings, then those readings mirrored (the
+        lateral ones negated)."""
         sim, layout = self.robots.simulation, self.robots.layout
-        torso = layout.torso_reading(sim.qvel, sim.kinematics)[0]
+        torso = layout.torso_reading(sim.qvel, sim.kinematics)
         mirrored = torso.copy()
-        mirrored[TORSO_LATERAL] *= -1.0
+        mirrored[:, TORSO_LATERAL] *= -1.0
+        n = self.robots.n
         return np.concatenate(
             [
-                layout.leg_angles(sim.qpos)[0].ravel(),
-                layout.leg_velocities(sim.qvel)[0].ravel(),
+                layout.leg_angles(sim.qpos).reshape(n, -1),
+                layout.leg_velocities(sim.qvel).reshape(n, -1),
                 torso,
                 mirrored,
-            ]
+            ],
+            axis=1,
         )
 
     def observations(self) -> list[np.ndarray]:
-        """Every leg's observation (fresh float32 arrays, agent order)."""
-        readings = self.readings()
+        """Every leg's observation of the first robot (fresh float32 arrays, agent order)."""
+        readings = self.readings()[0]
         return [readings[index].astype(np.float32) for index in self.observation_indices]
 
+    def leg_observations(self) -> np.ndarray:
+        """float32 ``[n, n_legs, width]``: every robot's legs' observations, each padded with
+        zeros to :attr:`width`."""
+        readings = self.readings()
+        padded = np.concatenate([readings, np.zeros((len(readings), 1))], axis=1)
+        return padded[:, self._padded_indices].astype(np.float32)
+
     def state(self) -> np.ndarray:
-        """Every joint's angle, every joint's velocity and the torso's readings (float32)."""
-        return self.readings()[: self.state_size].astype(np.float32)
+        """Every joint's angle, every joint's velocity and the torso's readings of the first
+        robot (float32)."""
+        return self.readings()[0, : self.state_size].astype(np.float32)
 
 
 def _leg_actions(agents: list[str], actions: Any) -> np.ndarray:
