@@ -45,7 +45,7 @@ FILES = {"figure": "continuous_curves.png", "csv": "continuous_runs.csv"}
 TABULAR = ("hysteretic_q", "cooperative_q")
 DEEP_DISCRETE = ("shared_ppo",)
 DISCRETE = TABULAR + DEEP_DISCRETE
-CONTINUOUS = ("ppo", "sac")
+CONTINUOUS = ("ppo", "sac", "leg_ppo")
 START = "BCBCBC"
 PERIOD = 0.3
 """Seconds per step on both faces (the discrete face's decision period)."""
@@ -67,6 +67,8 @@ class Budget:
     """Env steps per PPO run."""
     sac_steps: int
     """Env steps per SAC run (SAC trains after every step: far dearer per step)."""
+    leg_ppo_steps: int
+    """Robot steps per run of PPO shared per leg on the continuous face."""
     window: int
     """Steps per window of the learning curves (the unit of the times to 50% and 80%)."""
     eval_steps: int
@@ -77,9 +79,9 @@ class Budget:
 
 
 BUDGETS = {
-    "full": Budget(20, 3000, 5, 12_000, 60_000, 8_000, 100, 100),
-    "quick": Budget(20, 3000, 1, 3000, 12_000, 2_000, 100, 100),
-    "smoke": Budget(2, 40, 1, 64, 64, 64, 10, 10, ("treadmill", "ground")),
+    "full": Budget(20, 3000, 5, 12_000, 60_000, 8_000, 60_000, 100, 100),
+    "quick": Budget(20, 3000, 1, 3000, 12_000, 2_000, 12_000, 100, 100),
+    "smoke": Budget(2, 40, 1, 64, 64, 64, 64, 10, 10, ("treadmill", "ground")),
 }
 
 
@@ -145,44 +147,71 @@ def learn_discrete(name: str, rig: str, seed: int, steps: int, eval_steps: int) 
 
 
 def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int) -> list:
-    """One SB3 learner's run on ``KafkaPhysicsContinuousCentral`` on ``rig`` (its defaults, one
-    torch thread): the clicks and falls of every step while learning, and its deterministic
-    policy's clicks per control period over ``eval_steps`` from ``BCBCBC`` after."""
+    """One SB3 learner's run on the continuous face on ``rig`` (one torch thread): PPO or SAC
+    (``ppo``, ``sac``: their defaults) over ``KafkaPhysicsContinuousCentral``, or PPO shared per
+    leg (``leg_ppo``) over :class:`~agents.sb3_continuous.ContinuousLegVecEnv` of one robot (SB3's
+    defaults per robot step: rollouts of 2048 robot steps, minibatches of 64 robot steps' legs).
+    Returns the reward, clicks and falls of every robot step while learning, and the
+    deterministic policy's clicks per control period over ``eval_steps`` from ``BCBCBC`` after."""
     import gymnasium as gym
     import torch
     from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv
 
     import hexapod_envs  # noqa: F401  (registers the ids)
+    from agents.sb3_continuous import ContinuousLegVecEnv
+    from hexapod_envs.presets import DISCRETE_ONLY, PRESETS
 
     torch.set_num_threads(1)
     log: dict[str, list] = {"reward": [], "clicks": [], "fallen": []}
 
-    class StepLog(gym.Wrapper):
-        def step(self, action):
-            result = super().step(action)
-            log["reward"].append(result[1])
-            log["clicks"].append(result[4]["displacement"])
-            log["fallen"].append(result[4]["fallen"])
-            return result
+    class StepLog(BaseCallback):
+        """Records the first sub-env's (the robot's) every step."""
 
-    env_id = "hexapod_envs/KafkaPhysicsContinuousCentral-v0"
-    env = StepLog(gym.make(env_id, rig=rig))
-    algorithm = {"ppo": PPO, "sac": SAC}[name]
-    options = {"n_steps": min(2048, steps)} if name == "ppo" else {}  # a smoke budget's rollout
-    model = algorithm("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **options)
-    model.learn(total_timesteps=steps)
+        def _on_step(self) -> bool:
+            info = self.locals["infos"][0]
+            log["reward"].append(float(self.locals["rewards"][0]))
+            log["clicks"].append(info["displacement"])
+            log["fallen"].append(info["fallen"])
+            return True
+
+    rollout = min(2048, steps)  # a smoke budget's
+    if name == "leg_ppo":
+        preset = PRESETS["Kafka"]
+        options = {**preset.options(DISCRETE_ONLY), "rig": rig}
+        env = ContinuousLegVecEnv(1, preset.max_cycles, options)
+        batch = 64 * env.num_envs
+        model = PPO("MlpPolicy", env, seed=seed, n_steps=rollout, batch_size=batch, device="cpu")
+        walker = ContinuousLegVecEnv(1, None, options)
+    else:
+        env_id = "hexapod_envs/KafkaPhysicsContinuousCentral-v0"
+        algorithm = {"ppo": PPO, "sac": SAC}[name]
+        options = {"n_steps": rollout} if name == "ppo" else {}
+        model = algorithm(
+            "MlpPolicy", gym.make(env_id, rig=rig), seed=seed, device="cpu", **options
+        )
+        walker = DummyVecEnv([lambda: gym.make(env_id, rig=rig).unwrapped])  # no time limit
+    model.learn(total_timesteps=steps * model.env.num_envs, callback=StepLog())
     reward, clicks, fallen = (np.array(log[key][:steps]) for key in ("reward", "clicks", "fallen"))
-    walker = gym.make(env_id, rig=rig).unwrapped
-    observation, _ = walker.reset(seed=seed, options={"init": START})
+    walker.seed(seed)
+    walker.set_options({"init": START})
+    observation = walker.reset()
     walked = 0.0
     for _ in range(eval_steps):
         action, _ = model.predict(observation, deterministic=True)
-        observation, _, _, _, info = walker.step(action)
-        walked += info["displacement"]
+        observation, _, _, infos = walker.step(action)
+        walked += infos[0]["displacement"]
     return [_curve(reward, clicks, fallen, walked / eval_steps)]
 
 
-COSTS = {"tabular": 0.00073, "shared_ppo": 0.0024, "ppo": 0.0017, "sac": 0.0165}
+COSTS = {
+    "tabular": 0.00073,
+    "shared_ppo": 0.0024,
+    "ppo": 0.0017,
+    "sac": 0.0165,
+    "leg_ppo": 0.003,
+}
 """Seconds on one core per env step (a tabular batch: per step per seed), measured on the quick
 budget: 44 s per 20-seed tabular batch, 7 s shared_ppo, 21 s PPO, 33 s SAC; 150 s in all (75 s
 on 2 idle cores). The full budget: about 1400 s (12 minutes on 2 idle cores) on the treadmill,
@@ -205,6 +234,7 @@ def jobs(context: Context) -> list[Job]:
             ("shared_ppo", "learn_discrete", budget.shared_ppo_steps),
             ("ppo", "learn_continuous", budget.ppo_steps),
             ("sac", "learn_continuous", budget.sac_steps),
+            ("leg_ppo", "learn_continuous", budget.leg_ppo_steps),
         )
         for name, function, steps in deep:
             for k in range(context.seeds or budget.deep_seeds):
