@@ -18,7 +18,8 @@ those three right:
   ``TimeLimit.truncated``; at an episode's end also ``terminal_observation`` and ``episode``
   (``{"r": return, "l": length}``, the format of SB3's ``Monitor``, for its episode statistics).
 
-Two views of the same robots:
+Views of the same robots (the continuous face's per-leg view is
+:class:`agents.sb3_continuous.ContinuousLegVecEnv`, a :class:`PerLegVecEnv` too):
 
 - :class:`CentralVecEnv`: sub-env ``i`` is robot ``i``; the observation is its joint zones
   (``MultiDiscrete``), the action its joint action ``Discrete(M ** n_legs)``.
@@ -305,12 +306,13 @@ class CentralVecEnv(HexapodVecEnv):
         return self.model.decode_action(actions), step
 
 
-class LegVecEnv(HexapodVecEnv):
-    """Sub-env ``r * n_legs + j`` is leg ``j`` of robot ``r``, observing :class:`LegFeatures`.
+class PerLegVecEnv(HexapodVecEnv):
+    """Sub-env ``r * n_legs + j`` is leg ``j`` of robot ``r``; a leg's observation ends with its
+    group's indicator (:func:`leg_groups`). A subclass says what else it observes.
 
     Args:
-        groups: the group of each leg for the features' indicator, in agent order; None for the
-            legs' roles (``front``, ``centre``, ``rear``).
+        groups: the group of each leg for the indicator, in agent order; None for the legs'
+            roles (``front``, ``centre``, ``rear``).
         (the others as :class:`HexapodVecEnv`)
     """
 
@@ -326,6 +328,11 @@ class LegVecEnv(HexapodVecEnv):
     ) -> None:
         self._groups = groups
         super().__init__(n_robots, max_episode_steps, options, backend)
+
+
+class LegVecEnv(PerLegVecEnv):
+    """Sub-env ``r * n_legs + j`` is leg ``j`` of robot ``r``, observing :class:`LegFeatures`
+    (arguments as :class:`PerLegVecEnv`)."""
 
     def _spaces(self) -> tuple[spaces.Space, spaces.Discrete]:
         self.features = LegFeatures(self.model, self._groups)

@@ -16,12 +16,12 @@ from typing import Any
 import numpy as np
 from gymnasium import spaces
 
-from agents.sb3_adapter import HexapodVecEnv, leg_groups
+from agents.sb3_adapter import PerLegVecEnv, leg_groups
 from hexapod_envs.physics.continuous import CONTINUOUS, ContinuousBody
 from hexapod_envs.simulator import StepOutcome
 
 
-class ContinuousLegVecEnv(HexapodVecEnv):
+class ContinuousLegVecEnv(PerLegVecEnv):
     """Sub-env ``r * n_legs + j`` is leg ``j`` of robot ``r`` of the body's continuous face.
 
     Observation (float32, unbounded): the leg's own observation on the continuous face (its
@@ -45,8 +45,6 @@ class ContinuousLegVecEnv(HexapodVecEnv):
         ValueError: a bad option, control period or groups.
     """
 
-    per_leg = True
-
     def __init__(
         self,
         n_robots: int,
@@ -56,8 +54,7 @@ class ContinuousLegVecEnv(HexapodVecEnv):
         groups: Sequence[str] | None = None,
     ) -> None:
         self._control_period = control_period
-        self._groups = groups
-        super().__init__(n_robots, max_episode_steps, options, CONTINUOUS)
+        super().__init__(n_robots, max_episode_steps, options, groups, CONTINUOUS)
 
     def _spaces(self) -> tuple[spaces.Box, spaces.Box]:
         self.body = ContinuousBody(self.episodes.robots, self._control_period)
