@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import physics_report, sensitivity
 from benchmarks.reproduce.baselines import IDS, OPTIMUM
-from benchmarks.reproduce.experiments import noise, search
+from benchmarks.reproduce.experiments import continuous, noise, search
 from benchmarks.reproduce.kafka import PAPER_SPEED, START
 from benchmarks.reproduce.markdown import percent
 from benchmarks.reproduce.physics import BODY, MODEL
@@ -495,6 +495,90 @@ def noise_findings(results: dict) -> str:
         f"({starts['steps']} steps) hold {starts['ratio_mean']:.2f}, the long budget alone "
         f"(from {START}) {long['ratio_mean']:.2f}."
     )
+
+
+def _robot_minutes(steps: int) -> str:
+    return f"{steps * continuous.PERIOD / 60:g}"
+
+
+def _to(row: dict, share: int) -> str:
+    minutes = row[f"minutes_to_{share}"]
+    shown = "not reached" if minutes is None else f"{minutes:.1f}"
+    return f"{shown} ({row[f'reached_{share}']}/{row['seeds']})"
+
+
+def _fastest(rows_: dict, names: Sequence[str], share: int) -> tuple[str, dict] | None:
+    """The learner of ``names`` whose median time to ``share``% is the shortest (None: none
+    reaches it)."""
+    timed = [(rows_[n][f"minutes_to_{share}"], n) for n in names if n in rows_]
+    timed = [(m, n) for m, n in timed if m is not None]
+    return None if not timed else (min(timed)[1], rows_[min(timed)[1]])
+
+
+def continuous_findings(results: dict) -> str:
+    """The continuous experiment's table (per rig and learner) and whether the paper's claim
+    holds there, by how much."""
+    data = results["continuous"]
+    lines = [
+        "| rig | learner | face | seeds | budget: steps (robot-min) | robot-min to 50% "
+        "(seeds) | robot-min to 80% (seeds) | greedy speed at the budget (/ DP tripod) | "
+        "falls per robot-min |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    verdicts = []
+    for rig, rows_ in data["learners"].items():
+        for name, row in rows_.items():
+            face = "discrete" if name in continuous.DISCRETE else "continuous"
+            lines.append(
+                f"| {rig} | {learner_name(name)} | {face} | {row['seeds']} | {row['steps']} "
+                f"({_robot_minutes(row['steps'])}) | {_to(row, 50)} | {_to(row, 80)} | "
+                f"{row['speed']:.2f} ({row['speed_fraction']:.2f}) | "
+                f"{row['falls_per_minute']:.1f} |"
+            )
+        continuous_names = [n for n in rows_ if n not in continuous.DISCRETE]
+        discrete = _fastest(rows_, continuous.DISCRETE, 80)
+        rival = _fastest(rows_, continuous_names, 80) or _fastest(rows_, continuous_names, 50)
+        best = max((rows_[n]["speed_fraction"] for n in continuous_names), default=0.0)
+        longest = max((rows_[n]["steps"] for n in continuous_names), default=0)
+        if discrete is None:
+            verdicts.append(f"on the {rig} no discrete learner reaches 80% of the DP tripod")
+            continue
+        name, row = discrete
+        said = (
+            f"on the {rig} {learner_name(name)} reaches 80% of the DP tripod in a median "
+            f"{row['minutes_to_80']:.1f} robot-minutes ({row['reached_80']}/{row['seeds']} seeds)"
+        )
+        if rival is None:
+            said += (
+                f", while no continuous learner reaches even 50% in up to "
+                f"{_robot_minutes(longest)} robot-minutes (at least "
+                f"{longest * continuous.PERIOD / 60 / row['minutes_to_80']:.0f}x longer; the best "
+                f"greedy policy walks {best:.2f} of the tripod's speed)"
+            )
+        else:
+            other, other_row = rival
+            share = 80 if other_row["minutes_to_80"] is not None else 50
+            said += (
+                f"; the fastest continuous learner, {learner_name(other)}, reaches {share}% in "
+                f"{other_row[f'minutes_to_{share}']:.1f}"
+            )
+        verdicts.append(said)
+    holds = all(
+        _fastest(rows_, continuous.DISCRETE, 80) is not None
+        and _fastest(rows_, [n for n in rows_ if n not in continuous.DISCRETE], 50) is None
+        for rows_ in data["learners"].values()
+    )
+    tripods = ", ".join(f"{rig} {speed:.2f}" for rig, speed in data["tripod"].items())
+    text = (
+        f"Every step is {continuous.PERIOD:g} s of robot time on both faces; the DP tripod walks "
+        f"{tripods} clicks/step; a time is a learner's median over its seeds (a seed that never "
+        f"gets there counts as never), of the first window of {data['window']} steps whose mean "
+        "reward (clicks less fall penalties) reaches the share. "
+        + ("The paper's claim holds: " if holds else "The paper's claim is not borne out as such: ")
+        + "; ".join(verdicts)
+        + "."
+    )
+    return "\n".join(lines) + "\n\n" + wrap(text)
 
 
 def wrap(text: str, width: int = 100) -> str:

@@ -31,6 +31,7 @@ def test_smoke_jobs_in_process_and_the_section(tmp_path):
         "shared_ppo {} seed 0",
         "ppo {} seed 0",
         "sac {} seed 0",
+        "leg_ppo {} seed 0",
     ]
     assert [job.label for job in jobs] == [
         label.format(rig) for rig in ("treadmill", "ground") for label in labels
@@ -48,7 +49,7 @@ def test_smoke_jobs_in_process_and_the_section(tmp_path):
             np.testing.assert_allclose(gap[~fell], 0, atol=1e-9)  # the clicks, or a fall
             assert (gap[fell] > 0).all()
     assert results[0] == jobs[0]()  # a job is a function of its arguments
-    assert results[0][0]["reward"] != results[5][0]["reward"]  # the rigs differ
+    assert results[0][0]["reward"] != results[6][0]["reward"]  # the rigs differ
     section = continuous.finish(results, context, {})
     assert isinstance(section, Section) and section.id == continuous.ID
     json.dumps(section.results)
@@ -59,7 +60,7 @@ def test_smoke_jobs_in_process_and_the_section(tmp_path):
         assert learners["cooperative_q"]["seeds"] == 2 and learners["sac"]["seeds"] == 1
     for name in section.files:
         assert (tmp_path / name).stat().st_size > 0
-    assert section.markdown.count("\n| ") == 1 + 2 * 5 and len(section.claims) == 2
+    assert section.markdown.count("\n| ") == 1 + 2 * 6 and len(section.claims) == 2
 
 
 def test_batched_tabular_runs_are_the_separate_runs():

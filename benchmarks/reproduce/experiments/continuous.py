@@ -372,7 +372,12 @@ def finish(results: list[list[dict]], context: Context, finished: dict) -> Secti
     claims = [_claim(rig, learners, face) for rig, learners in rows.items()]
     markdown = "\n".join(lines) + f"\n\n![learning curves]({FILES['figure']})\n"
     return Section(
-        ID, TITLE, markdown, {"tripod": tripods, "learners": rows}, list(FILES.values()), claims
+        ID,
+        TITLE,
+        markdown,
+        {"tripod": tripods, "window": budget.window, "learners": rows},
+        list(FILES.values()),
+        claims,
     )
 
 
