@@ -46,7 +46,8 @@ def test_smoke_jobs_in_process_and_the_section(tmp_path):
             assert len(result["reward"]) == len(result["clicks"]) == len(result["fallen"]) == steps
             fell = np.array(result["fallen"], dtype=bool)
             gap = np.array(result["clicks"]) - np.array(result["reward"])
-            np.testing.assert_allclose(gap[~fell], 0, atol=1e-9)  # the clicks, or a fall
+            # the clicks, or a fall (SB3's VecEnvs hand the rewards over as float32)
+            np.testing.assert_allclose(gap[~fell], 0, atol=1e-5)
             assert (gap[fell] > 0).all()
     assert results[0] == jobs[0]()  # a job is a function of its arguments
     assert results[0][0]["reward"] != results[6][0]["reward"]  # the rigs differ

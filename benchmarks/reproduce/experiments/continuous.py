@@ -73,16 +73,22 @@ class Budget:
     """Steps per window of the learning curves (the unit of the times to 50% and 80%)."""
     eval_steps: int
     """Control periods the greedy controller walks after learning."""
-    rigs: tuple[str, ...] = ("treadmill",)
+    rigs: tuple[str, ...] = ("treadmill", "ground")
     """The body's rigs learned on (``"treadmill"``, ``"ground"``); each is a column of the
     table and a panel of the figure, and costs every job again."""
 
 
 BUDGETS = {
-    "full": Budget(20, 3000, 5, 12_000, 60_000, 8_000, 60_000, 100, 100),
-    "quick": Budget(20, 3000, 1, 3000, 12_000, 2_000, 12_000, 100, 100),
-    "smoke": Budget(2, 40, 1, 64, 64, 64, 64, 10, 10, ("treadmill", "ground")),
+    "full": Budget(20, 3000, 5, 12_000, 20_000, 8_000, 20_000, 100, 100),
+    "quick": Budget(20, 3000, 1, 3000, 6_000, 2_000, 6_000, 100, 100),
+    "smoke": Budget(2, 40, 1, 64, 64, 64, 64, 10, 10),
 }
+"""The full budget's deep caps, measured (seed 0, the treadmill, ``COSTS``' machine): central
+PPO and PPO per leg, 60k steps (300 robot-minutes) each, still fell on most steps at the end
+(last tenth's reward -8.9 and -2.2 clicks/step, greedy 0.18 and 0.19 against the tripod's 5.29),
+so 20k (100 robot-minutes, nearly 7 times the paper's 15) is where they are capped; SAC passed
+the tripod's speed within 8k (the last tenth 6.5 clicks/step, greedy 7.8), still rising: 8k (40
+robot-minutes) is its cap, the dearest jobs of the run."""
 
 
 def _curve(reward: np.ndarray, clicks: np.ndarray, fallen: np.ndarray, speed: float) -> dict:
@@ -206,16 +212,18 @@ def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int
 
 
 COSTS = {
-    "tabular": 0.00073,
-    "shared_ppo": 0.0024,
-    "ppo": 0.0017,
-    "sac": 0.0165,
-    "leg_ppo": 0.003,
+    "tabular": 0.00072,
+    "shared_ppo": 0.0022,
+    "ppo": 0.0013,
+    "sac": 0.0125,
+    "leg_ppo": 0.0015,
 }
-"""Seconds on one core per env step (a tabular batch: per step per seed), measured on the quick
-budget: 44 s per 20-seed tabular batch, 7 s shared_ppo, 21 s PPO, 33 s SAC; 150 s in all (75 s
-on 2 idle cores). The full budget: about 1400 s (12 minutes on 2 idle cores) on the treadmill,
-twice that with the ground rig."""
+"""Seconds on one core per env step (a tabular batch: per step per seed), the mean of the two
+rigs, measured one job at a time on a loaded machine (CPU seconds): tabular 0.72 ms on both rigs,
+shared_ppo 2.4 and 2.0 ms (treadmill, ground), PPO 1.2 and 1.4 ms, PPO per leg 1.3 and 1.6 ms,
+SAC 11.7 and 13.2 ms (a gradient step per env step). The full budget: tabular 174 s, shared_ppo
+264 s, PPO 263 s, PPO per leg 290 s, SAC 996 s over both rigs, about 2000 s of jobs (under 17
+minutes on 2 idle cores, the jobs' start-up and the figure aside)."""
 
 
 def jobs(context: Context) -> list[Job]:
