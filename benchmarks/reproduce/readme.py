@@ -507,12 +507,72 @@ def _to(row: dict, share: int) -> str:
     return f"{shown} ({row[f'reached_{share}']}/{row['seeds']})"
 
 
-def _fastest(rows_: dict, names: Sequence[str], share: int) -> tuple[str, dict] | None:
-    """The learner of ``names`` whose median time to ``share``% is the shortest (None: none
-    reaches it)."""
-    timed = [(rows_[n][f"minutes_to_{share}"], n) for n in names if n in rows_]
-    timed = [(m, n) for m, n in timed if m is not None]
-    return None if not timed else (min(timed)[1], rows_[min(timed)[1]])
+def _fastest(rows_: dict, names: Sequence[str]) -> tuple[str, int] | None:
+    """The learner of ``names`` with the shortest median time to 80% of the DP tripod, else to
+    50%, and that share (None: none reaches 50%)."""
+    for share in (80, 50):
+        timed = [(rows_[n][f"minutes_to_{share}"], n) for n in names if n in rows_]
+        timed = [(m, n) for m, n in timed if m is not None]
+        if timed:
+            return min(timed)[1], share
+    return None
+
+
+def _continuous_name(name: str) -> str:
+    return continuous.NAMES.get(name) or learner_name(name)
+
+
+def _reaches(rows_: dict, name: str, share: int) -> str:
+    row = rows_[name]
+    return (
+        f"{_continuous_name(name)} reaches {share}% in a median "
+        f"{row[f'minutes_to_{share}']:.1f} robot-minutes ({row[f'reached_{share}']}/"
+        f"{row['seeds']} seeds)"
+    )
+
+
+def _rig_verdict(rig: str, rows_: dict) -> tuple[bool, str]:
+    """Whether the discrete face is the faster to learn on ``rig``, and the sentence saying so
+    with the times, the ratio, the greedy speeds and the falls."""
+    faces = {
+        face: [n for n in rows_ if (n in continuous.DISCRETE) == (face == "discrete")]
+        for face in ("discrete", "continuous")
+    }
+    discrete, rival = _fastest(rows_, faces["discrete"]), _fastest(rows_, faces["continuous"])
+    best = {
+        face: max(names, key=lambda n: rows_[n]["speed_fraction"]) for face, names in faces.items()
+    }
+    falls = {
+        face: min(rows_[n]["falls_per_minute"] for n in names) for face, names in faces.items()
+    }
+    walks = " and ".join(
+        f"{rows_[best[face]]['speed_fraction']:.2f} on the {face} face "
+        f"({_continuous_name(best[face])})"
+        for face in faces
+    )
+    ending = (
+        f"; the best greedy controllers at the budget walk {walks} of the tripod's speed, and "
+        f"the learners falling least fall {falls['discrete']:.1f} "
+        f"and {falls['continuous']:.1f} times per robot-minute while learning"
+    )
+    if discrete is None:
+        return False, f"on the {rig} no discrete learner reaches even 50% of the DP tripod" + ending
+    name, share = discrete
+    minutes = rows_[name][f"minutes_to_{share}"]
+    said = f"on the {rig} {_reaches(rows_, name, share)}"
+    if rival is None:
+        longest = max(rows_[n]["steps"] for n in faces["continuous"]) * continuous.PERIOD / 60
+        return share == 80, (
+            f"{said}, no continuous learner even 50% within its budget (up to {longest:g} "
+            f"robot-minutes, {longest / minutes:.0f} times as long)" + ending
+        )
+    other, other_share = rival
+    other_minutes = rows_[other][f"minutes_to_{other_share}"]
+    holds = minutes < other_minutes and share >= other_share
+    return holds, (
+        f"{said}; of the continuous learners {_reaches(rows_, other, other_share)} first, "
+        f"{other_minutes / minutes:.1f} times as long" + ending
+    )
 
 
 def continuous_findings(results: dict) -> str:
@@ -525,57 +585,32 @@ def continuous_findings(results: dict) -> str:
         "falls per robot-min |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
-    verdicts = []
+    verdicts = {}
     for rig, rows_ in data["learners"].items():
         for name, row in rows_.items():
             face = "discrete" if name in continuous.DISCRETE else "continuous"
             lines.append(
-                f"| {rig} | {learner_name(name)} | {face} | {row['seeds']} | {row['steps']} "
+                f"| {rig} | {_continuous_name(name)} | {face} | {row['seeds']} | {row['steps']} "
                 f"({_robot_minutes(row['steps'])}) | {_to(row, 50)} | {_to(row, 80)} | "
                 f"{row['speed']:.2f} ({row['speed_fraction']:.2f}) | "
                 f"{row['falls_per_minute']:.1f} |"
             )
-        continuous_names = [n for n in rows_ if n not in continuous.DISCRETE]
-        discrete = _fastest(rows_, continuous.DISCRETE, 80)
-        rival = _fastest(rows_, continuous_names, 80) or _fastest(rows_, continuous_names, 50)
-        best = max((rows_[n]["speed_fraction"] for n in continuous_names), default=0.0)
-        longest = max((rows_[n]["steps"] for n in continuous_names), default=0)
-        if discrete is None:
-            verdicts.append(f"on the {rig} no discrete learner reaches 80% of the DP tripod")
-            continue
-        name, row = discrete
-        said = (
-            f"on the {rig} {learner_name(name)} reaches 80% of the DP tripod in a median "
-            f"{row['minutes_to_80']:.1f} robot-minutes ({row['reached_80']}/{row['seeds']} seeds)"
-        )
-        if rival is None:
-            said += (
-                f", while no continuous learner reaches even 50% in up to "
-                f"{_robot_minutes(longest)} robot-minutes (at least "
-                f"{longest * continuous.PERIOD / 60 / row['minutes_to_80']:.0f}x longer; the best "
-                f"greedy policy walks {best:.2f} of the tripod's speed)"
-            )
-        else:
-            other, other_row = rival
-            share = 80 if other_row["minutes_to_80"] is not None else 50
-            said += (
-                f"; the fastest continuous learner, {learner_name(other)}, reaches {share}% in "
-                f"{other_row[f'minutes_to_{share}']:.1f}"
-            )
-        verdicts.append(said)
-    holds = all(
-        _fastest(rows_, continuous.DISCRETE, 80) is not None
-        and _fastest(rows_, [n for n in rows_ if n not in continuous.DISCRETE], 50) is None
-        for rows_ in data["learners"].values()
-    )
+        verdicts[rig] = _rig_verdict(rig, rows_)
+    holding = [rig for rig, (holds, _) in verdicts.items() if holds]
+    claim = "The paper's claim (the discrete face learns to walk sooner)"
+    if len(holding) == len(verdicts):
+        verdict = f"{claim} holds on every rig"
+    elif holding:
+        verdict = f"{claim} holds on the {_listed(holding)} only"
+    else:
+        verdict = f"{claim} does not hold here"
     tripods = ", ".join(f"{rig} {speed:.2f}" for rig, speed in data["tripod"].items())
     text = (
         f"Every step is {continuous.PERIOD:g} s of robot time on both faces; the DP tripod walks "
         f"{tripods} clicks/step; a time is a learner's median over its seeds (a seed that never "
-        f"gets there counts as never), of the first window of {data['window']} steps whose mean "
-        "reward (clicks less fall penalties) reaches the share. "
-        + ("The paper's claim holds: " if holds else "The paper's claim is not borne out as such: ")
-        + "; ".join(verdicts)
+        f"gets there counts as never), to the first window of {data['window']} steps whose mean "
+        f"reward (clicks less fall penalties) reaches the share of the tripod's speed. {verdict}: "
+        + "; ".join(sentence for _, sentence in verdicts.values())
         + "."
     )
     return "\n".join(lines) + "\n\n" + wrap(text)
@@ -631,6 +666,7 @@ BLOCKS: dict[str, Callable[[dict], str]] = {
     "noise_findings": noise_findings,
     "agreement": agreement_findings,
     "deep_baselines": deep_baselines_findings,
+    "continuous": continuous_findings,
 }
 """Each generated block of the README, by the name its markers carry."""
 READS = ("figure3", "figure5", "baselines", "seeds_at_optimum", "sensitivity", "search", "damage",

@@ -11,7 +11,9 @@ the same 0.3 s control period, so that robot time is steps x 0.3 s for all:
 - discrete, deep: PPO shared per leg (``shared_ppo``, :mod:`agents.ppo`, through the deep-learner
   base) over ``KafkaPhysics``, one run per seed with a :class:`agents.callbacks.CurveRecorder`;
 - continuous: Stable-Baselines3 PPO and SAC over ``KafkaPhysicsContinuousCentral`` (a ``Box``
-  over all 12 joints, the servo targets), their defaults, one torch thread.
+  over all 12 joints, the servo targets), their defaults, and PPO shared per leg (``leg_ppo``)
+  over :class:`agents.sb3_continuous.ContinuousLegVecEnv` (each leg a sub-env: its own
+  continuous observation and its role one-hot; SB3's defaults per robot step), one torch thread.
 
 Every run records the reward (clicks less fall penalties), the clicks walked and the falls of
 every step while learning; after it, its greedy (deterministic) controller walks
@@ -19,12 +21,19 @@ every step while learning; after it, its greedy (deterministic) controller walks
 learning curve (its reward: a robot that pushes the belt while falling does not walk) first
 reaches 50% and 80% of the DP tripod's speed on the body (which walks without a fall), the greedy
 speed at the budget, and falls per robot-minute while learning; the figure: the curves against
-robot minutes (env steps on the top axis), one panel per rig.
+robot minutes (env steps on the top axis), one panel per rig (the treadmill and the ground).
 
-Not run: PPO shared per leg on the continuous face (the per-leg views, ``LegVecEnv``, are of the
-discrete face's zones; the continuous face has no per-leg ``VecEnv`` to put SB3 on); the ground
-rig by default (``Budget.rigs``: it doubles every job, past the stage's 20 minutes at the full
-budget).
+The full budget, both rigs, about 2000 CPU seconds of jobs (``COSTS``: under 17 minutes on 2
+idle cores), each learner's steps chosen so:
+
+- tabular, 20 seeds of 3000 steps (15 robot-minutes, the paper's budget): cheap, batched;
+- ``shared_ppo``, 5 seeds of 12k steps (60 robot-minutes, 4 times the paper's);
+- central PPO and PPO per leg, 5 seeds of 20k steps (100 robot-minutes): a stated cap; measured
+  at 60k steps (300 robot-minutes), both still fell on most steps and walked under 0.2
+  clicks/step greedy (``BUDGETS``), so no affordable budget moves their 50% and 80% columns;
+- SAC, 5 seeds of 8k steps (40 robot-minutes): the dearest per step (a gradient step per env
+  step, half the run's CPU) and the one continuous learner that learns a gait in time (measured:
+  past the tripod's speed by 8k, still rising), capped there.
 """
 
 from __future__ import annotations
@@ -46,6 +55,14 @@ TABULAR = ("hysteretic_q", "cooperative_q")
 DEEP_DISCRETE = ("shared_ppo",)
 DISCRETE = TABULAR + DEEP_DISCRETE
 CONTINUOUS = ("ppo", "sac", "leg_ppo")
+NAMES = {
+    "shared_ppo": "PPO shared per leg",
+    "ppo": "central PPO",
+    "sac": "central SAC",
+    "leg_ppo": "PPO shared per leg",
+}
+"""The deep learners' names in the README's table (its face column tells the two PPOs per leg
+apart)."""
 START = "BCBCBC"
 PERIOD = 0.3
 """Seconds per step on both faces (the discrete face's decision period)."""
