@@ -93,3 +93,33 @@ def test_minutes_to_a_speed_and_the_summary_over_seeds():
     assert row["reached_50"] == 1 and row["minutes_to_50"] is None  # half the seeds never do
     assert row["speed"] == 2.5 and row["speed_fraction"] == 0.5
     assert row["falls_per_minute"] == pytest.approx(40 / (80 * 0.3 / 60))
+
+
+def test_the_readme_block_says_whether_the_claim_holds_and_by_how_much():
+    from benchmarks.reproduce.readme import continuous_findings
+
+    fast = {"reward": [5.0] * 40, "clicks": [5.0] * 40, "fallen": [0] * 40, "speed": 5.0}
+    late = {**fast, "reward": [0.0] * 30 + [5.0] * 10, "speed": 4.0}
+    never = {**fast, "reward": [-1.0] * 40, "fallen": [1] * 40, "speed": 0.5}
+    rigs = {
+        "treadmill": {"hysteretic_q": [fast, fast], "sac": [never]},
+        "ground": {"hysteretic_q": [late], "sac": [fast], "leg_ppo": [never]},
+    }
+    results = {
+        "tripod": dict.fromkeys(rigs, 5.0),
+        "window": 10,
+        "learners": {
+            rig: {name: continuous.summary(runs, 10, 5.0) for name, runs in learners.items()}
+            for rig, learners in rigs.items()
+        },
+    }
+    text = " ".join(continuous_findings({"continuous": results}).split())
+    assert text.count("| treadmill |") == 2 and text.count("| ground |") == 3
+    assert "| ground | PPO shared per leg | continuous | 1 | 40 (0.2) | not reached (0/1) |" in text
+    assert "holds on the treadmill only:" in text
+    assert "no continuous learner even 50% within its budget (up to 0.2 robot-minutes, 4 times" in (
+        text
+    )  # 0.05 robot-minutes to 80% on the treadmill
+    assert "central SAC reaches 80% in a median 0.1 robot-minutes (1/1 seeds) first, 0.2 times" in (
+        text
+    )
