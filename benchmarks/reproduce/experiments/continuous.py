@@ -108,13 +108,17 @@ the tripod's speed within 8k (the last tenth 6.5 clicks/step, greedy 7.8), still
 robot-minutes) is its cap, the dearest jobs of the run."""
 
 
-def _curve(reward: np.ndarray, clicks: np.ndarray, fallen: np.ndarray, speed: float) -> dict:
-    """A run's record as plain data."""
+def _curve(
+    reward: np.ndarray, clicks: np.ndarray, fallen: np.ndarray, speed: float, diverged: int = 0
+) -> dict:
+    """A run's record as plain data (``diverged``: the steps whose simulation diverged, counted
+    as falls)."""
     return {
         "reward": np.asarray(reward, dtype=float).tolist(),
         "clicks": np.asarray(clicks, dtype=float).tolist(),
         "fallen": np.asarray(fallen, dtype=int).tolist(),
         "speed": float(speed),
+        "diverged": int(diverged),
     }
 
 
@@ -174,20 +178,29 @@ def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int
     (``ppo``, ``sac``: their defaults) over ``KafkaPhysicsContinuousCentral``, or PPO shared per
     leg (``leg_ppo``) over :class:`~agents.sb3_continuous.ContinuousLegVecEnv` of one robot (SB3's
     defaults per robot step: rollouts of 2048 robot steps, minibatches of 64 robot steps' legs).
-    Returns the reward, clicks and falls of every robot step while learning, and the
-    deterministic policy's clicks per control period over ``eval_steps`` from ``BCBCBC`` after."""
+
+    Servo targets set freely can make the simulation diverge (a
+    :class:`~hexapod_envs.physics.PhysicsDivergence`: the torso thrown off, say); here that step
+    counts as a fall that ends the episode (no clicks, the fall penalty), the robot is reset, and
+    the run counts it (``diverged``).
+
+    Returns the reward, clicks and falls of every robot step while learning, the divergences,
+    and the deterministic policy's clicks per control period over ``eval_steps`` from
+    ``BCBCBC`` after."""
     import gymnasium as gym
     import torch
     from stable_baselines3 import PPO, SAC
     from stable_baselines3.common.callbacks import BaseCallback
-    from stable_baselines3.common.vec_env import DummyVecEnv
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper
 
     import hexapod_envs  # noqa: F401  (registers the ids)
     from agents.sb3_continuous import ContinuousLegVecEnv
+    from hexapod_envs.physics import PhysicsDivergence
     from hexapod_envs.presets import DISCRETE_ONLY, PRESETS
 
     torch.set_num_threads(1)
-    log: dict[str, list] = {"reward": [], "clicks": [], "fallen": []}
+    log: dict[str, list] = {"reward": [], "clicks": [], "fallen": [], "diverged": []}
+    fall = {"displacement": 0.0, "fallen": True, "TimeLimit.truncated": False}
 
     class StepLog(BaseCallback):
         """Records the first sub-env's (the robot's) every step."""
@@ -199,24 +212,55 @@ def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int
             log["fallen"].append(info["fallen"])
             return True
 
+    class CentralDivergenceAsFall(gym.Wrapper):
+        """A diverging step of the central env as a fall ending the episode."""
+
+        def step(self, action):
+            try:
+                return super().step(action)
+            except PhysicsDivergence:
+                log["diverged"].append(1)
+                observation, info = self.env.reset()
+                return observation, penalty, True, False, {**info, **fall}
+
+    class LegDivergenceAsFall(VecEnvWrapper):
+        """A diverging step of the per-leg robot as a fall ending its legs' episode."""
+
+        def reset(self):
+            return self.venv.reset()
+
+        def step_wait(self):
+            try:
+                return self.venv.step_wait()
+            except PhysicsDivergence:
+                log["diverged"].append(1)
+                observation = self.venv.reset()
+                infos = [{**fall, "terminal_observation": o.copy()} for o in observation]
+                n = self.num_envs
+                return observation, np.full(n, penalty, np.float32), np.ones(n, bool), infos
+
     rollout = min(2048, steps)  # a smoke budget's
     if name == "leg_ppo":
         preset = PRESETS["Kafka"]
         options = {**preset.options(DISCRETE_ONLY), "rig": rig}
-        env = ContinuousLegVecEnv(1, preset.max_cycles, options)
+        env = LegDivergenceAsFall(ContinuousLegVecEnv(1, preset.max_cycles, options))
+        config = env.venv.model.config
         batch = 64 * env.num_envs
         model = PPO("MlpPolicy", env, seed=seed, n_steps=rollout, batch_size=batch, device="cpu")
-        walker = ContinuousLegVecEnv(1, None, options)
+        walker = LegDivergenceAsFall(ContinuousLegVecEnv(1, None, options))
     else:
         env_id = "hexapod_envs/KafkaPhysicsContinuousCentral-v0"
         algorithm = {"ppo": PPO, "sac": SAC}[name]
         options = {"n_steps": rollout} if name == "ppo" else {}
-        model = algorithm(
-            "MlpPolicy", gym.make(env_id, rig=rig), seed=seed, device="cpu", **options
-        )
-        walker = DummyVecEnv([lambda: gym.make(env_id, rig=rig).unwrapped])  # no time limit
+        central = CentralDivergenceAsFall(gym.make(env_id, rig=rig))
+        config = central.unwrapped.model.config
+        model = algorithm("MlpPolicy", central, seed=seed, device="cpu", **options)
+        unlimited = gym.make(env_id, rig=rig).unwrapped  # no time limit
+        walker = DummyVecEnv([lambda: CentralDivergenceAsFall(unlimited)])
+    penalty = -config.fall_penalty * config.clicks_per_stroke
     model.learn(total_timesteps=steps * model.env.num_envs, callback=StepLog())
     reward, clicks, fallen = (np.array(log[key][:steps]) for key in ("reward", "clicks", "fallen"))
+    diverged = len(log["diverged"])
     walker.seed(seed)
     walker.set_options({"init": START})
     observation = walker.reset()
@@ -225,7 +269,7 @@ def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int
         action, _ = model.predict(observation, deterministic=True)
         observation, _, _, infos = walker.step(action)
         walked += infos[0]["displacement"]
-    return [_curve(reward, clicks, fallen, walked / eval_steps)]
+    return [_curve(reward, clicks, fallen, walked / eval_steps, diverged)]
 
 
 COSTS = {
@@ -305,6 +349,7 @@ def summary(runs: list[dict], window: int, tripod: float) -> dict:
     row["speed_fraction"] = row["speed"] / tripod
     minutes = sum(len(r["clicks"]) for r in runs) * PERIOD / 60
     row["falls_per_minute"] = sum(sum(r["fallen"]) for r in runs) / minutes
+    row["diverged"] = sum(r.get("diverged", 0) for r in runs)
     return row
 
 
