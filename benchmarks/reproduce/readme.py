@@ -555,6 +555,9 @@ def _rig_verdict(rig: str, rows_: dict) -> tuple[bool, str]:
         f"the learners falling least fall {falls['discrete']:.1f} "
         f"and {falls['continuous']:.1f} times per robot-minute while learning"
     )
+    diverged = sum(row.get("diverged", 0) for row in rows_.values())
+    if diverged:
+        ending += f" ({diverged} diverging simulations among them, counted as falls)"
     if discrete is None:
         return False, f"on the {rig} no discrete learner reaches even 50% of the DP tripod" + ending
     name, share = discrete

@@ -123,3 +123,22 @@ def test_the_readme_block_says_whether_the_claim_holds_and_by_how_much():
     assert "central SAC reaches 80% in a median 0.1 robot-minutes (1/1 seeds) first, 0.2 times" in (
         text
     )
+
+
+@pytest.mark.parametrize("name", ["leg_ppo", "ppo"])
+def test_a_diverging_simulation_counts_as_a_fall_and_the_run_goes_on(name, monkeypatch):
+    from hexapod_envs.physics import PhysicsDivergence
+    from hexapod_envs.physics.continuous import ContinuousBody
+
+    step, calls = ContinuousBody.step, []
+
+    def diverging_fifth(body, actions):
+        calls.append(1)
+        if len(calls) == 5:
+            raise PhysicsDivergence("the simulation of robot 0 diverged (made to)")
+        return step(body, actions)
+
+    monkeypatch.setattr(ContinuousBody, "step", diverging_fifth)
+    [run] = continuous.learn_continuous(name, "treadmill", 0, 20, 3)
+    assert run["diverged"] == 1 and len(run["reward"]) == 20 and len(calls) > 20
+    assert run["fallen"][4] == 1 and run["clicks"][4] == 0.0 and run["reward"][4] == -12.0

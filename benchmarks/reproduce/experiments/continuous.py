@@ -16,7 +16,8 @@ the same 0.3 s control period, so that robot time is steps x 0.3 s for all:
   continuous observation and its role one-hot; SB3's defaults per robot step), one torch thread.
 
 Every run records the reward (clicks less fall penalties), the clicks walked and the falls of
-every step while learning; after it, its greedy (deterministic) controller walks
+every step while learning (a continuous learner's diverging simulation counted as a fall, and
+counted: :func:`learn_continuous`); after it, its greedy (deterministic) controller walks
 ``eval_steps`` control periods from ``BCBCBC``. The table: robot minutes until a window of the
 learning curve (its reward: a robot that pushes the belt while falling does not walk) first
 reaches 50% and 80% of the DP tripod's speed on the body (which walks without a fall), the greedy
