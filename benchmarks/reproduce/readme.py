@@ -557,7 +557,8 @@ def _rig_verdict(rig: str, rows_: dict) -> tuple[bool, str]:
     )
     diverged = sum(row.get("diverged", 0) for row in rows_.values())
     if diverged:
-        ending += f" ({diverged} diverging simulations among them, counted as falls)"
+        plural = "s" if diverged > 1 else ""
+        ending += f" ({diverged} diverging simulation{plural} among them, counted as falls)"
     if discrete is None:
         return False, f"on the {rig} no discrete learner reaches even 50% of the DP tripod" + ending
     name, share = discrete
@@ -572,9 +573,11 @@ def _rig_verdict(rig: str, rows_: dict) -> tuple[bool, str]:
     other, other_share = rival
     other_minutes = rows_[other][f"minutes_to_{other_share}"]
     holds = minutes < other_minutes and share >= other_share
+    ratio = other_minutes / minutes
+    how = f"{ratio:.1f} times as long" if ratio >= 1 else f"{1 / ratio:.1f} times sooner"
     return holds, (
         f"{said}; of the continuous learners {_reaches(rows_, other, other_share)} first, "
-        f"{other_minutes / minutes:.1f} times as long" + ending
+        f"{how}" + ending
     )
 
 
@@ -612,7 +615,9 @@ def continuous_findings(results: dict) -> str:
         f"Every step is {continuous.PERIOD:g} s of robot time on both faces; the DP tripod walks "
         f"{tripods} clicks/step; a time is a learner's median over its seeds (a seed that never "
         f"gets there counts as never), to the first window of {data['window']} steps whose mean "
-        f"reward (clicks less fall penalties) reaches the share of the tripod's speed. {verdict}: "
+        f"reward (clicks less fall penalties) reaches the share of the tripod's speed (the "
+        "tabular learners explore until their last step, the paper's schedule falling to 0 over "
+        f"the run, so their times are near their budget's end). {verdict}: "
         + "; ".join(sentence for _, sentence in verdicts.values())
         + "."
     )

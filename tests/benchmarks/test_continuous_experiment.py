@@ -120,7 +120,7 @@ def test_the_readme_block_says_whether_the_claim_holds_and_by_how_much():
     assert "no continuous learner even 50% within its budget (up to 0.2 robot-minutes, 4 times" in (
         text
     )  # 0.05 robot-minutes to 80% on the treadmill
-    assert "central SAC reaches 80% in a median 0.1 robot-minutes (1/1 seeds) first, 0.2 times" in (
+    assert "central SAC reaches 80% in a median 0.1 robot-minutes (1/1 seeds) first, 4.0 times" in (
         text
     )
 

@@ -24,8 +24,8 @@ reaches 50% and 80% of the DP tripod's speed on the body (which walks without a 
 speed at the budget, and falls per robot-minute while learning; the figure: the curves against
 robot minutes (env steps on the top axis), one panel per rig (the treadmill and the ground).
 
-The full budget, both rigs, about 2000 CPU seconds of jobs (``COSTS``: under 17 minutes on 2
-idle cores), each learner's steps chosen so:
+The full budget, both rigs, 1791 CPU seconds measured (``COSTS``: about 15 minutes on 2 idle
+cores), each learner's steps chosen so:
 
 - tabular, 20 seeds of 3000 steps (15 robot-minutes, the paper's budget): cheap, batched;
 - ``shared_ppo``, 5 seeds of 12k steps (60 robot-minutes, 4 times the paper's);
@@ -285,7 +285,9 @@ rigs, measured one job at a time on a loaded machine (CPU seconds): tabular 0.72
 shared_ppo 2.4 and 2.0 ms (treadmill, ground), PPO 1.2 and 1.4 ms, PPO per leg 1.3 and 1.6 ms,
 SAC 11.7 and 13.2 ms (a gradient step per env step). The full budget: tabular 174 s, shared_ppo
 264 s, PPO 263 s, PPO per leg 290 s, SAC 996 s over both rigs, about 2000 s of jobs (under 17
-minutes on 2 idle cores, the jobs' start-up and the figure aside)."""
+minutes on 2 idle cores, the jobs' start-up and the figure aside). Measured, the full run
+(``hexapod reproduce --only continuous``): 1791 CPU seconds, 1768 s wall on 2 cores shared with
+a load of about 4 (so about 15 minutes on 2 idle ones)."""
 
 
 def jobs(context: Context) -> list[Job]:
