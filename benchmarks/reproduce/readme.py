@@ -15,7 +15,7 @@ from collections.abc import Callable, Sequence
 from agents.registry import TABULAR_LEARNERS
 from benchmarks.reproduce import physics_report, sensitivity
 from benchmarks.reproduce.baselines import IDS, OPTIMUM
-from benchmarks.reproduce.experiments import deep_baselines, noise, search
+from benchmarks.reproduce.experiments import continuous, deep_baselines, noise, search
 from benchmarks.reproduce.kafka import PAPER_SPEED, START
 from benchmarks.reproduce.markdown import percent
 from benchmarks.reproduce.physics import BODY, MODEL
@@ -500,6 +500,133 @@ def noise_findings(results: dict) -> str:
     )
 
 
+def _robot_minutes(steps: int) -> str:
+    return f"{steps * continuous.PERIOD / 60:g}"
+
+
+def _to(row: dict, share: int) -> str:
+    minutes = row[f"minutes_to_{share}"]
+    shown = "not reached" if minutes is None else f"{minutes:.1f}"
+    return f"{shown} ({row[f'reached_{share}']}/{row['seeds']})"
+
+
+def _fastest(rows_: dict, names: Sequence[str]) -> tuple[str, int] | None:
+    """The learner of ``names`` with the shortest median time to 80% of the DP tripod, else to
+    50%, and that share (None: none reaches 50%)."""
+    for share in (80, 50):
+        timed = [(rows_[n][f"minutes_to_{share}"], n) for n in names if n in rows_]
+        timed = [(m, n) for m, n in timed if m is not None]
+        if timed:
+            return min(timed)[1], share
+    return None
+
+
+def _continuous_name(name: str) -> str:
+    return continuous.NAMES.get(name) or learner_name(name)
+
+
+def _reaches(rows_: dict, name: str, share: int) -> str:
+    row = rows_[name]
+    return (
+        f"{_continuous_name(name)} reaches {share}% in a median "
+        f"{row[f'minutes_to_{share}']:.1f} robot-minutes ({row[f'reached_{share}']}/"
+        f"{row['seeds']} seeds)"
+    )
+
+
+def _rig_verdict(rig: str, rows_: dict) -> tuple[bool, str]:
+    """Whether the discrete face is the faster to learn on ``rig``, and the sentence saying so
+    with the times, the ratio, the greedy speeds and the falls."""
+    faces = {
+        face: [n for n in rows_ if (n in continuous.DISCRETE) == (face == "discrete")]
+        for face in ("discrete", "continuous")
+    }
+    discrete, rival = _fastest(rows_, faces["discrete"]), _fastest(rows_, faces["continuous"])
+    best = {
+        face: max(names, key=lambda n: rows_[n]["speed_fraction"]) for face, names in faces.items()
+    }
+    falls = {
+        face: min(rows_[n]["falls_per_minute"] for n in names) for face, names in faces.items()
+    }
+    walks = " and ".join(
+        f"{rows_[best[face]]['speed_fraction']:.2f} on the {face} face "
+        f"({_continuous_name(best[face])})"
+        for face in faces
+    )
+    ending = (
+        f"; the best greedy controllers at the budget walk {walks} of the tripod's speed, and "
+        f"the learners falling least fall {falls['discrete']:.1f} "
+        f"and {falls['continuous']:.1f} times per robot-minute while learning"
+    )
+    diverged = sum(row.get("diverged", 0) for row in rows_.values())
+    if diverged:
+        plural = "s" if diverged > 1 else ""
+        ending += f" ({diverged} diverging simulation{plural} among them, counted as falls)"
+    if discrete is None:
+        return False, f"on the {rig} no discrete learner reaches even 50% of the DP tripod" + ending
+    name, share = discrete
+    minutes = rows_[name][f"minutes_to_{share}"]
+    said = f"on the {rig} {_reaches(rows_, name, share)}"
+    if rival is None:
+        longest = max(rows_[n]["steps"] for n in faces["continuous"]) * continuous.PERIOD / 60
+        return share == 80, (
+            f"{said}, no continuous learner even 50% within its budget (up to {longest:g} "
+            f"robot-minutes, {longest / minutes:.0f} times as long)" + ending
+        )
+    other, other_share = rival
+    other_minutes = rows_[other][f"minutes_to_{other_share}"]
+    holds = minutes < other_minutes and share >= other_share
+    ratio = other_minutes / minutes
+    how = f"{ratio:.1f} times as long" if ratio >= 1 else f"{1 / ratio:.1f} times sooner"
+    return holds, (
+        f"{said}; of the continuous learners {_reaches(rows_, other, other_share)} first, "
+        f"{how}" + ending
+    )
+
+
+def continuous_findings(results: dict) -> str:
+    """The continuous experiment's table (per rig and learner) and whether the paper's claim
+    holds there, by how much."""
+    data = results["continuous"]
+    lines = [
+        "| rig | learner | face | seeds | budget: steps (robot-min) | robot-min to 50% "
+        "(seeds) | robot-min to 80% (seeds) | greedy speed at the budget (/ DP tripod) | "
+        "falls per robot-min |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    verdicts = {}
+    for rig, rows_ in data["learners"].items():
+        for name, row in rows_.items():
+            face = "discrete" if name in continuous.DISCRETE else "continuous"
+            lines.append(
+                f"| {rig} | {_continuous_name(name)} | {face} | {row['seeds']} | {row['steps']} "
+                f"({_robot_minutes(row['steps'])}) | {_to(row, 50)} | {_to(row, 80)} | "
+                f"{row['speed']:.2f} ({row['speed_fraction']:.2f}) | "
+                f"{row['falls_per_minute']:.1f} |"
+            )
+        verdicts[rig] = _rig_verdict(rig, rows_)
+    holding = [rig for rig, (holds, _) in verdicts.items() if holds]
+    claim = "The paper's claim (the discrete face learns to walk sooner)"
+    if len(holding) == len(verdicts):
+        verdict = f"{claim} holds on every rig"
+    elif holding:
+        verdict = f"{claim} holds on the {_listed(holding)} only"
+    else:
+        verdict = f"{claim} does not hold here"
+    tripods = ", ".join(f"{rig} {speed:.2f}" for rig, speed in data["tripod"].items())
+    text = (
+        f"Every step is {continuous.PERIOD:g} s of robot time on both faces; the DP tripod walks "
+        f"{tripods} clicks/step; a time is a learner's median over its seeds (a seed that never "
+        f"gets there counts as never), to the first window of {data['window']} steps whose mean "
+        f"reward (clicks less fall penalties) reaches the share of the tripod's speed (the "
+        "tabular learners explore until their last step, the paper's schedule falling to 0 over "
+        f"the run, so their times are near their budget's end). {verdict}: "
+        + "; ".join(sentence for _, sentence in verdicts.values())
+        + "."
+    )
+    return "\n".join(lines) + "\n\n" + wrap(text)
+
+
 def deep_baselines_findings(results: dict) -> str:
     """The deep baselines' env steps to 0.9 of the optimum beside the tabular learners', its
     table and a sentence on the fastest of each kind."""
@@ -550,6 +677,7 @@ BLOCKS: dict[str, Callable[[dict], str]] = {
     "noise_findings": noise_findings,
     "agreement": agreement_findings,
     "deep_baselines": deep_baselines_findings,
+    "continuous": continuous_findings,
 }
 """Each generated block of the README, by the name its markers carry."""
 READS = ("figure3", "figure5", "baselines", "seeds_at_optimum", "sensitivity", "search", "damage",

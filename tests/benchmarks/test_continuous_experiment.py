@@ -31,6 +31,7 @@ def test_smoke_jobs_in_process_and_the_section(tmp_path):
         "shared_ppo {} seed 0",
         "ppo {} seed 0",
         "sac {} seed 0",
+        "leg_ppo {} seed 0",
     ]
     assert [job.label for job in jobs] == [
         label.format(rig) for rig in ("treadmill", "ground") for label in labels
@@ -45,10 +46,11 @@ def test_smoke_jobs_in_process_and_the_section(tmp_path):
             assert len(result["reward"]) == len(result["clicks"]) == len(result["fallen"]) == steps
             fell = np.array(result["fallen"], dtype=bool)
             gap = np.array(result["clicks"]) - np.array(result["reward"])
-            np.testing.assert_allclose(gap[~fell], 0, atol=1e-9)  # the clicks, or a fall
+            # the clicks, or a fall (SB3's VecEnvs hand the rewards over as float32)
+            np.testing.assert_allclose(gap[~fell], 0, atol=1e-5)
             assert (gap[fell] > 0).all()
     assert results[0] == jobs[0]()  # a job is a function of its arguments
-    assert results[0][0]["reward"] != results[5][0]["reward"]  # the rigs differ
+    assert results[0][0]["reward"] != results[6][0]["reward"]  # the rigs differ
     section = continuous.finish(results, context, {})
     assert isinstance(section, Section) and section.id == continuous.ID
     json.dumps(section.results)
@@ -59,7 +61,7 @@ def test_smoke_jobs_in_process_and_the_section(tmp_path):
         assert learners["cooperative_q"]["seeds"] == 2 and learners["sac"]["seeds"] == 1
     for name in section.files:
         assert (tmp_path / name).stat().st_size > 0
-    assert section.markdown.count("\n| ") == 1 + 2 * 5 and len(section.claims) == 2
+    assert section.markdown.count("\n| ") == 1 + 2 * 6 and len(section.claims) == 2
 
 
 def test_batched_tabular_runs_are_the_separate_runs():
@@ -91,3 +93,52 @@ def test_minutes_to_a_speed_and_the_summary_over_seeds():
     assert row["reached_50"] == 1 and row["minutes_to_50"] is None  # half the seeds never do
     assert row["speed"] == 2.5 and row["speed_fraction"] == 0.5
     assert row["falls_per_minute"] == pytest.approx(40 / (80 * 0.3 / 60))
+
+
+def test_the_readme_block_says_whether_the_claim_holds_and_by_how_much():
+    from benchmarks.reproduce.readme import continuous_findings
+
+    fast = {"reward": [5.0] * 40, "clicks": [5.0] * 40, "fallen": [0] * 40, "speed": 5.0}
+    late = {**fast, "reward": [0.0] * 30 + [5.0] * 10, "speed": 4.0}
+    never = {**fast, "reward": [-1.0] * 40, "fallen": [1] * 40, "speed": 0.5}
+    rigs = {
+        "treadmill": {"hysteretic_q": [fast, fast], "sac": [never]},
+        "ground": {"hysteretic_q": [late], "sac": [fast], "leg_ppo": [never]},
+    }
+    results = {
+        "tripod": dict.fromkeys(rigs, 5.0),
+        "window": 10,
+        "learners": {
+            rig: {name: continuous.summary(runs, 10, 5.0) for name, runs in learners.items()}
+            for rig, learners in rigs.items()
+        },
+    }
+    text = " ".join(continuous_findings({"continuous": results}).split())
+    assert text.count("| treadmill |") == 2 and text.count("| ground |") == 3
+    assert "| ground | PPO shared per leg | continuous | 1 | 40 (0.2) | not reached (0/1) |" in text
+    assert "holds on the treadmill only:" in text
+    assert "no continuous learner even 50% within its budget (up to 0.2 robot-minutes, 4 times" in (
+        text
+    )  # 0.05 robot-minutes to 80% on the treadmill
+    assert "central SAC reaches 80% in a median 0.1 robot-minutes (1/1 seeds) first, 4.0 times" in (
+        text
+    )
+
+
+@pytest.mark.parametrize("name", ["leg_ppo", "ppo"])
+def test_a_diverging_simulation_counts_as_a_fall_and_the_run_goes_on(name, monkeypatch):
+    from hexapod_envs.physics import PhysicsDivergence
+    from hexapod_envs.physics.continuous import ContinuousBody
+
+    step, calls = ContinuousBody.step, []
+
+    def diverging_fifth(body, actions):
+        calls.append(1)
+        if len(calls) == 5:
+            raise PhysicsDivergence("the simulation of robot 0 diverged (made to)")
+        return step(body, actions)
+
+    monkeypatch.setattr(ContinuousBody, "step", diverging_fifth)
+    [run] = continuous.learn_continuous(name, "treadmill", 0, 20, 3)
+    assert run["diverged"] == 1 and len(run["reward"]) == 20 and len(calls) > 20
+    assert run["fallen"][4] == 1 and run["clicks"][4] == 0.0 and run["reward"][4] == -12.0

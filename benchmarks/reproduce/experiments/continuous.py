@@ -11,20 +11,30 @@ the same 0.3 s control period, so that robot time is steps x 0.3 s for all:
 - discrete, deep: PPO shared per leg (``shared_ppo``, :mod:`agents.ppo`, through the deep-learner
   base) over ``KafkaPhysics``, one run per seed with a :class:`agents.callbacks.CurveRecorder`;
 - continuous: Stable-Baselines3 PPO and SAC over ``KafkaPhysicsContinuousCentral`` (a ``Box``
-  over all 12 joints, the servo targets), their defaults, one torch thread.
+  over all 12 joints, the servo targets), their defaults, and PPO shared per leg (``leg_ppo``)
+  over :class:`agents.sb3_continuous.ContinuousLegVecEnv` (each leg a sub-env: its own
+  continuous observation and its role one-hot; SB3's defaults per robot step), one torch thread.
 
 Every run records the reward (clicks less fall penalties), the clicks walked and the falls of
-every step while learning; after it, its greedy (deterministic) controller walks
+every step while learning (a continuous learner's diverging simulation counted as a fall, and
+counted: :func:`learn_continuous`); after it, its greedy (deterministic) controller walks
 ``eval_steps`` control periods from ``BCBCBC``. The table: robot minutes until a window of the
 learning curve (its reward: a robot that pushes the belt while falling does not walk) first
 reaches 50% and 80% of the DP tripod's speed on the body (which walks without a fall), the greedy
 speed at the budget, and falls per robot-minute while learning; the figure: the curves against
-robot minutes (env steps on the top axis), one panel per rig.
+robot minutes (env steps on the top axis), one panel per rig (the treadmill and the ground).
 
-Not run: PPO shared per leg on the continuous face (the per-leg views, ``LegVecEnv``, are of the
-discrete face's zones; the continuous face has no per-leg ``VecEnv`` to put SB3 on); the ground
-rig by default (``Budget.rigs``: it doubles every job, past the stage's 20 minutes at the full
-budget).
+The full budget, both rigs, 1791 CPU seconds measured (``COSTS``: about 15 minutes on 2 idle
+cores), each learner's steps chosen so:
+
+- tabular, 20 seeds of 3000 steps (15 robot-minutes, the paper's budget): cheap, batched;
+- ``shared_ppo``, 5 seeds of 12k steps (60 robot-minutes, 4 times the paper's);
+- central PPO and PPO per leg, 5 seeds of 20k steps (100 robot-minutes): a stated cap; measured
+  at 60k steps (300 robot-minutes), both still fell on most steps and walked under 0.2
+  clicks/step greedy (``BUDGETS``), so no affordable budget moves their 50% and 80% columns;
+- SAC, 5 seeds of 8k steps (40 robot-minutes): the dearest per step (a gradient step per env
+  step, half the run's CPU) and the one continuous learner that learns a gait in time (measured:
+  past the tripod's speed by 8k, still rising), capped there.
 """
 
 from __future__ import annotations
@@ -45,7 +55,15 @@ FILES = {"figure": "continuous_curves.png", "csv": "continuous_runs.csv"}
 TABULAR = ("hysteretic_q", "cooperative_q")
 DEEP_DISCRETE = ("shared_ppo",)
 DISCRETE = TABULAR + DEEP_DISCRETE
-CONTINUOUS = ("ppo", "sac")
+CONTINUOUS = ("ppo", "sac", "leg_ppo")
+NAMES = {
+    "shared_ppo": "PPO shared per leg",
+    "ppo": "central PPO",
+    "sac": "central SAC",
+    "leg_ppo": "PPO shared per leg",
+}
+"""The deep learners' names in the README's table (its face column tells the two PPOs per leg
+apart)."""
 START = "BCBCBC"
 PERIOD = 0.3
 """Seconds per step on both faces (the discrete face's decision period)."""
@@ -67,29 +85,41 @@ class Budget:
     """Env steps per PPO run."""
     sac_steps: int
     """Env steps per SAC run (SAC trains after every step: far dearer per step)."""
+    leg_ppo_steps: int
+    """Robot steps per run of PPO shared per leg on the continuous face."""
     window: int
     """Steps per window of the learning curves (the unit of the times to 50% and 80%)."""
     eval_steps: int
     """Control periods the greedy controller walks after learning."""
-    rigs: tuple[str, ...] = ("treadmill",)
+    rigs: tuple[str, ...] = ("treadmill", "ground")
     """The body's rigs learned on (``"treadmill"``, ``"ground"``); each is a column of the
     table and a panel of the figure, and costs every job again."""
 
 
 BUDGETS = {
-    "full": Budget(20, 3000, 5, 12_000, 60_000, 8_000, 100, 100),
-    "quick": Budget(20, 3000, 1, 3000, 12_000, 2_000, 100, 100),
-    "smoke": Budget(2, 40, 1, 64, 64, 64, 10, 10, ("treadmill", "ground")),
+    "full": Budget(20, 3000, 5, 12_000, 20_000, 8_000, 20_000, 100, 100),
+    "quick": Budget(20, 3000, 1, 3000, 6_000, 2_000, 6_000, 100, 100),
+    "smoke": Budget(2, 40, 1, 64, 64, 64, 64, 10, 10),
 }
+"""The full budget's deep caps, measured (seed 0, the treadmill, ``COSTS``' machine): central
+PPO and PPO per leg, 60k steps (300 robot-minutes) each, still fell on most steps at the end
+(last tenth's reward -8.9 and -2.2 clicks/step, greedy 0.18 and 0.19 against the tripod's 5.29),
+so 20k (100 robot-minutes, nearly 7 times the paper's 15) is where they are capped; SAC passed
+the tripod's speed within 8k (the last tenth 6.5 clicks/step, greedy 7.8), still rising: 8k (40
+robot-minutes) is its cap, the dearest jobs of the run."""
 
 
-def _curve(reward: np.ndarray, clicks: np.ndarray, fallen: np.ndarray, speed: float) -> dict:
-    """A run's record as plain data."""
+def _curve(
+    reward: np.ndarray, clicks: np.ndarray, fallen: np.ndarray, speed: float, diverged: int = 0
+) -> dict:
+    """A run's record as plain data (``diverged``: the steps whose simulation diverged, counted
+    as falls)."""
     return {
         "reward": np.asarray(reward, dtype=float).tolist(),
         "clicks": np.asarray(clicks, dtype=float).tolist(),
         "fallen": np.asarray(fallen, dtype=int).tolist(),
         "speed": float(speed),
+        "diverged": int(diverged),
     }
 
 
@@ -147,48 +177,119 @@ def learn_discrete(name: str, rig: str, seed: int, steps: int, eval_steps: int) 
 
 
 def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int) -> list:
-    """One SB3 learner's run on ``KafkaPhysicsContinuousCentral`` on ``rig`` (its defaults, one
-    torch thread): the clicks and falls of every step while learning, and its deterministic
-    policy's clicks per control period over ``eval_steps`` from ``BCBCBC`` after."""
+    """One SB3 learner's run on the continuous face on ``rig`` (one torch thread): PPO or SAC
+    (``ppo``, ``sac``: their defaults) over ``KafkaPhysicsContinuousCentral``, or PPO shared per
+    leg (``leg_ppo``) over :class:`~agents.sb3_continuous.ContinuousLegVecEnv` of one robot (SB3's
+    defaults per robot step: rollouts of 2048 robot steps, minibatches of 64 robot steps' legs).
+
+    Servo targets set freely can make the simulation diverge (a
+    :class:`~hexapod_envs.physics.PhysicsDivergence`: the torso thrown off, say); here that step
+    counts as a fall that ends the episode (no clicks, the fall penalty), the robot is reset, and
+    the run counts it (``diverged``).
+
+    Returns the reward, clicks and falls of every robot step while learning, the divergences,
+    and the deterministic policy's clicks per control period over ``eval_steps`` from
+    ``BCBCBC`` after."""
     import gymnasium as gym
     import torch
     from stable_baselines3 import PPO, SAC
+    from stable_baselines3.common.callbacks import BaseCallback
+    from stable_baselines3.common.vec_env import DummyVecEnv, VecEnvWrapper
 
     import hexapod_envs  # noqa: F401  (registers the ids)
+    from agents.sb3_continuous import ContinuousLegVecEnv
+    from hexapod_envs.physics import PhysicsDivergence
+    from hexapod_envs.presets import DISCRETE_ONLY, PRESETS
 
     torch.set_num_threads(1)
-    log: dict[str, list] = {"reward": [], "clicks": [], "fallen": []}
+    log: dict[str, list] = {"reward": [], "clicks": [], "fallen": [], "diverged": []}
+    fall = {"displacement": 0.0, "fallen": True, "TimeLimit.truncated": False}
 
-    class StepLog(gym.Wrapper):
+    class StepLog(BaseCallback):
+        """Records the first sub-env's (the robot's) every step."""
+
+        def _on_step(self) -> bool:
+            info = self.locals["infos"][0]
+            log["reward"].append(float(self.locals["rewards"][0]))
+            log["clicks"].append(info["displacement"])
+            log["fallen"].append(info["fallen"])
+            return True
+
+    class CentralDivergenceAsFall(gym.Wrapper):
+        """A diverging step of the central env as a fall ending the episode."""
+
         def step(self, action):
-            result = super().step(action)
-            log["reward"].append(result[1])
-            log["clicks"].append(result[4]["displacement"])
-            log["fallen"].append(result[4]["fallen"])
-            return result
+            try:
+                return super().step(action)
+            except PhysicsDivergence:
+                log["diverged"].append(1)
+                observation, info = self.env.reset()
+                return observation, penalty, True, False, {**info, **fall}
 
-    env_id = "hexapod_envs/KafkaPhysicsContinuousCentral-v0"
-    env = StepLog(gym.make(env_id, rig=rig))
-    algorithm = {"ppo": PPO, "sac": SAC}[name]
-    options = {"n_steps": min(2048, steps)} if name == "ppo" else {}  # a smoke budget's rollout
-    model = algorithm("MlpPolicy", env, seed=seed, device="cpu", verbose=0, **options)
-    model.learn(total_timesteps=steps)
+    class LegDivergenceAsFall(VecEnvWrapper):
+        """A diverging step of the per-leg robot as a fall ending its legs' episode."""
+
+        def reset(self):
+            return self.venv.reset()
+
+        def step_wait(self):
+            try:
+                return self.venv.step_wait()
+            except PhysicsDivergence:
+                log["diverged"].append(1)
+                observation = self.venv.reset()
+                infos = [{**fall, "terminal_observation": o.copy()} for o in observation]
+                n = self.num_envs
+                return observation, np.full(n, penalty, np.float32), np.ones(n, bool), infos
+
+    rollout = min(2048, steps)  # a smoke budget's
+    if name == "leg_ppo":
+        preset = PRESETS["Kafka"]
+        options = {**preset.options(DISCRETE_ONLY), "rig": rig}
+        env = LegDivergenceAsFall(ContinuousLegVecEnv(1, preset.max_cycles, options))
+        config = env.venv.model.config
+        batch = 64 * env.num_envs
+        model = PPO("MlpPolicy", env, seed=seed, n_steps=rollout, batch_size=batch, device="cpu")
+        walker = LegDivergenceAsFall(ContinuousLegVecEnv(1, None, options))
+    else:
+        env_id = "hexapod_envs/KafkaPhysicsContinuousCentral-v0"
+        algorithm = {"ppo": PPO, "sac": SAC}[name]
+        options = {"n_steps": rollout} if name == "ppo" else {}
+        central = CentralDivergenceAsFall(gym.make(env_id, rig=rig))
+        config = central.unwrapped.model.config
+        model = algorithm("MlpPolicy", central, seed=seed, device="cpu", **options)
+        unlimited = gym.make(env_id, rig=rig).unwrapped  # no time limit
+        walker = DummyVecEnv([lambda: CentralDivergenceAsFall(unlimited)])
+    penalty = -config.fall_penalty * config.clicks_per_stroke
+    model.learn(total_timesteps=steps * model.env.num_envs, callback=StepLog())
     reward, clicks, fallen = (np.array(log[key][:steps]) for key in ("reward", "clicks", "fallen"))
-    walker = gym.make(env_id, rig=rig).unwrapped
-    observation, _ = walker.reset(seed=seed, options={"init": START})
+    diverged = len(log["diverged"])
+    walker.seed(seed)
+    walker.set_options({"init": START})
+    observation = walker.reset()
     walked = 0.0
     for _ in range(eval_steps):
         action, _ = model.predict(observation, deterministic=True)
-        observation, _, _, _, info = walker.step(action)
-        walked += info["displacement"]
-    return [_curve(reward, clicks, fallen, walked / eval_steps)]
+        observation, _, _, infos = walker.step(action)
+        walked += infos[0]["displacement"]
+    return [_curve(reward, clicks, fallen, walked / eval_steps, diverged)]
 
 
-COSTS = {"tabular": 0.00073, "shared_ppo": 0.0024, "ppo": 0.0017, "sac": 0.0165}
-"""Seconds on one core per env step (a tabular batch: per step per seed), measured on the quick
-budget: 44 s per 20-seed tabular batch, 7 s shared_ppo, 21 s PPO, 33 s SAC; 150 s in all (75 s
-on 2 idle cores). The full budget: about 1400 s (12 minutes on 2 idle cores) on the treadmill,
-twice that with the ground rig."""
+COSTS = {
+    "tabular": 0.00072,
+    "shared_ppo": 0.0022,
+    "ppo": 0.0013,
+    "sac": 0.0125,
+    "leg_ppo": 0.0015,
+}
+"""Seconds on one core per env step (a tabular batch: per step per seed), the mean of the two
+rigs, measured one job at a time on a loaded machine (CPU seconds): tabular 0.72 ms on both rigs,
+shared_ppo 2.4 and 2.0 ms (treadmill, ground), PPO 1.2 and 1.4 ms, PPO per leg 1.3 and 1.6 ms,
+SAC 11.7 and 13.2 ms (a gradient step per env step). The full budget: tabular 174 s, shared_ppo
+264 s, PPO 263 s, PPO per leg 290 s, SAC 996 s over both rigs, about 2000 s of jobs (under 17
+minutes on 2 idle cores, the jobs' start-up and the figure aside). Measured, the full run
+(``hexapod reproduce --only continuous``): 1791 CPU seconds, 1768 s wall on 2 cores shared with
+a load of about 4 (so about 15 minutes on 2 idle ones)."""
 
 
 def jobs(context: Context) -> list[Job]:
@@ -207,6 +308,7 @@ def jobs(context: Context) -> list[Job]:
             ("shared_ppo", "learn_discrete", budget.shared_ppo_steps),
             ("ppo", "learn_continuous", budget.ppo_steps),
             ("sac", "learn_continuous", budget.sac_steps),
+            ("leg_ppo", "learn_continuous", budget.leg_ppo_steps),
         )
         for name, function, steps in deep:
             for k in range(context.seeds or budget.deep_seeds):
@@ -252,6 +354,7 @@ def summary(runs: list[dict], window: int, tripod: float) -> dict:
     row["speed_fraction"] = row["speed"] / tripod
     minutes = sum(len(r["clicks"]) for r in runs) * PERIOD / 60
     row["falls_per_minute"] = sum(sum(r["fallen"]) for r in runs) / minutes
+    row["diverged"] = sum(r.get("diverged", 0) for r in runs)
     return row
 
 
@@ -344,7 +447,12 @@ def finish(results: list[list[dict]], context: Context, finished: dict) -> Secti
     claims = [_claim(rig, learners, face) for rig, learners in rows.items()]
     markdown = "\n".join(lines) + f"\n\n![learning curves]({FILES['figure']})\n"
     return Section(
-        ID, TITLE, markdown, {"tripod": tripods, "learners": rows}, list(FILES.values()), claims
+        ID,
+        TITLE,
+        markdown,
+        {"tripod": tripods, "window": budget.window, "learners": rows},
+        list(FILES.values()),
+        claims,
     )
 
 
