@@ -1,14 +1,17 @@
 """BenchMARL tasks of the hexapod, with their configuration in code (no yaml inside site-packages).
 
-:class:`HexapodTask` enumerates ``KAFKA``, ``CRUSE``, ``KAFKA_PHYSICS`` and ``CRUSE_PHYSICS``;
+:class:`HexapodTask` enumerates ``KAFKA``, ``CRUSE``, ``KAFKA_PHYSICS`` and ``CRUSE_PHYSICS``
+(discrete actions: a basis behaviour per leg), and ``KAFKA_PHYSICS_CONTINUOUS`` and
+``CRUSE_PHYSICS_CONTINUOUS`` (the body's continuous face: each leg's two servo targets);
 ``HexapodTask.KAFKA.get_task()`` is a :class:`HexapodTaskClass` (importable, so that BenchMARL can
 pickle it into ``config.pkl``) whose env is :func:`hexapod_envs.torchrl.make_env` with
 ``num_envs`` robots: one group ``"legs"``, float observations and a float ``state`` (for QMIX,
-VDN and MAPPO's critic), discrete actions. ``get_task(config={...})`` overrides the options
-(``max_cycles``, ``p_fail``, ...). Run an algorithm and score its greedy policy against the
-dynamic-programming optimum of the kinematic model::
+VDN and MAPPO's and MASAC's critics). ``get_task(config={...})`` overrides the options
+(``max_cycles``, ``p_fail``, ``control_period``...). Run an algorithm and score its greedy policy
+against the dynamic-programming optimum of the kinematic model::
 
     python -m hexapod_envs.benchmarl --algorithm vdn --frames 100000 [--task kafka] [--seed 0]
+    python -m hexapod_envs.benchmarl --algorithm masac --task kafka_physics_continuous
 
 Needs the ``[marl]`` extra.
 """
@@ -22,7 +25,7 @@ from collections.abc import Callable
 from typing import Any
 
 import torch
-from benchmarl.algorithms import IppoConfig, MappoConfig, QmixConfig, VdnConfig
+from benchmarl.algorithms import IppoConfig, MappoConfig, MasacConfig, QmixConfig, VdnConfig
 from benchmarl.environments.common import Task, TaskClass
 from benchmarl.experiment import Experiment, ExperimentConfig
 from benchmarl.experiment.callback import Callback
@@ -33,6 +36,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from hexapod_envs import validation as check
 from hexapod_envs.analysis import best_return
+from hexapod_envs.registration import CONTINUOUS
 from hexapod_envs.torchrl import GROUP, HexapodTorchEnv, make_env
 
 TASK_ENVS = {
@@ -40,10 +44,18 @@ TASK_ENVS = {
     "CRUSE": "Cruse",
     "KAFKA_PHYSICS": "KafkaPhysics",
     "CRUSE_PHYSICS": "CrusePhysics",
+    "KAFKA_PHYSICS_CONTINUOUS": "KafkaPhysicsContinuous",
+    "CRUSE_PHYSICS_CONTINUOUS": "CrusePhysicsContinuous",
 }
 """Task name -> the env :func:`~hexapod_envs.torchrl.make_env` makes."""
-ALGORITHMS = {"vdn": VdnConfig, "qmix": QmixConfig, "ippo": IppoConfig, "mappo": MappoConfig}
-"""The algorithms the command runs, by name."""
+ALGORITHMS = {
+    "vdn": VdnConfig,
+    "qmix": QmixConfig,
+    "ippo": IppoConfig,
+    "mappo": MappoConfig,
+    "masac": MasacConfig,
+}
+"""The algorithms the command runs, by name (VDN and QMIX on the discrete tasks only)."""
 GAMMA = 0.9
 """The discount of the runs (Kafka's episodes are 10 steps)."""
 
@@ -64,11 +76,16 @@ class HexapodTaskClass(TaskClass):
 
         return make
 
+    @property
+    def continuous(self) -> bool:
+        """Whether the task is the body's continuous face (its actions servo targets)."""
+        return self.config["env"].endswith(CONTINUOUS)
+
     def supports_continuous_actions(self) -> bool:
-        return False
+        return self.continuous
 
     def supports_discrete_actions(self) -> bool:
-        return True
+        return not self.continuous
 
     def max_steps(self, env: EnvBase) -> int:
         return env.max_cycles
@@ -108,6 +125,8 @@ class HexapodTask(Task):
     CRUSE = None
     KAFKA_PHYSICS = None
     CRUSE_PHYSICS = None
+    KAFKA_PHYSICS_CONTINUOUS = None
+    CRUSE_PHYSICS_CONTINUOUS = None
 
     @staticmethod
     def associated_class() -> type[TaskClass]:

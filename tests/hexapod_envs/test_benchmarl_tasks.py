@@ -3,6 +3,7 @@ run for a tiny budget on Kafka, and the command's output and bad input."""
 
 from __future__ import annotations
 
+import math
 import pickle
 import subprocess
 import sys
@@ -23,7 +24,12 @@ def test_every_task_needs_no_yaml_and_makes_a_checked_env(task):
     check_env_specs(env)
     assert made.group_map(env) == {"legs": list(env.model.morphology.names)}
     assert set(made.observation_spec(env).keys()) == {"legs"}
-    assert made.state_spec(env)["state"].shape == (6 * env.model.n_zones,)
+    state = made.state_spec(env)["state"].shape
+    if made.continuous:  # every joint's angle and velocity, the torso's readings
+        assert state == (env.body.state_size,) and made.supports_continuous_actions()
+        assert made.action_spec(env)["legs", "action"].shape == (6, 2)
+    else:  # the joint zones one-hot
+        assert state == (6 * env.model.n_zones,) and made.supports_discrete_actions()
     assert pickle.loads(pickle.dumps(made)) == made  # BenchMARL pickles it into config.pkl
 
 
@@ -46,6 +52,20 @@ def test_each_algorithm_runs_on_kafka_for_a_tiny_budget(algorithm, tmp_path):
     assert run.total_frames == 200
     score = hexapod_benchmarl.greedy_return(run, task, episodes=2)
     assert 0.0 <= score <= hexapod_benchmarl.optimum(task) == 60.0
+
+
+@pytest.mark.usefixtures("one_thread")
+@pytest.mark.parametrize("algorithm", ["mappo", "masac"])
+def test_continuous_algorithms_run_on_the_bodys_continuous_face(algorithm, tmp_path):
+    task = HexapodTask.KAFKA_PHYSICS_CONTINUOUS.get_task({"max_cycles": 5})
+    tiny = {"off_policy_n_optimizer_steps": 2, "on_policy_n_minibatch_iters": 1}
+    run = experiment(algorithm, task, 100, seed=0, folder=str(tmp_path), n_envs=2, **tiny)
+    run.run()
+    assert run.total_frames == 100
+    score = hexapod_benchmarl.greedy_return(run, task, episodes=2)
+    assert math.isfinite(score) and score <= hexapod_benchmarl.optimum(task)
+    actions = run.policy(run.test_env.reset())["legs", "action"]  # servo targets in [-1, 1]
+    assert actions.dtype == torch.float32 and actions.abs().max() <= 1
 
 
 def test_the_command_prints_the_greedy_return_against_the_optimum_and_refuses_bad_input(

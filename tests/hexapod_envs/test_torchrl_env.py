@@ -106,3 +106,77 @@ def test_throughput_rows_on_tiny_budgets():
     assert all(r.value > 0 and r.ratio == r.value / r.floor for r in rows)
     assert rows[0].value == rows[1].value  # make_env's one timing, against two floors
     assert rows[1].ratio < 1  # the env's own work costs something: TorchRL's floor is faster
+
+
+# -- the body's continuous face -------------------------------------------------------------------
+CONTINUOUS_IDS = ["KafkaPhysicsContinuous", "hexapod_envs/CrusePhysicsContinuous-v0"]
+
+
+@pytest.mark.parametrize("env", CONTINUOUS_IDS)
+def test_the_continuous_face_passes_torchrls_check(env):
+    torchrl_env = make_env(env, num_envs=2, max_cycles=3)
+    check_env_specs(torchrl_env)
+    body = torchrl_env.body
+    observation = torchrl_env.observation_spec["legs", "observation"]
+    assert observation.shape == (2, 6, body.width + 3) and observation.dtype == torch.float32
+    action = torchrl_env.action_spec["legs", "action"]
+    assert action.shape == (2, 6, 2) and action.dtype == torch.float32
+    assert (action.space.low == -1).all() and (action.space.high == 1).all()
+    assert torchrl_env.observation_spec["state"].shape == (2, body.state_size)
+
+
+@pytest.mark.parametrize("preset", ["Kafka", "Cruse"])
+def test_the_continuous_face_steps_as_its_pettingzoo_env(preset):
+    """A batch of one, the same actions: the PettingZoo continuous env's every reward and every
+    leg's observation (the padding zero, the role after it), over more than one episode."""
+    from hexapod_envs.physics.continuous import PhysicsContinuousParallelEnv
+    from hexapod_envs.presets import DISCRETE_ONLY, PRESETS
+
+    options = {**PRESETS[preset].options(DISCRETE_ONLY), "control_period": 0.06}
+    ours = make_env(f"{preset}PhysicsContinuous", num_envs=1, max_cycles=4, **options)
+    theirs = PhysicsContinuousParallelEnv(max_cycles=4, **options)
+    actions = np.random.default_rng(3).uniform(-1, 1, (9, 6, 2)).astype(np.float32)
+    ours.set_seed(3)
+    td = ours.reset()
+    observations, _ = theirs.reset(seed=3)
+    roles = ours.observation_spec["legs", "observation"].shape[-1] - ours.body.width
+    for step in range(len(actions) + 1):
+        got = td["legs", "observation"][0].numpy()
+        for leg, agent in enumerate(theirs.possible_agents):
+            size = observations[agent].size
+            np.testing.assert_array_equal(got[leg, :size], observations[agent])
+            assert not got[leg, size : ours.body.width].any()
+            assert got[leg, -roles:].sum() == 1
+        if step == len(actions):
+            break
+        td.set(("legs", "action"), torch.from_numpy(actions[step])[None])
+        out, td = ours.step_and_maybe_reset(td)
+        stepped = {agent: actions[step][leg] for leg, agent in enumerate(theirs.possible_agents)}
+        observations, rewards, _, truncations, _ = theirs.step(stepped)
+        reward = out["next", "legs", "reward"][0, :, 0].numpy()
+        assert reward.tolist() == [np.float32(rewards[a]) for a in theirs.possible_agents]
+        assert bool(out["next", "truncated"][0, 0]) == truncations[theirs.possible_agents[0]]
+        if truncations[theirs.possible_agents[0]]:
+            observations, _ = theirs.reset()
+
+
+def test_the_continuous_face_resets_by_mask_and_refuses_bad_input():
+    env = make_env("KafkaPhysicsContinuous", num_envs=3, max_cycles=50)
+    env.set_seed(0)
+    td = env.reset()
+    for _ in range(3):
+        td = env.step_mdp(env.rand_step(td))
+    before = env.state().copy()
+    out = env.reset(td.set("_reset", torch.tensor([[False], [True], [False]])))
+    assert env.robots.steps.tolist() == [3, 0, 3]
+    np.testing.assert_array_equal(out["state"].numpy()[[0, 2]], before[[0, 2]])
+    assert not np.array_equal(out["state"].numpy()[1], before[1])
+    td.set(("legs", "action"), torch.full((3, 6, 2), float("nan")))
+    with pytest.raises(ValueError, match="actions: expected finite numbers"):
+        env.step(td)
+    with pytest.raises(ValueError, match="basis"):
+        make_env("KafkaPhysicsContinuous", basis="cyclic")
+    with pytest.raises(ValueError, match="control_period"):
+        make_env("KafkaPhysicsContinuous", control_period=0.0051)
+    with pytest.raises(ValueError, match=r"'KafkaPhysicsContinuous'"):
+        make_env("KafkaContinuous")
