@@ -38,7 +38,7 @@ class Callback:
         self.learner = learner
 
     def on_training_start(self) -> None:
-        """``self.learner.budget`` holds the run's budget (unit and total)."""
+        """Prepare for a run: ``self.learner.budget`` holds the run's budget (unit and total)."""
 
     def on_step(self, transition: Transition, infos: dict) -> bool:
         return True
@@ -151,7 +151,7 @@ class CurveRecorder(Callback):
         return True
 
     def arrays(self) -> dict[str, np.ndarray]:
-        """Every curve as a numpy array (``step_*`` per step, ``episode_*`` per episode)."""
+        """Return every curve as a numpy array (``step_*`` per step, ``episode_*`` per episode)."""
         return {
             "step_reward": np.asarray(self.step_reward),
             "step_odometer": np.asarray(self.step_odometer),
@@ -163,8 +163,8 @@ class CurveRecorder(Callback):
         }
 
     def run_odometer(self) -> np.ndarray:
-        """The odometer over the whole run (the paper's Figure 5, top), assuming it reads 0 at each
-        reset: each step's reading plus the last readings of the episodes before it."""
+        """Return the odometer over the whole run (the paper's Figure 5, top), assuming it reads 0
+        at each reset: each step's reading plus the last readings of the episodes before it."""
         reading = np.asarray(self.step_odometer)
         episode = np.asarray(self.step_episode, dtype=np.int64)
         ends = np.flatnonzero(np.diff(episode, append=-1) != 0)  # the last step of each episode

@@ -97,7 +97,7 @@ def torch_threads(n: int) -> Iterator[None]:
 
 
 def hexapod_parallel_env(env: Any) -> HexapodParallelEnv:
-    """``env`` as the hexapod's PettingZoo env, else a ValueError."""
+    """Return ``env`` as the hexapod's PettingZoo env, else a ValueError."""
     base = getattr(env, "unwrapped", env)
     if not isinstance(base, HexapodParallelEnv):
         raise ValueError(
@@ -109,7 +109,7 @@ def hexapod_parallel_env(env: Any) -> HexapodParallelEnv:
 
 
 def net_arch(value: Any) -> tuple[int, ...]:
-    """``value`` as the hidden layer widths of an MLP: a sequence of positive integers."""
+    """Return ``value`` as the hidden layer widths of an MLP: a sequence of positive integers."""
     if not isinstance(value, (tuple, list)) or not all(
         check.is_integer(w) and w >= 1 for w in value
     ):
@@ -152,7 +152,7 @@ class DeepHyperparameters:
         object.__setattr__(self, "net_arch", net_arch(self.net_arch))
 
     def to_dict(self) -> dict[str, Any]:
-        """Every hyperparameter by name (what :func:`hyperparameters_of` takes back)."""
+        """Return every hyperparameter by name (what :func:`hyperparameters_of` takes back)."""
         return {
             "n_envs": self.n_envs,
             "net_arch": list(self.net_arch),
@@ -190,7 +190,8 @@ class Training:
         return total * (1 if self.budget.unit == "steps" else self.env.max_cycles)
 
     def reset(self) -> np.ndarray:
-        """The sub-envs' first observations (the robots seeded from the learner's generator)."""
+        """Return the sub-envs' first observations (the robots seeded from the learner's
+        generator)."""
         self.venv.seed(self.learner.draw_seed())
         return self.venv.reset()
 
@@ -303,13 +304,13 @@ class DeepLearner:
         return agents, self.layout.flat(agents, observations, "observations", "observations")
 
     def greedy_actions(self, inputs: np.ndarray) -> np.ndarray:
-        """The greedy actions ``[B]`` of a batch of network inputs."""
+        """Return the greedy actions ``[B]`` of a batch of network inputs."""
         with torch_threads(self.hyperparameters.torch_threads):
             return self._policy_actions(inputs, explore=False)
 
     # -- learning --------------------------------------------------------------------------------
     def draw_seed(self) -> int:
-        """A seed drawn from the learner's generator."""
+        """Return a seed drawn from the learner's generator."""
         return int(self.rng.integers(0, 2**31 - 1))
 
     def _vec_env(self, env: HexapodParallelEnv, reset_options: dict | None) -> HexapodVecEnv:
@@ -333,8 +334,8 @@ class DeepLearner:
         progress_bar: bool,
         reset_options: dict | None,
     ) -> Iterator[Training]:
-        """One ``learn`` run on ``env``'s robot for ``episodes`` episodes or ``steps`` robot steps
-        (give one), every episode from ``reset_options["init"]`` if given: the callbacks are
+        """Yield one ``learn`` run on ``env``'s robot for ``episodes`` episodes or ``steps`` robot
+        steps (give one), every episode from ``reset_options["init"]`` if given: the callbacks are
         started and ended around it, torch runs on ``torch_threads`` threads within it.
 
         Raises:
@@ -547,7 +548,7 @@ class SharedDeepLearner(DeepLearner):
         return dict(zip(agents, actions.tolist(), strict=True))
 
     def greedy_controller(self) -> LookupTableController:
-        """The greedy action of every observation index of every group, as lookup tables."""
+        """Return the greedy action of every observation index of every group, as lookup tables."""
         tables = {}
         for key in self.layout.tables:
             leg = next(j for j, a in enumerate(self.layout.agents) if self.layout.groups[a] == key)
@@ -602,7 +603,7 @@ class CentralDeepLearner(DeepLearner):
         return dict(zip(agents, self.model.decode_action(int(actions[0])).tolist(), strict=True))
 
     def greedy_policy(self) -> np.ndarray:
-        """``[S]`` the greedy joint action of every joint state (mixed radix, L1 first)."""
+        """Return ``[S]`` the greedy joint action of every joint state (mixed radix, L1 first)."""
         n_states = self.model.n_states
         if n_states > MAX_GREEDY_STATES:
             raise ValueError(
@@ -613,7 +614,7 @@ class CentralDeepLearner(DeepLearner):
         return self.greedy_actions(zones)
 
     def greedy_controller(self) -> LookupTableController:
-        """One table per leg, indexed by the leg's observation (needs full coupling; see the
+        """Return one table per leg, indexed by the leg's observation (needs full coupling; see the
         class docstring)."""
         blind = [
             a
@@ -661,8 +662,8 @@ class TorchLearner(SharedDeepLearner):
         return self.network
 
     def policy(self, inputs: torch.Tensor) -> torch.Tensor:
-        """The scores ``[B, n_actions]`` (Q-values or logits) of the features ``inputs [B, size]``
-        (float32): what the subclass learns."""
+        """Return the scores ``[B, n_actions]`` (Q-values or logits) of the features ``inputs [B,
+        size]`` (float32): what the subclass learns."""
         raise NotImplementedError
 
     def _policy_actions(self, inputs: np.ndarray, explore: bool) -> np.ndarray:

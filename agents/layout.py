@@ -58,7 +58,8 @@ class FlatSpace:
         return (value - self.start) @ self.radix
 
     def value(self, index):
-        """The space element of a flat index (an int for Discrete, an array for MultiDiscrete)."""
+        """Return the space element of a flat index (an int for Discrete, an array for
+        MultiDiscrete)."""
         if self.discrete:
             return int(index + self.start[0])
         return (int(index) // self.radix) % self.nvec + self.start

@@ -52,7 +52,7 @@ from hexapod_envs.vector import RobotEpisodes
 def leg_groups(
     model: HexapodModel, groups: Sequence[str] | None
 ) -> tuple[tuple[str, ...], np.ndarray]:
-    """The distinct groups of ``groups`` (one per leg, agent order; None: the legs' roles) in
+    """Return the distinct groups of ``groups`` (one per leg, agent order; None: the legs' roles) in
     first-seen order, and each leg's index among them ``[n_legs]``.
 
     Raises:
@@ -97,21 +97,22 @@ class LegFeatures:
         self.space = spaces.Box(0.0, 1.0, shape=(self.size,), dtype=np.float32)
 
     def encode(self, seen: np.ndarray, legs: np.ndarray) -> np.ndarray:
-        """``[B, size]`` features of observed zones ``seen [B, K_max]`` (-1 on padding) of
+        """Return ``[B, size]`` features of observed zones ``seen [B, K_max]`` (-1 on padding) of
         ``legs [B]``."""
         zones = (seen[..., None] == np.arange(self.n_zones)).reshape(len(seen), -1)
         group = self.leg_group[legs][:, None] == np.arange(len(self.group_names))
         return np.concatenate([zones, group], axis=1).astype(np.float32)
 
     def of_zones(self, zones: np.ndarray) -> np.ndarray:
-        """``[N * L, size]``: every leg of every robot with joint zones ``[N, L]``, robot-major."""
+        """Return ``[N * L, size]``: every leg of every robot with joint zones ``[N, L]``,
+        robot-major."""
         seen = np.where(self.valid, zones[:, self.neighbours], -1)  # [N, L, K_max]
         legs = np.tile(np.arange(zones.shape[1]), zones.shape[0])
         return self.encode(seen.reshape(-1, self.k_max), legs)
 
     def of_index(self, index: np.ndarray, legs: np.ndarray) -> np.ndarray:
-        """``[B, size]``: the features of index observations ``[B]`` (the ``"index"`` obs_type,
-        ``HexapodModel.observe_index``) of ``legs [B]``."""
+        """Return ``[B, size]``: the features of index observations ``[B]`` (the ``"index"``
+        obs_type, ``HexapodModel.observe_index``) of ``legs [B]``."""
         index, legs = np.asarray(index, dtype=np.int64), np.asarray(legs, dtype=np.int64)
         seen = np.where(self.valid[legs], (index[:, None] // self.radix[legs]) % self.n_zones, -1)
         return self.encode(seen, legs)
@@ -276,7 +277,7 @@ class HexapodVecEnv(VecEnv):
         pass
 
     def get_attr(self, attr_name: str, indices=None) -> list[Any]:
-        """The batch's attribute, once per sub-env asked for (the sub-envs share it)."""
+        """Return the batch's attribute, once per sub-env asked for (the sub-envs share it)."""
         return [getattr(self, attr_name)] * len(list(self._get_indices(indices)))
 
     def set_attr(self, attr_name: str, value: Any, indices=None) -> None:

@@ -86,7 +86,7 @@ def build_parser() -> argparse.ArgumentParser:
 
 
 def headless_rendering_default() -> None:
-    """``MUJOCO_GL=egl`` unless set, on Linux without a display: what a command that draws the
+    """Set ``MUJOCO_GL=egl`` unless set, on Linux without a display: what a command that draws the
     MuJoCo body needs there (MuJoCo reads it once, when first imported)."""
     if sys.platform.startswith("linux") and not (
         os.environ.get("DISPLAY") or os.environ.get("WAYLAND_DISPLAY")

@@ -54,7 +54,7 @@ def add_seed(parser: argparse.ArgumentParser, help: str, default: int | None = 0
 
 
 def add_env(parser: argparse.ArgumentParser, required: bool = True) -> None:
-    """``--env ID`` and ``-o/--option NAME VALUE`` (repeatable)."""
+    """Add ``--env ID`` and ``-o/--option NAME VALUE`` (repeatable)."""
     parser.add_argument("--env", required=required, metavar="ID", help=DOCS["env"])
     parser.add_argument(
         "-o",
@@ -91,8 +91,9 @@ def env_options(args: argparse.Namespace) -> dict[str, Any]:
 
 
 def add_field(parser: argparse.ArgumentParser, name: str, *flags: str, **kwargs: Any) -> None:
-    """A flag for the :class:`Sweep` field ``name``: its docstring is the help; unset, it is absent
-    from the namespace (so that a TOML file's value stands), and the help shows Sweep's default."""
+    """Add a flag for the :class:`Sweep` field ``name``: its docstring is the help; unset, it is
+    absent from the namespace (so that a TOML file's value stands), and the help shows Sweep's
+    default."""
     default = getattr(DEFAULTS, name)
     note = "" if default is None else f" (default: {default})"
     parser.add_argument(
@@ -105,13 +106,13 @@ def add_field(parser: argparse.ArgumentParser, name: str, *flags: str, **kwargs:
 
 
 def add_budget(parser: argparse.ArgumentParser) -> None:
-    """``--episodes``, ``--steps``, ``--generations``."""
+    """Add ``--episodes``, ``--steps``, ``--generations``."""
     for name in BUDGET_KEYWORDS:
         add_field(parser, name, type=count, metavar="N")
 
 
 def add_evaluation(parser: argparse.ArgumentParser) -> None:
-    """``--eval-steps``, ``--eval-rollouts``, ``--curve-points``."""
+    """Add ``--eval-steps``, ``--eval-rollouts``, ``--curve-points``."""
     for name in ("eval_steps", "eval_rollouts", "curve_points"):
         add_field(parser, name, type=count, metavar="N")
 
@@ -122,7 +123,8 @@ def given(args: argparse.Namespace, names: Sequence[str]) -> dict[str, Any]:
 
 
 def add_learner_options(parser: argparse.ArgumentParser, several: bool) -> None:
-    """``--learner-option [ALGO.]NAME VALUE`` (``several``: ``VALUE [VALUE ...]``), repeatable."""
+    """Add ``--learner-option [ALGO.]NAME VALUE``, repeatable (``several``: ``VALUE [VALUE
+    ...]``)."""
     sweep = " Several values sweep the option: a run per value." if several else ""
     parser.add_argument(
         "--learner-option",
@@ -204,7 +206,7 @@ def share_note(algo: str, learner_options: dict[str, Any], env, flag: str) -> st
 
 
 def make_hexapod_env(env: str, options: dict[str, Any], command: str):
-    """``(env, model)`` of a hexapod env variant; ``ValueError`` for any other env."""
+    """Return ``(env, model)`` of a hexapod env variant; ``ValueError`` for any other env."""
     made = make_env(env, options)
     model = hexapod_model_or_none(made)
     if model is None:
@@ -213,8 +215,8 @@ def make_hexapod_env(env: str, options: dict[str, Any], command: str):
 
 
 def body_params(env):
-    """The MuJoCo body's physical parameters of a physics env (as its options set them); None for
-    a kinematic env."""
+    """Return the MuJoCo body's physical parameters of a physics env (as its options set them); None
+    for a kinematic env."""
     robots = getattr(getattr(env, "unwrapped", env), "robots", None)
     params = getattr(robots, "params", None)
     if params is None:
@@ -326,7 +328,7 @@ def _can_be_made(path: Path, what: str) -> None:
 
 
 def add_controller(parser: argparse.ArgumentParser) -> None:
-    """``CONTROLLER`` and the options that name its env (:func:`saved_controller`)."""
+    """Add ``CONTROLLER`` and the options that name its env (:func:`saved_controller`)."""
     parser.add_argument(
         "controller",
         metavar="CONTROLLER",
@@ -338,9 +340,9 @@ def add_controller(parser: argparse.ArgumentParser) -> None:
 
 
 def saved_controller(args: argparse.Namespace, command: str):
-    """``(controller, model, description, env)``: the controller file ``args.controller`` loaded
-    for its env variant (the run.json beside it, unless ``args.env`` and ``args.option`` name one),
-    that variant's ``HexapodModel``, ``"PATH on ENV OPTIONS"`` naming both, and the env.
+    """Return ``(controller, model, description, env)``: the controller file ``args.controller``
+    loaded for its env variant (the run.json beside it, unless ``args.env`` and ``args.option`` name
+    one), that variant's ``HexapodModel``, ``"PATH on ENV OPTIONS"`` naming both, and the env.
 
     The controller file is checked first (:func:`check_controller_file`), then the run.json (a
     results row; an env it names as ``module:id`` is refused, not imported). A missing or

@@ -399,7 +399,7 @@ def runs_table(rows: Sequence[dict]) -> tuple[list[str], list[list]]:
 
 
 def figures(rows: Sequence[dict], random: Sequence[dict], seed: int):
-    """The learning curves (episode return, DP optimum) and the scores of every learner."""
+    """Plot the learning curves (episode return, DP optimum) and the scores of every learner."""
     runs = runs_of(rows)
     return (
         plots.learning_curves(runs, seed),

@@ -46,7 +46,8 @@ def walk_policies(
 
 
 def model_walk(model: HexapodModel, policies: np.ndarray, steps: int, init=None) -> Walk:
-    """:func:`walk_policies` on the kinematic model (no action failures): the same record, exact."""
+    """Walk as :func:`walk_policies` does, on the kinematic model (no action failures): the same
+    record, exact."""
     robots, rng = RobotBatch(model, len(policies)), np.random.default_rng(0)
     robots.reset(rng, init)
     return walk(robots, policies, steps, rng)

@@ -51,7 +51,7 @@ def tripod_speed(run: KafkaRun) -> float:
 
 
 def figure(run: KafkaRun):
-    """The three panels."""
+    """Plot the three panels."""
     from matplotlib.figure import Figure
 
     fitted, slope = cubic_fit(run)

@@ -101,7 +101,7 @@ def draw_gait(ax, panel: GaitPanel, discretization: Discretization, fontsize: fl
 
 
 def gait_figure(panels: Sequence[GaitPanel], discretization: Discretization, title: str = ""):
-    """A figure of one or more gait diagrams stacked, with a legend of the zones."""
+    """Return a figure of one or more gait diagrams stacked, with a legend of the zones."""
     from matplotlib.figure import Figure
     from matplotlib.patches import Patch
 

@@ -86,8 +86,9 @@ def weight(job: Job) -> int:
 
 
 def progress_bar(jobs: Sequence[Job]):
-    """A tqdm bar over the jobs' total :func:`weight`, in percent (its rate and time left follow
-    the work actually done, weighted by cost); advance it by a job's weight when the job ends."""
+    """Return a tqdm bar over the jobs' total :func:`weight`, in percent (its rate and time left
+    follow the work actually done, weighted by cost); advance it by a job's weight when the job
+    ends."""
     from tqdm.auto import tqdm
 
     return tqdm(

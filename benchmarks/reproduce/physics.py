@@ -67,7 +67,8 @@ FRAME_COST = 0.025
 
 
 def body_spec(name: str, seed: int, steps: int, long_run_steps: int):
-    """The baselines' run of ``name`` with ``seed`` (:func:`kafka_spec`), on ``KafkaPhysics``."""
+    """Return the baselines' run of ``name`` with ``seed`` (:func:`kafka_spec`), on
+    ``KafkaPhysics``."""
     spec = kafka_spec(name, LEARNER_OPTIONS, seed, steps, long_run_steps)
     return dataclasses.replace(spec, env=env_id("KafkaPhysics"))
 
@@ -126,9 +127,9 @@ def learned_on_model(
 
 
 def agreement(zones: int, pairs: int, seed: int) -> dict[str, Any]:
-    """:func:`~hexapod_envs.physics.measure_agreement` over ``pairs`` pairs drawn from ``seed``
-    (one robot at a time: one thread), with the agreement that independent falls at the same two
-    rates would have (``chance``): ``{"agreement": {"N zones": figures}}``."""
+    """Measure the agreement (:func:`~hexapod_envs.physics.measure_agreement`) over ``pairs`` pairs
+    drawn from ``seed`` (one robot at a time: one thread), with the agreement that independent falls
+    at the same two rates would have (``chance``): ``{"agreement": {"N zones": figures}}``."""
     from hexapod_envs import HexapodConfig, HexapodModel
     from hexapod_envs.physics import measure_agreement
 

@@ -89,7 +89,7 @@ def scores_figure(lines: Sequence[dict], tripod: dict):
 
 
 def curves_figure(rows: Sequence[dict], tripod: dict, seed: int):
-    """The learning curves on the body (:func:`plots.learning_curves`), with the DP tripod's
+    """Plot the learning curves on the body (:func:`plots.learning_curves`), with the DP tripod's
     episode return on the body beside the model's optimum."""
     figure = plots.learning_curves(runs_of(rows), seed)
     ax = figure.axes[0]

@@ -37,14 +37,15 @@ NOISE_LEARNER = learner_name(noise.LEARNER)
 
 
 def rows(header: str, cells: Sequence[Sequence[str]]) -> str:
-    """A README table: ``| | paper | here |`` over the rows ``cells`` (claim, paper, here)."""
+    """Return a README table: ``| | paper | here |`` over the rows ``cells`` (claim, paper,
+    here)."""
     lines = [f"| | paper | {header} |", "|---|---|---|"]
     lines += ["| " + " | ".join(row) + " |" for row in cells]
     return "\n".join(lines) + "\n"
 
 
 def claim(what: str, paper: str, here: str) -> list[list[str]]:
-    """One row of a table of :func:`rows`, as the row functions return them."""
+    """Return one row of a table of :func:`rows`, as the row functions return them."""
     return [[what, paper, here]]
 
 
@@ -93,7 +94,7 @@ def figure_rows(results: dict) -> list[list[str]]:
 
 
 def baselines_rows(results: dict) -> list[list[str]]:
-    """The other tabular learners and the DQNs on the same experiment, a ratio each."""
+    """Return the other tabular learners and the DQNs on the same experiment, a ratio each."""
     base = results["baselines"]
     tabular = [name for name in _learners(base) if name != "cooperative_q"]
     dqns = ["central_dqn", "shared_dqn"]
@@ -118,7 +119,7 @@ def _shares(data: dict, variant: str = "Kafka") -> list[dict]:
 
 
 def best_share(data: dict) -> dict:
-    """The seeds_at_optimum row of its best learner and setting on Kafka."""
+    """Return the seeds_at_optimum row of its best learner and setting on Kafka."""
     best = data["best"]
     return next(
         row
@@ -135,7 +136,7 @@ def _share(row: dict) -> str:
 
 
 def seeds_row(results: dict) -> list[list[str]]:
-    """The share of seeds at the optimum of the best learner and setting, and the paper's."""
+    """Return the share of seeds at the optimum of the best learner and setting, and the paper's."""
     data = results["seeds_at_optimum"]
     best = best_share(data)
     paper = next(r for r in _shares(data) if r["learner"] == "cooperative_q" and not r["options"])
@@ -154,7 +155,7 @@ def _best_cooperative_q_row(searched: str, found: str) -> list[list[str]]:
 
 
 def search_row(results: dict) -> list[list[str]]:
-    """The TPE search's best trial, that setting on fresh seeds, and whether it reaches 6."""
+    """Return the TPE search's best trial, that setting on fresh seeds, and whether it reaches 6."""
     data = results["search"]
     best, fresh = data["best"], data["best_held_out"]
     verdict = "it reaches" if data["reaches_paper_speed"] else "no trial reaches"
@@ -175,7 +176,7 @@ def _protocols(results: dict) -> tuple[dict, dict, dict, dict]:
 
 
 def noise_row(results: dict) -> list[list[str]]:
-    """The noise experiment's protocol against the paper's, under action failures."""
+    """Return the noise experiment's protocol against the paper's, under action failures."""
     today, _, _, proposed = _protocols(results)
     n, target = proposed["seeds"], results["noise"]["target"]
     return claim(
@@ -215,7 +216,8 @@ def sensitivity_row(results: dict) -> list[list[str]]:
 
 
 def noisy_rows(results: dict) -> list[list[str]]:
-    """The tabular learners of the damage experiment with actions failing (none without it)."""
+    """Return the tabular learners of the damage experiment with actions failing (none without
+    it)."""
     noisy = results["damage"].get(NOISY)
     if not noisy:
         return []
@@ -234,7 +236,7 @@ def noisy_rows(results: dict) -> list[list[str]]:
 
 
 def stuck_rows(results: dict) -> list[list[str]]:
-    """The damage experiment's stuck legs in a row (none without them)."""
+    """Return the damage experiment's stuck legs in a row (none without them)."""
     stuck = [results["damage"][variant] for variant in STUCK if variant in results["damage"]]
     if not stuck:
         return []
@@ -266,8 +268,8 @@ MODEL_ROWS = (
 
 
 def model_table(results: dict) -> str:
-    """The kinematic model's findings: Figure 3, past it, Figure 5, the baselines, the seeds at
-    the optimum, the sensitivity and the search, noise and damage."""
+    """Return the kinematic model's findings: Figure 3, past it, Figure 5, the baselines, the seeds
+    at the optimum, the sensitivity and the search, noise and damage."""
     cells = [row for make in MODEL_ROWS for row in make(results)]
     intro = wrap(
         f"On the kinematic treadmill model (seed {results['config']['seed']}, "
@@ -277,7 +279,7 @@ def model_table(results: dict) -> str:
 
 
 def body_table(results: dict) -> str:
-    """The MuJoCo body's findings: the physics experiment's claims."""
+    """Return the MuJoCo body's findings: the physics experiment's claims."""
     physics = results["physics"]
     how = (
         "with its defaults the body draws no random number, so each controller's score is one walk"
@@ -290,7 +292,7 @@ def body_table(results: dict) -> str:
 
 
 def body_seeds_rows(results: dict) -> list[list[str]]:
-    """The share of the tables learned on the body that are optimal on the model (none if the
+    """Return the share of the tables learned on the body that are optimal on the model (none if the
     run learned nothing there)."""
     learned = results["body_seeds"]["rows"]
     if not learned:
@@ -306,7 +308,8 @@ def _mean(line: dict, scored: str) -> float:
 
 
 def body_findings(results: dict) -> str:
-    """The body against the model, in words: what the tables keep, the rankings, the falls."""
+    """Return the body against the model, in words: what the tables keep, the rankings, the
+    falls."""
     physics = results["physics"]
     tripod = physics["tripods"][0]
     lines = [line for line in physics["lines"] if line["learned_on"] == MODEL]
@@ -346,7 +349,8 @@ def body_findings(results: dict) -> str:
 
 
 def sensitivity_findings(results: dict) -> str:
-    """The sensitivity study in a sentence: its levels, the best speed, the seeds that walk."""
+    """Return the sensitivity study in a sentence: its levels, the best speed, the seeds that
+    walk."""
     table = results["sensitivity"]
     levels = {
         factor: sorted({row[factor] for row in table})
@@ -409,7 +413,7 @@ def _listed(words: Sequence[str]) -> str:
 
 
 def seeds_findings(results: dict) -> str:
-    """The share of seeds at the optimum, per learner and setting, in a paragraph."""
+    """Return the share of seeds at the optimum, per learner and setting, in a paragraph."""
     data = results["seeds_at_optimum"]
     steps = results["config"]["budgets"]["seeds_at_optimum"]["steps"]
     kafka = _shares(data)
@@ -449,7 +453,8 @@ def seeds_findings(results: dict) -> str:
 
 
 def search_findings(results: dict) -> str:
-    """The TPE search of the paper's algorithm, its best trial and that setting on fresh seeds."""
+    """Return the TPE search of the paper's algorithm, its best trial and that setting on fresh
+    seeds."""
     data = results["search"]
     budget = results["config"]["budgets"]["search"]
     best, fresh, paper = data["best"], data["best_held_out"], data["paper_setting"]
@@ -476,7 +481,7 @@ def search_findings(results: dict) -> str:
 
 
 def noise_findings(results: dict) -> str:
-    """The noise experiment's protocols and its trap analysis, in a paragraph."""
+    """Return the noise experiment's protocols and its trap analysis, in a paragraph."""
     today, starts, long, proposed = _protocols(results)
     target = results["noise"]["target"]
     return wrap(
@@ -585,7 +590,7 @@ def _rig_verdict(rig: str, rows_: dict) -> tuple[bool, str]:
 
 
 def continuous_findings(results: dict) -> str:
-    """The continuous experiment's table (per rig and learner) and whether the paper's claim
+    """Return the continuous experiment's table (per rig and learner) and whether the paper's claim
     holds there, by how much."""
     data = results["continuous"]
     lines = [
@@ -628,7 +633,7 @@ def continuous_findings(results: dict) -> str:
 
 
 def deep_baselines_findings(results: dict) -> str:
-    """The deep baselines' env steps to 0.9 of the optimum beside the tabular learners', its
+    """Return the deep baselines' env steps to 0.9 of the optimum beside the tabular learners', its
     table and a sentence on the fastest of each kind."""
     rows = results["deep_baselines"]["learners"]
     budget = results["config"]["budgets"]["deep_baselines"]
@@ -655,7 +660,7 @@ def deep_baselines_findings(results: dict) -> str:
 
 
 def wrap(text: str, width: int = 100) -> str:
-    """``text`` as lines of at most ``width`` characters (words kept whole), ending in a
+    """Return ``text`` as lines of at most ``width`` characters (words kept whole), ending in a
     newline."""
     lines, line = [], ""
     for word in text.split():
@@ -700,9 +705,9 @@ def check_results(results: dict, name: str) -> None:
 
 
 def combine(runs: dict[str, dict]) -> dict:
-    """One results dict from several reproductions' results.json, by file name: the first a
-    default run (every experiment of :data:`READS`), each further one adding its experiments
-    (an ``--only`` run's) and their budgets, at the same effort and seed.
+    """Return one results dict from several reproductions' results.json, by file name: the first a
+    default run (every experiment of :data:`READS`), each further one adding its experiments (an
+    ``--only`` run's) and their budgets, at the same effort and seed.
 
     Raises:
         ValueError: a file is not a reproduction's, the first lacks an experiment of
@@ -734,7 +739,7 @@ def combine(runs: dict[str, dict]) -> dict:
 
 
 def rewrite(readme: str, results: dict) -> str:
-    """``readme`` with every generated block made again from ``results`` (:func:`combine`'s).
+    """Return ``readme`` with every generated block made again from ``results`` (:func:`combine`'s).
 
     Raises:
         ValueError: a block's name is unknown, or a block of :data:`BLOCKS` has no markers in

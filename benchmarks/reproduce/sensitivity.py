@@ -154,7 +154,7 @@ def closest(rows: Sequence[dict]) -> dict:
 
 
 def figure(rows: Sequence[dict]):
-    """A column per factor: the greedy return ratio (top) and the long-run speed (bottom) at
+    """Plot a column per factor: the greedy return ratio (top) and the long-run speed (bottom) at
     each level, mean and interval over the seeds, with the DP optimum and the paper's speed."""
     from matplotlib.figure import Figure
 

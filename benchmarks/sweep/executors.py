@@ -251,7 +251,7 @@ class RayExecutor(Executor):
 
 
 def make_executor(name: str, workers: int | None = None, address: str | None = None):
-    """The executor called ``name`` (``"local"`` or ``"ray"``)."""
+    """Return the executor called ``name`` (``"local"`` or ``"ray"``)."""
     if name == "local":
         if address is not None:
             raise ValueError("address: only the 'ray' executor connects to a cluster")

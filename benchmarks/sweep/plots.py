@@ -167,7 +167,7 @@ def _optimum(members: Sequence[Run], metric: str | None) -> float | None:
 
 
 def learning_curves(runs: Sequence[Run], seed: int, confidence: float = 0.95):
-    """A panel per (env variant, curve kind); per learner the mean curve over its seeds and a
+    """Plot a panel per (env variant, curve kind); per learner the mean curve over its seeds and a
     shaded bootstrap interval of the mean; episode returns with the variant's DP best return.
     Panels of one kind share their y scale."""
     rng = np.random.default_rng(seed)
@@ -207,7 +207,7 @@ def learning_curves(runs: Sequence[Run], seed: int, confidence: float = 0.95):
 
 
 def final_speeds(runs: Sequence[Run], metrics: Sequence[str] = ("speed",)):
-    """A row of panels per metric, a panel per env variant: per learner the distribution over
+    """Plot a row of panels per metric, a panel per env variant: per learner the distribution over
     seeds of the final greedy controller's metric (a box and every seed as a point), with the
     variant's DP optimum dashed. The panels of a row share their y scale."""
     panels = _panels(runs)
@@ -243,7 +243,7 @@ def _scores_panel(ax, learners: dict[str, list[Run]], metric: str) -> None:
 
 
 def training_curve(curve: dict[str, Any], title: str, optimum: float | None = None):
-    """One run's learning curve, with its DP optimum (the best episode return) when given."""
+    """Plot one run's learning curve, with its DP optimum (the best episode return) when given."""
     figure, axes = _figure(1, width=6.0, height=3.6)
     ax = axes[0]
     ax.plot(curve["x"], curve["y"], label="learner")

@@ -143,8 +143,9 @@ def resolved_options(learner: type, options: dict[str, Any]) -> dict[str, Any]:
 
 
 def make_learner(algo: str, env, seed: int, options: dict[str, Any]):
-    """``resolve_learner(algo)(env, seed=seed, **options)``; an option the constructor refuses is
-    a ``ValueError`` naming the learner, the option, the options it takes and the closest."""
+    """Return ``resolve_learner(algo)(env, seed=seed, **options)``; an option the constructor
+    refuses is a ``ValueError`` naming the learner, the option, the options it takes and the
+    closest."""
     for name, meaning in RESERVED_OPTIONS.items():
         if name in options:
             raise ValueError(f"learner {algo!r}: {name!r} is {meaning}, not a learner option")
@@ -171,7 +172,7 @@ def option_error(algo: str, cls: type, options: dict[str, Any], error: Exception
 
 
 def greedy_controller(algo: str, learner, env):
-    """``learner.greedy_controller()``, checked: a ``LookupTableController`` whose agents and
+    """Return ``learner.greedy_controller()``, checked: a ``LookupTableController`` whose agents and
     table sizes are ``env``'s (the layout the benchmarks walk it on).
 
     Raises:
@@ -250,7 +251,7 @@ def env_id(env: str, imports: bool = True) -> str:
 
 
 def make_env(env: str, options: dict[str, Any], **extra: Any):
-    """The PettingZoo parallel env ``env`` (as :func:`env_id` takes it) with ``options``.
+    """Return the PettingZoo parallel env ``env`` (as :func:`env_id` takes it) with ``options``.
 
     A bad option (unknown, or a bad value) is a ``ValueError`` naming the env and the options.
     """
@@ -264,7 +265,7 @@ def make_env(env: str, options: dict[str, Any], **extra: Any):
 
 
 def hexapod_model_or_none(env):
-    """The env's ``HexapodModel``, or None for an env that is not a hexapod."""
+    """Return the env's ``HexapodModel``, or None for an env that is not a hexapod."""
     from hexapod_envs.model import HexapodModel
 
     model = getattr(getattr(env, "unwrapped", env), "model", None)

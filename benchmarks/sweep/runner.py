@@ -54,7 +54,7 @@ def run_seeds(seed: int) -> tuple[int, list[int]]:
 
 
 def build(spec: RunSpec):
-    """The env and the (untrained) learner of a run; a learner option the learner refuses is a
+    """Build the env and the (untrained) learner of a run; a learner option the learner refuses is a
     ``ValueError`` (:func:`~benchmarks.sweep.plugins.make_learner`)."""
     env = make_env(spec.env, spec.env_options)
     learner_seed, _ = run_seeds(spec.seed)
@@ -72,7 +72,7 @@ def learning_curve(learner, recorder, points: int) -> dict[str, Any]:
 
 
 def episode_curve(learner, returns: Sequence[float] | np.ndarray, points: int) -> dict[str, Any]:
-    """:func:`learning_curve` from the per-episode team ``returns`` (the recorder's)."""
+    """Return the :func:`learning_curve` of the per-episode team ``returns`` (the recorder's)."""
     if len(returns):
         x_label, y_label = "episode", "return"
         y = np.asarray(returns, dtype=np.float64)
@@ -356,7 +356,7 @@ def run_task(specs: Sequence[RunSpec | dict[str, Any]]) -> list[dict[str, Any]]:
 
 
 def run_task_or_fail(specs: Sequence[dict[str, Any]]) -> list[dict[str, Any]]:
-    """:func:`run_task`'s rows, or where it raises, a failure row per run of the task
+    """Return :func:`run_task`'s rows, or where it raises, a failure row per run of the task
     (:func:`~benchmarks.sweep.results.make_failure_row`: the error and the traceback; a batch
     that raises fails every run of it)."""
     try:

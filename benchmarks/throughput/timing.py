@@ -43,8 +43,8 @@ def best_time(run: Callable[[int], object], n: int, repeats: int) -> float:
 
 
 def best_times(runs: list[Callable[[int], object]], n: int, repeats: int) -> list[float]:
-    """:func:`best_time` of each of ``runs``, timed in turn within every repeat, so that a figure
-    and its floor see the same spells of a machine whose speed drifts."""
+    """Return the :func:`best_time` of each of ``runs``, timed in turn within every repeat, so that
+    a figure and its floor see the same spells of a machine whose speed drifts."""
     for run in runs:
         run(max(1, n // 5))
     times = [[] for _ in runs]

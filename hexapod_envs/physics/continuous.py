@@ -129,18 +129,18 @@ class ContinuousBody:
         return spaces.Box(-np.inf, np.inf, shape=(size,), dtype=np.float32)
 
     def state_space(self) -> spaces.Box:
-        """The space of :meth:`state` (float32, unbounded)."""
+        """Return the space of :meth:`state` (float32, unbounded)."""
         return spaces.Box(-np.inf, np.inf, shape=(self.state_size,), dtype=np.float32)
 
     def targets(self, actions: np.ndarray) -> np.ndarray:
-        """``[..., n_legs, 2]`` servo targets (radians) of actions ``[..., n_legs, 2]`` (clipped
-        to ``[-1, 1]``)."""
+        """Return ``[..., n_legs, 2]`` servo targets (radians) of actions ``[..., n_legs, 2]``
+        (clipped to ``[-1, 1]``)."""
         low, high = self.servo_range[:, 0], self.servo_range[:, 1]
         return low + (np.clip(actions, -1.0, 1.0) + 1.0) / 2.0 * (high - low)
 
     def actions(self, targets: np.ndarray) -> np.ndarray:
-        """The actions ``[..., n_legs, 2]`` whose servo targets are ``targets`` (the inverse of
-        :meth:`targets` within the servos' range)."""
+        """Return the actions ``[..., n_legs, 2]`` whose servo targets are ``targets`` (the inverse
+        of :meth:`targets` within the servos' range)."""
         low, high = self.servo_range[:, 0], self.servo_range[:, 1]
         return 2.0 * (targets - low) / (high - low) - 1.0
 
@@ -172,7 +172,7 @@ class ContinuousBody:
         )
 
     def observations(self) -> list[np.ndarray]:
-        """Every leg's observation of the first robot (fresh float32 arrays, agent order)."""
+        """Return every leg's observation of the first robot (fresh float32 arrays, agent order)."""
         readings = self.readings()[0]
         return [readings[index].astype(np.float32) for index in self.observation_indices]
 
@@ -184,7 +184,7 @@ class ContinuousBody:
         return padded[:, self._padded_indices].astype(np.float32)
 
     def state(self) -> np.ndarray:
-        """Every joint's angle, every joint's velocity and the torso's readings of the first
+        """Return every joint's angle, every joint's velocity and the torso's readings of the first
         robot (float32)."""
         return self.readings()[0, : self.state_size].astype(np.float32)
 
@@ -367,7 +367,8 @@ class PhysicsContinuousParallelEnv(LegAgentsEnv):
         return self._end_step(observations, infos, float(outcome.reward[0]), terminated)
 
     def state(self) -> np.ndarray:
-        """Every joint's angle and velocity and the torso's readings (float32, ``state_space``)."""
+        """Return every joint's angle and velocity and the torso's readings (float32,
+        ``state_space``)."""
         return self.body.state()
 
     def _observations_and_infos(self, displacement: float) -> tuple[dict, dict]:

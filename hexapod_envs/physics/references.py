@@ -121,7 +121,8 @@ class SinusoidalTripod:
         self._step = 0
 
     def targets(self, step: int) -> np.ndarray:
-        """``[n_legs, 2]`` the servo targets held through control period ``step`` (from 0)."""
+        """Return ``[n_legs, 2]`` the servo targets held through control period ``step`` (from
+        0)."""
         body = self.body
         params = body.robots.params
         t = (step + 1) * body.control_period

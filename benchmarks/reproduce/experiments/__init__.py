@@ -48,9 +48,9 @@ def select(
     experiments: Sequence[ModuleType] | None = None,
     only: Sequence[str] | None = None,
 ) -> list:
-    """The experiments of a reproduction, in :data:`EXPERIMENTS` order (``experiments``: another
-    list): every one not opt-in and the opt-in ones in ``chosen`` (ids); or, with ``only`` (ids),
-    just those and the experiments they need.
+    """Return the experiments of a reproduction, in :data:`EXPERIMENTS` order (``experiments``:
+    another list): every one not opt-in and the opt-in ones in ``chosen`` (ids); or, with ``only``
+    (ids), just those and the experiments they need.
 
     Raises:
         ValueError: an id in ``chosen`` or ``only`` is no experiment's (the message lists the

@@ -136,7 +136,7 @@ def finish(results: list, context: Context, finished: dict[str, Section]) -> Sec
 
 
 def figure(rows: list[dict[str, Any]], tripod: float):
-    """Each learner's mean return ratio on the body with its interval, and the DP tripod's."""
+    """Plot each learner's mean return ratio on the body with its interval, and the DP tripod's."""
     import matplotlib.pyplot as plt
 
     fig, ax = plt.subplots(figsize=(7, 4))

@@ -124,8 +124,8 @@ def _curve(
 
 
 def learn_tabular(name: str, rig: str, seeds: list[int], steps: int, eval_steps: int) -> list:
-    """A tabular learner's runs on ``KafkaPhysics`` on ``rig``, one per seed, in one batch: the
-    reward, clicks and fall of every step while learning, and each greedy controller's clicks
+    """Return a tabular learner's runs on ``KafkaPhysics`` on ``rig``, one per seed, in one batch:
+    the reward, clicks and fall of every step while learning, and each greedy controller's clicks
     per step over ``eval_steps`` after."""
     from agents.batched import learn_seeds
     from benchmarks.reproduce.kafka import hyperparameters
@@ -149,10 +149,10 @@ def learn_tabular(name: str, rig: str, seeds: list[int], steps: int, eval_steps:
 
 
 def learn_discrete(name: str, rig: str, seed: int, steps: int, eval_steps: int) -> list:
-    """One learner's run on ``KafkaPhysics`` on ``rig`` (``learn`` with a callback recording
+    """Return one learner's run on ``KafkaPhysics`` on ``rig`` (``learn`` with a callback recording
     every robot step's reward and its infos' ``displacement`` and ``fallen``; a deep learner's
-    robots are recorded batch step by batch step), and its greedy controller's clicks per step
-    over ``eval_steps`` after."""
+    robots are recorded batch step by batch step), and its greedy controller's clicks per step over
+    ``eval_steps`` after."""
     from agents import LEARNERS
     from agents.callbacks import Callback
     from hexapod_envs import kafka_physics_v0
@@ -177,9 +177,9 @@ def learn_discrete(name: str, rig: str, seed: int, steps: int, eval_steps: int) 
 
 
 def learn_continuous(name: str, rig: str, seed: int, steps: int, eval_steps: int) -> list:
-    """One SB3 learner's run on the continuous face on ``rig`` (one torch thread): PPO or SAC
-    (``ppo``, ``sac``: their defaults) over ``KafkaPhysicsContinuousCentral``, or PPO shared per
-    leg (``leg_ppo``) over :class:`~agents.sb3_continuous.ContinuousLegVecEnv` of one robot (SB3's
+    """Return one SB3 learner's run on the continuous face on ``rig`` (one torch thread): PPO or SAC
+    (``ppo``, ``sac``: their defaults) over ``KafkaPhysicsContinuousCentral``, or PPO shared per leg
+    (``leg_ppo``) over :class:`~agents.sb3_continuous.ContinuousLegVecEnv` of one robot (SB3's
     defaults per robot step: rollouts of 2048 robot steps, minibatches of 64 robot steps' legs).
 
     Servo targets set freely can make the simulation diverge (a
@@ -293,7 +293,7 @@ a load of about 4 (so about 15 minutes on 2 idle ones)."""
 
 
 def jobs(context: Context) -> list[Job]:
-    """One job per rig and tabular learner (its seeds batched), and per rig, deep learner and
+    """Return one job per rig and tabular learner (its seeds batched), and per rig, deep learner and
     seed; each returns a list of runs."""
     budget = context.budget
     module = __name__
@@ -319,7 +319,7 @@ def jobs(context: Context) -> list[Job]:
 
 
 def dp_tripod_speed(rig: str = "treadmill") -> float:
-    """The DP tripod's clicks per step on the body on ``rig``, 100 steps from ``BCBCBC``."""
+    """Return the DP tripod's clicks per step on the body on ``rig``, 100 steps from ``BCBCBC``."""
     from hexapod_envs import kafka_physics_v0
     from hexapod_envs.analysis import tripod_policy
     from hexapod_envs.physics import walk_body
@@ -339,10 +339,10 @@ def minutes_to(reward: np.ndarray, window: int, target: float) -> float | None:
 
 
 def summary(runs: list[dict], window: int, tripod: float) -> dict:
-    """A learner's row over its seeds: median minutes to 50% and 80% (a seed that never reaches
-    it counts as infinitely slow; None: the median never reaches it), how many seeds reach
-    each, the greedy speed at the budget (mean, and as a fraction of the tripod's) and falls
-    per robot-minute while learning."""
+    """Return a learner's row over its seeds: median minutes to 50% and 80% (a seed that never
+    reaches it counts as infinitely slow; None: the median never reaches it), how many seeds reach
+    each, the greedy speed at the budget (mean, and as a fraction of the tripod's) and falls per
+    robot-minute while learning."""
     row: dict = {"seeds": len(runs), "steps": len(runs[0]["clicks"])}
     for share in (50, 80):
         times = [minutes_to(np.array(r["reward"]), window, share / 100 * tripod) for r in runs]
@@ -364,7 +364,7 @@ def _minutes(value: float | None, reached: int, seeds: int) -> str:
 
 
 def figure(curves: dict[str, dict[str, list[dict]]], window: int, tripods: dict[str, float]):
-    """The learning curves (mean reward over seeds, per window) against robot minutes, one
+    """Plot the learning curves (mean reward over seeds, per window) against robot minutes, one
     panel per rig (``curves[rig][learner]``)."""
     from matplotlib.figure import Figure
 
@@ -396,7 +396,7 @@ def figure(curves: dict[str, dict[str, list[dict]]], window: int, tripods: dict[
 
 
 def finish(results: list[list[dict]], context: Context, finished: dict) -> Section:
-    """The table (a row per rig and learner), the figure and a CSV of every run's summary."""
+    """Return the table (a row per rig and learner), the figure and a CSV of every run's summary."""
     from benchmarks.files import write_csv
     from benchmarks.sweep.plots import save_png
 

@@ -289,7 +289,7 @@ def collect(results: list, context: Context) -> tuple[list[dict], dict[str, list
 
 
 def figure(curves: dict[str, list[dict]]):
-    """The greedy return ratio (mean over seeds) against env steps, log x, each learner."""
+    """Plot the greedy return ratio (mean over seeds) against env steps, log x, each learner."""
     from matplotlib.figure import Figure
 
     fig = Figure(figsize=(8.0, 4.5), layout="constrained")

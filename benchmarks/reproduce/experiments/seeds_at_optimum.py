@@ -270,8 +270,8 @@ def finish(results: list[dict[str, Any]], context: Context, finished: dict) -> S
 
 
 def figure(rows: list[dict[str, Any]]):
-    """The share of seeds at the optimum per learner and setting, with Wilson intervals, and the
-    share that tried every tripod cell, one panel per variant."""
+    """Plot the share of seeds at the optimum per learner and setting, with Wilson intervals, and
+    the share that tried every tripod cell, one panel per variant."""
     import matplotlib.pyplot as plt
 
     fig, axes = plt.subplots(1, len(VARIANTS), figsize=(12, 5), squeeze=False)
