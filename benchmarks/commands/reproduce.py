@@ -29,6 +29,10 @@ disagree), and the report. Writes, to --out:
                           and on the body, scores, learning curves on the body, the tripods' gait
                           diagrams as the body measures them, a GIF of the DP tripod
     body_seeds.*          the experiment learned on the body: every learner's seeds at a glance
+    continuous_*          opt-in (--with continuous): discrete and continuous learners on both
+                          faces of the body, treadmill and ground: runs, curves
+    deep_baselines*       opt-in (--with deep_baselines): env steps to 0.9 of the optimum of the
+                          deep learners beside the tabular ones: table, runs, curves
 
 Each experiment is a module of benchmarks.reproduce.experiments; the opt-in ones (continuous,
 deep_baselines) run when named with --with, and --only runs just the experiments it names (and
