@@ -125,8 +125,8 @@ class _FailureKernel:
             leg = failure_kernel(model, p_fail)[0]  # [a, b]: P(b | a), in every zone
             front = n_legs // 2
             self.factors = (
-                reduce(np.kron, [leg] * front, np.eye(1)),
-                reduce(np.kron, [leg] * (n_legs - front), np.eye(1)).T,
+                reduce(np.kron, [leg] * front),
+                reduce(np.kron, [leg] * (n_legs - front)).T,
             )
         else:
             self.stay = stay[model.decode_state(np.arange(model.n_states))].astype(np.intp)
@@ -210,8 +210,7 @@ def _best(q: np.ndarray, allowed: np.ndarray | None) -> np.ndarray:
     """The (allowed) actions whose value ties with the best allowed one."""
     if allowed is not None:
         q = np.where(allowed, q, -np.inf)
-    best = q >= q.max(axis=1, keepdims=True) - TIE_TOLERANCE
-    return best if allowed is None else best & allowed
+    return q >= q.max(axis=1, keepdims=True) - TIE_TOLERANCE
 
 
 @dataclass(frozen=True)
