@@ -61,7 +61,7 @@ def unsolvable_reason(model: HexapodModel) -> str:
     )
 
 
-def _joint_tables(model: HexapodModel, progress_bar: bool = False) -> JointTables:
+def _joint_tables(model: HexapodModel, progress_bar: bool) -> JointTables:
     if model.compilable:
         return model.tables
     if not solvable(model):
@@ -317,7 +317,7 @@ def _initial_states(model: HexapodModel, s0) -> np.ndarray:
     if s0 is None:
         zones = model.init
     elif isinstance(s0, (str, list, tuple)) or (isinstance(s0, np.ndarray) and s0.ndim == 1):
-        zones = model.parse_init(s0 if isinstance(s0, str) else np.asarray(s0), option="s0")
+        zones = model.parse_init(s0, option="s0")
     elif check.is_integer(s0) and 0 <= s0 < model.n_states:
         return np.array([s0], dtype=np.int64)
     else:

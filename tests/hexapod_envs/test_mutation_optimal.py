@@ -102,6 +102,14 @@ def test_a_start_is_the_same_as_a_string_indices_or_a_state_and_picks_its_own_ga
         assert analysis.best_return(model, zones, 3) == analysis.best_return(model, start, 3)
 
 
+@pytest.mark.parametrize(
+    "s0", [[1, 2, 1, 2, 1, True], (1, 2, 1, 2, 1.0, 2), np.array([[1, 2, 1, 2, 1, 2]])]
+)
+def test_a_start_of_booleans_floats_or_another_shape_is_refused(s0):
+    with pytest.raises(ValueError, match=r"^s0: "):
+        analysis.best_return(make(zones=3), s0, 3)
+
+
 def test_the_refusal_of_a_variant_too_large_states_its_entries():
     model = make(n_pairs=5, zones=4)
     entries = model.n_states * model.n_joint_actions
@@ -131,4 +139,6 @@ def test_tables_compiled_for_the_solver_show_a_bar_only_when_asked(capsys, monke
     assert analysis.best_return(shown, "BCBCBCBC", 10, progress_bar=True) == pytest.approx(95.0)
     err = capsys.readouterr().err
     assert "joint tables" in err and "best return" in err
+    analysis.solve_average_reward(make(n_pairs=4, zones=3), tol=math.inf, progress_bar=True)
+    assert "joint tables" in capsys.readouterr().err
     assert reward.shape == (quiet.n_states, quiet.n_joint_actions)
