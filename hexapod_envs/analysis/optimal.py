@@ -96,8 +96,8 @@ def _p_fail(model: HexapodModel, p_fail: float | None) -> float:
 
 
 def failure_kernel(model: HexapodModel, p_fail: float) -> np.ndarray:
-    """``[Z, a, b]``: the probability that a leg in zone ``z`` given the action ``a`` takes the
-    action ``b``, when its action fails (the leg takes its zone's stay action) with probability
+    """Return ``[Z, a, b]``: the probability that a leg in zone ``z`` given the action ``a`` takes
+    the action ``b``, when its action fails (the leg takes its zone's stay action) with probability
     ``p_fail``. A joint action's is the product of its legs'."""
     eye = np.eye(model.n_actions)
     return (1 - p_fail) * eye[None] + p_fail * eye[model.stay_action][:, None, :]
@@ -165,20 +165,21 @@ class _JointMDP:
         self.kernel = _FailureKernel(model, p_fail)
 
     def expected(self, block: slice, value: np.ndarray, rewarded: bool = True) -> np.ndarray:
-        """``[rows, A]``: the expected reward (if ``rewarded``) plus ``value`` of the next state,
-        of every joint action in the block's states."""
+        """Return ``[rows, A]``: the expected reward (if ``rewarded``) plus ``value`` of the next
+        state, of every joint action in the block's states."""
         x = value[self.next_state[block]]
         if rewarded:
             x += self.reward_of[self.outcome[block]]
         return self.kernel(x, block)
 
     def backup(self, value: np.ndarray) -> np.ndarray:
-        """``[S]``: ``max_a E[reward + value[next]]`` (one sweep)."""
+        """Return ``[S]``: ``max_a E[reward + value[next]]`` (one sweep)."""
         return np.concatenate([self.expected(b, value).max(axis=1) for b in self.blocks])
 
 
 def expected_reward(model: HexapodModel, p_fail: float | None = None) -> np.ndarray:
-    """``[S, A]`` the expected reward of every joint state and joint action under ``p_fail``."""
+    """Return ``[S, A]`` the expected reward of every joint state and joint action under
+    ``p_fail``."""
     mdp = _JointMDP(model, _p_fail(model, p_fail))
     zero = np.zeros(model.n_states)
     return np.concatenate([mdp.expected(b, zero) for b in mdp.blocks])
@@ -238,8 +239,8 @@ class OptimalSolution:
     model: HexapodModel = field(repr=False, compare=False)
 
     def gain_from(self, s0=None) -> float:
-        """The optimal average clicks per step from ``s0``: a zone string (``"BCBCBC"``), zone
-        indices or a joint state index; ``"random"`` averages over every joint state uniformly;
+        """Return the optimal average clicks per step from ``s0``: a zone string (``"BCBCBC"``),
+        zone indices or a joint state index; ``"random"`` averages over every joint state uniformly;
         None means the model's ``init``."""
         return float(self.gain[_initial_states(self.model, s0)].mean())
 
@@ -258,7 +259,7 @@ def solve_average_reward(
     max_iter: int = 100_000,
     progress_bar: bool = False,
 ) -> OptimalSolution:
-    """The optimal gain, the optimal bias and a bias-optimal joint policy.
+    """Return the optimal gain, the optimal bias and a bias-optimal joint policy.
 
     Relative value iteration gives the gain ``g`` and a solution ``h`` of the optimality equations.
     Among the actions that conserve ``g`` and then ``h`` (many tie: lifting a tripod before or
@@ -331,7 +332,7 @@ def _initial_states(model: HexapodModel, s0) -> np.ndarray:
 
 
 def optimal_gain(model: HexapodModel, p_fail: float | None = None, s0=None) -> float:
-    """The best average clicks per step: from ``s0``, else averaged over the model's ``init``
+    """Return the best average clicks per step: from ``s0``, else averaged over the model's ``init``
     (its one initial state, or every joint state uniformly for ``init="random"``)."""
     states = _initial_states(model, s0)  # checked before the solve
     return float(solve_average_reward(model, p_fail).gain[states].mean())
@@ -345,9 +346,9 @@ def best_return(
     *,
     progress_bar: bool = False,
 ) -> float:
-    """The best expected return (clicks, fall penalty included) of ``horizon`` steps from ``s0``
-    (as :meth:`OptimalSolution.gain_from` reads it), by finite-horizon dynamic programming (from
-    ``"BCBCBC"``, 10 steps: 60 clicks); ``progress_bar`` as :func:`solve_average_reward`'s."""
+    """Return the best expected return (clicks, fall penalty included) of ``horizon`` steps from
+    ``s0`` (as :meth:`OptimalSolution.gain_from` reads it), by finite-horizon dynamic programming
+    (from ``"BCBCBC"``, 10 steps: 60 clicks); ``progress_bar`` as :func:`solve_average_reward`'s."""
     check.integer("horizon", horizon, 0)
     states = _initial_states(model, s0)
     mdp = _JointMDP(model, _p_fail(model, p_fail), progress_bar)
