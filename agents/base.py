@@ -97,17 +97,17 @@ def _two_columns(values: np.ndarray, rows: np.ndarray) -> tuple[np.ndarray, np.n
 
 
 def row_max(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """``values[rows].max(axis=-1)`` of a table ``values [n, k]``, bit for bit (signed zeros and NaN
-    included), for ``rows`` of any shape; fast for float64 rows of two values (the cyclic basis),
-    where numpy would reduce a short axis row by row."""
+    """Return ``values[rows].max(axis=-1)`` of a table ``values [n, k]``, bit for bit (signed zeros
+    and NaN included), for ``rows`` of any shape; fast for float64 rows of two values (the cyclic
+    basis), where numpy would reduce a short axis row by row."""
     if values.shape[-1] != 2 or values.dtype != np.float64:
         return values.take(rows, axis=0).max(axis=-1)
     return np.maximum(*_two_columns(values, rows))  # np.max is np.maximum.reduce
 
 
 def row_argmax(values: np.ndarray, rows: np.ndarray) -> np.ndarray:
-    """``np.argmax(values[rows], axis=-1)`` (the first maximum; a NaN counts as the maximum), fast
-    for rows of two values as :func:`row_max`."""
+    """Return ``np.argmax(values[rows], axis=-1)`` (the first maximum; a NaN counts as the maximum),
+    fast for rows of two values as :func:`row_max`."""
     if values.shape[-1] != 2 or values.dtype != np.float64:
         return np.argmax(values.take(rows, axis=0), axis=-1)
     a, b = _two_columns(values, rows)
