@@ -3,6 +3,7 @@ process, reading the rows a sweep wrote."""
 
 from __future__ import annotations
 
+import signal
 import subprocess
 import sys
 import time
@@ -32,7 +33,9 @@ def hexapod(*args: str, cwd: Path, **kwargs) -> subprocess.CompletedProcess:
 
 def start(*args: str, cwd: Path) -> subprocess.Popen:
     """Start ``hexapod ARGS`` in a new session (its own process group, which can be signalled as
-    a terminal signals its foreground job)."""
+    a terminal signals its foreground job), with SIGINT's default action: a shell that runs the
+    tests in the background (``.ci/run &``) makes its children ignore SIGINT, and Python then
+    never turns it into KeyboardInterrupt."""
     return subprocess.Popen(
         [sys.executable, "-m", "benchmarks.cli", *args],
         cwd=cwd,
@@ -40,6 +43,7 @@ def start(*args: str, cwd: Path) -> subprocess.Popen:
         stderr=subprocess.PIPE,
         text=True,
         start_new_session=True,
+        preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL),
     )
 
 

@@ -229,10 +229,10 @@ def test_a_failing_run_is_recorded_the_others_finish_and_a_rerun_skips_or_retrie
 
 
 def test_an_interrupted_then_killed_sweep_resumes_with_no_run_lost_or_duplicated(tmp_path):
-    # 24 runs alone of about a second each (batched, the whole sweep takes a second): each signal
-    # arrives with runs left, however loaded the machine
+    # 24 runs alone of half a second or so each (batched, the whole sweep takes a second): each
+    # signal arrives with runs left, however loaded the machine
     algos = ["cooperative_q", "independent_q", "hysteretic_q", "distributed_q"]
-    grid = [*GRID, "--algo", *algos, "--n-seeds", "3", "--episodes", "2000", "--no-batch"]
+    grid = [*GRID, "--algo", *algos, "--n-seeds", "3", "--episodes", "1000", "--no-batch"]
     grid += ["--eval-steps", "400", "--results", "r.jsonl", "--workers", "2"]
     results = tmp_path / "r.jsonl"
     total = len(algos) * 2 * 3
