@@ -12,6 +12,7 @@ import torch
 from gymnasium.wrappers import TimeLimit
 from memory import peak_memory
 from stable_baselines3.common.vec_env import DummyVecEnv, VecCheckNan
+from vec_rollouts import assert_a_seed_fixes_the_trajectories, vec_rollout
 from zips import rezipped
 
 from agents.base import run_episode
@@ -181,20 +182,12 @@ def test_vec_check_nan_and_spaces(view):
 def noisy_rollout(seed: int, steps: int = 80) -> tuple[np.ndarray, np.ndarray]:
     venv = CentralVecEnv(3, 15, NOISY)
     assert venv.seed(seed) == [seed, seed + 1, seed + 2]  # SB3's seed(): s + i per sub-env
-    observations, rewards = [venv.reset()], []
     actions = np.random.default_rng(0).integers(0, venv.action_space.n, size=(steps, 3))
-    for step_actions in actions:
-        obs, reward, _, _ = venv.step(step_actions)
-        observations.append(obs)
-        rewards.append(reward)
-    return np.array(observations), np.array(rewards)
+    return vec_rollout(venv, actions)
 
 
 def test_same_seed_same_trajectories():
-    first, again, other = noisy_rollout(5), noisy_rollout(5), noisy_rollout(6)
-    for a, b in zip(first, again, strict=True):
-        np.testing.assert_array_equal(a, b)
-    assert not np.array_equal(first[0], other[0])
+    assert_a_seed_fixes_the_trajectories(noisy_rollout)
 
 
 def test_a_batch_draws_what_hexapod_batch_env_draws():

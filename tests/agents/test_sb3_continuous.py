@@ -8,6 +8,7 @@ import pytest
 import torch
 from stable_baselines3 import PPO
 from stable_baselines3.common.vec_env import VecCheckNan
+from vec_rollouts import assert_a_seed_fixes_the_trajectories, vec_rollout
 
 from agents.sb3_continuous import ContinuousLegVecEnv
 from hexapod_envs import cruse_physics_continuous_v0, kafka_physics_continuous_v0
@@ -88,19 +89,11 @@ def test_spaces_autoreset_and_infos_per_leg():
 def rollout(seed: int, steps: int = 15) -> tuple[np.ndarray, np.ndarray]:
     venv = ContinuousLegVecEnv(2, 6, NOISY)
     assert venv.seed(seed) == [seed + i for i in range(12)]
-    observations, rewards = [venv.reset()], []
-    for actions in random_actions(2, steps, 12):
-        obs, reward, _, _ = venv.step(actions)
-        observations.append(obs)
-        rewards.append(reward)
-    return np.array(observations), np.array(rewards)
+    return vec_rollout(venv, random_actions(2, steps, 12))
 
 
 def test_same_seed_same_trajectories():
-    first, again, other = rollout(5), rollout(5), rollout(6)
-    for a, b in zip(first, again, strict=True):
-        np.testing.assert_array_equal(a, b)
-    assert not np.array_equal(first[0], other[0])
+    assert_a_seed_fixes_the_trajectories(rollout)
 
 
 def test_a_fall_with_terminate_on_fall_is_a_termination():

@@ -47,12 +47,19 @@ def test_a_group_map_splits_the_legs_and_a_bad_one_is_named():
         env.step(td)
 
 
-def test_partial_resets_reset_only_the_masked_robots():
-    env = make_env("Cruse", num_envs=4, max_cycles=50)
-    env.set_seed(1)
+def stepped(env_name: str, num_envs: int, seed: int, steps: int):
+    """Return ``make_env(env_name)``'s env of ``num_envs`` robots (50-step episodes) seeded
+    ``seed`` and ``steps`` random steps on from a reset, and its last tensordict."""
+    env = make_env(env_name, num_envs=num_envs, max_cycles=50)
+    env.set_seed(seed)
     td = env.reset()
-    for _ in range(5):
+    for _ in range(steps):
         td = env.step_mdp(env.rand_step(td))
+    return env, td
+
+
+def test_partial_resets_reset_only_the_masked_robots():
+    env, td = stepped("Cruse", 4, seed=1, steps=5)
     before = env.robots.zones.copy()
     steps = env.robots.steps.copy()
     mask = torch.tensor([True, False, True, False])
@@ -161,11 +168,7 @@ def test_the_continuous_face_steps_as_its_pettingzoo_env(preset):
 
 
 def test_the_continuous_face_resets_by_mask_and_refuses_bad_input():
-    env = make_env("KafkaPhysicsContinuous", num_envs=3, max_cycles=50)
-    env.set_seed(0)
-    td = env.reset()
-    for _ in range(3):
-        td = env.step_mdp(env.rand_step(td))
+    env, td = stepped("KafkaPhysicsContinuous", 3, seed=0, steps=3)
     before = env.state().copy()
     out = env.reset(td.set("_reset", torch.tensor([[False], [True], [False]])))
     assert env.robots.steps.tolist() == [3, 0, 3]
