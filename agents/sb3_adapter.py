@@ -123,9 +123,7 @@ class RobotStep:
     """The last step of every robot of a batch, in per-leg terms (what learners' callbacks see)."""
 
     zones: np.ndarray  # [N, L] before the step
-    actions: (
-        np.ndarray
-    )  # [N, L] every leg's action ([N, L, 2] servo targets on the continuous face)
+    actions: np.ndarray  # [N, L] every leg's action; [N, L, 2] servo targets, continuous face
     rewards: np.ndarray  # [N]
     next_zones: np.ndarray  # [N, L] after the step (the last zones, if the episode ended)
     terminated: np.ndarray  # [N]

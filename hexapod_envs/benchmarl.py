@@ -36,8 +36,7 @@ from torchrl.envs.utils import ExplorationType, set_exploration_type
 
 from hexapod_envs import validation as check
 from hexapod_envs.analysis import best_return
-from hexapod_envs.registration import CONTINUOUS
-from hexapod_envs.torchrl import GROUP, HexapodTorchEnv, make_env
+from hexapod_envs.torchrl import GROUP, HexapodTorchEnv, make_env, resolve_env
 
 TASK_ENVS = {
     "KAFKA": "Kafka",
@@ -79,7 +78,7 @@ class HexapodTaskClass(TaskClass):
     @property
     def continuous(self) -> bool:
         """Whether the task is the body's continuous face (its actions servo targets)."""
-        return self.config["env"].endswith(CONTINUOUS)
+        return resolve_env(self.config["env"])[2]
 
     def supports_continuous_actions(self) -> bool:
         return self.continuous

@@ -341,7 +341,7 @@ class ContinuousTorchEnv(HexapodTorchEnv):
     def state(self) -> np.ndarray:
         """Return ``[num_envs, state size]`` float32: every joint's angle and velocity, then the
         torso's readings."""
-        return self.body.readings()[:, : self.body.state_size].astype(np.float32)
+        return self.body.states()
 
     def _advance(self, tensordict: TensorDictBase) -> StepOutcome:
         """Hold the servo targets of ``tensordict``'s actions for a control period."""

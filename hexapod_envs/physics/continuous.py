@@ -183,10 +183,14 @@ class ContinuousBody:
         padded = np.concatenate([readings, np.zeros((len(readings), 1))], axis=1)
         return padded[:, self._padded_indices].astype(np.float32)
 
+    def states(self) -> np.ndarray:
+        """Return float32 ``[n, state_size]``: per robot, every joint's angle, every joint's
+        velocity and the torso's readings."""
+        return self.readings()[:, : self.state_size].astype(np.float32)
+
     def state(self) -> np.ndarray:
-        """Return every joint's angle, every joint's velocity and the torso's readings of the first
-        robot (float32)."""
-        return self.readings()[0, : self.state_size].astype(np.float32)
+        """Return the first robot's row of :meth:`states`."""
+        return self.states()[0]
 
 
 def _leg_actions(agents: list[str], actions: Any) -> np.ndarray:
