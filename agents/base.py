@@ -289,7 +289,8 @@ class TabularLearner(ABC):
 
     def act(self, observations: Mapping, explore: bool = True) -> dict:
         """Choose epsilon-greedy actions (``explore=True``) or greedy ones, for the agents
-        observed."""
+        observed. Exploring draws ``rng.random((2, n))`` for the ``n`` agents observed (whether
+        each explores, and which action it takes if so); greedy actions draw nothing."""
         agents, index = self.layout.agents_in(observations, "observations")
         flat = self.layout.flat(agents, observations, "observations", "observations")
         actions = self.greedy_actions(self.arrays, self.layout.agent_start[index] + flat)

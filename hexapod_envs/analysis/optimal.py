@@ -18,7 +18,8 @@ Average reward is solved by relative value iteration on the aperiodicity transfo
 ``P~ = tau P + (1 - tau) I`` (Puterman 8.5.4): ``V_n - V_{n-1}`` converges to ``tau`` times the
 gain of every state, also when the chain is multichain (a stuck leg splits the states into closed
 classes of different gains), and ``V_n - n (V_n - V_{n-1})`` to a solution of the optimality
-equations.
+equations. The increments can stand still for many sweeps before a state finds its path to a
+class of higher gain, so a solve ends only where its gain and values solve those equations.
 """
 
 from __future__ import annotations
@@ -185,32 +186,79 @@ def expected_reward(model: HexapodModel, p_fail: float | None = None) -> np.ndar
     return np.concatenate([mdp.expected(b, zero) for b in mdp.blocks])
 
 
+class _Restricted:
+    """The bias problem of a solution ``(g, h)`` of ``mdp``: the actions ``allowed`` (those that
+    conserve ``g`` and then ``h``), the state reward ``-h``, the same transitions."""
+
+    def __init__(self, mdp: _JointMDP, allowed: np.ndarray, h: np.ndarray) -> None:
+        self.mdp, self.allowed, self.h = mdp, allowed, h
+        self.n_states, self.n_actions, self.blocks = mdp.n_states, mdp.n_actions, mdp.blocks
+
+    def expected(self, block: slice, value: np.ndarray, rewarded: bool = True) -> np.ndarray:
+        """Return ``[rows, A]``: as :meth:`_JointMDP.expected`, ``-inf`` where not allowed."""
+        x = self.mdp.expected(block, value, rewarded=False)
+        if rewarded:
+            x -= self.h[block, None]
+        return np.where(self.allowed[block], x, -np.inf)
+
+    def backup(self, value: np.ndarray) -> np.ndarray:
+        """Return ``[S]``: ``max_a E[reward + value[next]]`` over the allowed actions."""
+        return np.concatenate([self.expected(b, value).max(axis=1) for b in self.blocks])
+
+
+_Problem = _JointMDP | _Restricted
+
+
+def _conserving(problem: _Problem, g: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, float]:
+    """Return ``[S, A]`` the actions that conserve ``g`` and then ``h`` (ties within
+    ``TIE_TOLERANCE``), and how far ``(g, h)`` is from solving the multichain optimality
+    equations ``g = max_a P_a g`` and ``g + h = max_{a conserving g} r_a + P_a h`` (Puterman
+    9.1): the largest violation of either, over all states. Only the optimal gain solves them."""
+    conserving = np.empty((problem.n_states, problem.n_actions), dtype=bool)
+    violation = 0.0
+    for b in problem.blocks:
+        next_gain = problem.expected(b, g, rewarded=False)
+        value = np.where(_best(next_gain), problem.expected(b, h), -np.inf)
+        conserving[b] = _best(value)
+        violation = max(
+            violation,
+            float(np.max(np.abs(next_gain.max(axis=1) - g[b]))),
+            float(np.max(np.abs(value.max(axis=1) - g[b] - h[b]))),
+        )
+    return conserving, violation
+
+
 def _relative_value_iteration(
-    backup: Callable[[np.ndarray], np.ndarray],
-    n_states: int,
-    tau: float,
-    tol: float,
-    max_iter: int,
-    swept: Callable[[], None],
-) -> tuple[np.ndarray, np.ndarray, int]:
-    """Gain, relative values and sweeps of the average-reward problem whose Bellman operator is
-    ``backup`` (``-inf`` marks forbidden actions inside it); ``swept()`` after each sweep."""
-    value = np.zeros(n_states)
-    step = np.full(n_states, np.inf)
+    problem: _Problem, tau: float, tol: float, max_iter: int, swept: Callable[[], None]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, int]:
+    """Return the gain, relative values, conserving actions (see :func:`_conserving`) and sweeps
+    of an average-reward ``problem``; ``swept()`` after each sweep.
+
+    It stops when no state's per-step increment changed by more than ``tol`` in a sweep and the
+    gain and values it implies solve the optimality equations within ``max(tol,
+    TIE_TOLERANCE)``. Increments alone can stand still for many sweeps while a state's best path
+    to a class of higher gain is still being found (a multichain problem); so where the equations
+    fail it goes on, checking them again after a tenth more sweeps.
+    """
+    value = np.zeros(problem.n_states)
+    step = np.full(problem.n_states, np.inf)
+    next_check = 1
     for iteration in range(1, max_iter + 1):
-        new_step = tau * (backup(value) - value)  # (1 - tau) V + tau backup - V
+        new_step = tau * (problem.backup(value) - value)  # (1 - tau) V + tau backup - V
         swept()
         value = value + new_step
-        if np.max(np.abs(new_step - step)) < tol:
-            return new_step / tau, value - iteration * new_step, iteration
+        if np.max(np.abs(new_step - step)) < tol and iteration >= next_check:
+            gain, h = new_step / tau, value - iteration * new_step
+            conserving, violation = _conserving(problem, gain, h)
+            if violation <= max(tol, TIE_TOLERANCE):
+                return gain, h, conserving, iteration
+            next_check = iteration + max(1, iteration // 10)
         step = new_step
     raise RuntimeError(f"value iteration did not converge in {max_iter} sweeps")
 
 
-def _best(q: np.ndarray, allowed: np.ndarray | None) -> np.ndarray:
-    """The (allowed) actions whose value ties with the best allowed one."""
-    if allowed is not None:
-        q = np.where(allowed, q, -np.inf)
+def _best(q: np.ndarray) -> np.ndarray:
+    """The actions whose value ``q [rows, A]`` ties with the best (``-inf``: not an action)."""
     return q >= q.max(axis=1, keepdims=True) - TIE_TOLERANCE
 
 
@@ -273,7 +321,9 @@ def solve_average_reward(
             ``ValueError`` saying so otherwise).
         p_fail: the action failure probability; the model's own by default.
         tau: the aperiodicity transform's weight on the real transition, in ``(0, 1)``.
-        tol: stop when no state's per-step increment changes by more than this.
+        tol: stop when no state's per-step increment changes by more than this in a sweep and
+            the gain and values solve the optimality equations within ``max(tol,
+            TIE_TOLERANCE)``.
         max_iter: give up (``RuntimeError``) after this many sweeps.
         progress_bar: show the compilation of the tables (where the model has none) and the
             sweeps on tqdm bars.
@@ -283,31 +333,11 @@ def solve_average_reward(
         raise ValueError(f"tau: expected a number in (0, 1), got {tau!r}")
     mdp = _JointMDP(model, p, progress_bar)
     swept = _Sweeps(progress_bar, "optimum")
-    solve = partial(
-        _relative_value_iteration, n_states=mdp.n_states, tau=tau, tol=tol, max_iter=max_iter
-    )
-    gain, h, iterations = solve(mdp.backup, swept=swept)
-    allowed = np.empty((mdp.n_states, mdp.n_actions), dtype=bool)
-    for b in mdp.blocks:
-        allowed[b] = _best(mdp.expected(b, h), _best(mdp.expected(b, gain, rewarded=False), None))
-
-    def restricted_backup(value: np.ndarray) -> np.ndarray:
-        # bias optimality: the bias of a policy conserving (g, h) is h - P* h, so maximise -P* h
-        return np.concatenate(
-            [
-                np.where(allowed[b], mdp.expected(b, value, rewarded=False), -np.inf).max(axis=1)
-                - h[b]
-                for b in mdp.blocks
-            ]
-        )
-
-    u, w, _ = solve(restricted_backup, swept=swept)
-    policy = np.empty(mdp.n_states, dtype=np.int64)
-    ties = np.empty(mdp.n_states, dtype=np.int64)
-    for b in mdp.blocks:
-        best = _best(mdp.expected(b, u, rewarded=False), allowed[b])
-        best = _best(mdp.expected(b, w, rewarded=False), best)
-        policy[b], ties[b] = best.argmax(axis=1), best.sum(axis=1)
+    solve = partial(_relative_value_iteration, tau=tau, tol=tol, max_iter=max_iter, swept=swept)
+    gain, h, conserving, iterations = solve(mdp)
+    # bias optimality: the bias of a policy conserving (g, h) is h - P* h, so maximise -P* h
+    u, _, best, _ = solve(_Restricted(mdp, conserving, h))
+    policy, ties = best.argmax(axis=1), best.sum(axis=1)
     swept.close()
     return OptimalSolution(gain, h + u, policy, ties, p, iterations, model)
 

@@ -140,3 +140,21 @@ def test_whether_to_explore_and_what_to_take_are_drawn_apart():
         counts[learner.act({"agent_0": 0, "agent_1": 0})["agent_1"]] += 1
     # greedy is action 0; half the steps explore, each of the 5 actions uniformly
     np.testing.assert_allclose(counts / 4000, [0.6, 0.1, 0.1, 0.1, 0.1], atol=0.025)
+
+
+def test_each_exploring_act_draws_two_uniforms_per_agent_and_nothing_else():
+    """The seeded stream's contract: ``act`` takes whether to explore and which action from
+    ``rng.random((2, n_agents))``, so the same generator state always gives the same actions."""
+    learner = IndependentQ(
+        MatrixGameEnv(np.zeros((3, 5))), exploration=ConstantSchedule(0.5), seed=3
+    )
+    reference = np.random.default_rng()
+    reference.bit_generator.state = learner.rng.bit_generator.state
+    for _ in range(20):
+        explore, pick = reference.random((2, 2))
+        expected = np.where(explore < 0.5, (pick * [3, 5]).astype(int), 0)  # 3 and 5 actions
+        actions = learner.act({"agent_0": 0, "agent_1": 0})
+        assert [actions["agent_0"], actions["agent_1"]] == expected.tolist()
+    assert learner.rng.random() == reference.random()
+    greedy = learner.act({"agent_0": 0, "agent_1": 0}, explore=False)
+    assert greedy == {"agent_0": 0, "agent_1": 0} and learner.rng.random() == reference.random()

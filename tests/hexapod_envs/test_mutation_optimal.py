@@ -46,18 +46,37 @@ def gain_and_bias(chain: np.ndarray, reward: np.ndarray):
 
 
 @pytest.mark.parametrize(
-    ("faults", "p"), [({}, 0.3), ({"L2": "stuck"}, 0.0), ({"L2": "stuck"}, 0.2)]
+    ("variant", "p", "tau"),
+    [
+        ({"basis": "goto"}, 0.3, 0.5),
+        ({"basis": "goto", "faults": {"L2": "stuck"}}, 0.0, 0.5),
+        ({"basis": "goto", "faults": {"L2": "stuck"}}, 0.2, 0.5),
+        # increments that stand still for many sweeps before a better class is found: a stop on
+        # the increments alone reported a gain of 1.0 (3 zones) or 0.75 (4 zones) where the
+        # optimum is 1.2 or 6/7, at tau 0.5 (both) and 0.7 (4 zones)
+        ({"basis": "cyclic"}, 0.0, 0.5),
+        ({"basis": "cyclic", "zones": 4}, 0.0, 0.5),
+        ({"basis": "cyclic", "zones": 4}, 0.0, 0.7),
+    ],
 )
-def test_the_policy_earns_the_gain_and_the_bias_the_solution_reports(faults, p):
+def test_the_policy_earns_the_gain_and_the_bias_the_solution_reports(variant, p, tau):
     """Unichain and multichain (a stuck leg: classes of different gains), with and without
     failures: the policy's own chain has the solution's gain and bias in every state."""
-    model = make(n_pairs=2, zones=3, basis="goto", faults=faults)
-    solution = analysis.solve_average_reward(model, p_fail=p)
+    model = make(**{"n_pairs": 2, "zones": 3, **variant})
+    solution = analysis.solve_average_reward(model, p_fail=p, tau=tau)
     gain, bias = gain_and_bias(*policy_chain(model, solution.policy, p))
     np.testing.assert_allclose(solution.gain, gain, atol=1e-6)
     np.testing.assert_allclose(solution.bias, bias, atol=1e-6)
     assert solution.p_fail == p and np.issubdtype(solution.ties.dtype, np.integer)
     assert (solution.ties >= 1).all() and (solution.ties > 1).any()
+
+
+def test_the_gain_is_the_best_the_variants_with_a_late_better_class_can_reach():
+    """The reference figures of those variants: 1.2 clicks per step from every state with 3 zones
+    (every state reaches the best cycle when no action fails), 6/7 with 4."""
+    for zones, best in ((3, 1.2), (4, 6 / 7)):
+        solution = analysis.solve_average_reward(make(n_pairs=2, zones=zones), p_fail=0.0)
+        np.testing.assert_allclose(solution.gain, best, atol=1e-9)
 
 
 def test_an_infinite_tolerance_stops_each_solve_at_its_second_sweep():
