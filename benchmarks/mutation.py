@@ -184,6 +184,11 @@ def main(argv: list[str] | None = None) -> int:
             f"{s.module:<32} {s.killed:>7} {s.equivalent:>6} {len(s.survivors):>5}"
             f" {len(s.untested):>8} {s.percent:>6.1f}% {seconds[path]:.0f}s"
         )
+    print(
+        f"{'all':<32} {sum(s.killed for s in scores):>7} {sum(s.equivalent for s in scores):>6}"
+        f" {sum(len(s.survivors) for s in scores):>5} {sum(len(s.untested) for s in scores):>8}"
+        f" {'':>7} {sum(seconds.values()):.0f}s"
+    )
     for s in scores:
         for name in s.survivors + s.untested:
             print(f"  left: {name}")

@@ -209,21 +209,19 @@ class _Restricted:
 _Problem = _JointMDP | _Restricted
 
 
-def _conserving(problem: _Problem, g: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, float]:
+def _conserving(problem: _Problem, g: np.ndarray, h: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """Return ``[S, A]`` the actions that conserve ``g`` and then ``h`` (ties within
-    ``TIE_TOLERANCE``), and how far ``(g, h)`` is from solving the multichain optimality
+    ``TIE_TOLERANCE``), and ``[S]`` how far each state is from solving the multichain optimality
     equations ``g = max_a P_a g`` and ``g + h = max_{a conserving g} r_a + P_a h`` (Puterman
-    9.1): the largest violation of either, over all states. Only the optimal gain solves them."""
+    9.1): the larger violation of the two. Only the optimal gain solves them."""
     conserving = np.empty((problem.n_states, problem.n_actions), dtype=bool)
-    violation = 0.0
+    violation = np.zeros(problem.n_states)
     for b in problem.blocks:
         next_gain = problem.expected(b, g, rewarded=False)
         value = np.where(_best(next_gain), problem.expected(b, h), -np.inf)
         conserving[b] = _best(value)
-        violation = max(
-            violation,
-            float(np.max(np.abs(next_gain.max(axis=1) - g[b]))),
-            float(np.max(np.abs(value.max(axis=1) - g[b] - h[b]))),
+        violation[b] = np.maximum(
+            np.abs(next_gain.max(axis=1) - g[b]), np.abs(value.max(axis=1) - g[b] - h[b])
         )
     return conserving, violation
 
@@ -234,25 +232,23 @@ def _relative_value_iteration(
     """Return the gain, relative values, conserving actions (see :func:`_conserving`) and sweeps
     of an average-reward ``problem``; ``swept()`` after each sweep.
 
-    It stops when no state's per-step increment changed by more than ``tol`` in a sweep and the
-    gain and values it implies solve the optimality equations within ``max(tol,
+    It stops at the first sweep after which no state's per-step increment changed by more than
+    ``tol`` and the gain and values it implies solve the optimality equations within ``max(tol,
     TIE_TOLERANCE)``. Increments alone can stand still for many sweeps while a state's best path
-    to a class of higher gain is still being found (a multichain problem); so where the equations
-    fail it goes on, checking them again after a tenth more sweeps.
+    to a class of higher gain is still being found (a multichain problem), so the equations are
+    checked at every such sweep.
     """
     value = np.zeros(problem.n_states)
     step = np.full(problem.n_states, np.inf)
-    next_check = 1
     for iteration in range(1, max_iter + 1):
         new_step = tau * (problem.backup(value) - value)  # (1 - tau) V + tau backup - V
         swept()
         value = value + new_step
-        if np.max(np.abs(new_step - step)) < tol and iteration >= next_check:
+        if np.max(np.abs(new_step - step)) < tol:
             gain, h = new_step / tau, value - iteration * new_step
             conserving, violation = _conserving(problem, gain, h)
-            if violation <= max(tol, TIE_TOLERANCE):
+            if violation.max() <= max(tol, TIE_TOLERANCE):
                 return gain, h, conserving, iteration
-            next_check = iteration + max(1, iteration // 10)
         step = new_step
     raise RuntimeError(f"value iteration did not converge in {max_iter} sweeps")
 

@@ -68,15 +68,22 @@ def test_the_policy_earns_the_gain_and_the_bias_the_solution_reports(variant, p,
     np.testing.assert_allclose(solution.gain, gain, atol=1e-6)
     np.testing.assert_allclose(solution.bias, bias, atol=1e-6)
     assert solution.p_fail == p and np.issubdtype(solution.ties.dtype, np.integer)
-    assert (solution.ties >= 1).all() and (solution.ties > 1).any()
+    assert solution.ties.shape == gain.shape and solution.ties.min() >= 1
+    assert (solution.ties > 1).any() and solution.ties.max() <= model.n_joint_actions
 
 
-def test_the_gain_is_the_best_the_variants_with_a_late_better_class_can_reach():
+@pytest.mark.parametrize("chunk", [None, 1])
+def test_the_gain_is_the_best_the_variants_with_a_late_better_class_can_reach(chunk, monkeypatch):
     """The reference figures of those variants: 1.2 clicks per step from every state with 3 zones
-    (every state reaches the best cycle when no action fails), 6/7 with 4."""
+    (every state reaches the best cycle when no action fails), 6/7 with 4; also when each sweep
+    block holds one state (the equations are checked over every block)."""
+    if chunk is not None:
+        monkeypatch.setattr("hexapod_envs.analysis.optimal.SOLVE_CHUNK", chunk)
     for zones, best in ((3, 1.2), (4, 6 / 7)):
         solution = analysis.solve_average_reward(make(n_pairs=2, zones=zones), p_fail=0.0)
         np.testing.assert_allclose(solution.gain, best, atol=1e-9)
+        assert solution.ties.shape == solution.policy.shape == (solution.model.n_states,)
+        assert solution.ties.max() <= solution.model.n_joint_actions
 
 
 def test_an_infinite_tolerance_stops_each_solve_at_its_second_sweep():
