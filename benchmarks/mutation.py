@@ -53,6 +53,8 @@ class Score:
     equivalent: int
     survivors: list[str]
     untested: list[str]
+    killed_equivalents: list[str]
+    """Listed as equivalent but killed by a test: counted killed, and the list's entry is stale."""
 
     @property
     def judged(self) -> int:
@@ -122,17 +124,19 @@ def score(path: str, equivalents: set[str]) -> Score:
     """Read one module's results from its run's ``mutants/<path>.meta``."""
     meta = scratch(path) / "mutants" / f"{path}.meta"
     codes = json.loads(meta.read_text())["exit_code_by_key"] if meta.exists() else {}
-    killed, equivalent, survivors, untested = 0, 0, [], []
+    killed, equivalent, survivors, untested, stale = 0, 0, [], [], []
     for name, code in sorted(codes.items()):
-        if name in equivalents:
-            equivalent += 1
-        elif code in KILLED:
+        if code in KILLED:
             killed += 1
+            if name in equivalents:
+                stale.append(name)
+        elif name in equivalents:
+            equivalent += 1
         elif code in (33, 5, None):  # no test covers it, or it was not run
             untested.append(name)
         else:
             survivors.append(name)
-    return Score(dotted(path), killed, equivalent, survivors, untested)
+    return Score(dotted(path), killed, equivalent, survivors, untested, stale)
 
 
 def run(path: str, tests: list[str], workers: int, names: list[str] | None = None) -> float:
@@ -192,6 +196,10 @@ def main(argv: list[str] | None = None) -> int:
     for s in scores:
         for name in s.survivors + s.untested:
             print(f"  left: {name}")
+        for name in s.killed_equivalents:
+            print(
+                f"  killed, yet listed as equivalent (a stale entry of {EQUIVALENTS.name}): {name}"
+            )
     return 0 if all(s.percent >= args.floor for s in scores) else 1
 
 

@@ -15,7 +15,15 @@ from agents.base import TabularLearner
 from agents.callbacks import Callback, CallbackList
 from agents.q_learning import DistributedQ, IndependentQ
 from agents.schedules import ConstantSchedule
-from agents.training import EPISODE_SEEDS, Budget, EnvEpisodes, RobotRuns, Runs, learn_runs
+from agents.training import (
+    EPISODE_SEEDS,
+    Budget,
+    EnvEpisodes,
+    RobotRuns,
+    Runs,
+    epsilon_greedy,
+    learn_runs,
+)
 from hexapod_envs import kafka_v0
 
 
@@ -311,3 +319,16 @@ def test_agents_sharing_a_table_update_it_in_turn_when_some_sit_out():
     learner = IndependentQ(env, share=share, alpha=0.5, exploration=ConstantSchedule(0.0))
     learner.learn(env, episodes=1)
     assert learner.q["x"][0, 0] == 0.75 and learner.q["y"][0, 0] == 0.5
+
+
+def test_an_action_explores_exactly_where_its_draw_is_below_p_explore():
+    """``explore_draw < p_explore`` explores (strictly): a draw equal to ``p_explore`` keeps the
+    greedy action, so ``p_explore = 0`` never explores, even on a draw of 0; the random action is
+    the action draw scaled to the agent's actions, rounded down."""
+    greedy = np.array([1, 1, 1, 1])
+    explore = np.array([0.0, 0.25, 0.2499, 0.9])
+    picked = epsilon_greedy(greedy, explore, np.array([0.0, 0.5, 0.99, 0.5]), 4, 0.25)
+    assert picked.tolist() == [0, 1, 3, 1]
+    assert epsilon_greedy(greedy, np.zeros(4), np.full(4, 0.99), 4, 0.0).tolist() == [1, 1, 1, 1]
+    per_agent = epsilon_greedy(greedy[:2], np.zeros(2), np.full(2, 0.5), np.array([2, 6]), 1.0)
+    assert per_agent.tolist() == [1, 3]

@@ -56,8 +56,9 @@ def test_a_module_is_scored_killed_over_all_but_the_accepted_equivalents(tmp_pat
     codes = {"m.f__mutmut_1": 1, "m.f__mutmut_2": -24, "m.f__mutmut_3": 0, "m.f__mutmut_4": 0}
     codes |= {"m.f__mutmut_5": 33, "m.f__mutmut_6": None}
     write_results(tmp_path, "agents/q_learning.py", codes)
-    score = mutation.score("agents/q_learning.py", {"m.f__mutmut_4"})
+    score = mutation.score("agents/q_learning.py", {"m.f__mutmut_4", "m.f__mutmut_2"})
     assert (score.killed, score.equivalent) == (2, 1)  # a time-out (-24) counts killed
+    assert score.killed_equivalents == ["m.f__mutmut_2"]  # killed: its entry is stale
     assert score.survivors == ["m.f__mutmut_3"]
     assert score.untested == ["m.f__mutmut_5", "m.f__mutmut_6"]
     assert score.judged == 5 and score.percent == pytest.approx(40.0)
@@ -69,11 +70,13 @@ def test_the_report_prints_each_module_the_total_and_what_is_left(tmp_path, monk
     monkeypatch.setattr(mutation, "SCRATCH", tmp_path)
     write_results(tmp_path, "hexapod_envs/zones.py", {"z.f__mutmut_1": 1, "z.f__mutmut_2": 0})
     write_results(tmp_path, "agents/base.py", {"b.f__mutmut_1": 1})
+    monkeypatch.setattr(mutation, "accepted_equivalents", lambda: {"b.f__mutmut_1"})
     argv = ["--report-only", "--module", "zones", "--module", "base"]
     assert mutation.main(argv) == 1  # zones at 50 %, under the floor
     out = capsys.readouterr().out
     assert "hexapod_envs.zones" in out and " 50.0%" in out and "100.0%" in out
     assert "\nall " in out and "left: z.f__mutmut_2" in out
+    assert "listed as equivalent" in out and out.rstrip().endswith("b.f__mutmut_1")
     assert mutation.main([*argv, "--floor", "50"]) == 0
 
 
