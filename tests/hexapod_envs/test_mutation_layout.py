@@ -1,6 +1,7 @@
 """What :class:`BodyLayout` reads from a real robot's state: the fall test clause by clause (each
 decides a case no other one does, and its thresholds are strict), divergence and its reasons,
-and the odometer."""
+the odometer, and the continuous face's readings (the torso's, the legs' velocities, the servos'
+range)."""
 
 import math
 
@@ -9,7 +10,7 @@ import pytest
 
 from hexapod_envs import HexapodConfig, HexapodModel
 from hexapod_envs.physics import PhysicsParams, PhysicsRobotBatch
-from hexapod_envs.physics.layout import ABSURD_HEIGHTS, ABSURD_SPEED, Kinematics
+from hexapod_envs.physics.layout import ABSURD_HEIGHTS, ABSURD_SPEED, TORSO_READING, Kinematics
 
 
 @pytest.fixture(scope="module")
@@ -159,3 +160,59 @@ def test_the_odometer_reads_metres_walked_forward(rig, sign):
     assert layout.position(qpos)[0] - layout.position(robot.simulation.qpos)[0] == pytest.approx(
         0.25
     )
+
+
+@pytest.mark.parametrize("rig", ["treadmill", "ground"])
+def test_the_torso_reading_is_its_height_attitude_and_signed_velocities(rig):
+    """After a step of walking, the reading's velocities are the torso's: on the treadmill the
+    forward velocity is the belt's, reversed, with heave, roll and pitch, and no sideways motion
+    or yaw (the rig has neither); on the ground the free joint's six velocities."""
+    model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
+    robot = PhysicsRobotBatch(model, 1, PhysicsParams(rig=rig))
+    rng = np.random.default_rng(0)
+    robot.reset(rng)
+    robot.step(np.ones((1, 6), dtype=np.int64), rng)
+    sim = robot.simulation
+    reading = robot.layout.torso_reading(sim.qvel, sim.kinematics)[0]
+    by_name = dict(zip(TORSO_READING, reading, strict=True))
+    assert by_name["height"] == sim.kinematics.xpos[0, robot.layout.torso, 2]
+    np.testing.assert_array_equal(reading[1:4], sim.kinematics.xmat[0, robot.layout.torso, 6:9])
+
+    def velocity(joint: str, axis: int = 0) -> float:
+        return float(sim.qvel[0, sim.mj_model.joint(joint).dofadr[0] + axis])
+
+    if rig == "treadmill":
+        expected = [
+            -velocity("belt"),
+            0.0,
+            velocity("heave"),
+            velocity("roll"),
+            velocity("pitch"),
+            0,
+        ]
+    else:
+        expected = [velocity("root", axis) for axis in range(6)]
+    np.testing.assert_array_equal(reading[4:], expected)
+    assert np.count_nonzero(reading[4:]) == (4 if rig == "treadmill" else 6)
+
+
+def test_every_leg_servo_has_the_range_the_layout_reports():
+    robot = PhysicsRobotBatch(HexapodModel(HexapodConfig(zones=3)), 1)
+    layout, mj_model = robot.layout, robot.simulation.mj_model
+    ranges = mj_model.actuator_ctrlrange[layout.leg_actuators]  # [n_legs, 2 servos, (low, high)]
+    assert (ranges == layout.servo_range).all()
+    swing, lift = layout.servo_range
+    assert swing[0] < 0 < swing[1] and lift[0] <= 0 < lift[1]
+
+
+def test_leg_velocities_are_each_legs_swing_and_lift_joint_velocities():
+    model = HexapodModel(HexapodConfig(zones=3, init="BCBCBC"))
+    robot = PhysicsRobotBatch(model, 2)
+    rng = np.random.default_rng(0)
+    robot.reset(rng)
+    robot.step(np.ones((2, 6), dtype=np.int64), rng)
+    sim = robot.simulation
+    dof = [[sim.mj_model.joint(f"{leg}_{h}").dofadr[0] for h in ("swing", "lift")]
+           for leg in model.morphology.names]  # fmt: skip
+    np.testing.assert_array_equal(robot.layout.leg_velocities(sim.qvel), sim.qvel[:, dof])
+    assert np.count_nonzero(robot.layout.leg_velocities(sim.qvel)) > 0
