@@ -45,6 +45,7 @@ from hexapod_envs import validation as check
 from hexapod_envs.backend import KINEMATIC, Backend
 from hexapod_envs.central import central_spaces, idle_outcome
 from hexapod_envs.model import HexapodModel
+from hexapod_envs.observations import PaddedViews, zones_onehot
 from hexapod_envs.simulator import StepOutcome
 from hexapod_envs.vector import RobotEpisodes
 
@@ -84,11 +85,10 @@ class LegFeatures:
         self.group_names, self.leg_group = leg_groups(model, groups)
         self.n_zones = model.n_zones
         self.obs_sizes = model.obs_sizes.astype(np.int64)  # K per leg
-        self.k_max = int(self.obs_sizes.max())
+        self.views = PaddedViews(model)
+        self.k_max = self.views.width
         position = np.arange(self.k_max)
-        self.valid = position < self.obs_sizes[:, None]  # [L, K_max]
-        self.neighbours = np.zeros((model.n_legs, self.k_max), dtype=np.int64)
-        self.neighbours[self.valid] = np.concatenate(model.neighbours)
+        self.valid = self.views.valid  # [L, K_max]
         # mixed radix of the index observation, self most significant (1 on padding)
         self.radix = np.where(
             self.valid, self.n_zones ** np.maximum(self.obs_sizes[:, None] - 1 - position, 0), 1
@@ -99,14 +99,14 @@ class LegFeatures:
     def encode(self, seen: np.ndarray, legs: np.ndarray) -> np.ndarray:
         """Return ``[B, size]`` features of observed zones ``seen [B, K_max]`` (-1 on padding) of
         ``legs [B]``."""
-        zones = (seen[..., None] == np.arange(self.n_zones)).reshape(len(seen), -1)
+        zones = zones_onehot(seen, self.n_zones)
         group = self.leg_group[legs][:, None] == np.arange(len(self.group_names))
         return np.concatenate([zones, group], axis=1).astype(np.float32)
 
     def of_zones(self, zones: np.ndarray) -> np.ndarray:
         """Return ``[N * L, size]``: every leg of every robot with joint zones ``[N, L]``,
         robot-major."""
-        seen = np.where(self.valid, zones[:, self.neighbours], -1)  # [N, L, K_max]
+        seen = self.views.seen(zones)  # [N, L, K_max]
         legs = np.tile(np.arange(zones.shape[1]), zones.shape[0])
         return self.encode(seen.reshape(-1, self.k_max), legs)
 

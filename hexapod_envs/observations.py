@@ -31,6 +31,40 @@ def leg_observation_space(model: HexapodModel, leg: int, obs_type: str) -> space
     return spaces.Box(0.0, 1.0, shape=(k * model.n_zones,), dtype=np.float32)
 
 
+def zones_onehot(seen: np.ndarray, n_zones: int) -> np.ndarray:
+    """Return ``[..., K * n_zones]`` bool: observed zones ``seen [..., K]`` one-hot, each zone a
+    block of ``n_zones``; a ``-1`` (padding) is an all-zero block."""
+    return (seen[..., None] == np.arange(n_zones)).reshape(*seen.shape[:-1], -1)
+
+
+def role_onehot(model: HexapodModel) -> np.ndarray:
+    """Return ``[n_legs, len(ROLES)]`` float32: each leg's role one-hot, in leg order."""
+    roles = np.array([model.morphology.roles[name] for name in model.morphology.names])
+    return (roles[:, None] == np.array(ROLES)).astype(np.float32)
+
+
+class PaddedViews:
+    """Every leg's egocentric view padded to the widest leg's, for all legs at once.
+
+    Attributes:
+        width: the most zones a leg observes, ``K_max``.
+        valid: ``[n_legs, K_max]`` bool, which places of each leg's view hold a leg.
+        neighbours: ``[n_legs, K_max]`` the leg each place reads (``HexapodModel.neighbours``,
+            self first; 0 where not valid).
+    """
+
+    def __init__(self, model: HexapodModel) -> None:
+        self.width = int(model.obs_sizes.max())
+        self.valid = np.arange(self.width) < model.obs_sizes[:, None]
+        self.neighbours = np.zeros((model.n_legs, self.width), dtype=np.int64)
+        self.neighbours[self.valid] = np.concatenate(model.neighbours)
+
+    def seen(self, zones: np.ndarray) -> np.ndarray:
+        """Return ``[N, n_legs, K_max]`` the zones every leg of robots ``zones [N, n_legs]``
+        observes, ``-1`` past the end of a leg's view."""
+        return np.where(self.valid, zones[:, self.neighbours], -1)
+
+
 def observe(model: HexapodModel, zones: np.ndarray, leg: int, obs_type: str) -> np.ndarray:
     """Leg ``leg``'s observations for a batch of joint zones ``[N, n_legs]`` -> ``[N, ...]``."""
     if obs_type == "index":
@@ -38,12 +72,9 @@ def observe(model: HexapodModel, zones: np.ndarray, leg: int, obs_type: str) -> 
     seen = model.observe_zones(zones, leg)
     if obs_type == "multidiscrete":
         return seen
-    onehot = (seen[..., None] == np.arange(model.n_zones)).reshape(*seen.shape[:-1], -1)
-    if obs_type == "padded":
-        padding = (int(model.obs_sizes.max()) - seen.shape[-1]) * model.n_zones
-        role = np.array(ROLES) == model.morphology.roles[model.morphology.names[leg]]
-        blocks = (onehot, np.zeros((*seen.shape[:-1], padding), bool))
-        onehot = np.concatenate(
-            [*blocks, np.broadcast_to(role, (*seen.shape[:-1], len(ROLES)))], -1
-        )
-    return onehot.astype(np.float32)
+    if obs_type == "onehot":
+        return zones_onehot(seen, model.n_zones).astype(np.float32)
+    padded = np.full((*seen.shape[:-1], int(model.obs_sizes.max())), -1, dtype=seen.dtype)
+    padded[..., : seen.shape[-1]] = seen
+    role = np.broadcast_to(role_onehot(model)[leg], (*seen.shape[:-1], len(ROLES)))
+    return np.concatenate([zones_onehot(padded, model.n_zones), role], -1).astype(np.float32)

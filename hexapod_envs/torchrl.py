@@ -48,6 +48,7 @@ from torchrl.envs import EnvBase
 from hexapod_envs import validation as check
 from hexapod_envs.backend import KINEMATIC, Backend
 from hexapod_envs.morphology import ROLES
+from hexapod_envs.observations import PaddedViews, role_onehot, zones_onehot
 from hexapod_envs.presets import DISCRETE_ONLY, PRESETS
 from hexapod_envs.registration import CONTINUOUS, PHYSICS
 from hexapod_envs.simulator import StepOutcome
@@ -136,13 +137,9 @@ class HexapodTorchEnv(EnvBase):
         self._legs = {
             g: np.array([names.index(a) for a in agents]) for g, agents in self.group_map.items()
         }
-        k_max = int(model.obs_sizes.max())
-        self._valid = np.arange(k_max) < model.obs_sizes[:, None]  # [L, K_max]
-        self._neighbours = np.zeros((model.n_legs, k_max), dtype=np.int64)
-        self._neighbours[self._valid] = np.concatenate(model.neighbours)
-        roles = np.array([model.morphology.roles[name] for name in names])
-        self._roles = (roles[:, None] == np.array(ROLES)).astype(np.float32)  # [L, roles]
-        self._obs_size = k_max * model.n_zones + len(ROLES)
+        self._views = PaddedViews(model)
+        self._roles = role_onehot(model)  # [L, roles]
+        self._obs_size = self._views.width * model.n_zones + len(ROLES)
         self._make_specs()
 
     @staticmethod
@@ -207,8 +204,7 @@ class HexapodTorchEnv(EnvBase):
     def observations(self) -> np.ndarray:
         """Return ``[num_envs, n_legs, D]`` float32: every leg's ``"padded"`` observation."""
         zones = self.robots.zones
-        seen = np.where(self._valid, zones[:, self._neighbours], -1)  # [N, L, K_max]
-        onehot = (seen[..., None] == np.arange(self.model.n_zones)).reshape(*seen.shape[:2], -1)
+        onehot = zones_onehot(self._views.seen(zones), self.model.n_zones)  # [N, L, K_max * Z]
         roles = np.broadcast_to(self._roles, (len(zones), *self._roles.shape))
         return np.concatenate([onehot.astype(np.float32), roles], axis=-1)
 
