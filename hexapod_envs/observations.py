@@ -37,10 +37,9 @@ def zones_onehot(seen: np.ndarray, n_zones: int) -> np.ndarray:
     return (seen[..., None] == np.arange(n_zones)).reshape(*seen.shape[:-1], -1)
 
 
-def role_onehot(model: HexapodModel) -> np.ndarray:
-    """Return ``[n_legs, len(ROLES)]`` float32: each leg's role one-hot, in leg order."""
-    roles = np.array([model.morphology.roles[name] for name in model.morphology.names])
-    return (roles[:, None] == np.array(ROLES)).astype(np.float32)
+def role_onehot(model: HexapodModel, leg: int) -> np.ndarray:
+    """Return ``[len(ROLES)]`` bool: leg ``leg``'s role one-hot."""
+    return np.array(ROLES) == model.morphology.roles[model.morphology.names[leg]]
 
 
 class PaddedViews:
@@ -74,7 +73,7 @@ def observe(model: HexapodModel, zones: np.ndarray, leg: int, obs_type: str) -> 
         return seen
     if obs_type == "onehot":
         return zones_onehot(seen, model.n_zones).astype(np.float32)
-    padded = np.full((*seen.shape[:-1], int(model.obs_sizes.max())), -1, dtype=seen.dtype)
-    padded[..., : seen.shape[-1]] = seen
-    role = np.broadcast_to(role_onehot(model)[leg], (*seen.shape[:-1], len(ROLES)))
-    return np.concatenate([zones_onehot(padded, model.n_zones), role], -1).astype(np.float32)
+    batch, missing = seen.shape[:-1], int(model.obs_sizes.max()) - seen.shape[-1]
+    padding = np.zeros((*batch, missing * model.n_zones), bool)  # the zones a wider leg sees
+    role = np.broadcast_to(role_onehot(model, leg), (*batch, len(ROLES)))
+    return np.concatenate([zones_onehot(seen, model.n_zones), padding, role], -1).astype(np.float32)

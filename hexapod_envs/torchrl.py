@@ -138,7 +138,8 @@ class HexapodTorchEnv(EnvBase):
             g: np.array([names.index(a) for a in agents]) for g, agents in self.group_map.items()
         }
         self._views = PaddedViews(model)
-        self._roles = role_onehot(model)  # [L, roles]
+        legs = range(model.n_legs)
+        self._roles = np.array([role_onehot(model, leg) for leg in legs], np.float32)  # [L, roles]
         self._obs_size = self._views.width * model.n_zones + len(ROLES)
         self._make_specs()
 
@@ -210,9 +211,7 @@ class HexapodTorchEnv(EnvBase):
 
     def state(self) -> np.ndarray:
         """Return ``[num_envs, n_legs * n_zones]`` float32: the joint zones one-hot."""
-        zones = self.robots.zones
-        onehot = zones[..., None] == np.arange(self.model.n_zones)
-        return onehot.reshape(len(zones), -1).astype(np.float32)
+        return zones_onehot(self.robots.zones, self.model.n_zones).astype(np.float32)
 
     def _out(self, reward, clicks, fallen, terminated, truncated) -> TensorDict:
         """The tensordict of a step or a reset: numpy arrays made once, shared as tensors."""
