@@ -27,6 +27,7 @@ import re
 import subprocess
 import sys
 import time
+from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -60,6 +61,11 @@ class Score:
     def judged(self) -> int:
         """The mutants that count: every one but the accepted equivalents."""
         return self.killed + len(self.survivors) + len(self.untested)
+
+    @property
+    def counts(self) -> tuple[int, int, int, int]:
+        """Return the mutants killed, accepted as equivalent, surviving and untested."""
+        return self.killed, self.equivalent, len(self.survivors), len(self.untested)
 
     @property
     def percent(self) -> float:
@@ -139,6 +145,14 @@ def score(path: str, equivalents: set[str]) -> Score:
     return Score(dotted(path), killed, equivalent, survivors, untested, stale)
 
 
+def table_row(label: str, counts: Sequence[int], score: str, seconds: float) -> str:
+    """Return one line of the printed table: a module's (or the total's) counts (as
+    :attr:`Score.counts`), score and time."""
+    killed, equivalent, survivors, untested = counts
+    columns = f"{killed:>7} {equivalent:>6} {survivors:>5} {untested:>8} {score:>7}"
+    return f"{label:<32} {columns} {seconds:.0f}s"
+
+
 def run(path: str, tests: list[str], workers: int, names: list[str] | None = None) -> float:
     """Run mutmut (under ``nice``) over the mutants ``names`` of one module (all if None); return
     its wall time in s."""
@@ -184,15 +198,9 @@ def main(argv: list[str] | None = None) -> int:
     head = ("module", "killed", "equiv", "surv", "untested", "score")
     print("\n{:<32} {:>7} {:>6} {:>5} {:>8} {:>7} time".format(*head))
     for path, s in zip(paths, scores, strict=True):
-        print(
-            f"{s.module:<32} {s.killed:>7} {s.equivalent:>6} {len(s.survivors):>5}"
-            f" {len(s.untested):>8} {s.percent:>6.1f}% {seconds[path]:.0f}s"
-        )
-    print(
-        f"{'all':<32} {sum(s.killed for s in scores):>7} {sum(s.equivalent for s in scores):>6}"
-        f" {sum(len(s.survivors) for s in scores):>5} {sum(len(s.untested) for s in scores):>8}"
-        f" {'':>7} {sum(seconds.values()):.0f}s"
-    )
+        print(table_row(s.module, s.counts, f"{s.percent:.1f}%", seconds[path]))
+    totals = [sum(column) for column in zip(*(s.counts for s in scores), strict=True)]
+    print(table_row("all", totals, "", sum(seconds.values())))
     for s in scores:
         for name in s.survivors + s.untested:
             print(f"  left: {name}")
